@@ -1,0 +1,3 @@
+//! The commands behind the `glint` binary.
+
+pub mod render;

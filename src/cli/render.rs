@@ -1,0 +1,240 @@
+//! `glint render` and the default render of `glint` with no command.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use glint::film::Image;
+use glint::image_io::{self, AovSet, WriteOptions};
+use glint::progress::Reporter;
+use glint::render::{RenderSettings, Rendered, render_region};
+use glint::scene::{self, Scene, toml::LoadOptions};
+use glint::{Backend, Error, Result, ShadingModel};
+
+use crate::RenderArgs;
+
+/// The scene `glint` renders with no arguments.
+const DEFAULT_SCENE: &str = include_str!("../../scenes/shading-models.toml");
+
+/// Sets the global thread count once.
+pub fn set_threads(threads: Option<usize>) -> Result<()> {
+    if let Some(n) = threads {
+        if n == 0 {
+            return Err(Error::Invalid("--threads must be at least 1".into()));
+        }
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build_global()
+            .map_err(|e| Error::Invalid(format!("cannot start {n} threads: {e}")))?;
+    }
+    Ok(())
+}
+
+/// The scene's settings with the command line's overrides.
+pub fn settings_from(scene: &Scene, args: &RenderArgs, aovs: AovSet) -> Result<RenderSettings> {
+    let mut s = scene.settings.clone();
+    if let Some(b) = &args.backend {
+        s.backend = b.parse::<Backend>().map_err(Error::Invalid)?;
+    }
+    if let Some(m) = &args.shading {
+        s.shading = m.parse::<ShadingModel>().map_err(Error::Invalid)?;
+    }
+    if let Some(w) = args.width {
+        s.width = w;
+    }
+    if let Some(h) = args.height {
+        s.height = h;
+    }
+    if let Some(spp) = args.spp {
+        s.spp = spp;
+    }
+    if let Some(seed) = args.seed {
+        s.seed = seed;
+    }
+    if args.shadows {
+        s.shadows = true;
+    }
+    if args.no_shadows {
+        s.shadows = false;
+    }
+    s.aovs = aovs.needs_aovs();
+    s.validate()?;
+    Ok(s)
+}
+
+/// Peak resident memory of this process in MiB (Linux; 0 elsewhere).
+pub fn peak_rss_mb() -> f64 {
+    std::fs::read_to_string("/proc/self/status")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("VmHWM:"))
+                .and_then(|l| l.split_whitespace().nth(1))
+                .and_then(|kb| kb.parse::<f64>().ok())
+        })
+        .map(|kb| kb / 1024.0)
+        .unwrap_or(0.0)
+}
+
+fn same_file(a: &Path, b: &Path) -> bool {
+    match (a.canonicalize(), b.canonicalize()) {
+        (Ok(x), Ok(y)) => x == y,
+        _ => false,
+    }
+}
+
+fn default_output(scene: &Path) -> PathBuf {
+    let stem = scene
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "render".into());
+    PathBuf::from("out").join(format!("{stem}.png"))
+}
+
+/// Header attributes that record how an image was made.
+pub fn metadata(settings: &RenderSettings, scene: &Path, r: &Rendered) -> Vec<(String, String)> {
+    vec![
+        ("glint:scene".into(), scene.display().to_string()),
+        ("glint:backend".into(), settings.backend.to_string()),
+        ("glint:shading".into(), settings.shading.to_string()),
+        ("glint:spp".into(), settings.spp.to_string()),
+        ("glint:seed".into(), settings.seed.to_string()),
+        ("glint:shadows".into(), settings.shadows.to_string()),
+        (
+            "glint:render_ms".into(),
+            format!("{:.3}", r.stats.render.as_secs_f64() * 1e3),
+        ),
+    ]
+}
+
+fn summary(label: &str, r: &Rendered, out: &Path) -> String {
+    let s = &r.stats;
+    format!(
+        "glint: {label}: {} triangles, build {:.1} ms, render {:.1} ms, {:.2} Mrays/s -> {}",
+        s.triangles,
+        s.build.as_secs_f64() * 1e3,
+        s.render.as_secs_f64() * 1e3,
+        s.rays_per_second() / 1e6,
+        out.display()
+    )
+}
+
+fn stats_json(settings: &RenderSettings, r: &Rendered, total_ms: f64) -> String {
+    let s = &r.stats;
+    serde_json::json!({
+        "triangles": s.triangles,
+        "width": settings.width,
+        "height": settings.height,
+        "spp": settings.spp,
+        "backend": settings.backend.name(),
+        "shading": settings.shading.name(),
+        "prepare_ms": s.prepare.as_secs_f64() * 1e3,
+        "build_ms": s.build.as_secs_f64() * 1e3,
+        "render_ms": s.render.as_secs_f64() * 1e3,
+        "total_ms": total_ms,
+        "primary_rays": s.primary_rays,
+        "shadow_rays": s.shadow_rays,
+        "mrays_per_s": s.rays_per_second() / 1e6,
+        "accel_bytes": s.accel_bytes,
+        "geometry_bytes": s.geometry_bytes,
+        "peak_rss_mb": peak_rss_mb(),
+    })
+    .to_string()
+}
+
+/// `glint render SCENE ...`
+pub fn run(args: &RenderArgs) -> Result<()> {
+    let start = Instant::now();
+    set_threads(args.threads)?;
+    let aovs = match &args.aov {
+        Some(list) => AovSet::parse(list).map_err(Error::Invalid)?,
+        None => AovSet::default(),
+    };
+    let reporter = Reporter::for_stderr(args.quiet);
+    let options = LoadOptions {
+        gltf: scene::gltf::GltfOptions {
+            allow_outside_files: args.allow_outside_files,
+        },
+    };
+    let output = args
+        .output
+        .clone()
+        .unwrap_or_else(|| default_output(&args.scene));
+    image_io::Format::of(&output)?;
+    if same_file(&args.scene, &output) {
+        return Err(Error::Invalid(format!(
+            "{}: the output would overwrite the input scene",
+            output.display()
+        )));
+    }
+    let loaded = scene::load(&args.scene, options)?;
+    for w in &loaded.warnings {
+        reporter.say(&format!("glint: warning: {w}"));
+    }
+    let settings = settings_from(&loaded.scene, args, aovs)?;
+    let rendered = render_region(&loaded.scene, &settings, None, &reporter)?;
+    let write = WriteOptions {
+        srgb: args.srgb,
+        aovs,
+        metadata: metadata(&settings, &args.scene, &rendered),
+    };
+    image_io::write(&output, &rendered.image, &write)?;
+    let total_ms = start.elapsed().as_secs_f64() * 1e3;
+    if !args.quiet {
+        eprintln!(
+            "{}",
+            summary(&args.scene.display().to_string(), &rendered, &output)
+        );
+    }
+    if args.stats {
+        println!("{}", stats_json(&settings, &rendered, total_ms));
+    }
+    Ok(())
+}
+
+/// `glint` with no command: the embedded default scene in the three
+/// shading models, side by side, into out/default.png.
+pub fn run_default() -> Result<()> {
+    let reporter = Reporter::for_stderr(false);
+    let name = Path::new("<embedded>/shading-models.toml");
+    let loaded = scene::toml::parse(DEFAULT_SCENE, name, LoadOptions::default())?;
+    let mut panels = Vec::new();
+    for model in ShadingModel::ALL {
+        let settings = RenderSettings {
+            shading: model,
+            ..loaded.scene.settings.clone()
+        };
+        let r = render_region(&loaded.scene, &settings, None, &reporter)?;
+        let out = PathBuf::from("out").join(format!("default-{model}.png"));
+        image_io::write(&out, &r.image, &WriteOptions::default())?;
+        eprintln!("{}", summary(&format!("default scene, {model}"), &r, &out));
+        panels.push(r.image);
+    }
+    let strip = side_by_side(&panels);
+    let out = PathBuf::from("out/default.png");
+    image_io::write(&out, &strip, &WriteOptions::default())?;
+    println!(
+        "wrote {} (flat | gouraud | phong, {}×{} each)",
+        out.display(),
+        panels[0].width,
+        panels[0].height
+    );
+    Ok(())
+}
+
+/// Places whole images of equal height next to each other.
+pub fn side_by_side(images: &[Image]) -> Image {
+    let h = images[0].height;
+    let w: u32 = images.iter().map(|i| i.width).sum();
+    let mut out = Image::new(w, h, glint::film::Region::full(w, h), glint::Vec3::ZERO, false);
+    let mut x0 = 0;
+    for img in images {
+        for y in 0..h {
+            for x in 0..img.width {
+                let i = out.index(x0 + x, y);
+                out.rgb[i] = img.pixel(x, y);
+            }
+        }
+        x0 += img.width;
+    }
+    out
+}

@@ -1,0 +1,168 @@
+//! The film: a rendered region of an image in linear float RGB, with the
+//! triangle id of every pixel and, on request, the depth, normal and albedo
+//! AOVs.
+
+use glam::Vec3;
+
+/// Triangle id of a pixel that shows the background.
+pub const NO_TRIANGLE: u32 = u32::MAX;
+
+/// A rectangle of pixels `[x0, x1) × [y0, y1)` of a `width` × `height` image.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct Region {
+    /// First column.
+    pub x0: u32,
+    /// One past the last column.
+    pub x1: u32,
+    /// First row (from the top).
+    pub y0: u32,
+    /// One past the last row.
+    pub y1: u32,
+}
+
+impl Region {
+    /// The whole `width` × `height` image.
+    pub fn full(width: u32, height: u32) -> Self {
+        Region {
+            x0: 0,
+            x1: width,
+            y0: 0,
+            y1: height,
+        }
+    }
+    /// Columns in the region.
+    pub fn width(&self) -> u32 {
+        self.x1 - self.x0
+    }
+    /// Rows in the region.
+    pub fn height(&self) -> u32 {
+        self.y1 - self.y0
+    }
+    /// Pixels in the region.
+    pub fn pixel_count(&self) -> usize {
+        self.width() as usize * self.height() as usize
+    }
+    /// True when the region is non-empty and inside a `width` × `height` image.
+    pub fn fits(&self, width: u32, height: u32) -> bool {
+        self.x0 < self.x1 && self.y0 < self.y1 && self.x1 <= width && self.y1 <= height
+    }
+}
+
+/// Per-pixel extra outputs (arbitrary output variables).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Aovs {
+    /// Eye-space depth (-z_eye) of sample 0; +∞ on the background.
+    pub depth: Vec<f32>,
+    /// Mean unit shading normal of the samples that hit (world space).
+    pub normal: Vec<Vec3>,
+    /// Mean diffuse reflectivity Kd of the samples (0 on the background).
+    pub albedo: Vec<Vec3>,
+}
+
+/// A rendered region.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Image {
+    /// Width of the whole image (the EXR display window).
+    pub width: u32,
+    /// Height of the whole image.
+    pub height: u32,
+    /// The pixels held here (the EXR data window).
+    pub region: Region,
+    /// Linear RGB, unclamped, row-major over the region.
+    pub rgb: Vec<Vec3>,
+    /// Triangle seen by sample 0 of each pixel ([`NO_TRIANGLE`] for none).
+    pub triangle: Vec<u32>,
+    /// Depth, normal and albedo, when asked for.
+    pub aovs: Option<Aovs>,
+}
+
+impl Image {
+    /// A region filled with `background` and no triangles.
+    pub fn new(width: u32, height: u32, region: Region, background: Vec3, aovs: bool) -> Self {
+        let n = region.pixel_count();
+        Image {
+            width,
+            height,
+            region,
+            rgb: vec![background; n],
+            triangle: vec![NO_TRIANGLE; n],
+            aovs: aovs.then(|| Aovs {
+                depth: vec![f32::INFINITY; n],
+                normal: vec![Vec3::ZERO; n],
+                albedo: vec![Vec3::ZERO; n],
+            }),
+        }
+    }
+
+    /// Index into the region's arrays of whole-image pixel (x, y).
+    #[inline]
+    pub fn index(&self, x: u32, y: u32) -> usize {
+        (y - self.region.y0) as usize * self.region.width() as usize + (x - self.region.x0) as usize
+    }
+
+    /// The colour of whole-image pixel (x, y), which must lie in the region.
+    pub fn pixel(&self, x: u32, y: u32) -> Vec3 {
+        self.rgb[self.index(x, y)]
+    }
+
+    /// The contract's 8-bit encoding of one linear value:
+    /// floor(clamp(v, 0, 1)·255 + 0.5), optionally sRGB-encoded first.
+    #[inline]
+    pub fn encode(v: f32, srgb: bool) -> u8 {
+        let v = v.clamp(0.0, 1.0); // NaN stays NaN and becomes 0 below
+        let v = if srgb { linear_to_srgb(v) } else { v };
+        (v * 255.0 + 0.5).floor() as u8
+    }
+
+    /// The region as 8-bit RGB by [`Image::encode`].
+    pub fn to_rgb8(&self, srgb: bool) -> Vec<u8> {
+        self.rgb
+            .iter()
+            .flat_map(|c| [c.x, c.y, c.z])
+            .map(|v| Self::encode(v, srgb))
+            .collect()
+    }
+}
+
+/// The sRGB transfer curve (IEC 61966-2-1).
+pub fn linear_to_srgb(v: f32) -> f32 {
+    if v <= 0.003_130_8 {
+        12.92 * v
+    } else {
+        1.055 * v.powf(1.0 / 2.4) - 0.055
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn encoding_rounds_half_up_and_clamps() {
+        assert_eq!(Image::encode(0.0, false), 0);
+        assert_eq!(Image::encode(1.0, false), 255);
+        assert_eq!(Image::encode(2.0, false), 255);
+        assert_eq!(Image::encode(-1.0, false), 0);
+        assert_eq!(Image::encode(f32::NAN, false), 0);
+        // 0.5·255 + 0.5 = 128.0 exactly.
+        assert_eq!(Image::encode(0.5, false), 128);
+        // 0.3·255 = 76.5 (in f32 a hair above): 77.
+        assert_eq!(Image::encode(0.3, false), 77);
+        assert_eq!(Image::encode(0.5, true), 188);
+    }
+
+    #[test]
+    fn region_index_is_row_major() {
+        let r = Region {
+            x0: 2,
+            x1: 5,
+            y0: 1,
+            y1: 3,
+        };
+        let img = Image::new(10, 10, r, Vec3::ZERO, false);
+        assert_eq!(img.index(2, 1), 0);
+        assert_eq!(img.index(4, 1), 2);
+        assert_eq!(img.index(2, 2), 3);
+        assert_eq!(img.rgb.len(), 6);
+    }
+}

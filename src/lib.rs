@@ -1,0 +1,80 @@
+//! # glint
+//!
+//! A CPU ray tracer, and a reference rasterizer with OpenGL semantics, that
+//! reproduce the classic illumination lecture exactly: the Phong
+//! illumination model (ambient + diffuse + specular per RGB channel), point,
+//! directional and area lights, and flat, Gouraud and Phong shading.
+//!
+//! ## The pipeline
+//! Data moves one way:
+//!
+//! 1. a scene file ([`scene::toml`]) or glTF model ([`scene::gltf`]) becomes
+//!    plain [`Scene`] data (or a program builds one);
+//! 2. [`geometry::Geometry`] flattens it to world space (normal matrix,
+//!    derived normals, face normals);
+//! 3. a backend finds what each sample sees, a [`shading::Hit`]: the ray
+//!    tracer ([`raytrace`], an obvhs BVH) or the rasterizer ([`raster`]);
+//! 4. the one shading core, [`shading::Shader`], turns the hit into a
+//!    colour by the chosen [`ShadingModel`];
+//! 5. the [`film::Image`] is written as PNG or EXR by [`image_io`].
+//!
+//! ## Conventions
+//! Right-handed world space, +Y up, the camera looks down its own -Z;
+//! triangles are counter-clockwise from their front. Pixel (i, j) is column
+//! i from the left, row j from the top, sampled at its centre (i + 0.5,
+//! j + 0.5) at 1 sample per pixel. Lights are given in world space. PNG
+//! bytes are `floor(clamp(I, 0, 1)·255 + 0.5)` with no gamma curve unless
+//! sRGB is asked for; EXR holds the linear values unclamped. The exact
+//! arithmetic is the shading contract's (see the README).
+//!
+//! ## Example
+//! ```
+//! use glint::prelude::*;
+//!
+//! let mut scene = Scene::default();
+//! let m = scene.add_material(
+//!     Material::lecture(Vec3::new(1.0, 0.3, 0.0)).with_specular(Vec3::ONE, 50.0),
+//! );
+//! scene.meshes.push(Mesh::new("sphere", glint::primitives::icosphere(1.0, 3), m));
+//! scene.lights.push(Light::point(Vec3::new(2.0, 3.0, 4.0), Vec3::splat(0.8)));
+//! scene.ambient = Vec3::splat(0.2);
+//!
+//! let settings = RenderSettings {
+//!     width: 80,
+//!     height: 60,
+//!     shading: ShadingModel::Gouraud,
+//!     ..RenderSettings::default()
+//! };
+//! let out = glint::render(&scene, &settings)?;
+//! assert_eq!(out.image.rgb.len(), 80 * 60);
+//! # Ok::<(), glint::Error>(())
+//! ```
+
+pub mod camera;
+pub mod error;
+pub mod film;
+pub mod geometry;
+pub mod image_io;
+pub mod primitives;
+pub mod progress;
+pub mod raster;
+pub mod raytrace;
+pub mod render;
+pub mod sampling;
+pub mod scene;
+pub mod shading;
+
+pub use error::{Error, Result};
+pub use glam::{Mat4, Vec3};
+pub use render::{Backend, RenderSettings, Rendered, render, render_region};
+pub use shading::ShadingModel;
+
+/// The types most programs need.
+pub mod prelude {
+    pub use crate::camera::Camera;
+    pub use crate::film::{Image, Region};
+    pub use crate::render::{Backend, RenderSettings, Rendered, render};
+    pub use crate::scene::{Light, Material, Mesh, MeshData, Scene};
+    pub use crate::shading::ShadingModel;
+    pub use glam::{Mat4, Vec3};
+}

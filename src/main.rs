@@ -1,0 +1,94 @@
+//! The `glint` command line. Doc comments here are the `--help` text.
+
+mod cli;
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Args, Parser, Subcommand};
+
+/// glint: a CPU ray tracer and reference rasterizer for the Phong
+/// illumination lecture. With no command, renders the embedded default
+/// scene (a low-poly sphere, flat / Gouraud / Phong side by side) into out/.
+#[derive(Parser, Debug)]
+#[command(name = "glint", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Render a scene (.toml) or a glTF model (.glb / .gltf) to PNG or EXR.
+    Render(RenderArgs),
+}
+
+/// Options of `glint render`; command-line values override the scene's
+/// `[render]` table.
+#[derive(Args, Debug, Clone, Default)]
+pub struct RenderArgs {
+    /// The scene file (.toml) or glTF model (.glb, .gltf).
+    pub scene: PathBuf,
+    /// Output image; the extension picks the format (.png or .exr).
+    /// Default: out/<scene name>.png.
+    #[arg(short, long)]
+    pub output: Option<PathBuf>,
+    /// Which renderer: raytrace (default) or raster.
+    #[arg(long, value_parser = ["raytrace", "raster"])]
+    pub backend: Option<String>,
+    /// Shading model: flat, gouraud or phong.
+    #[arg(long, value_parser = ["flat", "gouraud", "phong"])]
+    pub shading: Option<String>,
+    /// Image width in pixels.
+    #[arg(long)]
+    pub width: Option<u32>,
+    /// Image height in pixels.
+    #[arg(long)]
+    pub height: Option<u32>,
+    /// Ray tracer samples per pixel (1 = the pixel centre).
+    #[arg(long)]
+    pub spp: Option<u32>,
+    /// Seed of every random number (area-light and pixel samples).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Cast shadow rays (ray tracer).
+    #[arg(long, overrides_with = "no_shadows")]
+    pub shadows: bool,
+    /// Do not cast shadow rays, whatever the scene says.
+    #[arg(long)]
+    pub no_shadows: bool,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// No progress, no summary; errors only.
+    #[arg(short, long)]
+    pub quiet: bool,
+    /// Encode PNG with the sRGB curve (default: the contract's plain bytes).
+    #[arg(long)]
+    pub srgb: bool,
+    /// EXR AOV channels, comma-separated: depth (Z), normal (N.X/N.Y/N.Z),
+    /// albedo (Albedo.R/G/B), triangle (TriangleID).
+    #[arg(long, value_name = "LIST")]
+    pub aov: Option<String>,
+    /// Print one JSON object of figures as the last line on stdout.
+    #[arg(long)]
+    pub stats: bool,
+    /// Let glTF buffers be read from outside the model's folder.
+    #[arg(long)]
+    pub allow_outside_files: bool,
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        None => cli::render::run_default(),
+        Some(Command::Render(args)) => cli::render::run(&args),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("glint: error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}

@@ -1,0 +1,253 @@
+//! The ray-tracing backend: one primary ray per sample through an obvhs
+//! BVH, the closest hit shaded by the shared [`Shader`], shadow rays
+//! (any-hit) toward every light when asked.
+//!
+//! Samples: at 1 spp the pixel centre, exactly where a GL rasterizer
+//! samples; at `spp > 1` stratified points jittered inside the pixel and
+//! averaged with equal weights (a box filter). Every random number is a
+//! hash of (seed, pixel, sample), so the image is the same whatever the
+//! thread count and a region is computed exactly as in the whole image.
+//!
+//! Work is split into bands of [`TILE`] rows, which rayon shares out;
+//! inside a band, pixels are traced in [`TILE`]×[`TILE`] tiles so that
+//! neighbouring rays follow each other through the tree.
+
+pub mod bvh;
+
+use std::cell::Cell;
+use std::time::Instant;
+
+use glam::Vec3;
+use rayon::prelude::*;
+
+pub use bvh::{BuildQuality, Bvh, PreTri, RayHitInfo};
+
+use crate::camera::RayGen;
+use crate::error::Result;
+use crate::film::{Aovs, Image, NO_TRIANGLE, Region};
+use crate::geometry::Geometry;
+use crate::progress::Progress;
+use crate::render::{RenderSettings, RenderStats, Rendered};
+use crate::sampling;
+use crate::scene::Scene;
+use crate::shading::{AreaSampling, Hit, Lighting, NoShadows, Occluder, SampleKey, Shader};
+
+/// Side of the square tiles pixels are traced in.
+pub const TILE: u32 = 16;
+
+/// Dimension of the hash stream for the in-pixel jitter.
+const DIM_PIXEL: u64 = 0;
+
+/// Shadow queries answered by the BVH, counting the rays cast.
+struct BvhShadows<'a> {
+    bvh: &'a Bvh,
+    rays: Cell<u64>,
+}
+
+impl Occluder for BvhShadows<'_> {
+    #[inline]
+    fn occluded(&self, p: Vec3, ng: Vec3, dir: Vec3, max_t: f32) -> bool {
+        self.rays.set(self.rays.get() + 1);
+        // Leave the surface on the light's side, by an offset that grows
+        // with the magnitude of the coordinates.
+        let scale = 1.0 + p.abs().max_element();
+        let eps = 1e-4 * scale;
+        let side = if ng.dot(dir) >= 0.0 { 1.0 } else { -1.0 };
+        let o = p + ng * (eps * side);
+        let tmax = if max_t.is_finite() {
+            max_t - 2.0 * eps
+        } else {
+            f32::MAX
+        };
+        tmax > 0.0 && self.bvh.any_hit(o, dir, 0.0, tmax)
+    }
+}
+
+/// The film position of sample `s` of pixel (x, y) at `spp` samples.
+#[inline]
+pub fn sample_position(x: u32, y: u32, s: u32, spp: u32, seed: u64, width: u32) -> (f32, f32) {
+    if spp == 1 {
+        return (x as f32 + 0.5, y as f32 + 0.5);
+    }
+    let pixel = y as u64 * width as u64 + x as u64;
+    let (u, v) = sampling::stratified(sampling::strata(spp), s, seed, pixel, DIM_PIXEL);
+    (x as f32 + u, y as f32 + v)
+}
+
+/// Renders `region` of `scene` by ray tracing.
+pub fn render(
+    scene: &Scene,
+    geometry: &Geometry,
+    settings: &RenderSettings,
+    region: Region,
+    progress: &dyn Progress,
+) -> Result<Rendered> {
+    let bvh = Bvh::build(geometry, BuildQuality::default());
+    let build = bvh.build_time;
+    let start = Instant::now();
+    let lighting = Lighting {
+        lights: &scene.lights,
+        ambient: scene.ambient,
+        eye: scene.camera.position,
+        sampling: AreaSampling::Stratified {
+            seed: settings.seed,
+        },
+    };
+    let shader = Shader::new(
+        geometry,
+        &scene.materials,
+        lighting,
+        settings.shading,
+        settings.shadows,
+    );
+    let rays = scene.camera.rays(settings.width, settings.height);
+    let mut image = Image::new(
+        settings.width,
+        settings.height,
+        region,
+        settings.background,
+        settings.aovs,
+    );
+    progress.begin("ray tracing", region.height() as u64);
+    let band = Band {
+        bvh: &bvh,
+        shader: &shader,
+        rays: &rays,
+        settings,
+        region,
+    };
+    let bands = region.height().div_ceil(TILE);
+    let outs: Vec<BandOut> = (0..bands)
+        .into_par_iter()
+        .map(|b| {
+            let out = band.run(b);
+            progress.advance(out.rows as u64);
+            out
+        })
+        .collect();
+    let mut shadow_rays = 0;
+    let per_band = TILE as usize * region.width() as usize;
+    for (b, out) in outs.into_iter().enumerate() {
+        let at = b * per_band;
+        let n = out.rgb.len();
+        image.rgb[at..at + n].copy_from_slice(&out.rgb);
+        image.triangle[at..at + n].copy_from_slice(&out.tri);
+        if let (Some(dst), Some(src)) = (image.aovs.as_mut(), out.aovs) {
+            dst.depth[at..at + n].copy_from_slice(&src.depth);
+            dst.normal[at..at + n].copy_from_slice(&src.normal);
+            dst.albedo[at..at + n].copy_from_slice(&src.albedo);
+        }
+        shadow_rays += out.shadow_rays;
+    }
+    progress.end();
+    let render = start.elapsed();
+    let primary = region.pixel_count() as u64 * settings.spp as u64;
+    Ok(Rendered {
+        image,
+        stats: RenderStats {
+            triangles: geometry.triangle_count(),
+            build,
+            render,
+            primary_rays: primary,
+            shadow_rays,
+            accel_bytes: bvh.heap_bytes(),
+            ..RenderStats::default()
+        },
+    })
+}
+
+/// One band's pixels.
+struct BandOut {
+    rows: u32,
+    rgb: Vec<Vec3>,
+    tri: Vec<u32>,
+    aovs: Option<Aovs>,
+    shadow_rays: u64,
+}
+
+/// What every band needs.
+struct Band<'a> {
+    bvh: &'a Bvh,
+    shader: &'a Shader<'a>,
+    rays: &'a RayGen,
+    settings: &'a RenderSettings,
+    region: Region,
+}
+
+impl Band<'_> {
+    /// Traces band `b` (rows `y0 + b·TILE ..`) tile by tile.
+    fn run(&self, b: u32) -> BandOut {
+        let r = self.region;
+        let y0 = r.y0 + b * TILE;
+        let y1 = (y0 + TILE).min(r.y1);
+        let rw = r.width() as usize;
+        let n = (y1 - y0) as usize * rw;
+        let s = self.settings;
+        let mut out = BandOut {
+            rows: y1 - y0,
+            rgb: vec![s.background; n],
+            tri: vec![NO_TRIANGLE; n],
+            aovs: s.aovs.then(|| Aovs {
+                depth: vec![f32::INFINITY; n],
+                normal: vec![Vec3::ZERO; n],
+                albedo: vec![Vec3::ZERO; n],
+            }),
+            shadow_rays: 0,
+        };
+        let shadows = BvhShadows {
+            bvh: self.bvh,
+            rays: Cell::new(0),
+        };
+        let inv_spp = 1.0 / s.spp as f32;
+        for tx in (r.x0..r.x1).step_by(TILE as usize) {
+            for y in y0..y1 {
+                for x in tx..(tx + TILE).min(r.x1) {
+                    let i = (y - y0) as usize * rw + (x - r.x0) as usize;
+                    let pixel = y as u64 * s.width as u64 + x as u64;
+                    let mut sum = Vec3::ZERO;
+                    let mut nsum = Vec3::ZERO;
+                    let mut asum = Vec3::ZERO;
+                    for k in 0..s.spp {
+                        let (sx, sy) = sample_position(x, y, k, s.spp, s.seed, s.width);
+                        let d = self.rays.direction(sx, sy);
+                        let found = self
+                            .bvh
+                            .closest(self.rays.origin, d, self.rays.near, self.rays.far);
+                        let Some(h) = found else {
+                            sum += s.background;
+                            continue;
+                        };
+                        let key = SampleKey::pixel(pixel, k, s.spp);
+                        let hit = Hit {
+                            tri: h.tri,
+                            b1: h.b1,
+                            b2: h.b2,
+                        };
+                        sum += if s.shadows {
+                            self.shader.shade(hit, key, &shadows)
+                        } else {
+                            self.shader.shade(hit, key, &NoShadows)
+                        };
+                        if k == 0 {
+                            out.tri[i] = h.tri;
+                        }
+                        if let Some(a) = out.aovs.as_mut() {
+                            if k == 0 {
+                                a.depth[i] = h.t;
+                            }
+                            nsum += self.shader.surface_at(hit).1;
+                            asum += self.shader.material(h.tri).kd;
+                        }
+                    }
+                    out.rgb[i] = if s.spp == 1 { sum } else { sum * inv_spp };
+                    if let Some(a) = out.aovs.as_mut() {
+                        a.normal[i] = nsum.normalize_or_zero();
+                        a.albedo[i] = asum * inv_spp;
+                    }
+                }
+            }
+        }
+        out.shadow_rays = shadows.rays.get();
+        out
+    }
+}
