@@ -163,6 +163,9 @@ pub struct Rendered {
     pub image: Image,
     /// How long it took and how much it traced.
     pub stats: RenderStats,
+    /// Settings the backend could not honour (e.g. shadows in the
+    /// rasterizer), for the caller to show.
+    pub warnings: Vec<String>,
 }
 
 /// Renders the whole image of `scene` with `settings`.

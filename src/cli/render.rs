@@ -172,6 +172,9 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     }
     let settings = settings_from(&loaded.scene, args, aovs)?;
     let rendered = render_region(&loaded.scene, &settings, None, &reporter)?;
+    for w in &rendered.warnings {
+        reporter.say(&format!("glint: warning: {w}"));
+    }
     let write = WriteOptions {
         srgb: args.srgb,
         aovs,

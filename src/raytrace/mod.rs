@@ -153,6 +153,7 @@ pub fn render(
             accel_bytes: bvh.heap_bytes(),
             ..RenderStats::default()
         },
+        warnings: Vec::new(),
     })
 }
 
