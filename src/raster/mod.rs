@@ -1,19 +1,202 @@
-//! The reference rasterizer backend (GL semantics). Lands separately.
+//! The reference rasterizer backend: the GL pipeline on the CPU.
+//!
+//! 1. **Vertex stage** ([`setup::Vertices`]): clip = P·V·p with the
+//!    camera's `gluPerspective` / `gluLookAt` matrices (the geometry is
+//!    already in world space, so the model matrix and the normal matrix
+//!    were applied by [`Geometry`]). Gouraud's per-vertex and flat's
+//!    per-face colours are the shared [`Shader`]'s caches, computed here
+//!    with area lights as the contract's n×n grid ([`AreaSampling::Grid`]).
+//! 2. **Clipping** ([`clip`]) in homogeneous clip space against the near,
+//!    far and four side planes (Sutherland–Hodgman); clipped vertices carry
+//!    their barycentrics with respect to the original triangle.
+//! 3. **Set-up** ([`setup`]): viewport mapping (pixel centres at +0.5, row
+//!    0 at the top), vertices snapped to 1/256 pixel, exact integer edge
+//!    functions with the top-left fill rule, the window-z plane. No
+//!    back-face culling.
+//! 4. **Rasterization** ([`coverage`]): every covered pixel centre is
+//!    depth-tested (LESS on a float buffer, window z linear in screen space;
+//!    the first triangle drawn wins a tie) into a visibility buffer.
+//! 5. **Shading**: one pass over the visibility buffer turns each pixel's
+//!    (triangle, perspective-correct barycentrics) into a
+//!    [`crate::shading::Hit`] and calls [`Shader::shade`], the very code the
+//!    ray tracer calls.
+//!
+//! [`render`] is the fast path ([`tiled`]): triangles set up in chunks in
+//! parallel and binned to tiles, tiles rasterized in parallel with
+//! incremental edge functions, shading deferred per tile. [`reference`] is
+//! the plain path, one triangle after another over one buffer: the oracle
+//! the fast path is tested against. Both give the same bits whatever the
+//! thread count.
+//!
+//! The rasterizer has no shadow rays (`shadows = true` is ignored with a
+//! warning) and takes one sample per pixel, the centre (`spp > 1` is
+//! ignored with a warning).
 
-use crate::error::{Error, Result};
-use crate::film::Region;
+pub mod clip;
+pub mod coverage;
+mod reference;
+pub mod setup;
+pub mod tiled;
+
+use glam::Vec3;
+
+use crate::camera::Camera;
+use crate::error::Result;
+use crate::film::{Image, Region};
 use crate::geometry::Geometry;
 use crate::progress::Progress;
 use crate::render::{RenderSettings, Rendered};
 use crate::scene::Scene;
+use crate::shading::{AreaSampling, Hit, Lighting, NoShadows, SampleKey, Shader};
+use setup::{Vertices, Viewport, Weights};
 
-/// Renders `region` of `scene` the way a GL pipeline does.
+/// Which of the two rasterizers runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Rasterizer {
+    /// Binned tiles in parallel ([`render`]).
+    #[default]
+    Tiled,
+    /// The plain oracle ([`reference`]).
+    Reference,
+}
+
+/// Renders `region` of `scene` the way a GL pipeline does (the fast path).
 pub fn render(
-    _scene: &Scene,
-    _geometry: &Geometry,
-    _settings: &RenderSettings,
-    _region: Region,
-    _progress: &dyn Progress,
+    scene: &Scene,
+    geometry: &Geometry,
+    settings: &RenderSettings,
+    region: Region,
+    progress: &dyn Progress,
 ) -> Result<Rendered> {
-    Err(Error::Invalid("the raster backend is not implemented yet".into()))
+    tiled::render(scene, geometry, settings, region, progress)
+}
+
+/// The same image by the plain path: one triangle after another, every
+/// pixel tested on its own, one thread. Slow; the tests' oracle.
+pub fn reference(
+    scene: &Scene,
+    geometry: &Geometry,
+    settings: &RenderSettings,
+    region: Region,
+) -> Result<Rendered> {
+    reference::render(scene, geometry, settings, region)
+}
+
+/// How many times each pixel of a `width` × `height` image is covered by
+/// the triangles of `geometry` seen from `camera`, without depth test: a
+/// hook for testing the fill rule (a closed surface of triangles sharing
+/// edges covers each pixel of its silhouette exactly once per layer).
+pub fn coverage_counts(
+    geometry: &Geometry,
+    camera: &Camera,
+    width: u32,
+    height: u32,
+    rasterizer: Rasterizer,
+) -> Vec<u32> {
+    let region = Region::full(width, height);
+    let verts = Vertices::transform(geometry, camera, width, height);
+    let vp = Viewport { width, height };
+    match rasterizer {
+        Rasterizer::Reference => reference::coverage(geometry, &verts, vp, region),
+        Rasterizer::Tiled => tiled::coverage(geometry, &verts, vp, region),
+    }
+}
+
+/// The lights as the rasterizer sees them: area lights as n×n grids.
+fn lighting(scene: &Scene) -> Lighting<'_> {
+    Lighting {
+        lights: &scene.lights,
+        ambient: scene.ambient,
+        eye: scene.camera.position,
+        sampling: AreaSampling::Grid,
+    }
+}
+
+/// The settings the rasterizer cannot honour, as user-facing warnings.
+pub fn warnings(settings: &RenderSettings) -> Vec<String> {
+    let mut w = Vec::new();
+    if settings.shadows {
+        w.push("the raster backend has no shadow rays; shadows ignored".to_string());
+    }
+    if settings.spp > 1 {
+        w.push(format!(
+            "the raster backend takes one sample per pixel (its centre); spp = {} ignored",
+            settings.spp
+        ));
+    }
+    w
+}
+
+/// Mutable views of a band of an image's rows.
+struct Film<'a> {
+    rgb: &'a mut [Vec3],
+    tri: &'a mut [u32],
+    aovs: Option<FilmAovs<'a>>,
+}
+
+struct FilmAovs<'a> {
+    depth: &'a mut [f32],
+    normal: &'a mut [Vec3],
+    albedo: &'a mut [Vec3],
+}
+
+impl Film<'_> {
+    /// Splits `image` into bands of `rows` rows each (the last may be shorter).
+    fn bands(image: &mut Image, rows: u32) -> Vec<Film<'_>> {
+        let n = rows as usize * image.region.width() as usize;
+        let rgb = image.rgb.chunks_mut(n);
+        let tri = image.triangle.chunks_mut(n);
+        let mut aovs: Vec<Option<FilmAovs>> = match image.aovs.as_mut() {
+            Some(a) => a
+                .depth
+                .chunks_mut(n)
+                .zip(a.normal.chunks_mut(n))
+                .zip(a.albedo.chunks_mut(n))
+                .map(|((depth, normal), albedo)| {
+                    Some(FilmAovs {
+                        depth,
+                        normal,
+                        albedo,
+                    })
+                })
+                .collect(),
+            None => Vec::new(),
+        };
+        aovs.resize_with(rgb.len(), || None);
+        rgb.zip(tri)
+            .zip(aovs)
+            .map(|((rgb, tri), aovs)| Film { rgb, tri, aovs })
+            .collect()
+    }
+
+    /// Shades the fragment of triangle `tri` with weights `w` at band
+    /// index `k`, whole-image pixel number `pixel`. Returns nothing: the
+    /// colour, triangle id and AOVs are written in place.
+    #[inline]
+    fn shade(&mut self, shader: &Shader, k: usize, pixel: u64, tri: u32, w: Weights) {
+        let hit = Hit {
+            tri,
+            b1: w.b1,
+            b2: w.b2,
+        };
+        self.rgb[k] = shader.shade(hit, SampleKey::pixel(pixel, 0, 1), &NoShadows);
+        self.tri[k] = tri;
+        if let Some(a) = self.aovs.as_mut() {
+            a.depth[k] = w.depth;
+            // As the ray tracer does at 1 spp: the mean of one unit normal.
+            a.normal[k] = shader.surface_at(hit).1.normalize_or_zero();
+            a.albedo[k] = shader.material(tri).kd;
+        }
+    }
+}
+
+/// The shader both rasterizers use: the shared caches, area lights as grids.
+fn shader<'a>(scene: &'a Scene, geometry: &'a Geometry, settings: &RenderSettings) -> Shader<'a> {
+    Shader::new(
+        geometry,
+        &scene.materials,
+        lighting(scene),
+        settings.shading,
+        false,
+    )
 }

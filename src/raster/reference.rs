@@ -1,0 +1,107 @@
+//! The plain rasterizer: triangles one after another in order, every
+//! candidate pixel tested on its own, one depth buffer and one visibility
+//! buffer for the whole region, then one shading pass. No binning, no
+//! threads, no incremental arithmetic: the oracle for [`super::tiled`].
+
+use std::time::Instant;
+
+use super::coverage::for_each_plain;
+use super::setup::{Vertices, Viewport, Weights, setup_triangle};
+use super::{Film, shader, warnings};
+use crate::error::Result;
+use crate::film::{Image, Region};
+use crate::geometry::Geometry;
+use crate::render::{RenderSettings, RenderStats, Rendered};
+use crate::scene::Scene;
+
+/// What a pixel sees: the triangle and its weights.
+#[derive(Debug, Clone, Copy)]
+struct Vis {
+    tri: u32,
+    w: Weights,
+}
+
+pub(super) fn render(
+    scene: &Scene,
+    geometry: &Geometry,
+    settings: &RenderSettings,
+    region: Region,
+) -> Result<Rendered> {
+    let start = Instant::now();
+    let (width, height) = (settings.width, settings.height);
+    let vp = Viewport { width, height };
+    let verts = Vertices::transform(geometry, &scene.camera, width, height);
+    let shader = shader(scene, geometry, settings);
+    let build = start.elapsed();
+
+    let start = Instant::now();
+    let rw = region.width() as usize;
+    let index = |i: u32, j: u32| (j - region.y0) as usize * rw + (i - region.x0) as usize;
+    let mut depth = vec![f32::INFINITY; region.pixel_count()];
+    let mut vis: Vec<Option<Vis>> = vec![None; region.pixel_count()];
+    for t in 0..geometry.triangle_count() {
+        setup_triangle(t, geometry, &verts, vp, region, |prim, bounds, corners| {
+            for_each_plain(&prim, bounds, |i, j| {
+                let z = prim.depth_at(i, j);
+                let k = index(i, j);
+                if z < depth[k] {
+                    depth[k] = z;
+                    vis[k] = Some(Vis {
+                        tri: prim.tri,
+                        w: super::setup::weights(corners, i, j),
+                    });
+                }
+            });
+        });
+    }
+
+    let mut image = Image::new(width, height, region, settings.background, settings.aovs);
+    let mut film = Film::bands(&mut image, region.height())
+        .pop()
+        .expect("a non-empty region");
+    let mut fragments = 0u64;
+    for j in region.y0..region.y1 {
+        for i in region.x0..region.x1 {
+            let k = index(i, j);
+            if let Some(v) = vis[k] {
+                let pixel = j as u64 * width as u64 + i as u64;
+                film.shade(&shader, k, pixel, v.tri, v.w);
+                fragments += 1;
+            }
+        }
+    }
+    drop(film);
+    Ok(Rendered {
+        image,
+        stats: RenderStats {
+            triangles: geometry.triangle_count(),
+            build,
+            render: start.elapsed(),
+            primary_rays: fragments,
+            accel_bytes: verts.heap_bytes()
+                + depth.capacity() * 4
+                + vis.capacity() * std::mem::size_of::<Option<Vis>>(),
+            ..RenderStats::default()
+        },
+        warnings: warnings(settings),
+    })
+}
+
+/// Coverage count per pixel of `region`, every prim, no depth test.
+pub(super) fn coverage(
+    geometry: &Geometry,
+    verts: &Vertices,
+    vp: Viewport,
+    region: Region,
+) -> Vec<u32> {
+    let rw = region.width() as usize;
+    let mut counts = vec![0u32; region.pixel_count()];
+    for t in 0..geometry.triangle_count() {
+        setup_triangle(t, geometry, verts, vp, region, |prim, bounds, _| {
+            for_each_plain(&prim, bounds, |i, j| {
+                counts[(j - region.y0) as usize * rw + (i - region.x0) as usize] += 1;
+            });
+        });
+    }
+    counts
+}

@@ -1,0 +1,511 @@
+//! The vertex stage and triangle set-up: clip-space positions, the
+//! viewport mapping, snapping to fixed point, the fill rule's edge
+//! functions, the depth plane, and the perspective-correct interpolation
+//! weights.
+//!
+//! Coordinates: window x runs right and window y runs DOWN from the top of
+//! the image, in pixels, so pixel (i, j) covers [i, i+1) × [j, j+1) and is
+//! sampled at its centre (i + 0.5, j + 0.5). This is the camera's
+//! convention: NDC y = 1 - 2(j + 0.5)/H. Window z is NDC z mapped to
+//! [0, 1] (`glDepthRange(0, 1)`).
+//!
+//! Coverage is decided on vertices snapped to 1/256 pixel ([`SUBPIXEL`]
+//! bits) with exact integer edge functions and the top-left rule, so two
+//! triangles sharing an edge cover each pixel along it exactly once. The
+//! depth plane and the interpolation weights use the unsnapped window
+//! coordinates (snapping would move the weights by up to 1/512 pixel,
+//! more than the 1e-4 the ray tracer must be matched to).
+
+use glam::{DVec3, DVec4, Mat4, Vec4};
+use rayon::prelude::*;
+
+use super::clip::{self, NOT_FINITE};
+use crate::camera::Camera;
+use crate::film::Region;
+use crate::geometry::Geometry;
+
+/// Sub-pixel bits of the snapped vertex positions.
+pub const SUBPIXEL: u32 = 8;
+/// One pixel in fixed point.
+pub const ONE: i64 = 1 << SUBPIXEL;
+/// Half a pixel in fixed point: pixel centres sit at `i·ONE + HALF`.
+pub const HALF: i64 = ONE / 2;
+
+/// Prims (clipped triangles) a triangle can become: a 9-gon's fan.
+pub const MAX_PRIMS_PER_TRIANGLE: usize = clip::MAX_VERTICES - 2;
+
+/// The output of the vertex stage.
+#[derive(Debug, Clone, Default)]
+pub struct Vertices {
+    /// Clip-space position of every vertex: P·V·world position.
+    pub clip: Vec<Vec4>,
+    /// Which clip planes each vertex lies outside of ([`clip::outcode`]).
+    pub outcode: Vec<u8>,
+}
+
+impl Vertices {
+    /// Runs the vertex stage: geometry is already in world space, so the
+    /// model matrix is folded in and clip = P·V·p.
+    pub fn transform(geometry: &Geometry, camera: &Camera, width: u32, height: u32) -> Self {
+        let vp: Mat4 =
+            camera.projection_matrix(width as f32 / height as f32) * camera.view_matrix();
+        let clip: Vec<Vec4> = geometry
+            .positions
+            .par_iter()
+            .map(|p| vp * p.extend(1.0))
+            .collect();
+        let outcode = clip.par_iter().map(|&c| clip::outcode(c)).collect();
+        Vertices { clip, outcode }
+    }
+
+    /// Heap bytes.
+    pub fn heap_bytes(&self) -> usize {
+        self.clip.capacity() * 16 + self.outcode.capacity()
+    }
+}
+
+/// The viewport: the whole image's size.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Viewport {
+    /// Image width in pixels.
+    pub width: u32,
+    /// Image height in pixels.
+    pub height: u32,
+}
+
+impl Viewport {
+    /// Window coordinates (x right, y down, z in [0, 1]) of a clip-space
+    /// point with w > 0.
+    #[inline]
+    pub fn window(&self, p: DVec4) -> DVec3 {
+        let inv = 1.0 / p.w;
+        DVec3::new(
+            (p.x * inv + 1.0) * 0.5 * self.width as f64,
+            (1.0 - p.y * inv) * 0.5 * self.height as f64,
+            p.z * inv * 0.5 + 0.5,
+        )
+    }
+}
+
+/// A corner of a (clipped) triangle as interpolation needs it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Corner {
+    /// Unsnapped window position.
+    pub win: DVec3,
+    /// 1 / clip w (w is the eye depth).
+    pub inv_w: f64,
+    /// Barycentric coordinates with respect to the original triangle.
+    pub bary: DVec3,
+}
+
+/// The corners of an unclipped triangle `t`.
+#[inline]
+pub fn triangle_corners(
+    t: usize,
+    geometry: &Geometry,
+    verts: &Vertices,
+    vp: Viewport,
+) -> [Corner; 3] {
+    let idx = geometry.triangles[t];
+    let bary = [DVec3::X, DVec3::Y, DVec3::Z];
+    std::array::from_fn(|k| {
+        let p = verts.clip[idx[k] as usize].as_dvec4();
+        Corner {
+            win: vp.window(p),
+            inv_w: 1.0 / p.w,
+            bary: bary[k],
+        }
+    })
+}
+
+/// Pixels `[i0, i1) × [j0, j1)` (whole-image columns and rows).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Bounds {
+    /// First column.
+    pub i0: u32,
+    /// One past the last column.
+    pub i1: u32,
+    /// First row.
+    pub j0: u32,
+    /// One past the last row.
+    pub j1: u32,
+}
+
+/// A triangle ready to rasterize: snapped corners oriented so that the
+/// edge functions are positive inside, and the depth plane.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Prim {
+    /// Snapped window x of the corners (1/256 pixel).
+    pub x: [i32; 3],
+    /// Snapped window y of the corners (1/256 pixel, down).
+    pub y: [i32; 3],
+    /// Window z at snapped corner 0.
+    pub z0: f32,
+    /// dz per pixel along x.
+    pub dzdx: f32,
+    /// dz per pixel along y.
+    pub dzdy: f32,
+    /// The original triangle.
+    pub tri: u32,
+    /// Index of this prim's corners in its chunk's table of clipped
+    /// triangles, or [`NOT_CLIPPED`] (the corners are then the original
+    /// triangle's, [`triangle_corners`]).
+    pub clipped: u32,
+}
+
+/// [`Prim::clipped`] of a triangle drawn whole.
+pub const NOT_CLIPPED: u32 = u32::MAX;
+
+/// One edge function `e(P) = a·Px + b·Py + c` in fixed point, with the
+/// fill rule folded into `c`: a sample is covered when `e >= 0` for all
+/// three edges.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Edge {
+    /// Coefficient of Px.
+    pub a: i64,
+    /// Coefficient of Py.
+    pub b: i64,
+    /// Constant, fill-rule bias included.
+    pub c: i64,
+}
+
+/// True when the edge from `(xa, ya)` to `(xb, yb)` of a triangle with
+/// positive area is a top or a left edge. With y down and positive area
+/// (the interior lies where the edge function is positive), a top edge is
+/// horizontal and runs toward +x, and a left edge runs up (toward -y).
+#[inline]
+pub fn is_top_left(xa: i64, ya: i64, xb: i64, yb: i64) -> bool {
+    let (dx, dy) = (xb - xa, yb - ya);
+    dy < 0 || (dy == 0 && dx > 0)
+}
+
+impl Prim {
+    /// Snapped corner `k` in fixed point.
+    #[inline]
+    pub fn corner(&self, k: usize) -> (i64, i64) {
+        (self.x[k] as i64, self.y[k] as i64)
+    }
+
+    /// The three edge functions (edge k runs from corner k to corner k+1).
+    #[inline]
+    pub fn edges(&self) -> [Edge; 3] {
+        std::array::from_fn(|k| {
+            let (xa, ya) = self.corner(k);
+            let (xb, yb) = self.corner((k + 1) % 3);
+            // e(P) = (xb - xa)(Py - ya) - (yb - ya)(Px - xa)
+            let a = ya - yb;
+            let b = xb - xa;
+            let bias = if is_top_left(xa, ya, xb, yb) { 0 } else { -1 };
+            Edge {
+                a,
+                b,
+                c: -a * xa - b * ya + bias,
+            }
+        })
+    }
+
+    /// The plain coverage test of pixel (i, j): the sample lies strictly
+    /// inside every edge, or on an edge that is top or left. This is the
+    /// reference the incremental loops are checked against.
+    pub fn covers(&self, i: u32, j: u32) -> bool {
+        let (px, py) = (i as i64 * ONE + HALF, j as i64 * ONE + HALF);
+        (0..3).all(|k| {
+            let (xa, ya) = self.corner(k);
+            let (xb, yb) = self.corner((k + 1) % 3);
+            let e = (xb - xa) * (py - ya) - (yb - ya) * (px - xa);
+            e > 0 || (e == 0 && is_top_left(xa, ya, xb, yb))
+        })
+    }
+
+    /// Window z at the centre of pixel (i, j), linear in screen space as
+    /// GL interpolates depth. Both rasterizers call this one function, so
+    /// their depth tests see the same bits.
+    #[inline(always)]
+    pub fn depth_at(&self, i: u32, j: u32) -> f32 {
+        const INV_ONE: f32 = 1.0 / ONE as f32;
+        let dx = (i as i64 * ONE + HALF - self.x[0] as i64) as f32 * INV_ONE;
+        let dy = (j as i64 * ONE + HALF - self.y[0] as i64) as f32 * INV_ONE;
+        self.z0 + self.dzdx * dx + self.dzdy * dy
+    }
+
+    /// The pixels whose centres may be covered, within `region`, or `None`.
+    #[inline]
+    pub fn bounds(&self, region: Region) -> Option<Bounds> {
+        let min_x = self.x[0].min(self.x[1]).min(self.x[2]) as i64;
+        let max_x = self.x[0].max(self.x[1]).max(self.x[2]) as i64;
+        let min_y = self.y[0].min(self.y[1]).min(self.y[2]) as i64;
+        let max_y = self.y[0].max(self.y[1]).max(self.y[2]) as i64;
+        // First centre i·ONE + HALF >= min, last <= max.
+        let i0 = (min_x - HALF + ONE - 1)
+            .div_euclid(ONE)
+            .max(region.x0 as i64);
+        let i1 = ((max_x - HALF).div_euclid(ONE) + 1).min(region.x1 as i64);
+        let j0 = (min_y - HALF + ONE - 1)
+            .div_euclid(ONE)
+            .max(region.y0 as i64);
+        let j1 = ((max_y - HALF).div_euclid(ONE) + 1).min(region.y1 as i64);
+        (i0 < i1 && j0 < j1).then_some(Bounds {
+            i0: i0 as u32,
+            i1: i1 as u32,
+            j0: j0 as u32,
+            j1: j1 as u32,
+        })
+    }
+}
+
+#[inline]
+fn snap(v: f64) -> i32 {
+    // Clipped coordinates lie in [0, 16384] (plus rounding): far inside i32.
+    (v * ONE as f64)
+        .round()
+        .clamp(-(1 << 30) as f64, (1 << 30) as f64) as i32
+}
+
+/// Makes the prim of corners `c` and its pixel bounds, or `None` when it
+/// has no area after snapping or covers no pixel centre of `region`.
+#[inline]
+pub fn make_prim(
+    tri: u32,
+    c: &[Corner; 3],
+    clipped: u32,
+    region: Region,
+) -> Option<(Prim, Bounds)> {
+    let mut x = [snap(c[0].win.x), snap(c[1].win.x), snap(c[2].win.x)];
+    let mut y = [snap(c[0].win.y), snap(c[1].win.y), snap(c[2].win.y)];
+    let area = (x[1] as i64 - x[0] as i64) * (y[2] as i64 - y[0] as i64)
+        - (y[1] as i64 - y[0] as i64) * (x[2] as i64 - x[0] as i64);
+    if area == 0 {
+        return None;
+    }
+    if area < 0 {
+        // No culling: a clockwise triangle is drawn with two corners swapped.
+        x.swap(1, 2);
+        y.swap(1, 2);
+    }
+    let mut prim = Prim {
+        x,
+        y,
+        z0: 0.0,
+        dzdx: 0.0,
+        dzdy: 0.0,
+        tri,
+        clipped,
+    };
+    let bounds = prim.bounds(region)?;
+    // The depth plane through the unsnapped corners (corner 0 is not
+    // swapped, so it is the snapped prim's corner 0).
+    let (p0, p1, p2) = (c[0].win, c[1].win, c[2].win);
+    let (e1, e2) = (p1 - p0, p2 - p0);
+    let d = e1.x * e2.y - e1.y * e2.x;
+    let (dzdx, dzdy) = if d != 0.0 {
+        (
+            (e1.z * e2.y - e2.z * e1.y) / d,
+            (e1.x * e2.z - e2.x * e1.z) / d,
+        )
+    } else {
+        (0.0, 0.0)
+    };
+    let ox = prim.x[0] as f64 / ONE as f64;
+    let oy = prim.y[0] as f64 / ONE as f64;
+    prim.z0 = (p0.z + dzdx * (ox - p0.x) + dzdy * (oy - p0.y)) as f32;
+    prim.dzdx = dzdx as f32;
+    prim.dzdy = dzdy as f32;
+    Some((prim, bounds))
+}
+
+/// Sets up triangle `t`: drops it when it lies outside one clip plane,
+/// clips it when it crosses any, and calls `emit` with each resulting prim
+/// (in fan order), its pixel bounds and its corners.
+///
+/// A prim made by clipping arrives with `clipped == 0`: a caller that
+/// keeps prims for later sets [`Prim::clipped`] to where it stores the
+/// corners. An unclipped prim has [`NOT_CLIPPED`], and its corners can be
+/// rebuilt by [`triangle_corners`].
+#[inline]
+pub fn setup_triangle(
+    t: usize,
+    geometry: &Geometry,
+    verts: &Vertices,
+    vp: Viewport,
+    region: Region,
+    mut emit: impl FnMut(Prim, Bounds, &[Corner; 3]),
+) {
+    let idx = geometry.triangles[t];
+    let oc = [
+        verts.outcode[idx[0] as usize],
+        verts.outcode[idx[1] as usize],
+        verts.outcode[idx[2] as usize],
+    ];
+    let any = oc[0] | oc[1] | oc[2];
+    if any & NOT_FINITE != 0 || oc[0] & oc[1] & oc[2] != 0 {
+        return;
+    }
+    if any == 0 {
+        let c = triangle_corners(t, geometry, verts, vp);
+        if let Some((p, b)) = make_prim(t as u32, &c, NOT_CLIPPED, region) {
+            emit(p, b, &c);
+        }
+        return;
+    }
+    let pos = idx.map(|v| verts.clip[v as usize].as_dvec4());
+    let poly = clip::clip_triangle(pos, any);
+    let v = poly.vertices();
+    if v.len() < 3 {
+        return;
+    }
+    let corner = |cv: &clip::ClipVertex| Corner {
+        win: vp.window(cv.pos),
+        inv_w: 1.0 / cv.pos.w,
+        bary: cv.bary,
+    };
+    let first = corner(&v[0]);
+    for k in 1..v.len() - 1 {
+        let c = [first, corner(&v[k]), corner(&v[k + 1])];
+        if let Some((p, b)) = make_prim(t as u32, &c, 0, region) {
+            emit(p, b, &c);
+        }
+    }
+}
+
+/// What a pixel sees of a prim: the barycentrics of the original
+/// triangle's corners 1 and 2 and the eye depth.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Weights {
+    /// Weight of corner 1.
+    pub b1: f32,
+    /// Weight of corner 2.
+    pub b2: f32,
+    /// Eye-space depth (-z_eye = clip w).
+    pub depth: f32,
+}
+
+/// Perspective-correct barycentrics at the centre of pixel (i, j): the
+/// screen-space weights λ of the (clipped) corners from the unsnapped
+/// window positions, divided by each corner's w and renormalized, then
+/// mapped through the corners' barycentrics of the original triangle.
+#[inline]
+pub fn weights(c: &[Corner; 3], i: u32, j: u32) -> Weights {
+    let (sx, sy) = (i as f64 + 0.5, j as f64 + 0.5);
+    let w =
+        |a: &Corner, b: &Corner| (a.win.x - sx) * (b.win.y - sy) - (a.win.y - sy) * (b.win.x - sx);
+    // Twice the signed areas of the sub-triangles opposite each corner.
+    let l = [w(&c[1], &c[2]), w(&c[2], &c[0]), w(&c[0], &c[1])];
+    // λ_k = l_k / Σl; the common factor cancels in the perspective
+    // renormalization, so only its sign matters: q_k = λ_k / w_k.
+    let q = [l[0] * c[0].inv_w, l[1] * c[1].inv_w, l[2] * c[2].inv_w];
+    let s = q[0] + q[1] + q[2];
+    let area = l[0] + l[1] + l[2];
+    let bary = (c[0].bary * q[0] + c[1].bary * q[1] + c[2].bary * q[2]) / s;
+    // Σλ/w = s / area is 1/w at the pixel.
+    Weights {
+        b1: bary.y as f32,
+        b2: bary.z as f32,
+        depth: (area / s) as f32,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn prim_of(pts: [(f64, f64); 3]) -> Prim {
+        let c = pts.map(|(x, y)| Corner {
+            win: DVec3::new(x, y, 0.5),
+            inv_w: 1.0,
+            bary: DVec3::ZERO,
+        });
+        make_prim(0, &c, NOT_CLIPPED, Region::full(64, 64))
+            .unwrap()
+            .0
+    }
+
+    #[test]
+    fn incremental_form_equals_plain_test() {
+        let p = prim_of([(1.5, 1.5), (9.5, 3.5), (2.5, 12.5)]);
+        let e = p.edges();
+        for j in 0..16u32 {
+            for i in 0..16u32 {
+                let (px, py) = (i as i64 * ONE + HALF, j as i64 * ONE + HALF);
+                let inc = e.iter().all(|e| e.a * px + e.b * py + e.c >= 0);
+                assert_eq!(inc, p.covers(i, j), "pixel {i},{j}");
+            }
+        }
+    }
+
+    #[test]
+    fn shared_diagonal_through_centres_is_covered_once() {
+        // Two triangles of a square split along a diagonal through pixel
+        // centres, and their outer edges through centres too.
+        let (a, b, c, d) = ((0.5, 0.5), (8.5, 0.5), (8.5, 8.5), (0.5, 8.5));
+        let t1 = prim_of([a, b, c]);
+        let t2 = prim_of([a, c, d]);
+        for j in 0..10 {
+            for i in 0..10 {
+                let n = t1.covers(i, j) as u32 + t2.covers(i, j) as u32;
+                // Top-left: rows 0..8 and columns 0..8 are in, row 8 and
+                // column 8 (bottom and right edges) are out.
+                let inside = i < 8 && j < 8;
+                assert_eq!(n, inside as u32, "pixel {i},{j}");
+            }
+        }
+    }
+
+    #[test]
+    fn winding_does_not_matter() {
+        let p = prim_of([(1.2, 1.7), (9.1, 3.3), (2.9, 12.4)]);
+        let q = prim_of([(1.2, 1.7), (2.9, 12.4), (9.1, 3.3)]);
+        for j in 0..16 {
+            for i in 0..16 {
+                assert_eq!(p.covers(i, j), q.covers(i, j));
+            }
+        }
+    }
+
+    #[test]
+    fn bounds_hold_exactly_the_candidate_centres() {
+        let p = prim_of([(2.5, 2.5), (4.4, 2.5), (2.5, 5.6)]);
+        let b = p.bounds(Region::full(64, 64)).unwrap();
+        assert_eq!((b.i0, b.i1, b.j0, b.j1), (2, 4, 2, 6));
+        // A sliver between two centres covers none: no prim.
+        let c = [(3.6, 1.0), (4.4, 1.0), (4.0, 9.0)].map(|(x, y)| Corner {
+            win: DVec3::new(x, y, 0.5),
+            inv_w: 1.0,
+            bary: DVec3::ZERO,
+        });
+        assert!(make_prim(0, &c, NOT_CLIPPED, Region::full(64, 64)).is_none());
+    }
+
+    #[test]
+    fn weights_are_perspective_correct() {
+        // A corner twice as far (w = 2) pulls the screen midpoint's
+        // weights toward the near corner: along an edge from w=1 to w=2,
+        // the screen midpoint is at parameter 1/3 in space.
+        let c = [
+            Corner {
+                win: DVec3::new(0.0, 0.5, 0.0),
+                inv_w: 1.0,
+                bary: DVec3::X,
+            },
+            Corner {
+                win: DVec3::new(8.0, 0.5, 0.0),
+                inv_w: 0.5,
+                bary: DVec3::Y,
+            },
+            Corner {
+                win: DVec3::new(0.0, 100.5, 0.0),
+                inv_w: 1.0,
+                bary: DVec3::Z,
+            },
+        ];
+        // Pixel (3, 0) has its centre at x = 3.5, y = 0.5 on edge 0-1;
+        // screen parameter s = 3.5/8, space parameter t = s·w0/(s·w0 + (1-s)·w1)... with
+        // 1/w interpolating linearly: t = (s/2) / ((1-s) + s/2).
+        let s = 3.5 / 8.0;
+        let t = (s / 2.0) / ((1.0 - s) + s / 2.0);
+        let w = weights(&c, 3, 0);
+        assert!((w.b1 as f64 - t).abs() < 1e-7, "{} vs {t}", w.b1);
+        assert!(w.b2.abs() < 1e-7);
+        let depth = 1.0 / ((1.0 - s) * 1.0 + s * 0.5);
+        assert!((w.depth as f64 - depth).abs() < 1e-6);
+    }
+}

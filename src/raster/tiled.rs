@@ -1,0 +1,334 @@
+//! The fast rasterizer: binned tiles in parallel, deterministic.
+//!
+//! - **Set-up and binning**: triangles are cut into fixed chunks of
+//!   [`CHUNK`] (a constant, never the thread count); chunks are set up in
+//!   parallel, and each records, per tile of [`TILE`]×[`TILE`] pixels, which
+//!   of its prims touch that tile, in triangle order.
+//! - **Rasterization**: rows of tiles run in parallel. A tile walks the
+//!   chunks in order and each chunk's prims in order, so every pixel sees
+//!   its triangles in the original draw order; with the LESS test the first
+//!   triangle drawn wins a tie, exactly as in the plain path. Edge functions
+//!   step incrementally (exact integers); the depth test comes first and
+//!   only the prim's id is stored (early depth test, visibility buffer).
+//! - **Shading** is deferred: once a tile is rasterized, each covered
+//!   pixel's barycentrics are computed from the winning prim and shaded
+//!   once.
+//!
+//! The visibility buffer holds `chunk << 16 | prim`: a chunk of [`CHUNK`]
+//! triangles makes at most 7·[`CHUNK`] < 2^16 prims.
+
+use std::time::Instant;
+
+use rayon::prelude::*;
+
+use super::coverage::for_each_incremental;
+use super::setup::{
+    Bounds, Corner, MAX_PRIMS_PER_TRIANGLE, NOT_CLIPPED, Prim, Vertices, Viewport, setup_triangle,
+    triangle_corners, weights,
+};
+use super::{Film, shader, warnings};
+use crate::error::{Error, Result};
+use crate::film::{Image, Region};
+use crate::geometry::Geometry;
+use crate::progress::Progress;
+use crate::render::{RenderSettings, RenderStats, Rendered};
+use crate::scene::Scene;
+
+/// Side of the square tiles, in pixels.
+pub const TILE: u32 = 64;
+
+/// Triangles per set-up chunk.
+pub const CHUNK: usize = 8192;
+
+const _: () = assert!(CHUNK * MAX_PRIMS_PER_TRIANGLE < 1 << 16);
+
+/// Most triangles the visibility buffer's ids can name.
+pub const MAX_TRIANGLES: usize = CHUNK << 16;
+
+/// Visibility-buffer value of a pixel no prim covers.
+const NO_PRIM: u32 = u32::MAX;
+
+/// The tile grid over a region.
+#[derive(Debug, Clone, Copy)]
+struct Grid {
+    region: Region,
+    cols: u32,
+    rows: u32,
+}
+
+impl Grid {
+    fn new(region: Region) -> Self {
+        Grid {
+            region,
+            cols: region.width().div_ceil(TILE),
+            rows: region.height().div_ceil(TILE),
+        }
+    }
+
+    fn tiles(&self) -> usize {
+        (self.cols * self.rows) as usize
+    }
+
+    /// The pixels of tile (tx, ty).
+    fn bounds(&self, tx: u32, ty: u32) -> Bounds {
+        let r = self.region;
+        Bounds {
+            i0: r.x0 + tx * TILE,
+            i1: (r.x0 + (tx + 1) * TILE).min(r.x1),
+            j0: r.y0 + ty * TILE,
+            j1: (r.y0 + (ty + 1) * TILE).min(r.y1),
+        }
+    }
+
+    /// The tiles `b` overlaps: columns tx0..=tx1, rows ty0..=ty1.
+    #[inline]
+    fn span(&self, b: Bounds) -> [u32; 4] {
+        let r = self.region;
+        [
+            (b.i0 - r.x0) / TILE,
+            (b.i1 - 1 - r.x0) / TILE,
+            (b.j0 - r.y0) / TILE,
+            (b.j1 - 1 - r.y0) / TILE,
+        ]
+    }
+}
+
+/// The set-up output of one chunk of triangles.
+struct Chunk {
+    /// Prims in triangle order.
+    prims: Vec<Prim>,
+    /// Corners of the prims made by clipping ([`Prim::clipped`] indexes this).
+    clipped: Vec<[Corner; 3]>,
+    /// Tile t's prims are `list[start[t]..start[t + 1]]`.
+    start: Vec<u32>,
+    /// Prim indices, tile by tile, in order.
+    list: Vec<u16>,
+}
+
+impl Chunk {
+    fn tile(&self, t: usize) -> &[u16] {
+        &self.list[self.start[t] as usize..self.start[t + 1] as usize]
+    }
+
+    fn heap_bytes(&self) -> usize {
+        self.prims.capacity() * std::mem::size_of::<Prim>()
+            + self.clipped.capacity() * std::mem::size_of::<[Corner; 3]>()
+            + self.start.capacity() * 4
+            + self.list.capacity() * 2
+    }
+}
+
+/// Sets up triangles `range` and bins their prims.
+fn bin_chunk(
+    range: std::ops::Range<usize>,
+    geometry: &Geometry,
+    verts: &Vertices,
+    vp: Viewport,
+    grid: Grid,
+) -> Chunk {
+    let mut prims = Vec::with_capacity(range.len());
+    let mut spans = Vec::with_capacity(range.len());
+    let mut clipped = Vec::new();
+    let mut start = vec![0u32; grid.tiles() + 1];
+    for t in range {
+        setup_triangle(t, geometry, verts, vp, grid.region, |mut p, b, c| {
+            if p.clipped != NOT_CLIPPED {
+                p.clipped = clipped.len() as u32;
+                clipped.push(*c);
+            }
+            let s = grid.span(b);
+            for ty in s[2]..=s[3] {
+                for tx in s[0]..=s[1] {
+                    start[(ty * grid.cols + tx) as usize + 1] += 1;
+                }
+            }
+            prims.push(p);
+            spans.push(s);
+        });
+    }
+    for t in 0..grid.tiles() {
+        start[t + 1] += start[t];
+    }
+    let mut list = vec![0u16; start[grid.tiles()] as usize];
+    let mut at: Vec<u32> = start[..grid.tiles()].to_vec();
+    for (k, s) in spans.iter().enumerate() {
+        for ty in s[2]..=s[3] {
+            for tx in s[0]..=s[1] {
+                let t = (ty * grid.cols + tx) as usize;
+                list[at[t] as usize] = k as u16;
+                at[t] += 1;
+            }
+        }
+    }
+    Chunk {
+        prims,
+        clipped,
+        start,
+        list,
+    }
+}
+
+/// Sets up and bins every triangle, chunks in parallel.
+fn bin(geometry: &Geometry, verts: &Vertices, vp: Viewport, grid: Grid) -> Vec<Chunk> {
+    let n = geometry.triangle_count();
+    (0..n.div_ceil(CHUNK))
+        .into_par_iter()
+        .map(|c| {
+            bin_chunk(
+                c * CHUNK..((c + 1) * CHUNK).min(n),
+                geometry,
+                verts,
+                vp,
+                grid,
+            )
+        })
+        .collect()
+}
+
+/// Rasterizes tile (tx, ty) into `depth` / `ids` (tile-local, row-major,
+/// `TILE` wide): the id of the nearest prim per pixel.
+#[inline]
+fn raster_tile(chunks: &[Chunk], grid: Grid, tx: u32, ty: u32, depth: &mut [f32], ids: &mut [u32]) {
+    let tb = grid.bounds(tx, ty);
+    let t = (ty * grid.cols + tx) as usize;
+    depth.fill(f32::INFINITY);
+    ids.fill(NO_PRIM);
+    for (c, chunk) in chunks.iter().enumerate() {
+        for &local in chunk.tile(t) {
+            let p = &chunk.prims[local as usize];
+            let Some(b) = clamp(p.bounds(grid.region), tb) else {
+                continue;
+            };
+            let id = (c as u32) << 16 | local as u32;
+            for_each_incremental(p, b, |i, j| {
+                let k = ((j - tb.j0) * TILE + (i - tb.i0)) as usize;
+                let z = p.depth_at(i, j);
+                if z < depth[k] {
+                    depth[k] = z;
+                    ids[k] = id;
+                }
+            });
+        }
+    }
+}
+
+#[inline]
+fn clamp(b: Option<Bounds>, t: Bounds) -> Option<Bounds> {
+    let b = b?;
+    let c = Bounds {
+        i0: b.i0.max(t.i0),
+        i1: b.i1.min(t.i1),
+        j0: b.j0.max(t.j0),
+        j1: b.j1.min(t.j1),
+    };
+    (c.i0 < c.i1 && c.j0 < c.j1).then_some(c)
+}
+
+pub(super) fn render(
+    scene: &Scene,
+    geometry: &Geometry,
+    settings: &RenderSettings,
+    region: Region,
+    progress: &dyn Progress,
+) -> Result<Rendered> {
+    if geometry.triangle_count() > MAX_TRIANGLES {
+        return Err(Error::Invalid(format!(
+            "the raster backend draws at most {MAX_TRIANGLES} triangles; the scene has {}",
+            geometry.triangle_count()
+        )));
+    }
+    let start = Instant::now();
+    let (width, height) = (settings.width, settings.height);
+    let vp = Viewport { width, height };
+    let verts = Vertices::transform(geometry, &scene.camera, width, height);
+    let shader = shader(scene, geometry, settings);
+    let grid = Grid::new(region);
+    let chunks = bin(geometry, &verts, vp, grid);
+    let build = start.elapsed();
+
+    let start = Instant::now();
+    let mut image = Image::new(width, height, region, settings.background, settings.aovs);
+    progress.begin("rasterizing", grid.rows as u64);
+    let bands = Film::bands(&mut image, TILE);
+    let fragments: u64 = bands
+        .into_par_iter()
+        .enumerate()
+        .map(|(ty, mut film)| {
+            let ty = ty as u32;
+            let mut depth = vec![0f32; (TILE * TILE) as usize];
+            let mut ids = vec![0u32; (TILE * TILE) as usize];
+            let mut fragments = 0u64;
+            for tx in 0..grid.cols {
+                raster_tile(&chunks, grid, tx, ty, &mut depth, &mut ids);
+                let tb = grid.bounds(tx, ty);
+                for j in tb.j0..tb.j1 {
+                    for i in tb.i0..tb.i1 {
+                        let id = ids[((j - tb.j0) * TILE + (i - tb.i0)) as usize];
+                        if id == NO_PRIM {
+                            continue;
+                        }
+                        let chunk = &chunks[(id >> 16) as usize];
+                        let p = &chunk.prims[(id & 0xffff) as usize];
+                        let corners = if p.clipped == NOT_CLIPPED {
+                            triangle_corners(p.tri as usize, geometry, &verts, vp)
+                        } else {
+                            chunk.clipped[p.clipped as usize]
+                        };
+                        let w = weights(&corners, i, j);
+                        let k = (j - tb.j0) as usize * region.width() as usize
+                            + (i - region.x0) as usize;
+                        let pixel = j as u64 * width as u64 + i as u64;
+                        film.shade(&shader, k, pixel, p.tri, w);
+                        fragments += 1;
+                    }
+                }
+            }
+            progress.advance(1);
+            fragments
+        })
+        .sum();
+    progress.end();
+    let render = start.elapsed();
+    Ok(Rendered {
+        image,
+        stats: RenderStats {
+            triangles: geometry.triangle_count(),
+            build,
+            render,
+            primary_rays: fragments,
+            accel_bytes: verts.heap_bytes() + chunks.iter().map(Chunk::heap_bytes).sum::<usize>(),
+            ..RenderStats::default()
+        },
+        warnings: warnings(settings),
+    })
+}
+
+/// Coverage count per pixel of `region`, every prim, no depth test.
+pub(super) fn coverage(
+    geometry: &Geometry,
+    verts: &Vertices,
+    vp: Viewport,
+    region: Region,
+) -> Vec<u32> {
+    let grid = Grid::new(region);
+    let chunks = bin(geometry, verts, vp, grid);
+    let rw = region.width() as usize;
+    let mut counts = vec![0u32; region.pixel_count()];
+    for ty in 0..grid.rows {
+        for tx in 0..grid.cols {
+            let tb = grid.bounds(tx, ty);
+            let t = (ty * grid.cols + tx) as usize;
+            for chunk in &chunks {
+                for &local in chunk.tile(t) {
+                    let p = &chunk.prims[local as usize];
+                    if let Some(b) = clamp(p.bounds(region), tb) {
+                        for_each_incremental(p, b, |i, j| {
+                            counts[(j - region.y0) as usize * rw + (i - region.x0) as usize] += 1;
+                        });
+                    }
+                }
+            }
+        }
+    }
+    counts
+}
