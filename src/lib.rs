@@ -51,6 +51,7 @@
 //! ```
 
 pub mod camera;
+pub mod compare;
 pub mod error;
 pub mod film;
 pub mod geometry;

@@ -21,6 +21,11 @@ struct Cli {
 enum Command {
     /// Render a scene (.toml) or a glTF model (.glb / .gltf) to PNG or EXR.
     Render(RenderArgs),
+    /// Compare two images (.png or .exr): max abs, mean abs, RMSE, PSNR,
+    /// the share of pixels over a tolerance and, when both EXRs carry
+    /// triangle ids, interior and edge pixels. Exit status 0 when they
+    /// agree within the bounds, 1 when not, 2 on an error.
+    Compare(cli::compare::CompareArgs),
 }
 
 /// Options of `glint render`; command-line values override the scene's
@@ -33,8 +38,10 @@ pub struct RenderArgs {
     /// Default: out/<scene name>.png.
     #[arg(short, long)]
     pub output: Option<PathBuf>,
-    /// Which renderer: raytrace (default) or raster.
-    #[arg(long, value_parser = ["raytrace", "raster"])]
+    /// Which renderer: raytrace (default), raster, or both (writes
+    /// <out>-raytrace.<ext>, <out>-raster.<ext> and <out>-diff.png and
+    /// prints their comparison).
+    #[arg(long, value_parser = ["raytrace", "raster", "both"])]
     pub backend: Option<String>,
     /// Shading model: flat, gouraud or phong.
     #[arg(long, value_parser = ["flat", "gouraud", "phong"])]
@@ -83,6 +90,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         None => cli::render::run_default(),
         Some(Command::Render(args)) => cli::render::run(&args),
+        Some(Command::Compare(args)) => return cli::compare::main(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -75,14 +75,14 @@ pub fn peak_rss_mb() -> f64 {
         .unwrap_or(0.0)
 }
 
-fn same_file(a: &Path, b: &Path) -> bool {
+pub fn same_file(a: &Path, b: &Path) -> bool {
     match (a.canonicalize(), b.canonicalize()) {
         (Ok(x), Ok(y)) => x == y,
         _ => false,
     }
 }
 
-fn default_output(scene: &Path) -> PathBuf {
+pub fn default_output(scene: &Path) -> PathBuf {
     let stem = scene
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())
@@ -106,7 +106,7 @@ pub fn metadata(settings: &RenderSettings, scene: &Path, r: &Rendered) -> Vec<(S
     ]
 }
 
-fn summary(label: &str, r: &Rendered, out: &Path) -> String {
+pub fn summary(label: &str, r: &Rendered, out: &Path) -> String {
     let s = &r.stats;
     format!(
         "glint: {label}: {} triangles, build {:.1} ms, render {:.1} ms, {:.2} Mrays/s -> {}",
@@ -118,7 +118,7 @@ fn summary(label: &str, r: &Rendered, out: &Path) -> String {
     )
 }
 
-fn stats_json(settings: &RenderSettings, r: &Rendered, total_ms: f64) -> String {
+pub fn stats_json(settings: &RenderSettings, r: &Rendered, total_ms: f64) -> String {
     let s = &r.stats;
     serde_json::json!({
         "triangles": s.triangles,
@@ -143,6 +143,9 @@ fn stats_json(settings: &RenderSettings, r: &Rendered, total_ms: f64) -> String 
 
 /// `glint render SCENE ...`
 pub fn run(args: &RenderArgs) -> Result<()> {
+    if args.backend.as_deref() == Some("both") {
+        return super::compare::render_both(args);
+    }
     let start = Instant::now();
     set_threads(args.threads)?;
     let aovs = match &args.aov {
