@@ -1,0 +1,418 @@
+//! The ray tracer against the rasterizer, as the shading contract compares
+//! two renderers: at 1 sample per pixel without shadows, interior pixels
+//! (3×3 neighbourhood on one triangle in both) agree to 1e-4, and pixels
+//! where the two see different triangles are under 1% of the image and all
+//! lie on triangle edges. Every scene in `scenes/` (found at test time) is
+//! checked in every shading model, and so are a few scenes built here to
+//! stress the pipeline. Area lights: the ray tracer's sampled estimate
+//! converges to the rasterizer's dense grid.
+//!
+//! On a failure the two images and their difference are written under
+//! `out/test-failures/`.
+
+use std::path::PathBuf;
+
+use glint::compare::{self, Comparison};
+use glint::film::{Image, NO_TRIANGLE};
+use glint::image_io::{self, AovSet, WriteOptions};
+use glint::prelude::*;
+use glint::primitives;
+use glint::scene::toml::LoadOptions;
+
+/// Interior pixels must agree this well.
+const INTERIOR_TOLERANCE: f64 = 1e-4;
+/// At most this share of the pixels may see different triangles.
+const MAX_DIFFERING_SHARE: f64 = 0.01;
+/// Scenes bigger than this are rendered smaller (same aspect) to keep the
+/// suite quick; the check holds at any size.
+const MAX_PIXELS: u64 = 480 * 360;
+
+fn manifest() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn write_failure(name: &str, rt: &Image, ra: &Image) -> PathBuf {
+    let dir = manifest().join("out/test-failures");
+    let opts = WriteOptions {
+        aovs: AovSet {
+            triangle: true,
+            ..AovSet::default()
+        },
+        ..WriteOptions::default()
+    };
+    let _ = image_io::write(&dir.join(format!("{name}-raytrace.exr")), rt, &opts);
+    let _ = image_io::write(&dir.join(format!("{name}-raster.exr")), ra, &opts);
+    if let Ok(d) = compare::diff_image(rt, ra, INTERIOR_TOLERANCE) {
+        let _ = image_io::write(
+            &dir.join(format!("{name}-diff.png")),
+            &d,
+            &WriteOptions::default(),
+        );
+    }
+    dir
+}
+
+/// Renders `scene` with both backends at 1 spp without shadows and checks
+/// the contract's comparison. Returns the comparison for the caller's
+/// report.
+fn crosscheck(name: &str, scene: &Scene, base: &RenderSettings) -> Comparison {
+    let settings = RenderSettings {
+        spp: 1,
+        shadows: false,
+        ..base.clone()
+    };
+    let render = |backend| {
+        glint::render(
+            scene,
+            &RenderSettings {
+                backend,
+                ..settings.clone()
+            },
+        )
+        .unwrap_or_else(|e| panic!("{name}: {backend} render failed: {e}"))
+    };
+    let rt = render(Backend::RayTrace).image;
+    let ra = render(Backend::Raster).image;
+    let c = compare::compare(&rt, &ra, INTERIOR_TOLERANCE, true).unwrap();
+    let f = c.ids.unwrap();
+    let shown = rt.triangle.iter().filter(|&&t| t != NO_TRIANGLE).count();
+    println!(
+        "{name}: {}×{} {}: interior {} px max {:.3e} at {:?}; triangles differ at {} px ({:.3}%), {} off edges; max abs {:.3e}",
+        settings.width,
+        settings.height,
+        settings.shading,
+        f.interior,
+        f.interior_max,
+        f.interior_max_at,
+        f.differing,
+        c.share_differing().unwrap() * 100.0,
+        f.differing_off_edge,
+        c.max_abs
+    );
+    let mut problems = Vec::new();
+    if shown == 0 {
+        problems.push("the ray tracer sees no triangle at all".to_string());
+    }
+    if f.interior_max > INTERIOR_TOLERANCE || f.interior_over > 0 {
+        problems.push(format!(
+            "{} interior pixels differ by more than {INTERIOR_TOLERANCE} (max {:.3e} at {:?})",
+            f.interior_over, f.interior_max, f.interior_max_at
+        ));
+    }
+    if c.share_differing().unwrap() >= MAX_DIFFERING_SHARE {
+        problems.push(format!(
+            "{:.3}% of the pixels see different triangles (bound {}%)",
+            c.share_differing().unwrap() * 100.0,
+            MAX_DIFFERING_SHARE * 100.0
+        ));
+    }
+    if f.differing_off_edge > 0 {
+        problems.push(format!(
+            "{} pixels see different triangles away from any edge",
+            f.differing_off_edge
+        ));
+    }
+    if !problems.is_empty() {
+        let dir = write_failure(&format!("{name}-{}", settings.shading), &rt, &ra);
+        panic!(
+            "{name} ({}): {}; images in {}",
+            settings.shading,
+            problems.join("; "),
+            dir.display()
+        );
+    }
+    c
+}
+
+fn scene_files() -> Vec<PathBuf> {
+    let dir = manifest().join("scenes");
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| {
+            p.is_file()
+                && matches!(
+                    p.extension().and_then(|e| e.to_str()),
+                    Some("toml") | Some("glb") | Some("gltf")
+                )
+        })
+        .collect();
+    files.sort();
+    files
+}
+
+fn shrink(mut s: RenderSettings) -> RenderSettings {
+    let pixels = s.width as u64 * s.height as u64;
+    if pixels > MAX_PIXELS {
+        let k = (MAX_PIXELS as f64 / pixels as f64).sqrt();
+        s.width = ((s.width as f64 * k) as u32).max(1);
+        s.height = ((s.height as f64 * k) as u32).max(1);
+    }
+    s
+}
+
+#[test]
+fn every_scene_in_the_scenes_folder_in_every_shading_model() {
+    let files = scene_files();
+    assert!(!files.is_empty(), "no scenes in scenes/");
+    for path in files {
+        let loaded = glint::scene::load(&path, LoadOptions::default())
+            .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        let name = path.file_stem().unwrap().to_string_lossy().into_owned();
+        for model in ShadingModel::ALL {
+            let settings = RenderSettings {
+                shading: model,
+                ..shrink(loaded.scene.settings.clone())
+            };
+            crosscheck(&name, &loaded.scene, &settings);
+        }
+    }
+}
+
+fn shiny(kd: Vec3) -> Material {
+    Material {
+        name: "shiny".into(),
+        ka: kd * 0.5,
+        kd,
+        ks: Vec3::splat(0.6),
+        shininess: 30.0,
+    }
+}
+
+/// Three point lights and two directional ones, coloured differently.
+fn many_lights() -> Vec<Light> {
+    vec![
+        Light::point(Vec3::new(3.0, 4.0, 5.0), Vec3::new(0.5, 0.4, 0.3)),
+        Light::point(Vec3::new(-4.0, 1.0, 3.0), Vec3::new(0.2, 0.3, 0.5)),
+        Light::point(Vec3::new(0.5, -3.0, 2.0), Vec3::new(0.3, 0.2, 0.2)),
+        Light::directional(Vec3::new(-1.0, 2.0, 1.0), Vec3::new(0.2, 0.25, 0.2)),
+        Light::directional(Vec3::new(1.0, -0.5, 0.8), Vec3::new(0.15, 0.1, 0.2)),
+    ]
+}
+
+fn settings(width: u32, height: u32, shading: ShadingModel) -> RenderSettings {
+    RenderSettings {
+        width,
+        height,
+        shading,
+        background: Vec3::new(0.05, 0.1, 0.15),
+        ..RenderSettings::default()
+    }
+}
+
+/// A sphere squashed along one axis and stretched along another, turned.
+fn non_uniform_sphere() -> Scene {
+    let mut scene = Scene::default();
+    let m = scene.add_material(shiny(Vec3::new(0.9, 0.4, 0.1)));
+    let t = Mat4::from_rotation_z(0.5) * Mat4::from_scale(Vec3::new(1.7, 0.6, 1.0));
+    scene
+        .meshes
+        .push(Mesh::new("egg", primitives::uv_sphere(1.0, 20, 12), m).with_transform(t));
+    scene.lights = many_lights();
+    scene.ambient = Vec3::splat(0.15);
+    scene
+}
+
+/// A torus and a sphere mirrored in x (negative determinant), side by side.
+fn mirrored() -> Scene {
+    let mut scene = Scene::default();
+    let a = scene.add_material(shiny(Vec3::new(0.2, 0.7, 0.3)));
+    let b = scene.add_material(shiny(Vec3::new(0.3, 0.3, 0.9)));
+    let mirror = Mat4::from_scale(Vec3::new(-1.0, 1.0, 1.0));
+    scene.meshes.push(
+        Mesh::new("torus", primitives::torus(0.9, 0.3, 24, 12), a).with_transform(
+            Mat4::from_translation(Vec3::new(-0.8, 0.0, 0.0)) * mirror * Mat4::from_rotation_x(1.1),
+        ),
+    );
+    scene.meshes.push(
+        Mesh::new("ball", primitives::icosphere(0.7, 2), b)
+            .with_transform(Mat4::from_translation(Vec3::new(1.3, 0.2, -0.5)) * mirror),
+    );
+    scene.lights = many_lights();
+    scene.ambient = Vec3::splat(0.1);
+    scene
+}
+
+/// The camera a little above a large floor (which crosses the near plane
+/// and all four sides) and close to a sphere that fills much of the view.
+fn close_camera() -> Scene {
+    let mut scene = Scene::default();
+    let floor = scene.add_material(shiny(Vec3::new(0.6, 0.6, 0.5)));
+    let ball = scene.add_material(shiny(Vec3::new(0.8, 0.2, 0.3)));
+    scene.meshes.push(
+        Mesh::new("floor", primitives::plane(40.0, 10), floor)
+            .with_transform(Mat4::from_translation(Vec3::new(0.0, -1.0, 0.0))),
+    );
+    scene
+        .meshes
+        .push(Mesh::new("ball", primitives::uv_sphere(1.0, 24, 16), ball));
+    scene.camera = Camera {
+        position: Vec3::new(0.3, -0.6, 1.6),
+        target: Vec3::new(0.0, -0.3, 0.0),
+        fov_y: 70.0,
+        near: 0.05,
+        far: 60.0,
+        ..Camera::default()
+    };
+    scene.lights = many_lights();
+    scene
+        .lights
+        .push(Light::point(Vec3::new(0.0, 2.0, 0.5), Vec3::splat(0.4)));
+    scene.ambient = Vec3::splat(0.1);
+    scene
+}
+
+#[test]
+fn stress_scenes_in_every_shading_model() {
+    let scenes: [(&str, Scene, (u32, u32)); 3] = [
+        ("non-uniform-sphere", non_uniform_sphere(), (240, 180)),
+        ("mirrored", mirrored(), (256, 160)),
+        ("close-camera", close_camera(), (240, 200)),
+    ];
+    for (name, scene, (w, h)) in &scenes {
+        for model in ShadingModel::ALL {
+            crosscheck(name, scene, &settings(*w, *h, model));
+        }
+    }
+}
+
+#[test]
+fn depth_normal_and_albedo_aovs_agree() {
+    let scene = non_uniform_sphere();
+    let s = RenderSettings {
+        aovs: true,
+        ..settings(240, 180, ShadingModel::Phong)
+    };
+    let rt = glint::render(&scene, &s).unwrap().image;
+    let ra = glint::render(
+        &scene,
+        &RenderSettings {
+            backend: Backend::Raster,
+            ..s.clone()
+        },
+    )
+    .unwrap()
+    .image;
+    let edges_rt = compare::edge_mask(&rt.triangle, rt.region);
+    let edges_ra = compare::edge_mask(&ra.triangle, ra.region);
+    let (a, b) = (rt.aovs.as_ref().unwrap(), ra.aovs.as_ref().unwrap());
+    let mut checked = 0;
+    for k in 0..rt.rgb.len() {
+        if edges_rt[k]
+            || edges_ra[k]
+            || rt.triangle[k] != ra.triangle[k]
+            || rt.triangle[k] == NO_TRIANGLE
+        {
+            continue;
+        }
+        checked += 1;
+        let rel = (a.depth[k] - b.depth[k]).abs() / a.depth[k];
+        assert!(
+            rel < 1e-5,
+            "pixel {k}: depth {} vs {}",
+            a.depth[k],
+            b.depth[k]
+        );
+        assert!(
+            (a.normal[k] - b.normal[k]).length() < 1e-4,
+            "pixel {k}: normal"
+        );
+        assert_eq!(a.albedo[k], b.albedo[k]);
+    }
+    assert!(checked > 1000, "{checked}");
+}
+
+/// The area light's response at every pixel: the ray tracer's stratified
+/// estimate at `samples` points against the rasterizer's dense 64×64 grid.
+#[test]
+fn area_light_estimate_converges_to_the_dense_grid() {
+    let area = |samples| {
+        Light::area(
+            Vec3::new(1.0, 2.5, 2.0),
+            Vec3::new(2.0, 0.0, 0.0),
+            Vec3::new(0.0, 0.5, -1.5),
+            samples,
+            Vec3::splat(0.9),
+        )
+    };
+    let mut scene = Scene::default();
+    let m = scene.add_material(shiny(Vec3::new(0.7, 0.5, 0.3)));
+    scene
+        .meshes
+        .push(Mesh::new("ball", primitives::uv_sphere(1.0, 24, 16), m));
+    scene.meshes.push(
+        Mesh::new("floor", primitives::plane(6.0, 4), m)
+            .with_transform(Mat4::from_translation(Vec3::new(0.0, -1.0, 0.0))),
+    );
+    scene.ambient = Vec3::splat(0.05);
+    scene.camera.position = Vec3::new(0.0, 1.0, 4.0);
+    let s = settings(96, 72, ShadingModel::Phong);
+
+    scene.lights = vec![area(64 * 64)];
+    let grid = glint::render(
+        &scene,
+        &RenderSettings {
+            backend: Backend::Raster,
+            ..s.clone()
+        },
+    )
+    .unwrap()
+    .image;
+    let mut rmse = Vec::new();
+    let counts = [4u32, 16, 64, 256];
+    for &n in &counts {
+        scene.lights = vec![area(n)];
+        let rt = glint::render(&scene, &s).unwrap().image;
+        rmse.push(compare::compare(&rt, &grid, 1e-3, false).unwrap().rmse);
+    }
+    let ratios: Vec<f64> = rmse.windows(2).map(|w| w[0] / w[1]).collect();
+    let figures: Vec<String> = counts
+        .iter()
+        .zip(&rmse)
+        .map(|(n, r)| format!("{n}: {r:.3e}"))
+        .collect();
+    println!(
+        "area light: RMSE against the 64×64 grid by samples {}; falls by {ratios:.2?} per 4× samples",
+        figures.join(", ")
+    );
+    // 1/sqrt(samples) would fall by 2 per 4× samples; stratified sampling
+    // of a smooth integrand falls faster (toward 4, i.e. 1/samples), and
+    // the horizon and highlight edges pull it back toward 2.
+    for (k, r) in ratios.iter().enumerate() {
+        assert!(
+            (1.6..=5.0).contains(r),
+            "RMSE fell by {r:.2} from {} to {} samples: {rmse:?}",
+            counts[k],
+            counts[k + 1]
+        );
+    }
+    assert!(rmse[3] < 2e-3, "{rmse:?}");
+}
+
+#[test]
+fn the_crosscheck_can_fail() {
+    // A scene where the backends must disagree: the rasterizer shows a
+    // cube, the "ray tracer" image is empty. The comparison must flag the
+    // triangles that differ away from edges.
+    let mut scene = Scene::default();
+    let m = scene.add_material(shiny(Vec3::ONE));
+    scene.meshes.push(
+        Mesh::new("cube", primitives::cube(1.5), m).with_transform(Mat4::from_rotation_y(0.4)),
+    );
+    let s = settings(80, 60, ShadingModel::Flat);
+    let ra = glint::render(
+        &scene,
+        &RenderSettings {
+            backend: Backend::Raster,
+            ..s.clone()
+        },
+    )
+    .unwrap()
+    .image;
+    let empty = Image::new(80, 60, ra.region, s.background, false);
+    let f = compare::compare(&empty, &ra, INTERIOR_TOLERANCE, true)
+        .unwrap()
+        .ids
+        .unwrap();
+    assert!(f.differing_off_edge > 100, "{f:?}");
+}
