@@ -78,12 +78,22 @@ impl Viewport {
     /// point with w > 0.
     #[inline]
     pub fn window(&self, p: DVec4) -> DVec3 {
+        self.corner(p, DVec3::ZERO).win
+    }
+
+    /// The corner at clip-space point `p` (w > 0) with barycentrics `bary`.
+    #[inline]
+    pub fn corner(&self, p: DVec4, bary: DVec3) -> Corner {
         let inv = 1.0 / p.w;
-        DVec3::new(
-            (p.x * inv + 1.0) * 0.5 * self.width as f64,
-            (1.0 - p.y * inv) * 0.5 * self.height as f64,
-            p.z * inv * 0.5 + 0.5,
-        )
+        Corner {
+            win: DVec3::new(
+                (p.x * inv + 1.0) * 0.5 * self.width as f64,
+                (1.0 - p.y * inv) * 0.5 * self.height as f64,
+                p.z * inv * 0.5 + 0.5,
+            ),
+            inv_w: inv,
+            bary,
+        }
     }
 }
 
@@ -108,14 +118,7 @@ pub fn triangle_corners(
 ) -> [Corner; 3] {
     let idx = geometry.triangles[t];
     let bary = [DVec3::X, DVec3::Y, DVec3::Z];
-    std::array::from_fn(|k| {
-        let p = verts.clip[idx[k] as usize].as_dvec4();
-        Corner {
-            win: vp.window(p),
-            inv_w: 1.0 / p.w,
-            bary: bary[k],
-        }
-    })
+    std::array::from_fn(|k| vp.corner(verts.clip[idx[k] as usize].as_dvec4(), bary[k]))
 }
 
 /// Pixels `[i0, i1) × [j0, j1)` (whole-image columns and rows).
@@ -253,12 +256,16 @@ impl Prim {
     }
 }
 
+/// Window coordinate to fixed point, rounded to the nearest 1/256 pixel
+/// (ties to even). Adding and subtracting 1.5·2^52 rounds an f64 of
+/// magnitude below 2^51 to an integer in the default rounding mode, with
+/// no call into libm.
 #[inline]
 fn snap(v: f64) -> i32 {
+    const ROUND: f64 = 6_755_399_441_055_744.0;
     // Clipped coordinates lie in [0, 16384] (plus rounding): far inside i32.
-    (v * ONE as f64)
-        .round()
-        .clamp(-(1 << 30) as f64, (1 << 30) as f64) as i32
+    let r = (v * ONE as f64).clamp(-1073741824.0, 1073741824.0);
+    ((r + ROUND) - ROUND) as i32
 }
 
 /// Makes the prim of corners `c` and its pixel bounds, or `None` when it
@@ -353,11 +360,7 @@ pub fn setup_triangle(
     if v.len() < 3 {
         return;
     }
-    let corner = |cv: &clip::ClipVertex| Corner {
-        win: vp.window(cv.pos),
-        inv_w: 1.0 / cv.pos.w,
-        bary: cv.bary,
-    };
+    let corner = |cv: &clip::ClipVertex| vp.corner(cv.pos, cv.bary);
     let first = corner(&v[0]);
     for k in 1..v.len() - 1 {
         let c = [first, corner(&v[k]), corner(&v[k + 1])];
@@ -417,6 +420,17 @@ mod tests {
         make_prim(0, &c, NOT_CLIPPED, Region::full(64, 64))
             .unwrap()
             .0
+    }
+
+    #[test]
+    fn snapping_rounds_to_the_nearest_subpixel() {
+        assert_eq!(snap(1.0), 256);
+        assert_eq!(snap(1.0 + 0.4 / 256.0), 256);
+        assert_eq!(snap(1.0 + 0.6 / 256.0), 257);
+        assert_eq!(snap(-1.0 - 0.6 / 256.0), -257);
+        assert_eq!(snap(0.5 / 256.0), 0);
+        assert_eq!(snap(1.5 / 256.0), 2);
+        assert_eq!(snap(1e30), 1 << 30);
     }
 
     #[test]

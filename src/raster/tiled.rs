@@ -126,8 +126,7 @@ fn bin_chunk(
     vp: Viewport,
     grid: Grid,
 ) -> Chunk {
-    let mut prims = Vec::with_capacity(range.len());
-    let mut spans = Vec::with_capacity(range.len());
+    let mut prims = Vec::with_capacity(range.len() / 2);
     let mut clipped = Vec::new();
     let mut start = vec![0u32; grid.tiles() + 1];
     for t in range {
@@ -143,7 +142,6 @@ fn bin_chunk(
                 }
             }
             prims.push(p);
-            spans.push(s);
         });
     }
     for t in 0..grid.tiles() {
@@ -151,7 +149,8 @@ fn bin_chunk(
     }
     let mut list = vec![0u16; start[grid.tiles()] as usize];
     let mut at: Vec<u32> = start[..grid.tiles()].to_vec();
-    for (k, s) in spans.iter().enumerate() {
+    for (k, p) in prims.iter().enumerate() {
+        let s = grid.span(p.bounds(grid.region).expect("a binned prim covers a pixel"));
         for ty in s[2]..=s[3] {
             for tx in s[0]..=s[1] {
                 let t = (ty * grid.cols + tx) as usize;
