@@ -56,21 +56,22 @@ pub(super) fn render(
     }
 
     let mut image = Image::new(width, height, region, settings.background, settings.aovs);
-    let mut film = Film::bands(&mut image, region.height())
-        .pop()
-        .expect("a non-empty region");
     let mut fragments = 0u64;
-    for j in region.y0..region.y1 {
-        for i in region.x0..region.x1 {
-            let k = index(i, j);
-            if let Some(v) = vis[k] {
-                let pixel = j as u64 * width as u64 + i as u64;
-                film.shade(&shader, k, pixel, v.tri, v.w);
-                fragments += 1;
+    {
+        let mut film = Film::bands(&mut image, region.height())
+            .pop()
+            .expect("a non-empty region");
+        for j in region.y0..region.y1 {
+            for i in region.x0..region.x1 {
+                let k = index(i, j);
+                if let Some(v) = vis[k] {
+                    let pixel = j as u64 * width as u64 + i as u64;
+                    film.shade(&shader, k, pixel, v.tri, v.w);
+                    fragments += 1;
+                }
             }
         }
     }
-    drop(film);
     Ok(Rendered {
         image,
         stats: RenderStats {

@@ -16,7 +16,7 @@
 //! coordinates (snapping would move the weights by up to 1/512 pixel,
 //! more than the 1e-4 the ray tracer must be matched to).
 
-use glam::{DVec3, DVec4, Mat4, Vec4};
+use glam::{DVec3, DVec4, Mat4, Vec3, Vec4};
 use rayon::prelude::*;
 
 use super::clip::{self, NOT_FINITE};
@@ -34,33 +34,74 @@ pub const HALF: i64 = ONE / 2;
 /// Prims (clipped triangles) a triangle can become: a 9-gon's fan.
 pub const MAX_PRIMS_PER_TRIANGLE: usize = clip::MAX_VERTICES - 2;
 
+/// One vertex after the vertex stage.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Vertex {
+    /// Window x, y, z and 1/w ([`Viewport::corner`]); meaningful only when
+    /// `outcode` is 0 (a triangle with any other corner is clipped, which
+    /// starts again from the clip-space position).
+    pub win: DVec4,
+    /// Window x and y snapped to fixed point.
+    pub fixed: [i32; 2],
+    /// Which clip planes the vertex lies outside of ([`clip::outcode`]).
+    pub outcode: u8,
+}
+
 /// The output of the vertex stage.
 #[derive(Debug, Clone, Default)]
 pub struct Vertices {
-    /// Clip-space position of every vertex: P·V·world position.
-    pub clip: Vec<Vec4>,
-    /// Which clip planes each vertex lies outside of ([`clip::outcode`]).
-    pub outcode: Vec<u8>,
+    /// P·V, world to clip space.
+    pub view_projection: Mat4,
+    /// Every vertex of the geometry, transformed.
+    pub vertices: Vec<Vertex>,
 }
 
 impl Vertices {
     /// Runs the vertex stage: geometry is already in world space, so the
-    /// model matrix is folded in and clip = P·V·p.
+    /// model matrix is folded in and clip = P·V·p; then the viewport
+    /// mapping and snapping of every vertex inside the view volume, done
+    /// once per vertex rather than once per triangle corner.
     pub fn transform(geometry: &Geometry, camera: &Camera, width: u32, height: u32) -> Self {
-        let vp: Mat4 =
+        let view_projection: Mat4 =
             camera.projection_matrix(width as f32 / height as f32) * camera.view_matrix();
-        let clip: Vec<Vec4> = geometry
+        let vp = Viewport { width, height };
+        let vertices = geometry
             .positions
             .par_iter()
-            .map(|p| vp * p.extend(1.0))
+            .map(|p| {
+                let c = view_projection * p.extend(1.0);
+                let outcode = clip::outcode(c);
+                if outcode != 0 {
+                    return Vertex {
+                        win: DVec4::ZERO,
+                        fixed: [0, 0],
+                        outcode,
+                    };
+                }
+                let k = vp.corner(c.as_dvec4(), DVec3::ZERO);
+                Vertex {
+                    win: k.win.extend(k.inv_w),
+                    fixed: [snap(k.win.x), snap(k.win.y)],
+                    outcode,
+                }
+            })
             .collect();
-        let outcode = clip.par_iter().map(|&c| clip::outcode(c)).collect();
-        Vertices { clip, outcode }
+        Vertices {
+            view_projection,
+            vertices,
+        }
+    }
+
+    /// The clip-space position of world point `p` (the same arithmetic as
+    /// the vertex stage).
+    #[inline]
+    pub fn clip(&self, p: Vec3) -> Vec4 {
+        self.view_projection * p.extend(1.0)
     }
 
     /// Heap bytes.
     pub fn heap_bytes(&self) -> usize {
-        self.clip.capacity() * 16 + self.outcode.capacity()
+        self.vertices.capacity() * std::mem::size_of::<Vertex>()
     }
 }
 
@@ -108,17 +149,20 @@ pub struct Corner {
     pub bary: DVec3,
 }
 
-/// The corners of an unclipped triangle `t`.
+/// The corners of an unclipped triangle `t` (every corner inside the view
+/// volume).
 #[inline]
-pub fn triangle_corners(
-    t: usize,
-    geometry: &Geometry,
-    verts: &Vertices,
-    vp: Viewport,
-) -> [Corner; 3] {
+pub fn triangle_corners(t: usize, geometry: &Geometry, verts: &Vertices) -> [Corner; 3] {
     let idx = geometry.triangles[t];
     let bary = [DVec3::X, DVec3::Y, DVec3::Z];
-    std::array::from_fn(|k| vp.corner(verts.clip[idx[k] as usize].as_dvec4(), bary[k]))
+    std::array::from_fn(|k| {
+        let w = verts.vertices[idx[k] as usize].win;
+        Corner {
+            win: w.truncate(),
+            inv_w: w.w,
+            bary: bary[k],
+        }
+    })
 }
 
 /// Pixels `[i0, i1) × [j0, j1)` (whole-image columns and rows).
@@ -268,17 +312,16 @@ fn snap(v: f64) -> i32 {
     ((r + ROUND) - ROUND) as i32
 }
 
-/// Makes the prim of corners `c` and its pixel bounds, or `None` when it
-/// has no area after snapping or covers no pixel centre of `region`.
+/// The prim of snapped corners `x`, `y` (any winding) and its pixel
+/// bounds, without its depth plane, or `None` when it has no area or
+/// covers no pixel centre of `region`.
 #[inline]
-pub fn make_prim(
+fn coverage_prim(
     tri: u32,
-    c: &[Corner; 3],
-    clipped: u32,
+    mut x: [i32; 3],
+    mut y: [i32; 3],
     region: Region,
 ) -> Option<(Prim, Bounds)> {
-    let mut x = [snap(c[0].win.x), snap(c[1].win.x), snap(c[2].win.x)];
-    let mut y = [snap(c[0].win.y), snap(c[1].win.y), snap(c[2].win.y)];
     let area = (x[1] as i64 - x[0] as i64) * (y[2] as i64 - y[0] as i64)
         - (y[1] as i64 - y[0] as i64) * (x[2] as i64 - x[0] as i64);
     if area == 0 {
@@ -289,18 +332,23 @@ pub fn make_prim(
         x.swap(1, 2);
         y.swap(1, 2);
     }
-    let mut prim = Prim {
+    let prim = Prim {
         x,
         y,
         z0: 0.0,
         dzdx: 0.0,
         dzdy: 0.0,
         tri,
-        clipped,
+        clipped: NOT_CLIPPED,
     };
     let bounds = prim.bounds(region)?;
-    // The depth plane through the unsnapped corners (corner 0 is not
-    // swapped, so it is the snapped prim's corner 0).
+    Some((prim, bounds))
+}
+
+/// Sets the depth plane of `prim` through its unsnapped corners `c`
+/// (corner 0 is never swapped, so it is the prim's snapped corner 0).
+#[inline]
+fn set_depth_plane(prim: &mut Prim, c: &[Corner; 3]) {
     let (p0, p1, p2) = (c[0].win, c[1].win, c[2].win);
     let (e1, e2) = (p1 - p0, p2 - p0);
     let d = e1.x * e2.y - e1.y * e2.x;
@@ -317,6 +365,22 @@ pub fn make_prim(
     prim.z0 = (p0.z + dzdx * (ox - p0.x) + dzdy * (oy - p0.y)) as f32;
     prim.dzdx = dzdx as f32;
     prim.dzdy = dzdy as f32;
+}
+
+/// Makes the prim of corners `c` and its pixel bounds, or `None` when it
+/// has no area after snapping or covers no pixel centre of `region`.
+#[inline]
+pub fn make_prim(
+    tri: u32,
+    c: &[Corner; 3],
+    clipped: u32,
+    region: Region,
+) -> Option<(Prim, Bounds)> {
+    let x = [snap(c[0].win.x), snap(c[1].win.x), snap(c[2].win.x)];
+    let y = [snap(c[0].win.y), snap(c[1].win.y), snap(c[2].win.y)];
+    let (mut prim, bounds) = coverage_prim(tri, x, y, region)?;
+    prim.clipped = clipped;
+    set_depth_plane(&mut prim, c);
     Some((prim, bounds))
 }
 
@@ -338,23 +402,23 @@ pub fn setup_triangle(
     mut emit: impl FnMut(Prim, Bounds, &[Corner; 3]),
 ) {
     let idx = geometry.triangles[t];
-    let oc = [
-        verts.outcode[idx[0] as usize],
-        verts.outcode[idx[1] as usize],
-        verts.outcode[idx[2] as usize],
-    ];
-    let any = oc[0] | oc[1] | oc[2];
-    if any & NOT_FINITE != 0 || oc[0] & oc[1] & oc[2] != 0 {
-        return;
-    }
+    let v = idx.map(|i| &verts.vertices[i as usize]);
+    let (o0, o1, o2) = (v[0].outcode, v[1].outcode, v[2].outcode);
+    let any = o0 | o1 | o2;
     if any == 0 {
-        let c = triangle_corners(t, geometry, verts, vp);
-        if let Some((p, b)) = make_prim(t as u32, &c, NOT_CLIPPED, region) {
+        let x = [v[0].fixed[0], v[1].fixed[0], v[2].fixed[0]];
+        let y = [v[0].fixed[1], v[1].fixed[1], v[2].fixed[1]];
+        if let Some((mut p, b)) = coverage_prim(t as u32, x, y, region) {
+            let c = triangle_corners(t, geometry, verts);
+            set_depth_plane(&mut p, &c);
             emit(p, b, &c);
         }
         return;
     }
-    let pos = idx.map(|v| verts.clip[v as usize].as_dvec4());
+    if any & NOT_FINITE != 0 || o0 & o1 & o2 != 0 {
+        return;
+    }
+    let pos = idx.map(|i| verts.clip(geometry.positions[i as usize]).as_dvec4());
     let poly = clip::clip_triangle(pos, any);
     let v = poly.vertices();
     if v.len() < 3 {

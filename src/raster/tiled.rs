@@ -269,7 +269,7 @@ pub(super) fn render(
                         let chunk = &chunks[(id >> 16) as usize];
                         let p = &chunk.prims[(id & 0xffff) as usize];
                         let corners = if p.clipped == NOT_CLIPPED {
-                            triangle_corners(p.tri as usize, geometry, &verts, vp)
+                            triangle_corners(p.tri as usize, geometry, &verts)
                         } else {
                             chunk.clipped[p.clipped as usize]
                         };
