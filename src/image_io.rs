@@ -82,6 +82,10 @@ impl AovSet {
     }
 }
 
+/// The EXR header attribute that holds glint's settings, one `key=value`
+/// per line.
+pub const METADATA_ATTRIBUTE: &str = "glint";
+
 /// How to write an image.
 #[derive(Debug, Clone, Default)]
 pub struct WriteOptions {
@@ -89,7 +93,7 @@ pub struct WriteOptions {
     pub srgb: bool,
     /// EXR: which AOV channels to add.
     pub aovs: AovSet,
-    /// EXR: text attributes for the header (render settings).
+    /// EXR: `key=value` settings for the header's `glint` attribute.
     pub metadata: Vec<(String, String)>,
 }
 
@@ -219,19 +223,30 @@ fn write_exr(
     let mut attrs = x::LayerAttributes::default();
     attrs.layer_position = x::Vec2(r.x0 as i32, r.y0 as i32);
     attrs.software_name = Some(Text::from("glint"));
+    // One attribute holds every setting: exr writes its attribute map in
+    // hash order, so several attributes would change order between runs.
     let mut other = HashMap::new();
-    for (k, v) in &options.metadata {
-        let key =
-            Text::new_or_none(k).ok_or_else(|| format!("metadata key {k:?} is not plain text"))?;
-        let val = Text::new_or_none(v)
-            .ok_or_else(|| format!("metadata value {v:?} is not plain text"))?;
-        other.insert(key, AttributeValue::Text(val));
+    if !options.metadata.is_empty() {
+        let text: Vec<String> = options
+            .metadata
+            .iter()
+            .map(|(k, v)| format!("{k}={}", v.replace('\n', " ")))
+            .collect();
+        let text = text.join("\n");
+        let val = Text::new_or_none(&text)
+            .ok_or_else(|| format!("metadata {text:?} is not plain text"))?;
+        other.insert(Text::from(METADATA_ATTRIBUTE), AttributeValue::Text(val));
     }
     attrs.other = other;
     let layer = x::Layer::new(
         (r.width() as usize, r.height() as usize),
         attrs,
-        x::Encoding::SMALL_LOSSLESS,
+        // Increasing line order: chunks are written in order, so the bytes
+        // do not depend on which compression thread finishes first.
+        x::Encoding {
+            line_order: x::LineOrder::Increasing,
+            ..x::Encoding::SMALL_LOSSLESS
+        },
         x::AnyChannels::sort(list),
     );
     let display = x::IntegerBounds::new((0, 0), (image.width as usize, image.height as usize));
@@ -351,17 +366,15 @@ fn read_exr(path: &Path) -> Result<ReadImage> {
             albedo: v3(al),
         });
     }
-    let mut metadata: Vec<(String, String)> = layer
-        .attributes
-        .other
-        .iter()
-        .chain(img.attributes.other.iter())
-        .filter_map(|(k, v)| match v {
-            AttributeValue::Text(t) => Some((k.to_string(), t.to_string())),
-            _ => None,
-        })
-        .collect();
-    metadata.sort();
+    let metadata = match layer.attributes.other.get(&Text::from(METADATA_ATTRIBUTE)) {
+        Some(AttributeValue::Text(t)) => t
+            .to_string()
+            .lines()
+            .filter_map(|l| l.split_once('='))
+            .map(|(k, v)| (k.to_string(), v.to_string()))
+            .collect(),
+        _ => Vec::new(),
+    };
     Ok(ReadImage {
         image: out,
         metadata,

@@ -90,26 +90,32 @@ fn default_output(scene: &Path) -> PathBuf {
     PathBuf::from("out").join(format!("{stem}.png"))
 }
 
-/// Header attributes that record how an image was made.
+/// Header attributes that record how an image was made. The render time
+/// is recorded only for a region (a farm tile), so that a whole render's
+/// file is the same bytes every time.
 pub fn metadata(settings: &RenderSettings, scene: &Path, r: &Rendered) -> Vec<(String, String)> {
-    vec![
-        ("glint:scene".into(), scene.display().to_string()),
-        ("glint:backend".into(), settings.backend.to_string()),
-        ("glint:shading".into(), settings.shading.to_string()),
-        ("glint:spp".into(), settings.spp.to_string()),
-        ("glint:seed".into(), settings.seed.to_string()),
-        ("glint:shadows".into(), settings.shadows.to_string()),
-        (
-            "glint:render_ms".into(),
+    let mut m: Vec<(String, String)> = vec![
+        ("scene".into(), scene.display().to_string()),
+        ("backend".into(), settings.backend.to_string()),
+        ("shading".into(), settings.shading.to_string()),
+        ("spp".into(), settings.spp.to_string()),
+        ("seed".into(), settings.seed.to_string()),
+        ("shadows".into(), settings.shadows.to_string()),
+    ];
+    let full = glint::film::Region::full(settings.width, settings.height);
+    if r.image.region != full {
+        m.push((
+            "render_ms".into(),
             format!("{:.3}", r.stats.render.as_secs_f64() * 1e3),
-        ),
-    ]
+        ));
+    }
+    m
 }
 
 fn summary(label: &str, r: &Rendered, out: &Path) -> String {
     let s = &r.stats;
     format!(
-        "glint: {label}: {} triangles, build {:.1} ms, render {:.1} ms, {:.2} Mrays/s -> {}",
+        " {label}: {} triangles, build {:.1} ms, render {:.1} ms, {:.2} Mrays/s -> {}",
         s.triangles,
         s.build.as_secs_f64() * 1e3,
         s.render.as_secs_f64() * 1e3,
@@ -168,12 +174,12 @@ pub fn run(args: &RenderArgs) -> Result<()> {
     }
     let loaded = scene::load(&args.scene, options)?;
     for w in &loaded.warnings {
-        reporter.say(&format!("glint: warning: {w}"));
+        reporter.say(&format!(" warning: {w}"));
     }
     let settings = settings_from(&loaded.scene, args, aovs)?;
     let rendered = render_region(&loaded.scene, &settings, None, &reporter)?;
     for w in &rendered.warnings {
-        reporter.say(&format!("glint: warning: {w}"));
+        reporter.say(&format!(" warning: {w}"));
     }
     let write = WriteOptions {
         srgb: args.srgb,

@@ -62,7 +62,13 @@ pub fn load(path: &Path, options: LoadOptions) -> Result<Loaded> {
 pub fn parse(text: &str, path: &Path, options: LoadOptions) -> Result<Loaded> {
     let doc = ImDocument::parse(text).map_err(|e| {
         let line = e.span().map(|s| line_of(text, s.start));
-        let msg = e.message().trim().to_string();
+        let msg = e
+            .message()
+            .lines()
+            .map(str::trim)
+            .filter(|l| !l.is_empty())
+            .collect::<Vec<_>>()
+            .join("; ");
         Error::input(path, line, "", format!("TOML syntax error: {msg}"))
     })?;
     let cx = Cx {
