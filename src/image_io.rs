@@ -265,8 +265,10 @@ fn write_exr(
 pub struct ReadImage {
     /// The pixels (PNG values are byte / 255).
     pub image: Image,
-    /// EXR text attributes (empty for PNG).
+    /// The settings of the EXR header's `glint` attribute (empty for PNG).
     pub metadata: Vec<(String, String)>,
+    /// Which AOV channels the file holds.
+    pub channels: AovSet,
 }
 
 /// Reads a PNG or EXR written by glint (or any RGB PNG / EXR).
@@ -289,6 +291,7 @@ fn read_png(path: &Path) -> Result<ReadImage> {
     Ok(ReadImage {
         image: out,
         metadata: Vec::new(),
+        channels: AovSet::default(),
     })
 }
 
@@ -339,6 +342,7 @@ fn read_exr(path: &Path) -> Result<ReadImage> {
     for (i, p) in out.rgb.iter_mut().enumerate() {
         *p = Vec3::new(r[i], g[i], b[i]);
     }
+    let mut channels = AovSet::default();
     if let Some(c) = layer
         .channel_data
         .list
@@ -347,11 +351,15 @@ fn read_exr(path: &Path) -> Result<ReadImage> {
     {
         if let x::FlatSamples::U32(ids) = &c.sample_data {
             out.triangle = ids.clone();
+            channels.triangle = true;
         }
     }
     let z = find("Z");
     let n = (find("N.X"), find("N.Y"), find("N.Z"));
     let al = (find("Albedo.R"), find("Albedo.G"), find("Albedo.B"));
+    channels.depth = z.is_some();
+    channels.normal = n.0.is_some() && n.1.is_some() && n.2.is_some();
+    channels.albedo = al.0.is_some() && al.1.is_some() && al.2.is_some();
     if z.is_some() || n.0.is_some() || al.0.is_some() {
         let count = region.pixel_count();
         let v3 = |t: (Option<Vec<f32>>, Option<Vec<f32>>, Option<Vec<f32>>)| match t {
@@ -378,5 +386,6 @@ fn read_exr(path: &Path) -> Result<ReadImage> {
     Ok(ReadImage {
         image: out,
         metadata,
+        channels,
     })
 }

@@ -63,6 +63,7 @@ pub mod render;
 pub mod sampling;
 pub mod scene;
 pub mod shading;
+pub mod tiles;
 
 pub use error::{Error, Result};
 pub use glam::{Mat4, Vec3};

@@ -21,6 +21,22 @@ struct Cli {
 enum Command {
     /// Render a scene (.toml) or a glTF model (.glb / .gltf) to PNG or EXR.
     Render(RenderArgs),
+    /// Assemble region/tile EXRs of one render into the whole image.
+    Merge(MergeArgs),
+}
+
+/// Options of `glint merge`.
+#[derive(Args, Debug, Clone)]
+pub struct MergeArgs {
+    /// The tile EXRs (any order).
+    #[arg(required = true)]
+    pub tiles: Vec<PathBuf>,
+    /// The whole image (.exr keeps every channel; .png the colour).
+    #[arg(short, long)]
+    pub output: PathBuf,
+    /// Encode a PNG output with the sRGB curve.
+    #[arg(long)]
+    pub srgb: bool,
 }
 
 /// Options of `glint render`; command-line values override the scene's
@@ -76,6 +92,17 @@ pub struct RenderArgs {
     /// Let glTF buffers be read from outside the model's folder.
     #[arg(long)]
     pub allow_outside_files: bool,
+    /// Render only pixels x0..x1, y0..y1 (x1, y1 exclusive) into an EXR
+    /// whose data window is the region.
+    #[arg(long, value_name = "X0,X1,Y0,Y1", conflicts_with_all = ["crop_window", "tile"])]
+    pub pixel_bounds: Option<String>,
+    /// Render only a window given as fractions of the image (as pbrt).
+    #[arg(long, value_name = "X0,X1,Y0,Y1", conflicts_with = "tile")]
+    pub crop_window: Option<String>,
+    /// Render tile I of N (I from 0): the band of rows floor(I·H/N) ..
+    /// floor((I+1)·H/N), for array jobs (--tile $SLURM_ARRAY_TASK_ID/N).
+    #[arg(long, value_name = "I/N")]
+    pub tile: Option<String>,
 }
 
 fn main() -> ExitCode {
@@ -83,6 +110,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         None => cli::render::run_default(),
         Some(Command::Render(args)) => cli::render::run(&args),
+        Some(Command::Merge(args)) => cli::merge::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

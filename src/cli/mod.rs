@@ -1,3 +1,4 @@
 //! The commands behind the `glint` binary.
 
+pub mod merge;
 pub mod render;

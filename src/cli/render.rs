@@ -3,11 +3,12 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use glint::film::Image;
+use glint::film::{Image, Region};
 use glint::image_io::{self, AovSet, WriteOptions};
 use glint::progress::Reporter;
 use glint::render::{RenderSettings, Rendered, render_region};
 use glint::scene::{self, Scene, toml::LoadOptions};
+use glint::tiles;
 use glint::{Backend, Error, Result, ShadingModel};
 
 use crate::RenderArgs;
@@ -82,12 +83,38 @@ fn same_file(a: &Path, b: &Path) -> bool {
     }
 }
 
-fn default_output(scene: &Path) -> PathBuf {
+fn default_output(scene: &Path, tile: Option<(u32, u32)>, region: bool) -> PathBuf {
     let stem = scene
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_else(|| "render".into());
-    PathBuf::from("out").join(format!("{stem}.png"))
+    let name = match (tile, region) {
+        (Some((i, n)), _) => format!("{stem}.tile-{i}-of-{n}.exr"),
+        (None, true) => format!("{stem}.region.exr"),
+        (None, false) => format!("{stem}.png"),
+    };
+    PathBuf::from("out").join(name)
+}
+
+/// The region asked for on the command line, and the tile index if any.
+fn region_from(
+    args: &RenderArgs,
+    s: &RenderSettings,
+) -> Result<(Option<Region>, Option<(u32, u32)>)> {
+    if let Some(b) = &args.pixel_bounds {
+        return Ok((Some(tiles::parse_pixel_bounds(b, s.width, s.height)?), None));
+    }
+    if let Some(c) = &args.crop_window {
+        return Ok((Some(tiles::parse_crop_window(c, s.width, s.height)?), None));
+    }
+    if let Some(t) = &args.tile {
+        let (i, n) = tiles::parse_tile(t)?;
+        return Ok((
+            Some(tiles::tile_region(i, n, s.width, s.height)?),
+            Some((i, n)),
+        ));
+    }
+    Ok((None, None))
 }
 
 /// Header attributes that record how an image was made. The render time
@@ -102,7 +129,7 @@ pub fn metadata(settings: &RenderSettings, scene: &Path, r: &Rendered) -> Vec<(S
         ("seed".into(), settings.seed.to_string()),
         ("shadows".into(), settings.shadows.to_string()),
     ];
-    let full = glint::film::Region::full(settings.width, settings.height);
+    let full = Region::full(settings.width, settings.height);
     if r.image.region != full {
         m.push((
             "render_ms".into(),
@@ -115,7 +142,7 @@ pub fn metadata(settings: &RenderSettings, scene: &Path, r: &Rendered) -> Vec<(S
 fn summary(label: &str, r: &Rendered, out: &Path) -> String {
     let s = &r.stats;
     format!(
-        " {label}: {} triangles, build {:.1} ms, render {:.1} ms, {:.2} Mrays/s -> {}",
+        "glint: {label}: {} triangles, build {:.1} ms, render {:.1} ms, {:.2} Mrays/s -> {}",
         s.triangles,
         s.build.as_secs_f64() * 1e3,
         s.render.as_secs_f64() * 1e3,
@@ -161,30 +188,37 @@ pub fn run(args: &RenderArgs) -> Result<()> {
             allow_outside_files: args.allow_outside_files,
         },
     };
-    let output = args
-        .output
-        .clone()
-        .unwrap_or_else(|| default_output(&args.scene));
-    image_io::Format::of(&output)?;
-    if same_file(&args.scene, &output) {
-        return Err(Error::Invalid(format!(
-            "{}: the output would overwrite the input scene",
-            output.display()
-        )));
+    if let Some(o) = &args.output {
+        image_io::Format::of(o)?;
+        if same_file(&args.scene, o) {
+            return Err(Error::Invalid(format!(
+                "{}: the output would overwrite the input scene",
+                o.display()
+            )));
+        }
     }
     let loaded = scene::load(&args.scene, options)?;
     for w in &loaded.warnings {
-        reporter.say(&format!(" warning: {w}"));
+        reporter.say(&format!("glint: warning: {w}"));
     }
     let settings = settings_from(&loaded.scene, args, aovs)?;
-    let rendered = render_region(&loaded.scene, &settings, None, &reporter)?;
+    let (region, tile) = region_from(args, &settings)?;
+    let output = args
+        .output
+        .clone()
+        .unwrap_or_else(|| default_output(&args.scene, tile, region.is_some()));
+    let rendered = render_region(&loaded.scene, &settings, region, &reporter)?;
     for w in &rendered.warnings {
-        reporter.say(&format!(" warning: {w}"));
+        reporter.say(&format!("glint: warning: {w}"));
+    }
+    let mut meta = metadata(&settings, &args.scene, &rendered);
+    if let Some((i, n)) = tile {
+        meta.push(("tile".into(), format!("{i}/{n}")));
     }
     let write = WriteOptions {
         srgb: args.srgb,
         aovs,
-        metadata: metadata(&settings, &args.scene, &rendered),
+        metadata: meta,
     };
     image_io::write(&output, &rendered.image, &write)?;
     let total_ms = start.elapsed().as_secs_f64() * 1e3;
