@@ -19,6 +19,10 @@ use crate::{raster, raytrace};
 /// before anything is allocated.
 pub const MAX_PIXELS: u64 = 1 << 28;
 
+/// Largest scene glint renders: 2^26 (67M) triangles, about 10 GB with
+/// the BVH, checked before the geometry is prepared.
+pub const MAX_TRIANGLES: usize = 1 << 26;
+
 /// Largest `spp` accepted.
 pub const MAX_SPP: u32 = 1 << 16;
 
@@ -205,6 +209,7 @@ pub fn render_region(
             region.x0, region.x1, region.y0, region.y1, settings.width, settings.height
         )));
     }
+    check_scene(scene)?;
     let start = Instant::now();
     let geometry = Geometry::from_scene(scene);
     let prepare = start.elapsed();
@@ -215,4 +220,65 @@ pub fn render_region(
     out.stats.prepare = prepare;
     out.stats.geometry_bytes = geometry.heap_bytes();
     Ok(out)
+}
+
+/// Refuses scenes the backends cannot use: dangling material or vertex
+/// indices, and more triangles than [`MAX_TRIANGLES`].
+pub fn check_scene(scene: &Scene) -> Result<()> {
+    let tris = scene.triangle_count();
+    if tris > MAX_TRIANGLES {
+        return Err(Error::Invalid(format!(
+            "the scene has {tris} triangles, over the limit of {MAX_TRIANGLES}"
+        )));
+    }
+    for mesh in &scene.meshes {
+        if mesh.material >= scene.materials.len() {
+            return Err(Error::Invalid(format!(
+                "mesh \"{}\" uses material {} but the scene has {} materials",
+                mesh.name,
+                mesh.material,
+                scene.materials.len()
+            )));
+        }
+        let n = mesh.data.positions.len();
+        if let Some(normals) = &mesh.data.normals {
+            if normals.len() != n {
+                return Err(Error::Invalid(format!(
+                    "mesh \"{}\" has {} normals for {n} positions",
+                    mesh.name,
+                    normals.len()
+                )));
+            }
+        }
+        if let Some(t) = mesh
+            .data
+            .triangles
+            .iter()
+            .find(|t| t.iter().any(|&v| v as usize >= n))
+        {
+            return Err(Error::Invalid(format!(
+                "mesh \"{}\" has a triangle {t:?} indexing past its {n} vertices",
+                mesh.name
+            )));
+        }
+        if !mesh.transform.is_finite() {
+            return Err(Error::Invalid(format!(
+                "mesh \"{}\" has a non-finite transform",
+                mesh.name
+            )));
+        }
+        if glam::Mat3::from_mat4(mesh.transform).determinant() == 0.0 {
+            return Err(Error::Invalid(format!(
+                "mesh \"{}\" has a singular transform (a zero scale flattens it)",
+                mesh.name
+            )));
+        }
+        if let Some(i) = mesh.data.positions.iter().position(|p| !p.is_finite()) {
+            return Err(Error::Invalid(format!(
+                "mesh \"{}\": vertex {i} has a non-finite position",
+                mesh.name
+            )));
+        }
+    }
+    Ok(())
 }

@@ -271,6 +271,60 @@ impl Scene {
     }
 }
 
+/// Reads an input file whole, refusing before reading what cannot be a
+/// scene or model: a folder, a device or pipe, an empty file, or a file
+/// larger than `max_bytes`.
+pub fn read_input_file(path: &Path, max_bytes: u64, what: &str) -> Result<Vec<u8>> {
+    use std::io::Read;
+    let meta = std::fs::metadata(path)
+        .map_err(|e| Error::io(path, format!("cannot read the {what}"), e))?;
+    if meta.is_dir() {
+        return Err(Error::input(
+            path,
+            None,
+            "",
+            format!("is a folder, not a {what}"),
+        ));
+    }
+    if !meta.is_file() {
+        return Err(Error::input(
+            path,
+            None,
+            "",
+            format!("is not a regular file (a device or pipe?), not a {what}"),
+        ));
+    }
+    if meta.len() == 0 {
+        return Err(Error::input(path, None, "", format!("the {what} is empty")));
+    }
+    if meta.len() > max_bytes {
+        return Err(Error::input(
+            path,
+            None,
+            "",
+            format!(
+                "the {what} is {} bytes, over the limit of {max_bytes} bytes",
+                meta.len()
+            ),
+        ));
+    }
+    let file = std::fs::File::open(path)
+        .map_err(|e| Error::io(path, format!("cannot read the {what}"), e))?;
+    let mut bytes = Vec::with_capacity(meta.len() as usize);
+    file.take(max_bytes + 1)
+        .read_to_end(&mut bytes)
+        .map_err(|e| Error::io(path, format!("cannot read the {what}"), e))?;
+    if bytes.len() as u64 > max_bytes {
+        return Err(Error::input(
+            path,
+            None,
+            "",
+            format!("the {what} grew past the limit of {max_bytes} bytes while being read"),
+        ));
+    }
+    Ok(bytes)
+}
+
 /// Loads a scene file (.toml) or a glTF model (.glb, .gltf) as a scene.
 pub fn load(path: &Path, options: toml::LoadOptions) -> Result<toml::Loaded> {
     let ext = path

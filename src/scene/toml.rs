@@ -17,7 +17,7 @@ use super::{Light, LightKind, Material, Mesh, Scene};
 use crate::camera::Camera;
 use crate::error::{Error, Result};
 use crate::primitives;
-use crate::render::{MAX_PIXELS, MAX_SPP, RenderSettings};
+use crate::render::{MAX_PIXELS, MAX_SPP, MAX_TRIANGLES, RenderSettings};
 use crate::shading::ShadingModel;
 
 /// A loaded scene and the warnings its loading raised (each naming its
@@ -37,13 +37,15 @@ pub struct LoadOptions {
     pub gltf: GltfOptions,
 }
 
+/// Largest scene file read (16 MiB): scenes are small; meshes live in glTF files.
+pub const MAX_SCENE_BYTES: u64 = 16 << 20;
+
 /// Largest number of area-light samples accepted.
 pub const MAX_LIGHT_SAMPLES: u32 = 1 << 16;
 
 /// Reads and parses the scene file at `path`.
 pub fn load(path: &Path, options: LoadOptions) -> Result<Loaded> {
-    let bytes =
-        std::fs::read(path).map_err(|e| Error::io(path, "cannot read the scene file", e))?;
+    let bytes = super::read_input_file(path, MAX_SCENE_BYTES, "scene file")?;
     let text = String::from_utf8(bytes).map_err(|e| {
         Error::input(
             path,
@@ -645,23 +647,40 @@ fn read_primitive(t: &Tbl, name: &str) -> Result<super::MeshData> {
     let count = |k: &str, default: u32, max: u32| -> Result<u32> {
         Ok(t.integer(k, 0..max as i64 + 1)?.unwrap_or(default))
     };
+    // Count the triangles before generating any, against the budget.
+    let budget = |key: &str, tris: u64| -> Result<()> {
+        if tris > MAX_TRIANGLES as u64 {
+            return Err(t.err(
+                key,
+                format!("would make {tris} triangles, over the limit of {MAX_TRIANGLES}"),
+            ));
+        }
+        Ok(())
+    };
     Ok(match name {
         "sphere" => {
-            let segments = count("segments", 32, 1 << 14)?.max(3);
-            let rings = count("rings", 16, 1 << 14)?.max(2);
+            let segments = count("segments", 32, 1 << 16)?.max(3);
+            let rings = count("rings", 16, 1 << 16)?.max(2);
+            budget("rings", 2 * segments as u64 * (rings as u64 - 1))?;
             primitives::uv_sphere(radius, segments, rings)
         }
-        "icosphere" => primitives::icosphere(radius, count("subdivisions", 3, 9)?),
-        "plane" => primitives::plane(size, count("subdivisions", 1, 4096)?.max(1)),
+        "icosphere" => {
+            let n = count("subdivisions", 3, 12)?;
+            budget("subdivisions", 20 * 4u64.pow(n))?;
+            primitives::icosphere(radius, n)
+        }
+        "plane" => {
+            let n = count("subdivisions", 1, 1 << 16)?.max(1);
+            budget("subdivisions", 2 * n as u64 * n as u64)?;
+            primitives::plane(size, n)
+        }
         "cube" => primitives::cube(size),
         "torus" => {
             let tube = t.positive("tube_radius")?.unwrap_or(0.25);
-            primitives::torus(
-                radius,
-                tube,
-                count("segments", 48, 1 << 14)?.max(3),
-                count("sides", 24, 1 << 14)?.max(3),
-            )
+            let segments = count("segments", 48, 1 << 16)?.max(3);
+            let sides = count("sides", 24, 1 << 16)?.max(3);
+            budget("sides", 2 * segments as u64 * sides as u64)?;
+            primitives::torus(radius, tube, segments, sides)
         }
         _ => unreachable!("checked above"),
     })
