@@ -187,6 +187,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         gltf: scene::gltf::GltfOptions {
             allow_outside_files: args.allow_outside_files,
         },
+        ..LoadOptions::default()
     };
     if let Some(o) = &args.output {
         image_io::Format::of(o)?;

@@ -31,10 +31,22 @@ pub struct Loaded {
 }
 
 /// Options of scene loading.
-#[derive(Debug, Clone, Copy, Default)]
+#[derive(Debug, Clone, Copy)]
 pub struct LoadOptions {
     /// Let glTF models read buffers outside their own folder.
     pub gltf: GltfOptions,
+    /// Most triangles a built-in primitive may have (checked before it is
+    /// generated); [`MAX_TRIANGLES`] by default.
+    pub max_primitive_triangles: usize,
+}
+
+impl Default for LoadOptions {
+    fn default() -> Self {
+        LoadOptions {
+            gltf: GltfOptions::default(),
+            max_primitive_triangles: MAX_TRIANGLES,
+        }
+    }
 }
 
 /// Largest scene file read (16 MiB): scenes are small; meshes live in glTF files.
@@ -649,10 +661,11 @@ fn read_primitive(t: &Tbl, name: &str) -> Result<super::MeshData> {
     };
     // Count the triangles before generating any, against the budget.
     let budget = |key: &str, tris: u64| -> Result<()> {
-        if tris > MAX_TRIANGLES as u64 {
+        let limit = t.cx.options.max_primitive_triangles;
+        if tris > limit as u64 {
             return Err(t.err(
                 key,
-                format!("would make {tris} triangles, over the limit of {MAX_TRIANGLES}"),
+                format!("would make {tris} triangles, over the limit of {limit}"),
             ));
         }
         Ok(())
