@@ -227,11 +227,27 @@ pub struct Scene {
     pub materials: Vec<Material>,
     /// All meshes.
     pub meshes: Vec<Mesh>,
+    /// What the scene shows, for the gallery (the scene file's `[gallery]`).
+    pub info: SceneInfo,
+}
+
+/// A scene's description for the gallery; rendering ignores it.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct SceneInfo {
+    /// A short title.
+    pub title: Option<String>,
+    /// The lecture slide the scene reproduces.
+    pub slide: Option<String>,
+    /// What the images show.
+    pub caption: Option<String>,
+    /// The shading models the gallery renders (empty: the scene's own).
+    pub models: Vec<crate::shading::ShadingModel>,
 }
 
 impl Default for Scene {
     fn default() -> Self {
         Scene {
+            info: SceneInfo::default(),
             settings: RenderSettings::default(),
             camera: Camera::default(),
             ambient: Vec3::ZERO,

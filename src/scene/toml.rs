@@ -13,7 +13,7 @@ use glam::{Mat4, Quat, Vec3};
 use toml_edit::{ImDocument, Item, Key, TableLike, Value};
 
 use super::gltf::{self, GltfOptions};
-use super::{Light, LightKind, Material, Mesh, Scene};
+use super::{Light, LightKind, Material, Mesh, Scene, SceneInfo};
 use crate::camera::Camera;
 use crate::error::{Error, Result};
 use crate::primitives;
@@ -467,6 +467,28 @@ fn read_render(t: &Tbl) -> Result<RenderSettings> {
     Ok(s)
 }
 
+fn read_gallery(t: &Tbl) -> Result<SceneInfo> {
+    t.only(&["title", "slide", "caption", "models"])?;
+    let mut models = Vec::new();
+    if let Some(item) = t.get("models") {
+        let arr = item.as_array().ok_or_else(|| {
+            t.err("models", format!("expected an array of shading model names, found {}", describe(item)))
+        })?;
+        for v in arr.iter() {
+            let name = v
+                .as_str()
+                .ok_or_else(|| t.err("models", "every element must be a shading model name"))?;
+            models.push(name.parse::<ShadingModel>().map_err(|e| t.err("models", e))?);
+        }
+    }
+    Ok(SceneInfo {
+        title: t.string("title")?.map(str::to_string),
+        slide: t.string("slide")?.map(str::to_string),
+        caption: t.string("caption")?.map(str::to_string),
+        models,
+    })
+}
+
 fn read_camera(t: &Tbl) -> Result<Camera> {
     t.only(&["position", "target", "up", "fov_y", "near", "far"])?;
     let d = Camera::default();
@@ -701,16 +723,14 @@ fn read_primitive(t: &Tbl, name: &str) -> Result<super::MeshData> {
 
 fn read_scene(root: &Tbl) -> Result<Scene> {
     root.only(&[
-        "render",
-        "camera",
-        "ambient",
-        "lights",
-        "materials",
-        "objects",
-    ])?;
+        "render", "camera", "ambient", "lights", "materials", "objects", "gallery",
+])?;
     let mut scene = Scene::default();
     if let Some(t) = root.sub("render")? {
         scene.settings = read_render(&t)?;
+    }
+    if let Some(t) = root.sub("gallery")? {
+        scene.info = read_gallery(&t)?;
     }
     if let Some(t) = root.sub("camera")? {
         scene.camera = read_camera(&t)?;
