@@ -86,6 +86,9 @@ impl AovSet {
 /// per line.
 pub const METADATA_ATTRIBUTE: &str = "glint";
 
+/// Render settings as `key=value` pairs, in order.
+pub type Settings = Vec<(String, String)>;
+
 /// How to write an image.
 #[derive(Debug, Clone, Default)]
 pub struct WriteOptions {
@@ -94,7 +97,7 @@ pub struct WriteOptions {
     /// EXR: which AOV channels to add.
     pub aovs: AovSet,
     /// EXR: `key=value` settings for the header's `glint` attribute.
-    pub metadata: Vec<(String, String)>,
+    pub metadata: Settings,
 }
 
 /// Writes `image` to `path` in the format its extension names.
@@ -220,9 +223,11 @@ fn write_exr(
             x::FlatSamples::U32(image.triangle.clone()),
         ));
     }
-    let mut attrs = x::LayerAttributes::default();
-    attrs.layer_position = x::Vec2(r.x0 as i32, r.y0 as i32);
-    attrs.software_name = Some(Text::from("glint"));
+    let mut attrs = x::LayerAttributes {
+        layer_position: x::Vec2(r.x0 as i32, r.y0 as i32),
+        software_name: Some(Text::from("glint")),
+        ..x::LayerAttributes::default()
+    };
     // One attribute holds every setting: exr writes its attribute map in
     // hash order, so several attributes would change order between runs.
     let mut other = HashMap::new();
@@ -266,7 +271,7 @@ pub struct ReadImage {
     /// The pixels (PNG values are byte / 255).
     pub image: Image,
     /// The settings of the EXR header's `glint` attribute (empty for PNG).
-    pub metadata: Vec<(String, String)>,
+    pub metadata: Settings,
     /// Which AOV channels the file holds.
     pub channels: AovSet,
 }
@@ -343,16 +348,14 @@ fn read_exr(path: &Path) -> Result<ReadImage> {
         *p = Vec3::new(r[i], g[i], b[i]);
     }
     let mut channels = AovSet::default();
-    if let Some(c) = layer
+    let ids = layer
         .channel_data
         .list
         .iter()
-        .find(|c| c.name.to_string() == "TriangleID")
-    {
-        if let x::FlatSamples::U32(ids) = &c.sample_data {
-            out.triangle = ids.clone();
-            channels.triangle = true;
-        }
+        .find(|c| c.name.to_string() == "TriangleID");
+    if let Some(x::FlatSamples::U32(ids)) = ids.map(|c| &c.sample_data) {
+        out.triangle = ids.clone();
+        channels.triangle = true;
     }
     let z = find("Z");
     let n = (find("N.X"), find("N.Y"), find("N.Z"));
@@ -362,7 +365,8 @@ fn read_exr(path: &Path) -> Result<ReadImage> {
     channels.albedo = al.0.is_some() && al.1.is_some() && al.2.is_some();
     if z.is_some() || n.0.is_some() || al.0.is_some() {
         let count = region.pixel_count();
-        let v3 = |t: (Option<Vec<f32>>, Option<Vec<f32>>, Option<Vec<f32>>)| match t {
+        type Xyz = (Option<Vec<f32>>, Option<Vec<f32>>, Option<Vec<f32>>);
+        let v3 = |t: Xyz| match t {
             (Some(a), Some(b), Some(c)) => {
                 (0..count).map(|i| Vec3::new(a[i], b[i], c[i])).collect()
             }

@@ -241,14 +241,12 @@ pub fn check_scene(scene: &Scene) -> Result<()> {
             )));
         }
         let n = mesh.data.positions.len();
-        if let Some(normals) = &mesh.data.normals {
-            if normals.len() != n {
-                return Err(Error::Invalid(format!(
-                    "mesh \"{}\" has {} normals for {n} positions",
-                    mesh.name,
-                    normals.len()
-                )));
-            }
+        if let Some(normals) = mesh.data.normals.as_ref().filter(|v| v.len() != n) {
+            return Err(Error::Invalid(format!(
+                "mesh \"{}\" has {} normals for {n} positions",
+                mesh.name,
+                normals.len()
+            )));
         }
         if let Some(t) = mesh
             .data

@@ -45,7 +45,7 @@ pub fn unit2(seed: u64, key: u64, index: u64, dim: u64) -> (f32, f32) {
 pub fn strata(n: u32) -> (u32, u32) {
     let n = n.max(1);
     let mut nx = (n as f64).sqrt() as u32;
-    while nx > 1 && n % nx != 0 {
+    while nx > 1 && !n.is_multiple_of(nx) {
         nx -= 1;
     }
     let nx = nx.max(1);

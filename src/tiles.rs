@@ -16,7 +16,7 @@ use std::path::PathBuf;
 
 use crate::error::{Error, Result};
 use crate::film::{Image, Region};
-use crate::image_io::{AovSet, ReadImage};
+use crate::image_io::{AovSet, ReadImage, Settings};
 
 /// Metadata keys that differ between the tiles of one render and are
 /// dropped from the merged image.
@@ -129,7 +129,7 @@ fn shared_settings(m: &[(String, String)]) -> Vec<(String, String)> {
 /// render (display window, settings, channels) and cover the image exactly
 /// once, naming the tiles that overlap or the pixels that are missing.
 /// Returns the image, the render's shared settings and the channels.
-pub fn merge(tiles: &[TileFile]) -> Result<(Image, Vec<(String, String)>, AovSet)> {
+pub fn merge(tiles: &[TileFile]) -> Result<(Image, Settings, AovSet)> {
     let first = tiles
         .first()
         .ok_or_else(|| Error::Invalid("merge needs at least one tile".into()))?;
@@ -237,21 +237,21 @@ fn missing_message(tiles: &[TileFile], owner: &[u32], w: u32, h: u32, missing: u
         .iter()
         .map(|t| setting(&t.read.metadata, "tile").and_then(|s| parse_tile(s).ok()))
         .collect();
-    if let Some(ix) = indices {
-        if let Some(&(_, n)) = ix.first() {
-            if ix.iter().all(|&(_, m)| m == n) {
-                let have: Vec<u32> = ix.iter().map(|&(i, _)| i).collect();
-                let absent: Vec<String> = (0..n)
-                    .filter(|i| !have.contains(i))
-                    .map(|i| format!("{i}/{n}"))
-                    .collect();
-                if !absent.is_empty() {
-                    return format!(
-                        "the tiles do not cover the image: missing tile {} ({missing} pixels)",
-                        absent.join(", ")
-                    );
-                }
-            }
+    let count = indices
+        .as_ref()
+        .and_then(|ix| ix.first().map(|&(_, n)| n))
+        .filter(|&n| indices.iter().flatten().all(|&(_, m)| m == n));
+    if let (Some(ix), Some(n)) = (&indices, count) {
+        let have: Vec<u32> = ix.iter().map(|&(i, _)| i).collect();
+        let absent: Vec<String> = (0..n)
+            .filter(|i| !have.contains(i))
+            .map(|i| format!("{i}/{n}"))
+            .collect();
+        if !absent.is_empty() {
+            return format!(
+                "the tiles do not cover the image: missing tile {} ({missing} pixels)",
+                absent.join(", ")
+            );
         }
     }
     let (mut x0, mut x1, mut y0, mut y1) = (u32::MAX, 0, u32::MAX, 0);

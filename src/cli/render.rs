@@ -97,10 +97,13 @@ fn default_output(scene: &Path, tile: Option<(u32, u32)>, region: bool) -> PathB
 }
 
 /// The region asked for on the command line, and the tile index if any.
+/// `--tile I/N` as (I, N).
+type TileIndex = (u32, u32);
+
 fn region_from(
     args: &RenderArgs,
     s: &RenderSettings,
-) -> Result<(Option<Region>, Option<(u32, u32)>)> {
+) -> Result<(Option<Region>, Option<TileIndex>)> {
     if let Some(b) = &args.pixel_bounds {
         return Ok((Some(tiles::parse_pixel_bounds(b, s.width, s.height)?), None));
     }

@@ -331,13 +331,11 @@ impl<'a> Tbl<'a> {
     /// A reflectivity: warns when a channel is outside [0, 1].
     fn coefficient(&self, key: &str) -> Result<Option<Vec3>> {
         let v = self.vec3(key)?;
-        if let Some(c) = v {
-            if c.min_element() < 0.0 || c.max_element() > 1.0 {
-                self.warn(
-                    key,
-                    format!("[{}, {}, {}] has a channel outside [0, 1]", c.x, c.y, c.z),
-                );
-            }
+        if let Some(c) = v.filter(|c| c.min_element() < 0.0 || c.max_element() > 1.0) {
+            self.warn(
+                key,
+                format!("[{}, {}, {}] has a channel outside [0, 1]", c.x, c.y, c.z),
+            );
         }
         Ok(v)
     }
@@ -345,10 +343,8 @@ impl<'a> Tbl<'a> {
     /// An intensity: warns when a channel is negative.
     fn intensity(&self, key: &str) -> Result<Option<Vec3>> {
         let v = self.vec3(key)?;
-        if let Some(c) = v {
-            if c.min_element() < 0.0 {
-                self.warn(key, "has a negative channel");
-            }
+        if v.is_some_and(|c| c.min_element() < 0.0) {
+            self.warn(key, "has a negative channel");
         }
         Ok(v)
     }
@@ -472,13 +468,22 @@ fn read_gallery(t: &Tbl) -> Result<SceneInfo> {
     let mut models = Vec::new();
     if let Some(item) = t.get("models") {
         let arr = item.as_array().ok_or_else(|| {
-            t.err("models", format!("expected an array of shading model names, found {}", describe(item)))
+            t.err(
+                "models",
+                format!(
+                    "expected an array of shading model names, found {}",
+                    describe(item)
+                ),
+            )
         })?;
         for v in arr.iter() {
             let name = v
                 .as_str()
                 .ok_or_else(|| t.err("models", "every element must be a shading model name"))?;
-            models.push(name.parse::<ShadingModel>().map_err(|e| t.err("models", e))?);
+            models.push(
+                name.parse::<ShadingModel>()
+                    .map_err(|e| t.err("models", e))?,
+            );
         }
     }
     Ok(SceneInfo {
@@ -576,7 +581,7 @@ fn read_light(t: &Tbl) -> Result<Light> {
             let edge_u = need("edge_u")?;
             let edge_v = need("edge_v")?;
             let area = edge_u.cross(edge_v).length();
-            if !(area > 0.0) || !area.is_normal() {
+            if !area.is_normal() {
                 return Err(t.err(
                     "edge_v",
                     "the rectangle has zero area: edge_u and edge_v must be non-zero and not parallel",
@@ -723,8 +728,14 @@ fn read_primitive(t: &Tbl, name: &str) -> Result<super::MeshData> {
 
 fn read_scene(root: &Tbl) -> Result<Scene> {
     root.only(&[
-        "render", "camera", "ambient", "lights", "materials", "objects", "gallery",
-])?;
+        "render",
+        "camera",
+        "ambient",
+        "lights",
+        "materials",
+        "objects",
+        "gallery",
+    ])?;
     let mut scene = Scene::default();
     if let Some(t) = root.sub("render")? {
         scene.settings = read_render(&t)?;

@@ -175,6 +175,7 @@ pub fn ref_phong(
 
 /// The reference colour of pixel (x, y) given the triangle glint says it
 /// shows (global id), for a shading model, at the pixel centre.
+#[allow(clippy::too_many_arguments)]
 pub fn ref_pixel(
     scene: &Scene,
     meshes: &[RefMesh],
