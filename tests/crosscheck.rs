@@ -17,6 +17,7 @@ use glint::film::{Image, NO_TRIANGLE};
 use glint::image_io::{self, AovSet, WriteOptions};
 use glint::prelude::*;
 use glint::primitives;
+use glint::scene::LightKind;
 use glint::scene::toml::LoadOptions;
 
 /// Interior pixels must agree this well.
@@ -151,6 +152,86 @@ fn shrink(mut s: RenderSettings) -> RenderSettings {
     s
 }
 
+/// The scene with every area light replaced by the contract's n×n grid of
+/// point lights (n = ceil(sqrt(samples)), each with Id/n² and Is/n² at a
+/// cell centre): what the rasterizer draws, made exact for the ray tracer.
+fn area_lights_as_grids(scene: &Scene) -> Scene {
+    let mut out = scene.clone();
+    out.lights = Vec::new();
+    for light in &scene.lights {
+        let LightKind::Area {
+            center,
+            edge_u,
+            edge_v,
+            samples,
+        } = light.kind
+        else {
+            out.lights.push(light.clone());
+            continue;
+        };
+        let n = (samples.max(1) as f64).sqrt().ceil() as u32;
+        let w = 1.0 / (n * n) as f32;
+        let corner = center - 0.5 * edge_u - 0.5 * edge_v;
+        for j in 0..n * n {
+            let u = ((j % n) as f32 + 0.5) / n as f32;
+            let v = ((j / n) as f32 + 0.5) / n as f32;
+            out.lights.push(Light {
+                kind: LightKind::Point {
+                    position: corner + edge_u * u + edge_v * v,
+                },
+                diffuse: light.diffuse * w,
+                specular: light.specular * w,
+                attenuation: light.attenuation,
+            });
+        }
+    }
+    out
+}
+
+fn with_area_samples(scene: &Scene, samples: u32) -> Scene {
+    let mut out = scene.clone();
+    for light in &mut out.lights {
+        if let LightKind::Area { samples: s, .. } = &mut light.kind {
+            *s = samples;
+        }
+    }
+    out
+}
+
+/// A scene's area lights: the ray tracer's RMSE against the rasterizer's
+/// dense 48×48 grid falls at least twofold from 16 to 256 samples.
+fn area_light_convergence(name: &str, scene: &Scene, base: &RenderSettings) {
+    let s = RenderSettings {
+        spp: 1,
+        shadows: false,
+        width: base.width.min(160),
+        height: ((base.height as u64 * base.width.min(160) as u64) / base.width as u64).max(1)
+            as u32,
+        ..base.clone()
+    };
+    let grid = glint::render(
+        &with_area_samples(scene, 48 * 48),
+        &RenderSettings {
+            backend: Backend::Raster,
+            ..s.clone()
+        },
+    )
+    .unwrap()
+    .image;
+    let rmse = |n| {
+        let rt = glint::render(&with_area_samples(scene, n), &s)
+            .unwrap()
+            .image;
+        compare::compare(&rt, &grid, 1e-3, false).unwrap().rmse
+    };
+    let (r16, r256) = (rmse(16), rmse(256));
+    println!(
+        "{name} {}: area light RMSE against the 48×48 grid: {r16:.3e} at 16 samples, {r256:.3e} at 256",
+        s.shading
+    );
+    assert!(r256 < r16 / 2.0, "{name}: {r16} -> {r256}");
+}
+
 #[test]
 fn every_scene_in_the_scenes_folder_in_every_shading_model() {
     let files = scene_files();
@@ -159,12 +240,24 @@ fn every_scene_in_the_scenes_folder_in_every_shading_model() {
         let loaded = glint::scene::load(&path, LoadOptions::default())
             .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
         let name = path.file_stem().unwrap().to_string_lossy().into_owned();
+        let scene = &loaded.scene;
+        // Area lights are sampled by the ray tracer and gridded by the
+        // rasterizer: they agree only in the limit. The equality check
+        // draws them as the grid in both; the limit is checked apart.
+        let has_area = scene
+            .lights
+            .iter()
+            .any(|l| matches!(l.kind, LightKind::Area { .. }));
+        let exact = area_lights_as_grids(scene);
         for model in ShadingModel::ALL {
             let settings = RenderSettings {
                 shading: model,
-                ..shrink(loaded.scene.settings.clone())
+                ..shrink(scene.settings.clone())
             };
-            crosscheck(&name, &loaded.scene, &settings);
+            crosscheck(&name, &exact, &settings);
+            if has_area {
+                area_light_convergence(&name, scene, &settings);
+            }
         }
     }
 }

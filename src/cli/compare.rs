@@ -14,7 +14,8 @@ use glint::scene::{self, toml::LoadOptions};
 use glint::{Backend, Error, Result};
 
 use super::render::{
-    default_output, metadata, same_file, set_threads, settings_from, stats_json, summary,
+    default_output, metadata, region_from, same_file, set_threads, settings_from, stats_json,
+    summary,
 };
 use crate::RenderArgs;
 
@@ -145,12 +146,25 @@ pub fn render_both(args: &RenderArgs) -> Result<()> {
         gltf: scene::gltf::GltfOptions {
             allow_outside_files: args.allow_outside_files,
         },
+        ..LoadOptions::default()
     };
+    if let Some(o) = &args.output {
+        image_io::Format::of(o)?;
+    }
+    let loaded = scene::load(&args.scene, options)?;
+    for w in &loaded.warnings {
+        reporter.say(&format!("glint: warning: {w}"));
+    }
+    let one = RenderArgs {
+        backend: None,
+        ..args.clone()
+    };
+    let base = settings_from(&loaded.scene, &one, aovs)?;
+    let (region, tile) = region_from(args, &base)?;
     let output = args
         .output
         .clone()
-        .unwrap_or_else(|| default_output(&args.scene));
-    image_io::Format::of(&output)?;
+        .unwrap_or_else(|| default_output(&args.scene, tile, region.is_some()));
     let outputs = [
         with_suffix(&output, Backend::RayTrace.name(), None),
         with_suffix(&output, Backend::Raster.name(), None),
@@ -164,15 +178,6 @@ pub fn render_both(args: &RenderArgs) -> Result<()> {
             )));
         }
     }
-    let loaded = scene::load(&args.scene, options)?;
-    for w in &loaded.warnings {
-        reporter.say(&format!("glint: warning: {w}"));
-    }
-    let one = RenderArgs {
-        backend: None,
-        ..args.clone()
-    };
-    let base = settings_from(&loaded.scene, &one, aovs)?;
     let mut rendered: Vec<Rendered> = Vec::new();
     let mut stats = serde_json::Map::new();
     for (backend, out) in [Backend::RayTrace, Backend::Raster]
@@ -183,14 +188,18 @@ pub fn render_both(args: &RenderArgs) -> Result<()> {
             backend,
             ..base.clone()
         };
-        let r = render_region(&loaded.scene, &settings, None, &reporter)?;
+        let r = render_region(&loaded.scene, &settings, region, &reporter)?;
         for w in &r.warnings {
             reporter.say(&format!("glint: warning: {w}"));
+        }
+        let mut meta = metadata(&settings, &args.scene, &r);
+        if let Some((i, n)) = tile {
+            meta.push(("tile".into(), format!("{i}/{n}")));
         }
         let write = WriteOptions {
             srgb: args.srgb,
             aovs,
-            metadata: metadata(&settings, &args.scene, &r),
+            metadata: meta,
         };
         image_io::write(out, &r.image, &write)?;
         if !args.quiet {

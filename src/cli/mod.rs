@@ -1,4 +1,5 @@
 //! The commands behind the `glint` binary.
 
 pub mod compare;
+pub mod merge;
 pub mod render;

@@ -13,11 +13,11 @@ use glam::{Mat4, Quat, Vec3};
 use toml_edit::{ImDocument, Item, Key, TableLike, Value};
 
 use super::gltf::{self, GltfOptions};
-use super::{Light, LightKind, Material, Mesh, Scene};
+use super::{Light, LightKind, Material, Mesh, Scene, SceneInfo};
 use crate::camera::Camera;
 use crate::error::{Error, Result};
 use crate::primitives;
-use crate::render::{MAX_PIXELS, MAX_SPP, RenderSettings};
+use crate::render::{MAX_PIXELS, MAX_SPP, MAX_TRIANGLES, RenderSettings};
 use crate::shading::ShadingModel;
 
 /// A loaded scene and the warnings its loading raised (each naming its
@@ -31,19 +31,33 @@ pub struct Loaded {
 }
 
 /// Options of scene loading.
-#[derive(Debug, Clone, Copy, Default)]
+#[derive(Debug, Clone, Copy)]
 pub struct LoadOptions {
     /// Let glTF models read buffers outside their own folder.
     pub gltf: GltfOptions,
+    /// Most triangles a built-in primitive may have (checked before it is
+    /// generated); [`MAX_TRIANGLES`] by default.
+    pub max_primitive_triangles: usize,
 }
+
+impl Default for LoadOptions {
+    fn default() -> Self {
+        LoadOptions {
+            gltf: GltfOptions::default(),
+            max_primitive_triangles: MAX_TRIANGLES,
+        }
+    }
+}
+
+/// Largest scene file read (16 MiB): scenes are small; meshes live in glTF files.
+pub const MAX_SCENE_BYTES: u64 = 16 << 20;
 
 /// Largest number of area-light samples accepted.
 pub const MAX_LIGHT_SAMPLES: u32 = 1 << 16;
 
 /// Reads and parses the scene file at `path`.
 pub fn load(path: &Path, options: LoadOptions) -> Result<Loaded> {
-    let bytes =
-        std::fs::read(path).map_err(|e| Error::io(path, "cannot read the scene file", e))?;
+    let bytes = super::read_input_file(path, MAX_SCENE_BYTES, "scene file")?;
     let text = String::from_utf8(bytes).map_err(|e| {
         Error::input(
             path,
@@ -62,7 +76,13 @@ pub fn load(path: &Path, options: LoadOptions) -> Result<Loaded> {
 pub fn parse(text: &str, path: &Path, options: LoadOptions) -> Result<Loaded> {
     let doc = ImDocument::parse(text).map_err(|e| {
         let line = e.span().map(|s| line_of(text, s.start));
-        let msg = e.message().trim().to_string();
+        let msg = e
+            .message()
+            .lines()
+            .map(str::trim)
+            .filter(|l| !l.is_empty())
+            .collect::<Vec<_>>()
+            .join("; ");
         Error::input(path, line, "", format!("TOML syntax error: {msg}"))
     })?;
     let cx = Cx {
@@ -311,13 +331,11 @@ impl<'a> Tbl<'a> {
     /// A reflectivity: warns when a channel is outside [0, 1].
     fn coefficient(&self, key: &str) -> Result<Option<Vec3>> {
         let v = self.vec3(key)?;
-        if let Some(c) = v {
-            if c.min_element() < 0.0 || c.max_element() > 1.0 {
-                self.warn(
-                    key,
-                    format!("[{}, {}, {}] has a channel outside [0, 1]", c.x, c.y, c.z),
-                );
-            }
+        if let Some(c) = v.filter(|c| c.min_element() < 0.0 || c.max_element() > 1.0) {
+            self.warn(
+                key,
+                format!("[{}, {}, {}] has a channel outside [0, 1]", c.x, c.y, c.z),
+            );
         }
         Ok(v)
     }
@@ -325,10 +343,8 @@ impl<'a> Tbl<'a> {
     /// An intensity: warns when a channel is negative.
     fn intensity(&self, key: &str) -> Result<Option<Vec3>> {
         let v = self.vec3(key)?;
-        if let Some(c) = v {
-            if c.min_element() < 0.0 {
-                self.warn(key, "has a negative channel");
-            }
+        if v.is_some_and(|c| c.min_element() < 0.0) {
+            self.warn(key, "has a negative channel");
         }
         Ok(v)
     }
@@ -447,6 +463,37 @@ fn read_render(t: &Tbl) -> Result<RenderSettings> {
     Ok(s)
 }
 
+fn read_gallery(t: &Tbl) -> Result<SceneInfo> {
+    t.only(&["title", "slide", "caption", "models"])?;
+    let mut models = Vec::new();
+    if let Some(item) = t.get("models") {
+        let arr = item.as_array().ok_or_else(|| {
+            t.err(
+                "models",
+                format!(
+                    "expected an array of shading model names, found {}",
+                    describe(item)
+                ),
+            )
+        })?;
+        for v in arr.iter() {
+            let name = v
+                .as_str()
+                .ok_or_else(|| t.err("models", "every element must be a shading model name"))?;
+            models.push(
+                name.parse::<ShadingModel>()
+                    .map_err(|e| t.err("models", e))?,
+            );
+        }
+    }
+    Ok(SceneInfo {
+        title: t.string("title")?.map(str::to_string),
+        slide: t.string("slide")?.map(str::to_string),
+        caption: t.string("caption")?.map(str::to_string),
+        models,
+    })
+}
+
 fn read_camera(t: &Tbl) -> Result<Camera> {
     t.only(&["position", "target", "up", "fov_y", "near", "far"])?;
     let d = Camera::default();
@@ -534,7 +581,7 @@ fn read_light(t: &Tbl) -> Result<Light> {
             let edge_u = need("edge_u")?;
             let edge_v = need("edge_v")?;
             let area = edge_u.cross(edge_v).length();
-            if !(area > 0.0) || !area.is_normal() {
+            if !area.is_normal() {
                 return Err(t.err(
                     "edge_v",
                     "the rectangle has zero area: edge_u and edge_v must be non-zero and not parallel",
@@ -639,23 +686,41 @@ fn read_primitive(t: &Tbl, name: &str) -> Result<super::MeshData> {
     let count = |k: &str, default: u32, max: u32| -> Result<u32> {
         Ok(t.integer(k, 0..max as i64 + 1)?.unwrap_or(default))
     };
+    // Count the triangles before generating any, against the budget.
+    let budget = |key: &str, tris: u64| -> Result<()> {
+        let limit = t.cx.options.max_primitive_triangles;
+        if tris > limit as u64 {
+            return Err(t.err(
+                key,
+                format!("would make {tris} triangles, over the limit of {limit}"),
+            ));
+        }
+        Ok(())
+    };
     Ok(match name {
         "sphere" => {
-            let segments = count("segments", 32, 1 << 14)?.max(3);
-            let rings = count("rings", 16, 1 << 14)?.max(2);
+            let segments = count("segments", 32, 1 << 16)?.max(3);
+            let rings = count("rings", 16, 1 << 16)?.max(2);
+            budget("rings", 2 * segments as u64 * (rings as u64 - 1))?;
             primitives::uv_sphere(radius, segments, rings)
         }
-        "icosphere" => primitives::icosphere(radius, count("subdivisions", 3, 9)?),
-        "plane" => primitives::plane(size, count("subdivisions", 1, 4096)?.max(1)),
+        "icosphere" => {
+            let n = count("subdivisions", 3, 12)?;
+            budget("subdivisions", 20 * 4u64.pow(n))?;
+            primitives::icosphere(radius, n)
+        }
+        "plane" => {
+            let n = count("subdivisions", 1, 1 << 16)?.max(1);
+            budget("subdivisions", 2 * n as u64 * n as u64)?;
+            primitives::plane(size, n)
+        }
         "cube" => primitives::cube(size),
         "torus" => {
             let tube = t.positive("tube_radius")?.unwrap_or(0.25);
-            primitives::torus(
-                radius,
-                tube,
-                count("segments", 48, 1 << 14)?.max(3),
-                count("sides", 24, 1 << 14)?.max(3),
-            )
+            let segments = count("segments", 48, 1 << 16)?.max(3);
+            let sides = count("sides", 24, 1 << 16)?.max(3);
+            budget("sides", 2 * segments as u64 * sides as u64)?;
+            primitives::torus(radius, tube, segments, sides)
         }
         _ => unreachable!("checked above"),
     })
@@ -669,10 +734,14 @@ fn read_scene(root: &Tbl) -> Result<Scene> {
         "lights",
         "materials",
         "objects",
+        "gallery",
     ])?;
     let mut scene = Scene::default();
     if let Some(t) = root.sub("render")? {
         scene.settings = read_render(&t)?;
+    }
+    if let Some(t) = root.sub("gallery")? {
+        scene.info = read_gallery(&t)?;
     }
     if let Some(t) = root.sub("camera")? {
         scene.camera = read_camera(&t)?;
