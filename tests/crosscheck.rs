@@ -509,3 +509,128 @@ fn the_crosscheck_can_fail() {
         .unwrap();
     assert!(f.differing_off_edge > 100, "{f:?}");
 }
+
+/// A fresh folder under the target directory for one test.
+fn temp_dir(name: &str) -> PathBuf {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("crosscheck-{name}"));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn glint(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_glint"))
+        .args(args)
+        .output()
+        .expect("the glint binary runs")
+}
+
+#[test]
+fn render_both_and_compare_on_the_command_line() {
+    let dir = temp_dir("cli");
+    let scene = manifest().join("scenes/shading-models.toml");
+    let out = dir.join("sm.exr");
+    let o = glint(&[
+        "render",
+        scene.to_str().unwrap(),
+        "--backend",
+        "both",
+        "--aov",
+        "triangle",
+        "--width",
+        "120",
+        "--height",
+        "90",
+        "-q",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let (rt, ra, diff) = (
+        dir.join("sm-raytrace.exr"),
+        dir.join("sm-raster.exr"),
+        dir.join("sm-diff.png"),
+    );
+    for f in [&rt, &ra, &diff] {
+        assert!(f.is_file(), "{} is missing", f.display());
+    }
+    // Equal within the contract: exit 0, interior figures printed.
+    let d2 = dir.join("d2.png");
+    let o = glint(&[
+        "compare",
+        rt.to_str().unwrap(),
+        ra.to_str().unwrap(),
+        "--diff",
+        d2.to_str().unwrap(),
+    ]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(o.status.code(), Some(0), "{text}");
+    assert!(text.contains("interior") && text.contains("PASS"), "{text}");
+    assert!(d2.is_file());
+    // A different image (Gouraud vs Phong): exit 1 with the reason.
+    let gouraud = dir.join("g.exr");
+    let o = glint(&[
+        "render",
+        scene.to_str().unwrap(),
+        "--shading",
+        "gouraud",
+        "--aov",
+        "triangle",
+        "--width",
+        "120",
+        "--height",
+        "90",
+        "-q",
+        "-o",
+        gouraud.to_str().unwrap(),
+    ]);
+    assert!(o.status.success());
+    let o = glint(&[
+        "compare",
+        rt.to_str().unwrap(),
+        gouraud.to_str().unwrap(),
+        "--tolerance",
+        "1e-4",
+    ]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(o.status.code(), Some(1), "{text}");
+    assert!(
+        text.contains("FAIL") && text.contains("interior pixels are over the tolerance"),
+        "{text}"
+    );
+    // Errors: exit 2 and a one-line message naming the culprit.
+    let missing = dir.join("missing.exr");
+    let o = glint(&["compare", rt.to_str().unwrap(), missing.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("missing.exr") && err.lines().count() == 1,
+        "{err}"
+    );
+    let o = glint(&[
+        "compare",
+        rt.to_str().unwrap(),
+        diff.to_str().unwrap(),
+        "--max-share",
+        "5",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--max-share"));
+    let small = dir.join("small.png");
+    let o = glint(&[
+        "render",
+        scene.to_str().unwrap(),
+        "--width",
+        "60",
+        "--height",
+        "45",
+        "-q",
+        "-o",
+        small.to_str().unwrap(),
+    ]);
+    assert!(o.status.success());
+    let o = glint(&["compare", small.to_str().unwrap(), diff.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("differ in size"), "{err}");
+}
