@@ -576,41 +576,91 @@ fn lit_quad_is_ambient_plus_lambert_everywhere() {
 }
 
 #[test]
-fn shadows_and_supersampling_are_refused_with_warnings() {
+fn shadows_are_refused_with_a_warning() {
     let scene = fan_scene(0.2);
     let s = RenderSettings {
         width: 40,
         height: 30,
         backend: Backend::Raster,
         shadows: true,
-        spp: 4,
         ..RenderSettings::default()
     };
     let out = glint::render(&scene, &s).unwrap();
-    assert!(
-        out.warnings
-            .iter()
-            .any(|w| w.contains("no shadow rays; shadows ignored")),
-        "{:?}",
-        out.warnings
+    assert_eq!(
+        out.warnings,
+        vec!["the raster backend has no shadow rays; shadows ignored".to_string()]
     );
-    assert!(
-        out.warnings.iter().any(|w| w.contains("spp = 4 ignored")),
-        "{:?}",
-        out.warnings
-    );
-    // The image is the plain one-sample, unshadowed render.
+    // The image is the plain unshadowed render.
     let plain = glint::render(
         &scene,
         &RenderSettings {
             shadows: false,
-            spp: 1,
             ..s.clone()
         },
     )
     .unwrap();
     assert!(plain.warnings.is_empty());
     assert_eq!(out.image, plain.image);
+}
+
+#[test]
+fn supersampling_matches_the_reference_and_the_ray_tracer() {
+    // Point and directional lights only: an area light is sampled by the
+    // ray tracer and gridded by the rasterizer.
+    let mut scene = big_scene();
+    scene.lights = vec![
+        Light::point(Vec3::new(3.0, 4.0, 5.0), Vec3::splat(0.7)),
+        Light::directional(Vec3::new(-1.0, 2.0, 0.5), Vec3::splat(0.3)),
+    ];
+    let g = Geometry::from_scene(&scene);
+    for model in ShadingModel::ALL {
+        let s = RenderSettings {
+            width: 120,
+            height: 90,
+            shading: model,
+            spp: 4,
+            seed: 7,
+            backend: Backend::Raster,
+            aovs: true,
+            ..RenderSettings::default()
+        };
+        let region = Region::full(s.width, s.height);
+        let fast = raster::render(&scene, &g, &s, region, &glint::progress::NoProgress).unwrap();
+        assert!(fast.warnings.is_empty(), "{:?}", fast.warnings);
+        let plain = raster::reference(&scene, &g, &s, region).unwrap();
+        assert_eq!(fast.image, plain.image, "{model}");
+        assert_eq!(render_in_pool(1, &scene, &s), render_in_pool(2, &scene, &s));
+        // The same sample positions as the ray tracer: away from edges
+        // the averaged pixels agree as closely as single samples do.
+        let rt = glint::render(
+            &scene,
+            &RenderSettings {
+                backend: Backend::RayTrace,
+                ..s.clone()
+            },
+        )
+        .unwrap()
+        .image;
+        let c = compare::compare(&rt, &fast.image, 1e-4, true).unwrap();
+        let f = c.ids.unwrap();
+        println!(
+            "spp 4, {model}: {f:?}, share over 1e-4 {:.4}%",
+            c.share_over() * 100.0
+        );
+        assert!(f.interior_over == 0, "{model}: {f:?}");
+        assert!(c.share_over() < 0.01, "{model}: {}", c.share_over());
+        // And supersampling changes edge pixels only.
+        let one = glint::render(
+            &scene,
+            &RenderSettings {
+                spp: 1,
+                ..s.clone()
+            },
+        )
+        .unwrap()
+        .image;
+        assert_ne!(one.rgb, fast.image.rgb);
+    }
 }
 
 #[test]

@@ -230,10 +230,19 @@ pub fn render_both(args: &RenderArgs) -> Result<()> {
         );
         print!("{}", c.report());
         println!("  diff image  {}", diff_path.display());
-        if base.shadows || base.spp > 1 {
+        if base.shadows {
             println!(
-                "  note        the contract compares at 1 spp without shadows; this render has spp = {}, shadows = {}",
-                base.spp, base.shadows
+                "  note        the rasterizer casts no shadows: shadowed pixels differ (compare with --no-shadows)"
+            );
+        }
+        let area = loaded
+            .scene
+            .lights
+            .iter()
+            .any(|l| matches!(l.kind, glint::scene::LightKind::Area { .. }));
+        if area {
+            println!(
+                "  note        area lights: the ray tracer samples them, the rasterizer takes the grid; they agree only as samples grow"
             );
         }
         print_verdict(&c, BOTH_MAX_SHARE);

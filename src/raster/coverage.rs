@@ -6,22 +6,54 @@
 
 use super::setup::{Bounds, HALF, ONE, Prim};
 
-/// Calls `f(i, j)` for every pixel of `b` that `p` covers, testing each
-/// pixel on its own ([`Prim::covers`]). Row by row, left to right.
+#[cfg(test)]
+use super::setup::centre;
+
+/// Calls `f(i, j)` for every pixel of `b` whose sample, at fixed-point
+/// position `at(i, j)`, `p` covers, testing each pixel on its own
+/// ([`Prim::covers_at`]). Row by row, left to right.
 #[inline]
-pub fn for_each_plain(p: &Prim, b: Bounds, mut f: impl FnMut(u32, u32)) {
+pub fn for_each_plain(
+    p: &Prim,
+    b: Bounds,
+    at: impl Fn(u32, u32) -> (i64, i64),
+    mut f: impl FnMut(u32, u32),
+) {
     for j in b.j0..b.j1 {
         for i in b.i0..b.i1 {
-            if p.covers(i, j) {
+            if p.covers_at(at(i, j)) {
                 f(i, j);
             }
         }
     }
 }
 
-/// Calls `f(i, j)` for every pixel of `b` that `p` covers, stepping the
-/// edge functions by one pixel at a time (exact in integers, so the set of
-/// pixels equals [`for_each_plain`]'s). Row by row, left to right.
+/// As [`for_each_plain`], with the edge functions evaluated from their
+/// coefficients ([`Prim::edges`]): for samples that are not on a regular
+/// grid (supersampling).
+#[inline]
+pub fn for_each_direct(
+    p: &Prim,
+    b: Bounds,
+    at: impl Fn(u32, u32) -> (i64, i64),
+    mut f: impl FnMut(u32, u32),
+) {
+    let e = p.edges();
+    for j in b.j0..b.j1 {
+        for i in b.i0..b.i1 {
+            let (px, py) = at(i, j);
+            let v = |k: usize| e[k].a * px + e[k].b * py + e[k].c;
+            if (v(0) | v(1) | v(2)) >= 0 {
+                f(i, j);
+            }
+        }
+    }
+}
+
+/// Calls `f(i, j)` for every pixel of `b` whose centre `p` covers,
+/// stepping the edge functions by one pixel at a time (exact in integers,
+/// so the set of pixels equals [`for_each_plain`]'s at the centres). Row
+/// by row, left to right.
 #[inline(always)]
 pub fn for_each_incremental(p: &Prim, b: Bounds, mut f: impl FnMut(u32, u32)) {
     let [e0, e1, e2] = p.edges();
@@ -54,7 +86,7 @@ pub fn for_each_incremental(p: &Prim, b: Bounds, mut f: impl FnMut(u32, u32)) {
 mod tests {
     use super::*;
     use crate::film::Region;
-    use crate::raster::setup::{Corner, NOT_CLIPPED, make_prim};
+    use crate::raster::setup::{Corner, NOT_CLIPPED, Target, make_prim};
     use glam::DVec3;
 
     #[test]
@@ -73,13 +105,29 @@ mod tests {
                 inv_w: 1.0,
                 bary: DVec3::ZERO,
             });
-            let (p, b) = make_prim(0, &c, NOT_CLIPPED, region).unwrap();
+            let (p, b) = make_prim(0, &c, NOT_CLIPPED, Target::new(region, 1)).unwrap();
             let mut plain = Vec::new();
-            for_each_plain(&p, b, |i, j| plain.push((i, j)));
+            for_each_plain(&p, b, centre, |i, j| plain.push((i, j)));
             let mut inc = Vec::new();
             for_each_incremental(&p, b, |i, j| inc.push((i, j)));
+            let mut direct = Vec::new();
+            for_each_direct(&p, b, centre, |i, j| direct.push((i, j)));
             assert!(!plain.is_empty());
             assert_eq!(plain, inc, "{s:?}");
+            assert_eq!(plain, direct, "{s:?}");
+            // Jittered samples: the direct walk equals the plain test.
+            let (p, b) = make_prim(0, &c, NOT_CLIPPED, Target::new(region, 4)).unwrap();
+            let at = |i: u32, j: u32| {
+                let h = crate::sampling::hash(1, (j * 32 + i) as u64, 0, 0);
+                (
+                    i as i64 * ONE + (h & 255) as i64,
+                    j as i64 * ONE + ((h >> 8) & 255) as i64,
+                )
+            };
+            let (mut plain, mut direct) = (Vec::new(), Vec::new());
+            for_each_plain(&p, b, at, |i, j| plain.push((i, j)));
+            for_each_direct(&p, b, at, |i, j| direct.push((i, j)));
+            assert_eq!(plain, direct, "{s:?}");
         }
     }
 }

@@ -29,8 +29,11 @@
 //! thread count.
 //!
 //! The rasterizer has no shadow rays (`shadows = true` is ignored with a
-//! warning) and takes one sample per pixel, the centre (`spp > 1` is
-//! ignored with a warning).
+//! warning). At 1 sample per pixel it samples the pixel centres, exactly
+//! where the ray tracer's primary rays go; at `spp > 1` it draws one pass
+//! per sample at the ray tracer's very sample positions
+//! ([`crate::raytrace::sample_position`]) and averages them as the ray
+//! tracer does, so the two backends stay comparable when anti-aliased.
 
 pub mod clip;
 pub mod coverage;
@@ -118,12 +121,6 @@ pub fn warnings(settings: &RenderSettings) -> Vec<String> {
     if settings.shadows {
         w.push("the raster backend has no shadow rays; shadows ignored".to_string());
     }
-    if settings.spp > 1 {
-        w.push(format!(
-            "the raster backend takes one sample per pixel (its centre); spp = {} ignored",
-            settings.spp
-        ));
-    }
     w
 }
 
@@ -169,23 +166,70 @@ impl Film<'_> {
             .collect()
     }
 
-    /// Shades the fragment of triangle `tri` with weights `w` at band
-    /// index `k`, whole-image pixel number `pixel`. Returns nothing: the
-    /// colour, triangle id and AOVs are written in place.
+    /// Readies pixel `k` for `spp` samples (their colours are summed from zero).
     #[inline]
-    fn shade(&mut self, shader: &Shader, k: usize, pixel: u64, tri: u32, w: Weights) {
+    fn start(&mut self, k: usize, spp: u32) {
+        if spp > 1 {
+            self.rgb[k] = Vec3::ZERO;
+        }
+    }
+
+    /// Adds sample `sample` of `spp` of pixel `k` (whole-image pixel number
+    /// `pixel`), which sees triangle `tri` with weights `w`: shades it and
+    /// sums what the ray tracer sums, in the same order.
+    #[inline]
+    #[allow(clippy::too_many_arguments)]
+    fn hit(
+        &mut self,
+        shader: &Shader,
+        k: usize,
+        pixel: u64,
+        sample: u32,
+        spp: u32,
+        tri: u32,
+        w: Weights,
+    ) {
         let hit = Hit {
             tri,
             b1: w.b1,
             b2: w.b2,
         };
-        self.rgb[k] = shader.shade(hit, SampleKey::pixel(pixel, 0, 1), &NoShadows);
-        self.tri[k] = tri;
+        let c = shader.shade(hit, SampleKey::pixel(pixel, sample, spp), &NoShadows);
+        if spp == 1 {
+            self.rgb[k] = c;
+        } else {
+            self.rgb[k] += c;
+        }
+        if sample == 0 {
+            self.tri[k] = tri;
+        }
         if let Some(a) = self.aovs.as_mut() {
-            a.depth[k] = w.depth;
-            // As the ray tracer does at 1 spp: the mean of one unit normal.
-            a.normal[k] = shader.surface_at(hit).1.normalize_or_zero();
-            a.albedo[k] = shader.material(tri).kd;
+            if sample == 0 {
+                a.depth[k] = w.depth;
+            }
+            a.normal[k] += shader.surface_at(hit).1;
+            a.albedo[k] += shader.material(tri).kd;
+        }
+    }
+
+    /// Adds a sample of pixel `k` that sees nothing.
+    #[inline]
+    fn miss(&mut self, k: usize, spp: u32, background: Vec3) {
+        if spp > 1 {
+            self.rgb[k] += background;
+        }
+    }
+
+    /// Averages the samples of pixel `k` (a box filter, as the ray tracer).
+    #[inline]
+    fn finish(&mut self, k: usize, spp: u32) {
+        let inv = 1.0 / spp as f32;
+        if spp > 1 {
+            self.rgb[k] *= inv;
+        }
+        if let Some(a) = self.aovs.as_mut() {
+            a.normal[k] = a.normal[k].normalize_or_zero();
+            a.albedo[k] *= inv;
         }
     }
 }

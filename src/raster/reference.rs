@@ -1,16 +1,20 @@
 //! The plain rasterizer: triangles one after another in order, every
 //! candidate pixel tested on its own, one depth buffer and one visibility
-//! buffer for the whole region, then one shading pass. No binning, no
-//! threads, no incremental arithmetic: the oracle for [`super::tiled`].
+//! buffer for the whole region, then one shading pass; once per sample
+//! when supersampling. No binning, no threads, no incremental arithmetic:
+//! the oracle for [`super::tiled`].
 
 use std::time::Instant;
 
 use super::coverage::for_each_plain;
-use super::setup::{Vertices, Viewport, Weights, setup_triangle};
+use super::setup::{
+    Target, Vertices, Viewport, Weights, centre, fixed, setup_triangle, weights_at,
+};
 use super::{Film, shader, warnings};
 use crate::error::Result;
 use crate::film::{Image, Region};
 use crate::geometry::Geometry;
+use crate::raytrace::sample_position;
 use crate::render::{RenderSettings, RenderStats, Rendered};
 use crate::scene::Scene;
 
@@ -35,42 +39,62 @@ pub(super) fn render(
     let build = start.elapsed();
 
     let start = Instant::now();
+    let spp = settings.spp;
+    let target = Target::new(region, spp);
+    let sample = |i: u32, j: u32, k: u32| sample_position(i, j, k, spp, settings.seed, width);
     let rw = region.width() as usize;
     let index = |i: u32, j: u32| (j - region.y0) as usize * rw + (i - region.x0) as usize;
+    let mut image = Image::new(width, height, region, settings.background, settings.aovs);
+    let mut film = Film::bands(&mut image, region.height())
+        .pop()
+        .expect("a non-empty region");
+    for k in 0..region.pixel_count() {
+        film.start(k, spp);
+    }
     let mut depth = vec![f32::INFINITY; region.pixel_count()];
     let mut vis: Vec<Option<Vis>> = vec![None; region.pixel_count()];
-    for t in 0..geometry.triangle_count() {
-        setup_triangle(t, geometry, &verts, vp, region, |prim, bounds, corners| {
-            for_each_plain(&prim, bounds, |i, j| {
-                let z = prim.depth_at(i, j);
-                let k = index(i, j);
-                if z < depth[k] {
-                    depth[k] = z;
-                    vis[k] = Some(Vis {
-                        tri: prim.tri,
-                        w: super::setup::weights(corners, i, j),
-                    });
-                }
-            });
-        });
-    }
-
-    let mut image = Image::new(width, height, region, settings.background, settings.aovs);
     let mut fragments = 0u64;
-    {
-        let mut film = Film::bands(&mut image, region.height())
-            .pop()
-            .expect("a non-empty region");
+    // One pass per sample: every triangle in order, every candidate pixel
+    // tested at its sample position, then every pixel shaded.
+    for s in 0..spp {
+        depth.fill(f32::INFINITY);
+        vis.fill(None);
+        for t in 0..geometry.triangle_count() {
+            setup_triangle(t, geometry, &verts, vp, target, |prim, bounds, corners| {
+                let at = |i, j| {
+                    let (sx, sy) = sample(i, j, s);
+                    fixed(sx, sy)
+                };
+                for_each_plain(&prim, bounds, at, |i, j| {
+                    let z = prim.depth_at_fixed(at(i, j));
+                    let k = index(i, j);
+                    if z < depth[k] {
+                        depth[k] = z;
+                        let (sx, sy) = sample(i, j, s);
+                        vis[k] = Some(Vis {
+                            tri: prim.tri,
+                            w: weights_at(corners, sx, sy),
+                        });
+                    }
+                });
+            });
+        }
         for j in region.y0..region.y1 {
             for i in region.x0..region.x1 {
                 let k = index(i, j);
-                if let Some(v) = vis[k] {
-                    let pixel = j as u64 * width as u64 + i as u64;
-                    film.shade(&shader, k, pixel, v.tri, v.w);
-                    fragments += 1;
+                match vis[k] {
+                    Some(v) => {
+                        let pixel = j as u64 * width as u64 + i as u64;
+                        film.hit(&shader, k, pixel, s, spp, v.tri, v.w);
+                        fragments += 1;
+                    }
+                    None => film.miss(k, spp, settings.background),
                 }
             }
         }
+    }
+    for k in 0..region.pixel_count() {
+        film.finish(k, spp);
     }
     Ok(Rendered {
         image,
@@ -98,11 +122,18 @@ pub(super) fn coverage(
     let rw = region.width() as usize;
     let mut counts = vec![0u32; region.pixel_count()];
     for t in 0..geometry.triangle_count() {
-        setup_triangle(t, geometry, verts, vp, region, |prim, bounds, _| {
-            for_each_plain(&prim, bounds, |i, j| {
-                counts[(j - region.y0) as usize * rw + (i - region.x0) as usize] += 1;
-            });
-        });
+        setup_triangle(
+            t,
+            geometry,
+            verts,
+            vp,
+            Target::new(region, 1),
+            |prim, bounds, _| {
+                for_each_plain(&prim, bounds, centre, |i, j| {
+                    counts[(j - region.y0) as usize * rw + (i - region.x0) as usize] += 1;
+                });
+            },
+        );
     }
     counts
 }

@@ -251,11 +251,16 @@ impl Prim {
         })
     }
 
-    /// The plain coverage test of pixel (i, j): the sample lies strictly
-    /// inside every edge, or on an edge that is top or left. This is the
-    /// reference the incremental loops are checked against.
+    /// The plain coverage test of the centre of pixel (i, j).
     pub fn covers(&self, i: u32, j: u32) -> bool {
-        let (px, py) = (i as i64 * ONE + HALF, j as i64 * ONE + HALF);
+        self.covers_at(centre(i, j))
+    }
+
+    /// The plain coverage test of the sample at fixed-point position
+    /// `(px, py)`: it lies strictly inside every edge, or on an edge that
+    /// is top or left. This is the reference the incremental loops are
+    /// checked against.
+    pub fn covers_at(&self, (px, py): (i64, i64)) -> bool {
         (0..3).all(|k| {
             let (xa, ya) = self.corner(k);
             let (xb, yb) = self.corner((k + 1) % 3);
@@ -264,39 +269,111 @@ impl Prim {
         })
     }
 
-    /// Window z at the centre of pixel (i, j), linear in screen space as
-    /// GL interpolates depth. Both rasterizers call this one function, so
-    /// their depth tests see the same bits.
+    /// Window z at the centre of pixel (i, j).
     #[inline(always)]
     pub fn depth_at(&self, i: u32, j: u32) -> f32 {
+        self.depth_at_fixed(centre(i, j))
+    }
+
+    /// Window z at the fixed-point sample position `(px, py)`, linear in
+    /// screen space as GL interpolates depth. Both rasterizers call this
+    /// one function, so their depth tests see the same bits.
+    #[inline(always)]
+    pub fn depth_at_fixed(&self, (px, py): (i64, i64)) -> f32 {
         const INV_ONE: f32 = 1.0 / ONE as f32;
-        let dx = (i as i64 * ONE + HALF - self.x[0] as i64) as f32 * INV_ONE;
-        let dy = (j as i64 * ONE + HALF - self.y[0] as i64) as f32 * INV_ONE;
+        let dx = (px - self.x[0] as i64) as f32 * INV_ONE;
+        let dy = (py - self.y[0] as i64) as f32 * INV_ONE;
         self.z0 + self.dzdx * dx + self.dzdy * dy
     }
 
-    /// The pixels whose centres may be covered, within `region`, or `None`.
+    /// The pixels of `target.region` whose samples the prim may cover, or
+    /// `None`: the pixels whose centres lie in its bounding box when only
+    /// centres are sampled, else those whose squares touch it.
     #[inline]
-    pub fn bounds(&self, region: Region) -> Option<Bounds> {
+    pub fn bounds(&self, target: Target) -> Option<Bounds> {
+        let region = target.region;
         let min_x = self.x[0].min(self.x[1]).min(self.x[2]) as i64;
         let max_x = self.x[0].max(self.x[1]).max(self.x[2]) as i64;
         let min_y = self.y[0].min(self.y[1]).min(self.y[2]) as i64;
         let max_y = self.y[0].max(self.y[1]).max(self.y[2]) as i64;
-        // First centre i·ONE + HALF >= min, last <= max.
-        let i0 = (min_x - HALF + ONE - 1)
-            .div_euclid(ONE)
-            .max(region.x0 as i64);
-        let i1 = ((max_x - HALF).div_euclid(ONE) + 1).min(region.x1 as i64);
-        let j0 = (min_y - HALF + ONE - 1)
-            .div_euclid(ONE)
-            .max(region.y0 as i64);
-        let j1 = ((max_y - HALF).div_euclid(ONE) + 1).min(region.y1 as i64);
+        let (i0, i1, j0, j1) = match target.footprint {
+            // First centre i·ONE + HALF >= min, last <= max.
+            Footprint::Centres => (
+                (min_x - HALF + ONE - 1).div_euclid(ONE),
+                (max_x - HALF).div_euclid(ONE) + 1,
+                (min_y - HALF + ONE - 1).div_euclid(ONE),
+                (max_y - HALF).div_euclid(ONE) + 1,
+            ),
+            // A sample of pixel i lies in [i·ONE, (i + 1)·ONE) ([`fixed`]).
+            Footprint::Pixels => (
+                min_x.div_euclid(ONE),
+                max_x.div_euclid(ONE) + 1,
+                min_y.div_euclid(ONE),
+                max_y.div_euclid(ONE) + 1,
+            ),
+        };
+        let i0 = i0.max(region.x0 as i64);
+        let i1 = i1.min(region.x1 as i64);
+        let j0 = j0.max(region.y0 as i64);
+        let j1 = j1.min(region.y1 as i64);
         (i0 < i1 && j0 < j1).then_some(Bounds {
             i0: i0 as u32,
             i1: i1 as u32,
             j0: j0 as u32,
             j1: j1 as u32,
         })
+    }
+}
+
+/// The fixed-point position of the centre of pixel (i, j).
+#[inline(always)]
+pub fn centre(i: u32, j: u32) -> (i64, i64) {
+    (i as i64 * ONE + HALF, j as i64 * ONE + HALF)
+}
+
+/// The fixed-point position of a sample at window position (sx, sy) >= 0,
+/// rounded down to the 1/256 pixel grid: a sample of pixel (i, j) stays in
+/// [i·ONE, (i + 1)·ONE) (rounding to nearest could move a sample at the
+/// far edge of the image onto the border, where clipping cuts), and the
+/// pixel centre (i + 0.5, j + 0.5) becomes exactly [`centre`]`(i, j)`.
+#[inline]
+pub fn fixed(sx: f32, sy: f32) -> (i64, i64) {
+    // Truncation is the floor for the non-negative positions of pixels.
+    (
+        (sx as f64 * ONE as f64) as i64,
+        (sy as f64 * ONE as f64) as i64,
+    )
+}
+
+/// Which samples of a pixel are drawn.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Footprint {
+    /// Only the pixel centres (1 sample per pixel).
+    Centres,
+    /// Anywhere inside the pixel (several samples per pixel).
+    Pixels,
+}
+
+/// The pixels to draw and where they are sampled.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Target {
+    /// The pixels computed.
+    pub region: Region,
+    /// Where in each pixel samples may lie.
+    pub footprint: Footprint,
+}
+
+impl Target {
+    /// `region` sampled at `spp` samples per pixel.
+    pub fn new(region: Region, spp: u32) -> Self {
+        Target {
+            region,
+            footprint: if spp <= 1 {
+                Footprint::Centres
+            } else {
+                Footprint::Pixels
+            },
+        }
     }
 }
 
@@ -314,13 +391,13 @@ fn snap(v: f64) -> i32 {
 
 /// The prim of snapped corners `x`, `y` (any winding) and its pixel
 /// bounds, without its depth plane, or `None` when it has no area or
-/// covers no pixel centre of `region`.
+/// covers no sample of `target`.
 #[inline]
 fn coverage_prim(
     tri: u32,
     mut x: [i32; 3],
     mut y: [i32; 3],
-    region: Region,
+    target: Target,
 ) -> Option<(Prim, Bounds)> {
     let area = (x[1] as i64 - x[0] as i64) * (y[2] as i64 - y[0] as i64)
         - (y[1] as i64 - y[0] as i64) * (x[2] as i64 - x[0] as i64);
@@ -341,7 +418,7 @@ fn coverage_prim(
         tri,
         clipped: NOT_CLIPPED,
     };
-    let bounds = prim.bounds(region)?;
+    let bounds = prim.bounds(target)?;
     Some((prim, bounds))
 }
 
@@ -368,17 +445,17 @@ fn set_depth_plane(prim: &mut Prim, c: &[Corner; 3]) {
 }
 
 /// Makes the prim of corners `c` and its pixel bounds, or `None` when it
-/// has no area after snapping or covers no pixel centre of `region`.
+/// has no area after snapping or covers no sample of `target`.
 #[inline]
 pub fn make_prim(
     tri: u32,
     c: &[Corner; 3],
     clipped: u32,
-    region: Region,
+    target: Target,
 ) -> Option<(Prim, Bounds)> {
     let x = [snap(c[0].win.x), snap(c[1].win.x), snap(c[2].win.x)];
     let y = [snap(c[0].win.y), snap(c[1].win.y), snap(c[2].win.y)];
-    let (mut prim, bounds) = coverage_prim(tri, x, y, region)?;
+    let (mut prim, bounds) = coverage_prim(tri, x, y, target)?;
     prim.clipped = clipped;
     set_depth_plane(&mut prim, c);
     Some((prim, bounds))
@@ -398,7 +475,7 @@ pub fn setup_triangle(
     geometry: &Geometry,
     verts: &Vertices,
     vp: Viewport,
-    region: Region,
+    target: Target,
     mut emit: impl FnMut(Prim, Bounds, &[Corner; 3]),
 ) {
     let idx = geometry.triangles[t];
@@ -408,7 +485,7 @@ pub fn setup_triangle(
     if any == 0 {
         let x = [v[0].fixed[0], v[1].fixed[0], v[2].fixed[0]];
         let y = [v[0].fixed[1], v[1].fixed[1], v[2].fixed[1]];
-        if let Some((mut p, b)) = coverage_prim(t as u32, x, y, region) {
+        if let Some((mut p, b)) = coverage_prim(t as u32, x, y, target) {
             let c = triangle_corners(t, geometry, verts);
             set_depth_plane(&mut p, &c);
             emit(p, b, &c);
@@ -428,7 +505,7 @@ pub fn setup_triangle(
     let first = corner(&v[0]);
     for k in 1..v.len() - 1 {
         let c = [first, corner(&v[k]), corner(&v[k + 1])];
-        if let Some((p, b)) = make_prim(t as u32, &c, 0, region) {
+        if let Some((p, b)) = make_prim(t as u32, &c, 0, target) {
             emit(p, b, &c);
         }
     }
@@ -446,13 +523,20 @@ pub struct Weights {
     pub depth: f32,
 }
 
-/// Perspective-correct barycentrics at the centre of pixel (i, j): the
-/// screen-space weights λ of the (clipped) corners from the unsnapped
-/// window positions, divided by each corner's w and renormalized, then
-/// mapped through the corners' barycentrics of the original triangle.
+/// Perspective-correct barycentrics at the centre of pixel (i, j).
 #[inline]
 pub fn weights(c: &[Corner; 3], i: u32, j: u32) -> Weights {
-    let (sx, sy) = (i as f64 + 0.5, j as f64 + 0.5);
+    weights_at(c, i as f32 + 0.5, j as f32 + 0.5)
+}
+
+/// Perspective-correct barycentrics at window position (sx, sy) (not
+/// snapped): the screen-space weights λ of the (clipped) corners from the
+/// unsnapped window positions, divided by each corner's w and
+/// renormalized, then mapped through the corners' barycentrics of the
+/// original triangle.
+#[inline]
+pub fn weights_at(c: &[Corner; 3], sx: f32, sy: f32) -> Weights {
+    let (sx, sy) = (sx as f64, sy as f64);
     let w =
         |a: &Corner, b: &Corner| (a.win.x - sx) * (b.win.y - sy) - (a.win.y - sy) * (b.win.x - sx);
     // Twice the signed areas of the sub-triangles opposite each corner.
@@ -481,7 +565,7 @@ mod tests {
             inv_w: 1.0,
             bary: DVec3::ZERO,
         });
-        make_prim(0, &c, NOT_CLIPPED, Region::full(64, 64))
+        make_prim(0, &c, NOT_CLIPPED, Target::new(Region::full(64, 64), 1))
             .unwrap()
             .0
     }
@@ -495,6 +579,25 @@ mod tests {
         assert_eq!(snap(0.5 / 256.0), 0);
         assert_eq!(snap(1.5 / 256.0), 2);
         assert_eq!(snap(1e30), 1 << 30);
+    }
+
+    #[test]
+    fn sample_positions_stay_in_their_pixel() {
+        assert_eq!(fixed(3.5, 7.5), centre(3, 7));
+        assert_eq!(fixed(3.0, 0.0), (3 * ONE, 0));
+        let last = 4.0f32 - f32::EPSILON * 4.0;
+        assert_eq!(fixed(last, last).0, 4 * ONE - 1);
+        // A sliver between two centres covers no centre but may cover a
+        // jittered sample: only supersampling keeps it.
+        let c = [(3.6, 1.0), (4.4, 1.0), (4.0, 9.0)].map(|(x, y)| Corner {
+            win: DVec3::new(x, y, 0.5),
+            inv_w: 1.0,
+            bary: DVec3::ZERO,
+        });
+        let region = Region::full(64, 64);
+        assert!(make_prim(0, &c, NOT_CLIPPED, Target::new(region, 1)).is_none());
+        let (_, b) = make_prim(0, &c, NOT_CLIPPED, Target::new(region, 4)).unwrap();
+        assert_eq!((b.i0, b.i1, b.j0, b.j1), (3, 5, 1, 10));
     }
 
     #[test]
@@ -542,7 +645,7 @@ mod tests {
     #[test]
     fn bounds_hold_exactly_the_candidate_centres() {
         let p = prim_of([(2.5, 2.5), (4.4, 2.5), (2.5, 5.6)]);
-        let b = p.bounds(Region::full(64, 64)).unwrap();
+        let b = p.bounds(Target::new(Region::full(64, 64), 1)).unwrap();
         assert_eq!((b.i0, b.i1, b.j0, b.j1), (2, 4, 2, 6));
         // A sliver between two centres covers none: no prim.
         let c = [(3.6, 1.0), (4.4, 1.0), (4.0, 9.0)].map(|(x, y)| Corner {
@@ -550,7 +653,7 @@ mod tests {
             inv_w: 1.0,
             bary: DVec3::ZERO,
         });
-        assert!(make_prim(0, &c, NOT_CLIPPED, Region::full(64, 64)).is_none());
+        assert!(make_prim(0, &c, NOT_CLIPPED, Target::new(Region::full(64, 64), 1)).is_none());
     }
 
     #[test]

@@ -21,16 +21,17 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 
-use super::coverage::for_each_incremental;
+use super::coverage::{for_each_direct, for_each_incremental};
 use super::setup::{
-    Bounds, Corner, MAX_PRIMS_PER_TRIANGLE, NOT_CLIPPED, Prim, Vertices, Viewport, setup_triangle,
-    triangle_corners, weights,
+    Bounds, Corner, MAX_PRIMS_PER_TRIANGLE, NOT_CLIPPED, Prim, Target, Vertices, Viewport, fixed,
+    setup_triangle, triangle_corners, weights, weights_at,
 };
 use super::{Film, shader, warnings};
 use crate::error::{Error, Result};
 use crate::film::{Image, Region};
 use crate::geometry::Geometry;
 use crate::progress::Progress;
+use crate::raytrace::sample_position;
 use crate::render::{RenderSettings, RenderStats, Rendered};
 use crate::scene::Scene;
 
@@ -51,14 +52,17 @@ const NO_PRIM: u32 = u32::MAX;
 /// The tile grid over a region.
 #[derive(Debug, Clone, Copy)]
 struct Grid {
+    target: Target,
     region: Region,
     cols: u32,
     rows: u32,
 }
 
 impl Grid {
-    fn new(region: Region) -> Self {
+    fn new(target: Target) -> Self {
+        let region = target.region;
         Grid {
+            target,
             region,
             cols: region.width().div_ceil(TILE),
             rows: region.height().div_ceil(TILE),
@@ -130,7 +134,7 @@ fn bin_chunk(
     let mut clipped = Vec::new();
     let mut start = vec![0u32; grid.tiles() + 1];
     for t in range {
-        setup_triangle(t, geometry, verts, vp, grid.region, |mut p, b, c| {
+        setup_triangle(t, geometry, verts, vp, grid.target, |mut p, b, c| {
             if p.clipped != NOT_CLIPPED {
                 p.clipped = clipped.len() as u32;
                 clipped.push(*c);
@@ -150,7 +154,7 @@ fn bin_chunk(
     let mut list = vec![0u16; start[grid.tiles()] as usize];
     let mut at: Vec<u32> = start[..grid.tiles()].to_vec();
     for (k, p) in prims.iter().enumerate() {
-        let s = grid.span(p.bounds(grid.region).expect("a binned prim covers a pixel"));
+        let s = grid.span(p.bounds(grid.target).expect("a binned prim covers a pixel"));
         for ty in s[2]..=s[3] {
             for tx in s[0]..=s[1] {
                 let t = (ty * grid.cols + tx) as usize;
@@ -185,28 +189,53 @@ fn bin(geometry: &Geometry, verts: &Vertices, vp: Viewport, grid: Grid) -> Vec<C
 }
 
 /// Rasterizes tile (tx, ty) into `depth` / `ids` (tile-local, row-major,
-/// `TILE` wide): the id of the nearest prim per pixel.
+/// `TILE` wide): the id of the nearest prim per pixel. `samples` holds the
+/// fixed-point sample position of every tile pixel when supersampling;
+/// `None` samples the pixel centres with the incremental walk.
 #[inline]
-fn raster_tile(chunks: &[Chunk], grid: Grid, tx: u32, ty: u32, depth: &mut [f32], ids: &mut [u32]) {
+fn raster_tile(
+    chunks: &[Chunk],
+    grid: Grid,
+    (tx, ty): (u32, u32),
+    depth: &mut [f32],
+    ids: &mut [u32],
+    samples: Option<&[(i64, i64)]>,
+) {
     let tb = grid.bounds(tx, ty);
     let t = (ty * grid.cols + tx) as usize;
+    let at = |i: u32, j: u32| ((j - tb.j0) * TILE + (i - tb.i0)) as usize;
     depth.fill(f32::INFINITY);
     ids.fill(NO_PRIM);
     for (c, chunk) in chunks.iter().enumerate() {
         for &local in chunk.tile(t) {
             let p = &chunk.prims[local as usize];
-            let Some(b) = clamp(p.bounds(grid.region), tb) else {
+            let Some(b) = clamp(p.bounds(grid.target), tb) else {
                 continue;
             };
             let id = (c as u32) << 16 | local as u32;
-            for_each_incremental(p, b, |i, j| {
-                let k = ((j - tb.j0) * TILE + (i - tb.i0)) as usize;
-                let z = p.depth_at(i, j);
-                if z < depth[k] {
-                    depth[k] = z;
-                    ids[k] = id;
-                }
-            });
+            match samples {
+                None => for_each_incremental(p, b, |i, j| {
+                    let k = at(i, j);
+                    let z = p.depth_at(i, j);
+                    if z < depth[k] {
+                        depth[k] = z;
+                        ids[k] = id;
+                    }
+                }),
+                Some(pos) => for_each_direct(
+                    p,
+                    b,
+                    |i, j| pos[at(i, j)],
+                    |i, j| {
+                        let k = at(i, j);
+                        let z = p.depth_at_fixed(pos[k]);
+                        if z < depth[k] {
+                            depth[k] = z;
+                            ids[k] = id;
+                        }
+                    },
+                ),
+            }
         }
     }
 }
@@ -241,7 +270,8 @@ pub(super) fn render(
     let vp = Viewport { width, height };
     let verts = Vertices::transform(geometry, &scene.camera, width, height);
     let shader = shader(scene, geometry, settings);
-    let grid = Grid::new(region);
+    let spp = settings.spp;
+    let grid = Grid::new(Target::new(region, spp));
     let chunks = bin(geometry, &verts, vp, grid);
     let build = start.elapsed();
 
@@ -249,36 +279,72 @@ pub(super) fn render(
     let mut image = Image::new(width, height, region, settings.background, settings.aovs);
     progress.begin("rasterizing", grid.rows as u64);
     let bands = Film::bands(&mut image, TILE);
+    let n = (TILE * TILE) as usize;
     let fragments: u64 = bands
         .into_par_iter()
         .enumerate()
         .map(|(ty, mut film)| {
             let ty = ty as u32;
-            let mut depth = vec![0f32; (TILE * TILE) as usize];
-            let mut ids = vec![0u32; (TILE * TILE) as usize];
+            let mut depth = vec![0f32; n];
+            let mut ids = vec![0u32; n];
+            let mut fixed_pos = vec![(0i64, 0i64); if spp > 1 { n } else { 0 }];
+            let mut window_pos = vec![(0f32, 0f32); if spp > 1 { n } else { 0 }];
             let mut fragments = 0u64;
             for tx in 0..grid.cols {
-                raster_tile(&chunks, grid, tx, ty, &mut depth, &mut ids);
                 let tb = grid.bounds(tx, ty);
+                let at = |i: u32, j: u32| ((j - tb.j0) * TILE + (i - tb.i0)) as usize;
+                let film_at = |i: u32, j: u32| {
+                    (j - tb.j0) as usize * region.width() as usize + (i - region.x0) as usize
+                };
                 for j in tb.j0..tb.j1 {
                     for i in tb.i0..tb.i1 {
-                        let id = ids[((j - tb.j0) * TILE + (i - tb.i0)) as usize];
-                        if id == NO_PRIM {
-                            continue;
+                        film.start(film_at(i, j), spp);
+                    }
+                }
+                for s in 0..spp {
+                    let samples = if spp == 1 {
+                        None
+                    } else {
+                        for j in tb.j0..tb.j1 {
+                            for i in tb.i0..tb.i1 {
+                                let (sx, sy) = sample_position(i, j, s, spp, settings.seed, width);
+                                window_pos[at(i, j)] = (sx, sy);
+                                fixed_pos[at(i, j)] = fixed(sx, sy);
+                            }
                         }
-                        let chunk = &chunks[(id >> 16) as usize];
-                        let p = &chunk.prims[(id & 0xffff) as usize];
-                        let corners = if p.clipped == NOT_CLIPPED {
-                            triangle_corners(p.tri as usize, geometry, &verts)
-                        } else {
-                            chunk.clipped[p.clipped as usize]
-                        };
-                        let w = weights(&corners, i, j);
-                        let k = (j - tb.j0) as usize * region.width() as usize
-                            + (i - region.x0) as usize;
-                        let pixel = j as u64 * width as u64 + i as u64;
-                        film.shade(&shader, k, pixel, p.tri, w);
-                        fragments += 1;
+                        Some(&fixed_pos[..])
+                    };
+                    raster_tile(&chunks, grid, (tx, ty), &mut depth, &mut ids, samples);
+                    for j in tb.j0..tb.j1 {
+                        for i in tb.i0..tb.i1 {
+                            let k = film_at(i, j);
+                            let id = ids[at(i, j)];
+                            if id == NO_PRIM {
+                                film.miss(k, spp, settings.background);
+                                continue;
+                            }
+                            let chunk = &chunks[(id >> 16) as usize];
+                            let p = &chunk.prims[(id & 0xffff) as usize];
+                            let corners = if p.clipped == NOT_CLIPPED {
+                                triangle_corners(p.tri as usize, geometry, &verts)
+                            } else {
+                                chunk.clipped[p.clipped as usize]
+                            };
+                            let w = if spp == 1 {
+                                weights(&corners, i, j)
+                            } else {
+                                let (sx, sy) = window_pos[at(i, j)];
+                                weights_at(&corners, sx, sy)
+                            };
+                            let pixel = j as u64 * width as u64 + i as u64;
+                            film.hit(&shader, k, pixel, s, spp, p.tri, w);
+                            fragments += 1;
+                        }
+                    }
+                }
+                for j in tb.j0..tb.j1 {
+                    for i in tb.i0..tb.i1 {
+                        film.finish(film_at(i, j), spp);
                     }
                 }
             }
@@ -309,7 +375,7 @@ pub(super) fn coverage(
     vp: Viewport,
     region: Region,
 ) -> Vec<u32> {
-    let grid = Grid::new(region);
+    let grid = Grid::new(Target::new(region, 1));
     let chunks = bin(geometry, verts, vp, grid);
     let rw = region.width() as usize;
     let mut counts = vec![0u32; region.pixel_count()];
@@ -320,7 +386,7 @@ pub(super) fn coverage(
             for chunk in &chunks {
                 for &local in chunk.tile(t) {
                     let p = &chunk.prims[local as usize];
-                    if let Some(b) = clamp(p.bounds(region), tb) {
+                    if let Some(b) = clamp(p.bounds(grid.target), tb) {
                         for_each_incremental(p, b, |i, j| {
                             counts[(j - region.y0) as usize * rw + (i - region.x0) as usize] += 1;
                         });
