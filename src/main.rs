@@ -56,7 +56,8 @@ pub struct RenderArgs {
     pub output: Option<PathBuf>,
     /// Which renderer: raytrace (default), raster, or both (writes
     /// <out>-raytrace.<ext>, <out>-raster.<ext> and <out>-diff.png and
-    /// prints their comparison).
+    /// prints their comparison; at spp > 1 the rasterizer then takes the
+    /// ray tracer's samples instead of one per pixel).
     #[arg(long, value_parser = ["raytrace", "raster", "both"])]
     pub backend: Option<String>,
     /// Shading model: flat, gouraud or phong.

@@ -554,6 +554,27 @@ fn render_both_and_compare_on_the_command_line() {
     for f in [&rt, &ra, &diff] {
         assert!(f.is_file(), "{} is missing", f.display());
     }
+    // Supersampled: the rasterizer takes the ray tracer's samples, and the
+    // images still agree within the contract.
+    let ss = dir.join("ss.png");
+    let o = glint(&[
+        "render",
+        scene.to_str().unwrap(),
+        "--backend",
+        "both",
+        "--spp",
+        "4",
+        "--width",
+        "120",
+        "--height",
+        "90",
+        "-o",
+        ss.to_str().unwrap(),
+    ]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(text.contains("PASS"), "{text}");
+    assert!(!String::from_utf8_lossy(&o.stderr).contains("ignored"));
     // Equal within the contract: exit 0, interior figures printed.
     let d2 = dir.join("d2.png");
     let o = glint(&[

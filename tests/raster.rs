@@ -9,7 +9,7 @@ use glint::film::{Image, NO_TRIANGLE, Region};
 use glint::geometry::Geometry;
 use glint::prelude::*;
 use glint::primitives;
-use glint::raster::{self, Rasterizer};
+use glint::raster::{self, PixelSamples, Rasterizer};
 use glint::sampling::{hash, unit_f32};
 use glint::scene::MeshData;
 
@@ -421,7 +421,7 @@ fn tiled_rasterizer_equals_the_reference_bit_for_bit() {
         };
         let region = Region::full(s.width, s.height);
         let fast = raster::render(&scene, &g, &s, region, &glint::progress::NoProgress).unwrap();
-        let plain = raster::reference(&scene, &g, &s, region).unwrap();
+        let plain = raster::reference(&scene, &g, &s, region, PixelSamples::Centre).unwrap();
         assert_eq!(fast.image, plain.image, "{model}");
         assert_eq!(fast.stats.primary_rays, plain.stats.primary_rays);
         assert!(fast.stats.primary_rays > 10_000);
@@ -438,7 +438,9 @@ fn tiled_rasterizer_equals_the_reference_bit_for_bit() {
     let fast = raster::render(&fan, &g, &s, region, &glint::progress::NoProgress).unwrap();
     assert_eq!(
         fast.image,
-        raster::reference(&fan, &g, &s, region).unwrap().image
+        raster::reference(&fan, &g, &s, region, PixelSamples::Centre)
+            .unwrap()
+            .image
     );
 }
 
@@ -506,7 +508,9 @@ fn a_region_is_the_same_pixels_as_the_whole_image() {
         let part = glint::render_region(&scene, &s, Some(region), &glint::progress::NoProgress)
             .unwrap()
             .image;
-        let plain = raster::reference(&scene, &g, &s, region).unwrap().image;
+        let plain = raster::reference(&scene, &g, &s, region, PixelSamples::Centre)
+            .unwrap()
+            .image;
         assert_eq!(part, plain, "{region:?}");
         for y in region.y0..region.y1 {
             for x in region.x0..region.x1 {
@@ -625,11 +629,24 @@ fn supersampling_matches_the_reference_and_the_ray_tracer() {
             ..RenderSettings::default()
         };
         let region = Region::full(s.width, s.height);
-        let fast = raster::render(&scene, &g, &s, region, &glint::progress::NoProgress).unwrap();
+        let ss = PixelSamples::RayTracer;
+        let no = &glint::progress::NoProgress;
+        let fast = raster::render_with(&scene, &g, &s, region, no, ss).unwrap();
         assert!(fast.warnings.is_empty(), "{:?}", fast.warnings);
-        let plain = raster::reference(&scene, &g, &s, region).unwrap();
+        let plain = raster::reference(&scene, &g, &s, region, ss).unwrap();
         assert_eq!(fast.image, plain.image, "{model}");
-        assert_eq!(render_in_pool(1, &scene, &s), render_in_pool(2, &scene, &s));
+        let pool = |n| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(n)
+                .build()
+                .unwrap()
+                .install(|| {
+                    raster::render_with(&scene, &g, &s, region, no, ss)
+                        .unwrap()
+                        .image
+                })
+        };
+        assert_eq!(pool(1), pool(2), "{model}");
         // The same sample positions as the ray tracer: away from edges
         // the averaged pixels agree as closely as single samples do.
         let rt = glint::render(
@@ -649,7 +666,13 @@ fn supersampling_matches_the_reference_and_the_ray_tracer() {
         );
         assert!(f.interior_over == 0, "{model}: {f:?}");
         assert!(c.share_over() < 0.01, "{model}: {}", c.share_over());
-        // And supersampling changes edge pixels only.
+        // The backend itself samples pixel centres only, with a warning.
+        let backend = glint::render(&scene, &s).unwrap();
+        assert!(
+            backend.warnings.iter().any(|w| w.contains("spp = 4")),
+            "{:?}",
+            backend.warnings
+        );
         let one = glint::render(
             &scene,
             &RenderSettings {
@@ -657,9 +680,9 @@ fn supersampling_matches_the_reference_and_the_ray_tracer() {
                 ..s.clone()
             },
         )
-        .unwrap()
-        .image;
-        assert_ne!(one.rgb, fast.image.rgb);
+        .unwrap();
+        assert_eq!(backend.image, one.image);
+        assert_ne!(one.image.rgb, fast.image.rgb);
     }
 }
 

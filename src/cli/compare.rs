@@ -7,8 +7,11 @@ use std::time::Instant;
 use clap::Args;
 
 use glint::compare::{self, Comparison};
+use glint::film::Region;
+use glint::geometry::Geometry;
 use glint::image_io::{self, AovSet, WriteOptions};
 use glint::progress::Reporter;
+use glint::raster::{self, PixelSamples};
 use glint::render::{Rendered, render_region};
 use glint::scene::{self, toml::LoadOptions};
 use glint::{Backend, Error, Result};
@@ -131,9 +134,37 @@ fn with_suffix(path: &Path, suffix: &str, ext: Option<&str>) -> PathBuf {
     path.with_file_name(format!("{stem}-{suffix}.{ext}"))
 }
 
+/// [`render_region`] for the rasterizer, with [`PixelSamples::RayTracer`].
+fn raster_with_ray_tracer_samples(
+    scene: &glint::scene::Scene,
+    settings: &glint::RenderSettings,
+    region: Option<Region>,
+    progress: &Reporter,
+) -> Result<Rendered> {
+    settings.validate()?;
+    let region = region.unwrap_or(Region::full(settings.width, settings.height));
+    glint::render::check_scene(scene)?;
+    let start = Instant::now();
+    let geometry = Geometry::from_scene(scene);
+    let prepare = start.elapsed();
+    let mut out = raster::render_with(
+        scene,
+        &geometry,
+        settings,
+        region,
+        progress,
+        PixelSamples::RayTracer,
+    )?;
+    out.stats.prepare = prepare;
+    out.stats.geometry_bytes = geometry.heap_bytes();
+    Ok(out)
+}
+
 /// `glint render SCENE --backend both`: renders with the ray tracer and
 /// the rasterizer, writes `<out>-raytrace.<ext>`, `<out>-raster.<ext>` and
-/// `<out>-diff.png`, and prints the comparison.
+/// `<out>-diff.png`, and prints the comparison. At spp > 1 the rasterizer
+/// takes the ray tracer's samples (not its usual one per pixel), so that
+/// anti-aliased images compare like for like.
 pub fn render_both(args: &RenderArgs) -> Result<()> {
     let start = Instant::now();
     set_threads(args.threads)?;
@@ -188,7 +219,14 @@ pub fn render_both(args: &RenderArgs) -> Result<()> {
             backend,
             ..base.clone()
         };
-        let r = render_region(&loaded.scene, &settings, region, &reporter)?;
+        let r = match backend {
+            Backend::RayTrace => render_region(&loaded.scene, &settings, region, &reporter)?,
+            // The ray tracer's samples, so that the images compare like
+            // for like when the scene asks for spp > 1.
+            Backend::Raster => {
+                raster_with_ray_tracer_samples(&loaded.scene, &settings, region, &reporter)?
+            }
+        };
         for w in &r.warnings {
             reporter.say(&format!("glint: warning: {w}"));
         }

@@ -29,11 +29,13 @@
 //! thread count.
 //!
 //! The rasterizer has no shadow rays (`shadows = true` is ignored with a
-//! warning). At 1 sample per pixel it samples the pixel centres, exactly
-//! where the ray tracer's primary rays go; at `spp > 1` it draws one pass
-//! per sample at the ray tracer's very sample positions
-//! ([`crate::raytrace::sample_position`]) and averages them as the ray
-//! tracer does, so the two backends stay comparable when anti-aliased.
+//! warning). As a GL program it samples each pixel once, at its centre,
+//! exactly where the ray tracer's primary ray goes at 1 spp; the scene's
+//! `spp` is the ray tracer's and is ignored with a warning. To compare with
+//! an anti-aliased ray-traced image, [`render_with`] and
+//! [`PixelSamples::RayTracer`] draw one pass per ray-tracer sample at its
+//! very position and average them as the ray tracer does (`glint render
+//! --backend both` does this).
 
 pub mod clip;
 pub mod coverage;
@@ -63,7 +65,30 @@ pub enum Rasterizer {
     Reference,
 }
 
-/// Renders `region` of `scene` the way a GL pipeline does (the fast path).
+/// Where the rasterizer samples each pixel.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum PixelSamples {
+    /// Once, at the centre, as GL does (the backend's behaviour: the
+    /// scene's `spp` is the ray tracer's and is ignored with a warning).
+    #[default]
+    Centre,
+    /// The ray tracer's `spp` samples, at its very positions
+    /// ([`crate::raytrace::sample_position`]), averaged as it averages
+    /// them: an anti-aliased image to compare with the ray tracer's.
+    RayTracer,
+}
+
+impl PixelSamples {
+    fn count(self, settings: &RenderSettings) -> u32 {
+        match self {
+            PixelSamples::Centre => 1,
+            PixelSamples::RayTracer => settings.spp.max(1),
+        }
+    }
+}
+
+/// Renders `region` of `scene` the way a GL pipeline does: the backend
+/// ([`PixelSamples::Centre`], the fast path).
 pub fn render(
     scene: &Scene,
     geometry: &Geometry,
@@ -71,7 +96,35 @@ pub fn render(
     region: Region,
     progress: &dyn Progress,
 ) -> Result<Rendered> {
-    tiled::render(scene, geometry, settings, region, progress)
+    render_with(
+        scene,
+        geometry,
+        settings,
+        region,
+        progress,
+        PixelSamples::Centre,
+    )
+}
+
+/// Renders `region` by the fast path with the given pixel samples.
+pub fn render_with(
+    scene: &Scene,
+    geometry: &Geometry,
+    settings: &RenderSettings,
+    region: Region,
+    progress: &dyn Progress,
+    samples: PixelSamples,
+) -> Result<Rendered> {
+    let mut out = tiled::render(
+        scene,
+        geometry,
+        settings,
+        region,
+        progress,
+        samples.count(settings),
+    )?;
+    out.warnings = warnings(settings, samples);
+    Ok(out)
 }
 
 /// The same image by the plain path: one triangle after another, every
@@ -81,8 +134,11 @@ pub fn reference(
     geometry: &Geometry,
     settings: &RenderSettings,
     region: Region,
+    samples: PixelSamples,
 ) -> Result<Rendered> {
-    reference::render(scene, geometry, settings, region)
+    let mut out = reference::render(scene, geometry, settings, region, samples.count(settings))?;
+    out.warnings = warnings(settings, samples);
+    Ok(out)
 }
 
 /// How many times each pixel of a `width` × `height` image is covered by
@@ -116,10 +172,16 @@ fn lighting(scene: &Scene) -> Lighting<'_> {
 }
 
 /// The settings the rasterizer cannot honour, as user-facing warnings.
-pub fn warnings(settings: &RenderSettings) -> Vec<String> {
+pub fn warnings(settings: &RenderSettings, samples: PixelSamples) -> Vec<String> {
     let mut w = Vec::new();
     if settings.shadows {
         w.push("the raster backend has no shadow rays; shadows ignored".to_string());
+    }
+    if settings.spp > 1 && samples == PixelSamples::Centre {
+        w.push(format!(
+            "the raster backend samples each pixel once, at its centre, as GL does; spp = {} (the ray tracer's samples) ignored",
+            settings.spp
+        ));
     }
     w
 }

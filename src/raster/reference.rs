@@ -10,7 +10,7 @@ use super::coverage::for_each_plain;
 use super::setup::{
     Target, Vertices, Viewport, Weights, centre, fixed, setup_triangle, weights_at,
 };
-use super::{Film, shader, warnings};
+use super::{Film, shader};
 use crate::error::Result;
 use crate::film::{Image, Region};
 use crate::geometry::Geometry;
@@ -30,6 +30,7 @@ pub(super) fn render(
     geometry: &Geometry,
     settings: &RenderSettings,
     region: Region,
+    spp: u32,
 ) -> Result<Rendered> {
     let start = Instant::now();
     let (width, height) = (settings.width, settings.height);
@@ -39,7 +40,6 @@ pub(super) fn render(
     let build = start.elapsed();
 
     let start = Instant::now();
-    let spp = settings.spp;
     let target = Target::new(region, spp);
     let sample = |i: u32, j: u32, k: u32| sample_position(i, j, k, spp, settings.seed, width);
     let rw = region.width() as usize;
@@ -108,7 +108,7 @@ pub(super) fn render(
                 + vis.capacity() * std::mem::size_of::<Option<Vis>>(),
             ..RenderStats::default()
         },
-        warnings: warnings(settings),
+        warnings: Vec::new(),
     })
 }
 

@@ -26,7 +26,7 @@ use super::setup::{
     Bounds, Corner, MAX_PRIMS_PER_TRIANGLE, NOT_CLIPPED, Prim, Target, Vertices, Viewport, fixed,
     setup_triangle, triangle_corners, weights, weights_at,
 };
-use super::{Film, shader, warnings};
+use super::{Film, shader};
 use crate::error::{Error, Result};
 use crate::film::{Image, Region};
 use crate::geometry::Geometry;
@@ -258,6 +258,7 @@ pub(super) fn render(
     settings: &RenderSettings,
     region: Region,
     progress: &dyn Progress,
+    spp: u32,
 ) -> Result<Rendered> {
     if geometry.triangle_count() > MAX_TRIANGLES {
         return Err(Error::Invalid(format!(
@@ -270,7 +271,6 @@ pub(super) fn render(
     let vp = Viewport { width, height };
     let verts = Vertices::transform(geometry, &scene.camera, width, height);
     let shader = shader(scene, geometry, settings);
-    let spp = settings.spp;
     let grid = Grid::new(Target::new(region, spp));
     let chunks = bin(geometry, &verts, vp, grid);
     let build = start.elapsed();
@@ -364,7 +364,7 @@ pub(super) fn render(
             accel_bytes: verts.heap_bytes() + chunks.iter().map(Chunk::heap_bytes).sum::<usize>(),
             ..RenderStats::default()
         },
-        warnings: warnings(settings),
+        warnings: Vec::new(),
     })
 }
 
