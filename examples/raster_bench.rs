@@ -11,10 +11,31 @@
 //! Set-up is the backend's `build` figure (BVH build, or vertex stage,
 //! clipping and binning), render the rest until the image is in memory;
 //! preparing the world-space geometry (shared by both) is shown apart.
-//! The scene is built outside the timings. Nothing is asserted.
+//! "cpu" is the processor time of the whole `glint::render` call summed
+//! over threads (Linux; from /proc/self/task/*/schedstat), a figure that
+//! other load on the machine inflates less than wall time. The scene is
+//! built outside the timings. Nothing is asserted.
 
 use glint::prelude::*;
 use glint::primitives;
+
+/// Processor time of this process so far, in ms (0 where unknown).
+fn cpu_ms() -> f64 {
+    let Ok(tasks) = std::fs::read_dir("/proc/self/task") else {
+        return 0.0;
+    };
+    let mut ns = 0u64;
+    for t in tasks.flatten() {
+        if let Ok(s) = std::fs::read_to_string(t.path().join("schedstat")) {
+            ns += s
+                .split_whitespace()
+                .next()
+                .and_then(|v| v.parse::<u64>().ok())
+                .unwrap_or(0);
+        }
+    }
+    ns as f64 / 1e6
+}
 
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -34,17 +55,18 @@ fn main() {
         rayon::current_num_threads()
     );
     println!(
-        "{:>4} {:>9} | {:>8} | {:>8} {:>8} {:>8} | {:>8} {:>8} {:>8} | {:>9}",
+        "{:>4} {:>9} | {:>7} | {:>8} {:>8} {:>8} {:>7} | {:>8} {:>8} {:>8} {:>7}",
         "subd",
         "triangles",
         "prepare",
         "rt setup",
         "rt rend",
         "rt total",
+        "rt cpu",
         "ra setup",
         "ra rend",
         "ra total",
-        "ns/tri ra"
+        "ra cpu"
     );
     for n in lo..=hi {
         let mut scene = Scene::default();
@@ -64,7 +86,7 @@ fn main() {
         };
         let best = |backend| {
             if only.is_some_and(|o| o != backend) {
-                return glint::render::RenderStats::default();
+                return (glint::render::RenderStats::default(), 0.0);
             }
             let s = RenderSettings {
                 width: w,
@@ -74,24 +96,29 @@ fn main() {
                 ..RenderSettings::default()
             };
             (0..3)
-                .map(|_| glint::render(&scene, &s).unwrap().stats)
-                .min_by(|a, b| (a.build + a.render).cmp(&(b.build + b.render)))
+                .map(|_| {
+                    let c0 = cpu_ms();
+                    let stats = glint::render(&scene, &s).unwrap().stats;
+                    (stats, cpu_ms() - c0)
+                })
+                .min_by(|a, b| (a.0.build + a.0.render).cmp(&(b.0.build + b.0.render)))
                 .unwrap()
         };
-        let rt = best(Backend::RayTrace);
-        let ra = best(Backend::Raster);
+        let (rt, rt_cpu) = best(Backend::RayTrace);
+        let (ra, ra_cpu) = best(Backend::Raster);
         let ms = |d: std::time::Duration| d.as_secs_f64() * 1e3;
         println!(
-            "{n:>4} {:>9} | {:>8.1} | {:>8.1} {:>8.1} {:>8.1} | {:>8.1} {:>8.1} {:>8.1} | {:>9.1}",
-            ra.triangles,
-            ms(ra.prepare),
+            "{n:>4} {:>9} | {:>7.1} | {:>8.1} {:>8.1} {:>8.1} {:>7.0} | {:>8.1} {:>8.1} {:>8.1} {:>7.0}",
+            ra.triangles.max(rt.triangles),
+            ms(ra.prepare.max(rt.prepare)),
             ms(rt.build),
             ms(rt.render),
             ms(rt.build + rt.render),
+            rt_cpu,
             ms(ra.build),
             ms(ra.render),
             ms(ra.build + ra.render),
-            (ra.build + ra.render).as_secs_f64() * 1e9 / ra.triangles as f64
+            ra_cpu,
         );
     }
 }
