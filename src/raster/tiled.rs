@@ -2,7 +2,8 @@
 //!
 //! - **Set-up and binning**: triangles are cut into fixed chunks of
 //!   [`CHUNK`] (a constant, never the thread count); chunks are set up in
-//!   parallel, and each records, per tile of [`TILE`]×[`TILE`] pixels, which
+//!   parallel, and each records, per tile of [`TILE`]×[`TILE`] pixels (more
+//!   for very large images, see [`MAX_TILES`]), which
 //!   of its prims touch that tile, in triangle order.
 //! - **Rasterization**: rows of tiles run in parallel. A tile walks the
 //!   chunks in order and each chunk's prims in order, so every pixel sees
@@ -35,8 +36,13 @@ use crate::raytrace::sample_position;
 use crate::render::{RenderSettings, RenderStats, Rendered};
 use crate::scene::Scene;
 
-/// Side of the square tiles, in pixels.
+/// Side of the square tiles, in pixels, for images of up to
+/// [`MAX_TILES`] such tiles; bigger images take tiles of 128 or 256.
 pub const TILE: u32 = 64;
+
+/// Most tiles before the tiles grow (each chunk keeps a start index per
+/// tile, so this bounds the binning's memory).
+pub const MAX_TILES: u32 = 4096;
 
 /// Triangles per set-up chunk.
 pub const CHUNK: usize = 8192;
@@ -54,18 +60,26 @@ const NO_PRIM: u32 = u32::MAX;
 struct Grid {
     target: Target,
     region: Region,
+    /// Side of the tiles.
+    tile: u32,
     cols: u32,
     rows: u32,
 }
 
 impl Grid {
-    fn new(target: Target) -> Self {
+    fn new(target: Target, max_tiles: u32) -> Self {
         let region = target.region;
+        let count = |t: u32| region.width().div_ceil(t) * region.height().div_ceil(t);
+        let tile = [TILE, 2 * TILE, 4 * TILE]
+            .into_iter()
+            .find(|&t| count(t) <= max_tiles)
+            .unwrap_or(4 * TILE);
         Grid {
             target,
             region,
-            cols: region.width().div_ceil(TILE),
-            rows: region.height().div_ceil(TILE),
+            tile,
+            cols: region.width().div_ceil(tile),
+            rows: region.height().div_ceil(tile),
         }
     }
 
@@ -77,10 +91,10 @@ impl Grid {
     fn bounds(&self, tx: u32, ty: u32) -> Bounds {
         let r = self.region;
         Bounds {
-            i0: r.x0 + tx * TILE,
-            i1: (r.x0 + (tx + 1) * TILE).min(r.x1),
-            j0: r.y0 + ty * TILE,
-            j1: (r.y0 + (ty + 1) * TILE).min(r.y1),
+            i0: r.x0 + tx * self.tile,
+            i1: (r.x0 + (tx + 1) * self.tile).min(r.x1),
+            j0: r.y0 + ty * self.tile,
+            j1: (r.y0 + (ty + 1) * self.tile).min(r.y1),
         }
     }
 
@@ -89,10 +103,10 @@ impl Grid {
     fn span(&self, b: Bounds) -> [u32; 4] {
         let r = self.region;
         [
-            (b.i0 - r.x0) / TILE,
-            (b.i1 - 1 - r.x0) / TILE,
-            (b.j0 - r.y0) / TILE,
-            (b.j1 - 1 - r.y0) / TILE,
+            (b.i0 - r.x0) / self.tile,
+            (b.i1 - 1 - r.x0) / self.tile,
+            (b.j0 - r.y0) / self.tile,
+            (b.j1 - 1 - r.y0) / self.tile,
         ]
     }
 }
@@ -189,7 +203,7 @@ fn bin(geometry: &Geometry, verts: &Vertices, vp: Viewport, grid: Grid) -> Vec<C
 }
 
 /// Rasterizes tile (tx, ty) into `depth` / `ids` (tile-local, row-major,
-/// `TILE` wide): the id of the nearest prim per pixel. `samples` holds the
+/// one tile wide): the id of the nearest prim per pixel. `samples` holds the
 /// fixed-point sample position of every tile pixel when supersampling;
 /// `None` samples the pixel centres with the incremental walk.
 #[inline]
@@ -203,7 +217,7 @@ fn raster_tile(
 ) {
     let tb = grid.bounds(tx, ty);
     let t = (ty * grid.cols + tx) as usize;
-    let at = |i: u32, j: u32| ((j - tb.j0) * TILE + (i - tb.i0)) as usize;
+    let at = |i: u32, j: u32| ((j - tb.j0) * grid.tile + (i - tb.i0)) as usize;
     depth.fill(f32::INFINITY);
     ids.fill(NO_PRIM);
     for (c, chunk) in chunks.iter().enumerate() {
@@ -260,6 +274,19 @@ pub(super) fn render(
     progress: &dyn Progress,
     spp: u32,
 ) -> Result<Rendered> {
+    render_tiles(scene, geometry, settings, region, progress, spp, MAX_TILES)
+}
+
+/// [`render`] with at most `max_tiles` tiles (before they grow).
+fn render_tiles(
+    scene: &Scene,
+    geometry: &Geometry,
+    settings: &RenderSettings,
+    region: Region,
+    progress: &dyn Progress,
+    spp: u32,
+    max_tiles: u32,
+) -> Result<Rendered> {
     if geometry.triangle_count() > MAX_TRIANGLES {
         return Err(Error::Invalid(format!(
             "the raster backend draws at most {MAX_TRIANGLES} triangles; the scene has {}",
@@ -271,15 +298,15 @@ pub(super) fn render(
     let vp = Viewport { width, height };
     let verts = Vertices::transform(geometry, &scene.camera, width, height);
     let shader = shader(scene, geometry, settings);
-    let grid = Grid::new(Target::new(region, spp));
+    let grid = Grid::new(Target::new(region, spp), max_tiles);
     let chunks = bin(geometry, &verts, vp, grid);
     let build = start.elapsed();
 
     let start = Instant::now();
     let mut image = Image::new(width, height, region, settings.background, settings.aovs);
     progress.begin("rasterizing", grid.rows as u64);
-    let bands = Film::bands(&mut image, TILE);
-    let n = (TILE * TILE) as usize;
+    let bands = Film::bands(&mut image, grid.tile);
+    let n = (grid.tile * grid.tile) as usize;
     let fragments: u64 = bands
         .into_par_iter()
         .enumerate()
@@ -292,7 +319,7 @@ pub(super) fn render(
             let mut fragments = 0u64;
             for tx in 0..grid.cols {
                 let tb = grid.bounds(tx, ty);
-                let at = |i: u32, j: u32| ((j - tb.j0) * TILE + (i - tb.i0)) as usize;
+                let at = |i: u32, j: u32| ((j - tb.j0) * grid.tile + (i - tb.i0)) as usize;
                 let film_at = |i: u32, j: u32| {
                     (j - tb.j0) as usize * region.width() as usize + (i - region.x0) as usize
                 };
@@ -375,7 +402,7 @@ pub(super) fn coverage(
     vp: Viewport,
     region: Region,
 ) -> Vec<u32> {
-    let grid = Grid::new(Target::new(region, 1));
+    let grid = Grid::new(Target::new(region, 1), MAX_TILES);
     let chunks = bin(geometry, verts, vp, grid);
     let rw = region.width() as usize;
     let mut counts = vec![0u32; region.pixel_count()];
@@ -396,4 +423,45 @@ pub(super) fn coverage(
         }
     }
     counts
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::primitives;
+    use crate::progress::NoProgress;
+    use crate::scene::{Light, Material, Mesh};
+    use glam::Vec3;
+
+    #[test]
+    fn large_tiles_give_the_same_image() {
+        let mut scene = Scene::default();
+        let m = scene.add_material(Material::lecture(Vec3::new(0.8, 0.5, 0.2)));
+        scene
+            .meshes
+            .push(Mesh::new("ball", primitives::icosphere(1.2, 3), m));
+        scene
+            .lights
+            .push(Light::point(Vec3::new(2.0, 3.0, 4.0), Vec3::ONE));
+        let settings = RenderSettings {
+            width: 300,
+            height: 200,
+            spp: 2,
+            ..RenderSettings::default()
+        };
+        let g = Geometry::from_scene(&scene);
+        let region = Region::full(300, 200);
+        let grid = |max| Grid::new(Target::new(region, 1), max).tile;
+        assert_eq!(
+            (grid(MAX_TILES), grid(6), grid(2), grid(1)),
+            (64, 128, 256, 256)
+        );
+        for spp in [1, 2] {
+            let r =
+                |max| render_tiles(&scene, &g, &settings, region, &NoProgress, spp, max).unwrap();
+            let small = r(MAX_TILES);
+            assert_eq!(small.image, r(6).image);
+            assert_eq!(small.image, r(1).image);
+        }
+    }
 }
