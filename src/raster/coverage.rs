@@ -4,10 +4,11 @@
 //! on every pixel (a unit test and the reference-vs-tiled image test check
 //! it).
 
-use super::setup::{Bounds, HALF, ONE, Prim};
+use super::setup::{Bounds, Prim};
+use super::vertex::{HALF, ONE};
 
 #[cfg(test)]
-use super::setup::centre;
+use super::vertex::centre;
 
 /// Calls `f(i, j)` for every pixel of `b` whose sample, at fixed-point
 /// position `at(i, j)`, `p` covers, testing each pixel on its own
@@ -86,7 +87,8 @@ pub fn for_each_incremental(p: &Prim, b: Bounds, mut f: impl FnMut(u32, u32)) {
 mod tests {
     use super::*;
     use crate::film::Region;
-    use crate::raster::setup::{Corner, NOT_CLIPPED, Target, make_prim};
+    use crate::raster::setup::{NOT_CLIPPED, Target, make_prim};
+    use crate::raster::vertex::Corner;
     use glam::DVec3;
 
     #[test]

@@ -1,6 +1,6 @@
 //! The reference rasterizer backend: the GL pipeline on the CPU.
 //!
-//! 1. **Vertex stage** ([`setup::Vertices`]): clip = P·V·p with the
+//! 1. **Vertex stage** ([`vertex`]): clip = P·V·p with the
 //!    camera's `gluPerspective` / `gluLookAt` matrices (the geometry is
 //!    already in world space, so the model matrix and the normal matrix
 //!    were applied by [`Geometry`]). Gouraud's per-vertex and flat's
@@ -23,7 +23,7 @@
 //!
 //! [`render`] is the fast path ([`tiled`]): triangles set up in chunks in
 //! parallel and binned to tiles, tiles rasterized in parallel with
-//! incremental edge functions, shading deferred per tile. [`reference`] is
+//! incremental edge functions, shading deferred per tile. [`reference()`] is
 //! the plain path, one triangle after another over one buffer: the oracle
 //! the fast path is tested against. Both give the same bits whatever the
 //! thread count.
@@ -42,6 +42,7 @@ pub mod coverage;
 mod reference;
 pub mod setup;
 pub mod tiled;
+pub mod vertex;
 
 use glam::Vec3;
 
@@ -53,7 +54,7 @@ use crate::progress::Progress;
 use crate::render::{RenderSettings, Rendered};
 use crate::scene::Scene;
 use crate::shading::{AreaSampling, Hit, Lighting, NoShadows, SampleKey, Shader};
-use setup::{Vertices, Viewport, Weights};
+use vertex::{Vertices, Viewport, Weights};
 
 /// Which of the two rasterizers runs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -61,7 +62,7 @@ pub enum Rasterizer {
     /// Binned tiles in parallel ([`render`]).
     #[default]
     Tiled,
-    /// The plain oracle ([`reference`]).
+    /// The plain oracle ([`reference()`]).
     Reference,
 }
 

@@ -7,9 +7,8 @@
 use std::time::Instant;
 
 use super::coverage::for_each_plain;
-use super::setup::{
-    Target, Vertices, Viewport, Weights, centre, fixed, setup_triangle, weights_at,
-};
+use super::setup::{Target, setup_triangle};
+use super::vertex::{Vertices, Viewport, Weights, centre, fixed, weights_at};
 use super::{Film, shader};
 use crate::error::Result;
 use crate::film::{Image, Region};

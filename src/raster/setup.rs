@@ -1,169 +1,19 @@
-//! The vertex stage and triangle set-up: clip-space positions, the
-//! viewport mapping, snapping to fixed point, the fill rule's edge
-//! functions, the depth plane, and the perspective-correct interpolation
-//! weights.
+//! Triangle set-up: frustum rejection and clipping, the fill rule's
+//! edge functions on snapped corners, the depth plane, and which pixels a
+//! triangle may cover.
 //!
-//! Coordinates: window x runs right and window y runs DOWN from the top of
-//! the image, in pixels, so pixel (i, j) covers [i, i+1) × [j, j+1) and is
-//! sampled at its centre (i + 0.5, j + 0.5). This is the camera's
-//! convention: NDC y = 1 - 2(j + 0.5)/H. Window z is NDC z mapped to
-//! [0, 1] (`glDepthRange(0, 1)`).
-//!
-//! Coverage is decided on vertices snapped to 1/256 pixel ([`SUBPIXEL`]
-//! bits) with exact integer edge functions and the top-left rule, so two
-//! triangles sharing an edge cover each pixel along it exactly once. The
-//! depth plane and the interpolation weights use the unsnapped window
-//! coordinates (snapping would move the weights by up to 1/512 pixel,
-//! more than the 1e-4 the ray tracer must be matched to).
-
-use glam::{DVec3, DVec4, Mat4, Vec3, Vec4};
-use rayon::prelude::*;
+//! Coverage is decided on corners snapped to 1/256 pixel
+//! ([`super::vertex::SUBPIXEL`] bits) with exact integer edge functions and the top-left
+//! rule, so two triangles sharing an edge cover each pixel along it
+//! exactly once. The depth plane uses the unsnapped window coordinates.
 
 use super::clip::{self, NOT_FINITE};
-use crate::camera::Camera;
+use super::vertex::{Corner, HALF, ONE, Vertices, Viewport, centre, snap, triangle_corners};
 use crate::film::Region;
 use crate::geometry::Geometry;
 
-/// Sub-pixel bits of the snapped vertex positions.
-pub const SUBPIXEL: u32 = 8;
-/// One pixel in fixed point.
-pub const ONE: i64 = 1 << SUBPIXEL;
-/// Half a pixel in fixed point: pixel centres sit at `i·ONE + HALF`.
-pub const HALF: i64 = ONE / 2;
-
 /// Prims (clipped triangles) a triangle can become: a 9-gon's fan.
 pub const MAX_PRIMS_PER_TRIANGLE: usize = clip::MAX_VERTICES - 2;
-
-/// One vertex after the vertex stage.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Vertex {
-    /// Window x, y, z and 1/w ([`Viewport::corner`]); meaningful only when
-    /// `outcode` is 0 (a triangle with any other corner is clipped, which
-    /// starts again from the clip-space position).
-    pub win: DVec4,
-    /// Window x and y snapped to fixed point.
-    pub fixed: [i32; 2],
-    /// Which clip planes the vertex lies outside of ([`clip::outcode`]).
-    pub outcode: u8,
-}
-
-/// The output of the vertex stage.
-#[derive(Debug, Clone, Default)]
-pub struct Vertices {
-    /// P·V, world to clip space.
-    pub view_projection: Mat4,
-    /// Every vertex of the geometry, transformed.
-    pub vertices: Vec<Vertex>,
-}
-
-impl Vertices {
-    /// Runs the vertex stage: geometry is already in world space, so the
-    /// model matrix is folded in and clip = P·V·p; then the viewport
-    /// mapping and snapping of every vertex inside the view volume, done
-    /// once per vertex rather than once per triangle corner.
-    pub fn transform(geometry: &Geometry, camera: &Camera, width: u32, height: u32) -> Self {
-        let view_projection: Mat4 =
-            camera.projection_matrix(width as f32 / height as f32) * camera.view_matrix();
-        let vp = Viewport { width, height };
-        let vertices = geometry
-            .positions
-            .par_iter()
-            .map(|p| {
-                let c = view_projection * p.extend(1.0);
-                let outcode = clip::outcode(c);
-                if outcode != 0 {
-                    return Vertex {
-                        win: DVec4::ZERO,
-                        fixed: [0, 0],
-                        outcode,
-                    };
-                }
-                let k = vp.corner(c.as_dvec4(), DVec3::ZERO);
-                Vertex {
-                    win: k.win.extend(k.inv_w),
-                    fixed: [snap(k.win.x), snap(k.win.y)],
-                    outcode,
-                }
-            })
-            .collect();
-        Vertices {
-            view_projection,
-            vertices,
-        }
-    }
-
-    /// The clip-space position of world point `p` (the same arithmetic as
-    /// the vertex stage).
-    #[inline]
-    pub fn clip(&self, p: Vec3) -> Vec4 {
-        self.view_projection * p.extend(1.0)
-    }
-
-    /// Heap bytes.
-    pub fn heap_bytes(&self) -> usize {
-        self.vertices.capacity() * std::mem::size_of::<Vertex>()
-    }
-}
-
-/// The viewport: the whole image's size.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Viewport {
-    /// Image width in pixels.
-    pub width: u32,
-    /// Image height in pixels.
-    pub height: u32,
-}
-
-impl Viewport {
-    /// Window coordinates (x right, y down, z in [0, 1]) of a clip-space
-    /// point with w > 0.
-    #[inline]
-    pub fn window(&self, p: DVec4) -> DVec3 {
-        self.corner(p, DVec3::ZERO).win
-    }
-
-    /// The corner at clip-space point `p` (w > 0) with barycentrics `bary`.
-    #[inline]
-    pub fn corner(&self, p: DVec4, bary: DVec3) -> Corner {
-        let inv = 1.0 / p.w;
-        Corner {
-            win: DVec3::new(
-                (p.x * inv + 1.0) * 0.5 * self.width as f64,
-                (1.0 - p.y * inv) * 0.5 * self.height as f64,
-                p.z * inv * 0.5 + 0.5,
-            ),
-            inv_w: inv,
-            bary,
-        }
-    }
-}
-
-/// A corner of a (clipped) triangle as interpolation needs it.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Corner {
-    /// Unsnapped window position.
-    pub win: DVec3,
-    /// 1 / clip w (w is the eye depth).
-    pub inv_w: f64,
-    /// Barycentric coordinates with respect to the original triangle.
-    pub bary: DVec3,
-}
-
-/// The corners of an unclipped triangle `t` (every corner inside the view
-/// volume).
-#[inline]
-pub fn triangle_corners(t: usize, geometry: &Geometry, verts: &Vertices) -> [Corner; 3] {
-    let idx = geometry.triangles[t];
-    let bary = [DVec3::X, DVec3::Y, DVec3::Z];
-    std::array::from_fn(|k| {
-        let w = verts.vertices[idx[k] as usize].win;
-        Corner {
-            win: w.truncate(),
-            inv_w: w.w,
-            bary: bary[k],
-        }
-    })
-}
 
 /// Pixels `[i0, i1) × [j0, j1)` (whole-image columns and rows).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -325,26 +175,6 @@ impl Prim {
     }
 }
 
-/// The fixed-point position of the centre of pixel (i, j).
-#[inline(always)]
-pub fn centre(i: u32, j: u32) -> (i64, i64) {
-    (i as i64 * ONE + HALF, j as i64 * ONE + HALF)
-}
-
-/// The fixed-point position of a sample at window position (sx, sy) >= 0,
-/// rounded down to the 1/256 pixel grid: a sample of pixel (i, j) stays in
-/// [i·ONE, (i + 1)·ONE) (rounding to nearest could move a sample at the
-/// far edge of the image onto the border, where clipping cuts), and the
-/// pixel centre (i + 0.5, j + 0.5) becomes exactly [`centre`]`(i, j)`.
-#[inline]
-pub fn fixed(sx: f32, sy: f32) -> (i64, i64) {
-    // Truncation is the floor for the non-negative positions of pixels.
-    (
-        (sx as f64 * ONE as f64) as i64,
-        (sy as f64 * ONE as f64) as i64,
-    )
-}
-
 /// Which samples of a pixel are drawn.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Footprint {
@@ -375,18 +205,6 @@ impl Target {
             },
         }
     }
-}
-
-/// Window coordinate to fixed point, rounded to the nearest 1/256 pixel
-/// (ties to even). Adding and subtracting 1.5·2^52 rounds an f64 of
-/// magnitude below 2^51 to an integer in the default rounding mode, with
-/// no call into libm.
-#[inline]
-fn snap(v: f64) -> i32 {
-    const ROUND: f64 = 6_755_399_441_055_744.0;
-    // Clipped coordinates lie in [0, 16384] (plus rounding): far inside i32.
-    let r = (v * ONE as f64).clamp(-1073741824.0, 1073741824.0);
-    ((r + ROUND) - ROUND) as i32
 }
 
 /// The prim of snapped corners `x`, `y` (any winding) and its pixel
@@ -511,53 +329,11 @@ pub fn setup_triangle(
     }
 }
 
-/// What a pixel sees of a prim: the barycentrics of the original
-/// triangle's corners 1 and 2 and the eye depth.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Weights {
-    /// Weight of corner 1.
-    pub b1: f32,
-    /// Weight of corner 2.
-    pub b2: f32,
-    /// Eye-space depth (-z_eye = clip w).
-    pub depth: f32,
-}
-
-/// Perspective-correct barycentrics at the centre of pixel (i, j).
-#[inline]
-pub fn weights(c: &[Corner; 3], i: u32, j: u32) -> Weights {
-    weights_at(c, i as f32 + 0.5, j as f32 + 0.5)
-}
-
-/// Perspective-correct barycentrics at window position (sx, sy) (not
-/// snapped): the screen-space weights λ of the (clipped) corners from the
-/// unsnapped window positions, divided by each corner's w and
-/// renormalized, then mapped through the corners' barycentrics of the
-/// original triangle.
-#[inline]
-pub fn weights_at(c: &[Corner; 3], sx: f32, sy: f32) -> Weights {
-    let (sx, sy) = (sx as f64, sy as f64);
-    let w =
-        |a: &Corner, b: &Corner| (a.win.x - sx) * (b.win.y - sy) - (a.win.y - sy) * (b.win.x - sx);
-    // Twice the signed areas of the sub-triangles opposite each corner.
-    let l = [w(&c[1], &c[2]), w(&c[2], &c[0]), w(&c[0], &c[1])];
-    // λ_k = l_k / Σl; the common factor cancels in the perspective
-    // renormalization, so only its sign matters: q_k = λ_k / w_k.
-    let q = [l[0] * c[0].inv_w, l[1] * c[1].inv_w, l[2] * c[2].inv_w];
-    let s = q[0] + q[1] + q[2];
-    let area = l[0] + l[1] + l[2];
-    let bary = (c[0].bary * q[0] + c[1].bary * q[1] + c[2].bary * q[2]) / s;
-    // Σλ/w = s / area is 1/w at the pixel.
-    Weights {
-        b1: bary.y as f32,
-        b2: bary.z as f32,
-        depth: (area / s) as f32,
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::raster::vertex::fixed;
+    use glam::DVec3;
 
     fn prim_of(pts: [(f64, f64); 3]) -> Prim {
         let c = pts.map(|(x, y)| Corner {
@@ -568,17 +344,6 @@ mod tests {
         make_prim(0, &c, NOT_CLIPPED, Target::new(Region::full(64, 64), 1))
             .unwrap()
             .0
-    }
-
-    #[test]
-    fn snapping_rounds_to_the_nearest_subpixel() {
-        assert_eq!(snap(1.0), 256);
-        assert_eq!(snap(1.0 + 0.4 / 256.0), 256);
-        assert_eq!(snap(1.0 + 0.6 / 256.0), 257);
-        assert_eq!(snap(-1.0 - 0.6 / 256.0), -257);
-        assert_eq!(snap(0.5 / 256.0), 0);
-        assert_eq!(snap(1.5 / 256.0), 2);
-        assert_eq!(snap(1e30), 1 << 30);
     }
 
     #[test]
@@ -654,39 +419,5 @@ mod tests {
             bary: DVec3::ZERO,
         });
         assert!(make_prim(0, &c, NOT_CLIPPED, Target::new(Region::full(64, 64), 1)).is_none());
-    }
-
-    #[test]
-    fn weights_are_perspective_correct() {
-        // A corner twice as far (w = 2) pulls the screen midpoint's
-        // weights toward the near corner: along an edge from w=1 to w=2,
-        // the screen midpoint is at parameter 1/3 in space.
-        let c = [
-            Corner {
-                win: DVec3::new(0.0, 0.5, 0.0),
-                inv_w: 1.0,
-                bary: DVec3::X,
-            },
-            Corner {
-                win: DVec3::new(8.0, 0.5, 0.0),
-                inv_w: 0.5,
-                bary: DVec3::Y,
-            },
-            Corner {
-                win: DVec3::new(0.0, 100.5, 0.0),
-                inv_w: 1.0,
-                bary: DVec3::Z,
-            },
-        ];
-        // Pixel (3, 0) has its centre at x = 3.5, y = 0.5 on edge 0-1;
-        // screen parameter s = 3.5/8, space parameter t = s·w0/(s·w0 + (1-s)·w1)... with
-        // 1/w interpolating linearly: t = (s/2) / ((1-s) + s/2).
-        let s = 3.5 / 8.0;
-        let t = (s / 2.0) / ((1.0 - s) + s / 2.0);
-        let w = weights(&c, 3, 0);
-        assert!((w.b1 as f64 - t).abs() < 1e-7, "{} vs {t}", w.b1);
-        assert!(w.b2.abs() < 1e-7);
-        let depth = 1.0 / ((1.0 - s) * 1.0 + s * 0.5);
-        assert!((w.depth as f64 - depth).abs() < 1e-6);
     }
 }

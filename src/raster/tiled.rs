@@ -23,10 +23,8 @@ use std::time::Instant;
 use rayon::prelude::*;
 
 use super::coverage::{for_each_direct, for_each_incremental};
-use super::setup::{
-    Bounds, Corner, MAX_PRIMS_PER_TRIANGLE, NOT_CLIPPED, Prim, Target, Vertices, Viewport, fixed,
-    setup_triangle, triangle_corners, weights, weights_at,
-};
+use super::setup::{Bounds, MAX_PRIMS_PER_TRIANGLE, NOT_CLIPPED, Prim, Target, setup_triangle};
+use super::vertex::{Corner, Vertices, Viewport, fixed, triangle_corners, weights, weights_at};
 use super::{Film, shader};
 use crate::error::{Error, Result};
 use crate::film::{Image, Region};
