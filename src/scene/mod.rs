@@ -17,6 +17,7 @@
 //! scene.ambient = Vec3::splat(0.3);
 //! ```
 
+pub mod glb;
 pub mod gltf;
 pub mod toml;
 

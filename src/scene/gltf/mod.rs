@@ -1,0 +1,382 @@
+//! The glTF 2.0 loader (.glb, and .gltf with external or data-URI buffers).
+//!
+//! The file is parsed by the `gltf` crate's JSON types, but the container
+//! and the buffers are handled here (not by `gltf::import`, which reads any
+//! path a model names and decodes every image): the GLB header and chunk
+//! lengths are checked, buffer URIs are resolved inside the model's folder,
+//! and every accessor range is checked before anything is allocated.
+//!
+//! # What is loaded
+//! Every triangle primitive (TRIANGLES, TRIANGLE_STRIP, TRIANGLE_FAN; POINTS
+//! and LINES* are skipped with a warning) reached from the default scene —
+//! no default scene: the first scene; no scenes: every root node — placed
+//! by its node's world transform (matrix, or T·R·S; parents first). A
+//! primitive needs FLOAT VEC3 positions; FLOAT VEC3 normals are used when
+//! present (otherwise glint derives them); indices are u8, u16, u32 or
+//! absent; sparse accessors are supported. Textures, skins, morph targets,
+//! animations, emission and transparency are ignored, with one warning
+//! each per file.
+//!
+//! # Materials → Phong
+//! With `c` = baseColorFactor.rgb, `m` = metallicFactor, `r` =
+//! roughnessFactor (all clamped to [0, 1]):
+//! - Kd = c·(1 − m), Ka = Kd;
+//! - Ks = F·(1 − m) + c·m, where the dielectric reflectance F = 0.04, or
+//!   with KHR_materials_ior F = ((ior − 1)/(ior + 1))², and with
+//!   KHR_materials_specular F = min(F·specularColorFactor, 1)·specularFactor;
+//! - shininess s = clamp(2/α² − 2, 1, 1000) with α = r² (r = 0.5 gives 30);
+//! - the material's `extras` may give the Phong terms exactly,
+//!   `{"ka": [r, g, b], "kd": [..], "ks": [..], "shininess": s}`, any
+//!   subset, each replacing the mapped value (Ka follows an extras Kd
+//!   unless Ka is given too). glint's GLB writer stores materials this way.
+//!
+//! Primitives without a material get the scene format's default material
+//! (Kd = Ka = 0.8, Ks = 0, s = 32), appended after the model's materials.
+//!
+//! # Cameras and lights
+//! The first perspective camera reached (depth first, in node order) is
+//! placed by its node: eye at the node's origin, looking down its −Z, up its
+//! +Y; fov_y = yfov in degrees, near = znear, far = zfar or, when zfar is
+//! absent (infinite), max(1000·znear, 2·(distance from the eye to the
+//! centre of the model's bounding sphere + its radius)). Orthographic
+//! cameras are ignored with a warning.
+//!
+//! KHR_lights_punctual lights are placed by their nodes, with Id = Is =
+//! color·intensity: a directional light shines down its node's −Z (so the
+//! scene's direction toward the light is the node's +Z in world space), with
+//! no attenuation (the intensity in lux becomes the intensity as is); a
+//! point light sits at its node's origin, its intensity in candela falling
+//! off with the inverse square of the distance (attenuation [0, 0, 1]); a
+//! spot light becomes such a point light (its cone ignored, with a
+//! warning); `range` is ignored (with a warning).
+//!
+//! # A model as a whole scene ([`load_scene`])
+//! The model's meshes and materials; its camera, or else one framing the
+//! bounding sphere (see [`framing_camera`]); its lights, or else one
+//! directional light from over the camera's right shoulder, Id = Is = 0.8
+//! (see [`default_light`]); ambient Ia = 0.2; render settings at their
+//! defaults.
+//!
+//! # Safety of untrusted files
+//! Buffer URIs must be `data:` URIs or relative file names that stay inside
+//! the model's folder (also through symbolic links); `../` escapes,
+//! absolute paths and `file:` URIs are refused unless
+//! [`GltfOptions::allow_outside_files`] (`--allow-outside-files`). Other
+//! URI schemes are refused. A declared byteLength must not exceed the data
+//! (checked against the file size before reading); accessors must lie in
+//! their bufferViews and bufferViews in their buffers; accessors without a
+//! bufferView hold at most [`MAX_UNBACKED_COUNT`] elements; the instanced
+//! total is at most [`MAX_TRIANGLES`] triangles and as many vertices.
+
+mod accessor;
+mod container;
+mod material;
+mod mesh;
+mod nodes;
+mod uri;
+mod view;
+
+use std::collections::HashMap;
+use std::fmt::Display;
+use std::path::Path;
+
+use glam::{Mat3, Mat4, Vec3};
+
+use super::{Light, Material, Mesh, MeshData, Scene};
+use crate::camera::Camera;
+use crate::error::{Error, Result};
+
+pub use accessor::MAX_UNBACKED_COUNT;
+pub use material::{MAX_SHININESS, roughness_from_shininess, shininess_from_roughness};
+pub use view::{
+    DEFAULT_LIGHT, FAR_PER_NEAR, FRAMING_DIRECTION, FRAMING_FOV_Y, FRAMING_MARGIN, default_light,
+    framing_camera,
+};
+
+/// Most triangles (and most vertices) a model may produce once its meshes
+/// are instanced by its nodes.
+pub const MAX_TRIANGLES: usize = 1 << 27;
+
+/// Ambient intensity of a scene made from a model alone.
+pub const DEFAULT_AMBIENT: f32 = 0.2;
+
+/// Options of glTF loading.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct GltfOptions {
+    /// Let buffer URIs point outside the model's folder (`../`, absolute
+    /// paths, `file:` URIs). Off by default: a downloaded model must not
+    /// read arbitrary files.
+    pub allow_outside_files: bool,
+}
+
+/// One triangle primitive of the model, placed by its node.
+#[derive(Debug, Clone)]
+pub struct GltfMesh {
+    /// `mesh name/primitive index`, for messages and statistics.
+    pub name: String,
+    /// Object-space triangles.
+    pub data: MeshData,
+    /// The node's world transform.
+    pub transform: Mat4,
+    /// Index into [`GltfModel::materials`].
+    pub material: usize,
+}
+
+/// What a glTF file holds that glint renders.
+#[derive(Debug, Clone, Default)]
+pub struct GltfModel {
+    /// Every triangle primitive of the default scene.
+    pub meshes: Vec<GltfMesh>,
+    /// The model's materials mapped to Phong terms, then one default
+    /// material for primitives without one.
+    pub materials: Vec<Material>,
+    /// The first camera of the default scene, placed by its node, with its
+    /// aspect ratio if the file gives one.
+    pub camera: Option<(Camera, Option<f32>)>,
+    /// KHR_lights_punctual lights placed by their nodes.
+    pub lights: Vec<Light>,
+    /// Problems that did not stop loading (skipped primitives and such).
+    pub warnings: Vec<String>,
+}
+
+/// The file being loaded, for messages.
+struct Cx<'p> {
+    file: &'p Path,
+    warnings: Vec<String>,
+}
+
+impl Cx<'_> {
+    fn err(&self, item: impl Into<String>, message: impl Into<String>) -> Error {
+        Error::input(self.file, None, item, message)
+    }
+
+    fn warn(&mut self, item: &str, message: impl Display) {
+        let w = if item.is_empty() {
+            format!("{}: {message}", self.file.display())
+        } else {
+            format!("{}: {item}: {message}", self.file.display())
+        };
+        self.warnings.push(w);
+    }
+}
+
+/// Loads the glTF file at `path`.
+pub fn load(path: &Path, options: &GltfOptions) -> Result<GltfModel> {
+    let bytes = std::fs::read(path).map_err(|e| Error::io(path, "cannot read the glTF file", e))?;
+    let mut cx = Cx {
+        file: path,
+        warnings: Vec::new(),
+    };
+    let parsed = container::parse(&mut cx, &bytes)?;
+    let root = parsed.doc.as_json();
+    let placed = nodes::reached(&mut cx, root)?;
+
+    // The primitives to decode, each once however often it is instanced.
+    let mut modes = HashMap::new();
+    let mut needed = vec![false; root.buffers.len()];
+    for p in &placed {
+        let Some(m) = root.nodes[p.node].mesh.map(|m| m.value()) else {
+            continue;
+        };
+        for (i, prim) in root.meshes[m].primitives.iter().enumerate() {
+            if modes.contains_key(&(m, i)) {
+                continue;
+            }
+            let mode = mesh::triangle_mode(&mut cx, root, m, i);
+            if mode.is_some() {
+                for a in mesh::accessors_of(prim) {
+                    mark_buffers(root, a, &mut needed);
+                }
+            }
+            modes.insert((m, i), mode);
+        }
+    }
+    let mut buffers = accessor::Buffers { data: Vec::new() };
+    for (i, &need) in needed.iter().enumerate() {
+        let data = match need {
+            true => Some(container::load_buffer(
+                &cx,
+                &parsed,
+                i,
+                options.allow_outside_files,
+            )?),
+            false => None,
+        };
+        buffers.data.push(data);
+    }
+
+    let mut ignored = material::Ignored::default();
+    let mut materials = Vec::new();
+    for m in parsed.doc.materials() {
+        materials.push(material::phong(&mut cx, &m, &mut ignored)?);
+    }
+    let mut default_material = None;
+
+    let mut decoded: HashMap<(usize, usize), MeshData> = HashMap::new();
+    let mut meshes = Vec::new();
+    let (mut total_tris, mut total_verts) = (0usize, 0usize);
+    for p in &placed {
+        let Some(m) = root.nodes[p.node].mesh.map(|m| m.value()) else {
+            continue;
+        };
+        if Mat3::from_mat4(p.world).determinant() == 0.0 {
+            cx.warn(
+                &format!("nodes[{}]", p.node),
+                format!("its world transform is singular (a zero scale): meshes[{m}] is skipped"),
+            );
+            continue;
+        }
+        let json_mesh = &root.meshes[m];
+        for (i, prim) in json_mesh.primitives.iter().enumerate() {
+            let Some(mode) = modes[&(m, i)] else {
+                continue;
+            };
+            if !decoded.contains_key(&(m, i)) {
+                let data = mesh::decode(&mut cx, root, &buffers, m, i, mode)?;
+                decoded.insert((m, i), data);
+            }
+            let data = &decoded[&(m, i)];
+            total_tris += data.triangles.len();
+            total_verts += data.positions.len();
+            if total_tris > MAX_TRIANGLES || total_verts > MAX_TRIANGLES {
+                return Err(cx.err(
+                    format!("nodes[{}]", p.node),
+                    format!(
+                        "instancing meshes[{m}] brings the model over glint's limit of {MAX_TRIANGLES} triangles or vertices"
+                    ),
+                ));
+            }
+            let material = match prim.material {
+                Some(mat) => mat.value(),
+                None => *default_material.get_or_insert_with(|| {
+                    materials.push(Material::default());
+                    materials.len() - 1
+                }),
+            };
+            let name = match &json_mesh.name {
+                Some(n) => format!("{n}/{i}"),
+                None => format!("meshes[{m}]/{i}"),
+            };
+            meshes.push(GltfMesh {
+                name,
+                data: data.clone(),
+                transform: p.world,
+                material,
+            });
+        }
+    }
+
+    let sphere = view::bounding_sphere(meshes.iter().map(|m| (&m.data.positions[..], m.transform)));
+    let camera = view::camera(&mut cx, &parsed.doc, &placed, sphere)?;
+    let lights = view::lights(&mut cx, &parsed.doc, &placed);
+    warn_ignored(&mut cx, root, &ignored);
+    Ok(GltfModel {
+        meshes,
+        materials,
+        camera,
+        lights,
+        warnings: cx.warnings,
+    })
+}
+
+/// Marks the buffers accessor `a` reads (its bufferView and sparse views).
+fn mark_buffers(root: &gltf::json::Root, a: usize, needed: &mut [bool]) {
+    let acc = &root.accessors[a];
+    let mut mark = |view: usize| needed[root.buffer_views[view].buffer.value()] = true;
+    if let Some(v) = acc.buffer_view {
+        mark(v.value());
+    }
+    if let Some(s) = &acc.sparse {
+        mark(s.indices.buffer_view.value());
+        mark(s.values.buffer_view.value());
+    }
+}
+
+fn warn_ignored(cx: &mut Cx, root: &gltf::json::Root, ignored: &material::Ignored) {
+    if ignored.textures || !root.textures.is_empty() {
+        cx.warn(
+            "",
+            "textures are ignored: glint uses the materials' constant factors",
+        );
+    }
+    if ignored.emission {
+        cx.warn(
+            "",
+            "emissive factors are ignored: the Phong model has no emission",
+        );
+    }
+    if ignored.transparency {
+        cx.warn(
+            "",
+            "transparency (alpha) is ignored: every surface is opaque",
+        );
+    }
+    if !root.skins.is_empty() {
+        cx.warn(
+            "",
+            "skins are ignored: skinned meshes are drawn unposed, placed by their nodes",
+        );
+    }
+    if root
+        .meshes
+        .iter()
+        .any(|m| m.primitives.iter().any(|p| p.targets.is_some()))
+    {
+        cx.warn(
+            "",
+            "morph targets are ignored: meshes are drawn with their base shape",
+        );
+    }
+    if !root.animations.is_empty() {
+        cx.warn(
+            "",
+            "animations are ignored: the model is drawn as its nodes place it",
+        );
+    }
+}
+
+/// A whole scene from a glTF file: its meshes and materials, its camera
+/// (or one framing its bounds), its KHR_lights_punctual lights (or a
+/// default light), ambient 0.2 (see the module docs).
+pub fn load_scene(path: &Path, options: &GltfOptions) -> Result<super::toml::Loaded> {
+    let model = load(path, options)?;
+    let mut warnings = model.warnings;
+    if model.meshes.is_empty() {
+        warnings.push(format!(
+            "{}: the model holds no triangles: only the background will be rendered",
+            path.display()
+        ));
+    }
+    let sphere = view::bounding_sphere(
+        model
+            .meshes
+            .iter()
+            .map(|m| (&m.data.positions[..], m.transform)),
+    );
+    let camera = match model.camera {
+        Some((camera, _aspect)) => camera,
+        None => framing_camera(sphere),
+    };
+    let lights = match model.lights.is_empty() {
+        true => vec![default_light(&camera)],
+        false => model.lights,
+    };
+    let scene = Scene {
+        camera,
+        ambient: Vec3::splat(DEFAULT_AMBIENT),
+        lights,
+        materials: model.materials,
+        meshes: model
+            .meshes
+            .into_iter()
+            .map(|m| Mesh {
+                name: m.name,
+                data: m.data,
+                transform: m.transform,
+                material: m.material,
+            })
+            .collect(),
+        ..Scene::default()
+    };
+    Ok(super::toml::Loaded { scene, warnings })
+}
