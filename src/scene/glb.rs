@@ -188,12 +188,11 @@ pub fn glb_bytes(meshes: &[GlbMesh]) -> Vec<u8> {
     }
     let mut doc = json!({
         "asset": {"version": "2.0", "generator": concat!("glint ", env!("CARGO_PKG_VERSION"))},
-        "scene": 0,
-        "scenes": [{}],
     });
     if !nodes.is_empty() {
-        // glTF arrays have at least one item: empty ones are left out.
-        doc["scenes"][0]["nodes"] = json!((0..nodes.len()).collect::<Vec<_>>());
+        // glTF arrays hold at least one item: without nodes there is no scene.
+        doc["scene"] = json!(0);
+        doc["scenes"] = json!([{"nodes": (0..nodes.len()).collect::<Vec<_>>()}]);
     }
     let mut put = |key: &str, items: Vec<Value>| {
         if !items.is_empty() {

@@ -62,19 +62,32 @@ fn component_name(c: Option<ComponentType>) -> &'static str {
     }
 }
 
-/// `count` elements of `elem` bytes, `stride` apart, from `offset` in
-/// bufferView `view`: the checked byte slice that holds them.
-fn view_range<'b>(
-    cx: &Cx,
-    root: &json::Root,
-    buffers: &'b Buffers,
-    item: &str,
+/// Where elements sit: `count` elements of `elem` bytes from `offset` in
+/// bufferView `view`, the view's byteStride apart unless `tight`.
+struct Span {
     view: usize,
     offset: u64,
     count: u64,
     elem: u64,
     tight: bool,
+}
+
+/// The checked byte slice (from the first element to the end of the view)
+/// that holds `span`, and the stride.
+fn view_range<'b>(
+    cx: &Cx,
+    root: &json::Root,
+    buffers: &'b Buffers,
+    item: &str,
+    span: Span,
 ) -> Result<(&'b [u8], usize)> {
+    let Span {
+        view,
+        offset,
+        count,
+        elem,
+        tight,
+    } = span;
     let v = &root.buffer_views[view];
     let buffer = v.buffer.value();
     let data: &[u8] = buffers.data[buffer].as_deref().unwrap_or(&[]);
@@ -216,17 +229,14 @@ fn read_elements<T: Copy>(
     let offset = a.byte_offset.map_or(0, |o| o.0);
     let mut values = match a.buffer_view {
         Some(view) => {
-            let (bytes, stride) = view_range(
-                cx,
-                root,
-                buffers,
-                &item,
-                view.value(),
+            let span = Span {
+                view: view.value(),
                 offset,
                 count,
                 elem,
-                false,
-            )?;
+                tight: false,
+            };
+            let (bytes, stride) = view_range(cx, root, buffers, &item, span)?;
             (0..count as usize)
                 .map(|i| read(bytes, i * stride))
                 .collect::<Vec<T>>()
@@ -260,28 +270,22 @@ fn read_elements<T: Copy>(
         let ie = ic.size() as u64;
         let i_item = format!("{item}.sparse.indices");
         let v_item = format!("{item}.sparse.values");
-        let (ib, _) = view_range(
-            cx,
-            root,
-            buffers,
-            &i_item,
-            sparse.indices.buffer_view.value(),
-            sparse.indices.byte_offset.0,
-            n,
-            ie,
-            true,
-        )?;
-        let (vb, _) = view_range(
-            cx,
-            root,
-            buffers,
-            &v_item,
-            sparse.values.buffer_view.value(),
-            sparse.values.byte_offset.0,
-            n,
+        let indices = Span {
+            view: sparse.indices.buffer_view.value(),
+            offset: sparse.indices.byte_offset.0,
+            count: n,
+            elem: ie,
+            tight: true,
+        };
+        let (ib, _) = view_range(cx, root, buffers, &i_item, indices)?;
+        let values_span = Span {
+            view: sparse.values.buffer_view.value(),
+            offset: sparse.values.byte_offset.0,
+            count: n,
             elem,
-            true,
-        )?;
+            tight: true,
+        };
+        let (vb, _) = view_range(cx, root, buffers, &v_item, values_span)?;
         for k in 0..n as usize {
             let at = uint_at(ib, k * ie as usize, ic) as usize;
             let Some(slot) = values.get_mut(at) else {

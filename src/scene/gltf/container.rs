@@ -186,13 +186,11 @@ fn check_version(cx: &Cx, root: &json::Root) -> Result<()> {
             ),
         ));
     }
-    if let Some(min) = &root.asset.min_version {
-        if min != "2.0" {
-            return Err(cx.err(
-                "asset.minVersion",
-                format!("the model needs glTF \"{min}\": glint reads glTF 2.0"),
-            ));
-        }
+    if let Some(min) = root.asset.min_version.as_ref().filter(|m| *m != "2.0") {
+        return Err(cx.err(
+            "asset.minVersion",
+            format!("the model needs glTF \"{min}\": glint reads glTF 2.0"),
+        ));
     }
     Ok(())
 }
@@ -319,8 +317,8 @@ pub(super) fn load_buffer<'a>(
 /// A data: URI can be megabytes long; messages show its start.
 fn shorten(uri: &str) -> String {
     match uri.char_indices().nth(60) {
-        Some((at, _)) => format!("{}...", &uri[..at]),
-        None => uri.to_string(),
+        Some((at, _)) if uri.starts_with("data:") => format!("{}...", &uri[..at]),
+        _ => uri.to_string(),
     }
 }
 

@@ -129,7 +129,7 @@ pub(super) fn assemble(cx: &mut Cx, item: &str, mode: Mode, v: &[u32]) -> Vec<[u
             .map(|i| [v[i + 1], v[i + 2], v[0]])
             .collect(),
         _ => {
-            if v.len() % 3 != 0 {
+            if !v.len().is_multiple_of(3) {
                 cx.warn(
                     item,
                     format!(

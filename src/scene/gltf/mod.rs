@@ -77,6 +77,7 @@ mod uri;
 mod view;
 
 use std::collections::HashMap;
+use std::collections::hash_map::Entry;
 use std::fmt::Display;
 use std::path::Path;
 
@@ -231,11 +232,10 @@ pub fn load(path: &Path, options: &GltfOptions) -> Result<GltfModel> {
             let Some(mode) = modes[&(m, i)] else {
                 continue;
             };
-            if !decoded.contains_key(&(m, i)) {
-                let data = mesh::decode(&mut cx, root, &buffers, m, i, mode)?;
-                decoded.insert((m, i), data);
-            }
-            let data = &decoded[&(m, i)];
+            let data = match decoded.entry((m, i)) {
+                Entry::Occupied(e) => e.into_mut(),
+                Entry::Vacant(e) => e.insert(mesh::decode(&mut cx, root, &buffers, m, i, mode)?),
+            };
             total_tris += data.triangles.len();
             total_verts += data.positions.len();
             if total_tris > MAX_TRIANGLES || total_verts > MAX_TRIANGLES {

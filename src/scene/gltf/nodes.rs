@@ -98,7 +98,7 @@ fn local(cx: &Cx, root: &json::Root, n: usize) -> Result<Mat4> {
     finite("rotation", &r)?;
     let q = Quat::from_array(r);
     let len = q.length();
-    if !(len > 0.0) || !len.is_finite() {
+    if !len.is_finite() || len <= 0.0 {
         return Err(cx.err(
             format!("nodes[{n}].rotation"),
             format!("{r:?} is not a rotation quaternion"),

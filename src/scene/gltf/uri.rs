@@ -182,7 +182,7 @@ fn data_uri(rest: &str) -> Result<Vec<u8>, String> {
 pub(super) fn base64_decode(s: &str) -> Result<Vec<u8>, String> {
     let body = s.trim_end_matches('=');
     let padding = s.len() - body.len();
-    if padding > 2 || (padding > 0 && s.len() % 4 != 0) {
+    if padding > 2 || (padding > 0 && !s.len().is_multiple_of(4)) {
         return Err("bad '=' padding".into());
     }
     if body.len() % 4 == 1 {

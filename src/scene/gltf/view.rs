@@ -148,7 +148,7 @@ pub(super) fn lights(cx: &mut Cx, doc: &gltf::Document, placed: &[Placed]) -> Ve
         };
         let item = format!("extensions.KHR_lights_punctual.lights[{}]", light.index());
         let intensity = light.intensity();
-        if !(intensity >= 0.0) {
+        if intensity < 0.0 || intensity.is_nan() {
             cx.warn(&item, format!("intensity {intensity} is negative"));
         }
         let colour = Vec3::from(light.color()) * intensity;
