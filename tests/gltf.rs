@@ -259,6 +259,10 @@ fn refusal(test: &str, name: &str, bytes: &[u8]) -> String {
 
 #[track_caller]
 fn assert_names(message: &str, parts: &[&str]) {
+    // `GLINT_SHOW_MESSAGES=1 cargo test --test gltf -- --nocapture` lists them.
+    if std::env::var_os("GLINT_SHOW_MESSAGES").is_some() {
+        eprintln!("MESSAGE {message}");
+    }
     for p in parts {
         assert!(
             message.contains(p),
@@ -801,7 +805,7 @@ fn camera_and_lights_are_placed_by_their_nodes() {
     assert!((camera.fov_y - 0.5f32.to_degrees()).abs() < 1e-4);
     assert_eq!(camera.near, 0.05);
     // No zfar: max(1000·znear, 2·(|centre − eye| + radius)) with the
-    // triangle's box centred at the origin, radius √2.
+    // triangle's box centred at the origin, farthest vertex at √2.
     let expect_far =
         (1000.0f32 * 0.05).max(2.0 * (Vec3::new(1.0, 2.0, 3.0).length() + 2f32.sqrt()));
     assert!(
@@ -858,8 +862,16 @@ fn a_model_alone_becomes_a_framed_and_lit_scene() {
     assert_eq!(scene.meshes.len(), 1);
     assert_eq!(scene.ambient, Vec3::splat(0.2));
     assert_eq!(scene.settings, glint::RenderSettings::default());
+    // Bounding sphere: centred on the box, radius of the farthest vertex
+    // (the ball's radius 2, up to rounding).
     let (lo, hi) = scene.bounds().unwrap();
-    let (centre, radius) = ((lo + hi) * 0.5, (hi - lo).length() * 0.5);
+    let centre = (lo + hi) * 0.5;
+    let radius = ball
+        .positions
+        .iter()
+        .map(|&p| (placed.transform_point3(p) - centre).length())
+        .fold(0.0, f32::max);
+    assert!((radius - 2.0).abs() < 1e-5);
     let cam: Camera = scene.camera;
     assert!(close(cam.target, centre));
     let distance = 1.1 * radius / 22.5f32.to_radians().sin();
@@ -1206,6 +1218,18 @@ fn other_malformed_models() {
     assert_names(
         &refusal("vec2", "v.glb", &m.glb()),
         &["accessors[0]", "POSITION must be FLOAT VEC3", "VEC2"],
+    );
+    // A light that does not exist, with and without the root extension.
+    let mut m = Model::triangle(&TRI);
+    m.json["nodes"][0]["extensions"] = json!({"KHR_lights_punctual": {"light": 3}});
+    assert_names(
+        &refusal("no_lights", "l.glb", &m.glb()),
+        &["nodes[0]", "light"],
+    );
+    m.json["extensions"] = json!({"KHR_lights_punctual": {"lights": [{"type": "point"}]}});
+    assert_names(
+        &refusal("light_range", "l.glb", &m.glb()),
+        &["nodes[0]", "light"],
     );
     // A buffer without uri in a .gltf.
     let m = Model::triangle(&TRI);

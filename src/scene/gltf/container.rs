@@ -244,7 +244,34 @@ fn validate(cx: &Cx, root: &json::Root) -> Result<()> {
         1 => String::new(),
         n => format!(" (and {} more problems)", n - 1),
     };
-    Err(cx.err(path.as_str(), format!("invalid glTF: {why}{more}")))
+    Err(cx.err(
+        json_path(path.as_str()),
+        format!("invalid glTF: {why}{more}"),
+    ))
+}
+
+/// The crate names extension fields in camelCase (`khrLightsPunctual`);
+/// the JSON key is `KHR_lights_punctual`.
+fn json_path(path: &str) -> String {
+    let segment = |s: &str| -> String {
+        let Some(rest) = s
+            .strip_prefix("khr")
+            .filter(|r| r.starts_with(|c: char| c.is_ascii_uppercase()))
+        else {
+            return s.to_string();
+        };
+        let mut out = String::from("KHR");
+        for c in rest.chars() {
+            if c.is_ascii_uppercase() {
+                out.push('_');
+                out.push(c.to_ascii_lowercase());
+            } else {
+                out.push(c);
+            }
+        }
+        out
+    };
+    path.split('.').map(segment).collect::<Vec<_>>().join(".")
 }
 
 /// Loads buffer `index`, checking its declared byteLength against the data
@@ -287,7 +314,7 @@ pub(super) fn load_buffer<'a>(
         return Err(cx.err(
             &item,
             format!(
-                "URI \"{shown}\" is {why}, outside the model's folder; glint refuses to read it unless given --allow-outside-files"
+                "URI \"{shown}\" is {why}: glint reads only files inside the model's folder unless given --allow-outside-files"
             ),
         ));
     }
@@ -364,4 +391,23 @@ fn read_file(cx: &Cx, item: &str, uri: &str, path: &Path, declared: u64) -> Resu
     let mut data = Vec::with_capacity(declared as usize);
     file.take(declared).read_to_end(&mut data).map_err(io)?;
     Ok(data)
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn extension_paths_use_json_names() {
+        assert_eq!(
+            super::json_path("nodes[0].extensions.khrLightsPunctual.light"),
+            "nodes[0].extensions.KHR_lights_punctual.light"
+        );
+        assert_eq!(
+            super::json_path("materials[1].khrMaterialsIor"),
+            "materials[1].KHR_materials_ior"
+        );
+        assert_eq!(
+            super::json_path("meshes[0].primitives[0].indices"),
+            "meshes[0].primitives[0].indices"
+        );
+    }
 }

@@ -38,7 +38,9 @@
 //! placed by its node: eye at the node's origin, looking down its −Z, up its
 //! +Y; fov_y = yfov in degrees, near = znear, far = zfar or, when zfar is
 //! absent (infinite), max(1000·znear, 2·(distance from the eye to the
-//! centre of the model's bounding sphere + its radius)). Orthographic
+//! centre of the model's bounding sphere + its radius); the sphere is
+//! centred on the world bounding box, its radius that of the farthest
+//! vertex). Orthographic
 //! cameras are ignored with a warning.
 //!
 //! KHR_lights_punctual lights are placed by their nodes, with Id = Is =

@@ -26,12 +26,13 @@ pub(super) fn reached(cx: &mut Cx, root: &json::Root) -> Result<Vec<Placed>> {
             .collect(),
         (None, Some(first)) => {
             if root.scenes.len() > 1 {
+                let others = match root.scenes.len() - 1 {
+                    1 => "scenes[1] is ignored".to_string(),
+                    n => format!("the other {n} scenes are ignored"),
+                };
                 cx.warn(
                     "scene",
-                    format!(
-                        "no default scene: scenes[0] is rendered and the other {} are ignored",
-                        root.scenes.len() - 1
-                    ),
+                    format!("no default scene: scenes[0] is rendered, {others}"),
                 );
             }
             first.nodes.iter().map(|n| n.value()).collect()

@@ -30,21 +30,31 @@ pub const FRAMING_MARGIN: f32 = 1.1;
 /// Intensity of the default light (diffuse = specular).
 pub const DEFAULT_LIGHT: f32 = 0.8;
 
-/// The model's bounding sphere: centre of the world-space bounding box and
-/// half its diagonal.
+/// The model's bounding sphere: centred on the world-space bounding box,
+/// with the radius of the farthest vertex from that centre.
 pub(super) fn bounding_sphere<'a>(
-    meshes: impl Iterator<Item = (&'a [Vec3], Mat4)>,
+    meshes: impl Iterator<Item = (&'a [Vec3], Mat4)> + Clone,
 ) -> Option<(Vec3, f32)> {
+    let world = |it: &mut dyn FnMut(Vec3)| {
+        for (positions, m) in meshes.clone() {
+            for &p in positions {
+                it(m.transform_point3(p));
+            }
+        }
+    };
     let mut lo = Vec3::splat(f32::INFINITY);
     let mut hi = Vec3::splat(f32::NEG_INFINITY);
-    for (positions, m) in meshes {
-        for &p in positions {
-            let w = m.transform_point3(p);
-            lo = lo.min(w);
-            hi = hi.max(w);
-        }
+    world(&mut |w| {
+        lo = lo.min(w);
+        hi = hi.max(w);
+    });
+    if lo.x > hi.x {
+        return None;
     }
-    (lo.x <= hi.x).then(|| ((lo + hi) * 0.5, (hi - lo).length() * 0.5))
+    let centre = (lo + hi) * 0.5;
+    let mut r2 = 0.0f32;
+    world(&mut |w| r2 = r2.max(w.distance_squared(centre)));
+    Some((centre, r2.sqrt()))
 }
 
 /// The first perspective camera reached, placed by its node: eye at the
