@@ -192,17 +192,10 @@ impl Bvh {
     }
 
     /// The same closest hit by testing every triangle: the oracle for tests.
-    pub fn brute_force(
-        geometry: &Geometry,
-        o: Vec3,
-        d: Vec3,
-        tmin: f32,
-        tmax: f32,
-    ) -> Option<RayHitInfo> {
+    pub fn brute_force(geometry: &Geometry, o: Vec3, d: Vec3, tmin: f32, tmax: f32) -> Option<RayHitInfo> {
         let mut best: Option<RayHitInfo> = None;
         for t in 0..geometry.triangle_count() {
-            if let Some((th, b1, b2)) = PreTri::new(geometry.corners(t)).intersect(o, d, tmin, tmax)
-            {
+            if let Some((th, b1, b2)) = PreTri::new(geometry.corners(t)).intersect(o, d, tmin, tmax) {
                 if best.is_none_or(|b| th < b.t) {
                     best = Some(RayHitInfo {
                         tri: t as u32,

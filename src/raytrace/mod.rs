@@ -211,9 +211,9 @@ impl Band<'_> {
                     for k in 0..s.spp {
                         let (sx, sy) = sample_position(x, y, k, s.spp, s.seed, s.width);
                         let d = self.rays.direction(sx, sy);
-                        let found =
-                            self.bvh
-                                .closest(self.rays.origin, d, self.rays.near, self.rays.far);
+                        let found = self
+                            .bvh
+                            .closest(self.rays.origin, d, self.rays.near, self.rays.far);
                         let Some(h) = found else {
                             sum += s.background;
                             continue;
