@@ -33,7 +33,10 @@ pub fn unit_f32(h: u64) -> f32 {
 #[inline]
 pub fn unit2(seed: u64, key: u64, index: u64, dim: u64) -> (f32, f32) {
     let h = hash(seed, key, index, dim);
-    (unit_f32(h), (h as u32 >> 8) as f32 * (1.0 / (1u32 << 24) as f32))
+    (
+        unit_f32(h),
+        (h as u32 >> 8) as f32 * (1.0 / (1u32 << 24) as f32),
+    )
 }
 
 /// A grid of `nx` × `ny` = `n` strata for `n` samples: `nx` is the largest
@@ -42,7 +45,7 @@ pub fn unit2(seed: u64, key: u64, index: u64, dim: u64) -> (f32, f32) {
 pub fn strata(n: u32) -> (u32, u32) {
     let n = n.max(1);
     let mut nx = (n as f64).sqrt() as u32;
-    while nx > 1 && n % nx != 0 {
+    while nx > 1 && !n.is_multiple_of(nx) {
         nx -= 1;
     }
     let nx = nx.max(1);

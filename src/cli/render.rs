@@ -3,11 +3,12 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use glint::film::Image;
+use glint::film::{Image, Region};
 use glint::image_io::{self, AovSet, WriteOptions};
 use glint::progress::Reporter;
 use glint::render::{RenderSettings, Rendered, render_region};
 use glint::scene::{self, Scene, toml::LoadOptions};
+use glint::tiles;
 use glint::{Backend, Error, Result, ShadingModel};
 
 use crate::RenderArgs;
@@ -82,28 +83,63 @@ fn same_file(a: &Path, b: &Path) -> bool {
     }
 }
 
-fn default_output(scene: &Path) -> PathBuf {
+fn default_output(scene: &Path, tile: Option<(u32, u32)>, region: bool) -> PathBuf {
     let stem = scene
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_else(|| "render".into());
-    PathBuf::from("out").join(format!("{stem}.png"))
+    let name = match (tile, region) {
+        (Some((i, n)), _) => format!("{stem}.tile-{i}-of-{n}.exr"),
+        (None, true) => format!("{stem}.region.exr"),
+        (None, false) => format!("{stem}.png"),
+    };
+    PathBuf::from("out").join(name)
 }
 
-/// Header attributes that record how an image was made.
+/// The region asked for on the command line, and the tile index if any.
+/// `--tile I/N` as (I, N).
+type TileIndex = (u32, u32);
+
+fn region_from(
+    args: &RenderArgs,
+    s: &RenderSettings,
+) -> Result<(Option<Region>, Option<TileIndex>)> {
+    if let Some(b) = &args.pixel_bounds {
+        return Ok((Some(tiles::parse_pixel_bounds(b, s.width, s.height)?), None));
+    }
+    if let Some(c) = &args.crop_window {
+        return Ok((Some(tiles::parse_crop_window(c, s.width, s.height)?), None));
+    }
+    if let Some(t) = &args.tile {
+        let (i, n) = tiles::parse_tile(t)?;
+        return Ok((
+            Some(tiles::tile_region(i, n, s.width, s.height)?),
+            Some((i, n)),
+        ));
+    }
+    Ok((None, None))
+}
+
+/// Header attributes that record how an image was made. The render time
+/// is recorded only for a region (a farm tile), so that a whole render's
+/// file is the same bytes every time.
 pub fn metadata(settings: &RenderSettings, scene: &Path, r: &Rendered) -> Vec<(String, String)> {
-    vec![
-        ("glint:scene".into(), scene.display().to_string()),
-        ("glint:backend".into(), settings.backend.to_string()),
-        ("glint:shading".into(), settings.shading.to_string()),
-        ("glint:spp".into(), settings.spp.to_string()),
-        ("glint:seed".into(), settings.seed.to_string()),
-        ("glint:shadows".into(), settings.shadows.to_string()),
-        (
-            "glint:render_ms".into(),
+    let mut m: Vec<(String, String)> = vec![
+        ("scene".into(), scene.display().to_string()),
+        ("backend".into(), settings.backend.to_string()),
+        ("shading".into(), settings.shading.to_string()),
+        ("spp".into(), settings.spp.to_string()),
+        ("seed".into(), settings.seed.to_string()),
+        ("shadows".into(), settings.shadows.to_string()),
+    ];
+    let full = Region::full(settings.width, settings.height);
+    if r.image.region != full {
+        m.push((
+            "render_ms".into(),
             format!("{:.3}", r.stats.render.as_secs_f64() * 1e3),
-        ),
-    ]
+        ));
+    }
+    m
 }
 
 fn summary(label: &str, r: &Rendered, out: &Path) -> String {
@@ -154,31 +190,39 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         gltf: scene::gltf::GltfOptions {
             allow_outside_files: args.allow_outside_files,
         },
+        ..LoadOptions::default()
     };
-    let output = args
-        .output
-        .clone()
-        .unwrap_or_else(|| default_output(&args.scene));
-    image_io::Format::of(&output)?;
-    if same_file(&args.scene, &output) {
-        return Err(Error::Invalid(format!(
-            "{}: the output would overwrite the input scene",
-            output.display()
-        )));
+    if let Some(o) = &args.output {
+        image_io::Format::of(o)?;
+        if same_file(&args.scene, o) {
+            return Err(Error::Invalid(format!(
+                "{}: the output would overwrite the input scene",
+                o.display()
+            )));
+        }
     }
     let loaded = scene::load(&args.scene, options)?;
     for w in &loaded.warnings {
         reporter.say(&format!("glint: warning: {w}"));
     }
     let settings = settings_from(&loaded.scene, args, aovs)?;
-    let rendered = render_region(&loaded.scene, &settings, None, &reporter)?;
+    let (region, tile) = region_from(args, &settings)?;
+    let output = args
+        .output
+        .clone()
+        .unwrap_or_else(|| default_output(&args.scene, tile, region.is_some()));
+    let rendered = render_region(&loaded.scene, &settings, region, &reporter)?;
     for w in &rendered.warnings {
         reporter.say(&format!("glint: warning: {w}"));
+    }
+    let mut meta = metadata(&settings, &args.scene, &rendered);
+    if let Some((i, n)) = tile {
+        meta.push(("tile".into(), format!("{i}/{n}")));
     }
     let write = WriteOptions {
         srgb: args.srgb,
         aovs,
-        metadata: metadata(&settings, &args.scene, &rendered),
+        metadata: meta,
     };
     image_io::write(&output, &rendered.image, &write)?;
     let total_ms = start.elapsed().as_secs_f64() * 1e3;
@@ -228,7 +272,13 @@ pub fn run_default() -> Result<()> {
 pub fn side_by_side(images: &[Image]) -> Image {
     let h = images[0].height;
     let w: u32 = images.iter().map(|i| i.width).sum();
-    let mut out = Image::new(w, h, glint::film::Region::full(w, h), glint::Vec3::ZERO, false);
+    let mut out = Image::new(
+        w,
+        h,
+        glint::film::Region::full(w, h),
+        glint::Vec3::ZERO,
+        false,
+    );
     let mut x0 = 0;
     for img in images {
         for y in 0..h {

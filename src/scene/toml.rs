@@ -13,11 +13,11 @@ use glam::{Mat4, Quat, Vec3};
 use toml_edit::{ImDocument, Item, Key, TableLike, Value};
 
 use super::gltf::{self, GltfOptions};
-use super::{Light, LightKind, Material, Mesh, Scene};
+use super::{Light, LightKind, Material, Mesh, Scene, SceneInfo};
 use crate::camera::Camera;
 use crate::error::{Error, Result};
 use crate::primitives;
-use crate::render::{MAX_PIXELS, MAX_SPP, RenderSettings};
+use crate::render::{MAX_PIXELS, MAX_SPP, MAX_TRIANGLES, RenderSettings};
 use crate::shading::ShadingModel;
 
 /// A loaded scene and the warnings its loading raised (each naming its
@@ -31,18 +31,33 @@ pub struct Loaded {
 }
 
 /// Options of scene loading.
-#[derive(Debug, Clone, Copy, Default)]
+#[derive(Debug, Clone, Copy)]
 pub struct LoadOptions {
     /// Let glTF models read buffers outside their own folder.
     pub gltf: GltfOptions,
+    /// Most triangles a built-in primitive may have (checked before it is
+    /// generated); [`MAX_TRIANGLES`] by default.
+    pub max_primitive_triangles: usize,
 }
+
+impl Default for LoadOptions {
+    fn default() -> Self {
+        LoadOptions {
+            gltf: GltfOptions::default(),
+            max_primitive_triangles: MAX_TRIANGLES,
+        }
+    }
+}
+
+/// Largest scene file read (16 MiB): scenes are small; meshes live in glTF files.
+pub const MAX_SCENE_BYTES: u64 = 16 << 20;
 
 /// Largest number of area-light samples accepted.
 pub const MAX_LIGHT_SAMPLES: u32 = 1 << 16;
 
 /// Reads and parses the scene file at `path`.
 pub fn load(path: &Path, options: LoadOptions) -> Result<Loaded> {
-    let bytes = std::fs::read(path).map_err(|e| Error::io(path, "cannot read the scene file", e))?;
+    let bytes = super::read_input_file(path, MAX_SCENE_BYTES, "scene file")?;
     let text = String::from_utf8(bytes).map_err(|e| {
         Error::input(
             path,
@@ -61,7 +76,13 @@ pub fn load(path: &Path, options: LoadOptions) -> Result<Loaded> {
 pub fn parse(text: &str, path: &Path, options: LoadOptions) -> Result<Loaded> {
     let doc = ImDocument::parse(text).map_err(|e| {
         let line = e.span().map(|s| line_of(text, s.start));
-        let msg = e.message().trim().to_string();
+        let msg = e
+            .message()
+            .lines()
+            .map(str::trim)
+            .filter(|l| !l.is_empty())
+            .collect::<Vec<_>>()
+            .join("; ");
         Error::input(path, line, "", format!("TOML syntax error: {msg}"))
     })?;
     let cx = Cx {
@@ -85,7 +106,11 @@ pub fn parse(text: &str, path: &Path, options: LoadOptions) -> Result<Loaded> {
 
 fn line_of(text: &str, offset: usize) -> usize {
     let offset = offset.min(text.len());
-    text.as_bytes()[..offset].iter().filter(|&&b| b == b'\n').count() + 1
+    text.as_bytes()[..offset]
+        .iter()
+        .filter(|&&b| b == b'\n')
+        .count()
+        + 1
 }
 
 struct Cx<'a> {
@@ -140,12 +165,7 @@ impl<'a> Tbl<'a> {
     }
 
     fn err(&self, key: &str, msg: impl Into<String>) -> Error {
-        Error::input(
-            self.cx.file,
-            self.line_of_key(key),
-            self.key_path(key),
-            msg,
-        )
+        Error::input(self.cx.file, self.line_of_key(key), self.key_path(key), msg)
     }
 
     fn table_err(&self, msg: impl Into<String>) -> Error {
@@ -216,7 +236,10 @@ impl<'a> Tbl<'a> {
             return Ok(None);
         };
         let Some(v) = item.as_integer() else {
-            return Err(self.err(key, format!("expected an integer, found {}", describe(item))));
+            return Err(self.err(
+                key,
+                format!("expected an integer, found {}", describe(item)),
+            ));
         };
         if !range.contains(&v) {
             return Err(self.err(
@@ -235,9 +258,12 @@ impl<'a> Tbl<'a> {
         let Some(item) = self.get(key) else {
             return Ok(None);
         };
-        item.as_bool()
-            .map(Some)
-            .ok_or_else(|| self.err(key, format!("expected true or false, found {}", describe(item))))
+        item.as_bool().map(Some).ok_or_else(|| {
+            self.err(
+                key,
+                format!("expected true or false, found {}", describe(item)),
+            )
+        })
     }
 
     fn string(&self, key: &str) -> Result<Option<&'a str>> {
@@ -253,7 +279,12 @@ impl<'a> Tbl<'a> {
         let Some(item) = self.get(key) else {
             return Ok(None);
         };
-        let bad = || self.err(key, format!("expected an array of 3 numbers, found {}", describe(item)));
+        let bad = || {
+            self.err(
+                key,
+                format!("expected an array of 3 numbers, found {}", describe(item)),
+            )
+        };
         let Some(arr) = item.as_array() else {
             return Err(bad());
         };
@@ -276,7 +307,10 @@ impl<'a> Tbl<'a> {
                 }
             };
             if !x.is_finite() || x.abs() > f32::MAX as f64 {
-                return Err(self.err(key, format!("element {k} must be a finite number, found {x}")));
+                return Err(self.err(
+                    key,
+                    format!("element {k} must be a finite number, found {x}"),
+                ));
             }
             out[k] = x as f32;
         }
@@ -297,10 +331,11 @@ impl<'a> Tbl<'a> {
     /// A reflectivity: warns when a channel is outside [0, 1].
     fn coefficient(&self, key: &str) -> Result<Option<Vec3>> {
         let v = self.vec3(key)?;
-        if let Some(c) = v {
-            if c.min_element() < 0.0 || c.max_element() > 1.0 {
-                self.warn(key, format!("[{}, {}, {}] has a channel outside [0, 1]", c.x, c.y, c.z));
-            }
+        if let Some(c) = v.filter(|c| c.min_element() < 0.0 || c.max_element() > 1.0) {
+            self.warn(
+                key,
+                format!("[{}, {}, {}] has a channel outside [0, 1]", c.x, c.y, c.z),
+            );
         }
         Ok(v)
     }
@@ -308,10 +343,8 @@ impl<'a> Tbl<'a> {
     /// An intensity: warns when a channel is negative.
     fn intensity(&self, key: &str) -> Result<Option<Vec3>> {
         let v = self.vec3(key)?;
-        if let Some(c) = v {
-            if c.min_element() < 0.0 {
-                self.warn(key, "has a negative channel");
-            }
+        if v.is_some_and(|c| c.min_element() < 0.0) {
+            self.warn(key, "has a negative channel");
         }
         Ok(v)
     }
@@ -325,7 +358,9 @@ impl<'a> Tbl<'a> {
                 cx: self.cx,
                 name: self.key_path(key),
                 table,
-                span: item.span().or_else(|| self.table.key(key).and_then(Key::span)),
+                span: item
+                    .span()
+                    .or_else(|| self.table.key(key).and_then(Key::span)),
             })),
             None => Err(self.err(key, format!("expected a table, found {}", describe(item)))),
         }
@@ -363,13 +398,24 @@ impl<'a> Tbl<'a> {
                 .collect(),
             _ => Err(self.err(
                 key,
-                format!("expected an array of tables ([[{key}]]), found {}", describe(item)),
+                format!(
+                    "expected an array of tables ([[{key}]]), found {}",
+                    describe(item)
+                ),
             )),
         }
     }
 }
 
-const RENDER_KEYS: &[&str] = &["width", "height", "shading", "spp", "background", "shadows", "seed"];
+const RENDER_KEYS: &[&str] = &[
+    "width",
+    "height",
+    "shading",
+    "spp",
+    "background",
+    "shadows",
+    "seed",
+];
 
 fn read_render(t: &Tbl) -> Result<RenderSettings> {
     t.only(RENDER_KEYS)?;
@@ -390,7 +436,9 @@ fn read_render(t: &Tbl) -> Result<RenderSettings> {
         ));
     }
     if let Some(name) = t.string("shading")? {
-        s.shading = name.parse::<ShadingModel>().map_err(|e| t.err("shading", e))?;
+        s.shading = name
+            .parse::<ShadingModel>()
+            .map_err(|e| t.err("shading", e))?;
     }
     if let Some(spp) = t.integer("spp", 1..MAX_SPP as i64 + 1)? {
         s.spp = spp;
@@ -415,6 +463,37 @@ fn read_render(t: &Tbl) -> Result<RenderSettings> {
     Ok(s)
 }
 
+fn read_gallery(t: &Tbl) -> Result<SceneInfo> {
+    t.only(&["title", "slide", "caption", "models"])?;
+    let mut models = Vec::new();
+    if let Some(item) = t.get("models") {
+        let arr = item.as_array().ok_or_else(|| {
+            t.err(
+                "models",
+                format!(
+                    "expected an array of shading model names, found {}",
+                    describe(item)
+                ),
+            )
+        })?;
+        for v in arr.iter() {
+            let name = v
+                .as_str()
+                .ok_or_else(|| t.err("models", "every element must be a shading model name"))?;
+            models.push(
+                name.parse::<ShadingModel>()
+                    .map_err(|e| t.err("models", e))?,
+            );
+        }
+    }
+    Ok(SceneInfo {
+        title: t.string("title")?.map(str::to_string),
+        slide: t.string("slide")?.map(str::to_string),
+        caption: t.string("caption")?.map(str::to_string),
+        models,
+    })
+}
+
 fn read_camera(t: &Tbl) -> Result<Camera> {
     t.only(&["position", "target", "up", "fov_y", "near", "far"])?;
     let d = Camera::default();
@@ -428,21 +507,39 @@ fn read_camera(t: &Tbl) -> Result<Camera> {
     };
     let view = cam.target - cam.position;
     if view.length_squared() == 0.0 || !view.length_squared().is_normal() {
-        return Err(t.err("target", "equals the camera position: there is no view direction"));
+        return Err(t.err(
+            "target",
+            "equals the camera position: there is no view direction",
+        ));
     }
     if view.normalize().cross(cam.up).length() < 1e-6 {
-        return Err(t.err("up", "is parallel to the view direction (target - position)"));
+        return Err(t.err(
+            "up",
+            "is parallel to the view direction (target - position)",
+        ));
     }
     if !(cam.fov_y > 0.0 && cam.fov_y < 180.0) {
-        return Err(t.err("fov_y", format!("must lie strictly between 0 and 180 degrees, found {}", cam.fov_y)));
+        return Err(t.err(
+            "fov_y",
+            format!(
+                "must lie strictly between 0 and 180 degrees, found {}",
+                cam.fov_y
+            ),
+        ));
     }
     if cam.near <= 0.0 {
-        return Err(t.err("near", format!("must be greater than 0, found {}", cam.near)));
+        return Err(t.err(
+            "near",
+            format!("must be greater than 0, found {}", cam.near),
+        ));
     }
     if cam.near >= cam.far {
         return Err(t.err(
             "far",
-            format!("must be greater than near ({}), found {}", cam.near, cam.far),
+            format!(
+                "must be greater than near ({}), found {}",
+                cam.near, cam.far
+            ),
         ));
     }
     Ok(cam)
@@ -450,9 +547,7 @@ fn read_camera(t: &Tbl) -> Result<Camera> {
 
 fn read_light(t: &Tbl) -> Result<Light> {
     let Some(kind) = t.string("type")? else {
-        return Err(t.table_err(
-            "a light needs a type: \"directional\", \"point\" or \"area\"",
-        ));
+        return Err(t.table_err("a light needs a type: \"directional\", \"point\" or \"area\""));
     };
     let common = ["type", "diffuse", "specular"];
     let kind = match kind {
@@ -471,7 +566,13 @@ fn read_light(t: &Tbl) -> Result<Light> {
             LightKind::Point { position }
         }
         "area" => {
-            t.only(&[&common[..], &["center", "edge_u", "edge_v", "samples", "attenuation"]].concat())?;
+            t.only(
+                &[
+                    &common[..],
+                    &["center", "edge_u", "edge_v", "samples", "attenuation"],
+                ]
+                .concat(),
+            )?;
             let need = |k: &str| {
                 t.vec3(k)?
                     .ok_or_else(|| t.table_err(format!("an area light needs {k}")))
@@ -480,7 +581,7 @@ fn read_light(t: &Tbl) -> Result<Light> {
             let edge_u = need("edge_u")?;
             let edge_v = need("edge_v")?;
             let area = edge_u.cross(edge_v).length();
-            if !(area > 0.0) || !area.is_normal() {
+            if !area.is_normal() {
                 return Err(t.err(
                     "edge_v",
                     "the rectangle has zero area: edge_u and edge_v must be non-zero and not parallel",
@@ -544,7 +645,10 @@ fn read_transform(t: &Tbl) -> Result<Mat4> {
     let degrees = t.number("rotation_degrees")?.unwrap_or(0.0);
     let scale = t.vec3("scale")?.unwrap_or(Vec3::ONE);
     if scale.x * scale.y * scale.z == 0.0 {
-        return Err(t.err("scale", "must not have a zero component (the mesh would be flat)"));
+        return Err(t.err(
+            "scale",
+            "must not have a zero component (the mesh would be flat)",
+        ));
     }
     Ok(Mat4::from_scale_rotation_translation(
         scale,
@@ -567,7 +671,10 @@ fn read_primitive(t: &Tbl, name: &str) -> Result<super::MeshData> {
         let names: Vec<_> = PRIMITIVES.iter().map(|(n, _)| format!("\"{n}\"")).collect();
         return Err(t.err(
             "primitive",
-            format!("unknown primitive \"{name}\" (expected one of {})", names.join(", ")),
+            format!(
+                "unknown primitive \"{name}\" (expected one of {})",
+                names.join(", ")
+            ),
         ));
     };
     let mut allowed = vec!["primitive", "material", "name"];
@@ -579,33 +686,62 @@ fn read_primitive(t: &Tbl, name: &str) -> Result<super::MeshData> {
     let count = |k: &str, default: u32, max: u32| -> Result<u32> {
         Ok(t.integer(k, 0..max as i64 + 1)?.unwrap_or(default))
     };
+    // Count the triangles before generating any, against the budget.
+    let budget = |key: &str, tris: u64| -> Result<()> {
+        let limit = t.cx.options.max_primitive_triangles;
+        if tris > limit as u64 {
+            return Err(t.err(
+                key,
+                format!("would make {tris} triangles, over the limit of {limit}"),
+            ));
+        }
+        Ok(())
+    };
     Ok(match name {
         "sphere" => {
-            let segments = count("segments", 32, 1 << 14)?.max(3);
-            let rings = count("rings", 16, 1 << 14)?.max(2);
+            let segments = count("segments", 32, 1 << 16)?.max(3);
+            let rings = count("rings", 16, 1 << 16)?.max(2);
+            budget("rings", 2 * segments as u64 * (rings as u64 - 1))?;
             primitives::uv_sphere(radius, segments, rings)
         }
-        "icosphere" => primitives::icosphere(radius, count("subdivisions", 3, 9)?),
-        "plane" => primitives::plane(size, count("subdivisions", 1, 4096)?.max(1)),
+        "icosphere" => {
+            let n = count("subdivisions", 3, 12)?;
+            budget("subdivisions", 20 * 4u64.pow(n))?;
+            primitives::icosphere(radius, n)
+        }
+        "plane" => {
+            let n = count("subdivisions", 1, 1 << 16)?.max(1);
+            budget("subdivisions", 2 * n as u64 * n as u64)?;
+            primitives::plane(size, n)
+        }
         "cube" => primitives::cube(size),
         "torus" => {
             let tube = t.positive("tube_radius")?.unwrap_or(0.25);
-            primitives::torus(
-                radius,
-                tube,
-                count("segments", 48, 1 << 14)?.max(3),
-                count("sides", 24, 1 << 14)?.max(3),
-            )
+            let segments = count("segments", 48, 1 << 16)?.max(3);
+            let sides = count("sides", 24, 1 << 16)?.max(3);
+            budget("sides", 2 * segments as u64 * sides as u64)?;
+            primitives::torus(radius, tube, segments, sides)
         }
         _ => unreachable!("checked above"),
     })
 }
 
 fn read_scene(root: &Tbl) -> Result<Scene> {
-    root.only(&["render", "camera", "ambient", "lights", "materials", "objects"])?;
+    root.only(&[
+        "render",
+        "camera",
+        "ambient",
+        "lights",
+        "materials",
+        "objects",
+        "gallery",
+    ])?;
     let mut scene = Scene::default();
     if let Some(t) = root.sub("render")? {
         scene.settings = read_render(&t)?;
+    }
+    if let Some(t) = root.sub("gallery")? {
+        scene.info = read_gallery(&t)?;
     }
     if let Some(t) = root.sub("camera")? {
         scene.camera = read_camera(&t)?;
@@ -620,9 +756,7 @@ fn read_scene(root: &Tbl) -> Result<Scene> {
     let mut names: Vec<String> = Vec::new();
     if let Some(mats) = root.sub("materials")? {
         for (name, _) in mats.table.iter() {
-            let t = mats
-                .sub(name)?
-                .expect("iterated keys are present");
+            let t = mats.sub(name)?.expect("iterated keys are present");
             scene.materials.push(read_material(&t, name)?);
             names.push(name.to_string());
         }
@@ -649,7 +783,10 @@ fn read_scene(root: &Tbl) -> Result<Scene> {
         let label = t.string("name")?.map(str::to_string);
         match (t.string("mesh")?, t.string("primitive")?) {
             (Some(_), Some(_)) => {
-                return Err(t.err("primitive", "an object has either mesh or primitive, not both"));
+                return Err(t.err(
+                    "primitive",
+                    "an object has either mesh or primitive, not both",
+                ));
             }
             (None, None) => {
                 return Err(t.table_err(

@@ -68,7 +68,8 @@
 //! (checked against the file size before reading); accessors must lie in
 //! their bufferViews and bufferViews in their buffers; accessors without a
 //! bufferView hold at most [`MAX_UNBACKED_COUNT`] elements; the instanced
-//! total is at most [`MAX_TRIANGLES`] triangles and as many vertices.
+//! total is at most [`MAX_TRIANGLES`] triangles and as many vertices; the
+//! file itself at most [`MAX_MODEL_BYTES`].
 
 mod accessor;
 mod container;
@@ -88,6 +89,7 @@ use glam::{Mat3, Mat4, Vec3};
 use super::{Light, Material, Mesh, MeshData, Scene};
 use crate::camera::Camera;
 use crate::error::{Error, Result};
+use crate::render::MAX_TRIANGLES;
 
 pub use accessor::MAX_UNBACKED_COUNT;
 pub use material::{MAX_SHININESS, roughness_from_shininess, shininess_from_roughness};
@@ -96,9 +98,9 @@ pub use view::{
     framing_camera,
 };
 
-/// Most triangles (and most vertices) a model may produce once its meshes
-/// are instanced by its nodes.
-pub const MAX_TRIANGLES: usize = 1 << 27;
+/// Largest glTF file (.glb or .gltf) read: 2 GiB. External buffers are
+/// read only up to their declared byteLength.
+pub const MAX_MODEL_BYTES: u64 = 1 << 31;
 
 /// Ambient intensity of a scene made from a model alone.
 pub const DEFAULT_AMBIENT: f32 = 0.2;
@@ -165,7 +167,7 @@ impl Cx<'_> {
 
 /// Loads the glTF file at `path`.
 pub fn load(path: &Path, options: &GltfOptions) -> Result<GltfModel> {
-    let bytes = std::fs::read(path).map_err(|e| Error::io(path, "cannot read the glTF file", e))?;
+    let bytes = super::read_input_file(path, MAX_MODEL_BYTES, "glTF file")?;
     let mut cx = Cx {
         file: path,
         warnings: Vec::new(),
