@@ -1161,7 +1161,21 @@ fn hostile_accessor_counts_are_refused_without_allocating() {
     let (r, largest) = largest_allocation_during(|| gltf::load(&p, &STRICT));
     assert_names(
         &r.unwrap_err().to_string(),
-        &["accessors[0]", "1000000000 elements"],
+        &[
+            "meshes[0].primitives[0]",
+            "accessors[0]",
+            "1000000000 vertices",
+            "limit",
+        ],
+    );
+    assert!(largest < 1 << 20, "allocated {largest} bytes");
+    // Under the limit (60 MB if it were believed) but past its bufferView.
+    m.json["accessors"][0]["count"] = json!(5_000_000u64);
+    let p = write(&d, "h5.glb", &m.glb());
+    let (r, largest) = largest_allocation_during(|| gltf::load(&p, &STRICT));
+    assert_names(
+        &r.unwrap_err().to_string(),
+        &["accessors[0]", "5000000 elements", "bufferViews[0]"],
     );
     assert!(largest < 1 << 20, "allocated {largest} bytes");
     // No bufferView (zeros) with a sparse part: bounded too.
@@ -1174,11 +1188,35 @@ fn hostile_accessor_counts_are_refused_without_allocating() {
     a["sparse"] = json!({"count": 1, "indices": {"bufferView": si, "componentType": U8}, "values": {"bufferView": sv}});
     let p = write(&d, "s.glb", &m.glb());
     let (r, largest) = largest_allocation_during(|| gltf::load(&p, &STRICT));
-    assert_names(
-        &r.unwrap_err().to_string(),
-        &["accessors[0]", "without a bufferView", "limit"],
-    );
+    assert_names(&r.unwrap_err().to_string(), &["accessors[0]", "limit"]);
     assert!(largest < 1 << 20, "allocated {largest} bytes");
+}
+
+#[test]
+fn instancing_bombs_are_refused_from_the_counts() {
+    // 1024 triangles (3072 vertices, unindexed) placed by 2^16 + 1 nodes:
+    // 2^26 + 1024 triangles, over render::MAX_TRIANGLES = 2^26.
+    let tris: Vec<[f32; 3]> = (0..3072).map(|i| [i as f32, (i % 3) as f32, 0.0]).collect();
+    let mut m = Model::triangle(&tris);
+    let nodes = (1 << 16) + 1;
+    for _ in 1..nodes {
+        m.push("nodes", json!({"mesh": 0}));
+    }
+    m.json["scenes"][0]["nodes"] = json!((0..nodes).collect::<Vec<_>>());
+    let d = dir("bomb");
+    let p = write(&d, "b.glb", &m.glb());
+    let (r, largest) = largest_allocation_during(|| gltf::load(&p, &STRICT));
+    let e = r.unwrap_err().to_string();
+    // Vertices (3·1024 per instance) cross the limit first, at node 21845.
+    assert_names(&e, &["nodes[21845]", "meshes[0]", "limit of 67108864"]);
+    assert!(largest < 64 << 20, "allocated {largest} bytes");
+    // Twice is fine, and gives two placed copies of the same data.
+    m.json["nodes"] = json!([{"mesh": 0}, {"mesh": 0, "translation": [0.0, 0.0, 1.0]}]);
+    m.json["scenes"][0]["nodes"] = json!([0, 1]);
+    let model = load(&write(&d, "two.glb", &m.glb()));
+    assert_eq!(model.meshes.len(), 2);
+    assert_eq!(model.meshes[0].data, model.meshes[1].data);
+    assert_eq!(model.meshes[1].transform, Mat4::from_translation(Vec3::Z));
 }
 
 #[test]

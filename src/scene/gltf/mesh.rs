@@ -20,6 +20,22 @@ pub(super) fn accessors_of(p: &json::mesh::Primitive) -> Vec<usize> {
     out
 }
 
+/// Vertices and triangles a triangle primitive will have, from the
+/// accessor counts alone (as [`assemble`] makes them).
+pub(super) fn size_of(root: &json::Root, p: &json::mesh::Primitive, mode: Mode) -> (u64, u64) {
+    let count = |a: usize| root.accessors[a].count.0;
+    let vertices = p
+        .attributes
+        .get(&Checked::Valid(Semantic::Positions))
+        .map_or(0, |a| count(a.value()));
+    let n = p.indices.map_or(vertices, |i| count(i.value()));
+    let triangles = match mode {
+        Mode::TriangleStrip | Mode::TriangleFan => n.saturating_sub(2),
+        _ => n / 3,
+    };
+    (vertices, triangles)
+}
+
 /// The primitive's mode, or `None` (with a warning) when it is not made of
 /// triangles.
 pub(super) fn triangle_mode(cx: &mut Cx, root: &json::Root, m: usize, p: usize) -> Option<Mode> {

@@ -80,7 +80,6 @@ mod uri;
 mod view;
 
 use std::collections::HashMap;
-use std::collections::hash_map::Entry;
 use std::fmt::Display;
 use std::path::Path;
 
@@ -176,14 +175,27 @@ pub fn load(path: &Path, options: &GltfOptions) -> Result<GltfModel> {
     let root = parsed.doc.as_json();
     let placed = nodes::reached(&mut cx, root)?;
 
-    // The primitives to decode, each once however often it is instanced.
+    // The mesh instances, and the primitives to decode: each once, however
+    // often it is instanced (the last instance takes the decoded data).
+    let mut instances = Vec::new();
     let mut modes = HashMap::new();
+    let mut uses: HashMap<(usize, usize), usize> = HashMap::new();
     let mut needed = vec![false; root.buffers.len()];
+    let (mut total_tris, mut total_verts) = (0u64, 0u64);
     for p in &placed {
         let Some(m) = root.nodes[p.node].mesh.map(|m| m.value()) else {
             continue;
         };
+        if Mat3::from_mat4(p.world).determinant() == 0.0 {
+            cx.warn(
+                &format!("nodes[{}]", p.node),
+                format!("its world transform is singular (a zero scale): meshes[{m}] is skipped"),
+            );
+            continue;
+        }
+        instances.push((p.node, p.world, m));
         for (i, prim) in root.meshes[m].primitives.iter().enumerate() {
+            *uses.entry((m, i)).or_default() += 1;
             if modes.contains_key(&(m, i)) {
                 continue;
             }
@@ -194,6 +206,35 @@ pub fn load(path: &Path, options: &GltfOptions) -> Result<GltfModel> {
                 }
             }
             modes.insert((m, i), mode);
+        }
+        // Refuse an instancing bomb from the counts alone, before decoding.
+        for (i, prim) in root.meshes[m].primitives.iter().enumerate() {
+            if let Some(mode) = modes[&(m, i)] {
+                let (v, t) = mesh::size_of(root, prim, mode);
+                if v.max(t) > MAX_TRIANGLES as u64 {
+                    let list: Vec<String> = mesh::accessors_of(prim)
+                        .iter()
+                        .map(|a| format!("accessors[{a}]"))
+                        .collect();
+                    return Err(cx.err(
+                        mesh::primitive_item(root, m, i),
+                        format!(
+                            "{} declare {v} vertices and {t} triangles, over glint's limit of {MAX_TRIANGLES}",
+                            list.join(" and ")
+                        ),
+                    ));
+                }
+                total_verts = total_verts.saturating_add(v);
+                total_tris = total_tris.saturating_add(t);
+            }
+        }
+        if total_tris > MAX_TRIANGLES as u64 || total_verts > MAX_TRIANGLES as u64 {
+            return Err(cx.err(
+                format!("nodes[{}]", p.node),
+                format!(
+                    "instancing meshes[{m}] here brings the model over glint's limit of {MAX_TRIANGLES} triangles or vertices"
+                ),
+            ));
         }
     }
     let mut buffers = accessor::Buffers { data: Vec::new() };
@@ -219,37 +260,26 @@ pub fn load(path: &Path, options: &GltfOptions) -> Result<GltfModel> {
 
     let mut decoded: HashMap<(usize, usize), MeshData> = HashMap::new();
     let mut meshes = Vec::new();
-    let (mut total_tris, mut total_verts) = (0usize, 0usize);
-    for p in &placed {
-        let Some(m) = root.nodes[p.node].mesh.map(|m| m.value()) else {
-            continue;
-        };
-        if Mat3::from_mat4(p.world).determinant() == 0.0 {
-            cx.warn(
-                &format!("nodes[{}]", p.node),
-                format!("its world transform is singular (a zero scale): meshes[{m}] is skipped"),
-            );
-            continue;
-        }
+    for &(_, world, m) in &instances {
         let json_mesh = &root.meshes[m];
         for (i, prim) in json_mesh.primitives.iter().enumerate() {
             let Some(mode) = modes[&(m, i)] else {
                 continue;
             };
-            let data = match decoded.entry((m, i)) {
-                Entry::Occupied(e) => e.into_mut(),
-                Entry::Vacant(e) => e.insert(mesh::decode(&mut cx, root, &buffers, m, i, mode)?),
+            let left = uses.get_mut(&(m, i)).expect("counted above");
+            *left -= 1;
+            let data = match (decoded.remove(&(m, i)), *left) {
+                (Some(d), 0) => d,
+                (None, 0) => mesh::decode(&mut cx, root, &buffers, m, i, mode)?,
+                (known, _) => {
+                    let d = match known {
+                        Some(d) => d,
+                        None => mesh::decode(&mut cx, root, &buffers, m, i, mode)?,
+                    };
+                    decoded.insert((m, i), d.clone());
+                    d
+                }
             };
-            total_tris += data.triangles.len();
-            total_verts += data.positions.len();
-            if total_tris > MAX_TRIANGLES || total_verts > MAX_TRIANGLES {
-                return Err(cx.err(
-                    format!("nodes[{}]", p.node),
-                    format!(
-                        "instancing meshes[{m}] brings the model over glint's limit of {MAX_TRIANGLES} triangles or vertices"
-                    ),
-                ));
-            }
             let material = match prim.material {
                 Some(mat) => mat.value(),
                 None => *default_material.get_or_insert_with(|| {
@@ -263,8 +293,8 @@ pub fn load(path: &Path, options: &GltfOptions) -> Result<GltfModel> {
             };
             meshes.push(GltfMesh {
                 name,
-                data: data.clone(),
-                transform: p.world,
+                data,
+                transform: world,
                 material,
             });
         }
