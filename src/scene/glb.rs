@@ -84,6 +84,9 @@ impl<'a> GlbMesh<'a> {
     }
 }
 
+/// Numbers are written as the exact f64 value of each f32 (0.1 becomes
+/// 0.10000000149011612): a reader that parses f64 and rounds to f32 gets
+/// the same bits back, where the shortest f32 text could round twice.
 fn vec3(v: Vec3) -> Value {
     json!([v.x, v.y, v.z])
 }
