@@ -22,7 +22,7 @@
 //! roughnessFactor (all clamped to [0, 1]):
 //! - Kd = c·(1 − m), Ka = Kd;
 //! - Ks = F·(1 − m) + c·m, where the dielectric reflectance F = 0.04, or
-//!   with KHR_materials_ior F = ((ior − 1)/(ior + 1))², and with
+//!   with KHR_materials_ior (ior ≥ 1) F = ((ior − 1)/(ior + 1))², and with
 //!   KHR_materials_specular F = min(F·specularColorFactor, 1)·specularFactor;
 //! - shininess s = clamp(2/α² − 2, 1, 1000) with α = r² (r = 0.5 gives 30);
 //! - the material's `extras` may give the Phong terms exactly,
