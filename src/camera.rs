@@ -163,7 +163,8 @@ mod tests {
             ..Camera::default()
         };
         let ours = cam.projection_matrix(1.5);
-        let glams = glam::camera::rh::proj::opengl::perspective(50f32.to_radians(), 1.5, 0.25, 40.0);
+        let glams =
+            glam::camera::rh::proj::opengl::perspective(50f32.to_radians(), 1.5, 0.25, 40.0);
         assert!(ours.abs_diff_eq(glams, 1e-6), "{ours:?} vs {glams:?}");
     }
 
@@ -198,7 +199,10 @@ mod tests {
             let ndc = clip.truncate() / clip.w;
             let px = (ndc.x + 1.0) * 0.5 * w as f32;
             let py = (1.0 - ndc.y) * 0.5 * h as f32;
-            assert!((px - sx).abs() < 1e-3 && (py - sy).abs() < 1e-3, "{px},{py}");
+            assert!(
+                (px - sx).abs() < 1e-3 && (py - sy).abs() < 1e-3,
+                "{px},{py}"
+            );
         }
     }
 }

@@ -96,8 +96,10 @@ impl Geometry {
                     );
                     (normal_matrix * (pb - pa).cross(pc - pa)).normalize_or_zero()
                 }));
-            g.materials
-                .extend(std::iter::repeat_n(mesh.material as u32, data.triangles.len()));
+            g.materials.extend(std::iter::repeat_n(
+                mesh.material as u32,
+                data.triangles.len(),
+            ));
         }
         g
     }

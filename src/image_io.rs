@@ -139,7 +139,8 @@ pub fn write_atomically(
         TEMP_COUNTER.fetch_add(1, Ordering::Relaxed)
     ));
     let result = (|| {
-        let file = File::create(&tmp).map_err(|e| Error::io(&tmp, "cannot create a temporary file", e))?;
+        let file =
+            File::create(&tmp).map_err(|e| Error::io(&tmp, "cannot create a temporary file", e))?;
         let mut w = BufWriter::new(file);
         fill(&mut w).map_err(|m| Error::Invalid(format!("{}: {m}", path.display())))?;
         let file = w
@@ -147,7 +148,8 @@ pub fn write_atomically(
             .map_err(|e| Error::io(&tmp, "cannot write", e.into_error()))?;
         file.sync_all()
             .map_err(|e| Error::io(&tmp, "cannot write", e))?;
-        std::fs::rename(&tmp, path).map_err(|e| Error::io(path, "cannot move the finished file into place", e))
+        std::fs::rename(&tmp, path)
+            .map_err(|e| Error::io(path, "cannot move the finished file into place", e))
     })();
     if result.is_err() {
         let _ = std::fs::remove_file(&tmp);
@@ -155,7 +157,11 @@ pub fn write_atomically(
     result
 }
 
-fn write_png(w: &mut BufWriter<File>, image: &Image, srgb: bool) -> std::result::Result<(), String> {
+fn write_png(
+    w: &mut BufWriter<File>,
+    image: &Image,
+    srgb: bool,
+) -> std::result::Result<(), String> {
     use image::ImageEncoder;
     let bytes = image.to_rgb8(srgb);
     image::codecs::png::PngEncoder::new(w)
@@ -173,7 +179,11 @@ fn f32_channel(name: &str, values: Vec<f32>) -> x::AnyChannel<x::FlatSamples> {
     x::AnyChannel::new(name, x::FlatSamples::F32(values))
 }
 
-fn write_exr(w: &mut BufWriter<File>, image: &Image, options: &WriteOptions) -> std::result::Result<(), String> {
+fn write_exr(
+    w: &mut BufWriter<File>,
+    image: &Image,
+    options: &WriteOptions,
+) -> std::result::Result<(), String> {
     let r = image.region;
     let rgb = &image.rgb;
     let comp = |f: fn(&Vec3) -> f32, v: &[Vec3]| v.iter().map(f).collect::<Vec<f32>>();
@@ -211,8 +221,10 @@ fn write_exr(w: &mut BufWriter<File>, image: &Image, options: &WriteOptions) -> 
     attrs.software_name = Some(Text::from("glint"));
     let mut other = HashMap::new();
     for (k, v) in &options.metadata {
-        let key = Text::new_or_none(k).ok_or_else(|| format!("metadata key {k:?} is not plain text"))?;
-        let val = Text::new_or_none(v).ok_or_else(|| format!("metadata value {v:?} is not plain text"))?;
+        let key =
+            Text::new_or_none(k).ok_or_else(|| format!("metadata key {k:?} is not plain text"))?;
+        let val = Text::new_or_none(v)
+            .ok_or_else(|| format!("metadata value {v:?} is not plain text"))?;
         other.insert(key, AttributeValue::Text(val));
     }
     attrs.other = other;
@@ -283,7 +295,9 @@ fn read_exr(path: &Path) -> Result<ReadImage> {
     let x0 = pos.x() - dx;
     let y0 = pos.y() - dy;
     if x0 < 0 || y0 < 0 {
-        return Err(bad("the data window starts outside the display window".into()));
+        return Err(bad(
+            "the data window starts outside the display window".into()
+        ));
     }
     let region = Region {
         x0: x0 as u32,
@@ -326,7 +340,9 @@ fn read_exr(path: &Path) -> Result<ReadImage> {
     if z.is_some() || n.0.is_some() || al.0.is_some() {
         let count = region.pixel_count();
         let v3 = |t: (Option<Vec<f32>>, Option<Vec<f32>>, Option<Vec<f32>>)| match t {
-            (Some(a), Some(b), Some(c)) => (0..count).map(|i| Vec3::new(a[i], b[i], c[i])).collect(),
+            (Some(a), Some(b), Some(c)) => {
+                (0..count).map(|i| Vec3::new(a[i], b[i], c[i])).collect()
+            }
             _ => vec![Vec3::ZERO; count],
         };
         out.aovs = Some(Aovs {

@@ -219,6 +219,149 @@ pub fn torus(radius: f32, tube_radius: f32, segments: u32, sides: u32) -> MeshDa
     }
 }
 
+/// The 12 corners and 20 counter-clockwise faces of the unit icosahedron.
+fn icosahedron() -> (Vec<Vec3>, Vec<[u32; 3]>) {
+    let base = icosphere(1.0, 0);
+    (base.positions, base.triangles)
+}
+
+/// A geodesic sphere with every icosahedron face split into
+/// `frequency`² triangles (20·frequency² in all, frequency ≥ 1), each
+/// vertex pushed along its direction by smooth 3D value noise: the vertex
+/// at unit direction u lies at `radius · (1 + amplitude · n(u))` with n in
+/// [-1, 1]. The same arguments always give the same mesh. Vertex normals
+/// are left to be derived (area-weighted) from the displaced surface.
+///
+/// This is the irregular benchmark mesh: its triangles vary in size and
+/// orientation, unlike [`icosphere`]'s.
+pub fn noisy_icosphere(radius: f32, frequency: u32, amplitude: f32, seed: u64) -> MeshData {
+    let n = frequency.max(1);
+    let (corners, faces) = icosahedron();
+    let mut dirs: Vec<Vec3> = corners.clone();
+    // The n - 1 inner points of each edge, from its lower corner up.
+    let mut edge_start: HashMap<(u32, u32), u32> = HashMap::new();
+    for &[a, b, c] in &faces {
+        for (u, v) in [(a, b), (b, c), (c, a)] {
+            let key = (u.min(v), u.max(v));
+            edge_start.entry(key).or_insert_with(|| {
+                let start = dirs.len() as u32;
+                let (p, q) = (corners[key.0 as usize], corners[key.1 as usize]);
+                for s in 1..n {
+                    let w = s as f32 / n as f32;
+                    dirs.push((p * (1.0 - w) + q * w).normalize());
+                }
+                start
+            });
+        }
+    }
+    // Vertex of edge u→v at step s (0 < s < n) from u.
+    let on_edge = |u: u32, v: u32, s: u32| -> u32 {
+        let start = edge_start[&(u.min(v), u.max(v))];
+        if u < v {
+            start + s - 1
+        } else {
+            start + n - s - 1
+        }
+    };
+    let mut triangles = Vec::with_capacity(20 * n as usize * n as usize);
+    let mut grid = vec![0u32; ((n + 1) * (n + 1)) as usize];
+    for &[a, b, c] in &faces {
+        let (pa, pb, pc) = (
+            corners[a as usize],
+            corners[b as usize],
+            corners[c as usize],
+        );
+        // Point (i, j) = a + i/n·(b - a) + j/n·(c - a), i + j ≤ n.
+        for i in 0..=n {
+            for j in 0..=n - i {
+                let k = n - i - j;
+                let id = if i == 0 && j == 0 {
+                    a
+                } else if i == n {
+                    b
+                } else if j == n {
+                    c
+                } else if j == 0 {
+                    on_edge(a, b, i)
+                } else if i == 0 {
+                    on_edge(a, c, j)
+                } else if k == 0 {
+                    on_edge(b, c, j)
+                } else {
+                    let inv = 1.0 / n as f32;
+                    let p = pa * (k as f32 * inv) + pb * (i as f32 * inv) + pc * (j as f32 * inv);
+                    dirs.push(p.normalize());
+                    dirs.len() as u32 - 1
+                };
+                grid[(i * (n + 1) + j) as usize] = id;
+            }
+        }
+        let at = |i: u32, j: u32| grid[(i * (n + 1) + j) as usize];
+        for i in 0..n {
+            for j in 0..n - i {
+                triangles.push([at(i, j), at(i + 1, j), at(i, j + 1)]);
+                if i + j + 1 < n {
+                    triangles.push([at(i + 1, j), at(i + 1, j + 1), at(i, j + 1)]);
+                }
+            }
+        }
+    }
+    let positions = dirs
+        .iter()
+        .map(|&u| u * (radius * (1.0 + amplitude * fractal_noise(u * 2.0, seed))))
+        .collect();
+    MeshData {
+        positions,
+        normals: None,
+        triangles,
+    }
+}
+
+/// The smallest [`noisy_icosphere`] frequency giving at least `triangles`
+/// triangles.
+pub fn frequency_for(triangles: usize) -> u32 {
+    let mut n = ((triangles as f64 / 20.0).sqrt().floor() as u32).max(1);
+    while 20 * (n as usize) * (n as usize) < triangles {
+        n += 1;
+    }
+    n
+}
+
+/// Four octaves of value noise, in [-1, 1].
+fn fractal_noise(p: Vec3, seed: u64) -> f32 {
+    let (mut sum, mut amp, mut norm, mut f) = (0.0, 1.0, 0.0, 1.0);
+    for octave in 0..4u64 {
+        sum += amp * value_noise(p * f, seed.wrapping_add(octave));
+        norm += amp;
+        amp *= 0.5;
+        f *= 2.03;
+    }
+    sum / norm
+}
+
+/// Trilinear (smoothstep-weighted) interpolation of hashed lattice values
+/// in [-1, 1].
+fn value_noise(p: Vec3, seed: u64) -> f32 {
+    let cell = p.floor();
+    let f = p - cell;
+    let w = f * f * (Vec3::splat(3.0) - 2.0 * f);
+    let (x, y, z) = (cell.x as i64, cell.y as i64, cell.z as i64);
+    let lattice = |dx: i64, dy: i64, dz: i64| -> f32 {
+        let mut h = seed ^ 0x9E37_79B9_7F4A_7C15;
+        for v in [x + dx, y + dy, z + dz] {
+            h = (h ^ v as u64).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+            h ^= h >> 31;
+        }
+        (h >> 40) as f32 / (1u64 << 23) as f32 - 1.0
+    };
+    let lerp = |a: f32, b: f32, t: f32| a + (b - a) * t;
+    let x0 = lerp(lattice(0, 0, 0), lattice(1, 0, 0), w.x);
+    let x1 = lerp(lattice(0, 1, 0), lattice(1, 1, 0), w.x);
+    let x2 = lerp(lattice(0, 0, 1), lattice(1, 0, 1), w.x);
+    let x3 = lerp(lattice(0, 1, 1), lattice(1, 1, 1), w.x);
+    lerp(lerp(x0, x1, w.y), lerp(x2, x3, w.y), w.z)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -271,5 +414,48 @@ mod tests {
                 assert!((p.length() - 2.0).abs() < 1e-5);
             }
         }
+    }
+    #[test]
+    fn noisy_icosphere_is_closed_deterministic_and_displaced() {
+        for n in [1u32, 2, 5] {
+            let m = noisy_icosphere(1.0, n, 0.2, 7);
+            assert_eq!(m.triangles.len(), 20 * (n * n) as usize);
+            // A closed genus-0 mesh: V - E + F = 2 with E = 3F/2.
+            assert_eq!(
+                m.positions.len() as i64 - 30 * (n * n) as i64 + 20 * (n * n) as i64,
+                2
+            );
+            // Every edge is shared by exactly two triangles, once each way.
+            let mut edges = HashMap::new();
+            for &[a, b, c] in &m.triangles {
+                for e in [(a, b), (b, c), (c, a)] {
+                    *edges.entry(e).or_insert(0) += 1;
+                }
+            }
+            for (&(a, b), &k) in &edges {
+                assert_eq!(k, 1);
+                assert_eq!(edges.get(&(b, a)), Some(&1));
+            }
+            for p in &m.positions {
+                assert!((0.8 - 1e-5..=1.2 + 1e-5).contains(&p.length()));
+            }
+            // Outward: each face's normal points away from the centre.
+            for &[a, b, c] in &m.triangles {
+                let (pa, pb, pc) = (
+                    m.positions[a as usize],
+                    m.positions[b as usize],
+                    m.positions[c as usize],
+                );
+                assert!((pb - pa).cross(pc - pa).dot(pa + pb + pc) > 0.0);
+            }
+        }
+        let a = noisy_icosphere(1.0, 6, 0.2, 7);
+        assert_eq!(a.positions, noisy_icosphere(1.0, 6, 0.2, 7).positions);
+        assert_ne!(a.positions, noisy_icosphere(1.0, 6, 0.2, 8).positions);
+        let spread = a.positions.iter().map(|p| p.length());
+        let (lo, hi) = spread.fold((f32::MAX, 0f32), |(l, h), r| (l.min(r), h.max(r)));
+        assert!(hi - lo > 0.05, "noise too weak: {lo}..{hi}");
+        assert_eq!(frequency_for(1_000_000), 224);
+        assert!(20 * 224 * 224 >= 1_000_000 && 20 * 223 * 223 < 1_000_000);
     }
 }

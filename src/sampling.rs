@@ -33,7 +33,10 @@ pub fn unit_f32(h: u64) -> f32 {
 #[inline]
 pub fn unit2(seed: u64, key: u64, index: u64, dim: u64) -> (f32, f32) {
     let h = hash(seed, key, index, dim);
-    (unit_f32(h), (h as u32 >> 8) as f32 * (1.0 / (1u32 << 24) as f32))
+    (
+        unit_f32(h),
+        (h as u32 >> 8) as f32 * (1.0 / (1u32 << 24) as f32),
+    )
 }
 
 /// A grid of `nx` × `ny` = `n` strata for `n` samples: `nx` is the largest

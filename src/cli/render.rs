@@ -228,7 +228,13 @@ pub fn run_default() -> Result<()> {
 pub fn side_by_side(images: &[Image]) -> Image {
     let h = images[0].height;
     let w: u32 = images.iter().map(|i| i.width).sum();
-    let mut out = Image::new(w, h, glint::film::Region::full(w, h), glint::Vec3::ZERO, false);
+    let mut out = Image::new(
+        w,
+        h,
+        glint::film::Region::full(w, h),
+        glint::Vec3::ZERO,
+        false,
+    );
     let mut x0 = 0;
     for img in images {
         for y in 0..h {

@@ -15,5 +15,7 @@ pub fn render(
     _region: Region,
     _progress: &dyn Progress,
 ) -> Result<Rendered> {
-    Err(Error::Invalid("the raster backend is not implemented yet".into()))
+    Err(Error::Invalid(
+        "the raster backend is not implemented yet".into(),
+    ))
 }

@@ -11,6 +11,7 @@ use obvhs::bvh2::builder::build_bvh2_from_tris;
 use obvhs::ray::{Ray, RayHit};
 use obvhs::triangle::Triangle;
 
+use super::wide::{self, WideNode};
 use crate::geometry::Geometry;
 
 /// A triangle ready for intersection: one corner and the two edges from it.
@@ -52,6 +53,8 @@ impl PreTri {
     /// triangle (edges and corners included) with `tmin <= t <= tmax`.
     #[inline(always)]
     pub fn intersect(&self, o: Vec3, d: Vec3, tmin: f32, tmax: f32) -> Option<(f32, f32, f32)> {
+        // The packet kernel (`packet::mt_lanes`) repeats these operations
+        // in this order, so that both give the same bits.
         let p = d.cross(self.e2);
         let det = self.e1.dot(p);
         if det == 0.0 {
@@ -107,7 +110,10 @@ pub struct Bvh {
     pub tris: Vec<PreTri>,
     /// Global triangle index of each entry of `tris`.
     pub ids: Vec<u32>,
-    /// Time spent building (tree and triangle table).
+    /// The same tree collapsed to 8-wide nodes (node 0 is the root), for
+    /// the packet path; empty for an empty scene.
+    pub wide: Vec<WideNode>,
+    /// Time spent building (tree, triangle table and wide tree).
     pub build_time: Duration,
 }
 
@@ -141,10 +147,12 @@ impl Bvh {
             .collect();
         // Leaves now index `tris` directly; the tree's own map is not needed.
         tree.primitive_indices = Vec::new();
+        let wide = wide::collapse(&tree);
         Bvh {
             tree,
             tris: pre,
             ids,
+            wide,
             build_time: start.elapsed(),
         }
     }
@@ -192,10 +200,17 @@ impl Bvh {
     }
 
     /// The same closest hit by testing every triangle: the oracle for tests.
-    pub fn brute_force(geometry: &Geometry, o: Vec3, d: Vec3, tmin: f32, tmax: f32) -> Option<RayHitInfo> {
+    pub fn brute_force(
+        geometry: &Geometry,
+        o: Vec3,
+        d: Vec3,
+        tmin: f32,
+        tmax: f32,
+    ) -> Option<RayHitInfo> {
         let mut best: Option<RayHitInfo> = None;
         for t in 0..geometry.triangle_count() {
-            if let Some((th, b1, b2)) = PreTri::new(geometry.corners(t)).intersect(o, d, tmin, tmax) {
+            if let Some((th, b1, b2)) = PreTri::new(geometry.corners(t)).intersect(o, d, tmin, tmax)
+            {
                 if best.is_none_or(|b| th < b.t) {
                     best = Some(RayHitInfo {
                         tri: t as u32,
@@ -215,6 +230,15 @@ impl Bvh {
             + self.tree.primitive_indices.capacity() * 4
             + self.tris.capacity() * std::mem::size_of::<PreTri>()
             + self.ids.capacity() * 4
+            + self.wide.capacity() * std::mem::size_of::<WideNode>()
+    }
+
+    /// Heap bytes of what the packet path reads: the wide tree and the
+    /// triangle table (not the obvhs tree).
+    pub fn packet_bytes(&self) -> usize {
+        self.tris.capacity() * std::mem::size_of::<PreTri>()
+            + self.ids.capacity() * 4
+            + self.wide.capacity() * std::mem::size_of::<WideNode>()
     }
 }
 

@@ -12,7 +12,10 @@
 //! inside a band, pixels are traced in [`TILE`]×[`TILE`] tiles so that
 //! neighbouring rays follow each other through the tree.
 
+pub mod bench;
 pub mod bvh;
+pub mod packet;
+pub mod wide;
 
 use std::cell::Cell;
 use std::time::Instant;
@@ -21,6 +24,7 @@ use glam::Vec3;
 use rayon::prelude::*;
 
 pub use bvh::{BuildQuality, Bvh, PreTri, RayHitInfo};
+pub use packet::Simd;
 
 use crate::camera::RayGen;
 use crate::error::Result;
@@ -31,6 +35,7 @@ use crate::render::{RenderSettings, RenderStats, Rendered};
 use crate::sampling;
 use crate::scene::Scene;
 use crate::shading::{AreaSampling, Hit, Lighting, NoShadows, Occluder, SampleKey, Shader};
+use packet::{LANES, NO_HIT, Packet, Projection, SIDE, Scratch};
 
 /// Side of the square tiles pixels are traced in.
 pub const TILE: u32 = 16;
@@ -74,7 +79,34 @@ pub fn sample_position(x: u32, y: u32, s: u32, spp: u32, seed: u64, width: u32) 
     (x as f32 + u, y as f32 + v)
 }
 
-/// Renders `region` of `scene` by ray tracing.
+/// How primary rays go through the BVH.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Traversal {
+    /// One ray at a time through the obvhs BVH2 ([`Bvh::closest`]).
+    Plain,
+    /// 8×8 packets through the wide BVH ([`packet`]), by the given kernel.
+    Packets(Simd),
+}
+
+impl Default for Traversal {
+    /// Packets, with the best kernel this CPU runs.
+    fn default() -> Self {
+        Traversal::Packets(Simd::detect())
+    }
+}
+
+impl Traversal {
+    /// A short name for reports: `plain`, `packets-avx512`, ….
+    pub fn name(self) -> String {
+        match self {
+            Traversal::Plain => "plain".into(),
+            Traversal::Packets(s) => format!("packets-{}", s.name()),
+        }
+    }
+}
+
+/// Renders `region` of `scene` by ray tracing: builds the BVH, then
+/// [`render_bvh`] with the default traversal.
 pub fn render(
     scene: &Scene,
     geometry: &Geometry,
@@ -83,7 +115,30 @@ pub fn render(
     progress: &dyn Progress,
 ) -> Result<Rendered> {
     let bvh = Bvh::build(geometry, BuildQuality::default());
-    let build = bvh.build_time;
+    render_bvh(
+        &bvh,
+        scene,
+        geometry,
+        settings,
+        region,
+        progress,
+        Traversal::default(),
+    )
+}
+
+/// Renders `region` with a BVH already built over `geometry` (so that
+/// benchmarks can time renders apart from builds). The stats' `build` is
+/// the BVH's build time, `render` everything from here until the image is
+/// in memory.
+pub fn render_bvh(
+    bvh: &Bvh,
+    scene: &Scene,
+    geometry: &Geometry,
+    settings: &RenderSettings,
+    region: Region,
+    progress: &dyn Progress,
+    traversal: Traversal,
+) -> Result<Rendered> {
     let start = Instant::now();
     let lighting = Lighting {
         lights: &scene.lights,
@@ -101,6 +156,7 @@ pub fn render(
         settings.shadows,
     );
     let rays = scene.camera.rays(settings.width, settings.height);
+    let proj = Projection::new(&scene.camera, settings.width, settings.height);
     let mut image = Image::new(
         settings.width,
         settings.height,
@@ -110,11 +166,13 @@ pub fn render(
     );
     progress.begin("ray tracing", region.height() as u64);
     let band = Band {
-        bvh: &bvh,
+        bvh,
         shader: &shader,
         rays: &rays,
+        proj: &proj,
         settings,
         region,
+        traversal,
     };
     let bands = region.height().div_ceil(TILE);
     let outs: Vec<BandOut> = (0..bands)
@@ -146,11 +204,16 @@ pub fn render(
         image,
         stats: RenderStats {
             triangles: geometry.triangle_count(),
-            build,
+            build: bvh.build_time,
             render,
             primary_rays: primary,
             shadow_rays,
-            accel_bytes: bvh.heap_bytes(),
+            accel_bytes: match traversal {
+                Traversal::Plain => {
+                    bvh.heap_bytes() - bvh.wide.capacity() * size_of::<wide::WideNode>()
+                }
+                Traversal::Packets(_) => bvh.packet_bytes(),
+            },
             ..RenderStats::default()
         },
         warnings: Vec::new(),
@@ -171,12 +234,89 @@ struct Band<'a> {
     bvh: &'a Bvh,
     shader: &'a Shader<'a>,
     rays: &'a RayGen,
+    proj: &'a Projection,
     settings: &'a RenderSettings,
     region: Region,
+    traversal: Traversal,
+}
+
+/// One pixel's samples so far.
+#[derive(Clone, Copy)]
+struct Accum {
+    sum: Vec3,
+    nsum: Vec3,
+    asum: Vec3,
+    tri: u32,
+    depth: f32,
+}
+
+impl Accum {
+    const ZERO: Accum = Accum {
+        sum: Vec3::ZERO,
+        nsum: Vec3::ZERO,
+        asum: Vec3::ZERO,
+        tri: NO_TRIANGLE,
+        depth: f32::INFINITY,
+    };
 }
 
 impl Band<'_> {
-    /// Traces band `b` (rows `y0 + b·TILE ..`) tile by tile.
+    /// Adds sample `k` of global pixel `pixel`, which saw `found`. Both
+    /// traversals go through here, so that they sum in the same order.
+    #[inline]
+    fn add_sample(
+        &self,
+        acc: &mut Accum,
+        pixel: u64,
+        k: u32,
+        found: Option<RayHitInfo>,
+        shadows: &BvhShadows,
+    ) {
+        let s = self.settings;
+        let Some(h) = found else {
+            acc.sum += s.background;
+            return;
+        };
+        let key = SampleKey::pixel(pixel, k, s.spp);
+        let hit = Hit {
+            tri: h.tri,
+            b1: h.b1,
+            b2: h.b2,
+        };
+        acc.sum += if s.shadows {
+            self.shader.shade(hit, key, shadows)
+        } else {
+            self.shader.shade(hit, key, &NoShadows)
+        };
+        if k == 0 {
+            acc.tri = h.tri;
+            acc.depth = h.t;
+        }
+        if s.aovs {
+            acc.nsum += self.shader.surface_at(hit).1;
+            acc.asum += self.shader.material(h.tri).kd;
+        }
+    }
+
+    /// Writes a finished pixel to index `i` of the band.
+    #[inline]
+    fn finish(&self, acc: &Accum, i: usize, out: &mut BandOut) {
+        let s = self.settings;
+        let inv_spp = 1.0 / s.spp as f32;
+        out.rgb[i] = if s.spp == 1 {
+            acc.sum
+        } else {
+            acc.sum * inv_spp
+        };
+        out.tri[i] = acc.tri;
+        if let Some(a) = out.aovs.as_mut() {
+            a.depth[i] = acc.depth;
+            a.normal[i] = acc.nsum.normalize_or_zero();
+            a.albedo[i] = acc.asum * inv_spp;
+        }
+    }
+
+    /// Traces band `b` (rows `y0 + b·TILE ..`).
     fn run(&self, b: u32) -> BandOut {
         let r = self.region;
         let y0 = r.y0 + b * TILE;
@@ -199,56 +339,91 @@ impl Band<'_> {
             bvh: self.bvh,
             rays: Cell::new(0),
         };
-        let inv_spp = 1.0 / s.spp as f32;
+        match self.traversal {
+            Traversal::Plain => self.run_plain(y0, y1, &mut out, &shadows),
+            Traversal::Packets(simd) => self.run_packets(y0, y1, &mut out, &shadows, simd),
+        }
+        out.shadow_rays = shadows.rays.get();
+        out
+    }
+
+    /// One ray at a time, in TILE × TILE tiles.
+    fn run_plain(&self, y0: u32, y1: u32, out: &mut BandOut, shadows: &BvhShadows) {
+        let r = self.region;
+        let rw = r.width() as usize;
+        let s = self.settings;
         for tx in (r.x0..r.x1).step_by(TILE as usize) {
             for y in y0..y1 {
                 for x in tx..(tx + TILE).min(r.x1) {
                     let i = (y - y0) as usize * rw + (x - r.x0) as usize;
                     let pixel = y as u64 * s.width as u64 + x as u64;
-                    let mut sum = Vec3::ZERO;
-                    let mut nsum = Vec3::ZERO;
-                    let mut asum = Vec3::ZERO;
+                    let mut acc = Accum::ZERO;
                     for k in 0..s.spp {
                         let (sx, sy) = sample_position(x, y, k, s.spp, s.seed, s.width);
                         let d = self.rays.direction(sx, sy);
-                        let found = self
-                            .bvh
-                            .closest(self.rays.origin, d, self.rays.near, self.rays.far);
-                        let Some(h) = found else {
-                            sum += s.background;
-                            continue;
-                        };
-                        let key = SampleKey::pixel(pixel, k, s.spp);
-                        let hit = Hit {
-                            tri: h.tri,
-                            b1: h.b1,
-                            b2: h.b2,
-                        };
-                        sum += if s.shadows {
-                            self.shader.shade(hit, key, &shadows)
-                        } else {
-                            self.shader.shade(hit, key, &NoShadows)
-                        };
-                        if k == 0 {
-                            out.tri[i] = h.tri;
-                        }
-                        if let Some(a) = out.aovs.as_mut() {
-                            if k == 0 {
-                                a.depth[i] = h.t;
-                            }
-                            nsum += self.shader.surface_at(hit).1;
-                            asum += self.shader.material(h.tri).kd;
+                        let found =
+                            self.bvh
+                                .closest(self.rays.origin, d, self.rays.near, self.rays.far);
+                        self.add_sample(&mut acc, pixel, k, found, shadows);
+                    }
+                    self.finish(&acc, i, out);
+                }
+            }
+        }
+    }
+
+    /// 8×8 packets, one per sample index.
+    fn run_packets(&self, y0: u32, y1: u32, out: &mut BandOut, shadows: &BvhShadows, simd: Simd) {
+        let r = self.region;
+        let rw = r.width() as usize;
+        let s = self.settings;
+        let mut packet = Packet::default();
+        let mut scratch = Scratch::default();
+        let mut acc = [Accum::ZERO; LANES];
+        let side = SIDE as u32;
+        for tx in (r.x0..r.x1).step_by(SIDE) {
+            for ty in (y0..y1).step_by(SIDE) {
+                let (w, h) = ((r.x1 - tx).min(side), (y1 - ty).min(side));
+                acc.fill(Accum::ZERO);
+                for k in 0..s.spp {
+                    packet.reset(tx, ty);
+                    for j in 0..h {
+                        for i in 0..w {
+                            let (sx, sy) =
+                                sample_position(tx + i, ty + j, k, s.spp, s.seed, s.width);
+                            let d = self.rays.direction(sx, sy);
+                            packet.set_ray((j * side + i) as usize, d, self.rays.far);
                         }
                     }
-                    out.rgb[i] = if s.spp == 1 { sum } else { sum * inv_spp };
-                    if let Some(a) = out.aovs.as_mut() {
-                        a.normal[i] = nsum.normalize_or_zero();
-                        a.albedo[i] = asum * inv_spp;
+                    packet::trace(
+                        self.bvh,
+                        self.proj,
+                        self.rays.near,
+                        &mut packet,
+                        &mut scratch,
+                        simd,
+                    );
+                    for j in 0..h {
+                        for i in 0..w {
+                            let lane = (j * side + i) as usize;
+                            let found = (packet.tri[lane] != NO_HIT).then(|| RayHitInfo {
+                                tri: packet.tri[lane],
+                                t: packet.t[lane],
+                                b1: packet.b1[lane],
+                                b2: packet.b2[lane],
+                            });
+                            let pixel = (ty + j) as u64 * s.width as u64 + (tx + i) as u64;
+                            self.add_sample(&mut acc[lane], pixel, k, found, shadows);
+                        }
+                    }
+                }
+                for j in 0..h {
+                    for i in 0..w {
+                        let idx = (ty + j - y0) as usize * rw + (tx + i - r.x0) as usize;
+                        self.finish(&acc[(j * side + i) as usize], idx, out);
                     }
                 }
             }
         }
-        out.shadow_rays = shadows.rays.get();
-        out
     }
 }

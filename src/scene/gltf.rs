@@ -51,7 +51,12 @@ pub struct GltfModel {
 
 /// Loads the glTF file at `path`.
 pub fn load(path: &Path, _options: &GltfOptions) -> Result<GltfModel> {
-    Err(Error::input(path, None, "", "glTF loading is not implemented yet"))
+    Err(Error::input(
+        path,
+        None,
+        "",
+        "glTF loading is not implemented yet",
+    ))
 }
 
 /// A whole scene from a glTF file: its meshes and materials, its camera
@@ -59,5 +64,10 @@ pub fn load(path: &Path, _options: &GltfOptions) -> Result<GltfModel> {
 /// default light).
 pub fn load_scene(path: &Path, options: &GltfOptions) -> Result<super::toml::Loaded> {
     let _ = load(path, options)?;
-    Err(Error::input(path, None, "", "glTF scenes are not implemented yet"))
+    Err(Error::input(
+        path,
+        None,
+        "",
+        "glTF scenes are not implemented yet",
+    ))
 }

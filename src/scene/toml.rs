@@ -42,7 +42,8 @@ pub const MAX_LIGHT_SAMPLES: u32 = 1 << 16;
 
 /// Reads and parses the scene file at `path`.
 pub fn load(path: &Path, options: LoadOptions) -> Result<Loaded> {
-    let bytes = std::fs::read(path).map_err(|e| Error::io(path, "cannot read the scene file", e))?;
+    let bytes =
+        std::fs::read(path).map_err(|e| Error::io(path, "cannot read the scene file", e))?;
     let text = String::from_utf8(bytes).map_err(|e| {
         Error::input(
             path,
@@ -85,7 +86,11 @@ pub fn parse(text: &str, path: &Path, options: LoadOptions) -> Result<Loaded> {
 
 fn line_of(text: &str, offset: usize) -> usize {
     let offset = offset.min(text.len());
-    text.as_bytes()[..offset].iter().filter(|&&b| b == b'\n').count() + 1
+    text.as_bytes()[..offset]
+        .iter()
+        .filter(|&&b| b == b'\n')
+        .count()
+        + 1
 }
 
 struct Cx<'a> {
@@ -140,12 +145,7 @@ impl<'a> Tbl<'a> {
     }
 
     fn err(&self, key: &str, msg: impl Into<String>) -> Error {
-        Error::input(
-            self.cx.file,
-            self.line_of_key(key),
-            self.key_path(key),
-            msg,
-        )
+        Error::input(self.cx.file, self.line_of_key(key), self.key_path(key), msg)
     }
 
     fn table_err(&self, msg: impl Into<String>) -> Error {
@@ -216,7 +216,10 @@ impl<'a> Tbl<'a> {
             return Ok(None);
         };
         let Some(v) = item.as_integer() else {
-            return Err(self.err(key, format!("expected an integer, found {}", describe(item))));
+            return Err(self.err(
+                key,
+                format!("expected an integer, found {}", describe(item)),
+            ));
         };
         if !range.contains(&v) {
             return Err(self.err(
@@ -235,9 +238,12 @@ impl<'a> Tbl<'a> {
         let Some(item) = self.get(key) else {
             return Ok(None);
         };
-        item.as_bool()
-            .map(Some)
-            .ok_or_else(|| self.err(key, format!("expected true or false, found {}", describe(item))))
+        item.as_bool().map(Some).ok_or_else(|| {
+            self.err(
+                key,
+                format!("expected true or false, found {}", describe(item)),
+            )
+        })
     }
 
     fn string(&self, key: &str) -> Result<Option<&'a str>> {
@@ -253,7 +259,12 @@ impl<'a> Tbl<'a> {
         let Some(item) = self.get(key) else {
             return Ok(None);
         };
-        let bad = || self.err(key, format!("expected an array of 3 numbers, found {}", describe(item)));
+        let bad = || {
+            self.err(
+                key,
+                format!("expected an array of 3 numbers, found {}", describe(item)),
+            )
+        };
         let Some(arr) = item.as_array() else {
             return Err(bad());
         };
@@ -276,7 +287,10 @@ impl<'a> Tbl<'a> {
                 }
             };
             if !x.is_finite() || x.abs() > f32::MAX as f64 {
-                return Err(self.err(key, format!("element {k} must be a finite number, found {x}")));
+                return Err(self.err(
+                    key,
+                    format!("element {k} must be a finite number, found {x}"),
+                ));
             }
             out[k] = x as f32;
         }
@@ -299,7 +313,10 @@ impl<'a> Tbl<'a> {
         let v = self.vec3(key)?;
         if let Some(c) = v {
             if c.min_element() < 0.0 || c.max_element() > 1.0 {
-                self.warn(key, format!("[{}, {}, {}] has a channel outside [0, 1]", c.x, c.y, c.z));
+                self.warn(
+                    key,
+                    format!("[{}, {}, {}] has a channel outside [0, 1]", c.x, c.y, c.z),
+                );
             }
         }
         Ok(v)
@@ -325,7 +342,9 @@ impl<'a> Tbl<'a> {
                 cx: self.cx,
                 name: self.key_path(key),
                 table,
-                span: item.span().or_else(|| self.table.key(key).and_then(Key::span)),
+                span: item
+                    .span()
+                    .or_else(|| self.table.key(key).and_then(Key::span)),
             })),
             None => Err(self.err(key, format!("expected a table, found {}", describe(item)))),
         }
@@ -363,13 +382,24 @@ impl<'a> Tbl<'a> {
                 .collect(),
             _ => Err(self.err(
                 key,
-                format!("expected an array of tables ([[{key}]]), found {}", describe(item)),
+                format!(
+                    "expected an array of tables ([[{key}]]), found {}",
+                    describe(item)
+                ),
             )),
         }
     }
 }
 
-const RENDER_KEYS: &[&str] = &["width", "height", "shading", "spp", "background", "shadows", "seed"];
+const RENDER_KEYS: &[&str] = &[
+    "width",
+    "height",
+    "shading",
+    "spp",
+    "background",
+    "shadows",
+    "seed",
+];
 
 fn read_render(t: &Tbl) -> Result<RenderSettings> {
     t.only(RENDER_KEYS)?;
@@ -390,7 +420,9 @@ fn read_render(t: &Tbl) -> Result<RenderSettings> {
         ));
     }
     if let Some(name) = t.string("shading")? {
-        s.shading = name.parse::<ShadingModel>().map_err(|e| t.err("shading", e))?;
+        s.shading = name
+            .parse::<ShadingModel>()
+            .map_err(|e| t.err("shading", e))?;
     }
     if let Some(spp) = t.integer("spp", 1..MAX_SPP as i64 + 1)? {
         s.spp = spp;
@@ -428,21 +460,39 @@ fn read_camera(t: &Tbl) -> Result<Camera> {
     };
     let view = cam.target - cam.position;
     if view.length_squared() == 0.0 || !view.length_squared().is_normal() {
-        return Err(t.err("target", "equals the camera position: there is no view direction"));
+        return Err(t.err(
+            "target",
+            "equals the camera position: there is no view direction",
+        ));
     }
     if view.normalize().cross(cam.up).length() < 1e-6 {
-        return Err(t.err("up", "is parallel to the view direction (target - position)"));
+        return Err(t.err(
+            "up",
+            "is parallel to the view direction (target - position)",
+        ));
     }
     if !(cam.fov_y > 0.0 && cam.fov_y < 180.0) {
-        return Err(t.err("fov_y", format!("must lie strictly between 0 and 180 degrees, found {}", cam.fov_y)));
+        return Err(t.err(
+            "fov_y",
+            format!(
+                "must lie strictly between 0 and 180 degrees, found {}",
+                cam.fov_y
+            ),
+        ));
     }
     if cam.near <= 0.0 {
-        return Err(t.err("near", format!("must be greater than 0, found {}", cam.near)));
+        return Err(t.err(
+            "near",
+            format!("must be greater than 0, found {}", cam.near),
+        ));
     }
     if cam.near >= cam.far {
         return Err(t.err(
             "far",
-            format!("must be greater than near ({}), found {}", cam.near, cam.far),
+            format!(
+                "must be greater than near ({}), found {}",
+                cam.near, cam.far
+            ),
         ));
     }
     Ok(cam)
@@ -450,9 +500,7 @@ fn read_camera(t: &Tbl) -> Result<Camera> {
 
 fn read_light(t: &Tbl) -> Result<Light> {
     let Some(kind) = t.string("type")? else {
-        return Err(t.table_err(
-            "a light needs a type: \"directional\", \"point\" or \"area\"",
-        ));
+        return Err(t.table_err("a light needs a type: \"directional\", \"point\" or \"area\""));
     };
     let common = ["type", "diffuse", "specular"];
     let kind = match kind {
@@ -471,7 +519,13 @@ fn read_light(t: &Tbl) -> Result<Light> {
             LightKind::Point { position }
         }
         "area" => {
-            t.only(&[&common[..], &["center", "edge_u", "edge_v", "samples", "attenuation"]].concat())?;
+            t.only(
+                &[
+                    &common[..],
+                    &["center", "edge_u", "edge_v", "samples", "attenuation"],
+                ]
+                .concat(),
+            )?;
             let need = |k: &str| {
                 t.vec3(k)?
                     .ok_or_else(|| t.table_err(format!("an area light needs {k}")))
@@ -544,7 +598,10 @@ fn read_transform(t: &Tbl) -> Result<Mat4> {
     let degrees = t.number("rotation_degrees")?.unwrap_or(0.0);
     let scale = t.vec3("scale")?.unwrap_or(Vec3::ONE);
     if scale.x * scale.y * scale.z == 0.0 {
-        return Err(t.err("scale", "must not have a zero component (the mesh would be flat)"));
+        return Err(t.err(
+            "scale",
+            "must not have a zero component (the mesh would be flat)",
+        ));
     }
     Ok(Mat4::from_scale_rotation_translation(
         scale,
@@ -567,7 +624,10 @@ fn read_primitive(t: &Tbl, name: &str) -> Result<super::MeshData> {
         let names: Vec<_> = PRIMITIVES.iter().map(|(n, _)| format!("\"{n}\"")).collect();
         return Err(t.err(
             "primitive",
-            format!("unknown primitive \"{name}\" (expected one of {})", names.join(", ")),
+            format!(
+                "unknown primitive \"{name}\" (expected one of {})",
+                names.join(", ")
+            ),
         ));
     };
     let mut allowed = vec!["primitive", "material", "name"];
@@ -602,7 +662,14 @@ fn read_primitive(t: &Tbl, name: &str) -> Result<super::MeshData> {
 }
 
 fn read_scene(root: &Tbl) -> Result<Scene> {
-    root.only(&["render", "camera", "ambient", "lights", "materials", "objects"])?;
+    root.only(&[
+        "render",
+        "camera",
+        "ambient",
+        "lights",
+        "materials",
+        "objects",
+    ])?;
     let mut scene = Scene::default();
     if let Some(t) = root.sub("render")? {
         scene.settings = read_render(&t)?;
@@ -620,9 +687,7 @@ fn read_scene(root: &Tbl) -> Result<Scene> {
     let mut names: Vec<String> = Vec::new();
     if let Some(mats) = root.sub("materials")? {
         for (name, _) in mats.table.iter() {
-            let t = mats
-                .sub(name)?
-                .expect("iterated keys are present");
+            let t = mats.sub(name)?.expect("iterated keys are present");
             scene.materials.push(read_material(&t, name)?);
             names.push(name.to_string());
         }
@@ -649,7 +714,10 @@ fn read_scene(root: &Tbl) -> Result<Scene> {
         let label = t.string("name")?.map(str::to_string);
         match (t.string("mesh")?, t.string("primitive")?) {
             (Some(_), Some(_)) => {
-                return Err(t.err("primitive", "an object has either mesh or primitive, not both"));
+                return Err(t.err(
+                    "primitive",
+                    "an object has either mesh or primitive, not both",
+                ));
             }
             (None, None) => {
                 return Err(t.table_err(

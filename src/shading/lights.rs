@@ -278,8 +278,24 @@ mod tests {
         let point = Light::point(pos, Vec3::splat(0.7));
         let area = Light::area(pos, Vec3::X * 1e-4, Vec3::Z * 1e-4, 9, Vec3::splat(0.7));
         let key = SampleKey::pixel(0, 0, 1);
-        let a = light_response(&point, 0, &lambert(), &s, AreaSampling::Grid, key, &NoShadows);
-        let b = light_response(&area, 0, &lambert(), &s, AreaSampling::Grid, key, &NoShadows);
+        let a = light_response(
+            &point,
+            0,
+            &lambert(),
+            &s,
+            AreaSampling::Grid,
+            key,
+            &NoShadows,
+        );
+        let b = light_response(
+            &area,
+            0,
+            &lambert(),
+            &s,
+            AreaSampling::Grid,
+            key,
+            &NoShadows,
+        );
         assert!((a - b).abs().max_element() < 1e-5, "{a} {b}");
         // Lambert under a point light: kd·id·cosθ.
         let expected = 0.7 * pos.normalize().y;
@@ -318,6 +334,10 @@ mod tests {
             }
         }
         exact /= (n * n) as f64;
-        assert!((grid.x as f64 - exact).abs() < 1e-4, "{} vs {exact}", grid.x);
+        assert!(
+            (grid.x as f64 - exact).abs() < 1e-4,
+            "{} vs {exact}",
+            grid.x
+        );
     }
 }

@@ -107,7 +107,13 @@ pub struct Lighting<'a> {
 impl Lighting<'_> {
     /// The whole equation at one surface point: Ka·Ia plus every light.
     #[inline]
-    pub fn eval<O: Occluder>(&self, m: &Material, s: &SurfacePoint, key: SampleKey, occ: &O) -> Vec3 {
+    pub fn eval<O: Occluder>(
+        &self,
+        m: &Material,
+        s: &SurfacePoint,
+        key: SampleKey,
+        occ: &O,
+    ) -> Vec3 {
         let mut c = phong::ambient(m, self.ambient);
         for (li, light) in self.lights.iter().enumerate() {
             c += lights::light_response(light, li, m, s, self.sampling, key, occ);
@@ -173,7 +179,11 @@ impl<'a> Shader<'a> {
                     let p = geometry.positions[v];
                     let n = geometry.normals[v];
                     let m = &materials[vertex_material[v] as usize];
-                    (m, surface(p, n, n, lighting.eye), SampleKey::vertex(v as u32))
+                    (
+                        m,
+                        surface(p, n, n, lighting.eye),
+                        SampleKey::vertex(v as u32),
+                    )
                 };
                 build_cache(geometry.positions.len(), &lighting, split_lights, points)
             }
@@ -245,7 +255,11 @@ impl<'a> Shader<'a> {
             ShadingModel::Gouraud => {
                 let [a, b, c] = g.triangles[t];
                 let at = |v: &[Vec3]| {
-                    interpolate([v[a as usize], v[b as usize], v[c as usize]], hit.b1, hit.b2)
+                    interpolate(
+                        [v[a as usize], v[b as usize], v[c as usize]],
+                        hit.b1,
+                        hit.b2,
+                    )
                 };
                 match &self.cache {
                     Cache::Total(cv) => at(cv),

@@ -67,7 +67,10 @@ mod tests {
         // such that R·V < 0 so only the diffuse remains.
         let v = Vec3::new(0.0, 0.0, 1.0);
         let c = direct(&mat(), Vec3::Y, l, v, Vec3::ONE, Vec3::ONE);
-        assert!((c - Vec3::new(0.5, 0.25, 0.125) * 0.6).length() < 1e-6, "{c}");
+        assert!(
+            (c - Vec3::new(0.5, 0.25, 0.125) * 0.6).length() < 1e-6,
+            "{c}"
+        );
     }
 
     #[test]

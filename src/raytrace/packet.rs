@@ -1,0 +1,544 @@
+//! The fast primary-ray path: 8×8 pixel packets of camera rays traced
+//! together through the [wide BVH](super::wide).
+//!
+//! Camera rays share their origin, so a box is culled for a whole packet
+//! by projecting it into the film: interval arithmetic gives the range of
+//! film columns and rows its points can be seen at, which becomes a 64-bit
+//! mask of the packet's pixels that can possibly reach the box, and its
+//! nearest eye depth (a hit's `t` is its eye depth) culls it for every ray
+//! that already has a closer hit. The culling is conservative (boxes are
+//! padded by a sixteenth of a pixel and by relative rounding margins), so
+//! it only saves work: each ray that reaches a leaf runs exactly the plain
+//! path's Möller–Trumbore arithmetic ([`PreTri::intersect`]), the same
+//! operations in the same order, eight or sixteen rays at a time, and the
+//! same rule (nearest `t`, ties to the lower triangle id) picks the hit.
+//! Hence the same triangle and bit-identical `t`, `b1`, `b2`.
+//!
+//! The kernel is written once over fixed-size lane arrays and compiled
+//! three times: for AVX-512 (16 lanes per triangle test), AVX2 (8 lanes)
+//! and the portable baseline (8 lanes, whatever the compiler makes of
+//! them), chosen at run time by [`Simd::detect`].
+
+use glam::Vec3;
+
+use super::bvh::{Bvh, PreTri};
+use super::wide::{EMPTY, WIDTH, WideNode};
+use crate::camera::Camera;
+
+/// Side of a packet in pixels.
+pub const SIDE: usize = 8;
+/// Rays in a packet.
+pub const LANES: usize = SIDE * SIDE;
+/// Triangle id of a lane without a hit.
+pub const NO_HIT: u32 = u32::MAX;
+
+/// Which compiled version of the packet kernel runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Simd {
+    /// No instruction-set extension beyond the target's baseline.
+    Portable,
+    /// AVX2 + FMA (8 lanes).
+    Avx2,
+    /// AVX-512 F/VL/BW/DQ (16 lanes).
+    Avx512,
+}
+
+impl Simd {
+    /// The best version this CPU runs.
+    pub fn detect() -> Simd {
+        if Simd::Avx512.available() {
+            Simd::Avx512
+        } else if Simd::Avx2.available() {
+            Simd::Avx2
+        } else {
+            Simd::Portable
+        }
+    }
+
+    /// True when this CPU can run this version.
+    pub fn available(self) -> bool {
+        match self {
+            Simd::Portable => true,
+            #[cfg(target_arch = "x86_64")]
+            Simd::Avx2 => {
+                is_x86_feature_detected!("avx2")
+                    && is_x86_feature_detected!("fma")
+                    && is_x86_feature_detected!("bmi1")
+                    && is_x86_feature_detected!("bmi2")
+            }
+            #[cfg(target_arch = "x86_64")]
+            Simd::Avx512 => {
+                Simd::Avx2.available()
+                    && is_x86_feature_detected!("avx512f")
+                    && is_x86_feature_detected!("avx512vl")
+                    && is_x86_feature_detected!("avx512bw")
+                    && is_x86_feature_detected!("avx512dq")
+            }
+            #[cfg(not(target_arch = "x86_64"))]
+            _ => false,
+        }
+    }
+
+    /// The lower-case name (for reports).
+    pub fn name(self) -> &'static str {
+        match self {
+            Simd::Portable => "portable",
+            Simd::Avx2 => "avx2",
+            Simd::Avx512 => "avx512",
+        }
+    }
+}
+
+/// What the culling needs to know of the camera and film.
+#[derive(Debug, Clone, Copy)]
+pub struct Projection {
+    origin: Vec3,
+    right: Vec3,
+    up: Vec3,
+    forward: Vec3,
+    abs_right: Vec3,
+    abs_up: Vec3,
+    abs_forward: Vec3,
+    /// Film column = ex · ax + bx, with ex = x_eye / depth.
+    ax: f32,
+    bx: f32,
+    /// Film row = by - ey · ay, with ey = y_eye / depth.
+    ay: f32,
+    by: f32,
+    /// Boxes wholly nearer than this (eye depth) hold no hit.
+    near_cull: f32,
+}
+
+impl Projection {
+    /// The projection of `camera`'s rays for a `width` × `height` film
+    /// (the same one [`Camera::rays`] makes).
+    pub fn new(camera: &Camera, width: u32, height: u32) -> Projection {
+        let f = camera.frame();
+        let aspect = width as f32 / height as f32;
+        let tan_half = (camera.fov_y.to_radians() * 0.5).tan();
+        let (sx, sy) = (tan_half * aspect, tan_half);
+        Projection {
+            origin: camera.position,
+            right: f.right,
+            up: f.up,
+            forward: f.forward,
+            abs_right: f.right.abs(),
+            abs_up: f.up.abs(),
+            abs_forward: f.forward.abs(),
+            ax: width as f32 / (2.0 * sx),
+            bx: width as f32 * 0.5,
+            ay: height as f32 / (2.0 * sy),
+            by: height as f32 * 0.5,
+            near_cull: camera.near * (1.0 - 1e-3),
+        }
+    }
+}
+
+/// 64 camera rays of an 8×8 block of pixels (lane `r·8 + c` is pixel
+/// (`x0 + c`, `y0 + r`)) and their closest hits so far. A lane's ray
+/// must pass through its pixel's square (the film position lies in
+/// `[x, x + 1] × [y, y + 1]`).
+#[derive(Debug, Clone)]
+#[repr(C, align(64))]
+pub struct Packet {
+    /// Direction x of each lane.
+    pub dx: [f32; LANES],
+    /// Direction y of each lane.
+    pub dy: [f32; LANES],
+    /// Direction z of each lane.
+    pub dz: [f32; LANES],
+    /// Hit distance, or the ray's `tmax` while there is none.
+    pub t: [f32; LANES],
+    /// Barycentric weight of corner 1 of the hit.
+    pub b1: [f32; LANES],
+    /// Barycentric weight of corner 2 of the hit.
+    pub b2: [f32; LANES],
+    /// Global triangle id of the hit, or [`NO_HIT`].
+    pub tri: [u32; LANES],
+    /// Lanes holding a ray.
+    pub active: u64,
+    /// Film column of lane 0's pixel.
+    pub x0: u32,
+    /// Film row of lane 0's pixel.
+    pub y0: u32,
+}
+
+impl Default for Packet {
+    fn default() -> Self {
+        Packet {
+            dx: [0.0; LANES],
+            dy: [0.0; LANES],
+            dz: [0.0; LANES],
+            t: [0.0; LANES],
+            b1: [0.0; LANES],
+            b2: [0.0; LANES],
+            tri: [NO_HIT; LANES],
+            active: 0,
+            x0: 0,
+            y0: 0,
+        }
+    }
+}
+
+impl Packet {
+    /// Starts a packet at pixel (`x0`, `y0`) with no rays.
+    pub fn reset(&mut self, x0: u32, y0: u32) {
+        self.x0 = x0;
+        self.y0 = y0;
+        self.active = 0;
+    }
+
+    /// Sets lane `lane`'s ray direction and its `tmax`.
+    #[inline]
+    pub fn set_ray(&mut self, lane: usize, d: Vec3, tmax: f32) {
+        self.dx[lane] = d.x;
+        self.dy[lane] = d.y;
+        self.dz[lane] = d.z;
+        self.t[lane] = tmax;
+        self.tri[lane] = NO_HIT;
+        self.b1[lane] = 0.0;
+        self.b2[lane] = 0.0;
+        self.active |= 1 << lane;
+    }
+}
+
+/// Reusable per-thread traversal stack.
+#[derive(Debug, Default)]
+pub struct Scratch {
+    stack: Vec<Entry>,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Entry {
+    /// Wide node index, or first triangle of a leaf.
+    node: u32,
+    /// Triangles of a leaf, 0 for an inner node.
+    count: u32,
+    /// Lanes that may reach it.
+    mask: u64,
+    /// Lanes whose best `t` is below this cannot hit anything in it.
+    depth: f32,
+}
+
+/// Finds the closest hit of every active lane of `packet`, camera rays
+/// from `proj`'s eye with `t` in `[tmin, packet.t[lane]]`.
+pub fn trace(
+    bvh: &Bvh,
+    proj: &Projection,
+    tmin: f32,
+    packet: &mut Packet,
+    scratch: &mut Scratch,
+    simd: Simd,
+) {
+    if bvh.wide.is_empty() || packet.active == 0 {
+        return;
+    }
+    #[cfg(target_arch = "x86_64")]
+    match simd {
+        // SAFETY: the CPU was checked to have these features.
+        Simd::Avx512 if simd.available() => unsafe {
+            return trace_avx512(bvh, proj, tmin, packet, scratch);
+        },
+        // SAFETY: as above.
+        Simd::Avx2 if simd.available() => unsafe {
+            return trace_avx2(bvh, proj, tmin, packet, scratch);
+        },
+        _ => {}
+    }
+    let _ = simd;
+    trace_impl::<8>(bvh, proj, tmin, packet, scratch);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx512vl,avx512bw,avx512dq,avx2,fma,bmi1,bmi2,lzcnt,popcnt")]
+unsafe fn trace_avx512(bvh: &Bvh, proj: &Projection, tmin: f32, p: &mut Packet, s: &mut Scratch) {
+    trace_impl::<16>(bvh, proj, tmin, p, s);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma,bmi1,bmi2,lzcnt,popcnt")]
+unsafe fn trace_avx2(bvh: &Bvh, proj: &Projection, tmin: f32, p: &mut Packet, s: &mut Scratch) {
+    trace_impl::<8>(bvh, proj, tmin, p, s);
+}
+
+/// Lanes whose `t` is at least `x`.
+#[inline(always)]
+fn ge_mask(t: &[f32; LANES], x: f32) -> u64 {
+    let mut m = 0u64;
+    for (c, chunk) in t.chunks_exact(8).enumerate() {
+        let mut b = 0u64;
+        for (i, &v) in chunk.iter().enumerate() {
+            b |= ((v >= x) as u64) << i;
+        }
+        m |= b << (8 * c);
+    }
+    m
+}
+
+/// The largest `t` of the lanes in `mask` (−∞ for none).
+#[inline(always)]
+fn max_t(t: &[f32; LANES], mask: u64) -> f32 {
+    let mut best = [f32::NEG_INFINITY; 8];
+    for (i, &v) in t.iter().enumerate() {
+        let on = (mask >> i) & 1 != 0;
+        let b = &mut best[i % 8];
+        *b = if on && v > *b { v } else { *b };
+    }
+    best.iter().fold(f32::NEG_INFINITY, |a, &b| a.max(b))
+}
+
+/// Pixels of an 8×8 packet in columns `c0..=c1` and rows `r0..=r1`
+/// (already clamped to 0..=7, non-empty).
+#[inline(always)]
+fn rect_mask(c0: i32, c1: i32, r0: i32, r1: i32) -> u64 {
+    let cols = (((1u32 << (c1 + 1)) - (1u32 << c0)) & 0xFF) as u64;
+    let hi = if r1 >= 7 {
+        u64::MAX
+    } else {
+        (1u64 << (8 * (r1 + 1))) - 1
+    };
+    let lo = (1u64 << (8 * r0)) - 1;
+    (cols * 0x0101_0101_0101_0101) & hi & !lo
+}
+
+/// The packet-local film rectangle and nearest depth of each child box.
+struct ChildCull {
+    c0: [i32; WIDTH],
+    c1: [i32; WIDTH],
+    r0: [i32; WIDTH],
+    r1: [i32; WIDTH],
+    depth: [f32; WIDTH],
+}
+
+#[inline(always)]
+fn project_children(n: &WideNode, pr: &Projection, x0: f32, y0: f32) -> ChildCull {
+    let mut out = ChildCull {
+        c0: [0; WIDTH],
+        c1: [0; WIDTH],
+        r0: [0; WIDTH],
+        r1: [0; WIDTH],
+        depth: [0.0; WIDTH],
+    };
+    let o = pr.origin;
+    for i in 0..WIDTH {
+        let cx = (n.min_x[i] + n.max_x[i]) * 0.5 - o.x;
+        let cy = (n.min_y[i] + n.max_y[i]) * 0.5 - o.y;
+        let cz = (n.min_z[i] + n.max_z[i]) * 0.5 - o.z;
+        let hx = (n.max_x[i] - n.min_x[i]) * 0.5;
+        let hy = (n.max_y[i] - n.min_y[i]) * 0.5;
+        let hz = (n.max_z[i] - n.min_z[i]) * 0.5;
+        // Margin for the rounding of everything above and below.
+        let eps = 1e-5 * (cx.abs() + cy.abs() + cz.abs() + hx + hy + hz);
+        let xc = cx * pr.right.x + cy * pr.right.y + cz * pr.right.z;
+        let xh = hx * pr.abs_right.x + hy * pr.abs_right.y + hz * pr.abs_right.z + eps;
+        let yc = cx * pr.up.x + cy * pr.up.y + cz * pr.up.z;
+        let yh = hx * pr.abs_up.x + hy * pr.abs_up.y + hz * pr.abs_up.z + eps;
+        let zc = cx * pr.forward.x + cy * pr.forward.y + cz * pr.forward.z;
+        let zh = hx * pr.abs_forward.x + hy * pr.abs_forward.y + hz * pr.abs_forward.z + eps;
+        let (xlo, xhi, ylo, yhi) = (xc - xh, xc + xh, yc - yh, yc + yh);
+        let (zlo, zhi) = (zc - zh, zc + zh);
+        let front = zlo > 0.0;
+        let (izlo, izhi) = (1.0 / zlo, 1.0 / zhi);
+        let exlo = (xlo * izlo).min(xlo * izhi);
+        let exhi = (xhi * izlo).max(xhi * izhi);
+        let eylo = (ylo * izlo).min(ylo * izhi);
+        let eyhi = (yhi * izlo).max(yhi * izhi);
+        let sxlo = exlo * pr.ax + pr.bx - x0;
+        let sxhi = exhi * pr.ax + pr.bx - x0;
+        let sylo = pr.by - eyhi * pr.ay - y0;
+        let syhi = pr.by - eylo * pr.ay - y0;
+        let padx = 0.0625 + 1e-5 * (sxlo.abs() + sxhi.abs() + x0);
+        let pady = 0.0625 + 1e-5 * (sylo.abs() + syhi.abs() + y0);
+        // Clamp in float first: the values may be huge or NaN (an empty
+        // slot), and NaN clamps to the low end here and is rejected below.
+        let c0 = (sxlo - padx).floor().clamp(-1.0, 8.0);
+        let c1 = (sxhi + padx).floor().clamp(-1.0, 8.0);
+        let r0 = (sylo - pady).floor().clamp(-1.0, 8.0);
+        let r1 = (syhi + pady).floor().clamp(-1.0, 8.0);
+        let seen = zhi >= pr.near_cull;
+        let (c0, c1, r0, r1) = if front {
+            (c0, c1, r0, r1)
+        } else {
+            (0.0, 7.0, 0.0, 7.0)
+        };
+        let none = !seen || c0 > 7.0 || c1 < 0.0 || r0 > 7.0 || r1 < 0.0 || c0 != c0;
+        out.c0[i] = if none { 8 } else { c0.max(0.0) as i32 };
+        out.c1[i] = c1.min(7.0) as i32;
+        out.r0[i] = r0.max(0.0) as i32;
+        out.r1[i] = r1.min(7.0) as i32;
+        out.depth[i] = zlo - 1e-4 * zlo.abs();
+    }
+    out
+}
+
+/// The Möller–Trumbore test of one triangle against `N` consecutive lanes
+/// from `l0` (those set in `bits`), keeping each lane's closest hit.
+/// `s = o - v0`, `q = s × e1` and `e2q = e2 · q` are shared by all lanes.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn mt_lanes<const N: usize>(
+    p: &mut Packet,
+    l0: usize,
+    bits: u64,
+    tri: &PreTri,
+    s: Vec3,
+    q: Vec3,
+    e2q: f32,
+    id: u32,
+    tmin: f32,
+) {
+    let (e1, e2) = (tri.e1, tri.e2);
+    let dx: &[f32; N] = p.dx[l0..l0 + N].try_into().unwrap();
+    let dy: &[f32; N] = p.dy[l0..l0 + N].try_into().unwrap();
+    let dz: &[f32; N] = p.dz[l0..l0 + N].try_into().unwrap();
+    let mut hit = [false; N];
+    let mut th = [0.0f32; N];
+    let mut u = [0.0f32; N];
+    let mut v = [0.0f32; N];
+    for l in 0..N {
+        let (x, y, z) = (dx[l], dy[l], dz[l]);
+        // p = d × e2, det = e1 · p: glam's operation order.
+        let px = y * e2.z - e2.y * z;
+        let py = z * e2.x - e2.z * x;
+        let pz = x * e2.y - e2.x * y;
+        let det = e1.x * px + e1.y * py + e1.z * pz;
+        let inv = 1.0 / det;
+        let b1 = (s.x * px + s.y * py + s.z * pz) * inv;
+        let b2 = (x * q.x + y * q.y + z * q.z) * inv;
+        let t = e2q * inv;
+        let ok_b1 = (0.0 <= b1) & (b1 <= 1.0);
+        let ok_b2 = !((b2 < 0.0) | (b1 + b2 > 1.0));
+        let on = (bits >> l) & 1 != 0;
+        hit[l] = on & (det != 0.0) & ok_b1 & ok_b2 & (t >= tmin);
+        th[l] = t;
+        u[l] = b1;
+        v[l] = b2;
+    }
+    let tb: &mut [f32; N] = (&mut p.t[l0..l0 + N]).try_into().unwrap();
+    let mut better = [false; N];
+    for l in 0..N {
+        better[l] = hit[l] & ((th[l] < tb[l]) | ((th[l] == tb[l]) & (id < p.tri[l0 + l])));
+        tb[l] = if better[l] { th[l] } else { tb[l] };
+    }
+    for l in 0..N {
+        let i = l0 + l;
+        p.tri[i] = if better[l] { id } else { p.tri[i] };
+        p.b1[i] = if better[l] { u[l] } else { p.b1[i] };
+        p.b2[i] = if better[l] { v[l] } else { p.b2[i] };
+    }
+}
+
+#[inline(always)]
+fn trace_impl<const N: usize>(
+    bvh: &Bvh,
+    pr: &Projection,
+    tmin: f32,
+    p: &mut Packet,
+    scratch: &mut Scratch,
+) {
+    let nodes = &bvh.wide[..];
+    let stack = &mut scratch.stack;
+    stack.clear();
+    stack.push(Entry {
+        node: 0,
+        count: 0,
+        mask: p.active,
+        depth: f32::NEG_INFINITY,
+    });
+    let (x0, y0) = (p.x0 as f32, p.y0 as f32);
+    let o = pr.origin;
+    let mut far = max_t(&p.t, p.active);
+    while let Some(e) = stack.pop() {
+        if e.depth > far {
+            continue;
+        }
+        let m = e.mask & ge_mask(&p.t, e.depth);
+        if m == 0 {
+            continue;
+        }
+        if e.count > 0 {
+            for k in e.node as usize..(e.node + e.count) as usize {
+                let tri = &bvh.tris[k];
+                let id = bvh.ids[k];
+                let s = o - tri.v0;
+                let q = s.cross(tri.e1);
+                let e2q = tri.e2.dot(q);
+                let mut l0 = 0;
+                while l0 < LANES {
+                    let bits = (m >> l0) & (u64::MAX >> (64 - N));
+                    if bits != 0 {
+                        mt_lanes::<N>(p, l0, bits, tri, s, q, e2q, id, tmin);
+                    }
+                    l0 += N;
+                }
+            }
+            far = max_t(&p.t, p.active);
+            continue;
+        }
+        let node = &nodes[e.node as usize];
+        let cull = project_children(node, pr, x0, y0);
+        let mut list = [(0.0f32, 0usize, 0u64); WIDTH];
+        let mut n = 0;
+        for i in 0..WIDTH {
+            if node.child[i] == EMPTY || cull.c0[i] > 7 || cull.depth[i] > far {
+                continue;
+            }
+            let mm = m & rect_mask(cull.c0[i], cull.c1[i], cull.r0[i], cull.r1[i]);
+            if mm == 0 {
+                continue;
+            }
+            // Insert, keeping the list sorted by depth, far first.
+            let d = cull.depth[i];
+            let mut j = n;
+            while j > 0 && list[j - 1].0 < d {
+                list[j] = list[j - 1];
+                j -= 1;
+            }
+            list[j] = (d, i, mm);
+            n += 1;
+        }
+        for &(d, i, mm) in &list[..n] {
+            stack.push(Entry {
+                node: node.child[i],
+                count: node.count[i],
+                mask: mm,
+                depth: d,
+            });
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rect_masks_cover_exactly_the_rectangle() {
+        for c0 in 0..8 {
+            for c1 in c0..8 {
+                for r0 in 0..8 {
+                    for r1 in r0..8 {
+                        let m = rect_mask(c0, c1, r0, r1);
+                        for lane in 0..64 {
+                            let (r, c) = (lane / 8, lane % 8);
+                            let inside = (c0..=c1).contains(&c) && (r0..=r1).contains(&r);
+                            assert_eq!((m >> lane) & 1 == 1, inside, "{c0} {c1} {r0} {r1} {lane}");
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn lane_masks_by_depth() {
+        let mut t = [1.0f32; LANES];
+        t[3] = 5.0;
+        t[63] = 7.0;
+        assert_eq!(ge_mask(&t, 2.0), (1 << 3) | (1 << 63));
+        assert_eq!(ge_mask(&t, 1.0), u64::MAX);
+        assert_eq!(max_t(&t, u64::MAX), 7.0);
+        assert_eq!(max_t(&t, 1 << 3), 5.0);
+        assert_eq!(max_t(&t, 0), f32::NEG_INFINITY);
+    }
+}
