@@ -90,25 +90,35 @@ fn main() -> Res<()> {
                 s => return Err(format!("unknown path {s}").into()),
             };
             let mut best = f64::INFINITY;
+            let mut best_cpu = f64::INFINITY;
             let mut last = None;
             for _ in 0..reps.max(1) {
+                let cpu0 = cpu_ns();
                 let out = raytrace::render_bvh(
                     &bvh, &scene, &geometry, &settings, region, &NoProgress, traversal,
                 )?;
+                best_cpu = best_cpu.min((cpu_ns() - cpu0) as f64 * 1e-6);
                 best = best.min(out.stats.render.as_secs_f64() * 1e3);
                 last = Some(out);
             }
             let out = last.expect("at least one rep");
+            let mut trace_best = f64::INFINITY;
+            for _ in 0..reps.max(1) {
+                let t = Instant::now();
+                let hits = raytrace::primary_hits(&bvh, &scene.camera, size, size, region, traversal);
+                trace_best = trace_best.min(t.elapsed().as_secs_f64() * 1e3);
+                std::hint::black_box(hits);
+            }
             let mrays = out.stats.primary_rays as f64 / (best * 1e3);
             let bytes = out.stats.accel_bytes as f64 / tris as f64;
             let hits = out.image.triangle.iter().filter(|&&t| t != u32::MAX).count();
             eprintln!(
-                "{:<16} build {build_ms:8.1} ms  render {best:8.1} ms  {mrays:6.2} Mrays/s  {bytes:5.1} B/tri  ({:.0}% of pixels hit)",
+                "{:<16} build {build_ms:8.1} ms  render {best:8.1} ms (cpu {best_cpu:8.1} ms)  {mrays:6.2} Mrays/s  {bytes:5.1} B/tri  ({:.0}% of pixels hit); trace only {trace_best:.1} ms",
                 traversal.name(),
                 100.0 * hits as f64 / (size as f64 * size as f64)
             );
             json.push(format!(
-                "{{\"path\":\"{}\",\"triangles\":{tris},\"width\":{size},\"height\":{size},\"threads\":{threads},\"build_ms\":{build_ms:.2},\"render_ms\":{best:.2},\"mrays_per_s\":{mrays:.3},\"bytes_per_triangle\":{bytes:.1}}}",
+                "{{\"path\":\"{}\",\"triangles\":{tris},\"width\":{size},\"height\":{size},\"threads\":{threads},\"build_ms\":{build_ms:.2},\"render_ms\":{best:.2},\"render_cpu_ms\":{best_cpu:.2},\"mrays_per_s\":{mrays:.3},\"trace_only_ms\":{trace_best:.2},\"bytes_per_triangle\":{bytes:.1}}}",
                 traversal.name()
             ));
             images.push((traversal.name(), out.image));
@@ -125,4 +135,17 @@ fn main() -> Res<()> {
         println!("[{}]", json.join(","));
         Ok(())
     })
+}
+
+/// On-CPU nanoseconds of all this process's threads so far (Linux
+/// schedstat; 0 elsewhere). Unlike wall time, it does not count waiting
+/// for a core on a shared machine.
+fn cpu_ns() -> u64 {
+    let Ok(dir) = std::fs::read_dir("/proc/self/task") else {
+        return 0;
+    };
+    dir.filter_map(|e| e.ok())
+        .filter_map(|e| std::fs::read_to_string(e.path().join("schedstat")).ok())
+        .filter_map(|s| s.split_whitespace().next()?.parse::<u64>().ok())
+        .sum()
 }

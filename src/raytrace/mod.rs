@@ -427,3 +427,70 @@ impl Band<'_> {
         }
     }
 }
+
+/// The closest hit of the 1-spp camera ray through every pixel of
+/// `region` (row-major), without shading: for tests (every traversal must
+/// give the same answer) and for timing the tracing alone.
+pub fn primary_hits(
+    bvh: &Bvh,
+    camera: &crate::camera::Camera,
+    width: u32,
+    height: u32,
+    region: Region,
+    traversal: Traversal,
+) -> Vec<Option<RayHitInfo>> {
+    let rays = camera.rays(width, height);
+    let proj = Projection::new(camera, width, height);
+    let rw = region.width() as usize;
+    let side = SIDE as u32;
+    let bands = region.height().div_ceil(side);
+    let per_band: Vec<Vec<Option<RayHitInfo>>> = (0..bands)
+        .into_par_iter()
+        .map(|b| {
+            let y0 = region.y0 + b * side;
+            let y1 = (y0 + side).min(region.y1);
+            let mut out = vec![None; (y1 - y0) as usize * rw];
+            match traversal {
+                Traversal::Plain => {
+                    for y in y0..y1 {
+                        for x in region.x0..region.x1 {
+                            let d = rays.direction(x as f32 + 0.5, y as f32 + 0.5);
+                            out[(y - y0) as usize * rw + (x - region.x0) as usize] =
+                                bvh.closest(rays.origin, d, rays.near, rays.far);
+                        }
+                    }
+                }
+                Traversal::Packets(simd) => {
+                    let mut packet = Packet::default();
+                    let mut scratch = Scratch::default();
+                    for tx in (region.x0..region.x1).step_by(SIDE) {
+                        let w = (region.x1 - tx).min(side);
+                        packet.reset(tx, y0);
+                        for j in 0..y1 - y0 {
+                            for i in 0..w {
+                                let d =
+                                    rays.direction((tx + i) as f32 + 0.5, (y0 + j) as f32 + 0.5);
+                                packet.set_ray((j * side + i) as usize, d, rays.far);
+                            }
+                        }
+                        packet::trace(bvh, &proj, rays.near, &mut packet, &mut scratch, simd);
+                        for j in 0..y1 - y0 {
+                            for i in 0..w {
+                                let lane = (j * side + i) as usize;
+                                out[j as usize * rw + (tx + i - region.x0) as usize] =
+                                    (packet.tri[lane] != NO_HIT).then(|| RayHitInfo {
+                                        tri: packet.tri[lane],
+                                        t: packet.t[lane],
+                                        b1: packet.b1[lane],
+                                        b2: packet.b2[lane],
+                                    });
+                            }
+                        }
+                    }
+                }
+            }
+            out
+        })
+        .collect();
+    per_band.concat()
+}

@@ -169,7 +169,7 @@ impl Default for Packet {
             dx: [0.0; LANES],
             dy: [0.0; LANES],
             dz: [0.0; LANES],
-            t: [0.0; LANES],
+            t: [f32::NEG_INFINITY; LANES],
             b1: [0.0; LANES],
             b2: [0.0; LANES],
             tri: [NO_HIT; LANES],
@@ -186,6 +186,9 @@ impl Packet {
         self.x0 = x0;
         self.y0 = y0;
         self.active = 0;
+        // Lanes without a ray never pass a depth test.
+        self.t = [f32::NEG_INFINITY; LANES];
+        self.tri = [NO_HIT; LANES];
     }
 
     /// Sets lane `lane`'s ray direction and its `tmax`.
@@ -246,45 +249,82 @@ pub fn trace(
         _ => {}
     }
     let _ = simd;
-    trace_impl::<8>(bvh, proj, tmin, packet, scratch);
+    trace_impl::<Portable>(bvh, proj, tmin, packet, scratch);
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,avx512vl,avx512bw,avx512dq,avx2,fma,bmi1,bmi2,lzcnt,popcnt")]
 unsafe fn trace_avx512(bvh: &Bvh, proj: &Projection, tmin: f32, p: &mut Packet, s: &mut Scratch) {
-    trace_impl::<16>(bvh, proj, tmin, p, s);
+    trace_impl::<x86::Avx512>(bvh, proj, tmin, p, s);
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma,bmi1,bmi2,lzcnt,popcnt")]
 unsafe fn trace_avx2(bvh: &Bvh, proj: &Projection, tmin: f32, p: &mut Packet, s: &mut Scratch) {
-    trace_impl::<8>(bvh, proj, tmin, p, s);
+    trace_impl::<x86::Avx2>(bvh, proj, tmin, p, s);
 }
 
-/// Lanes whose `t` is at least `x`.
-#[inline(always)]
-fn ge_mask(t: &[f32; LANES], x: f32) -> u64 {
-    let mut m = 0u64;
-    for (c, chunk) in t.chunks_exact(8).enumerate() {
-        let mut b = 0u64;
-        for (i, &v) in chunk.iter().enumerate() {
-            b |= ((v >= x) as u64) << i;
+/// One instruction-set version of the lane-parallel pieces.
+trait Lanes {
+    /// Lanes per triangle test.
+    const N: usize;
+    /// [`mt_lanes`] for `N` lanes from `l0` (a multiple of `N`).
+    #[allow(clippy::too_many_arguments)]
+    fn mt(
+        p: &mut Packet,
+        l0: usize,
+        bits: u64,
+        tri: &PreTri,
+        s: Vec3,
+        q: Vec3,
+        e2q: f32,
+        id: u32,
+        tmin: f32,
+    );
+    /// Lanes whose `t` is at least `x`.
+    fn ge_mask(t: &[f32; LANES], x: f32) -> u64;
+    /// The largest `t` of all lanes.
+    fn max_t(t: &[f32; LANES]) -> f32;
+}
+
+/// The portable version: plain Rust over 8 lanes.
+struct Portable;
+
+impl Lanes for Portable {
+    const N: usize = 8;
+    #[inline(always)]
+    fn mt(
+        p: &mut Packet,
+        l0: usize,
+        bits: u64,
+        tri: &PreTri,
+        s: Vec3,
+        q: Vec3,
+        e2q: f32,
+        id: u32,
+        tmin: f32,
+    ) {
+        mt_lanes::<8>(p, l0, bits, tri, s, q, e2q, id, tmin);
+    }
+    #[inline(always)]
+    fn ge_mask(t: &[f32; LANES], x: f32) -> u64 {
+        let mut m = 0u64;
+        for (i, &v) in t.iter().enumerate() {
+            m |= ((v >= x) as u64) << i;
         }
-        m |= b << (8 * c);
+        m
     }
-    m
-}
-
-/// The largest `t` of the lanes in `mask` (−∞ for none).
-#[inline(always)]
-fn max_t(t: &[f32; LANES], mask: u64) -> f32 {
-    let mut best = [f32::NEG_INFINITY; 8];
-    for (i, &v) in t.iter().enumerate() {
-        let on = (mask >> i) & 1 != 0;
-        let b = &mut best[i % 8];
-        *b = if on && v > *b { v } else { *b };
+    #[inline(always)]
+    fn max_t(t: &[f32; LANES]) -> f32 {
+        let mut best = [f32::NEG_INFINITY; 8];
+        for c in t.chunks_exact(8) {
+            for i in 0..8 {
+                best[i] = if c[i] > best[i] { c[i] } else { best[i] };
+            }
+        }
+        best.iter()
+            .fold(f32::NEG_INFINITY, |a, &b| if b > a { b } else { a })
     }
-    best.iter().fold(f32::NEG_INFINITY, |a, &b| a.max(b))
 }
 
 /// Pixels of an 8×8 packet in columns `c0..=c1` and rows `r0..=r1`
@@ -429,7 +469,7 @@ fn mt_lanes<const N: usize>(
 }
 
 #[inline(always)]
-fn trace_impl<const N: usize>(
+fn trace_impl<K: Lanes>(
     bvh: &Bvh,
     pr: &Projection,
     tmin: f32,
@@ -447,12 +487,12 @@ fn trace_impl<const N: usize>(
     });
     let (x0, y0) = (p.x0 as f32, p.y0 as f32);
     let o = pr.origin;
-    let mut far = max_t(&p.t, p.active);
+    let mut far = K::max_t(&p.t);
     while let Some(e) = stack.pop() {
         if e.depth > far {
             continue;
         }
-        let m = e.mask & ge_mask(&p.t, e.depth);
+        let m = e.mask & K::ge_mask(&p.t, e.depth);
         if m == 0 {
             continue;
         }
@@ -465,14 +505,14 @@ fn trace_impl<const N: usize>(
                 let e2q = tri.e2.dot(q);
                 let mut l0 = 0;
                 while l0 < LANES {
-                    let bits = (m >> l0) & (u64::MAX >> (64 - N));
+                    let bits = (m >> l0) & (u64::MAX >> (64 - K::N));
                     if bits != 0 {
-                        mt_lanes::<N>(p, l0, bits, tri, s, q, e2q, id, tmin);
+                        K::mt(p, l0, bits, tri, s, q, e2q, id, tmin);
                     }
-                    l0 += N;
+                    l0 += K::N;
                 }
             }
-            far = max_t(&p.t, p.active);
+            far = K::max_t(&p.t);
             continue;
         }
         let node = &nodes[e.node as usize];
@@ -508,6 +548,299 @@ fn trace_impl<const N: usize>(
     }
 }
 
+#[cfg(target_arch = "x86_64")]
+mod x86 {
+    //! The AVX2 and AVX-512 versions, in `std::arch` intrinsics. Every
+    //! comparison mirrors [`PreTri::intersect`]'s, NaN cases included.
+
+    use std::arch::x86_64::*;
+
+    use glam::Vec3;
+
+    use super::{LANES, Lanes, Packet, PreTri};
+
+    pub struct Avx2;
+    pub struct Avx512;
+
+    impl Lanes for Avx2 {
+        const N: usize = 8;
+        #[inline(always)]
+        fn mt(
+            p: &mut Packet,
+            l0: usize,
+            bits: u64,
+            tri: &PreTri,
+            s: Vec3,
+            q: Vec3,
+            e2q: f32,
+            id: u32,
+            tmin: f32,
+        ) {
+            // SAFETY: only reached from `trace_avx2`, on a CPU with AVX2;
+            // `l0 + 8 <= 64` and the arrays are 64-byte aligned.
+            unsafe { avx2_mt(p, l0, bits, tri, s, q, e2q, id, tmin) }
+        }
+        #[inline(always)]
+        fn ge_mask(t: &[f32; LANES], x: f32) -> u64 {
+            // SAFETY: as above.
+            unsafe { avx2_ge_mask(t, x) }
+        }
+        #[inline(always)]
+        fn max_t(t: &[f32; LANES]) -> f32 {
+            // SAFETY: as above.
+            unsafe { avx2_max_t(t) }
+        }
+    }
+
+    impl Lanes for Avx512 {
+        const N: usize = 16;
+        #[inline(always)]
+        fn mt(
+            p: &mut Packet,
+            l0: usize,
+            bits: u64,
+            tri: &PreTri,
+            s: Vec3,
+            q: Vec3,
+            e2q: f32,
+            id: u32,
+            tmin: f32,
+        ) {
+            // SAFETY: only reached from `trace_avx512`, on a CPU with
+            // AVX-512; `l0 + 16 <= 64` and the arrays are 64-byte aligned.
+            unsafe { avx512_mt(p, l0, bits, tri, s, q, e2q, id, tmin) }
+        }
+        #[inline(always)]
+        fn ge_mask(t: &[f32; LANES], x: f32) -> u64 {
+            // SAFETY: as above.
+            unsafe { avx512_ge_mask(t, x) }
+        }
+        #[inline(always)]
+        fn max_t(t: &[f32; LANES]) -> f32 {
+            // SAFETY: as above.
+            unsafe { avx512_max_t(t) }
+        }
+    }
+
+    #[inline]
+    #[target_feature(enable = "avx2,fma")]
+    #[allow(clippy::too_many_arguments)]
+    pub unsafe fn avx2_mt(
+        p: &mut Packet,
+        l0: usize,
+        bits: u64,
+        tri: &PreTri,
+        s: Vec3,
+        q: Vec3,
+        e2q: f32,
+        id: u32,
+        tmin: f32,
+    ) {
+        unsafe {
+            let dx = _mm256_load_ps(p.dx.as_ptr().add(l0));
+            let dy = _mm256_load_ps(p.dy.as_ptr().add(l0));
+            let dz = _mm256_load_ps(p.dz.as_ptr().add(l0));
+            let (e1, e2) = (tri.e1, tri.e2);
+            let m = _mm256_mul_ps;
+            let px = _mm256_sub_ps(m(dy, _mm256_set1_ps(e2.z)), m(_mm256_set1_ps(e2.y), dz));
+            let py = _mm256_sub_ps(m(dz, _mm256_set1_ps(e2.x)), m(_mm256_set1_ps(e2.z), dx));
+            let pz = _mm256_sub_ps(m(dx, _mm256_set1_ps(e2.y)), m(_mm256_set1_ps(e2.x), dy));
+            let det = _mm256_add_ps(
+                _mm256_add_ps(m(_mm256_set1_ps(e1.x), px), m(_mm256_set1_ps(e1.y), py)),
+                m(_mm256_set1_ps(e1.z), pz),
+            );
+            let inv = _mm256_div_ps(_mm256_set1_ps(1.0), det);
+            let b1 = m(
+                _mm256_add_ps(
+                    _mm256_add_ps(m(_mm256_set1_ps(s.x), px), m(_mm256_set1_ps(s.y), py)),
+                    m(_mm256_set1_ps(s.z), pz),
+                ),
+                inv,
+            );
+            let b2 = m(
+                _mm256_add_ps(
+                    _mm256_add_ps(m(dx, _mm256_set1_ps(q.x)), m(dy, _mm256_set1_ps(q.y))),
+                    m(dz, _mm256_set1_ps(q.z)),
+                ),
+                inv,
+            );
+            let t = m(_mm256_set1_ps(e2q), inv);
+            let zero = _mm256_setzero_ps();
+            let one = _mm256_set1_ps(1.0);
+            let lane_bits = _mm256_setr_epi32(1, 2, 4, 8, 16, 32, 64, 128);
+            let on = _mm256_cmpeq_epi32(
+                _mm256_and_si256(_mm256_set1_epi32(((bits & 0xFF) as i32) & 0xFF), lane_bits),
+                lane_bits,
+            );
+            let mut ok = _mm256_and_ps(
+                _mm256_castsi256_ps(on),
+                _mm256_cmp_ps::<_CMP_NEQ_UQ>(det, zero),
+            );
+            ok = _mm256_and_ps(ok, _mm256_cmp_ps::<_CMP_GE_OQ>(b1, zero));
+            ok = _mm256_and_ps(ok, _mm256_cmp_ps::<_CMP_LE_OQ>(b1, one));
+            ok = _mm256_and_ps(ok, _mm256_cmp_ps::<_CMP_NLT_UQ>(b2, zero));
+            ok = _mm256_and_ps(ok, _mm256_cmp_ps::<_CMP_NGT_UQ>(_mm256_add_ps(b1, b2), one));
+            ok = _mm256_and_ps(ok, _mm256_cmp_ps::<_CMP_GE_OQ>(t, _mm256_set1_ps(tmin)));
+            if _mm256_movemask_ps(ok) == 0 {
+                return;
+            }
+            let tb = _mm256_load_ps(p.t.as_ptr().add(l0));
+            let ib = _mm256_load_si256(p.tri.as_ptr().add(l0) as *const __m256i);
+            // id < ib, unsigned: flip the sign bits and compare signed.
+            let flip = _mm256_set1_epi32(i32::MIN);
+            let id_lt = _mm256_cmpgt_epi32(
+                _mm256_xor_si256(ib, flip),
+                _mm256_xor_si256(_mm256_set1_epi32(id as i32), flip),
+            );
+            let tie = _mm256_and_ps(
+                _mm256_cmp_ps::<_CMP_EQ_OQ>(t, tb),
+                _mm256_castsi256_ps(id_lt),
+            );
+            let better = _mm256_and_ps(ok, _mm256_or_ps(_mm256_cmp_ps::<_CMP_LT_OQ>(t, tb), tie));
+            _mm256_store_ps(p.t.as_mut_ptr().add(l0), _mm256_blendv_ps(tb, t, better));
+            let ids = _mm256_castps_si256(_mm256_blendv_ps(
+                _mm256_castsi256_ps(ib),
+                _mm256_castsi256_ps(_mm256_set1_epi32(id as i32)),
+                better,
+            ));
+            _mm256_store_si256(p.tri.as_mut_ptr().add(l0) as *mut __m256i, ids);
+            let pb1 = p.b1.as_mut_ptr().add(l0);
+            _mm256_store_ps(pb1, _mm256_blendv_ps(_mm256_load_ps(pb1), b1, better));
+            let pb2 = p.b2.as_mut_ptr().add(l0);
+            _mm256_store_ps(pb2, _mm256_blendv_ps(_mm256_load_ps(pb2), b2, better));
+        }
+    }
+
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    pub unsafe fn avx2_ge_mask(t: &[f32; LANES], x: f32) -> u64 {
+        unsafe {
+            let xv = _mm256_set1_ps(x);
+            let mut m = 0u64;
+            for c in 0..8 {
+                let v = _mm256_loadu_ps(t.as_ptr().add(8 * c));
+                m |= (_mm256_movemask_ps(_mm256_cmp_ps::<_CMP_GE_OQ>(v, xv)) as u64 & 0xFF)
+                    << (8 * c);
+            }
+            m
+        }
+    }
+
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    pub unsafe fn avx2_max_t(t: &[f32; LANES]) -> f32 {
+        unsafe {
+            let mut v = _mm256_loadu_ps(t.as_ptr());
+            for c in 1..8 {
+                v = _mm256_max_ps(v, _mm256_loadu_ps(t.as_ptr().add(8 * c)));
+            }
+            let h = _mm_max_ps(_mm256_castps256_ps128(v), _mm256_extractf128_ps::<1>(v));
+            let h = _mm_max_ps(h, _mm_movehl_ps(h, h));
+            let h = _mm_max_ss(h, _mm_shuffle_ps::<1>(h, h));
+            _mm_cvtss_f32(h)
+        }
+    }
+
+    #[inline]
+    #[target_feature(enable = "avx512f,avx512vl,avx512bw,avx512dq")]
+    #[allow(clippy::too_many_arguments)]
+    pub unsafe fn avx512_mt(
+        p: &mut Packet,
+        l0: usize,
+        bits: u64,
+        tri: &PreTri,
+        s: Vec3,
+        q: Vec3,
+        e2q: f32,
+        id: u32,
+        tmin: f32,
+    ) {
+        unsafe {
+            let dx = _mm512_load_ps(p.dx.as_ptr().add(l0));
+            let dy = _mm512_load_ps(p.dy.as_ptr().add(l0));
+            let dz = _mm512_load_ps(p.dz.as_ptr().add(l0));
+            let (e1, e2) = (tri.e1, tri.e2);
+            let m = _mm512_mul_ps;
+            let px = _mm512_sub_ps(m(dy, _mm512_set1_ps(e2.z)), m(_mm512_set1_ps(e2.y), dz));
+            let py = _mm512_sub_ps(m(dz, _mm512_set1_ps(e2.x)), m(_mm512_set1_ps(e2.z), dx));
+            let pz = _mm512_sub_ps(m(dx, _mm512_set1_ps(e2.y)), m(_mm512_set1_ps(e2.x), dy));
+            let det = _mm512_add_ps(
+                _mm512_add_ps(m(_mm512_set1_ps(e1.x), px), m(_mm512_set1_ps(e1.y), py)),
+                m(_mm512_set1_ps(e1.z), pz),
+            );
+            let inv = _mm512_div_ps(_mm512_set1_ps(1.0), det);
+            let b1 = m(
+                _mm512_add_ps(
+                    _mm512_add_ps(m(_mm512_set1_ps(s.x), px), m(_mm512_set1_ps(s.y), py)),
+                    m(_mm512_set1_ps(s.z), pz),
+                ),
+                inv,
+            );
+            let b2 = m(
+                _mm512_add_ps(
+                    _mm512_add_ps(m(dx, _mm512_set1_ps(q.x)), m(dy, _mm512_set1_ps(q.y))),
+                    m(dz, _mm512_set1_ps(q.z)),
+                ),
+                inv,
+            );
+            let t = m(_mm512_set1_ps(e2q), inv);
+            let zero = _mm512_setzero_ps();
+            let one = _mm512_set1_ps(1.0);
+            let mut ok: __mmask16 = (bits & 0xFFFF) as u16;
+            ok = _mm512_mask_cmp_ps_mask::<_CMP_NEQ_UQ>(ok, det, zero);
+            ok = _mm512_mask_cmp_ps_mask::<_CMP_GE_OQ>(ok, b1, zero);
+            ok = _mm512_mask_cmp_ps_mask::<_CMP_LE_OQ>(ok, b1, one);
+            ok = _mm512_mask_cmp_ps_mask::<_CMP_NLT_UQ>(ok, b2, zero);
+            ok = _mm512_mask_cmp_ps_mask::<_CMP_NGT_UQ>(ok, _mm512_add_ps(b1, b2), one);
+            ok = _mm512_mask_cmp_ps_mask::<_CMP_GE_OQ>(ok, t, _mm512_set1_ps(tmin));
+            if ok == 0 {
+                return;
+            }
+            let tb = _mm512_load_ps(p.t.as_ptr().add(l0));
+            let ib = _mm512_load_si512(p.tri.as_ptr().add(l0) as *const __m512i);
+            let idv = _mm512_set1_epi32(id as i32);
+            let lt = _mm512_mask_cmp_ps_mask::<_CMP_LT_OQ>(ok, t, tb);
+            let eq = _mm512_mask_cmp_ps_mask::<_CMP_EQ_OQ>(ok, t, tb);
+            let tie = _mm512_mask_cmplt_epu32_mask(eq, idv, ib);
+            let better = lt | tie;
+            _mm512_mask_store_ps(p.t.as_mut_ptr().add(l0), better, t);
+            _mm512_mask_store_epi32(p.tri.as_mut_ptr().add(l0) as *mut i32, better, idv);
+            _mm512_mask_store_ps(p.b1.as_mut_ptr().add(l0), better, b1);
+            _mm512_mask_store_ps(p.b2.as_mut_ptr().add(l0), better, b2);
+        }
+    }
+
+    #[inline]
+    #[target_feature(enable = "avx512f,avx512vl,avx512bw,avx512dq")]
+    pub unsafe fn avx512_ge_mask(t: &[f32; LANES], x: f32) -> u64 {
+        unsafe {
+            let xv = _mm512_set1_ps(x);
+            let mut m = 0u64;
+            for c in 0..4 {
+                let v = _mm512_loadu_ps(t.as_ptr().add(16 * c));
+                m |= (_mm512_cmp_ps_mask::<_CMP_GE_OQ>(v, xv) as u64) << (16 * c);
+            }
+            m
+        }
+    }
+
+    #[inline]
+    #[target_feature(enable = "avx512f,avx512vl,avx512bw,avx512dq")]
+    pub unsafe fn avx512_max_t(t: &[f32; LANES]) -> f32 {
+        unsafe {
+            let a = _mm512_max_ps(
+                _mm512_loadu_ps(t.as_ptr()),
+                _mm512_loadu_ps(t.as_ptr().add(16)),
+            );
+            let b = _mm512_max_ps(
+                _mm512_loadu_ps(t.as_ptr().add(32)),
+                _mm512_loadu_ps(t.as_ptr().add(48)),
+            );
+            _mm512_reduce_max_ps(_mm512_max_ps(a, b))
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -535,10 +868,25 @@ mod tests {
         let mut t = [1.0f32; LANES];
         t[3] = 5.0;
         t[63] = 7.0;
-        assert_eq!(ge_mask(&t, 2.0), (1 << 3) | (1 << 63));
-        assert_eq!(ge_mask(&t, 1.0), u64::MAX);
-        assert_eq!(max_t(&t, u64::MAX), 7.0);
-        assert_eq!(max_t(&t, 1 << 3), 5.0);
-        assert_eq!(max_t(&t, 0), f32::NEG_INFINITY);
+        assert_eq!(Portable::ge_mask(&t, 2.0), (1 << 3) | (1 << 63));
+        assert_eq!(Portable::ge_mask(&t, 1.0), u64::MAX);
+        assert_eq!(Portable::max_t(&t), 7.0);
+        #[cfg(target_arch = "x86_64")]
+        {
+            if Simd::Avx2.available() {
+                // SAFETY: checked.
+                unsafe {
+                    assert_eq!(x86::avx2_ge_mask(&t, 2.0), (1 << 3) | (1 << 63));
+                    assert_eq!(x86::avx2_max_t(&t), 7.0);
+                }
+            }
+            if Simd::Avx512.available() {
+                // SAFETY: checked.
+                unsafe {
+                    assert_eq!(x86::avx512_ge_mask(&t, 2.0), (1 << 3) | (1 << 63));
+                    assert_eq!(x86::avx512_max_t(&t), 7.0);
+                }
+            }
+        }
     }
 }
