@@ -14,7 +14,8 @@ use obvhs::triangle::Triangle;
 use super::wide::{self, WideNode};
 use crate::geometry::Geometry;
 
-/// A triangle ready for intersection: one corner and the two edges from it.
+/// A triangle ready for intersection: one corner, the two edges from it
+/// and its global id (in what would otherwise be padding), 48 bytes.
 #[derive(Debug, Clone, Copy)]
 #[repr(C, align(16))]
 pub struct PreTri {
@@ -24,6 +25,8 @@ pub struct PreTri {
     pub e1: Vec3,
     /// Corner 2 - corner 0.
     pub e2: Vec3,
+    /// Global triangle index ([`Geometry::triangles`]).
+    pub id: u32,
 }
 
 /// The closest hit along a ray.
@@ -40,12 +43,21 @@ pub struct RayHitInfo {
 }
 
 impl PreTri {
-    /// Builds the precomputed form of a triangle.
+    /// Builds the precomputed form of a triangle (with id 0).
     pub fn new([a, b, c]: [Vec3; 3]) -> Self {
         PreTri {
             v0: a,
             e1: b - a,
             e2: c - a,
+            id: 0,
+        }
+    }
+
+    /// The precomputed form of triangle `id` of `geometry`.
+    pub fn of(geometry: &Geometry, id: u32) -> Self {
+        PreTri {
+            id,
+            ..PreTri::new(geometry.corners(id as usize))
         }
     }
 
@@ -106,10 +118,8 @@ impl BuildQuality {
 pub struct Bvh {
     /// The obvhs tree; leaves index `tris` directly.
     pub tree: Bvh2,
-    /// Triangles in leaf order.
+    /// Triangles in leaf order, each with its global id.
     pub tris: Vec<PreTri>,
-    /// Global triangle index of each entry of `tris`.
-    pub ids: Vec<u32>,
     /// The same tree collapsed to 8-wide nodes (node 0 is the root), for
     /// the packet path; empty for an empty scene.
     pub wide: Vec<WideNode>,
@@ -141,17 +151,14 @@ impl Bvh {
         // Reorder the triangles into leaf order so that leaves index them
         // directly, and map back to global ids.
         let ids = std::mem::take(&mut tree.primitive_indices);
-        let pre = ids
-            .iter()
-            .map(|&id| PreTri::new(geometry.corners(id as usize)))
-            .collect();
+        let pre = ids.iter().map(|&id| PreTri::of(geometry, id)).collect();
+        drop(ids);
         // Leaves now index `tris` directly; the tree's own map is not needed.
         tree.primitive_indices = Vec::new();
         let wide = wide::collapse(&tree);
         Bvh {
             tree,
             tris: pre,
-            ids,
             wide,
             build_time: start.elapsed(),
         }
@@ -169,7 +176,7 @@ impl Bvh {
             for k in node.first_index..node.first_index + node.prim_count {
                 let tri = &self.tris[k as usize];
                 if let Some((t, b1, b2)) = tri.intersect(o, d, ray.tmin, ray.tmax) {
-                    let id = self.ids[k as usize];
+                    let id = tri.id;
                     let better = match best {
                         None => true,
                         Some(b) => t < b.t || (t == b.t && id < b.tri),
@@ -229,7 +236,6 @@ impl Bvh {
         self.tree.nodes.capacity() * std::mem::size_of::<obvhs::bvh2::node::Bvh2Node>()
             + self.tree.primitive_indices.capacity() * 4
             + self.tris.capacity() * std::mem::size_of::<PreTri>()
-            + self.ids.capacity() * 4
             + self.wide.capacity() * std::mem::size_of::<WideNode>()
     }
 
@@ -237,7 +243,6 @@ impl Bvh {
     /// triangle table (not the obvhs tree).
     pub fn packet_bytes(&self) -> usize {
         self.tris.capacity() * std::mem::size_of::<PreTri>()
-            + self.ids.capacity() * 4
             + self.wide.capacity() * std::mem::size_of::<WideNode>()
     }
 }

@@ -28,7 +28,7 @@ pub use packet::Simd;
 
 use crate::camera::RayGen;
 use crate::error::Result;
-use crate::film::{Aovs, Image, NO_TRIANGLE, Region};
+use crate::film::{Image, NO_TRIANGLE, Region};
 use crate::geometry::Geometry;
 use crate::progress::Progress;
 use crate::render::{RenderSettings, RenderStats, Rendered};
@@ -167,6 +167,7 @@ pub fn render_bvh(
     progress.begin("ray tracing", region.height() as u64);
     let band = Band {
         bvh,
+        geometry,
         shader: &shader,
         rays: &rays,
         proj: &proj,
@@ -174,29 +175,37 @@ pub fn render_bvh(
         region,
         traversal,
     };
-    let bands = region.height().div_ceil(TILE);
-    let outs: Vec<BandOut> = (0..bands)
-        .into_par_iter()
-        .map(|b| {
-            let out = band.run(b);
-            progress.advance(out.rows as u64);
-            out
+    // Each band writes its rows of the image in place.
+    let per_band = TILE as usize * region.width() as usize;
+    let mut views: Vec<BandView> = image
+        .rgb
+        .chunks_mut(per_band)
+        .zip(image.triangle.chunks_mut(per_band))
+        .map(|(rgb, tri)| BandView {
+            rgb,
+            tri,
+            aovs: None,
         })
         .collect();
-    let mut shadow_rays = 0;
-    let per_band = TILE as usize * region.width() as usize;
-    for (b, out) in outs.into_iter().enumerate() {
-        let at = b * per_band;
-        let n = out.rgb.len();
-        image.rgb[at..at + n].copy_from_slice(&out.rgb);
-        image.triangle[at..at + n].copy_from_slice(&out.tri);
-        if let (Some(dst), Some(src)) = (image.aovs.as_mut(), out.aovs) {
-            dst.depth[at..at + n].copy_from_slice(&src.depth);
-            dst.normal[at..at + n].copy_from_slice(&src.normal);
-            dst.albedo[at..at + n].copy_from_slice(&src.albedo);
+    if let Some(a) = image.aovs.as_mut() {
+        let aov = a
+            .depth
+            .chunks_mut(per_band)
+            .zip(a.normal.chunks_mut(per_band))
+            .zip(a.albedo.chunks_mut(per_band));
+        for (v, ((d, n), al)) in views.iter_mut().zip(aov) {
+            v.aovs = Some((d, n, al));
         }
-        shadow_rays += out.shadow_rays;
     }
+    let shadow_rays: u64 = views
+        .into_par_iter()
+        .enumerate()
+        .map(|(b, mut view)| {
+            let (rows, shadow_rays) = band.run(b as u32, &mut view);
+            progress.advance(rows as u64);
+            shadow_rays
+        })
+        .sum();
     progress.end();
     let render = start.elapsed();
     let primary = region.pixel_count() as u64 * settings.spp as u64;
@@ -220,18 +229,18 @@ pub fn render_bvh(
     })
 }
 
-/// One band's pixels.
-struct BandOut {
-    rows: u32,
-    rgb: Vec<Vec3>,
-    tri: Vec<u32>,
-    aovs: Option<Aovs>,
-    shadow_rays: u64,
+/// One band's rows of the image.
+struct BandView<'a> {
+    rgb: &'a mut [Vec3],
+    tri: &'a mut [u32],
+    #[allow(clippy::type_complexity)]
+    aovs: Option<(&'a mut [f32], &'a mut [Vec3], &'a mut [Vec3])>,
 }
 
 /// What every band needs.
 struct Band<'a> {
     bvh: &'a Bvh,
+    geometry: &'a Geometry,
     shader: &'a Shader<'a>,
     rays: &'a RayGen,
     proj: &'a Projection,
@@ -300,7 +309,7 @@ impl Band<'_> {
 
     /// Writes a finished pixel to index `i` of the band.
     #[inline]
-    fn finish(&self, acc: &Accum, i: usize, out: &mut BandOut) {
+    fn finish(&self, acc: &Accum, i: usize, out: &mut BandView) {
         let s = self.settings;
         let inv_spp = 1.0 / s.spp as f32;
         out.rgb[i] = if s.spp == 1 {
@@ -309,46 +318,52 @@ impl Band<'_> {
             acc.sum * inv_spp
         };
         out.tri[i] = acc.tri;
-        if let Some(a) = out.aovs.as_mut() {
-            a.depth[i] = acc.depth;
-            a.normal[i] = acc.nsum.normalize_or_zero();
-            a.albedo[i] = acc.asum * inv_spp;
+        if let Some((depth, normal, albedo)) = out.aovs.as_mut() {
+            depth[i] = acc.depth;
+            normal[i] = acc.nsum.normalize_or_zero();
+            albedo[i] = acc.asum * inv_spp;
         }
     }
 
-    /// Traces band `b` (rows `y0 + b·TILE ..`).
-    fn run(&self, b: u32) -> BandOut {
+    /// Traces band `b` (rows `y0 + b·TILE ..`) into `out`; returns the
+    /// rows done and the shadow rays cast.
+    fn run(&self, b: u32, out: &mut BandView) -> (u32, u64) {
         let r = self.region;
         let y0 = r.y0 + b * TILE;
         let y1 = (y0 + TILE).min(r.y1);
-        let rw = r.width() as usize;
-        let n = (y1 - y0) as usize * rw;
-        let s = self.settings;
-        let mut out = BandOut {
-            rows: y1 - y0,
-            rgb: vec![s.background; n],
-            tri: vec![NO_TRIANGLE; n],
-            aovs: s.aovs.then(|| Aovs {
-                depth: vec![f32::INFINITY; n],
-                normal: vec![Vec3::ZERO; n],
-                albedo: vec![Vec3::ZERO; n],
-            }),
-            shadow_rays: 0,
-        };
         let shadows = BvhShadows {
             bvh: self.bvh,
             rays: Cell::new(0),
         };
         match self.traversal {
-            Traversal::Plain => self.run_plain(y0, y1, &mut out, &shadows),
-            Traversal::Packets(simd) => self.run_packets(y0, y1, &mut out, &shadows, simd),
+            Traversal::Plain => self.run_plain(y0, y1, out, &shadows),
+            Traversal::Packets(simd) => self.run_packets(y0, y1, out, &shadows, simd),
         }
-        out.shadow_rays = shadows.rays.get();
-        out
+        (y1 - y0, shadows.rays.get())
+    }
+
+    /// Asks for the geometry that shading the hits of `packet` reads, in
+    /// two rounds (the triangles, then their vertices), so that the
+    /// shading that follows finds it in cache.
+    #[inline]
+    fn prefetch_shading(&self, packet: &Packet) {
+        let g = self.geometry;
+        let hits = || (0..LANES).map(|l| packet.tri[l]).filter(|&t| t != NO_HIT);
+        for t in hits() {
+            prefetch(&g.triangles[t as usize]);
+            prefetch(&g.face_normals[t as usize]);
+            prefetch(&g.materials[t as usize]);
+        }
+        for t in hits() {
+            for v in g.triangles[t as usize] {
+                prefetch(&g.positions[v as usize]);
+                prefetch(&g.normals[v as usize]);
+            }
+        }
     }
 
     /// One ray at a time, in TILE × TILE tiles.
-    fn run_plain(&self, y0: u32, y1: u32, out: &mut BandOut, shadows: &BvhShadows) {
+    fn run_plain(&self, y0: u32, y1: u32, out: &mut BandView, shadows: &BvhShadows) {
         let r = self.region;
         let rw = r.width() as usize;
         let s = self.settings;
@@ -373,7 +388,7 @@ impl Band<'_> {
     }
 
     /// 8×8 packets, one per sample index.
-    fn run_packets(&self, y0: u32, y1: u32, out: &mut BandOut, shadows: &BvhShadows, simd: Simd) {
+    fn run_packets(&self, y0: u32, y1: u32, out: &mut BandView, shadows: &BvhShadows, simd: Simd) {
         let r = self.region;
         let rw = r.width() as usize;
         let s = self.settings;
@@ -403,6 +418,7 @@ impl Band<'_> {
                         &mut scratch,
                         simd,
                     );
+                    self.prefetch_shading(&packet);
                     for j in 0..h {
                         for i in 0..w {
                             let lane = (j * side + i) as usize;
@@ -493,4 +509,17 @@ pub fn primary_hits(
         })
         .collect();
     per_band.concat()
+}
+
+/// Hints the CPU to bring `x`'s cache line in.
+#[inline(always)]
+fn prefetch<T>(x: &T) {
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: prefetching has no effect on memory, any address is allowed.
+    unsafe {
+        use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
+        _mm_prefetch::<_MM_HINT_T0>((x as *const T).cast());
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = x;
 }

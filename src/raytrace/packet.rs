@@ -499,7 +499,7 @@ fn trace_impl<K: Lanes>(
         if e.count > 0 {
             for k in e.node as usize..(e.node + e.count) as usize {
                 let tri = &bvh.tris[k];
-                let id = bvh.ids[k];
+                let id = tri.id;
                 let s = o - tri.v0;
                 let q = s.cross(tri.e1);
                 let e2q = tri.e2.dot(q);
