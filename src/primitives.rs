@@ -456,6 +456,5 @@ mod tests {
         let (lo, hi) = spread.fold((f32::MAX, 0f32), |(l, h), r| (l.min(r), h.max(r)));
         assert!(hi - lo > 0.05, "noise too weak: {lo}..{hi}");
         assert_eq!(frequency_for(1_000_000), 224);
-        assert!(20 * 224 * 224 >= 1_000_000 && 20 * 223 * 223 < 1_000_000);
     }
 }

@@ -155,6 +155,7 @@ impl Bvh {
         drop(ids);
         // Leaves now index `tris` directly; the tree's own map is not needed.
         tree.primitive_indices = Vec::new();
+        pad_boxes(&mut tree);
         let wide = wide::collapse(&tree);
         Bvh {
             tree,
@@ -216,16 +217,16 @@ impl Bvh {
     ) -> Option<RayHitInfo> {
         let mut best: Option<RayHitInfo> = None;
         for t in 0..geometry.triangle_count() {
-            if let Some((th, b1, b2)) = PreTri::new(geometry.corners(t)).intersect(o, d, tmin, tmax)
+            let found = PreTri::new(geometry.corners(t)).intersect(o, d, tmin, tmax);
+            if let Some((th, b1, b2)) = found
+                && best.is_none_or(|b| th < b.t)
             {
-                if best.is_none_or(|b| th < b.t) {
-                    best = Some(RayHitInfo {
-                        tri: t as u32,
-                        t: th,
-                        b1,
-                        b2,
-                    });
-                }
+                best = Some(RayHitInfo {
+                    tri: t as u32,
+                    t: th,
+                    b1,
+                    b2,
+                });
             }
         }
         best
@@ -244,6 +245,19 @@ impl Bvh {
     pub fn packet_bytes(&self) -> usize {
         self.tris.capacity() * std::mem::size_of::<PreTri>()
             + self.wide.capacity() * std::mem::size_of::<WideNode>()
+    }
+}
+
+/// Grows every node's box by a margin far above the rounding of a slab
+/// test, so that a ray that Möller–Trumbore finds on a triangle's edge
+/// lying in a face of the box is not culled by that rounding (obvhs'
+/// boxes are exactly tight). Only makes the culling more conservative.
+fn pad_boxes(tree: &mut Bvh2) {
+    for n in &mut tree.nodes {
+        let (lo, hi) = (n.aabb.min, n.aabb.max);
+        let pad = (hi - lo).max_element() * 1e-5 + lo.abs().max(hi.abs()).max_element() * 4e-6;
+        n.aabb.min = lo - Vec3A::splat(pad);
+        n.aabb.max = hi + Vec3A::splat(pad);
     }
 }
 

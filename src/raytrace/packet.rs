@@ -401,7 +401,7 @@ fn project_children(n: &WideNode, pr: &Projection, x0: f32, y0: f32) -> ChildCul
         } else {
             (0.0, 7.0, 0.0, 7.0)
         };
-        let none = !seen || c0 > 7.0 || c1 < 0.0 || r0 > 7.0 || r1 < 0.0 || c0 != c0;
+        let none = !seen || c0 > 7.0 || c1 < 0.0 || r0 > 7.0 || r1 < 0.0 || c0.is_nan();
         out.c0[i] = if none { 8 } else { c0.max(0.0) as i32 };
         out.c1[i] = c1.min(7.0) as i32;
         out.r0[i] = r0.max(0.0) as i32;
@@ -446,7 +446,7 @@ fn mt_lanes<const N: usize>(
         let b1 = (s.x * px + s.y * py + s.z * pz) * inv;
         let b2 = (x * q.x + y * q.y + z * q.z) * inv;
         let t = e2q * inv;
-        let ok_b1 = (0.0 <= b1) & (b1 <= 1.0);
+        let ok_b1 = (0.0..=1.0).contains(&b1);
         let ok_b2 = !((b2 < 0.0) | (b1 + b2 > 1.0));
         let on = (bits >> l) & 1 != 0;
         hit[l] = on & (det != 0.0) & ok_b1 & ok_b2 & (t >= tmin);

@@ -1,0 +1,315 @@
+//! The BVH paths against brute force, and the packet path against the
+//! plain one: same triangle, same `t` bits, whatever the kernel, the
+//! thread count or the region.
+
+use glint::camera::Camera;
+use glint::film::Region;
+use glint::geometry::Geometry;
+use glint::primitives::{noisy_icosphere, plane};
+use glint::progress::NoProgress;
+use glint::raytrace::{self, BuildQuality, Bvh, RayHitInfo, Simd, Traversal};
+use glint::sampling;
+use glint::scene::{Light, Material, Mesh, MeshData, Scene};
+use glint::{Mat4, RenderSettings, ShadingModel, Vec3};
+
+/// A noisy sphere, a plane crossing it and a duplicate of part of the
+/// plane (exact ties in `t`, to be resolved to the lower id).
+fn scene() -> Scene {
+    let mut s = Scene::default();
+    let m =
+        s.add_material(Material::lecture(Vec3::new(0.7, 0.5, 0.3)).with_specular(Vec3::ONE, 20.0));
+    let m2 = s.add_material(Material::lecture(Vec3::new(0.2, 0.6, 0.9)));
+    s.meshes
+        .push(Mesh::new("ball", noisy_icosphere(1.2, 14, 0.15, 3), m));
+    let tilt = Mat4::from_rotation_x(0.6) * Mat4::from_translation(Vec3::new(0.0, -0.2, 0.0));
+    s.meshes
+        .push(Mesh::new("floor", plane(4.0, 9), m2).with_transform(tilt));
+    // The same plane again, later in the id order: every hit on it ties.
+    s.meshes
+        .push(Mesh::new("floor again", plane(4.0, 9), m).with_transform(tilt));
+    s.lights
+        .push(Light::point(Vec3::new(2.0, 3.0, 4.0), Vec3::splat(0.8)));
+    s.lights.push(Light::area(
+        Vec3::new(-2.0, 3.0, 1.0),
+        Vec3::new(0.5, 0.0, 0.0),
+        Vec3::new(0.0, 0.0, 0.5),
+        4,
+        Vec3::splat(0.3),
+    ));
+    s.ambient = Vec3::splat(0.2);
+    s
+}
+
+fn same(a: Option<RayHitInfo>, b: Option<RayHitInfo>) -> bool {
+    match (a, b) {
+        (None, None) => true,
+        (Some(a), Some(b)) => {
+            a.tri == b.tri && a.t.to_bits() == b.t.to_bits() && a.b1.to_bits() == b.b1.to_bits()
+        }
+        _ => false,
+    }
+}
+
+fn kernels() -> Vec<Simd> {
+    [Simd::Portable, Simd::Avx2, Simd::Avx512]
+        .into_iter()
+        .filter(|s| s.available())
+        .collect()
+}
+
+#[test]
+fn closest_matches_brute_force_on_random_rays() {
+    let s = scene();
+    let g = Geometry::from_scene(&s);
+    let bvh = Bvh::build(&g, BuildQuality::Medium);
+    let mut hits = 0;
+    for i in 0..3000u64 {
+        let u = |d| sampling::unit_f32(sampling::hash(9, i, 0, d)) * 2.0 - 1.0;
+        let o = Vec3::new(u(0), u(1), u(2)) * 3.0;
+        let d = Vec3::new(u(3), u(4), u(5));
+        let d = if i % 3 == 0 { -o + d * 0.3 } else { d };
+        let a = bvh.closest(o, d, 1e-3, 100.0);
+        let b = Bvh::brute_force(&g, o, d, 1e-3, 100.0);
+        assert!(same(a, b), "ray {i}: {a:?} vs {b:?}");
+        hits += a.is_some() as u32;
+        assert_eq!(
+            bvh.any_hit(o, d, 1e-3, 100.0),
+            b.is_some(),
+            "any_hit of ray {i}"
+        );
+    }
+    assert!(hits > 1000, "only {hits} rays hit");
+}
+
+/// Every camera ray of a few cameras, including one inside the sphere
+/// (boxes around and behind the eye) and one grazing the plane.
+#[test]
+fn packets_match_plain_and_brute_force_on_camera_rays() {
+    let s = scene();
+    let g = Geometry::from_scene(&s);
+    let bvh = Bvh::build(&g, BuildQuality::Medium);
+    let cameras = [
+        Camera::default(),
+        Camera {
+            position: Vec3::new(0.1, 0.05, 0.2),
+            target: Vec3::new(1.0, 0.3, -1.0),
+            fov_y: 100.0,
+            near: 0.01,
+            ..Camera::default()
+        },
+        Camera {
+            position: Vec3::new(3.0, 0.2, 2.0),
+            target: Vec3::new(0.0, -0.4, 0.0),
+            fov_y: 30.0,
+            near: 2.5,
+            far: 6.0,
+            ..Camera::default()
+        },
+    ];
+    let (w, h) = (75u32, 53u32);
+    for (ci, cam) in cameras.iter().enumerate() {
+        let region = Region::full(w, h);
+        let plain = raytrace::primary_hits(&bvh, cam, w, h, region, Traversal::Plain);
+        let rays = cam.rays(w, h);
+        let mut hits = 0;
+        for (i, &p) in plain.iter().enumerate() {
+            let (x, y) = ((i as u32 % w) as f32 + 0.5, (i as u32 / w) as f32 + 0.5);
+            let b = Bvh::brute_force(&g, rays.origin, rays.direction(x, y), rays.near, rays.far);
+            assert!(
+                same(p, b),
+                "camera {ci} pixel {i}: {p:?} vs brute force {b:?}"
+            );
+            hits += p.is_some() as u32;
+        }
+        assert!(hits > 200, "camera {ci}: only {hits} hits");
+        for simd in kernels() {
+            let fast = raytrace::primary_hits(&bvh, cam, w, h, region, Traversal::Packets(simd));
+            for (i, (&p, &f)) in plain.iter().zip(&fast).enumerate() {
+                assert!(same(p, f), "camera {ci} {simd:?} pixel {i}: {p:?} vs {f:?}");
+            }
+        }
+    }
+}
+
+#[test]
+fn ties_go_to_the_lower_triangle_id() {
+    // Two copies of one triangle: every ray through it must see copy 0,
+    // and a third copy in front must win whatever its id.
+    let tri = |z: f32| MeshData {
+        positions: vec![
+            Vec3::new(-1.0, -1.0, z),
+            Vec3::new(1.0, -1.0, z),
+            Vec3::new(0.0, 1.0, z),
+        ],
+        normals: None,
+        triangles: vec![[0, 1, 2]],
+    };
+    let mut s = Scene::default();
+    let m = s.add_material(Material::default());
+    for z in [0.0, 0.0, 0.0, 0.5] {
+        s.meshes.push(Mesh::new("t", tri(z), m));
+    }
+    let g = Geometry::from_scene(&s);
+    let bvh = Bvh::build(&g, BuildQuality::Medium);
+    let cam = Camera::default();
+    let region = Region::full(16, 16);
+    for t in [Traversal::Plain]
+        .into_iter()
+        .chain(kernels().into_iter().map(Traversal::Packets))
+    {
+        let hits = raytrace::primary_hits(&bvh, &cam, 16, 16, region, t);
+        assert!(hits.iter().flatten().count() > 20);
+        for h in hits.iter().flatten() {
+            assert_eq!(h.tri, 3, "{t:?}: {h:?}");
+        }
+    }
+    // Without the front copy: the lowest of the three coincident ones.
+    s.meshes.pop();
+    let g = Geometry::from_scene(&s);
+    let bvh = Bvh::build(&g, BuildQuality::Medium);
+    for t in [Traversal::Plain]
+        .into_iter()
+        .chain(kernels().into_iter().map(Traversal::Packets))
+    {
+        for h in raytrace::primary_hits(&bvh, &cam, 16, 16, region, t)
+            .iter()
+            .flatten()
+        {
+            assert_eq!(h.tri, 0, "{t:?}: {h:?}");
+        }
+    }
+}
+
+fn settings(spp: u32, shadows: bool, aovs: bool) -> RenderSettings {
+    RenderSettings {
+        width: 61,
+        height: 45,
+        spp,
+        shadows,
+        aovs,
+        seed: 5,
+        shading: ShadingModel::Phong,
+        background: Vec3::new(0.1, 0.0, 0.2),
+        ..RenderSettings::default()
+    }
+}
+
+fn render(
+    s: &Scene,
+    bvh: &Bvh,
+    g: &Geometry,
+    st: &RenderSettings,
+    r: Region,
+    t: Traversal,
+    threads: usize,
+) -> glint::Rendered {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap()
+        .install(|| raytrace::render_bvh(bvh, s, g, st, r, &NoProgress, t).unwrap())
+}
+
+#[test]
+fn images_agree_across_paths_threads_regions_and_spp() {
+    let s = scene();
+    let g = Geometry::from_scene(&s);
+    let bvh = Bvh::build(&g, BuildQuality::Medium);
+    for (spp, shadows, aovs) in [(1, false, false), (4, true, true), (3, false, true)] {
+        let st = settings(spp, shadows, aovs);
+        let full = Region::full(st.width, st.height);
+        let plain = render(&s, &bvh, &g, &st, full, Traversal::Plain, 1);
+        assert!(
+            plain
+                .image
+                .triangle
+                .iter()
+                .filter(|&&t| t != u32::MAX)
+                .count()
+                > 500
+        );
+        if shadows {
+            assert!(plain.stats.shadow_rays > 0);
+        }
+        for simd in kernels() {
+            for threads in [1, 2] {
+                let fast = render(&s, &bvh, &g, &st, full, Traversal::Packets(simd), threads);
+                assert_eq!(
+                    fast.image, plain.image,
+                    "spp {spp} {simd:?} {threads} threads"
+                );
+                assert_eq!(fast.stats.shadow_rays, plain.stats.shadow_rays);
+            }
+        }
+        // A region not aligned to packets or bands.
+        let r = Region {
+            x0: 13,
+            x1: 50,
+            y0: 7,
+            y1: 40,
+        };
+        for t in [Traversal::Plain, Traversal::default()] {
+            let part = render(&s, &bvh, &g, &st, r, t, 2);
+            for y in r.y0..r.y1 {
+                for x in r.x0..r.x1 {
+                    let (i, j) = (part.image.index(x, y), plain.image.index(x, y));
+                    assert_eq!(part.image.rgb[i], plain.image.rgb[j], "{t:?} ({x}, {y})");
+                    assert_eq!(part.image.triangle[i], plain.image.triangle[j]);
+                    if let (Some(a), Some(b)) = (&part.image.aovs, &plain.image.aovs) {
+                        assert_eq!(a.depth[i].to_bits(), b.depth[j].to_bits());
+                        assert_eq!(a.normal[i], b.normal[j]);
+                    }
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn the_default_render_uses_packets_and_agrees_with_brute_force_ids() {
+    let s = scene();
+    let st = settings(1, false, false);
+    let out = glint::render(&s, &st).unwrap();
+    let g = Geometry::from_scene(&s);
+    let rays = s.camera.rays(st.width, st.height);
+    for y in 0..st.height {
+        for x in 0..st.width {
+            let d = rays.direction(x as f32 + 0.5, y as f32 + 0.5);
+            let b = Bvh::brute_force(&g, rays.origin, d, rays.near, rays.far);
+            assert_eq!(
+                out.image.triangle[out.image.index(x, y)],
+                b.map_or(u32::MAX, |h| h.tri)
+            );
+        }
+    }
+}
+
+#[test]
+fn empty_and_tiny_scenes() {
+    let mut s = Scene::default();
+    let g = Geometry::from_scene(&s);
+    let bvh = Bvh::build(&g, BuildQuality::Medium);
+    for t in [Traversal::Plain, Traversal::default()] {
+        let h = raytrace::primary_hits(&bvh, &s.camera, 9, 9, Region::full(9, 9), t);
+        assert!(h.iter().all(Option::is_none));
+    }
+    let m = s.add_material(Material::default());
+    s.meshes.push(
+        Mesh::new("t", plane(1.0, 1).clone(), m).with_transform(Mat4::from_rotation_x(1.5707964)),
+    );
+    let g = Geometry::from_scene(&s);
+    let bvh = Bvh::build(&g, BuildQuality::Medium);
+    let plain = raytrace::primary_hits(&bvh, &s.camera, 9, 9, Region::full(9, 9), Traversal::Plain);
+    assert!(plain.iter().flatten().count() > 0);
+    for simd in kernels() {
+        let fast = raytrace::primary_hits(
+            &bvh,
+            &s.camera,
+            9,
+            9,
+            Region::full(9, 9),
+            Traversal::Packets(simd),
+        );
+        assert!(plain.iter().zip(&fast).all(|(&a, &b)| same(a, b)));
+    }
+}
