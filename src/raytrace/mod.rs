@@ -35,7 +35,7 @@ use crate::render::{RenderSettings, RenderStats, Rendered};
 use crate::sampling;
 use crate::scene::Scene;
 use crate::shading::{AreaSampling, Hit, Lighting, NoShadows, Occluder, SampleKey, Shader};
-use packet::{LANES, NO_HIT, Packet, Projection, SIDE, Scratch};
+use packet::{LANES, NO_HIT, Packet, Projection, SIDE, Scratch, prefetch};
 
 /// Side of the square tiles pixels are traced in.
 pub const TILE: u32 = 16;
@@ -509,17 +509,4 @@ pub fn primary_hits(
         })
         .collect();
     per_band.concat()
-}
-
-/// Hints the CPU to bring `x`'s cache line in.
-#[inline(always)]
-fn prefetch<T>(x: &T) {
-    #[cfg(target_arch = "x86_64")]
-    // SAFETY: prefetching has no effect on memory, any address is allowed.
-    unsafe {
-        use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
-        _mm_prefetch::<_MM_HINT_T0>((x as *const T).cast());
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    let _ = x;
 }

@@ -401,11 +401,22 @@ fn project_children(n: &WideNode, pr: &Projection, x0: f32, y0: f32) -> ChildCul
         } else {
             (0.0, 7.0, 0.0, 7.0)
         };
-        let none = !seen || c0 > 7.0 || c1 < 0.0 || r0 > 7.0 || r1 < 0.0 || c0.is_nan();
-        out.c0[i] = if none { 8 } else { c0.max(0.0) as i32 };
-        out.c1[i] = c1.min(7.0) as i32;
-        out.r0[i] = r0.max(0.0) as i32;
-        out.r1[i] = r1.min(7.0) as i32;
+        let nan = c0.is_nan() | c1.is_nan() | r0.is_nan() | r1.is_nan();
+        let none = !seen | (c0 > 7.0) | (c1 < 0.0) | (r0 > 7.0) | (r1 < 0.0) | nan;
+        // Plain truncating conversions of values known to lie in [0, 8]
+        // (`as` would add saturation and NaN fix-ups to each).
+        let (c0, c1, r0, r1) = if none {
+            (8.0, 0.0, 0.0, 0.0)
+        } else {
+            (c0.max(0.0), c1.min(7.0), r0.max(0.0), r1.min(7.0))
+        };
+        // SAFETY: each value is finite and in [0, 8].
+        unsafe {
+            out.c0[i] = c0.to_int_unchecked::<i32>();
+            out.c1[i] = c1.to_int_unchecked::<i32>();
+            out.r0[i] = r0.to_int_unchecked::<i32>();
+            out.r1[i] = r1.to_int_unchecked::<i32>();
+        }
         out.depth[i] = zlo - 1e-4 * zlo.abs();
     }
     out
@@ -497,19 +508,20 @@ fn trace_impl<K: Lanes>(
             continue;
         }
         if e.count > 0 {
-            for k in e.node as usize..(e.node + e.count) as usize {
-                let tri = &bvh.tris[k];
-                let id = tri.id;
+            // The blocks of N lanes with a ray that reaches this leaf.
+            let lane_bits = u64::MAX >> (64 - K::N);
+            let mut blocks = [0usize; 8];
+            let mut nb = 0;
+            for b in 0..LANES / K::N {
+                blocks[nb] = b * K::N;
+                nb += usize::from((m >> (b * K::N)) & lane_bits != 0);
+            }
+            for tri in &bvh.tris[e.node as usize..(e.node + e.count) as usize] {
                 let s = o - tri.v0;
                 let q = s.cross(tri.e1);
                 let e2q = tri.e2.dot(q);
-                let mut l0 = 0;
-                while l0 < LANES {
-                    let bits = (m >> l0) & (u64::MAX >> (64 - K::N));
-                    if bits != 0 {
-                        K::mt(p, l0, bits, tri, s, q, e2q, id, tmin);
-                    }
-                    l0 += K::N;
+                for &l0 in &blocks[..nb] {
+                    K::mt(p, l0, (m >> l0) & lane_bits, tri, s, q, e2q, tri.id, tmin);
                 }
             }
             far = K::max_t(&p.t);
@@ -538,14 +550,48 @@ fn trace_impl<K: Lanes>(
             n += 1;
         }
         for &(d, i, mm) in &list[..n] {
+            let (child, count) = (node.child[i], node.count[i]);
+            // Start fetching what the entry will read when it is popped.
+            if count > 0 {
+                prefetch(&bvh.tris[child as usize]);
+                prefetch(&bvh.tris[(child + count - 1) as usize]);
+            } else {
+                let at = &nodes[child as usize] as *const WideNode as *const u8;
+                prefetch_bytes(at);
+                // SAFETY: a node is 256 bytes; these stay inside it.
+                unsafe {
+                    prefetch_bytes(at.add(64));
+                    prefetch_bytes(at.add(128));
+                    prefetch_bytes(at.add(192));
+                }
+            }
             stack.push(Entry {
-                node: node.child[i],
-                count: node.count[i],
+                node: child,
+                count,
                 mask: mm,
                 depth: d,
             });
         }
     }
+}
+
+/// Hints the CPU to bring `x`'s cache line in.
+#[inline(always)]
+pub(crate) fn prefetch<T>(x: &T) {
+    prefetch_bytes((x as *const T).cast());
+}
+
+/// Hints the CPU to bring the cache line at `p` in (any address).
+#[inline(always)]
+fn prefetch_bytes(p: *const u8) {
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: prefetching has no effect on memory, any address is allowed.
+    unsafe {
+        use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
+        _mm_prefetch::<_MM_HINT_T0>(p.cast());
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = p;
 }
 
 #[cfg(target_arch = "x86_64")]
