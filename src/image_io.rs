@@ -82,6 +82,13 @@ impl AovSet {
     }
 }
 
+/// The EXR header attribute that holds glint's settings, one `key=value`
+/// per line.
+pub const METADATA_ATTRIBUTE: &str = "glint";
+
+/// Render settings as `key=value` pairs, in order.
+pub type Settings = Vec<(String, String)>;
+
 /// How to write an image.
 #[derive(Debug, Clone, Default)]
 pub struct WriteOptions {
@@ -89,8 +96,8 @@ pub struct WriteOptions {
     pub srgb: bool,
     /// EXR: which AOV channels to add.
     pub aovs: AovSet,
-    /// EXR: text attributes for the header (render settings).
-    pub metadata: Vec<(String, String)>,
+    /// EXR: `key=value` settings for the header's `glint` attribute.
+    pub metadata: Settings,
 }
 
 /// Writes `image` to `path` in the format its extension names.
@@ -216,22 +223,35 @@ fn write_exr(
             x::FlatSamples::U32(image.triangle.clone()),
         ));
     }
-    let mut attrs = x::LayerAttributes::default();
-    attrs.layer_position = x::Vec2(r.x0 as i32, r.y0 as i32);
-    attrs.software_name = Some(Text::from("glint"));
+    let mut attrs = x::LayerAttributes {
+        layer_position: x::Vec2(r.x0 as i32, r.y0 as i32),
+        software_name: Some(Text::from("glint")),
+        ..x::LayerAttributes::default()
+    };
+    // One attribute holds every setting: exr writes its attribute map in
+    // hash order, so several attributes would change order between runs.
     let mut other = HashMap::new();
-    for (k, v) in &options.metadata {
-        let key =
-            Text::new_or_none(k).ok_or_else(|| format!("metadata key {k:?} is not plain text"))?;
-        let val = Text::new_or_none(v)
-            .ok_or_else(|| format!("metadata value {v:?} is not plain text"))?;
-        other.insert(key, AttributeValue::Text(val));
+    if !options.metadata.is_empty() {
+        let text: Vec<String> = options
+            .metadata
+            .iter()
+            .map(|(k, v)| format!("{k}={}", v.replace('\n', " ")))
+            .collect();
+        let text = text.join("\n");
+        let val = Text::new_or_none(&text)
+            .ok_or_else(|| format!("metadata {text:?} is not plain text"))?;
+        other.insert(Text::from(METADATA_ATTRIBUTE), AttributeValue::Text(val));
     }
     attrs.other = other;
     let layer = x::Layer::new(
         (r.width() as usize, r.height() as usize),
         attrs,
-        x::Encoding::SMALL_LOSSLESS,
+        // Increasing line order: chunks are written in order, so the bytes
+        // do not depend on which compression thread finishes first.
+        x::Encoding {
+            line_order: x::LineOrder::Increasing,
+            ..x::Encoding::SMALL_LOSSLESS
+        },
         x::AnyChannels::sort(list),
     );
     let display = x::IntegerBounds::new((0, 0), (image.width as usize, image.height as usize));
@@ -250,8 +270,10 @@ fn write_exr(
 pub struct ReadImage {
     /// The pixels (PNG values are byte / 255).
     pub image: Image,
-    /// EXR text attributes (empty for PNG).
-    pub metadata: Vec<(String, String)>,
+    /// The settings of the EXR header's `glint` attribute (empty for PNG).
+    pub metadata: Settings,
+    /// Which AOV channels the file holds.
+    pub channels: AovSet,
 }
 
 /// Reads a PNG or EXR written by glint (or any RGB PNG / EXR).
@@ -274,6 +296,7 @@ fn read_png(path: &Path) -> Result<ReadImage> {
     Ok(ReadImage {
         image: out,
         metadata: Vec::new(),
+        channels: AovSet::default(),
     })
 }
 
@@ -324,22 +347,26 @@ fn read_exr(path: &Path) -> Result<ReadImage> {
     for (i, p) in out.rgb.iter_mut().enumerate() {
         *p = Vec3::new(r[i], g[i], b[i]);
     }
-    if let Some(c) = layer
+    let mut channels = AovSet::default();
+    let ids = layer
         .channel_data
         .list
         .iter()
-        .find(|c| c.name.to_string() == "TriangleID")
-    {
-        if let x::FlatSamples::U32(ids) = &c.sample_data {
-            out.triangle = ids.clone();
-        }
+        .find(|c| c.name.to_string() == "TriangleID");
+    if let Some(x::FlatSamples::U32(ids)) = ids.map(|c| &c.sample_data) {
+        out.triangle = ids.clone();
+        channels.triangle = true;
     }
     let z = find("Z");
     let n = (find("N.X"), find("N.Y"), find("N.Z"));
     let al = (find("Albedo.R"), find("Albedo.G"), find("Albedo.B"));
+    channels.depth = z.is_some();
+    channels.normal = n.0.is_some() && n.1.is_some() && n.2.is_some();
+    channels.albedo = al.0.is_some() && al.1.is_some() && al.2.is_some();
     if z.is_some() || n.0.is_some() || al.0.is_some() {
         let count = region.pixel_count();
-        let v3 = |t: (Option<Vec<f32>>, Option<Vec<f32>>, Option<Vec<f32>>)| match t {
+        type Xyz = (Option<Vec<f32>>, Option<Vec<f32>>, Option<Vec<f32>>);
+        let v3 = |t: Xyz| match t {
             (Some(a), Some(b), Some(c)) => {
                 (0..count).map(|i| Vec3::new(a[i], b[i], c[i])).collect()
             }
@@ -351,19 +378,18 @@ fn read_exr(path: &Path) -> Result<ReadImage> {
             albedo: v3(al),
         });
     }
-    let mut metadata: Vec<(String, String)> = layer
-        .attributes
-        .other
-        .iter()
-        .chain(img.attributes.other.iter())
-        .filter_map(|(k, v)| match v {
-            AttributeValue::Text(t) => Some((k.to_string(), t.to_string())),
-            _ => None,
-        })
-        .collect();
-    metadata.sort();
+    let metadata = match layer.attributes.other.get(&Text::from(METADATA_ATTRIBUTE)) {
+        Some(AttributeValue::Text(t)) => t
+            .to_string()
+            .lines()
+            .filter_map(|l| l.split_once('='))
+            .map(|(k, v)| (k.to_string(), v.to_string()))
+            .collect(),
+        _ => Vec::new(),
+    };
     Ok(ReadImage {
         image: out,
         metadata,
+        channels,
     })
 }
