@@ -8,9 +8,19 @@
 //! hash of (seed, pixel, sample), so the image is the same whatever the
 //! thread count and a region is computed exactly as in the whole image.
 //!
-//! Work is split into bands of [`TILE`] rows, which rayon shares out;
-//! inside a band, pixels are traced in [`TILE`]×[`TILE`] tiles so that
-//! neighbouring rays follow each other through the tree.
+//! Work is split into bands of [`TILE`] rows, which rayon shares out and
+//! which write their rows of the image in place.
+//!
+//! Two traversals find the same hits (bit for bit; `tests/bvh.rs`):
+//! - [`Traversal::Plain`]: one ray at a time through the obvhs BVH2
+//!   ([`Bvh::closest`]), in [`TILE`]×[`TILE`] tiles;
+//! - [`Traversal::Packets`] (the default): each sample index of an 8×8
+//!   block of pixels is one packet of camera rays traced together through
+//!   the 8-wide tree collapsed from the BVH2 ([`packet`], [`wide`]), with
+//!   AVX-512, AVX2 or portable kernels picked at run time.
+//!
+//! Both sum a pixel's samples through the same code in the same order, so
+//! their images are byte-identical. Shadow rays take [`Bvh::any_hit`].
 
 pub mod bench;
 pub mod bvh;

@@ -117,5 +117,6 @@ pub fn collapse(tree: &Bvh2) -> Vec<WideNode> {
             }
         }
     }
+    out.shrink_to_fit();
     out
 }
