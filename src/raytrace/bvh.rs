@@ -11,9 +11,11 @@ use obvhs::bvh2::builder::build_bvh2_from_tris;
 use obvhs::ray::{Ray, RayHit};
 use obvhs::triangle::Triangle;
 
+use super::wide::{self, WideNode};
 use crate::geometry::Geometry;
 
-/// A triangle ready for intersection: one corner and the two edges from it.
+/// A triangle ready for intersection: one corner, the two edges from it
+/// and its global id (in what would otherwise be padding), 48 bytes.
 #[derive(Debug, Clone, Copy)]
 #[repr(C, align(16))]
 pub struct PreTri {
@@ -23,6 +25,8 @@ pub struct PreTri {
     pub e1: Vec3,
     /// Corner 2 - corner 0.
     pub e2: Vec3,
+    /// Global triangle index ([`Geometry::triangles`]).
+    pub id: u32,
 }
 
 /// The closest hit along a ray.
@@ -39,12 +43,21 @@ pub struct RayHitInfo {
 }
 
 impl PreTri {
-    /// Builds the precomputed form of a triangle.
+    /// Builds the precomputed form of a triangle (with id 0).
     pub fn new([a, b, c]: [Vec3; 3]) -> Self {
         PreTri {
             v0: a,
             e1: b - a,
             e2: c - a,
+            id: 0,
+        }
+    }
+
+    /// The precomputed form of triangle `id` of `geometry`.
+    pub fn of(geometry: &Geometry, id: u32) -> Self {
+        PreTri {
+            id,
+            ..PreTri::new(geometry.corners(id as usize))
         }
     }
 
@@ -52,6 +65,8 @@ impl PreTri {
     /// triangle (edges and corners included) with `tmin <= t <= tmax`.
     #[inline(always)]
     pub fn intersect(&self, o: Vec3, d: Vec3, tmin: f32, tmax: f32) -> Option<(f32, f32, f32)> {
+        // The packet kernel (`packet::mt_lanes`) repeats these operations
+        // in this order, so that both give the same bits.
         let p = d.cross(self.e2);
         let det = self.e1.dot(p);
         if det == 0.0 {
@@ -103,11 +118,12 @@ impl BuildQuality {
 pub struct Bvh {
     /// The obvhs tree; leaves index `tris` directly.
     pub tree: Bvh2,
-    /// Triangles in leaf order.
+    /// Triangles in leaf order, each with its global id.
     pub tris: Vec<PreTri>,
-    /// Global triangle index of each entry of `tris`.
-    pub ids: Vec<u32>,
-    /// Time spent building (tree and triangle table).
+    /// The same tree collapsed to 8-wide nodes (node 0 is the root), for
+    /// the packet path; empty for an empty scene.
+    pub wide: Vec<WideNode>,
+    /// Time spent building (tree, triangle table and wide tree).
     pub build_time: Duration,
 }
 
@@ -135,16 +151,16 @@ impl Bvh {
         // Reorder the triangles into leaf order so that leaves index them
         // directly, and map back to global ids.
         let ids = std::mem::take(&mut tree.primitive_indices);
-        let pre = ids
-            .iter()
-            .map(|&id| PreTri::new(geometry.corners(id as usize)))
-            .collect();
+        let pre = ids.iter().map(|&id| PreTri::of(geometry, id)).collect();
+        drop(ids);
         // Leaves now index `tris` directly; the tree's own map is not needed.
         tree.primitive_indices = Vec::new();
+        pad_boxes(&mut tree);
+        let wide = wide::collapse(&tree);
         Bvh {
             tree,
             tris: pre,
-            ids,
+            wide,
             build_time: start.elapsed(),
         }
     }
@@ -161,7 +177,7 @@ impl Bvh {
             for k in node.first_index..node.first_index + node.prim_count {
                 let tri = &self.tris[k as usize];
                 if let Some((t, b1, b2)) = tri.intersect(o, d, ray.tmin, ray.tmax) {
-                    let id = self.ids[k as usize];
+                    let id = tri.id;
                     let better = match best {
                         None => true,
                         Some(b) => t < b.t || (t == b.t && id < b.tri),
@@ -201,16 +217,16 @@ impl Bvh {
     ) -> Option<RayHitInfo> {
         let mut best: Option<RayHitInfo> = None;
         for t in 0..geometry.triangle_count() {
-            if let Some((th, b1, b2)) = PreTri::new(geometry.corners(t)).intersect(o, d, tmin, tmax)
+            let found = PreTri::new(geometry.corners(t)).intersect(o, d, tmin, tmax);
+            if let Some((th, b1, b2)) = found
+                && best.is_none_or(|b| th < b.t)
             {
-                if best.is_none_or(|b| th < b.t) {
-                    best = Some(RayHitInfo {
-                        tri: t as u32,
-                        t: th,
-                        b1,
-                        b2,
-                    });
-                }
+                best = Some(RayHitInfo {
+                    tri: t as u32,
+                    t: th,
+                    b1,
+                    b2,
+                });
             }
         }
         best
@@ -221,7 +237,27 @@ impl Bvh {
         self.tree.nodes.capacity() * std::mem::size_of::<obvhs::bvh2::node::Bvh2Node>()
             + self.tree.primitive_indices.capacity() * 4
             + self.tris.capacity() * std::mem::size_of::<PreTri>()
-            + self.ids.capacity() * 4
+            + self.wide.capacity() * std::mem::size_of::<WideNode>()
+    }
+
+    /// Heap bytes of what the packet path reads: the wide tree and the
+    /// triangle table (not the obvhs tree).
+    pub fn packet_bytes(&self) -> usize {
+        self.tris.capacity() * std::mem::size_of::<PreTri>()
+            + self.wide.capacity() * std::mem::size_of::<WideNode>()
+    }
+}
+
+/// Grows every node's box by a margin far above the rounding of a slab
+/// test, so that a ray that Möller–Trumbore finds on a triangle's edge
+/// lying in a face of the box is not culled by that rounding (obvhs'
+/// boxes are exactly tight). Only makes the culling more conservative.
+fn pad_boxes(tree: &mut Bvh2) {
+    for n in &mut tree.nodes {
+        let (lo, hi) = (n.aabb.min, n.aabb.max);
+        let pad = (hi - lo).max_element() * 1e-5 + lo.abs().max(hi.abs()).max_element() * 4e-6;
+        n.aabb.min = lo - Vec3A::splat(pad);
+        n.aabb.max = hi + Vec3A::splat(pad);
     }
 }
 
