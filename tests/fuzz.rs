@@ -1,6 +1,7 @@
 //! A mutation fuzzer on stable Rust for the scene loaders: arbitrary and
-//! mutated bytes, seeded with the project's own scenes, fed to the loader
-//! (and, when a scene loads, to a tiny render). Nothing may panic.
+//! mutated bytes, seeded with the project's own scenes and GLB models,
+//! fed to the TOML and glTF loaders (and, when a scene loads, to a tiny
+//! render). Nothing may panic; every crash found stays as a regression test.
 //!
 //! The suite runs a short bounded pass. The long run:
 //! `GLINT_FUZZ_SECONDS=600 cargo test --release --test fuzz -- --ignored --nocapture`
@@ -281,11 +282,166 @@ fn toml_loader_survives_mutated_scenes() {
     assert!(loaded > 50, "mutations keep some scenes valid ({loaded})");
 }
 
+/// A binary mutation: flip bits, cut, duplicate, or overwrite a 32-bit
+/// little-endian word (GLB lengths, offsets, counts) with a boundary value.
+fn mutate_binary(rng: &mut Rng, input: &[u8], other: &[u8]) -> Vec<u8> {
+    const WORDS: &[u32] = &[
+        0,
+        1,
+        3,
+        4,
+        12,
+        0x7fff_ffff,
+        0x8000_0000,
+        0xffff_ffff,
+        0x4e4f_534a,
+        0x004e_4942,
+        1 << 20,
+    ];
+    let mut v = input.to_vec();
+    for _ in 0..1 + rng.below(3) {
+        let len = v.len();
+        match rng.below(5) {
+            0 if len >= 4 => {
+                let i = rng.below(len - 3) & !3;
+                let w = WORDS[rng.below(WORDS.len())];
+                v[i..i + 4].copy_from_slice(&w.to_le_bytes());
+            }
+            1 if len > 0 => {
+                let i = rng.below(len);
+                v[i] ^= 1 << rng.below(8);
+            }
+            2 if len > 0 => {
+                v.truncate(rng.below(len));
+            }
+            3 if len > 0 => {
+                let i = rng.below(len);
+                let n = rng.below(64).min(len - i);
+                v.drain(i..i + n);
+            }
+            _ => v = mutate(rng, &v, other),
+        }
+    }
+    v
+}
+
+fn gltf_seeds() -> Vec<Vec<u8>> {
+    use glint::scene::Material;
+    use glint::scene::glb::{GlbMesh, glb_bytes};
+    let cube = glint::primitives::cube(1.0);
+    let ball = glint::primitives::icosphere(1.0, 1);
+    let mut knot = glint::primitives::torus(1.0, 0.3, 6, 4);
+    knot.normals = None;
+    let m = Material::default().with_specular(glint::Vec3::splat(0.5), 20.0);
+    let moved = glint::Mat4::from_translation(glint::Vec3::new(1.0, 2.0, 3.0));
+    vec![
+        glb_bytes(&[GlbMesh::new(&cube)]),
+        glb_bytes(&[GlbMesh::new(&ball).with_material(&m), GlbMesh::new(&knot).with_transform(moved)]),
+        br#"{"asset":{"version":"2.0"},"scene":0,"scenes":[{"nodes":[0]}],"nodes":[{"mesh":0,"translation":[0,0,-1]}],
+"meshes":[{"primitives":[{"attributes":{"POSITION":0},"mode":5}]}],
+"accessors":[{"bufferView":0,"componentType":5126,"count":4,"type":"VEC3","min":[0,0,0],"max":[1,1,0]}],
+"bufferViews":[{"buffer":0,"byteLength":48}],
+"buffers":[{"byteLength":48,"uri":"data:application/octet-stream;base64,AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAgD8AAAAAAACAPwAAgD8AAAAA"}]}"#
+            .to_vec(),
+    ]
+}
+
+fn exercise_gltf(input: &[u8]) -> bool {
+    use glint::scene::gltf::{GltfOptions, load_bytes};
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("fuzz-gltf");
+    let name = if input.first() == Some(&b'{') {
+        "fuzz.gltf"
+    } else {
+        "fuzz.glb"
+    };
+    let Ok(model) = load_bytes(input, &dir.join(name), &GltfOptions::default()) else {
+        return false;
+    };
+    let mut scene = glint::scene::Scene::default();
+    scene.materials = model.materials.clone();
+    for m in model.meshes {
+        if m.data.triangles.len() > 100_000 {
+            return true;
+        }
+        scene.meshes.push(glint::scene::Mesh {
+            name: m.name,
+            data: m.data,
+            transform: m.transform,
+            material: m.material,
+        });
+    }
+    scene.lights = model.lights;
+    let settings = RenderSettings {
+        width: 8,
+        height: 6,
+        ..RenderSettings::default()
+    };
+    let _ = glint::render(&scene, &settings);
+    true
+}
+
+fn run_gltf(budget: Duration, max_inputs: usize, seed: u64) -> (usize, usize) {
+    let seeds = gltf_seeds();
+    let mut rng = Rng(seed);
+    let (mut inputs, mut loaded) = (0, 0);
+    let start = Instant::now();
+    while inputs < max_inputs && start.elapsed() < budget {
+        let base = &seeds[rng.below(seeds.len())];
+        let other = &seeds[rng.below(seeds.len())];
+        let input = mutate_binary(&mut rng, base, other);
+        match catch_unwind(AssertUnwindSafe(|| exercise_gltf(&input))) {
+            Ok(ok) => loaded += ok as usize,
+            Err(_) => panic!(
+                "the glTF loader panicked on input {inputs} (seed {seed}): {:?}",
+                String::from_utf8_lossy(&input)
+            ),
+        }
+        inputs += 1;
+    }
+    (inputs, loaded)
+}
+
+#[test]
+fn gltf_loader_survives_mutated_models() {
+    for s in &gltf_seeds() {
+        let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("fuzz-gltf");
+        let name = if s[0] == b'{' {
+            "seed.gltf"
+        } else {
+            "seed.glb"
+        };
+        let r = glint::scene::gltf::load_bytes(s, &dir.join(name), &Default::default());
+        assert!(r.is_ok(), "every seed loads: {:?}", r.err());
+    }
+    let (inputs, loaded) = run_gltf(Duration::from_secs(20), 100_000, 7);
+    eprintln!("fuzz glTF: {inputs} inputs, {loaded} loaded");
+    assert!(
+        inputs >= 10_000 && loaded > 100,
+        "{inputs} inputs, {loaded} loaded"
+    );
+}
+
+/// Found by the fuzzer: gltf-json's validation indexed `accessors` with an
+/// out-of-range POSITION index and panicked.
+#[test]
+fn regression_position_accessor_out_of_range() {
+    let json = br#"{"asset":{"version":"2.0"},"scenes":[{"nodes":[0]}],"nodes":[{"mesh":0}],
+"meshes":[{"primitives":[{"attributes":{"POSITION":0}}]}]}"#;
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("fuzz-gltf");
+    let e = glint::scene::gltf::load_bytes(json, &dir.join("r.gltf"), &Default::default())
+        .expect_err("refused");
+    let msg = e.to_string();
+    assert!(
+        msg.contains("meshes[0].primitives[0].attributes.POSITION") && msg.contains("accessors[0]"),
+        "{msg}"
+    );
+}
+
 /// The long run, for minutes: `GLINT_FUZZ_SECONDS=600 cargo test --release
 /// --test fuzz -- --ignored --nocapture`.
 #[test]
 #[ignore]
-fn toml_loader_long_fuzz() {
+fn loaders_long_fuzz() {
     let secs = std::env::var("GLINT_FUZZ_SECONDS")
         .ok()
         .and_then(|s| s.parse().ok())
@@ -294,6 +450,14 @@ fn toml_loader_long_fuzz() {
         .ok()
         .and_then(|s| s.parse().ok())
         .unwrap_or(42);
-    let (inputs, loaded) = run(Duration::from_secs(secs), usize::MAX, seed);
-    eprintln!("fuzz: {inputs} inputs in {secs} s, {loaded} loaded and rendered, no panic");
+    let (inputs, loaded) = run(Duration::from_secs(secs / 2), usize::MAX, seed);
+    eprintln!(
+        "fuzz TOML: {inputs} inputs in {} s, {loaded} loaded and rendered, no panic",
+        secs / 2
+    );
+    let (inputs, loaded) = run_gltf(Duration::from_secs(secs / 2), usize::MAX, seed);
+    eprintln!(
+        "fuzz glTF: {inputs} inputs in {} s, {loaded} loaded and rendered, no panic",
+        secs / 2
+    );
 }

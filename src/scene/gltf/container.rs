@@ -220,6 +220,26 @@ fn check_required(cx: &Cx, root: &json::Root) -> Result<()> {
 /// fields present), reported as the first problem plus a count. Missing
 /// POSITION min/max is tolerated: glint computes its own bounds.
 fn validate(cx: &Cx, root: &json::Root) -> Result<()> {
+    // gltf-json 1.4.1's primitive hook indexes `accessors` with the POSITION
+    // index before checking it (and panics when it is out of range): check
+    // it here first.
+    for (m, mesh) in root.meshes.iter().enumerate() {
+        for (p, prim) in mesh.primitives.iter().enumerate() {
+            let position = prim.attributes.get(&json::validation::Checked::Valid(
+                json::mesh::Semantic::Positions,
+            ));
+            if let Some(a) = position.filter(|a| a.value() >= root.accessors.len()) {
+                return Err(cx.err(
+                    format!("meshes[{m}].primitives[{p}].attributes.POSITION"),
+                    format!(
+                        "invalid glTF: refers to accessors[{}], but the model has {} accessors",
+                        a.value(),
+                        root.accessors.len()
+                    ),
+                ));
+            }
+        }
+    }
     let mut problems = Vec::new();
     root.validate(root, json::Path::new, &mut |path, error| {
         let path = path();

@@ -167,11 +167,17 @@ impl Cx<'_> {
 /// Loads the glTF file at `path`.
 pub fn load(path: &Path, options: &GltfOptions) -> Result<GltfModel> {
     let bytes = super::read_input_file(path, MAX_MODEL_BYTES, "glTF file")?;
+    load_bytes(&bytes, path, options)
+}
+
+/// Loads a glTF model held in memory; `path` names it in messages and
+/// anchors its relative buffer URIs.
+pub fn load_bytes(bytes: &[u8], path: &Path, options: &GltfOptions) -> Result<GltfModel> {
     let mut cx = Cx {
         file: path,
         warnings: Vec::new(),
     };
-    let parsed = container::parse(&mut cx, &bytes)?;
+    let parsed = container::parse(&mut cx, bytes)?;
     let root = parsed.doc.as_json();
     let placed = nodes::reached(&mut cx, root)?;
 
