@@ -30,13 +30,16 @@ pub fn reflect(i: Vec3, n: Vec3) -> Vec3 {
 pub fn direct(m: &Material, n: Vec3, l: Vec3, v: Vec3, id: Vec3, is: Vec3) -> Vec3 {
     let n_dot_l = n.dot(l);
     let diffuse = m.kd * id * n_dot_l.max(0.0);
-    if n_dot_l > 0.0 {
+    if n_dot_l > 0.0 && m.ks != Vec3::ZERO {
         let r = reflect(-l, n);
-        let r_dot_v = r.dot(v).max(0.0);
-        diffuse + m.ks * is * r_dot_v.powf(m.shininess)
-    } else {
-        diffuse
+        let r_dot_v = r.dot(v);
+        // max(R·V, 0)^s is 0 for R·V <= 0 (s > 0): skipping the pow then,
+        // or when Ks = 0, leaves the sum unchanged.
+        if r_dot_v > 0.0 {
+            return diffuse + m.ks * is * r_dot_v.powf(m.shininess);
+        }
     }
+    diffuse
 }
 
 #[cfg(test)]
