@@ -8,11 +8,24 @@
 //! hash of (seed, pixel, sample), so the image is the same whatever the
 //! thread count and a region is computed exactly as in the whole image.
 //!
-//! Work is split into bands of [`TILE`] rows, which rayon shares out;
-//! inside a band, pixels are traced in [`TILE`]×[`TILE`] tiles so that
-//! neighbouring rays follow each other through the tree.
+//! Work is split into bands of [`TILE`] rows, which rayon shares out and
+//! which write their rows of the image in place.
+//!
+//! Two traversals find the same hits (bit for bit; `tests/bvh.rs`):
+//! - [`Traversal::Plain`]: one ray at a time through the obvhs BVH2
+//!   ([`Bvh::closest`]), in [`TILE`]×[`TILE`] tiles;
+//! - [`Traversal::Packets`] (the default): each sample index of an 8×8
+//!   block of pixels is one packet of camera rays traced together through
+//!   the 8-wide tree collapsed from the BVH2 ([`packet`], [`wide`]), with
+//!   AVX-512, AVX2 or portable kernels picked at run time.
+//!
+//! Both sum a pixel's samples through the same code in the same order, so
+//! their images are byte-identical. Shadow rays take [`Bvh::any_hit`].
 
+pub mod bench;
 pub mod bvh;
+pub mod packet;
+pub mod wide;
 
 use std::cell::Cell;
 use std::time::Instant;
@@ -21,16 +34,18 @@ use glam::Vec3;
 use rayon::prelude::*;
 
 pub use bvh::{BuildQuality, Bvh, PreTri, RayHitInfo};
+pub use packet::Simd;
 
 use crate::camera::RayGen;
 use crate::error::Result;
-use crate::film::{Aovs, Image, NO_TRIANGLE, Region};
+use crate::film::{Image, NO_TRIANGLE, Region};
 use crate::geometry::Geometry;
 use crate::progress::Progress;
 use crate::render::{RenderSettings, RenderStats, Rendered};
 use crate::sampling;
 use crate::scene::Scene;
 use crate::shading::{AreaSampling, Hit, Lighting, NoShadows, Occluder, SampleKey, Shader};
+use packet::{LANES, NO_HIT, Packet, Projection, SIDE, Scratch, prefetch};
 
 /// Side of the square tiles pixels are traced in.
 pub const TILE: u32 = 16;
@@ -74,7 +89,34 @@ pub fn sample_position(x: u32, y: u32, s: u32, spp: u32, seed: u64, width: u32) 
     (x as f32 + u, y as f32 + v)
 }
 
-/// Renders `region` of `scene` by ray tracing.
+/// How primary rays go through the BVH.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Traversal {
+    /// One ray at a time through the obvhs BVH2 ([`Bvh::closest`]).
+    Plain,
+    /// 8×8 packets through the wide BVH ([`packet`]), by the given kernel.
+    Packets(Simd),
+}
+
+impl Default for Traversal {
+    /// Packets, with the best kernel this CPU runs.
+    fn default() -> Self {
+        Traversal::Packets(Simd::detect())
+    }
+}
+
+impl Traversal {
+    /// A short name for reports: `plain`, `packets-avx512`, ….
+    pub fn name(self) -> String {
+        match self {
+            Traversal::Plain => "plain".into(),
+            Traversal::Packets(s) => format!("packets-{}", s.name()),
+        }
+    }
+}
+
+/// Renders `region` of `scene` by ray tracing: builds the BVH, then
+/// [`render_bvh`] with the default traversal.
 pub fn render(
     scene: &Scene,
     geometry: &Geometry,
@@ -83,7 +125,30 @@ pub fn render(
     progress: &dyn Progress,
 ) -> Result<Rendered> {
     let bvh = Bvh::build(geometry, BuildQuality::default());
-    let build = bvh.build_time;
+    render_bvh(
+        &bvh,
+        scene,
+        geometry,
+        settings,
+        region,
+        progress,
+        Traversal::default(),
+    )
+}
+
+/// Renders `region` with a BVH already built over `geometry` (so that
+/// benchmarks can time renders apart from builds). The stats' `build` is
+/// the BVH's build time, `render` everything from here until the image is
+/// in memory.
+pub fn render_bvh(
+    bvh: &Bvh,
+    scene: &Scene,
+    geometry: &Geometry,
+    settings: &RenderSettings,
+    region: Region,
+    progress: &dyn Progress,
+    traversal: Traversal,
+) -> Result<Rendered> {
     let start = Instant::now();
     let lighting = Lighting {
         lights: &scene.lights,
@@ -101,6 +166,7 @@ pub fn render(
         settings.shadows,
     );
     let rays = scene.camera.rays(settings.width, settings.height);
+    let proj = Projection::new(&scene.camera, settings.width, settings.height);
     let mut image = Image::new(
         settings.width,
         settings.height,
@@ -110,35 +176,46 @@ pub fn render(
     );
     progress.begin("ray tracing", region.height() as u64);
     let band = Band {
-        bvh: &bvh,
+        bvh,
+        geometry,
         shader: &shader,
         rays: &rays,
+        proj: &proj,
         settings,
         region,
+        traversal,
     };
-    let bands = region.height().div_ceil(TILE);
-    let outs: Vec<BandOut> = (0..bands)
-        .into_par_iter()
-        .map(|b| {
-            let out = band.run(b);
-            progress.advance(out.rows as u64);
-            out
+    // Each band writes its rows of the image in place.
+    let per_band = TILE as usize * region.width() as usize;
+    let mut views: Vec<BandView> = image
+        .rgb
+        .chunks_mut(per_band)
+        .zip(image.triangle.chunks_mut(per_band))
+        .map(|(rgb, tri)| BandView {
+            rgb,
+            tri,
+            aovs: None,
         })
         .collect();
-    let mut shadow_rays = 0;
-    let per_band = TILE as usize * region.width() as usize;
-    for (b, out) in outs.into_iter().enumerate() {
-        let at = b * per_band;
-        let n = out.rgb.len();
-        image.rgb[at..at + n].copy_from_slice(&out.rgb);
-        image.triangle[at..at + n].copy_from_slice(&out.tri);
-        if let (Some(dst), Some(src)) = (image.aovs.as_mut(), out.aovs) {
-            dst.depth[at..at + n].copy_from_slice(&src.depth);
-            dst.normal[at..at + n].copy_from_slice(&src.normal);
-            dst.albedo[at..at + n].copy_from_slice(&src.albedo);
+    if let Some(a) = image.aovs.as_mut() {
+        let aov = a
+            .depth
+            .chunks_mut(per_band)
+            .zip(a.normal.chunks_mut(per_band))
+            .zip(a.albedo.chunks_mut(per_band));
+        for (v, ((d, n), al)) in views.iter_mut().zip(aov) {
+            v.aovs = Some((d, n, al));
         }
-        shadow_rays += out.shadow_rays;
     }
+    let shadow_rays: u64 = views
+        .into_par_iter()
+        .enumerate()
+        .map(|(b, mut view)| {
+            let (rows, shadow_rays) = band.run(b as u32, &mut view);
+            progress.advance(rows as u64);
+            shadow_rays
+        })
+        .sum();
     progress.end();
     let render = start.elapsed();
     let primary = region.pixel_count() as u64 * settings.spp as u64;
@@ -146,109 +223,300 @@ pub fn render(
         image,
         stats: RenderStats {
             triangles: geometry.triangle_count(),
-            build,
+            build: bvh.build_time,
             render,
             primary_rays: primary,
             shadow_rays,
-            accel_bytes: bvh.heap_bytes(),
+            accel_bytes: match traversal {
+                Traversal::Plain => {
+                    bvh.heap_bytes() - bvh.wide.capacity() * size_of::<wide::WideNode>()
+                }
+                Traversal::Packets(_) => bvh.packet_bytes(),
+            },
             ..RenderStats::default()
         },
         warnings: Vec::new(),
     })
 }
 
-/// One band's pixels.
-struct BandOut {
-    rows: u32,
-    rgb: Vec<Vec3>,
-    tri: Vec<u32>,
-    aovs: Option<Aovs>,
-    shadow_rays: u64,
+/// One band's rows of the image.
+struct BandView<'a> {
+    rgb: &'a mut [Vec3],
+    tri: &'a mut [u32],
+    #[allow(clippy::type_complexity)]
+    aovs: Option<(&'a mut [f32], &'a mut [Vec3], &'a mut [Vec3])>,
 }
 
 /// What every band needs.
 struct Band<'a> {
     bvh: &'a Bvh,
+    geometry: &'a Geometry,
     shader: &'a Shader<'a>,
     rays: &'a RayGen,
+    proj: &'a Projection,
     settings: &'a RenderSettings,
     region: Region,
+    traversal: Traversal,
+}
+
+/// One pixel's samples so far.
+#[derive(Clone, Copy)]
+struct Accum {
+    sum: Vec3,
+    nsum: Vec3,
+    asum: Vec3,
+    tri: u32,
+    depth: f32,
+}
+
+impl Accum {
+    const ZERO: Accum = Accum {
+        sum: Vec3::ZERO,
+        nsum: Vec3::ZERO,
+        asum: Vec3::ZERO,
+        tri: NO_TRIANGLE,
+        depth: f32::INFINITY,
+    };
 }
 
 impl Band<'_> {
-    /// Traces band `b` (rows `y0 + b·TILE ..`) tile by tile.
-    fn run(&self, b: u32) -> BandOut {
+    /// Adds sample `k` of global pixel `pixel`, which saw `found`. Both
+    /// traversals go through here, so that they sum in the same order.
+    #[inline]
+    fn add_sample(
+        &self,
+        acc: &mut Accum,
+        pixel: u64,
+        k: u32,
+        found: Option<RayHitInfo>,
+        shadows: &BvhShadows,
+    ) {
+        let s = self.settings;
+        let Some(h) = found else {
+            acc.sum += s.background;
+            return;
+        };
+        let key = SampleKey::pixel(pixel, k, s.spp);
+        let hit = Hit {
+            tri: h.tri,
+            b1: h.b1,
+            b2: h.b2,
+        };
+        acc.sum += if s.shadows {
+            self.shader.shade(hit, key, shadows)
+        } else {
+            self.shader.shade(hit, key, &NoShadows)
+        };
+        if k == 0 {
+            acc.tri = h.tri;
+            acc.depth = h.t;
+        }
+        if s.aovs {
+            acc.nsum += self.shader.surface_at(hit).1;
+            acc.asum += self.shader.material(h.tri).kd;
+        }
+    }
+
+    /// Writes a finished pixel to index `i` of the band.
+    #[inline]
+    fn finish(&self, acc: &Accum, i: usize, out: &mut BandView) {
+        let s = self.settings;
+        let inv_spp = 1.0 / s.spp as f32;
+        out.rgb[i] = if s.spp == 1 {
+            acc.sum
+        } else {
+            acc.sum * inv_spp
+        };
+        out.tri[i] = acc.tri;
+        if let Some((depth, normal, albedo)) = out.aovs.as_mut() {
+            depth[i] = acc.depth;
+            normal[i] = acc.nsum.normalize_or_zero();
+            albedo[i] = acc.asum * inv_spp;
+        }
+    }
+
+    /// Traces band `b` (rows `y0 + b·TILE ..`) into `out`; returns the
+    /// rows done and the shadow rays cast.
+    fn run(&self, b: u32, out: &mut BandView) -> (u32, u64) {
         let r = self.region;
         let y0 = r.y0 + b * TILE;
         let y1 = (y0 + TILE).min(r.y1);
-        let rw = r.width() as usize;
-        let n = (y1 - y0) as usize * rw;
-        let s = self.settings;
-        let mut out = BandOut {
-            rows: y1 - y0,
-            rgb: vec![s.background; n],
-            tri: vec![NO_TRIANGLE; n],
-            aovs: s.aovs.then(|| Aovs {
-                depth: vec![f32::INFINITY; n],
-                normal: vec![Vec3::ZERO; n],
-                albedo: vec![Vec3::ZERO; n],
-            }),
-            shadow_rays: 0,
-        };
         let shadows = BvhShadows {
             bvh: self.bvh,
             rays: Cell::new(0),
         };
-        let inv_spp = 1.0 / s.spp as f32;
+        match self.traversal {
+            Traversal::Plain => self.run_plain(y0, y1, out, &shadows),
+            Traversal::Packets(simd) => self.run_packets(y0, y1, out, &shadows, simd),
+        }
+        (y1 - y0, shadows.rays.get())
+    }
+
+    /// Asks for the geometry that shading the hits of `packet` reads, in
+    /// two rounds (the triangles, then their vertices), so that the
+    /// shading that follows finds it in cache.
+    #[inline]
+    fn prefetch_shading(&self, packet: &Packet) {
+        let g = self.geometry;
+        let hits = || (0..LANES).map(|l| packet.tri[l]).filter(|&t| t != NO_HIT);
+        for t in hits() {
+            prefetch(&g.triangles[t as usize]);
+            prefetch(&g.face_normals[t as usize]);
+            prefetch(&g.materials[t as usize]);
+        }
+        for t in hits() {
+            for v in g.triangles[t as usize] {
+                prefetch(&g.positions[v as usize]);
+                prefetch(&g.normals[v as usize]);
+            }
+        }
+    }
+
+    /// One ray at a time, in TILE × TILE tiles.
+    fn run_plain(&self, y0: u32, y1: u32, out: &mut BandView, shadows: &BvhShadows) {
+        let r = self.region;
+        let rw = r.width() as usize;
+        let s = self.settings;
         for tx in (r.x0..r.x1).step_by(TILE as usize) {
             for y in y0..y1 {
                 for x in tx..(tx + TILE).min(r.x1) {
                     let i = (y - y0) as usize * rw + (x - r.x0) as usize;
                     let pixel = y as u64 * s.width as u64 + x as u64;
-                    let mut sum = Vec3::ZERO;
-                    let mut nsum = Vec3::ZERO;
-                    let mut asum = Vec3::ZERO;
+                    let mut acc = Accum::ZERO;
                     for k in 0..s.spp {
                         let (sx, sy) = sample_position(x, y, k, s.spp, s.seed, s.width);
                         let d = self.rays.direction(sx, sy);
                         let found =
                             self.bvh
                                 .closest(self.rays.origin, d, self.rays.near, self.rays.far);
-                        let Some(h) = found else {
-                            sum += s.background;
-                            continue;
-                        };
-                        let key = SampleKey::pixel(pixel, k, s.spp);
-                        let hit = Hit {
-                            tri: h.tri,
-                            b1: h.b1,
-                            b2: h.b2,
-                        };
-                        sum += if s.shadows {
-                            self.shader.shade(hit, key, &shadows)
-                        } else {
-                            self.shader.shade(hit, key, &NoShadows)
-                        };
-                        if k == 0 {
-                            out.tri[i] = h.tri;
-                        }
-                        if let Some(a) = out.aovs.as_mut() {
-                            if k == 0 {
-                                a.depth[i] = h.t;
-                            }
-                            nsum += self.shader.surface_at(hit).1;
-                            asum += self.shader.material(h.tri).kd;
+                        self.add_sample(&mut acc, pixel, k, found, shadows);
+                    }
+                    self.finish(&acc, i, out);
+                }
+            }
+        }
+    }
+
+    /// 8×8 packets, one per sample index.
+    fn run_packets(&self, y0: u32, y1: u32, out: &mut BandView, shadows: &BvhShadows, simd: Simd) {
+        let r = self.region;
+        let rw = r.width() as usize;
+        let s = self.settings;
+        let mut packet = Packet::default();
+        let mut scratch = Scratch::default();
+        let mut acc = [Accum::ZERO; LANES];
+        let side = SIDE as u32;
+        for tx in (r.x0..r.x1).step_by(SIDE) {
+            for ty in (y0..y1).step_by(SIDE) {
+                let (w, h) = ((r.x1 - tx).min(side), (y1 - ty).min(side));
+                acc.fill(Accum::ZERO);
+                for k in 0..s.spp {
+                    packet.reset(tx, ty);
+                    for j in 0..h {
+                        for i in 0..w {
+                            let (sx, sy) =
+                                sample_position(tx + i, ty + j, k, s.spp, s.seed, s.width);
+                            let d = self.rays.direction(sx, sy);
+                            packet.set_ray((j * side + i) as usize, d, self.rays.far);
                         }
                     }
-                    out.rgb[i] = if s.spp == 1 { sum } else { sum * inv_spp };
-                    if let Some(a) = out.aovs.as_mut() {
-                        a.normal[i] = nsum.normalize_or_zero();
-                        a.albedo[i] = asum * inv_spp;
+                    packet::trace(
+                        self.bvh,
+                        self.proj,
+                        self.rays.near,
+                        &mut packet,
+                        &mut scratch,
+                        simd,
+                    );
+                    self.prefetch_shading(&packet);
+                    for j in 0..h {
+                        for i in 0..w {
+                            let lane = (j * side + i) as usize;
+                            let found = (packet.tri[lane] != NO_HIT).then(|| RayHitInfo {
+                                tri: packet.tri[lane],
+                                t: packet.t[lane],
+                                b1: packet.b1[lane],
+                                b2: packet.b2[lane],
+                            });
+                            let pixel = (ty + j) as u64 * s.width as u64 + (tx + i) as u64;
+                            self.add_sample(&mut acc[lane], pixel, k, found, shadows);
+                        }
+                    }
+                }
+                for j in 0..h {
+                    for i in 0..w {
+                        let idx = (ty + j - y0) as usize * rw + (tx + i - r.x0) as usize;
+                        self.finish(&acc[(j * side + i) as usize], idx, out);
                     }
                 }
             }
         }
-        out.shadow_rays = shadows.rays.get();
-        out
     }
+}
+
+/// The closest hit of the 1-spp camera ray through every pixel of
+/// `region` (row-major), without shading: for tests (every traversal must
+/// give the same answer) and for timing the tracing alone.
+pub fn primary_hits(
+    bvh: &Bvh,
+    camera: &crate::camera::Camera,
+    width: u32,
+    height: u32,
+    region: Region,
+    traversal: Traversal,
+) -> Vec<Option<RayHitInfo>> {
+    let rays = camera.rays(width, height);
+    let proj = Projection::new(camera, width, height);
+    let rw = region.width() as usize;
+    let side = SIDE as u32;
+    let bands = region.height().div_ceil(side);
+    let per_band: Vec<Vec<Option<RayHitInfo>>> = (0..bands)
+        .into_par_iter()
+        .map(|b| {
+            let y0 = region.y0 + b * side;
+            let y1 = (y0 + side).min(region.y1);
+            let mut out = vec![None; (y1 - y0) as usize * rw];
+            match traversal {
+                Traversal::Plain => {
+                    for y in y0..y1 {
+                        for x in region.x0..region.x1 {
+                            let d = rays.direction(x as f32 + 0.5, y as f32 + 0.5);
+                            out[(y - y0) as usize * rw + (x - region.x0) as usize] =
+                                bvh.closest(rays.origin, d, rays.near, rays.far);
+                        }
+                    }
+                }
+                Traversal::Packets(simd) => {
+                    let mut packet = Packet::default();
+                    let mut scratch = Scratch::default();
+                    for tx in (region.x0..region.x1).step_by(SIDE) {
+                        let w = (region.x1 - tx).min(side);
+                        packet.reset(tx, y0);
+                        for j in 0..y1 - y0 {
+                            for i in 0..w {
+                                let d =
+                                    rays.direction((tx + i) as f32 + 0.5, (y0 + j) as f32 + 0.5);
+                                packet.set_ray((j * side + i) as usize, d, rays.far);
+                            }
+                        }
+                        packet::trace(bvh, &proj, rays.near, &mut packet, &mut scratch, simd);
+                        for j in 0..y1 - y0 {
+                            for i in 0..w {
+                                let lane = (j * side + i) as usize;
+                                out[j as usize * rw + (tx + i - region.x0) as usize] =
+                                    (packet.tri[lane] != NO_HIT).then(|| RayHitInfo {
+                                        tri: packet.tri[lane],
+                                        t: packet.t[lane],
+                                        b1: packet.b1[lane],
+                                        b2: packet.b2[lane],
+                                    });
+                            }
+                        }
+                    }
+                }
+            }
+            out
+        })
+        .collect();
+    per_band.concat()
 }
