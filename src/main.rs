@@ -28,6 +28,8 @@ enum Command {
     /// triangle ids, interior and edge pixels. Exit status 0 when they
     /// agree within the bounds, 1 when not, 2 on an error.
     Compare(cli::compare::CompareArgs),
+    /// Render every scene of scenes/ with both backends into an HTML page.
+    Gallery(cli::gallery::GalleryArgs),
 }
 
 /// Options of `glint merge`.
@@ -119,6 +121,7 @@ fn main() -> ExitCode {
         None => cli::render::run_default(),
         Some(Command::Render(args)) => cli::render::run(&args),
         Some(Command::Merge(args)) => cli::merge::run(&args),
+        Some(Command::Gallery(args)) => cli::gallery::run(&args),
         Some(Command::Compare(args)) => return cli::compare::main(&args),
     };
     match result {

@@ -135,11 +135,11 @@ fn with_suffix(path: &Path, suffix: &str, ext: Option<&str>) -> PathBuf {
 }
 
 /// [`render_region`] for the rasterizer, with [`PixelSamples::RayTracer`].
-fn raster_with_ray_tracer_samples(
+pub fn raster_with_ray_tracer_samples(
     scene: &glint::scene::Scene,
     settings: &glint::RenderSettings,
     region: Option<Region>,
-    progress: &Reporter,
+    progress: &dyn glint::progress::Progress,
 ) -> Result<Rendered> {
     settings.validate()?;
     let region = region.unwrap_or(Region::full(settings.width, settings.height));

@@ -1,5 +1,6 @@
 //! The commands behind the `glint` binary.
 
 pub mod compare;
+pub mod gallery;
 pub mod merge;
 pub mod render;

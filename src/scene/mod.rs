@@ -243,6 +243,8 @@ pub struct SceneInfo {
     pub caption: Option<String>,
     /// The shading models the gallery renders (empty: the scene's own).
     pub models: Vec<crate::shading::ShadingModel>,
+    /// The README shows this scene (`glint gallery --docs` writes it).
+    pub readme: bool,
 }
 
 impl Default for Scene {

@@ -464,7 +464,7 @@ fn read_render(t: &Tbl) -> Result<RenderSettings> {
 }
 
 fn read_gallery(t: &Tbl) -> Result<SceneInfo> {
-    t.only(&["title", "slide", "caption", "models"])?;
+    t.only(&["title", "slide", "caption", "models", "readme"])?;
     let mut models = Vec::new();
     if let Some(item) = t.get("models") {
         let arr = item.as_array().ok_or_else(|| {
@@ -491,6 +491,7 @@ fn read_gallery(t: &Tbl) -> Result<SceneInfo> {
         slide: t.string("slide")?.map(str::to_string),
         caption: t.string("caption")?.map(str::to_string),
         models,
+        readme: t.boolean("readme")?.unwrap_or(false),
     })
 }
 
