@@ -50,6 +50,7 @@
 //! # Ok::<(), glint::Error>(())
 //! ```
 
+pub mod bench;
 pub mod camera;
 pub mod error;
 pub mod film;

@@ -23,6 +23,40 @@ enum Command {
     Render(RenderArgs),
     /// Assemble region/tile EXRs of one render into the whole image.
     Merge(MergeArgs),
+    /// Measure BVH build and render cost against mesh size, both backends:
+    /// writes sweep.csv, sweep.md and SVG plots, prints a Markdown table.
+    Bench(BenchArgs),
+}
+
+/// Options of `glint bench`.
+#[derive(Args, Debug, Clone)]
+pub struct BenchArgs {
+    /// Folder for sweep.csv, sweep.md and the plots.
+    #[arg(long, default_value = "out/bench")]
+    pub out: PathBuf,
+    /// Largest mesh in triangles (default 4000000; 6000 with --quick).
+    #[arg(long, value_name = "N")]
+    pub max_triangles: Option<usize>,
+    /// A small sweep of seconds: up to 6000 triangles at 64×64, one run
+    /// per measurement.
+    #[arg(long)]
+    pub quick: bool,
+    /// Image width (default 1024; 64 with --quick).
+    #[arg(long)]
+    pub width: Option<u32>,
+    /// Image height (default 1024; 64 with --quick).
+    #[arg(long)]
+    pub height: Option<u32>,
+    /// Runs of each measurement, of which the median is kept (default 3;
+    /// 1 with --quick).
+    #[arg(long)]
+    pub repeats: Option<u32>,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// No progress and no per-mesh lines; the table still goes to stdout.
+    #[arg(short, long)]
+    pub quiet: bool,
 }
 
 /// Options of `glint merge`.
@@ -111,6 +145,7 @@ fn main() -> ExitCode {
         None => cli::render::run_default(),
         Some(Command::Render(args)) => cli::render::run(&args),
         Some(Command::Merge(args)) => cli::merge::run(&args),
+        Some(Command::Bench(args)) => cli::bench::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

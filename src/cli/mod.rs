@@ -1,4 +1,5 @@
 //! The commands behind the `glint` binary.
 
+pub mod bench;
 pub mod merge;
 pub mod render;

@@ -472,13 +472,22 @@ fn read_gallery(t: &Tbl) -> Result<SceneInfo> {
     let mut models = Vec::new();
     if let Some(item) = t.get("models") {
         let arr = item.as_array().ok_or_else(|| {
-            t.err("models", format!("expected an array of shading model names, found {}", describe(item)))
+            t.err(
+                "models",
+                format!(
+                    "expected an array of shading model names, found {}",
+                    describe(item)
+                ),
+            )
         })?;
         for v in arr.iter() {
             let name = v
                 .as_str()
                 .ok_or_else(|| t.err("models", "every element must be a shading model name"))?;
-            models.push(name.parse::<ShadingModel>().map_err(|e| t.err("models", e))?);
+            models.push(
+                name.parse::<ShadingModel>()
+                    .map_err(|e| t.err("models", e))?,
+            );
         }
     }
     Ok(SceneInfo {
@@ -723,8 +732,14 @@ fn read_primitive(t: &Tbl, name: &str) -> Result<super::MeshData> {
 
 fn read_scene(root: &Tbl) -> Result<Scene> {
     root.only(&[
-        "render", "camera", "ambient", "lights", "materials", "objects", "gallery",
-])?;
+        "render",
+        "camera",
+        "ambient",
+        "lights",
+        "materials",
+        "objects",
+        "gallery",
+    ])?;
     let mut scene = Scene::default();
     if let Some(t) = root.sub("render")? {
         scene.settings = read_render(&t)?;

@@ -1,0 +1,91 @@
+//! `glint bench`: the mesh-size sweep of [`glint::bench`], with a progress
+//! bar, files in `--out` and the Markdown table on stdout.
+
+use glint::bench::{self, SweepOptions, plot, report};
+use glint::progress::Reporter;
+use glint::{Error, Result};
+
+use crate::BenchArgs;
+use crate::cli::render::{peak_rss_mb, set_threads};
+
+/// The sweep's options from the command line.
+pub fn options_from(args: &BenchArgs) -> Result<SweepOptions> {
+    let mut o = if args.quick {
+        SweepOptions::quick()
+    } else {
+        SweepOptions::full()
+    };
+    if let Some(n) = args.max_triangles {
+        if n == 0 {
+            return Err(Error::Invalid("--max-triangles must be at least 1".into()));
+        }
+        if n > glint::render::MAX_TRIANGLES {
+            return Err(Error::Invalid(format!(
+                "--max-triangles {n} is over glint's limit of {}",
+                glint::render::MAX_TRIANGLES
+            )));
+        }
+        o.max_triangles = n;
+    }
+    if let Some(w) = args.width {
+        o.width = w;
+    }
+    if let Some(h) = args.height {
+        o.height = h;
+    }
+    if let Some(r) = args.repeats {
+        if r == 0 {
+            return Err(Error::Invalid("--repeats must be at least 1".into()));
+        }
+        o.repeats = r;
+    }
+    glint::RenderSettings {
+        width: o.width,
+        height: o.height,
+        ..glint::RenderSettings::default()
+    }
+    .validate()?;
+    Ok(o)
+}
+
+/// `glint bench ...`
+pub fn run(args: &BenchArgs) -> Result<()> {
+    let options = options_from(args)?;
+    set_threads(args.threads)?;
+    let reporter = Reporter::for_stderr(args.quiet);
+    let machine = report::machine();
+    reporter.say(&format!(
+        "glint bench: sizes {:?} at {}×{}, {} run(s) each, on {machine}",
+        bench::sweep_sizes(options.max_triangles),
+        options.width,
+        options.height,
+        options.repeats
+    ));
+    let rows = bench::run_sweep(&options, &reporter, &|line| reporter.say(line));
+    let csv = args.out.join("sweep.csv");
+    report::write_csv(&csv, &rows)?;
+    let plots = plot::write_plots(&args.out, &rows)?;
+    let table = report::markdown_table(&rows);
+    let summary = report::scaling_summary(&rows);
+    let command = std::env::args().collect::<Vec<_>>().join(" ");
+    let md = format!(
+        "Machine: {machine}\n\nImage {}×{}, 1 spp, Phong, one point light, no shadows; \
+         median of {} run(s).\n\nCommand: `{command}`\n\n{table}\n{summary}",
+        options.width, options.height, options.repeats
+    );
+    report::write_text(&args.out.join("sweep.md"), &md)?;
+    print!("{md}");
+    reporter.say(&format!(
+        "glint bench: wrote {} and {} plot(s) ({}); peak RSS of the whole sweep {:.0} MiB \
+         (VmHWM only grows, so per-mesh memory is the bytes/triangle column)",
+        csv.display(),
+        plots.len(),
+        plots
+            .iter()
+            .map(|p| p.display().to_string())
+            .collect::<Vec<_>>()
+            .join(", "),
+        peak_rss_mb()
+    ));
+    Ok(())
+}
