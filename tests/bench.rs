@@ -1,0 +1,333 @@
+//! `glint bench` and its meshes: a `--quick` sweep writes a well-formed
+//! CSV, the Markdown table and the SVG plots (the figures themselves are
+//! timings and are not checked against numbers); the noise-displaced mesh
+//! is deterministic, closed and as large as documented; `--stats` reports
+//! a peak resident size that holds the render's own data.
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use glint::bench::meshes::{
+    self, AMPLITUDE, SEED, frequency_for, irregular_sphere, noisy_geodesic_sphere,
+};
+use glint::bench::report::CSV_HEADER;
+use glint::bench::sweep_sizes;
+use glint::scene::MeshData;
+
+fn glint() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_glint"))
+}
+
+/// A fresh folder under the target directory for one test.
+fn temp_dir(name: &str) -> PathBuf {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("bench-{name}"));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// Splits one CSV line into fields (RFC 4180 quoting).
+fn csv_fields(line: &str) -> Vec<String> {
+    let mut fields = vec![String::new()];
+    let mut quoted = false;
+    let mut chars = line.chars().peekable();
+    while let Some(c) = chars.next() {
+        match (c, quoted) {
+            ('"', true) if chars.peek() == Some(&'"') => {
+                chars.next();
+                fields.last_mut().unwrap().push('"');
+            }
+            ('"', _) => quoted = !quoted,
+            (',', false) => fields.push(String::new()),
+            (c, _) => fields.last_mut().unwrap().push(c),
+        }
+    }
+    fields
+}
+
+#[test]
+fn quick_sweep_writes_csv_table_and_plots() {
+    let dir = temp_dir("quick");
+    let out = dir.join("bench");
+    let o = glint()
+        .args(["bench", "--quick", "--quiet", "--threads", "2", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "glint bench --quick failed: {stderr}");
+    assert!(
+        stderr.is_empty(),
+        "--quiet prints nothing on stderr: {stderr}"
+    );
+
+    let text = std::fs::read_to_string(out.join("sweep.csv")).unwrap();
+    let mut lines = text.lines();
+    let header = lines.next().unwrap();
+    assert_eq!(header, CSV_HEADER);
+    let names: Vec<String> = csv_fields(header);
+    let col = |name: &str| names.iter().position(|n| n == name).unwrap();
+    let rows: Vec<Vec<String>> = lines.map(csv_fields).collect();
+    // 1280, 2560 and 5120 triangles, both kinds, both backends.
+    let sizes = sweep_sizes(6_000);
+    assert_eq!(sizes, vec![1280, 2560, 5120]);
+    assert_eq!(rows.len(), sizes.len() * 2 * 2, "{text}");
+    let mut seen = HashMap::new();
+    for r in &rows {
+        assert_eq!(r.len(), names.len(), "{r:?}");
+        let kind = r[col("kind")].as_str();
+        let backend = r[col("backend")].as_str();
+        let tris: usize = r[col("triangles")].parse().unwrap();
+        assert!(["smooth", "irregular"].contains(&kind), "{r:?}");
+        assert!(["raytrace", "raster"].contains(&backend), "{r:?}");
+        assert_eq!(r[col("width")], "64");
+        assert_eq!(r[col("height")], "64");
+        assert_eq!(r[col("repeats")], "1");
+        *seen
+            .entry((kind.to_string(), backend.to_string()))
+            .or_insert(0) += 1;
+        // The generator's documented counts.
+        let nominal = sizes
+            .iter()
+            .copied()
+            .min_by_key(|&s| s.abs_diff(tris))
+            .unwrap();
+        assert!(tris.abs_diff(nominal) * 10 < nominal, "{tris} vs {nominal}");
+        let status = r[col("status")].as_str();
+        let mut figures = vec!["build_ms", "render_ms", "msamples_per_s", "accel_bytes"];
+        figures.extend(["geometry_bytes", "bytes_per_triangle"]);
+        if backend == "raytrace" {
+            assert_eq!(status, "ok", "the ray tracer always renders: {r:?}");
+            figures.push("trace_mrays_per_s");
+        } else if status != "ok" {
+            // The rasterizer may not have landed: a clear reason, no numbers.
+            assert!(status.starts_with("unavailable: "), "{r:?}");
+            assert!(status.len() > "unavailable: ".len());
+            for f in &figures {
+                assert!(r[col(f)].is_empty(), "{f} of {r:?}");
+            }
+            continue;
+        }
+        for f in &figures {
+            let v: f64 = r[col(f)].parse().unwrap_or_else(|_| panic!("{f} of {r:?}"));
+            assert!(v.is_finite() && v > 0.0, "{f} = {v} in {r:?}");
+        }
+        // The bytes per triangle are the two byte counts over the triangles.
+        let bytes: f64 = r[col("accel_bytes")].parse::<f64>().unwrap()
+            + r[col("geometry_bytes")].parse::<f64>().unwrap();
+        let per: f64 = r[col("bytes_per_triangle")].parse().unwrap();
+        assert!((per - bytes / tris as f64).abs() < 0.01, "{r:?}");
+        // The world-space geometry alone is at least 12 + 12 + 4 bytes per
+        // triangle (corner indices, face normal, material).
+        assert!(r[col("geometry_bytes")].parse::<f64>().unwrap() >= 28.0 * tris as f64);
+    }
+    assert_eq!(seen.len(), 4, "{seen:?}");
+    assert!(seen.values().all(|&n| n == 3), "{seen:?}");
+
+    for name in [
+        "sweep.svg",
+        "build_ms.svg",
+        "mrays_per_s.svg",
+        "render_ms.svg",
+        "bytes_per_triangle.svg",
+    ] {
+        let svg = std::fs::read_to_string(out.join(name)).unwrap();
+        assert!(svg.starts_with("<svg"), "{name}");
+        assert!(svg.trim_end().ends_with("</svg>"), "{name}");
+        assert!(svg.contains("triangles"), "{name} has its x axis title");
+        assert!(svg.contains("ray tracer, smooth"), "{name} has a legend");
+        assert!(svg.contains("<polyline"), "{name} has lines");
+    }
+
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        stdout.contains("| triangles | kind | RT build ms"),
+        "{stdout}"
+    );
+    // One table line per mesh: 3 sizes × 2 kinds.
+    let table_rows = stdout
+        .lines()
+        .filter(|l| l.starts_with("| ") && l.chars().nth(2).unwrap().is_ascii_digit())
+        .count();
+    assert_eq!(table_rows, 6, "{stdout}");
+    let md = std::fs::read_to_string(out.join("sweep.md")).unwrap();
+    assert!(md.contains("Machine: "));
+}
+
+#[test]
+fn bench_refuses_bad_options_in_one_line() {
+    for args in [
+        &["--max-triangles", "0"][..],
+        &["--repeats", "0"],
+        &["--width", "0"],
+    ] {
+        let dir = temp_dir("bad");
+        let o = glint()
+            .arg("bench")
+            .args(args)
+            .arg("--out")
+            .arg(dir.join("b"))
+            .output()
+            .unwrap();
+        assert!(!o.status.success(), "{args:?}");
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(stderr.lines().count(), 1, "{args:?}: {stderr}");
+        assert!(stderr.starts_with("glint: error: "), "{stderr}");
+        assert!(!dir.join("b").exists(), "nothing written for {args:?}");
+    }
+}
+
+fn bytes(m: &MeshData) -> Vec<u8> {
+    let mut b = Vec::new();
+    for p in &m.positions {
+        for c in p.to_array() {
+            b.extend(c.to_bits().to_le_bytes());
+        }
+    }
+    for t in &m.triangles {
+        for v in t {
+            b.extend(v.to_le_bytes());
+        }
+    }
+    b
+}
+
+#[test]
+fn noisy_mesh_is_deterministic_and_seeded() {
+    let a = noisy_geodesic_sphere(1.0, 13, AMPLITUDE, 7);
+    let b = noisy_geodesic_sphere(1.0, 13, AMPLITUDE, 7);
+    assert_eq!(bytes(&a), bytes(&b));
+    let c = noisy_geodesic_sphere(1.0, 13, AMPLITUDE, 8);
+    assert_eq!(a.triangles, c.triangles, "the seed moves vertices only");
+    let moved = a
+        .positions
+        .iter()
+        .zip(&c.positions)
+        .filter(|(p, q)| p != q)
+        .count();
+    assert!(moved * 2 > a.positions.len(), "another seed, another shape");
+}
+
+#[test]
+fn noisy_mesh_counts_are_as_documented() {
+    for f in [1u32, 2, 3, 4, 7, 16] {
+        let m = noisy_geodesic_sphere(2.0, f, 0.1, SEED);
+        assert_eq!(m.triangles.len(), 20 * (f * f) as usize, "f = {f}");
+        assert_eq!(m.positions.len(), 10 * (f * f) as usize + 2, "f = {f}");
+        assert!(m.normals.is_none());
+    }
+    // At the icosphere sizes the irregular mesh has exactly as many.
+    for n in 3..=6u32 {
+        let t = 20 * 4usize.pow(n);
+        assert_eq!(frequency_for(t), 1 << n);
+        assert_eq!(irregular_sphere(t).1.triangles.len(), t);
+        assert_eq!(meshes::smooth_sphere(t).1.triangles.len(), t);
+    }
+    // Between them, within a few percent.
+    for t in [2560usize, 10_240, 40_960, 4_000_000] {
+        let (name, m) = meshes::smooth_sphere(t);
+        let got = m.triangles.len();
+        assert!(got.abs_diff(t) * 50 < t, "{name}: {got} for {t}");
+        // The geodesic frequency is the one whose 20·f² is nearest.
+        let f = frequency_for(t) as usize;
+        let off = |f: usize| (20 * f * f).abs_diff(t);
+        assert!(
+            off(f) <= off(f - 1) && off(f) <= off(f + 1),
+            "f = {f} for {t}"
+        );
+        assert!(off(f) * 10 < t, "f = {f} for {t}");
+    }
+}
+
+#[test]
+fn noisy_mesh_is_closed_outward_and_within_its_amplitude() {
+    let amplitude = 0.2;
+    let m = noisy_geodesic_sphere(1.5, 9, amplitude, 3);
+    // Every directed edge once, and its reverse once: each edge is shared
+    // by exactly two triangles that agree on orientation.
+    let mut directed: HashMap<(u32, u32), usize> = HashMap::new();
+    for &[a, b, c] in &m.triangles {
+        assert!(a != b && b != c && c != a, "degenerate index triple");
+        for (p, q) in [(a, b), (b, c), (c, a)] {
+            *directed.entry((p, q)).or_insert(0) += 1;
+        }
+    }
+    for (&(p, q), &n) in &directed {
+        assert_eq!(n, 1, "edge {p}->{q} used {n} times");
+        assert_eq!(directed.get(&(q, p)), Some(&1), "edge {p}-{q} is open");
+    }
+    // Euler: V - E + F = 2 for a sphere.
+    let (v, e, f) = (m.positions.len(), directed.len() / 2, m.triangles.len());
+    assert_eq!(v as i64 - e as i64 + f as i64, 2);
+    // Every vertex is used, radii stay within the amplitude, the faces
+    // face outward.
+    let mut used = vec![false; v];
+    for t in &m.triangles {
+        for &i in t {
+            used[i as usize] = true;
+        }
+    }
+    assert!(used.iter().all(|&u| u));
+    for p in &m.positions {
+        let r = p.length() / 1.5;
+        assert!(
+            r >= 1.0 - amplitude - 1e-5 && r <= 1.0 + amplitude + 1e-5,
+            "{r}"
+        );
+    }
+    let mut radii: Vec<f32> = m.positions.iter().map(|p| p.length()).collect();
+    radii.sort_by(f32::total_cmp);
+    assert!(
+        radii[radii.len() - 1] - radii[0] > 0.05,
+        "the noise displaces"
+    );
+    for &[a, b, c] in &m.triangles {
+        let (pa, pb, pc) = (
+            m.positions[a as usize],
+            m.positions[b as usize],
+            m.positions[c as usize],
+        );
+        let ng = (pb - pa).cross(pc - pa);
+        assert!(ng.dot(pa + pb + pc) > 0.0, "a face points inward");
+    }
+}
+
+#[test]
+fn stats_peak_rss_holds_the_renders_own_data() {
+    // A 327,680-triangle icosphere: its BVH and geometry alone are tens of
+    // MiB, so a peak resident size in the wrong unit (kB as MiB, or bytes)
+    // fails one side or the other.
+    let dir = temp_dir("rss");
+    let scene = dir.join("big.toml");
+    std::fs::write(
+        &scene,
+        "[render]\nwidth = 32\nheight = 32\n\n[materials.m]\nkd = [0.5, 0.5, 0.5]\n\n\
+         [[objects]]\nprimitive = \"icosphere\"\nsubdivisions = 7\nmaterial = \"m\"\n",
+    )
+    .unwrap();
+    let o = glint()
+        .arg("render")
+        .arg(&scene)
+        .arg("-o")
+        .arg(dir.join("big.png"))
+        .args(["--stats", "--quiet"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    let v: serde_json::Value = serde_json::from_str(stdout.lines().last().unwrap()).unwrap();
+    assert_eq!(v["triangles"], 327_680);
+    let data_mib = (v["accel_bytes"].as_f64().unwrap() + v["geometry_bytes"].as_f64().unwrap())
+        / (1024.0 * 1024.0);
+    let peak = v["peak_rss_mb"].as_f64().unwrap();
+    assert!(data_mib > 20.0, "{data_mib}");
+    assert!(
+        peak >= data_mib,
+        "peak {peak} MiB below the {data_mib} MiB it held"
+    );
+    assert!(
+        peak < 20.0 * data_mib + 200.0,
+        "peak {peak} MiB is implausible"
+    );
+}
