@@ -7,8 +7,9 @@
 //!   icosahedron face cut into f² triangles, 20·f² in all, any f) whose
 //!   vertices are pushed along the sphere's normal by seeded value noise.
 //!
-//! Both are unit-radius spheres centred on the origin, so that one camera
-//! frames every size the same way. Nothing here depends on the clock, the
+//! Both are spheres of radius [`RADIUS`] centred on the origin, so that one
+//! camera frames every size the same way: the default camera (at distance
+//! 4, 45° field of view) sees the sphere fill most of a square image. Nothing here depends on the clock, the
 //! thread count or a random-number crate: the same arguments give the same
 //! bytes.
 
@@ -49,8 +50,11 @@ impl std::fmt::Display for MeshKind {
     }
 }
 
+/// Radius of every benchmark sphere.
+pub const RADIUS: f32 = 1.35;
+
 /// Relative height of the irregular meshes' bumps: radii lie in
-/// [1 - AMPLITUDE, 1 + AMPLITUDE].
+/// [RADIUS·(1 - AMPLITUDE), RADIUS·(1 + AMPLITUDE)].
 pub const AMPLITUDE: f32 = 0.15;
 
 /// Seed of the irregular meshes' noise in the sweep and the benchmarks.
@@ -67,7 +71,8 @@ const BASE_FREQUENCY: f32 = 2.0;
 pub struct BenchMesh {
     /// Smooth or irregular.
     pub kind: MeshKind,
-    /// The generator and its arguments, e.g. `icosphere n=5` (no commas).
+    /// The generator and its arguments, e.g. `icosphere r=1.35 n=5` (no
+    /// commas).
     pub name: String,
     /// The triangles.
     pub data: MeshData,
@@ -95,19 +100,22 @@ pub fn icosphere_level(triangles: usize) -> Option<u32> {
     (0..=12).find(|&n| 20usize << (2 * n) == triangles)
 }
 
-/// The smooth unit sphere with about `target` triangles: the icosphere
+/// The smooth sphere of radius [`RADIUS`] with about `target` triangles: the icosphere
 /// when `target` is exactly 20·4^n, otherwise the uv-sphere of `rings`
 /// rings and 2·`rings` segments (4·rings·(rings - 1) triangles) nearest to
 /// `target`.
 pub fn smooth_sphere(target: usize) -> (String, MeshData) {
     if let Some(n) = icosphere_level(target) {
-        return (format!("icosphere n={n}"), primitives::icosphere(1.0, n));
+        return (
+            format!("icosphere r={RADIUS} n={n}"),
+            primitives::icosphere(RADIUS, n),
+        );
     }
     let rings = (((1.0 + (1.0 + target as f64).sqrt()) / 2.0).round() as u32).max(2);
     let segments = 2 * rings;
     (
-        format!("uv_sphere {segments}x{rings}"),
-        primitives::uv_sphere(1.0, segments, rings),
+        format!("uv_sphere r={RADIUS} {segments}x{rings}"),
+        primitives::uv_sphere(RADIUS, segments, rings),
     )
 }
 
@@ -116,15 +124,15 @@ pub fn frequency_for(target: usize) -> u32 {
     ((target as f64 / 20.0).sqrt().round() as u32).max(1)
 }
 
-/// The irregular unit sphere with about `target` triangles: the
+/// The irregular sphere of radius [`RADIUS`] with about `target` triangles: the
 /// [`noisy_geodesic_sphere`] of frequency [`frequency_for`]`(target)`,
 /// amplitude [`AMPLITUDE`] and seed [`SEED`]. For `target` = 20·4^n it has
 /// exactly as many triangles as the icosphere of level n.
 pub fn irregular_sphere(target: usize) -> (String, MeshData) {
     let f = frequency_for(target);
     (
-        format!("noisy_geodesic f={f} amplitude={AMPLITUDE} seed={SEED}"),
-        noisy_geodesic_sphere(1.0, f, AMPLITUDE, SEED),
+        format!("noisy_geodesic r={RADIUS} f={f} amplitude={AMPLITUDE} seed={SEED}"),
+        noisy_geodesic_sphere(RADIUS, f, AMPLITUDE, SEED),
     )
 }
 
@@ -327,9 +335,12 @@ mod tests {
         assert_eq!(icosphere_level(20 * 4usize.pow(5)), Some(5));
         assert_eq!(icosphere_level(20 * 4usize.pow(5) + 1), None);
         let (name, m) = smooth_sphere(20 * 4usize.pow(3));
-        assert_eq!((name.as_str(), m.triangles.len()), ("icosphere n=3", 1280));
+        assert_eq!(
+            (name.as_str(), m.triangles.len()),
+            ("icosphere r=1.35 n=3", 1280)
+        );
         let (name, m) = smooth_sphere(2560);
-        assert_eq!(name, "uv_sphere 52x26");
+        assert_eq!(name, "uv_sphere r=1.35 52x26");
         assert_eq!(m.triangles.len(), 4 * 26 * 25);
     }
 }

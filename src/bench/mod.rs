@@ -3,8 +3,8 @@
 //! procedural meshes ([`meshes`]), written as CSV, Markdown and SVG plots
 //! ([`report`], [`plot`]).
 //!
-//! Every mesh is a unit sphere seen whole by the default camera (at
-//! (0, 0, 4), 45° field of view), Phong-shaded under one point light, one
+//! Every mesh is a sphere of radius [`meshes::RADIUS`] filling most of the
+//! default camera's view (at (0, 0, 4), 45° field of view), Phong-shaded under one point light, one
 //! sample per pixel, no shadows. For each mesh and backend the whole
 //! render ([`render_region`]) is run [`SweepOptions::repeats`] times and
 //! the median of each figure is kept, because the machine is shared and

@@ -151,17 +151,27 @@ pub fn markdown_table(rows: &[Row]) -> String {
             cell(rt.as_ref().map(|m| m.bytes_per_triangle(tris)), 1),
         );
     }
+    out.push_str(COLUMNS);
     for why in reasons {
         let _ = writeln!(out, "\nn/a: {why}");
     }
     out
 }
 
+/// What the table's columns mean, printed under it.
+const COLUMNS: &str = "\nRT = ray tracer. Build: the ray tracer's BVH build (with whatever \
+tables its traversal needs); set-up: the rasterizer's vertex stage and binning. Render: everything \
+after the build until the image is in memory (rays, shading, film). RT Mrays/s: primary \
+rays of the whole render per second (width·height / render time, shading included). \
+Trace-only: the single-ray `Bvh::closest` on the same rays, all threads, no shading. \
+Bytes/triangle: heap bytes of the BVH and the world-space geometry over the triangles.\n";
+
 /// How render time grows from the mesh nearest to 10,000 triangles to the
 /// largest, per kind and backend, and the memory per triangle of the
-/// largest meshes. The issue's goal is at most 3× from 10k to 4M.
+/// largest meshes. The goal is at most 3× from 10k to 4M triangles.
 pub fn scaling_summary(rows: &[Row]) -> String {
-    let mut out = String::new();
+    let mut out =
+        String::from("Scaling (goal: render time at most 3x from ~10k to ~4M triangles):\n");
     for kind in MeshKind::ALL {
         let sizes: Vec<usize> = meshes(rows)
             .into_iter()
