@@ -331,13 +331,11 @@ impl<'a> Tbl<'a> {
     /// A reflectivity: warns when a channel is outside [0, 1].
     fn coefficient(&self, key: &str) -> Result<Option<Vec3>> {
         let v = self.vec3(key)?;
-        if let Some(c) = v {
-            if c.min_element() < 0.0 || c.max_element() > 1.0 {
-                self.warn(
-                    key,
-                    format!("[{}, {}, {}] has a channel outside [0, 1]", c.x, c.y, c.z),
-                );
-            }
+        if let Some(c) = v.filter(|c| c.min_element() < 0.0 || c.max_element() > 1.0) {
+            self.warn(
+                key,
+                format!("[{}, {}, {}] has a channel outside [0, 1]", c.x, c.y, c.z),
+            );
         }
         Ok(v)
     }
@@ -345,10 +343,8 @@ impl<'a> Tbl<'a> {
     /// An intensity: warns when a channel is negative.
     fn intensity(&self, key: &str) -> Result<Option<Vec3>> {
         let v = self.vec3(key)?;
-        if let Some(c) = v {
-            if c.min_element() < 0.0 {
-                self.warn(key, "has a negative channel");
-            }
+        if v.is_some_and(|c| c.min_element() < 0.0) {
+            self.warn(key, "has a negative channel");
         }
         Ok(v)
     }
@@ -585,7 +581,7 @@ fn read_light(t: &Tbl) -> Result<Light> {
             let edge_u = need("edge_u")?;
             let edge_v = need("edge_v")?;
             let area = edge_u.cross(edge_v).length();
-            if !(area > 0.0) || !area.is_normal() {
+            if !area.is_normal() {
                 return Err(t.err(
                     "edge_v",
                     "the rectangle has zero area: edge_u and edge_v must be non-zero and not parallel",
