@@ -229,8 +229,8 @@ fn log_distance(a: usize, b: usize) -> f64 {
     ((a.max(1) as f64).ln() - (b as f64).ln()).abs()
 }
 
-/// The machine the figures come from: CPU model (Linux), cores and the
-/// worker threads used.
+/// The machine the figures come from: CPU model (Linux), cores, the
+/// worker threads used and the 1-minute load average.
 pub fn machine() -> String {
     let cpu = std::fs::read_to_string("/proc/cpuinfo")
         .ok()
@@ -244,8 +244,14 @@ pub fn machine() -> String {
     let cores = std::thread::available_parallelism()
         .map(|n| n.get())
         .unwrap_or(1);
+    // The machine may be shared: say how busy it was when the sweep began.
+    let load = std::fs::read_to_string("/proc/loadavg")
+        .ok()
+        .and_then(|s| s.split_whitespace().next().map(str::to_string))
+        .map(|l| format!(", load average {l} at the start"))
+        .unwrap_or_default();
     format!(
-        "{cpu}, {cores} cores available, {} worker threads, {} {}",
+        "{cpu}, {cores} cores available, {} worker threads, {} {}{load}",
         rayon::current_num_threads(),
         std::env::consts::OS,
         std::env::consts::ARCH
