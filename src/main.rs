@@ -57,6 +57,10 @@ pub struct BenchArgs {
     /// No progress and no per-mesh lines; the table still goes to stdout.
     #[arg(short, long)]
     pub quiet: bool,
+    /// Measure nothing: redraw the plots, sweep.md and the table from the
+    /// sweep.csv of an earlier run.
+    #[arg(long, value_name = "CSV", conflicts_with_all = ["max_triangles", "quick", "width", "height", "repeats", "threads"])]
+    pub from_csv: Option<PathBuf>,
 }
 
 /// Options of `glint merge`.

@@ -1,5 +1,6 @@
 //! `glint bench` and its meshes: a `--quick` sweep writes a well-formed
-//! CSV, the Markdown table and the SVG plots (the figures themselves are
+//! CSV, the Markdown table and the SVG plots, and `--from-csv` redraws
+//! them from the CSV (the figures themselves are
 //! timings and are not checked against numbers); the noise-displaced mesh
 //! is deterministic, closed and as large as documented; `--stats` reports
 //! a peak resident size that holds the render's own data.
@@ -153,6 +154,30 @@ fn quick_sweep_writes_csv_table_and_plots() {
     assert_eq!(table_rows, 6, "{stdout}");
     let md = std::fs::read_to_string(out.join("sweep.md")).unwrap();
     assert!(md.contains("Machine: "));
+
+    // The same table and plots again from the CSV, without measuring.
+    let again = dir.join("again");
+    let o = glint()
+        .args(["bench", "--quiet", "--from-csv"])
+        .arg(out.join("sweep.csv"))
+        .arg("--out")
+        .arg(&again)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let redrawn = String::from_utf8_lossy(&o.stdout);
+    let table = |s: &str| {
+        s.lines()
+            .filter(|l| l.starts_with('|'))
+            .map(str::to_string)
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(table(&redrawn), table(&stdout));
+    assert!(again.join("sweep.svg").is_file() && again.join("render_ms.svg").is_file());
+    assert!(
+        !again.join("sweep.csv").exists(),
+        "--from-csv measures nothing"
+    );
 }
 
 #[test]

@@ -198,22 +198,64 @@ fn draw<DB: DrawingBackend>(
         fold(f64::min, f64::INFINITY, |p| p.1),
         fold(f64::max, 0.0, |p| p.1),
     );
-    let mut chart = ChartBuilder::on(area)
+    let mut builder = ChartBuilder::on(area);
+    builder
         .caption(&title, ("sans-serif", 18))
         .margin(12)
         .x_label_area_size(40)
-        .y_label_area_size(60)
-        .build_cartesian_2d(x.log_scale(), y.log_scale())
-        .map_err(e)?;
-    chart
-        .configure_mesh()
-        .x_desc("triangles")
-        .y_desc(figure.y_label())
-        .x_label_formatter(&|v| format_count(*v))
-        .y_label_formatter(&|v| format_value(*v))
-        .draw()
-        .map_err(e)?;
-    for (s, p) in &lines {
+        .y_label_area_size(60);
+    if figure == Figure::BytesPerTriangle {
+        // Nearly flat: a linear axis from zero reads better.
+        let top = fold(f64::max, 0.0, |p| p.1) * 1.25;
+        let mut chart = builder
+            .build_cartesian_2d(x.log_scale(), 0.0..top)
+            .map_err(e)?;
+        chart
+            .configure_mesh()
+            .light_line_style(TRANSPARENT)
+            .x_desc("triangles")
+            .y_desc(figure.y_label())
+            .x_label_formatter(&|v| format_count(*v))
+            .y_label_formatter(&|v| format_value(*v))
+            .draw()
+            .map_err(e)?;
+        draw_lines(&mut chart, &lines, SeriesLabelPosition::LowerRight)
+    } else {
+        let mut chart = builder
+            .build_cartesian_2d(x.log_scale(), y.log_scale())
+            .map_err(e)?;
+        chart
+            .configure_mesh()
+            .light_line_style(TRANSPARENT)
+            .x_desc("triangles")
+            .y_desc(figure.y_label())
+            .x_label_formatter(&|v| format_count(*v))
+            .y_label_formatter(&|v| format_value(*v))
+            .draw()
+            .map_err(e)?;
+        // Rates fall with the mesh size, times grow: keep the legend
+        // where the lines are not.
+        let at = match figure {
+            Figure::Rate => SeriesLabelPosition::LowerLeft,
+            _ => SeriesLabelPosition::UpperLeft,
+        };
+        draw_lines(&mut chart, &lines, at)
+    }
+}
+
+/// Draws every non-empty line of a figure and its legend.
+fn draw_lines<'a, DB, X, Y>(
+    chart: &mut ChartContext<'a, DB, Cartesian2d<X, Y>>,
+    lines: &[(Series, Vec<(f64, f64)>)],
+    legend: SeriesLabelPosition,
+) -> std::result::Result<(), String>
+where
+    DB: DrawingBackend + 'a,
+    X: Ranged<ValueType = f64>,
+    Y: Ranged<ValueType = f64>,
+{
+    let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+    for (s, p) in lines {
         if p.is_empty() {
             continue;
         }
@@ -262,7 +304,7 @@ fn draw<DB: DrawingBackend>(
     }
     chart
         .configure_series_labels()
-        .position(SeriesLabelPosition::UpperLeft)
+        .position(legend)
         .background_style(WHITE.mix(0.85))
         .border_style(BLACK)
         .label_font(("sans-serif", 12))

@@ -59,6 +59,97 @@ pub fn csv(rows: &[Row]) -> String {
     out
 }
 
+/// Splits one CSV line into fields (the quoting [`csv`] writes).
+fn split_line(line: &str) -> Vec<String> {
+    let mut fields = vec![String::new()];
+    let mut quoted = false;
+    let mut chars = line.chars().peekable();
+    while let Some(c) = chars.next() {
+        match (c, quoted) {
+            ('"', true) if chars.peek() == Some(&'"') => {
+                chars.next();
+                fields.last_mut().expect("one field at least").push('"');
+            }
+            ('"', _) => quoted = !quoted,
+            (',', false) => fields.push(String::new()),
+            (c, _) => fields.last_mut().expect("one field at least").push(c),
+        }
+    }
+    fields
+}
+
+/// Reads back what [`csv`] wrote (for `glint bench --from-csv`);
+/// `file` names the input in error messages.
+pub fn parse_csv(text: &str, file: &Path) -> Result<Vec<Row>> {
+    let mut lines = text.lines().enumerate();
+    match lines.next() {
+        Some((_, h)) if h.trim_end() == CSV_HEADER => {}
+        _ => {
+            return Err(Error::input(
+                file,
+                Some(1),
+                "header",
+                format!("expected the header \"{CSV_HEADER}\""),
+            ));
+        }
+    }
+    let mut rows = Vec::new();
+    for (i, line) in lines {
+        if line.trim().is_empty() {
+            continue;
+        }
+        let f = split_line(line.trim_end_matches('\r'));
+        let at = |item: &str, message: String| Error::input(file, Some(i + 1), item, message);
+        if f.len() != 15 {
+            return Err(at("row", format!("{} fields, expected 15", f.len())));
+        }
+        fn num<T: std::str::FromStr>(
+            f: &[String],
+            k: usize,
+            name: &str,
+            at: &dyn Fn(&str, String) -> Error,
+        ) -> Result<T> {
+            f[k].parse()
+                .map_err(|_| at(name, format!("\"{}\" is not a number", f[k])))
+        }
+        let kind = match f[0].as_str() {
+            "smooth" => MeshKind::Smooth,
+            "irregular" => MeshKind::Irregular,
+            k => return Err(at("kind", format!("unknown mesh kind \"{k}\""))),
+        };
+        let backend: Backend = f[3].parse().map_err(|e: String| at("backend", e))?;
+        let result = if f[7] == "ok" {
+            Ok(Measured {
+                build_ms: num(&f, 8, "build_ms", &at)?,
+                render_ms: num(&f, 9, "render_ms", &at)?,
+                msamples_per_s: num(&f, 10, "msamples_per_s", &at)?,
+                trace_mrays_per_s: if f[11].is_empty() {
+                    None
+                } else {
+                    Some(num(&f, 11, "trace_mrays_per_s", &at)?)
+                },
+                accel_bytes: num(&f, 12, "accel_bytes", &at)?,
+                geometry_bytes: num(&f, 13, "geometry_bytes", &at)?,
+            })
+        } else if let Some(why) = f[7].strip_prefix("unavailable: ") {
+            Err(why.to_string())
+        } else {
+            return Err(at("status", format!("unknown status \"{}\"", f[7])));
+        };
+        rows.push(Row {
+            kind,
+            mesh: f[1].clone(),
+            triangles: num(&f, 2, "triangles", &at)?,
+            backend,
+            width: num(&f, 4, "width", &at)?,
+            height: num(&f, 5, "height", &at)?,
+            repeats: num(&f, 6, "repeats", &at)?,
+            result,
+        });
+    }
+    Ok(rows)
+}
+
 /// Writes [`csv`] to `path`, creating its folder.
 pub fn write_csv(path: &Path, rows: &[Row]) -> Result<()> {
     write_text(path, &csv(rows))
@@ -256,4 +347,97 @@ pub fn machine() -> String {
         std::env::consts::OS,
         std::env::consts::ARCH
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn row(kind: MeshKind, triangles: usize, backend: Backend, ok: bool) -> Row {
+        Row {
+            kind,
+            mesh: "icosphere r=1.35 n=3".into(),
+            triangles,
+            backend,
+            width: 64,
+            height: 48,
+            repeats: 3,
+            result: if ok {
+                Ok(Measured {
+                    build_ms: 1.25,
+                    render_ms: 10.5,
+                    msamples_per_s: 0.2926,
+                    trace_mrays_per_s: (backend == Backend::RayTrace).then_some(3.5),
+                    accel_bytes: 1000,
+                    geometry_bytes: 2000,
+                })
+            } else {
+                Err("not here, \"yet\"".into())
+            },
+        }
+    }
+
+    #[test]
+    fn csv_reads_back_what_it_wrote() {
+        let rows = vec![
+            row(MeshKind::Smooth, 1280, Backend::RayTrace, true),
+            row(MeshKind::Smooth, 1280, Backend::Raster, false),
+            row(MeshKind::Irregular, 1280, Backend::Raster, true),
+        ];
+        let text = csv(&rows);
+        assert!(
+            text.contains("\"unavailable: not here, \"\"yet\"\"\""),
+            "{text}"
+        );
+        let back = parse_csv(&text, Path::new("x.csv")).unwrap();
+        assert_eq!(back, rows);
+        // 3000 bytes over 1280 triangles.
+        assert!(text.lines().nth(1).unwrap().ends_with(",2.34"), "{text}");
+    }
+
+    #[test]
+    fn bad_csv_names_the_line_and_field() {
+        let p = Path::new("s.csv");
+        let e = parse_csv("kind,mesh\n", p).unwrap_err().to_string();
+        assert!(e.starts_with("s.csv:1: header"), "{e}");
+        let good = csv(&[row(MeshKind::Smooth, 1280, Backend::RayTrace, true)]);
+        let bad = good.replace(",1280,", ",many,");
+        let e = parse_csv(&bad, p).unwrap_err().to_string();
+        assert!(e.starts_with("s.csv:2: triangles"), "{e}");
+    }
+
+    #[test]
+    fn table_and_summary() {
+        let mut rows = Vec::new();
+        for (t, ms) in [(10_240, 10.0), (4_000_000, 25.0)] {
+            for backend in [Backend::RayTrace, Backend::Raster] {
+                let mut r = row(MeshKind::Smooth, t, backend, backend == Backend::RayTrace);
+                if let Ok(m) = r.result.as_mut() {
+                    m.render_ms = ms;
+                }
+                rows.push(r);
+            }
+        }
+        let table = markdown_table(&rows);
+        assert_eq!(
+            table
+                .lines()
+                .filter(|l| l.starts_with("| 4000000 |"))
+                .count(),
+            1
+        );
+        assert!(
+            table.contains("n/a: raster unavailable: not here"),
+            "{table}"
+        );
+        let s = scaling_summary(&rows);
+        assert!(
+            s.contains("10.0 ms at 10240 triangles -> 25.0 ms at 4000000 triangles: 2.50x"),
+            "{s}"
+        );
+        assert!(
+            s.contains("smooth, raster: no scaling figure (unavailable)"),
+            "{s}"
+        );
+    }
 }

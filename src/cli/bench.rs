@@ -1,6 +1,8 @@
 //! `glint bench`: the mesh-size sweep of [`glint::bench`], with a progress
 //! bar, files in `--out` and the Markdown table on stdout.
 
+use std::path::Path;
+
 use glint::bench::{self, SweepOptions, plot, report};
 use glint::progress::Reporter;
 use glint::{Error, Result};
@@ -48,8 +50,37 @@ pub fn options_from(args: &BenchArgs) -> Result<SweepOptions> {
     Ok(o)
 }
 
+/// `glint bench --from-csv FILE`: the table, sweep.md and plots again.
+fn redraw(args: &BenchArgs, csv: &Path) -> Result<()> {
+    let text = std::fs::read_to_string(csv).map_err(|e| Error::io(csv, "cannot read", e))?;
+    let rows = report::parse_csv(&text, csv)?;
+    if rows.is_empty() {
+        return Err(Error::input(csv, None, "rows", "the sweep has no rows"));
+    }
+    let plots = plot::write_plots(&args.out, &rows)?;
+    let md = format!(
+        "Figures from {} (machine and load as recorded with that run).\n\n{}\n{}",
+        csv.display(),
+        report::markdown_table(&rows),
+        report::scaling_summary(&rows)
+    );
+    report::write_text(&args.out.join("sweep.md"), &md)?;
+    print!("{md}");
+    if !args.quiet {
+        eprintln!(
+            "glint bench: redrew {} plot(s) in {}",
+            plots.len(),
+            args.out.display()
+        );
+    }
+    Ok(())
+}
+
 /// `glint bench ...`
 pub fn run(args: &BenchArgs) -> Result<()> {
+    if let Some(csv) = &args.from_csv {
+        return redraw(args, csv);
+    }
     let options = options_from(args)?;
     set_threads(args.threads)?;
     let reporter = Reporter::for_stderr(args.quiet);
