@@ -92,9 +92,14 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         options.height,
         options.repeats
     ));
-    let rows = bench::run_sweep(&options, &reporter, &|line| reporter.say(line));
+    let measured = bench::run_sweep(&options, &reporter, &|line| reporter.say(line));
     let csv = args.out.join("sweep.csv");
-    report::write_csv(&csv, &rows)?;
+    let text = report::csv(&measured);
+    report::write_text(&csv, &text)?;
+    // Table and plots from the figures as the CSV holds them (rounded), so
+    // that they say exactly what the file says and `--from-csv` redraws
+    // the same.
+    let rows = report::parse_csv(&text, &csv)?;
     let plots = plot::write_plots(&args.out, &rows)?;
     let table = report::markdown_table(&rows);
     let summary = report::scaling_summary(&rows);
