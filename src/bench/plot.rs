@@ -222,7 +222,10 @@ fn draw<DB: DrawingBackend>(
         draw_lines(&mut chart, &lines, SeriesLabelPosition::LowerRight)
     } else {
         let mut chart = builder
-            .build_cartesian_2d(x.log_scale(), y.log_scale())
+            .build_cartesian_2d(
+                x.log_scale(),
+                y.clone().log_scale().with_key_points(one_two_five(y)),
+            )
             .map_err(e)?;
         chart
             .configure_mesh()
@@ -313,6 +316,28 @@ where
     Ok(())
 }
 
+/// Labels for a log axis: the 1, 2, 5 × 10^k values inside `range`, or
+/// only the powers of ten when it spans more than 2.5 decades.
+fn one_two_five(range: std::ops::Range<f64>) -> Vec<f64> {
+    let mut out = Vec::new();
+    let steps: &[f64] = if range.end / range.start > 10f64.powf(2.5) {
+        &[1.0]
+    } else {
+        &[1.0, 2.0, 5.0]
+    };
+    let mut decade = 10f64.powf(range.start.log10().floor());
+    while decade <= range.end {
+        for &m in steps {
+            let v = decade * m;
+            if range.contains(&v) {
+                out.push(v);
+            }
+        }
+        decade *= 10.0;
+    }
+    out
+}
+
 /// 1280 -> "1.3k", 4000000 -> "4M".
 fn format_count(v: f64) -> String {
     if v >= 1e6 {
@@ -391,6 +416,16 @@ pub fn write_plots(dir: &Path, rows: &[Row]) -> Result<Vec<PathBuf>> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn one_two_five_labels() {
+        assert_eq!(one_two_five(3.0..60.0), vec![5.0, 10.0, 20.0, 50.0]);
+        assert_eq!(one_two_five(0.15..0.6), vec![0.2, 0.5]);
+        assert_eq!(
+            one_two_five(0.05..4000.0),
+            vec![0.1, 1.0, 10.0, 100.0, 1000.0]
+        );
+    }
 
     #[test]
     fn axis_labels() {
