@@ -52,6 +52,7 @@
 
 pub mod bench;
 pub mod camera;
+pub mod compare;
 pub mod error;
 pub mod film;
 pub mod geometry;

@@ -26,6 +26,11 @@ enum Command {
     /// Measure BVH build and render cost against mesh size, both backends:
     /// writes sweep.csv, sweep.md and SVG plots, prints a Markdown table.
     Bench(BenchArgs),
+    /// Compare two images (.png or .exr): max abs, mean abs, RMSE, PSNR,
+    /// the share of pixels over a tolerance and, when both EXRs carry
+    /// triangle ids, interior and edge pixels. Exit status 0 when they
+    /// agree within the bounds, 1 when not, 2 on an error.
+    Compare(cli::compare::CompareArgs),
 }
 
 /// Options of `glint bench`.
@@ -87,8 +92,11 @@ pub struct RenderArgs {
     /// Default: out/<scene name>.png.
     #[arg(short, long)]
     pub output: Option<PathBuf>,
-    /// Which renderer: raytrace (default) or raster.
-    #[arg(long, value_parser = ["raytrace", "raster"])]
+    /// Which renderer: raytrace (default), raster, or both (writes
+    /// <out>-raytrace.<ext>, <out>-raster.<ext> and <out>-diff.png and
+    /// prints their comparison; at spp > 1 the rasterizer then takes the
+    /// ray tracer's samples instead of one per pixel).
+    #[arg(long, value_parser = ["raytrace", "raster", "both"])]
     pub backend: Option<String>,
     /// Shading model: flat, gouraud or phong.
     #[arg(long, value_parser = ["flat", "gouraud", "phong"])]
@@ -150,6 +158,7 @@ fn main() -> ExitCode {
         Some(Command::Render(args)) => cli::render::run(&args),
         Some(Command::Merge(args)) => cli::merge::run(&args),
         Some(Command::Bench(args)) => cli::bench::run(&args),
+        Some(Command::Compare(args)) => return cli::compare::main(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

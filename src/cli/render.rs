@@ -76,14 +76,14 @@ pub fn peak_rss_mb() -> f64 {
         .unwrap_or(0.0)
 }
 
-fn same_file(a: &Path, b: &Path) -> bool {
+pub fn same_file(a: &Path, b: &Path) -> bool {
     match (a.canonicalize(), b.canonicalize()) {
         (Ok(x), Ok(y)) => x == y,
         _ => false,
     }
 }
 
-fn default_output(scene: &Path, tile: Option<(u32, u32)>, region: bool) -> PathBuf {
+pub fn default_output(scene: &Path, tile: Option<(u32, u32)>, region: bool) -> PathBuf {
     let stem = scene
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())
@@ -98,9 +98,10 @@ fn default_output(scene: &Path, tile: Option<(u32, u32)>, region: bool) -> PathB
 
 /// The region asked for on the command line, and the tile index if any.
 /// `--tile I/N` as (I, N).
-type TileIndex = (u32, u32);
+pub type TileIndex = (u32, u32);
 
-fn region_from(
+/// The region of `--pixel-bounds`, `--crop-window` or `--tile`, if any.
+pub fn region_from(
     args: &RenderArgs,
     s: &RenderSettings,
 ) -> Result<(Option<Region>, Option<TileIndex>)> {
@@ -142,7 +143,7 @@ pub fn metadata(settings: &RenderSettings, scene: &Path, r: &Rendered) -> Vec<(S
     m
 }
 
-fn summary(label: &str, r: &Rendered, out: &Path) -> String {
+pub fn summary(label: &str, r: &Rendered, out: &Path) -> String {
     let s = &r.stats;
     format!(
         "glint: {label}: {} triangles, build {:.1} ms, render {:.1} ms, {:.2} Mrays/s -> {}",
@@ -154,7 +155,7 @@ fn summary(label: &str, r: &Rendered, out: &Path) -> String {
     )
 }
 
-fn stats_json(settings: &RenderSettings, r: &Rendered, total_ms: f64) -> String {
+pub fn stats_json(settings: &RenderSettings, r: &Rendered, total_ms: f64) -> String {
     let s = &r.stats;
     serde_json::json!({
         "triangles": s.triangles,
@@ -179,6 +180,9 @@ fn stats_json(settings: &RenderSettings, r: &Rendered, total_ms: f64) -> String 
 
 /// `glint render SCENE ...`
 pub fn run(args: &RenderArgs) -> Result<()> {
+    if args.backend.as_deref() == Some("both") {
+        return super::compare::render_both(args);
+    }
     let start = Instant::now();
     set_threads(args.threads)?;
     let aovs = match &args.aov {

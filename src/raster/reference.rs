@@ -1,0 +1,138 @@
+//! The plain rasterizer: triangles one after another in order, every
+//! candidate pixel tested on its own, one depth buffer and one visibility
+//! buffer for the whole region, then one shading pass; once per sample
+//! when supersampling. No binning, no threads, no incremental arithmetic:
+//! the oracle for [`super::tiled`].
+
+use std::time::Instant;
+
+use super::coverage::for_each_plain;
+use super::setup::{Target, setup_triangle};
+use super::vertex::{Vertices, Viewport, Weights, centre, fixed, weights_at};
+use super::{Film, shader};
+use crate::error::Result;
+use crate::film::{Image, Region};
+use crate::geometry::Geometry;
+use crate::raytrace::sample_position;
+use crate::render::{RenderSettings, RenderStats, Rendered};
+use crate::scene::Scene;
+
+/// What a pixel sees: the triangle and its weights.
+#[derive(Debug, Clone, Copy)]
+struct Vis {
+    tri: u32,
+    w: Weights,
+}
+
+pub(super) fn render(
+    scene: &Scene,
+    geometry: &Geometry,
+    settings: &RenderSettings,
+    region: Region,
+    spp: u32,
+) -> Result<Rendered> {
+    let start = Instant::now();
+    let (width, height) = (settings.width, settings.height);
+    let vp = Viewport { width, height };
+    let verts = Vertices::transform(geometry, &scene.camera, width, height);
+    let shader = shader(scene, geometry, settings);
+    let build = start.elapsed();
+
+    let start = Instant::now();
+    let target = Target::new(region, spp);
+    let sample = |i: u32, j: u32, k: u32| sample_position(i, j, k, spp, settings.seed, width);
+    let rw = region.width() as usize;
+    let index = |i: u32, j: u32| (j - region.y0) as usize * rw + (i - region.x0) as usize;
+    let mut image = Image::new(width, height, region, settings.background, settings.aovs);
+    let mut film = Film::bands(&mut image, region.height())
+        .pop()
+        .expect("a non-empty region");
+    for k in 0..region.pixel_count() {
+        film.start(k, spp);
+    }
+    let mut depth = vec![f32::INFINITY; region.pixel_count()];
+    let mut vis: Vec<Option<Vis>> = vec![None; region.pixel_count()];
+    let mut fragments = 0u64;
+    // One pass per sample: every triangle in order, every candidate pixel
+    // tested at its sample position, then every pixel shaded.
+    for s in 0..spp {
+        depth.fill(f32::INFINITY);
+        vis.fill(None);
+        for t in 0..geometry.triangle_count() {
+            setup_triangle(t, geometry, &verts, vp, target, |prim, bounds, corners| {
+                let at = |i, j| {
+                    let (sx, sy) = sample(i, j, s);
+                    fixed(sx, sy)
+                };
+                for_each_plain(&prim, bounds, at, |i, j| {
+                    let z = prim.depth_at_fixed(at(i, j));
+                    let k = index(i, j);
+                    if z < depth[k] {
+                        depth[k] = z;
+                        let (sx, sy) = sample(i, j, s);
+                        vis[k] = Some(Vis {
+                            tri: prim.tri,
+                            w: weights_at(corners, sx, sy),
+                        });
+                    }
+                });
+            });
+        }
+        for j in region.y0..region.y1 {
+            for i in region.x0..region.x1 {
+                let k = index(i, j);
+                match vis[k] {
+                    Some(v) => {
+                        let pixel = j as u64 * width as u64 + i as u64;
+                        film.hit(&shader, k, pixel, s, spp, v.tri, v.w);
+                        fragments += 1;
+                    }
+                    None => film.miss(k, spp, settings.background),
+                }
+            }
+        }
+    }
+    for k in 0..region.pixel_count() {
+        film.finish(k, spp);
+    }
+    Ok(Rendered {
+        image,
+        stats: RenderStats {
+            triangles: geometry.triangle_count(),
+            build,
+            render: start.elapsed(),
+            primary_rays: fragments,
+            accel_bytes: verts.heap_bytes()
+                + depth.capacity() * 4
+                + vis.capacity() * std::mem::size_of::<Option<Vis>>(),
+            ..RenderStats::default()
+        },
+        warnings: Vec::new(),
+    })
+}
+
+/// Coverage count per pixel of `region`, every prim, no depth test.
+pub(super) fn coverage(
+    geometry: &Geometry,
+    verts: &Vertices,
+    vp: Viewport,
+    region: Region,
+) -> Vec<u32> {
+    let rw = region.width() as usize;
+    let mut counts = vec![0u32; region.pixel_count()];
+    for t in 0..geometry.triangle_count() {
+        setup_triangle(
+            t,
+            geometry,
+            verts,
+            vp,
+            Target::new(region, 1),
+            |prim, bounds, _| {
+                for_each_plain(&prim, bounds, centre, |i, j| {
+                    counts[(j - region.y0) as usize * rw + (i - region.x0) as usize] += 1;
+                });
+            },
+        );
+    }
+    counts
+}
