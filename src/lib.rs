@@ -50,6 +50,7 @@
 //! # Ok::<(), glint::Error>(())
 //! ```
 
+pub mod bench;
 pub mod camera;
 pub mod compare;
 pub mod error;
