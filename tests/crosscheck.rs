@@ -218,11 +218,24 @@ fn area_light_convergence(name: &str, scene: &Scene, base: &RenderSettings) {
     )
     .unwrap()
     .image;
+    // Over interior pixels only: where the backends see different
+    // triangles (silhouettes), the difference does not shrink with samples.
     let rmse = |n| {
         let rt = glint::render(&with_area_samples(scene, n), &s)
             .unwrap()
             .image;
-        compare::compare(&rt, &grid, 1e-3, false).unwrap().rmse
+        let edge_rt = compare::edge_mask(&rt.triangle, rt.region);
+        let edge_grid = compare::edge_mask(&grid.triangle, grid.region);
+        let (mut sum, mut count) = (0.0f64, 0usize);
+        for i in 0..rt.rgb.len() {
+            if edge_rt[i] || edge_grid[i] || rt.triangle[i] != grid.triangle[i] {
+                continue;
+            }
+            let d = (rt.rgb[i] - grid.rgb[i]).as_dvec3();
+            sum += d.length_squared() / 3.0;
+            count += 1;
+        }
+        (sum / count.max(1) as f64).sqrt()
     };
     let (r16, r256) = (rmse(16), rmse(256));
     println!(
