@@ -19,9 +19,57 @@ use crate::{raster, raytrace};
 /// before anything is allocated.
 pub const MAX_PIXELS: u64 = 1 << 28;
 
-/// Largest scene glint renders: 2^26 (67M) triangles, about 10 GB with
-/// the BVH, checked before the geometry is prepared.
-pub const MAX_TRIANGLES: usize = 1 << 26;
+/// Largest scene glint renders: 2^25 (33.5M) triangles, about 11 GB at
+/// the peak of the BVH build, checked before the geometry is prepared
+/// (and scenes that would not fit the memory available are refused too).
+pub const MAX_TRIANGLES: usize = 1 << 25;
+
+/// Peak memory of a render per triangle, in bytes, for the memory check
+/// before anything is built: measured 310 (a 10M-triangle scene peaked at
+/// 3.1 GB, during the BVH build; the BVH and geometry then hold 107).
+pub const PEAK_BYTES_PER_TRIANGLE: u64 = 320;
+
+/// Memory a render may use: `MemAvailable` of /proc/meminfo, lowered to
+/// the cgroup's remaining limit where one is set, and to the environment
+/// variable `GLINT_MAX_MEMORY` (bytes, or with a K, M or G suffix) where
+/// given. `None` when none of them is known.
+pub fn available_memory() -> Option<u64> {
+    let meminfo = std::fs::read_to_string("/proc/meminfo").ok();
+    let system = meminfo.as_deref().and_then(|m| {
+        m.lines()
+            .find(|l| l.starts_with("MemAvailable:"))?
+            .split_whitespace()
+            .nth(1)?
+            .parse::<u64>()
+            .ok()
+            .map(|kb| kb * 1024)
+    });
+    let read = |f: &str| {
+        std::fs::read_to_string(format!("/sys/fs/cgroup/{f}"))
+            .ok()
+            .and_then(|s| s.trim().parse::<u64>().ok())
+    };
+    let cgroup = match (read("memory.max"), read("memory.current")) {
+        (Some(max), Some(current)) => Some(max.saturating_sub(current)),
+        _ => None,
+    };
+    let user = std::env::var("GLINT_MAX_MEMORY")
+        .ok()
+        .and_then(|v| parse_bytes(&v));
+    [system, cgroup, user].into_iter().flatten().min()
+}
+
+/// `123`, `64K`, `512M`, `2G` (powers of 1024) as bytes.
+fn parse_bytes(s: &str) -> Option<u64> {
+    let s = s.trim();
+    let (digits, shift) = match s.chars().last()? {
+        'k' | 'K' => (&s[..s.len() - 1], 10),
+        'm' | 'M' => (&s[..s.len() - 1], 20),
+        'g' | 'G' => (&s[..s.len() - 1], 30),
+        _ => (s, 0),
+    };
+    digits.trim().parse::<u64>().ok()?.checked_mul(1 << shift)
+}
 
 /// Largest `spp` accepted.
 pub const MAX_SPP: u32 = 1 << 16;
@@ -229,6 +277,16 @@ pub fn check_scene(scene: &Scene) -> Result<()> {
     if tris > MAX_TRIANGLES {
         return Err(Error::Invalid(format!(
             "the scene has {tris} triangles, over the limit of {MAX_TRIANGLES}"
+        )));
+    }
+    let need = tris as u64 * PEAK_BYTES_PER_TRIANGLE;
+    if let Some(free) = available_memory().filter(|&free| need > free) {
+        let gib = |b: u64| b as f64 / (1u64 << 30) as f64;
+        return Err(Error::Invalid(format!(
+            "the scene has {tris} triangles: rendering them needs about {:.1} GiB at peak \
+             ({PEAK_BYTES_PER_TRIANGLE} bytes per triangle), but only {:.1} GiB of memory is available",
+            gib(need),
+            gib(free)
         )));
     }
     for mesh in &scene.meshes {

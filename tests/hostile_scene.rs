@@ -393,3 +393,30 @@ fn a_missing_output_folder_is_created() {
         .collect();
     assert_eq!(names.len(), 1, "{names:?}");
 }
+
+#[test]
+fn a_scene_too_big_for_the_memory_is_refused_before_it_is_built() {
+    let dir = temp_dir("memory");
+    let scene = dir.join("big.toml");
+    std::fs::write(
+        &scene,
+        "[[objects]]\nprimitive = \"icosphere\"\nsubdivisions = 8\n[[lights]]\ntype = \"point\"\nposition = [0, 0, 5]\n",
+    )
+    .unwrap();
+    let out = dir.join("out.png");
+    let o = Command::new(env!("CARGO_BIN_EXE_glint"))
+        .arg("render")
+        .arg(&scene)
+        .arg("-o")
+        .arg(&out)
+        .env("GLINT_MAX_MEMORY", "64M")
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success());
+    assert!(
+        stderr.contains("1310720 triangles") && stderr.contains("GiB of memory is available"),
+        "{stderr}"
+    );
+    assert!(!out.exists());
+}
