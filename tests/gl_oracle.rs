@@ -617,6 +617,10 @@ fn run_glint(toml: &Path, backend: &str, model: &str, size: Option<(u32, u32)>, 
     );
 }
 
+/// (max interior difference, share of differing triangles, interior pixels
+/// on a triangle, judged?) per (backend, model).
+type Row = BTreeMap<(&'static str, &'static str), (f64, f64, u64, bool)>;
+
 /// One glint render to check: (case, backend, model, converged?, exr).
 struct Job {
     case: usize,
@@ -632,16 +636,16 @@ fn glint_matches_an_independent_opengl_implementation() {
     let renderer = match probe(&py) {
         Ok(r) => r,
         Err(why) => {
-            let msg = format!(
-                "gl_oracle: SKIPPED, no OpenGL oracle ({}: {why}). Install it with \
-                 `python3 -m venv target/gl-oracle-venv && target/gl-oracle-venv/bin/pip install \
-                 -r tools/gl-oracle/requirements.txt` (and Mesa's EGL: libegl1 libegl-mesa0 \
-                 libgl1-mesa-dri), or set GLINT_GL_PYTHON.",
+            let why = format!(
+                "no OpenGL oracle ({}: {why}). Install it with `python3 -m venv \
+                 target/gl-oracle-venv && target/gl-oracle-venv/bin/pip install -r \
+                 tools/gl-oracle/requirements.txt` (and Mesa's EGL: apt-get install libegl1 \
+                 libgl1 libegl-mesa0 libgl1-mesa-dri), or set GLINT_GL_PYTHON",
                 py.display()
             );
-            assert!(!required(), "GLINT_REQUIRE_GL=1 but {msg}");
-            println!("{msg}");
-            eprintln!("{msg}");
+            assert!(!required(), "GLINT_REQUIRE_GL=1 but {why}");
+            println!("gl_oracle: SKIPPED: {why}");
+            eprintln!("gl_oracle: SKIPPED: {why}");
             return;
         }
     };
@@ -803,8 +807,7 @@ fn glint_matches_an_independent_opengl_implementation() {
     let flat_order: Vec<usize> = order.into_iter().flatten().collect();
 
     // The table and the verdict.
-    type Cell = (f64, f64, u64, bool);
-    let mut table: BTreeMap<(usize, bool), BTreeMap<(&str, &str), Cell>> = BTreeMap::new();
+    let mut table: BTreeMap<(usize, bool), Row> = BTreeMap::new();
     let mut failures = Vec::new();
     let mut worst = 0.0f64;
     for (r, &k) in results.iter().zip(&flat_order) {

@@ -40,7 +40,10 @@ import struct
 import sys
 import tomllib
 
-import numpy as np
+try:
+    import numpy as np
+except ImportError as _e:  # reported by main() as a missing package
+    np, NUMPY_MISSING = None, _e
 
 NO_TRIANGLE = 4294967295
 SHADINGS = ("flat", "gouraud", "phong")
@@ -266,7 +269,7 @@ def read_scene(path):
 # normals, u8/u16/u32 or no indices, node matrices and T·R·S.
 
 COMPONENTS = {5121: ("<u1", 1), 5123: ("<u2", 2), 5125: ("<u4", 4), 5126: ("<f4", 4)}
-DEFAULT_MATERIAL = {"ka": np.full(3, 0.8), "kd": np.full(3, 0.8), "ks": np.zeros(3), "shininess": 32.0}
+DEFAULT_MATERIAL = {"ka": [0.8] * 3, "kd": [0.8] * 3, "ks": [0.0] * 3, "shininess": 32.0}  # the spec's defaults
 
 
 def read_gltf(path):
@@ -936,6 +939,9 @@ def main(argv):
     p.add_argument("manifest")
     limits(p)
     args = ap.parse_args(argv)
+    if np is None:
+        print(f"gl-oracle: {NUMPY_MISSING} (pip install -r tools/gl-oracle/requirements.txt)", file=sys.stderr)
+        return 3
     try:
         return {"probe": cmd_probe, "render": cmd_render, "compare": cmd_compare, "check": cmd_check, "batch": cmd_batch}[
             args.command
