@@ -44,8 +44,8 @@ const MAX_DIFFERING: f64 = 0.01;
 /// Area-light samples for the ray tracer's converged comparison (a 32×32
 /// grid in the oracle).
 const AREA_CONVERGED_SAMPLES: u32 = 1024;
-/// Lecture scenes with a mesh of this many triangles are rendered at twice
-/// their size, so that their triangles have interior pixels.
+/// Lecture scenes with a mesh of this many triangles are rendered at 1.5
+/// times their size, so that their triangles have interior pixels.
 const FINE_MESH: usize = 5000;
 /// Every judged check must compare at least this many interior pixels
 /// that show a triangle.
@@ -573,18 +573,19 @@ fn with_area_samples(toml: &Path, n: u32) -> Option<PathBuf> {
     Some(path)
 }
 
-/// The lecture scene's own size, doubled when its meshes are so fine
-/// (triangles of a few pixels) that hardly a pixel would be interior.
+/// The lecture scene's own size, 1.5 times larger when its meshes are so
+/// fine (triangles of a few pixels) that hardly a pixel would be interior.
 fn scene_size(toml: &Path, largest_mesh: usize) -> (u32, u32) {
     let doc: DocumentMut = std::fs::read_to_string(toml).unwrap().parse().unwrap();
     let r = doc.get("render").and_then(Item::as_table);
     let get = |k, d| {
         r.and_then(|r| r.get(k))
             .and_then(Item::as_integer)
-            .map_or(d, |v| v as u32)
+            .map_or(d, |v| v as f64)
     };
-    let scale = if largest_mesh >= FINE_MESH { 2 } else { 1 };
-    (get("width", 640) * scale, get("height", 480) * scale)
+    let scale = if largest_mesh >= FINE_MESH { 1.5 } else { 1.0 };
+    let size = |k, d| (get(k, d) * scale).round() as u32;
+    (size("width", 640.0), size("height", 480.0))
 }
 
 // ---------------------------------------------------------------------------
