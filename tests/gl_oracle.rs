@@ -44,6 +44,8 @@ const MAX_DIFFERING: f64 = 0.01;
 /// Area-light samples for the ray tracer's converged comparison (a 32×32
 /// grid in the oracle).
 const AREA_CONVERGED_SAMPLES: u32 = 1024;
+/// The converged renders of lecture scenes are made at most this many pixels.
+const MAX_CONVERGED_PIXELS: f64 = 240.0 * 160.0;
 /// Lecture scenes with a mesh of this many triangles are rendered at 1.5
 /// times their size, so that their triangles have interior pixels.
 const FINE_MESH: usize = 5000;
@@ -102,6 +104,22 @@ struct Case {
     /// The same scene with area lights at [`AREA_CONVERGED_SAMPLES`], for
     /// the ray tracer, when the scene has area lights.
     converged: Option<PathBuf>,
+}
+
+impl Case {
+    /// The size to render at: the converged render of a large lecture
+    /// scene (1024 light samples per point) is made smaller, same aspect.
+    fn size_for(&self, converged: bool) -> Option<(u32, u32)> {
+        let (w, h) = self.size?;
+        let scale = (MAX_CONVERGED_PIXELS / (w as f64 * h as f64)).sqrt();
+        if !converged || scale >= 1.0 {
+            return Some((w, h));
+        }
+        Some((
+            (w as f64 * scale).round() as u32,
+            (h as f64 * scale).round() as u32,
+        ))
+    }
 }
 
 fn material(name: &str, kd: [f32; 3], ks: [f32; 3], shininess: f32) -> Material {
@@ -509,14 +527,24 @@ fn convert_scene(src: &Path, dir: &Path, stem: &str) -> Result<(PathBuf, usize),
                     {
                         return bad(&format!("objects.{k}"));
                     }
-                    emit_table(&mut out, "[[objects]]", t, SPEC_OBJECT);
+                    emit_table(&mut out, "[[objects]]", t, &SPEC_OBJECT[1..]);
+                    let file = format!("{stem}-{i}.glb");
                     if t.contains_key("primitive") {
-                        let file = format!("{stem}-{i}.glb");
                         let mesh = primitive_mesh(t);
                         largest = largest.max(mesh.triangle_count());
                         write_glb(&dir.join(&file), &[GlbMesh::new(&mesh)]).unwrap();
-                        writeln!(out, "mesh = \"{file}\"").unwrap();
+                    } else if let Some(mesh) = t.get("mesh").and_then(Item::as_str) {
+                        // The scene's own glTF file, beside the converted scene.
+                        if !mesh.ends_with(".glb") {
+                            return Err(format!("mesh {mesh}: only .glb files are copied"));
+                        }
+                        let from = src.parent().unwrap().join(mesh);
+                        std::fs::copy(&from, dir.join(&file))
+                            .map_err(|e| format!("cannot copy {}: {e}", from.display()))?;
+                    } else {
+                        return Err(format!("objects[{i}] has neither mesh nor primitive"));
                     }
+                    writeln!(out, "mesh = \"{file}\"").unwrap();
                 }
             }
             other => return bad(other),
@@ -733,7 +761,7 @@ fn glint_matches_an_independent_opengl_implementation() {
                     } else {
                         &case.toml
                     };
-                    run_glint(toml, j.backend, j.model, case.size, &j.exr);
+                    run_glint(toml, j.backend, j.model, case.size_for(j.converged), &j.exr);
                 }
             });
         }
@@ -765,7 +793,7 @@ fn glint_matches_an_independent_opengl_implementation() {
                     "shading": model,
                     "against": mine.iter().map(|&k| &jobs[k].exr).collect::<Vec<_>>(),
                 });
-                if let Some((w, h)) = case.size {
+                if let Some((w, h)) = case.size_for(converged) {
                     job["width"] = w.into();
                     job["height"] = h.into();
                 }
