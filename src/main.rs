@@ -121,6 +121,10 @@ pub struct RenderArgs {
     /// Do not cast shadow rays, whatever the scene says.
     #[arg(long)]
     pub no_shadows: bool,
+    /// Ray tracer area lights: auto (grid without shadows, jittered with),
+    /// grid (the rasterizer's n×n cell centres) or jittered.
+    #[arg(long, value_parser = ["auto", "grid", "jittered"])]
+    pub area_sampling: Option<String>,
     /// Worker threads (default: all cores).
     #[arg(long)]
     pub threads: Option<usize>,

@@ -135,6 +135,58 @@ pub struct RenderSettings {
     pub backend: Backend,
     /// Compute the depth, normal and albedo AOVs.
     pub aovs: bool,
+    /// How the ray tracer splits area lights into points.
+    pub area_sampling: AreaSamplingMode,
+}
+
+/// How the ray tracer splits an area light into points.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum AreaSamplingMode {
+    /// `grid` without shadows, `jittered` with them (the default): with no
+    /// visibility to sample, the cell-centre grid is the noise-free
+    /// estimate (and the rasterizer's, so the backends agree); with
+    /// shadows, jitter turns the grid's banded shadows into soft ones.
+    #[default]
+    Auto,
+    /// The contract's n×n grid of cell centres, n = ceil(sqrt(samples)).
+    Grid,
+    /// `samples` stratified points, jittered by a hash of seed, pixel and
+    /// sample.
+    Jittered,
+}
+
+impl AreaSamplingMode {
+    /// The name used in scene files and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            AreaSamplingMode::Auto => "auto",
+            AreaSamplingMode::Grid => "grid",
+            AreaSamplingMode::Jittered => "jittered",
+        }
+    }
+
+    /// The ray tracer's sampling for these settings.
+    pub fn resolve(self, shadows: bool, seed: u64) -> crate::shading::AreaSampling {
+        use crate::shading::AreaSampling;
+        match (self, shadows) {
+            (AreaSamplingMode::Grid, _) | (AreaSamplingMode::Auto, false) => AreaSampling::Grid,
+            _ => AreaSampling::Stratified { seed },
+        }
+    }
+}
+
+impl FromStr for AreaSamplingMode {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "auto" => Ok(AreaSamplingMode::Auto),
+            "grid" => Ok(AreaSamplingMode::Grid),
+            "jittered" => Ok(AreaSamplingMode::Jittered),
+            _ => Err(format!(
+                "unknown area sampling \"{s}\" (expected \"auto\", \"grid\" or \"jittered\")"
+            )),
+        }
+    }
 }
 
 impl Default for RenderSettings {
@@ -150,6 +202,7 @@ impl Default for RenderSettings {
             seed: 0,
             backend: Backend::RayTrace,
             aovs: false,
+            area_sampling: AreaSamplingMode::Auto,
         }
     }
 }

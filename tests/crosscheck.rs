@@ -17,6 +17,7 @@ use glint::film::{Image, NO_TRIANGLE};
 use glint::image_io::{self, AovSet, WriteOptions};
 use glint::prelude::*;
 use glint::primitives;
+use glint::render::AreaSamplingMode;
 use glint::scene::LightKind;
 use glint::scene::toml::LoadOptions;
 
@@ -204,6 +205,9 @@ fn area_light_convergence(name: &str, scene: &Scene, base: &RenderSettings) {
     let s = RenderSettings {
         spp: 1,
         shadows: false,
+        // The sampled estimate (without shadows the ray tracer would
+        // otherwise take the grid itself).
+        area_sampling: AreaSamplingMode::Jittered,
         width: base.width.min(160),
         height: ((base.height as u64 * base.width.min(160) as u64) / base.width as u64).max(1)
             as u32,
@@ -254,9 +258,11 @@ fn every_scene_in_the_scenes_folder_in_every_shading_model() {
             .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
         let name = path.file_stem().unwrap().to_string_lossy().into_owned();
         let scene = &loaded.scene;
-        // Area lights are sampled by the ray tracer and gridded by the
-        // rasterizer: they agree only in the limit. The equality check
-        // draws them as the grid in both; the limit is checked apart.
+        // Without shadows the ray tracer takes area lights on the
+        // rasterizer's n×n grid (area_sampling = "auto"), so the scene is
+        // compared as it is, and again with each area light spelled out
+        // as the contract's n×n point lights; the sampled (jittered)
+        // estimate converges to the grid, checked apart.
         let has_area = scene
             .lights
             .iter()
@@ -267,7 +273,10 @@ fn every_scene_in_the_scenes_folder_in_every_shading_model() {
                 shading: model,
                 ..shrink(scene.settings.clone())
             };
-            crosscheck(&name, &exact, &settings);
+            crosscheck(&name, scene, &settings);
+            if has_area {
+                crosscheck(&format!("{name} (area as points)"), &exact, &settings);
+            }
             if has_area {
                 area_light_convergence(&name, scene, &settings);
             }
@@ -452,7 +461,10 @@ fn area_light_estimate_converges_to_the_dense_grid() {
     );
     scene.ambient = Vec3::splat(0.05);
     scene.camera.position = Vec3::new(0.0, 1.0, 4.0);
-    let s = settings(96, 72, ShadingModel::Phong);
+    let s = RenderSettings {
+        area_sampling: AreaSamplingMode::Jittered,
+        ..settings(96, 72, ShadingModel::Phong)
+    };
 
     scene.lights = vec![area(64 * 64)];
     let grid = glint::render(

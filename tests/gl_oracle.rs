@@ -13,13 +13,11 @@
 //! in both images) within 1e-3, pixels that see different triangles under
 //! 1% of the image and all on edges.
 //!
-//! The ray tracer samples area lights (stratified) where the oracle, like
-//! the rasterizer, uses the contract's n×n grid; the contract asks them to
-//! converge, not to match at equal counts. So scenes with area lights are
-//! compared for the ray tracer with every area light's `samples` raised to
-//! [`AREA_CONVERGED_SAMPLES`] (the oracle's grid then has as many points),
-//! where both estimates are within 1e-3 of the integral; the figure at the
-//! scene's own count is printed for information.
+//! Area lights: without shadows the ray tracer takes them on the contract's
+//! n×n grid, as the oracle and the rasterizer do (`area_sampling = "auto"`),
+//! so every check is judged at the scene's own `samples`; scenes with area
+//! lights are also compared with every area light's `samples` raised to
+//! [`AREA_CONVERGED_SAMPLES`].
 //!
 //! Without Python + moderngl + an EGL driver the test is skipped with a
 //! message, unless `GLINT_REQUIRE_GL=1` (CI sets it), when that is a
@@ -843,9 +841,10 @@ fn glint_matches_an_independent_opengl_implementation() {
         let j = &jobs[k];
         let case = &cases[j.case];
         let has_area = case.converged.is_some();
-        // The ray tracer's own stratified estimate of an area light is
-        // shown, not judged; its converged render is judged.
-        let judged = !(j.backend == "raytrace" && has_area && !j.converged);
+        // Every check is judged (the ray tracer's area lights without
+        // shadows are the contract's grid, like the oracle's).
+        let _ = has_area;
+        let judged = true;
         let pass = r["pass"].as_bool().unwrap_or(false);
         let imax = r["interior_max"].as_f64().unwrap_or(f64::NAN);
         let share = r["differing_share"].as_f64().unwrap_or(f64::NAN);
@@ -884,7 +883,7 @@ fn glint_matches_an_independent_opengl_implementation() {
         text,
         "\ngl_oracle: max abs difference over interior pixels, glint vs OpenGL ({renderer});\n\
          then the share of pixels whose triangle differs and the number of interior pixels on a \
-         triangle; * = not judged: the ray tracer's own sampled area light"
+         triangle; * = not judged"
     )
     .unwrap();
     write!(text, "{:<44}", "case").unwrap();

@@ -420,7 +420,11 @@ fn shadows_leave_ambient_in_the_umbra_and_soften_under_an_area_light() {
         let is_area = matches!(light.kind, glint::scene::LightKind::Area { .. });
         let scene = shadow_scene(light);
         for model in ALL {
-            let mut s = settings(41, 31, model);
+            // The same area-light estimator with and without shadows.
+            let mut s = RenderSettings {
+                area_sampling: glint::render::AreaSamplingMode::Jittered,
+                ..settings(41, 31, model)
+            };
             let lit = render(&scene, &s);
             s.shadows = true;
             let shadowed = render(&scene, &s);

@@ -51,6 +51,9 @@ pub fn settings_from(scene: &Scene, args: &RenderArgs, aovs: AovSet) -> Result<R
     if let Some(seed) = args.seed {
         s.seed = seed;
     }
+    if let Some(a) = &args.area_sampling {
+        s.area_sampling = a.parse().map_err(Error::Invalid)?;
+    }
     if args.shadows {
         s.shadows = true;
     }

@@ -44,7 +44,7 @@ use crate::progress::Progress;
 use crate::render::{RenderSettings, RenderStats, Rendered};
 use crate::sampling;
 use crate::scene::Scene;
-use crate::shading::{AreaSampling, Hit, Lighting, NoShadows, Occluder, SampleKey, Shader};
+use crate::shading::{Hit, Lighting, NoShadows, Occluder, SampleKey, Shader};
 use packet::{LANES, NO_HIT, Packet, Projection, SIDE, Scratch, prefetch};
 
 /// Side of the square tiles pixels are traced in.
@@ -154,9 +154,9 @@ pub fn render_bvh(
         lights: &scene.lights,
         ambient: scene.ambient,
         eye: scene.camera.position,
-        sampling: AreaSampling::Stratified {
-            seed: settings.seed,
-        },
+        sampling: settings
+            .area_sampling
+            .resolve(settings.shadows, settings.seed),
     };
     let shader = Shader::new(
         geometry,

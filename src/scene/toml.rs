@@ -408,6 +408,7 @@ impl<'a> Tbl<'a> {
 }
 
 const RENDER_KEYS: &[&str] = &[
+    "area_sampling",
     "width",
     "height",
     "shading",
@@ -448,6 +449,11 @@ fn read_render(t: &Tbl) -> Result<RenderSettings> {
     }
     if let Some(sh) = t.boolean("shadows")? {
         s.shadows = sh;
+    }
+    if let Some(name) = t.string("area_sampling")? {
+        s.area_sampling = name
+            .parse()
+            .map_err(|e: String| t.err("area_sampling", e))?;
     }
     if let Some(item) = t.get("seed") {
         match item.as_integer() {
