@@ -9,9 +9,7 @@ use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use glint::bench::meshes::{
-    self, AMPLITUDE, SEED, frequency_for, irregular_sphere, noisy_geodesic_sphere,
-};
+use glint::bench::meshes::{self, AMPLITUDE, SEED, frequency_for, irregular_sphere};
 use glint::bench::report::CSV_HEADER;
 use glint::bench::sweep_sizes;
 use glint::scene::MeshData;
@@ -220,10 +218,10 @@ fn bytes(m: &MeshData) -> Vec<u8> {
 
 #[test]
 fn noisy_mesh_is_deterministic_and_seeded() {
-    let a = noisy_geodesic_sphere(1.0, 13, AMPLITUDE, 7);
-    let b = noisy_geodesic_sphere(1.0, 13, AMPLITUDE, 7);
+    let a = glint::primitives::noisy_icosphere(1.0, 13, AMPLITUDE, 7);
+    let b = glint::primitives::noisy_icosphere(1.0, 13, AMPLITUDE, 7);
     assert_eq!(bytes(&a), bytes(&b));
-    let c = noisy_geodesic_sphere(1.0, 13, AMPLITUDE, 8);
+    let c = glint::primitives::noisy_icosphere(1.0, 13, AMPLITUDE, 8);
     assert_eq!(a.triangles, c.triangles, "the seed moves vertices only");
     let moved = a
         .positions
@@ -237,7 +235,7 @@ fn noisy_mesh_is_deterministic_and_seeded() {
 #[test]
 fn noisy_mesh_counts_are_as_documented() {
     for f in [1u32, 2, 3, 4, 7, 16] {
-        let m = noisy_geodesic_sphere(2.0, f, 0.1, SEED);
+        let m = glint::primitives::noisy_icosphere(2.0, f, 0.1, SEED);
         assert_eq!(m.triangles.len(), 20 * (f * f) as usize, "f = {f}");
         assert_eq!(m.positions.len(), 10 * (f * f) as usize + 2, "f = {f}");
         assert!(m.normals.is_none());
@@ -268,7 +266,7 @@ fn noisy_mesh_counts_are_as_documented() {
 #[test]
 fn noisy_mesh_is_closed_outward_and_within_its_amplitude() {
     let amplitude = 0.2;
-    let m = noisy_geodesic_sphere(1.5, 9, amplitude, 3);
+    let m = glint::primitives::noisy_icosphere(1.5, 9, amplitude, 3);
     // Every directed edge once, and its reverse once: each edge is shared
     // by exactly two triangles that agree on orientation.
     let mut directed: HashMap<(u32, u32), usize> = HashMap::new();

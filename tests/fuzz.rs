@@ -357,8 +357,10 @@ fn exercise_gltf(input: &[u8]) -> bool {
     let Ok(model) = load_bytes(input, &dir.join(name), &GltfOptions::default()) else {
         return false;
     };
-    let mut scene = glint::scene::Scene::default();
-    scene.materials = model.materials.clone();
+    let mut scene = glint::scene::Scene {
+        materials: model.materials.clone(),
+        ..Default::default()
+    };
     for m in model.meshes {
         if m.data.triangles.len() > 100_000 {
             return true;

@@ -88,6 +88,15 @@ pub fn sweep_sizes(max: usize) -> Vec<usize> {
     sizes
 }
 
+/// The primary-ray benchmark scene of the performance work: the irregular
+/// (noise-displaced) sphere with at least `triangles` triangles
+/// ([`primitives::frequency_for`]), `size` × `size`, in [`bench_scene`].
+pub fn primary_ray_scene(triangles: usize, size: u32, seed: u64) -> Scene {
+    let f = crate::primitives::frequency_for(triangles);
+    let mesh = crate::primitives::noisy_icosphere(meshes::RADIUS, f, meshes::AMPLITUDE, seed);
+    bench_scene(mesh, size, size)
+}
+
 /// The benchmark scene around `data`: the default camera, a lecture
 /// material with a highlight, one point light, Phong, 1 spp, no shadows.
 pub fn bench_scene(data: MeshData, width: u32, height: u32) -> Scene {

@@ -9,17 +9,12 @@ use clap::Args;
 use glint::compare::{self, Comparison};
 use glint::film::Region;
 use glint::geometry::Geometry;
-use glint::image_io::{self, AovSet, WriteOptions};
-use glint::progress::Reporter;
+use glint::image_io::{self, WriteOptions};
 use glint::raster::{self, PixelSamples};
 use glint::render::{Rendered, render_region};
-use glint::scene::{self, toml::LoadOptions};
 use glint::{Backend, Error, Result};
 
-use super::render::{
-    default_output, metadata, region_from, same_file, set_threads, settings_from, stats_json,
-    summary,
-};
+use super::render::{Job, refuse_overwriting, stats_json, summary};
 use crate::RenderArgs;
 
 /// The tolerance of `render --backend both`: the contract's, for interior pixels.
@@ -167,47 +162,23 @@ pub fn raster_with_ray_tracer_samples(
 /// anti-aliased images compare like for like.
 pub fn render_both(args: &RenderArgs) -> Result<()> {
     let start = Instant::now();
-    set_threads(args.threads)?;
-    let aovs = match &args.aov {
-        Some(list) => AovSet::parse(list).map_err(Error::Invalid)?,
-        None => AovSet::default(),
-    };
-    let reporter = Reporter::for_stderr(args.quiet);
-    let options = LoadOptions {
-        gltf: scene::gltf::GltfOptions {
-            allow_outside_files: args.allow_outside_files,
-        },
-        ..LoadOptions::default()
-    };
-    if let Some(o) = &args.output {
-        image_io::Format::of(o)?;
-    }
-    let loaded = scene::load(&args.scene, options)?;
-    for w in &loaded.warnings {
-        reporter.say(&format!("glint: warning: {w}"));
-    }
-    let one = RenderArgs {
-        backend: None,
-        ..args.clone()
-    };
-    let base = settings_from(&loaded.scene, &one, aovs)?;
-    let (region, tile) = region_from(args, &base)?;
-    let output = args
-        .output
-        .clone()
-        .unwrap_or_else(|| default_output(&args.scene, tile, region.is_some()));
+    let job = Job::prepare(args)?;
+    let Job {
+        reporter,
+        aovs,
+        settings: base,
+        region,
+        output,
+        ..
+    } = &job;
+    let (aovs, region) = (*aovs, *region);
     let outputs = [
-        with_suffix(&output, Backend::RayTrace.name(), None),
-        with_suffix(&output, Backend::Raster.name(), None),
+        with_suffix(output, Backend::RayTrace.name(), None),
+        with_suffix(output, Backend::Raster.name(), None),
     ];
-    let diff_path = with_suffix(&output, "diff", Some("png"));
+    let diff_path = with_suffix(output, "diff", Some("png"));
     for out in outputs.iter().chain([&diff_path]) {
-        if same_file(&args.scene, out) {
-            return Err(Error::Invalid(format!(
-                "{}: the output would overwrite the input scene",
-                out.display()
-            )));
-        }
+        refuse_overwriting(&args.scene, out)?;
     }
     let mut rendered: Vec<Rendered> = Vec::new();
     let mut stats = serde_json::Map::new();
@@ -220,24 +191,20 @@ pub fn render_both(args: &RenderArgs) -> Result<()> {
             ..base.clone()
         };
         let r = match backend {
-            Backend::RayTrace => render_region(&loaded.scene, &settings, region, &reporter)?,
+            Backend::RayTrace => render_region(&job.scene, &settings, region, reporter)?,
             // The ray tracer's samples, so that the images compare like
             // for like when the scene asks for spp > 1.
             Backend::Raster => {
-                raster_with_ray_tracer_samples(&loaded.scene, &settings, region, &reporter)?
+                raster_with_ray_tracer_samples(&job.scene, &settings, region, reporter)?
             }
         };
         for w in &r.warnings {
             reporter.say(&format!("glint: warning: {w}"));
         }
-        let mut meta = metadata(&settings, &args.scene, &r);
-        if let Some((i, n)) = tile {
-            meta.push(("tile".into(), format!("{i}/{n}")));
-        }
         let write = WriteOptions {
             srgb: args.srgb,
             aovs,
-            metadata: meta,
+            metadata: job.metadata(&settings, &args.scene, &r),
         };
         image_io::write(out, &r.image, &write)?;
         if !args.quiet {
@@ -273,7 +240,7 @@ pub fn render_both(args: &RenderArgs) -> Result<()> {
                 "  note        the rasterizer casts no shadows: shadowed pixels differ (compare with --no-shadows)"
             );
         }
-        let area = loaded
+        let area = job
             .scene
             .lights
             .iter()

@@ -234,14 +234,14 @@ fn page(entries: &[Entry], seconds: f64) -> String {
     h += "figcaption{font-size:13px;color:#444;margin-top:4px}code{background:#eee;padding:0 3px}.warn{color:#a60}\n";
     h += "#image-check{font-weight:bold}\n</style></head><body>\n";
     h += "<h1>glint: the illumination lecture, reproduced</h1>\n";
-    let _ = write!(
+    let _ = writeln!(
         h,
         "<p>Every scene of <code>scenes/</code>, rendered by the ray tracer and by the reference rasterizer \
 (at the ray tracer's pixel samples, so that anti-aliasing compares like for like), in each of the \
 scene's shading models, with the difference image (blue: under {TOLERANCE:.0e}; green to red: over it, \
 log scale). The rasterizer casts no shadows and draws area lights as the contract's n×n grid of \
 point lights, so shadows and sampled area lights show in the difference. Made by \
-<code>glint gallery</code> in {seconds:.1} s. <span id=\"image-check\"></span></p>\n"
+<code>glint gallery</code> in {seconds:.1} s. <span id=\"image-check\"></span></p>"
     );
     for e in entries {
         let info = &e.scene.info;

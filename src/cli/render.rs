@@ -181,66 +181,132 @@ pub fn stats_json(settings: &RenderSettings, r: &Rendered, total_ms: f64) -> Str
     .to_string()
 }
 
+/// A render asked for on the command line: the scene loaded, the
+/// settings with the command line's overrides, the region and the output.
+pub struct Job {
+    /// Progress and messages on stderr.
+    pub reporter: Reporter,
+    /// AOV channels asked for.
+    pub aovs: AovSet,
+    /// The loaded scene.
+    pub scene: Scene,
+    /// The settings to render with (backend `both` reads as the default).
+    pub settings: RenderSettings,
+    /// The region, for `--pixel-bounds`, `--crop-window` or `--tile`.
+    pub region: Option<Region>,
+    /// `--tile I/N`.
+    pub tile: Option<TileIndex>,
+    /// The output file.
+    pub output: PathBuf,
+}
+
+impl Job {
+    /// Reads `args`: threads, AOVs, the scene (printing its warnings), the
+    /// settings, the region and the output file, refusing an output that
+    /// is the input.
+    pub fn prepare(args: &RenderArgs) -> Result<Job> {
+        set_threads(args.threads)?;
+        let aovs = match &args.aov {
+            Some(list) => AovSet::parse(list).map_err(Error::Invalid)?,
+            None => AovSet::default(),
+        };
+        let reporter = Reporter::for_stderr(args.quiet);
+        let options = LoadOptions {
+            gltf: scene::gltf::GltfOptions {
+                allow_outside_files: args.allow_outside_files,
+            },
+            ..LoadOptions::default()
+        };
+        if let Some(o) = &args.output {
+            image_io::Format::of(o)?;
+            refuse_overwriting(&args.scene, o)?;
+        }
+        let loaded = scene::load(&args.scene, options)?;
+        for w in &loaded.warnings {
+            reporter.say(&format!("glint: warning: {w}"));
+        }
+        let single = RenderArgs {
+            backend: args.backend.clone().filter(|b| b != "both"),
+            ..args.clone()
+        };
+        let settings = settings_from(&loaded.scene, &single, aovs)?;
+        let (region, tile) = region_from(args, &settings)?;
+        let output = args
+            .output
+            .clone()
+            .unwrap_or_else(|| default_output(&args.scene, tile, region.is_some()));
+        Ok(Job {
+            reporter,
+            aovs,
+            scene: loaded.scene,
+            settings,
+            region,
+            tile,
+            output,
+        })
+    }
+
+    /// The header settings of an image this job rendered.
+    pub fn metadata(
+        &self,
+        settings: &RenderSettings,
+        scene: &Path,
+        r: &Rendered,
+    ) -> Vec<(String, String)> {
+        let mut meta = metadata(settings, scene, r);
+        if let Some((i, n)) = self.tile {
+            meta.push(("tile".into(), format!("{i}/{n}")));
+        }
+        meta
+    }
+}
+
+/// Refuses an output file that is the scene file itself.
+pub fn refuse_overwriting(scene: &Path, output: &Path) -> Result<()> {
+    if same_file(scene, output) {
+        return Err(Error::Invalid(format!(
+            "{}: the output would overwrite the input scene",
+            output.display()
+        )));
+    }
+    Ok(())
+}
+
 /// `glint render SCENE ...`
 pub fn run(args: &RenderArgs) -> Result<()> {
     if args.backend.as_deref() == Some("both") {
         return super::compare::render_both(args);
     }
     let start = Instant::now();
-    set_threads(args.threads)?;
-    let aovs = match &args.aov {
-        Some(list) => AovSet::parse(list).map_err(Error::Invalid)?,
-        None => AovSet::default(),
-    };
-    let reporter = Reporter::for_stderr(args.quiet);
-    let options = LoadOptions {
-        gltf: scene::gltf::GltfOptions {
-            allow_outside_files: args.allow_outside_files,
-        },
-        ..LoadOptions::default()
-    };
-    if let Some(o) = &args.output {
-        image_io::Format::of(o)?;
-        if same_file(&args.scene, o) {
-            return Err(Error::Invalid(format!(
-                "{}: the output would overwrite the input scene",
-                o.display()
-            )));
-        }
-    }
-    let loaded = scene::load(&args.scene, options)?;
-    for w in &loaded.warnings {
-        reporter.say(&format!("glint: warning: {w}"));
-    }
-    let settings = settings_from(&loaded.scene, args, aovs)?;
-    let (region, tile) = region_from(args, &settings)?;
-    let output = args
-        .output
-        .clone()
-        .unwrap_or_else(|| default_output(&args.scene, tile, region.is_some()));
-    let rendered = render_region(&loaded.scene, &settings, region, &reporter)?;
+    let job = Job::prepare(args)?;
+    let Job {
+        reporter,
+        aovs,
+        settings,
+        region,
+        output,
+        ..
+    } = &job;
+    let (aovs, region) = (*aovs, *region);
+    let rendered = render_region(&job.scene, settings, region, reporter)?;
     for w in &rendered.warnings {
         reporter.say(&format!("glint: warning: {w}"));
-    }
-    let mut meta = metadata(&settings, &args.scene, &rendered);
-    if let Some((i, n)) = tile {
-        meta.push(("tile".into(), format!("{i}/{n}")));
     }
     let write = WriteOptions {
         srgb: args.srgb,
         aovs,
-        metadata: meta,
+        metadata: job.metadata(settings, &args.scene, &rendered),
     };
-    image_io::write(&output, &rendered.image, &write)?;
+    image_io::write(output, &rendered.image, &write)?;
     let total_ms = start.elapsed().as_secs_f64() * 1e3;
     if !args.quiet {
         eprintln!(
             "{}",
-            summary(&args.scene.display().to_string(), &rendered, &output)
+            summary(&args.scene.display().to_string(), &rendered, output)
         );
     }
     if args.stats {
-        println!("{}", stats_json(&settings, &rendered, total_ms));
+        println!("{}", stats_json(settings, &rendered, total_ms));
     }
     Ok(())
 }

@@ -22,7 +22,6 @@
 //! Both sum a pixel's samples through the same code in the same order, so
 //! their images are byte-identical. Shadow rays take [`Bvh::any_hit`].
 
-pub mod bench;
 pub mod bvh;
 pub mod packet;
 pub mod wide;
