@@ -84,12 +84,12 @@ impl Image {
             width,
             height,
             region,
-            rgb: vec![background; n],
-            triangle: vec![NO_TRIANGLE; n],
+            rgb: filled(background, n),
+            triangle: filled(NO_TRIANGLE, n),
             aovs: aovs.then(|| Aovs {
-                depth: vec![f32::INFINITY; n],
-                normal: vec![Vec3::ZERO; n],
-                albedo: vec![Vec3::ZERO; n],
+                depth: filled(f32::INFINITY, n),
+                normal: filled(Vec3::ZERO, n),
+                albedo: filled(Vec3::ZERO, n),
             }),
         }
     }
@@ -122,6 +122,15 @@ impl Image {
             .map(|v| Self::encode(v, srgb))
             .collect()
     }
+}
+
+/// `n` copies of `value`, written by all threads (a large image's first
+/// touch of its pages is then shared out too).
+fn filled<T: Copy + Send + Sync>(value: T, n: usize) -> Vec<T> {
+    use rayon::prelude::*;
+    let mut v = Vec::with_capacity(n);
+    v.par_extend(rayon::iter::repeat_n(value, n));
+    v
 }
 
 /// The sRGB transfer curve (IEC 61966-2-1).
