@@ -93,10 +93,13 @@ fn every_scene_is_on_the_page_with_all_its_images() {
 fn the_readme_pictures_are_what_the_code_renders() {
     let out = gallery();
     let readme = std::fs::read_to_string(manifest().join("README.md")).unwrap();
+    // The gallery's pictures: `](docs/<scene>.png)` (docs/bench/ holds
+    // the benchmark's plots, made by `glint bench`).
     let pictures: Vec<&str> = readme
         .split("](docs/")
         .skip(1)
         .map(|s| &s[..s.find(')').unwrap()])
+        .filter(|p| p.ends_with(".png") && !p.contains('/'))
         .collect();
     assert!(pictures.len() >= 4, "{pictures:?}");
     for p in pictures {
