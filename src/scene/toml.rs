@@ -819,7 +819,8 @@ fn read_scene(root: &Tbl) -> Result<Scene> {
                 t.only(&allowed)?;
                 let transform = read_transform(&t)?;
                 let path = resolve(root.cx.file, file);
-                let model = gltf::load(&path, &root.cx.options.gltf)?;
+                let model = gltf::load(&path, &root.cx.options.gltf)
+                    .map_err(|e| t.err("mesh", e.to_string()))?;
                 for w in &model.warnings {
                     root.cx.warnings.borrow_mut().push(w.clone());
                 }
