@@ -158,6 +158,23 @@ pub struct RenderArgs {
 }
 
 fn main() -> ExitCode {
+    // A panic is a bug in glint, never the user's fault: say so on one
+    // line (no backtrace dump), and exit non-zero as a panic does.
+    std::panic::set_hook(Box::new(|info| {
+        let what = info
+            .payload()
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| info.payload().downcast_ref::<String>().cloned())
+            .unwrap_or_else(|| "unknown".into());
+        let at = info
+            .location()
+            .map(|l| format!(" at {}:{}", l.file(), l.line()))
+            .unwrap_or_default();
+        eprintln!(
+            "glint: internal error: {what}{at} (a bug in glint: please report it with the input)"
+        );
+    }));
     let cli = Cli::parse();
     let result = match cli.command {
         None => cli::render::run_default(),
