@@ -124,6 +124,132 @@ impl Image {
     }
 }
 
+/// Mutable views of a band of consecutive rows of an image: what one
+/// worker of a backend fills.
+pub struct FilmBand<'a> {
+    /// Colours of the band's pixels, row-major.
+    pub rgb: &'a mut [Vec3],
+    /// Triangle ids of the band's pixels.
+    pub triangle: &'a mut [u32],
+    /// Depth, normal and albedo of the band's pixels, when the image has them.
+    pub aovs: Option<AovBand<'a>>,
+}
+
+/// The AOVs of a [`FilmBand`].
+pub struct AovBand<'a> {
+    /// Eye depth.
+    pub depth: &'a mut [f32],
+    /// Unit shading normal.
+    pub normal: &'a mut [Vec3],
+    /// Kd.
+    pub albedo: &'a mut [Vec3],
+}
+
+impl Image {
+    /// Splits the image into bands of `rows` whole rows (the last may be
+    /// shorter), for workers to fill in parallel.
+    pub fn bands(&mut self, rows: u32) -> Vec<FilmBand<'_>> {
+        let n = rows.max(1) as usize * self.region.width() as usize;
+        let mut aovs: Vec<Option<AovBand>> = match self.aovs.as_mut() {
+            Some(a) => a
+                .depth
+                .chunks_mut(n)
+                .zip(a.normal.chunks_mut(n))
+                .zip(a.albedo.chunks_mut(n))
+                .map(|((depth, normal), albedo)| {
+                    Some(AovBand {
+                        depth,
+                        normal,
+                        albedo,
+                    })
+                })
+                .collect(),
+            None => Vec::new(),
+        };
+        let rgb = self.rgb.chunks_mut(n);
+        aovs.resize_with(rgb.len(), || None);
+        rgb.zip(self.triangle.chunks_mut(n))
+            .zip(aovs)
+            .map(|((rgb, triangle), aovs)| FilmBand {
+                rgb,
+                triangle,
+                aovs,
+            })
+            .collect()
+    }
+}
+
+/// One pixel's samples so far, summed the same way by both backends: the
+/// colours with equal weights (a box filter), the triangle and depth of
+/// sample 0, the AOVs' normals and albedos.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PixelSum {
+    colour: Vec3,
+    normal: Vec3,
+    albedo: Vec3,
+    triangle: u32,
+    depth: f32,
+}
+
+impl PixelSum {
+    /// No samples yet.
+    pub const EMPTY: PixelSum = PixelSum {
+        colour: Vec3::ZERO,
+        normal: Vec3::ZERO,
+        albedo: Vec3::ZERO,
+        triangle: NO_TRIANGLE,
+        depth: f32::INFINITY,
+    };
+
+    /// A sample that sees nothing.
+    #[inline]
+    pub fn add_background(&mut self, background: Vec3) {
+        self.colour += background;
+    }
+
+    /// Sample number `sample` of the pixel, which sees `triangle` at eye
+    /// depth `depth` with colour `colour` (and, for the AOVs, the shading
+    /// normal and Kd).
+    #[inline]
+    pub fn add(
+        &mut self,
+        sample: u32,
+        colour: Vec3,
+        triangle: u32,
+        depth: f32,
+        aov: Option<(Vec3, Vec3)>,
+    ) {
+        self.colour += colour;
+        if sample == 0 {
+            self.triangle = triangle;
+            self.depth = depth;
+        }
+        if let Some((normal, albedo)) = aov {
+            self.normal += normal;
+            self.albedo += albedo;
+        }
+    }
+}
+
+impl FilmBand<'_> {
+    /// Writes pixel `i` of the band from the sum of its `spp` samples.
+    #[inline]
+    pub fn write(&mut self, i: usize, sum: &PixelSum, spp: u32) {
+        let inv = 1.0 / spp as f32;
+        self.rgb[i] = if spp == 1 {
+            sum.colour
+        } else {
+            sum.colour * inv
+        };
+        self.triangle[i] = sum.triangle;
+        if let Some(a) = self.aovs.as_mut() {
+            a.depth[i] = sum.depth;
+            a.normal[i] = sum.normal.normalize_or_zero();
+            a.albedo[i] = sum.albedo * inv;
+        }
+    }
+}
+
 /// `n` copies of `value`, written by all threads (a large image's first
 /// touch of its pages is then shared out too).
 fn filled<T: Copy + Send + Sync>(value: T, n: usize) -> Vec<T> {

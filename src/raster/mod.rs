@@ -44,11 +44,9 @@ pub mod setup;
 pub mod tiled;
 pub mod vertex;
 
-use glam::Vec3;
-
 use crate::camera::Camera;
 use crate::error::Result;
-use crate::film::{Image, Region};
+use crate::film::{PixelSum, Region};
 use crate::geometry::Geometry;
 use crate::progress::Progress;
 use crate::render::{RenderSettings, Rendered};
@@ -187,114 +185,29 @@ pub fn warnings(settings: &RenderSettings, samples: PixelSamples) -> Vec<String>
     w
 }
 
-/// Mutable views of a band of an image's rows.
-struct Film<'a> {
-    rgb: &'a mut [Vec3],
-    tri: &'a mut [u32],
-    aovs: Option<FilmAovs<'a>>,
-}
-
-struct FilmAovs<'a> {
-    depth: &'a mut [f32],
-    normal: &'a mut [Vec3],
-    albedo: &'a mut [Vec3],
-}
-
-impl Film<'_> {
-    /// Splits `image` into bands of `rows` rows each (the last may be shorter).
-    fn bands(image: &mut Image, rows: u32) -> Vec<Film<'_>> {
-        let n = rows as usize * image.region.width() as usize;
-        let rgb = image.rgb.chunks_mut(n);
-        let tri = image.triangle.chunks_mut(n);
-        let mut aovs: Vec<Option<FilmAovs>> = match image.aovs.as_mut() {
-            Some(a) => a
-                .depth
-                .chunks_mut(n)
-                .zip(a.normal.chunks_mut(n))
-                .zip(a.albedo.chunks_mut(n))
-                .map(|((depth, normal), albedo)| {
-                    Some(FilmAovs {
-                        depth,
-                        normal,
-                        albedo,
-                    })
-                })
-                .collect(),
-            None => Vec::new(),
-        };
-        aovs.resize_with(rgb.len(), || None);
-        rgb.zip(tri)
-            .zip(aovs)
-            .map(|((rgb, tri), aovs)| Film { rgb, tri, aovs })
-            .collect()
-    }
-
-    /// Readies pixel `k` for `spp` samples (their colours are summed from zero).
-    #[inline]
-    fn start(&mut self, k: usize, spp: u32) {
-        if spp > 1 {
-            self.rgb[k] = Vec3::ZERO;
-        }
-    }
-
-    /// Adds sample `sample` of `spp` of pixel `k` (whole-image pixel number
-    /// `pixel`), which sees triangle `tri` with weights `w`: shades it and
-    /// sums what the ray tracer sums, in the same order.
-    #[inline]
-    #[allow(clippy::too_many_arguments)]
-    fn hit(
-        &mut self,
-        shader: &Shader,
-        k: usize,
-        pixel: u64,
-        sample: u32,
-        spp: u32,
-        tri: u32,
-        w: Weights,
-    ) {
-        let hit = Hit {
-            tri,
-            b1: w.b1,
-            b2: w.b2,
-        };
-        let c = shader.shade(hit, SampleKey::pixel(pixel, sample, spp), &NoShadows);
-        if spp == 1 {
-            self.rgb[k] = c;
-        } else {
-            self.rgb[k] += c;
-        }
-        if sample == 0 {
-            self.tri[k] = tri;
-        }
-        if let Some(a) = self.aovs.as_mut() {
-            if sample == 0 {
-                a.depth[k] = w.depth;
-            }
-            a.normal[k] += shader.surface_at(hit).1;
-            a.albedo[k] += shader.material(tri).kd;
-        }
-    }
-
-    /// Adds a sample of pixel `k` that sees nothing.
-    #[inline]
-    fn miss(&mut self, k: usize, spp: u32, background: Vec3) {
-        if spp > 1 {
-            self.rgb[k] += background;
-        }
-    }
-
-    /// Averages the samples of pixel `k` (a box filter, as the ray tracer).
-    #[inline]
-    fn finish(&mut self, k: usize, spp: u32) {
-        let inv = 1.0 / spp as f32;
-        if spp > 1 {
-            self.rgb[k] *= inv;
-        }
-        if let Some(a) = self.aovs.as_mut() {
-            a.normal[k] = a.normal[k].normalize_or_zero();
-            a.albedo[k] *= inv;
-        }
-    }
+/// Shades sample `sample` of pixel `pixel` (whole-image number), which
+/// sees triangle `tri` with weights `w`, into `sum`: what the ray tracer
+/// sums, in the same order.
+#[inline]
+#[allow(clippy::too_many_arguments)]
+fn shade_into(
+    sum: &mut PixelSum,
+    shader: &Shader,
+    pixel: u64,
+    sample: u32,
+    spp: u32,
+    tri: u32,
+    w: Weights,
+    aovs: bool,
+) {
+    let hit = Hit {
+        tri,
+        b1: w.b1,
+        b2: w.b2,
+    };
+    let key = SampleKey::pixel(pixel, sample, spp);
+    let (colour, aov) = shader.shade_sample(hit, key, &NoShadows, aovs);
+    sum.add(sample, colour, tri, w.depth, aov);
 }
 
 /// The shader both rasterizers use: the shared caches, area lights as grids.

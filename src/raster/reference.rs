@@ -9,9 +9,9 @@ use std::time::Instant;
 use super::coverage::for_each_plain;
 use super::setup::{Target, setup_triangle};
 use super::vertex::{Vertices, Viewport, Weights, centre, fixed, weights_at};
-use super::{Film, shader};
+use super::{shade_into, shader};
 use crate::error::Result;
-use crate::film::{Image, Region};
+use crate::film::{Image, PixelSum, Region};
 use crate::geometry::Geometry;
 use crate::raytrace::sample_position;
 use crate::render::{RenderSettings, RenderStats, Rendered};
@@ -44,12 +44,7 @@ pub(super) fn render(
     let rw = region.width() as usize;
     let index = |i: u32, j: u32| (j - region.y0) as usize * rw + (i - region.x0) as usize;
     let mut image = Image::new(width, height, region, settings.background, settings.aovs);
-    let mut film = Film::bands(&mut image, region.height())
-        .pop()
-        .expect("a non-empty region");
-    for k in 0..region.pixel_count() {
-        film.start(k, spp);
-    }
+    let mut sums = vec![PixelSum::EMPTY; region.pixel_count()];
     let mut depth = vec![f32::INFINITY; region.pixel_count()];
     let mut vis: Vec<Option<Vis>> = vec![None; region.pixel_count()];
     let mut fragments = 0u64;
@@ -84,16 +79,29 @@ pub(super) fn render(
                 match vis[k] {
                     Some(v) => {
                         let pixel = j as u64 * width as u64 + i as u64;
-                        film.hit(&shader, k, pixel, s, spp, v.tri, v.w);
+                        shade_into(
+                            &mut sums[k],
+                            &shader,
+                            pixel,
+                            s,
+                            spp,
+                            v.tri,
+                            v.w,
+                            settings.aovs,
+                        );
                         fragments += 1;
                     }
-                    None => film.miss(k, spp, settings.background),
+                    None => sums[k].add_background(settings.background),
                 }
             }
         }
     }
-    for k in 0..region.pixel_count() {
-        film.finish(k, spp);
+    let mut film = image
+        .bands(region.height())
+        .pop()
+        .expect("a non-empty region");
+    for (k, sum) in sums.iter().enumerate() {
+        film.write(k, sum, spp);
     }
     Ok(Rendered {
         image,

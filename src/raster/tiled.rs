@@ -25,9 +25,9 @@ use rayon::prelude::*;
 use super::coverage::{for_each_direct, for_each_incremental};
 use super::setup::{Bounds, MAX_PRIMS_PER_TRIANGLE, NOT_CLIPPED, Prim, Target, setup_triangle};
 use super::vertex::{Corner, Vertices, Viewport, fixed, triangle_corners, weights, weights_at};
-use super::{Film, shader};
+use super::{shade_into, shader};
 use crate::error::{Error, Result};
-use crate::film::{Image, Region};
+use crate::film::{Image, PixelSum, Region};
 use crate::geometry::Geometry;
 use crate::progress::Progress;
 use crate::raytrace::sample_position;
@@ -303,7 +303,7 @@ fn render_tiles(
     let start = Instant::now();
     let mut image = Image::new(width, height, region, settings.background, settings.aovs);
     progress.begin("rasterizing", grid.rows as u64);
-    let bands = Film::bands(&mut image, grid.tile);
+    let bands = image.bands(grid.tile);
     let n = (grid.tile * grid.tile) as usize;
     let fragments: u64 = bands
         .into_par_iter()
@@ -312,6 +312,7 @@ fn render_tiles(
             let ty = ty as u32;
             let mut depth = vec![0f32; n];
             let mut ids = vec![0u32; n];
+            let mut sums = vec![PixelSum::EMPTY; n];
             let mut fixed_pos = vec![(0i64, 0i64); if spp > 1 { n } else { 0 }];
             let mut window_pos = vec![(0f32, 0f32); if spp > 1 { n } else { 0 }];
             let mut fragments = 0u64;
@@ -321,11 +322,7 @@ fn render_tiles(
                 let film_at = |i: u32, j: u32| {
                     (j - tb.j0) as usize * region.width() as usize + (i - region.x0) as usize
                 };
-                for j in tb.j0..tb.j1 {
-                    for i in tb.i0..tb.i1 {
-                        film.start(film_at(i, j), spp);
-                    }
-                }
+                sums.fill(PixelSum::EMPTY);
                 for s in 0..spp {
                     let samples = if spp == 1 {
                         None
@@ -342,10 +339,10 @@ fn render_tiles(
                     raster_tile(&chunks, grid, (tx, ty), &mut depth, &mut ids, samples);
                     for j in tb.j0..tb.j1 {
                         for i in tb.i0..tb.i1 {
-                            let k = film_at(i, j);
+                            let sum = &mut sums[at(i, j)];
                             let id = ids[at(i, j)];
                             if id == NO_PRIM {
-                                film.miss(k, spp, settings.background);
+                                sum.add_background(settings.background);
                                 continue;
                             }
                             let chunk = &chunks[(id >> 16) as usize];
@@ -362,14 +359,14 @@ fn render_tiles(
                                 weights_at(&corners, sx, sy)
                             };
                             let pixel = j as u64 * width as u64 + i as u64;
-                            film.hit(&shader, k, pixel, s, spp, p.tri, w);
+                            shade_into(sum, &shader, pixel, s, spp, p.tri, w, settings.aovs);
                             fragments += 1;
                         }
                     }
                 }
                 for j in tb.j0..tb.j1 {
                     for i in tb.i0..tb.i1 {
-                        film.finish(film_at(i, j), spp);
+                        film.write(film_at(i, j), &sums[at(i, j)], spp);
                     }
                 }
             }

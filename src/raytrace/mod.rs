@@ -37,7 +37,7 @@ pub use packet::Simd;
 
 use crate::camera::RayGen;
 use crate::error::Result;
-use crate::film::{Image, NO_TRIANGLE, Region};
+use crate::film::{FilmBand, Image, PixelSum, Region};
 use crate::geometry::Geometry;
 use crate::progress::Progress;
 use crate::render::{RenderSettings, RenderStats, Rendered};
@@ -185,27 +185,7 @@ pub fn render_bvh(
         traversal,
     };
     // Each band writes its rows of the image in place.
-    let per_band = TILE as usize * region.width() as usize;
-    let mut views: Vec<BandView> = image
-        .rgb
-        .chunks_mut(per_band)
-        .zip(image.triangle.chunks_mut(per_band))
-        .map(|(rgb, tri)| BandView {
-            rgb,
-            tri,
-            aovs: None,
-        })
-        .collect();
-    if let Some(a) = image.aovs.as_mut() {
-        let aov = a
-            .depth
-            .chunks_mut(per_band)
-            .zip(a.normal.chunks_mut(per_band))
-            .zip(a.albedo.chunks_mut(per_band));
-        for (v, ((d, n), al)) in views.iter_mut().zip(aov) {
-            v.aovs = Some((d, n, al));
-        }
-    }
+    let views = image.bands(TILE);
     let shadow_rays: u64 = views
         .into_par_iter()
         .enumerate()
@@ -238,14 +218,6 @@ pub fn render_bvh(
     })
 }
 
-/// One band's rows of the image.
-struct BandView<'a> {
-    rgb: &'a mut [Vec3],
-    tri: &'a mut [u32],
-    #[allow(clippy::type_complexity)]
-    aovs: Option<(&'a mut [f32], &'a mut [Vec3], &'a mut [Vec3])>,
-}
-
 /// What every band needs.
 struct Band<'a> {
     bvh: &'a Bvh,
@@ -258,33 +230,13 @@ struct Band<'a> {
     traversal: Traversal,
 }
 
-/// One pixel's samples so far.
-#[derive(Clone, Copy)]
-struct Accum {
-    sum: Vec3,
-    nsum: Vec3,
-    asum: Vec3,
-    tri: u32,
-    depth: f32,
-}
-
-impl Accum {
-    const ZERO: Accum = Accum {
-        sum: Vec3::ZERO,
-        nsum: Vec3::ZERO,
-        asum: Vec3::ZERO,
-        tri: NO_TRIANGLE,
-        depth: f32::INFINITY,
-    };
-}
-
 impl Band<'_> {
     /// Adds sample `k` of global pixel `pixel`, which saw `found`. Both
     /// traversals go through here, so that they sum in the same order.
     #[inline]
     fn add_sample(
         &self,
-        acc: &mut Accum,
+        acc: &mut PixelSum,
         pixel: u64,
         k: u32,
         found: Option<RayHitInfo>,
@@ -292,7 +244,7 @@ impl Band<'_> {
     ) {
         let s = self.settings;
         let Some(h) = found else {
-            acc.sum += s.background;
+            acc.add_background(s.background);
             return;
         };
         let key = SampleKey::pixel(pixel, k, s.spp);
@@ -301,42 +253,17 @@ impl Band<'_> {
             b1: h.b1,
             b2: h.b2,
         };
-        acc.sum += if s.shadows {
-            self.shader.shade(hit, key, shadows)
+        let (colour, aov) = if s.shadows {
+            self.shader.shade_sample(hit, key, shadows, s.aovs)
         } else {
-            self.shader.shade(hit, key, &NoShadows)
+            self.shader.shade_sample(hit, key, &NoShadows, s.aovs)
         };
-        if k == 0 {
-            acc.tri = h.tri;
-            acc.depth = h.t;
-        }
-        if s.aovs {
-            acc.nsum += self.shader.surface_at(hit).1;
-            acc.asum += self.shader.material(h.tri).kd;
-        }
-    }
-
-    /// Writes a finished pixel to index `i` of the band.
-    #[inline]
-    fn finish(&self, acc: &Accum, i: usize, out: &mut BandView) {
-        let s = self.settings;
-        let inv_spp = 1.0 / s.spp as f32;
-        out.rgb[i] = if s.spp == 1 {
-            acc.sum
-        } else {
-            acc.sum * inv_spp
-        };
-        out.tri[i] = acc.tri;
-        if let Some((depth, normal, albedo)) = out.aovs.as_mut() {
-            depth[i] = acc.depth;
-            normal[i] = acc.nsum.normalize_or_zero();
-            albedo[i] = acc.asum * inv_spp;
-        }
+        acc.add(k, colour, h.tri, h.t, aov);
     }
 
     /// Traces band `b` (rows `y0 + b·TILE ..`) into `out`; returns the
     /// rows done and the shadow rays cast.
-    fn run(&self, b: u32, out: &mut BandView) -> (u32, u64) {
+    fn run(&self, b: u32, out: &mut FilmBand) -> (u32, u64) {
         let r = self.region;
         let y0 = r.y0 + b * TILE;
         let y1 = (y0 + TILE).min(r.y1);
@@ -372,7 +299,7 @@ impl Band<'_> {
     }
 
     /// One ray at a time, in TILE × TILE tiles.
-    fn run_plain(&self, y0: u32, y1: u32, out: &mut BandView, shadows: &BvhShadows) {
+    fn run_plain(&self, y0: u32, y1: u32, out: &mut FilmBand, shadows: &BvhShadows) {
         let r = self.region;
         let rw = r.width() as usize;
         let s = self.settings;
@@ -381,7 +308,7 @@ impl Band<'_> {
                 for x in tx..(tx + TILE).min(r.x1) {
                     let i = (y - y0) as usize * rw + (x - r.x0) as usize;
                     let pixel = y as u64 * s.width as u64 + x as u64;
-                    let mut acc = Accum::ZERO;
+                    let mut acc = PixelSum::EMPTY;
                     for k in 0..s.spp {
                         let (sx, sy) = sample_position(x, y, k, s.spp, s.seed, s.width);
                         let d = self.rays.direction(sx, sy);
@@ -390,25 +317,25 @@ impl Band<'_> {
                                 .closest(self.rays.origin, d, self.rays.near, self.rays.far);
                         self.add_sample(&mut acc, pixel, k, found, shadows);
                     }
-                    self.finish(&acc, i, out);
+                    out.write(i, &acc, s.spp);
                 }
             }
         }
     }
 
     /// 8×8 packets, one per sample index.
-    fn run_packets(&self, y0: u32, y1: u32, out: &mut BandView, shadows: &BvhShadows, simd: Simd) {
+    fn run_packets(&self, y0: u32, y1: u32, out: &mut FilmBand, shadows: &BvhShadows, simd: Simd) {
         let r = self.region;
         let rw = r.width() as usize;
         let s = self.settings;
         let mut packet = Packet::default();
         let mut scratch = Scratch::default();
-        let mut acc = [Accum::ZERO; LANES];
+        let mut acc = [PixelSum::EMPTY; LANES];
         let side = SIDE as u32;
         for tx in (r.x0..r.x1).step_by(SIDE) {
             for ty in (y0..y1).step_by(SIDE) {
                 let (w, h) = ((r.x1 - tx).min(side), (y1 - ty).min(side));
-                acc.fill(Accum::ZERO);
+                acc.fill(PixelSum::EMPTY);
                 for k in 0..s.spp {
                     packet.reset(tx, ty);
                     for j in 0..h {
@@ -445,7 +372,7 @@ impl Band<'_> {
                 for j in 0..h {
                     for i in 0..w {
                         let idx = (ty + j - y0) as usize * rw + (tx + i - r.x0) as usize;
-                        self.finish(&acc[(j * side + i) as usize], idx, out);
+                        out.write(idx, &acc[(j * side + i) as usize], s.spp);
                     }
                 }
             }

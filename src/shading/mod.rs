@@ -278,6 +278,21 @@ impl<'a> Shader<'a> {
         }
     }
 
+    /// [`Shader::shade`], and with `aovs` the sample's unit shading normal
+    /// and Kd for the AOVs.
+    #[inline]
+    pub fn shade_sample<O: Occluder>(
+        &self,
+        hit: Hit,
+        key: SampleKey,
+        occ: &O,
+        aovs: bool,
+    ) -> (Vec3, Option<(Vec3, Vec3)>) {
+        let colour = self.shade(hit, key, occ);
+        let aov = aovs.then(|| (self.surface_at(hit).1, self.material(hit.tri).kd));
+        (colour, aov)
+    }
+
     fn visible<O: Occluder>(&self, li: usize, p: Vec3, ng: Vec3, key: SampleKey, occ: &O) -> f32 {
         lights::visible_fraction(
             &self.lighting.lights[li],
