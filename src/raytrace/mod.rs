@@ -358,12 +358,7 @@ impl Band<'_> {
                     for j in 0..h {
                         for i in 0..w {
                             let lane = (j * side + i) as usize;
-                            let found = (packet.tri[lane] != NO_HIT).then(|| RayHitInfo {
-                                tri: packet.tri[lane],
-                                t: packet.t[lane],
-                                b1: packet.b1[lane],
-                                b2: packet.b2[lane],
-                            });
+                            let found = packet.hit(lane);
                             let pixel = (ty + j) as u64 * s.width as u64 + (tx + i) as u64;
                             self.add_sample(&mut acc[lane], pixel, k, found, shadows);
                         }
@@ -430,12 +425,7 @@ pub fn primary_hits(
                             for i in 0..w {
                                 let lane = (j * side + i) as usize;
                                 out[j as usize * rw + (tx + i - region.x0) as usize] =
-                                    (packet.tri[lane] != NO_HIT).then(|| RayHitInfo {
-                                        tri: packet.tri[lane],
-                                        t: packet.t[lane],
-                                        b1: packet.b1[lane],
-                                        b2: packet.b2[lane],
-                                    });
+                                    packet.hit(lane);
                             }
                         }
                     }

@@ -21,7 +21,7 @@
 
 use glam::Vec3;
 
-use super::bvh::{Bvh, PreTri};
+use super::bvh::{Bvh, PreTri, RayHitInfo};
 use super::wide::{EMPTY, WIDTH, WideNode};
 use crate::camera::Camera;
 
@@ -202,6 +202,17 @@ impl Packet {
         self.b1[lane] = 0.0;
         self.b2[lane] = 0.0;
         self.active |= 1 << lane;
+    }
+
+    /// Lane `lane`'s closest hit, if it has one.
+    #[inline]
+    pub fn hit(&self, lane: usize) -> Option<RayHitInfo> {
+        (self.tri[lane] != NO_HIT).then(|| RayHitInfo {
+            tri: self.tri[lane],
+            t: self.t[lane],
+            b1: self.b1[lane],
+            b2: self.b2[lane],
+        })
     }
 }
 
@@ -605,6 +616,45 @@ mod x86 {
 
     use super::{LANES, Lanes, Packet, PreTri};
 
+    /// The Möller–Trumbore arithmetic of [`PreTri::intersect`] on the
+    /// lanes `l0..` of a packet, in one instruction set's intrinsics: the
+    /// same operations in the same order at either width, so both kernels
+    /// give the plain path's bits. Gives (det, b1, b2, t).
+    macro_rules! mt_arith {
+        ($p:ident, $l0:ident, $tri:ident, $s:ident, $q:ident, $e2q:ident,
+         $load:ident, $set1:ident, $mul:ident, $add:ident, $sub:ident, $div:ident) => {{
+            let dx = $load($p.dx.as_ptr().add($l0));
+            let dy = $load($p.dy.as_ptr().add($l0));
+            let dz = $load($p.dz.as_ptr().add($l0));
+            let (e1, e2) = ($tri.e1, $tri.e2);
+            let m = $mul;
+            let px = $sub(m(dy, $set1(e2.z)), m($set1(e2.y), dz));
+            let py = $sub(m(dz, $set1(e2.x)), m($set1(e2.z), dx));
+            let pz = $sub(m(dx, $set1(e2.y)), m($set1(e2.x), dy));
+            let det = $add(
+                $add(m($set1(e1.x), px), m($set1(e1.y), py)),
+                m($set1(e1.z), pz),
+            );
+            let inv = $div($set1(1.0), det);
+            let b1 = m(
+                $add(
+                    $add(m($set1($s.x), px), m($set1($s.y), py)),
+                    m($set1($s.z), pz),
+                ),
+                inv,
+            );
+            let b2 = m(
+                $add(
+                    $add(m(dx, $set1($q.x)), m(dy, $set1($q.y))),
+                    m(dz, $set1($q.z)),
+                ),
+                inv,
+            );
+            let t = m($set1($e2q), inv);
+            (det, b1, b2, t)
+        }};
+    }
+
     pub struct Avx2;
     pub struct Avx512;
 
@@ -683,34 +733,20 @@ mod x86 {
         tmin: f32,
     ) {
         unsafe {
-            let dx = _mm256_load_ps(p.dx.as_ptr().add(l0));
-            let dy = _mm256_load_ps(p.dy.as_ptr().add(l0));
-            let dz = _mm256_load_ps(p.dz.as_ptr().add(l0));
-            let (e1, e2) = (tri.e1, tri.e2);
-            let m = _mm256_mul_ps;
-            let px = _mm256_sub_ps(m(dy, _mm256_set1_ps(e2.z)), m(_mm256_set1_ps(e2.y), dz));
-            let py = _mm256_sub_ps(m(dz, _mm256_set1_ps(e2.x)), m(_mm256_set1_ps(e2.z), dx));
-            let pz = _mm256_sub_ps(m(dx, _mm256_set1_ps(e2.y)), m(_mm256_set1_ps(e2.x), dy));
-            let det = _mm256_add_ps(
-                _mm256_add_ps(m(_mm256_set1_ps(e1.x), px), m(_mm256_set1_ps(e1.y), py)),
-                m(_mm256_set1_ps(e1.z), pz),
+            let (det, b1, b2, t) = mt_arith!(
+                p,
+                l0,
+                tri,
+                s,
+                q,
+                e2q,
+                _mm256_load_ps,
+                _mm256_set1_ps,
+                _mm256_mul_ps,
+                _mm256_add_ps,
+                _mm256_sub_ps,
+                _mm256_div_ps
             );
-            let inv = _mm256_div_ps(_mm256_set1_ps(1.0), det);
-            let b1 = m(
-                _mm256_add_ps(
-                    _mm256_add_ps(m(_mm256_set1_ps(s.x), px), m(_mm256_set1_ps(s.y), py)),
-                    m(_mm256_set1_ps(s.z), pz),
-                ),
-                inv,
-            );
-            let b2 = m(
-                _mm256_add_ps(
-                    _mm256_add_ps(m(dx, _mm256_set1_ps(q.x)), m(dy, _mm256_set1_ps(q.y))),
-                    m(dz, _mm256_set1_ps(q.z)),
-                ),
-                inv,
-            );
-            let t = m(_mm256_set1_ps(e2q), inv);
             let zero = _mm256_setzero_ps();
             let one = _mm256_set1_ps(1.0);
             let lane_bits = _mm256_setr_epi32(1, 2, 4, 8, 16, 32, 64, 128);
@@ -802,34 +838,20 @@ mod x86 {
         tmin: f32,
     ) {
         unsafe {
-            let dx = _mm512_load_ps(p.dx.as_ptr().add(l0));
-            let dy = _mm512_load_ps(p.dy.as_ptr().add(l0));
-            let dz = _mm512_load_ps(p.dz.as_ptr().add(l0));
-            let (e1, e2) = (tri.e1, tri.e2);
-            let m = _mm512_mul_ps;
-            let px = _mm512_sub_ps(m(dy, _mm512_set1_ps(e2.z)), m(_mm512_set1_ps(e2.y), dz));
-            let py = _mm512_sub_ps(m(dz, _mm512_set1_ps(e2.x)), m(_mm512_set1_ps(e2.z), dx));
-            let pz = _mm512_sub_ps(m(dx, _mm512_set1_ps(e2.y)), m(_mm512_set1_ps(e2.x), dy));
-            let det = _mm512_add_ps(
-                _mm512_add_ps(m(_mm512_set1_ps(e1.x), px), m(_mm512_set1_ps(e1.y), py)),
-                m(_mm512_set1_ps(e1.z), pz),
+            let (det, b1, b2, t) = mt_arith!(
+                p,
+                l0,
+                tri,
+                s,
+                q,
+                e2q,
+                _mm512_load_ps,
+                _mm512_set1_ps,
+                _mm512_mul_ps,
+                _mm512_add_ps,
+                _mm512_sub_ps,
+                _mm512_div_ps
             );
-            let inv = _mm512_div_ps(_mm512_set1_ps(1.0), det);
-            let b1 = m(
-                _mm512_add_ps(
-                    _mm512_add_ps(m(_mm512_set1_ps(s.x), px), m(_mm512_set1_ps(s.y), py)),
-                    m(_mm512_set1_ps(s.z), pz),
-                ),
-                inv,
-            );
-            let b2 = m(
-                _mm512_add_ps(
-                    _mm512_add_ps(m(dx, _mm512_set1_ps(q.x)), m(dy, _mm512_set1_ps(q.y))),
-                    m(dz, _mm512_set1_ps(q.z)),
-                ),
-                inv,
-            );
-            let t = m(_mm512_set1_ps(e2q), inv);
             let zero = _mm512_setzero_ps();
             let one = _mm512_set1_ps(1.0);
             let mut ok: __mmask16 = (bits & 0xFFFF) as u16;
