@@ -120,6 +120,22 @@ impl Geometry {
         ]
     }
 
+    /// The per-vertex values `per_vertex` (positions, normals, Gouraud
+    /// colours) of triangle `t`'s corners blended with weights `b1`, `b2`.
+    #[inline]
+    pub fn blend(&self, per_vertex: &[Vec3], t: usize, b1: f32, b2: f32) -> Vec3 {
+        let [a, b, c] = self.triangles[t];
+        interpolate(
+            [
+                per_vertex[a as usize],
+                per_vertex[b as usize],
+                per_vertex[c as usize],
+            ],
+            b1,
+            b2,
+        )
+    }
+
     /// World-space bounds of all vertices.
     pub fn bounds(&self) -> Option<(Vec3, Vec3)> {
         if self.positions.is_empty() {

@@ -156,24 +156,45 @@ pub fn light_response<O: Occluder>(
             direct(m, s.n, direction, s.v, light.diffuse, light.specular)
         }
         LightKind::Point { position } => point_response(light, m, s, position, 1.0, occ),
-        LightKind::Area {
-            center,
-            edge_u,
-            edge_v,
-            samples,
-        } => {
-            let count = area_sample_count(samples, mode);
-            let w = 1.0 / count as f32;
-            let corner = center - 0.5 * edge_u - 0.5 * edge_v;
+        LightKind::Area { .. } => {
+            let points = area_points(light, li, mode, key);
+            let w = 1.0 / points.len() as f32;
             let mut sum = Vec3::ZERO;
-            for j in 0..count {
-                let (u, v) = area_uv(mode, count, j, li, key);
-                let q = corner + edge_u * u + edge_v * v;
+            for q in points {
                 sum += point_response(light, m, s, q, w, occ);
             }
             sum
         }
     }
+}
+
+/// The points an area light is split into for the shading point `key`
+/// (none for other lights).
+#[inline]
+fn area_points(
+    light: &Light,
+    li: usize,
+    mode: AreaSampling,
+    key: SampleKey,
+) -> impl ExactSizeIterator<Item = Vec3> {
+    let (corner, edge_u, edge_v, count) = match light.kind {
+        LightKind::Area {
+            center,
+            edge_u,
+            edge_v,
+            samples,
+        } => (
+            center - 0.5 * edge_u - 0.5 * edge_v,
+            edge_u,
+            edge_v,
+            area_sample_count(samples, mode),
+        ),
+        _ => (Vec3::ZERO, Vec3::ZERO, Vec3::ZERO, 0),
+    };
+    (0..count).map(move |j| {
+        let (u, v) = area_uv(mode, count, j, li, key);
+        corner + edge_u * u + edge_v * v
+    })
 }
 
 #[inline]
@@ -222,21 +243,10 @@ pub fn visible_fraction<O: Occluder>(
             (!occ.occluded(p, ng, direction, f32::INFINITY)) as u32 as f32
         }
         LightKind::Point { position } => reach(position) as u32 as f32,
-        LightKind::Area {
-            center,
-            edge_u,
-            edge_v,
-            samples,
-        } => {
-            let count = area_sample_count(samples, mode);
-            let corner = center - 0.5 * edge_u - 0.5 * edge_v;
-            let seen = (0..count)
-                .filter(|&j| {
-                    let (u, v) = area_uv(mode, count, j, li, key);
-                    reach(corner + edge_u * u + edge_v * v)
-                })
-                .count();
-            seen as f32 / count as f32
+        LightKind::Area { .. } => {
+            let points = area_points(light, li, mode, key);
+            let count = points.len();
+            points.filter(|&q| reach(q)).count() as f32 / count as f32
         }
     }
 }

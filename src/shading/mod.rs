@@ -25,7 +25,7 @@ use std::str::FromStr;
 use glam::Vec3;
 use rayon::prelude::*;
 
-use crate::geometry::{Geometry, interpolate};
+use crate::geometry::Geometry;
 use crate::scene::{Light, Material};
 pub use lights::{AreaSampling, NoShadows, Occluder, SampleKey, SurfacePoint};
 
@@ -208,21 +208,11 @@ impl<'a> Shader<'a> {
     pub fn surface_at(&self, hit: Hit) -> (Vec3, Vec3, Vec3) {
         let g = self.geometry;
         let t = hit.tri as usize;
-        let [a, b, c] = g.triangles[t];
-        let p = interpolate(g.corners(t), hit.b1, hit.b2);
+        let p = g.blend(&g.positions, t, hit.b1, hit.b2);
         let ng = g.face_normals[t];
         let n = match self.model {
             ShadingModel::Flat => ng,
-            _ => interpolate(
-                [
-                    g.normals[a as usize],
-                    g.normals[b as usize],
-                    g.normals[c as usize],
-                ],
-                hit.b1,
-                hit.b2,
-            )
-            .normalize_or_zero(),
+            _ => g.blend(&g.normals, t, hit.b1, hit.b2).normalize_or_zero(),
         };
         (p, n, ng)
     }
@@ -240,39 +230,25 @@ impl<'a> Shader<'a> {
                 let s = surface(p, n, ng, self.lighting.eye);
                 self.lighting.eval(self.material(hit.tri), &s, key, occ)
             }
-            ShadingModel::Flat => match &self.cache {
-                Cache::Total(c) => c[t],
-                Cache::PerLight { ambient, lights } => {
-                    let (p, _, ng) = self.surface_at(hit);
-                    let mut c = ambient[t];
-                    for (li, per) in lights.iter().enumerate() {
-                        c += per[t] * self.visible(li, p, ng, key, occ);
-                    }
-                    c
-                }
-                Cache::None => unreachable!("flat shading always has a cache"),
-            },
-            ShadingModel::Gouraud => {
-                let [a, b, c] = g.triangles[t];
-                let at = |v: &[Vec3]| {
-                    interpolate(
-                        [v[a as usize], v[b as usize], v[c as usize]],
-                        hit.b1,
-                        hit.b2,
-                    )
+            // The cached face or vertex colours: the face's own (flat) or
+            // its corners' blended (Gouraud).
+            ShadingModel::Flat | ShadingModel::Gouraud => {
+                let at = |v: &[Vec3]| match self.model {
+                    ShadingModel::Flat => v[t],
+                    _ => g.blend(v, t, hit.b1, hit.b2),
                 };
                 match &self.cache {
-                    Cache::Total(cv) => at(cv),
+                    Cache::Total(c) => at(c),
                     Cache::PerLight { ambient, lights } => {
-                        let p = interpolate(g.corners(t), hit.b1, hit.b2);
+                        let p = g.blend(&g.positions, t, hit.b1, hit.b2);
                         let ng = g.face_normals[t];
-                        let mut col = at(ambient);
+                        let mut c = at(ambient);
                         for (li, per) in lights.iter().enumerate() {
-                            col += at(per) * self.visible(li, p, ng, key, occ);
+                            c += at(per) * self.visible(li, p, ng, key, occ);
                         }
-                        col
+                        c
                     }
-                    Cache::None => unreachable!("Gouraud shading always has a cache"),
+                    Cache::None => unreachable!("flat and Gouraud shading always have a cache"),
                 }
             }
         }
