@@ -137,6 +137,10 @@ pub struct RenderSettings {
     pub aovs: bool,
     /// How the ray tracer splits area lights into points.
     pub area_sampling: AreaSamplingMode,
+    /// Where the rasterizer samples each pixel: once at its centre (as GL
+    /// does, the default) or at the ray tracer's `spp` sample positions
+    /// (to compare anti-aliased images like for like).
+    pub raster_samples: raster::PixelSamples,
 }
 
 /// How the ray tracer splits an area light into points.
@@ -203,6 +207,7 @@ impl Default for RenderSettings {
             backend: Backend::RayTrace,
             aovs: false,
             area_sampling: AreaSamplingMode::Auto,
+            raster_samples: raster::PixelSamples::Centre,
         }
     }
 }
@@ -316,7 +321,14 @@ pub fn render_region(
     let prepare = start.elapsed();
     let mut out = match settings.backend {
         Backend::RayTrace => raytrace::render(scene, &geometry, settings, region, progress),
-        Backend::Raster => raster::render(scene, &geometry, settings, region, progress),
+        Backend::Raster => raster::render_with(
+            scene,
+            &geometry,
+            settings,
+            region,
+            progress,
+            settings.raster_samples,
+        ),
     }?;
     out.stats.prepare = prepare;
     out.stats.geometry_bytes = geometry.heap_bytes();

@@ -7,10 +7,8 @@ use std::time::Instant;
 use clap::Args;
 
 use glint::compare::{self, Comparison};
-use glint::film::Region;
-use glint::geometry::Geometry;
 use glint::image_io::{self, WriteOptions};
-use glint::raster::{self, PixelSamples};
+use glint::raster::PixelSamples;
 use glint::render::{Rendered, render_region};
 use glint::{Backend, Error, Result};
 
@@ -129,32 +127,6 @@ fn with_suffix(path: &Path, suffix: &str, ext: Option<&str>) -> PathBuf {
     path.with_file_name(format!("{stem}-{suffix}.{ext}"))
 }
 
-/// [`render_region`] for the rasterizer, with [`PixelSamples::RayTracer`].
-pub fn raster_with_ray_tracer_samples(
-    scene: &glint::scene::Scene,
-    settings: &glint::RenderSettings,
-    region: Option<Region>,
-    progress: &dyn glint::progress::Progress,
-) -> Result<Rendered> {
-    settings.validate()?;
-    let region = region.unwrap_or(Region::full(settings.width, settings.height));
-    glint::render::check_scene(scene)?;
-    let start = Instant::now();
-    let geometry = Geometry::from_scene(scene);
-    let prepare = start.elapsed();
-    let mut out = raster::render_with(
-        scene,
-        &geometry,
-        settings,
-        region,
-        progress,
-        PixelSamples::RayTracer,
-    )?;
-    out.stats.prepare = prepare;
-    out.stats.geometry_bytes = geometry.heap_bytes();
-    Ok(out)
-}
-
 /// `glint render SCENE --backend both`: renders with the ray tracer and
 /// the rasterizer, writes `<out>-raytrace.<ext>`, `<out>-raster.<ext>` and
 /// `<out>-diff.png`, and prints the comparison. At spp > 1 the rasterizer
@@ -186,18 +158,14 @@ pub fn render_both(args: &RenderArgs) -> Result<()> {
         .into_iter()
         .zip(&outputs)
     {
+        // The rasterizer takes the ray tracer's samples, so that the images
+        // compare like for like when the scene asks for spp > 1.
         let settings = glint::RenderSettings {
             backend,
+            raster_samples: PixelSamples::RayTracer,
             ..base.clone()
         };
-        let r = match backend {
-            Backend::RayTrace => render_region(&job.scene, &settings, region, reporter)?,
-            // The ray tracer's samples, so that the images compare like
-            // for like when the scene asks for spp > 1.
-            Backend::Raster => {
-                raster_with_ray_tracer_samples(&job.scene, &settings, region, reporter)?
-            }
-        };
+        let r = render_region(&job.scene, &settings, region, reporter)?;
         for w in &r.warnings {
             reporter.say(&format!("glint: warning: {w}"));
         }

@@ -16,7 +16,6 @@ use glint::render::{Rendered, render_region};
 use glint::scene::{self, LightKind, Scene, toml::LoadOptions};
 use glint::{Backend, Error, Result, ShadingModel};
 
-use super::compare::raster_with_ray_tracer_samples;
 use super::render::{set_threads, side_by_side};
 
 /// Options of `glint gallery`.
@@ -109,10 +108,10 @@ pub fn run(args: &GalleryArgs) -> Result<()> {
             let ray = render_region(&l.scene, &settings, None, &NoProgress)?;
             let raster_settings = glint::RenderSettings {
                 backend: Backend::Raster,
+                raster_samples: glint::raster::PixelSamples::RayTracer,
                 ..settings.clone()
             };
-            let raster =
-                raster_with_ray_tracer_samples(&l.scene, &raster_settings, None, &NoProgress)?;
+            let raster = render_region(&l.scene, &raster_settings, None, &NoProgress)?;
             for w in raster.warnings.iter().chain(&ray.warnings) {
                 if !warnings.contains(w) {
                     warnings.push(w.clone());
