@@ -57,6 +57,15 @@ fn write_failure(name: &str, rt: &Image, ra: &Image) -> PathBuf {
 /// Renders `scene` with both backends at 1 spp without shadows and checks
 /// the contract's comparison. Returns the comparison for the caller's
 /// report.
+/// `scene` by the rasterizer, with `s` otherwise.
+fn raster_image(scene: &Scene, s: &RenderSettings) -> Image {
+    let s = RenderSettings {
+        backend: Backend::Raster,
+        ..s.clone()
+    };
+    glint::render(scene, &s).unwrap().image
+}
+
 fn crosscheck(name: &str, scene: &Scene, base: &RenderSettings) -> Comparison {
     let settings = RenderSettings {
         spp: 1,
@@ -399,15 +408,7 @@ fn depth_normal_and_albedo_aovs_agree() {
         ..settings(240, 180, ShadingModel::Phong)
     };
     let rt = glint::render(&scene, &s).unwrap().image;
-    let ra = glint::render(
-        &scene,
-        &RenderSettings {
-            backend: Backend::Raster,
-            ..s.clone()
-        },
-    )
-    .unwrap()
-    .image;
+    let ra = raster_image(&scene, &s);
     let edges_rt = compare::edge_mask(&rt.triangle, rt.region);
     let edges_ra = compare::edge_mask(&ra.triangle, ra.region);
     let (a, b) = (rt.aovs.as_ref().unwrap(), ra.aovs.as_ref().unwrap());
@@ -467,15 +468,7 @@ fn area_light_estimate_converges_to_the_dense_grid() {
     };
 
     scene.lights = vec![area(64 * 64)];
-    let grid = glint::render(
-        &scene,
-        &RenderSettings {
-            backend: Backend::Raster,
-            ..s.clone()
-        },
-    )
-    .unwrap()
-    .image;
+    let grid = raster_image(&scene, &s);
     let mut rmse = Vec::new();
     let counts = [4u32, 16, 64, 256];
     for &n in &counts {
@@ -518,15 +511,7 @@ fn the_crosscheck_can_fail() {
         Mesh::new("cube", primitives::cube(1.5), m).with_transform(Mat4::from_rotation_y(0.4)),
     );
     let s = settings(80, 60, ShadingModel::Flat);
-    let ra = glint::render(
-        &scene,
-        &RenderSettings {
-            backend: Backend::Raster,
-            ..s.clone()
-        },
-    )
-    .unwrap()
-    .image;
+    let ra = raster_image(&scene, &s);
     let empty = Image::new(80, 60, ra.region, s.background, false);
     let f = compare::compare(&empty, &ra, INTERIOR_TOLERANCE, true)
         .unwrap()
