@@ -9,7 +9,7 @@
 //! Data moves one way:
 //!
 //! 1. a scene file ([`scene::toml`]) or glTF model ([`scene::gltf`]) becomes
-//!    plain [`Scene`] data (or a program builds one);
+//!    plain [`scene::Scene`] data (or a program builds one);
 //! 2. [`geometry::Geometry`] flattens it to world space (normal matrix,
 //!    derived normals, face normals);
 //! 3. a backend finds what each sample sees, a [`shading::Hit`]: the ray

@@ -3,7 +3,7 @@
 //!
 //! - **smooth**: [`primitives::icosphere`] at its 20·4^n sizes, a
 //!   latitude-longitude [`primitives::uv_sphere`] in between;
-//! - **irregular**: [`noisy_geodesic_sphere`], a geodesic sphere (every
+//! - **irregular**: [`primitives::noisy_icosphere`], a geodesic sphere (every
 //!   icosahedron face cut into f² triangles, 20·f² in all, any f) whose
 //!   vertices are pushed along the sphere's normal by seeded value noise.
 //!

@@ -90,7 +90,7 @@ pub fn sweep_sizes(max: usize) -> Vec<usize> {
 
 /// The primary-ray benchmark scene of the performance work: the irregular
 /// (noise-displaced) sphere with at least `triangles` triangles
-/// ([`primitives::frequency_for`]), `size` × `size`, in [`bench_scene`].
+/// ([`crate::primitives::frequency_for`]), `size` × `size`, in [`bench_scene`].
 pub fn primary_ray_scene(triangles: usize, size: u32, seed: u64) -> Scene {
     let f = crate::primitives::frequency_for(triangles);
     let mesh = crate::primitives::noisy_icosphere(meshes::RADIUS, f, meshes::AMPLITUDE, seed);
