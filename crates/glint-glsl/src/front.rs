@@ -1,0 +1,103 @@
+//! naga's GLSL front end and validator on the rewritten text, with errors
+//! mapped back to the user's `file:line:col`.
+
+use crate::error::{ShaderError, line_col};
+use crate::limits;
+use crate::rewrite::{Rewritten, rewrite};
+use crate::{Dialect, Source, Stage};
+use naga::front::glsl::{Frontend, Options};
+use naga::valid::{Capabilities, ModuleInfo, ValidationFlags, Validator};
+use std::collections::HashMap;
+
+/// One parsed and validated stage.
+pub(crate) struct Parsed {
+    pub module: naga::Module,
+    #[allow(dead_code)]
+    pub info: ModuleInfo,
+    pub rw: Rewritten,
+    pub path: String,
+    /// The user's text.
+    pub orig: String,
+}
+
+impl Parsed {
+    /// `(line, col)` in the user's text of an offset in the rewritten text.
+    pub fn pos_of_new(&self, new_offset: usize) -> (u32, u32) {
+        line_col(&self.orig, self.rw.map.to_orig(new_offset))
+    }
+    /// `(line, col)` of a naga span, if it is defined.
+    pub fn pos_of_span(&self, span: naga::Span) -> Option<(u32, u32)> {
+        span.to_range().map(|r| self.pos_of_new(r.start))
+    }
+    pub fn error(&self, span: naga::Span, message: impl Into<String>) -> ShaderError {
+        ShaderError::new(&self.path, self.pos_of_span(span), message)
+    }
+}
+
+/// Rewrites, parses and validates one stage.
+pub(crate) fn parse_stage(src: &Source, stage: Stage, varying_locs: &HashMap<String, u32>) -> Result<Parsed, ShaderError> {
+    if src.text.trim().is_empty() {
+        return Err(ShaderError::new(&src.path, None, "empty shader source"));
+    }
+    let rw = rewrite(&src.text, stage, varying_locs)
+        .map_err(|e| ShaderError::new(&src.path, Some(line_col(&src.text, e.offset)), e.message))?;
+    let text = rw.text.clone();
+    let es = matches!(rw.dialect, Dialect::Es100 | Dialect::Es300);
+    let naga_stage = match stage {
+        Stage::Vertex => naga::ShaderStage::Vertex,
+        Stage::Fragment => naga::ShaderStage::Fragment,
+    };
+    // naga's parser recurses; run it on a thread with a large stack
+    let result = std::thread::Builder::new()
+        .stack_size(limits::PARSE_STACK_BYTES)
+        .spawn(move || parse_and_validate(&text, naga_stage, es))
+        .map_err(|e| ShaderError::new(&src.path, None, format!("cannot start the parser thread: {e}")))?
+        .join()
+        .map_err(|_| ShaderError::new(&src.path, None, "internal error: the GLSL parser panicked"))?;
+    let mut parsed = Parsed {
+        module: naga::Module::default(),
+        info: ModuleInfo::default(),
+        rw,
+        path: src.path.clone(),
+        orig: src.text.clone(),
+    };
+    match result {
+        Ok((module, info)) => {
+            parsed.module = module;
+            parsed.info = info;
+            Ok(parsed)
+        }
+        Err((offset, message)) => {
+            let pos = offset.map(|o| parsed.pos_of_new(o));
+            Err(ShaderError::new(&src.path, pos, message))
+        }
+    }
+}
+
+type NagaResult = Result<(naga::Module, ModuleInfo), (Option<usize>, String)>;
+
+fn parse_and_validate(text: &str, stage: naga::ShaderStage, es: bool) -> NagaResult {
+    let mut options = Options::from(stage);
+    if es {
+        options.defines.insert("GL_ES".into(), "1".into());
+    }
+    let module = Frontend::default().parse(&options, text).map_err(|errs| match errs.errors.first() {
+        Some(e) => (e.meta.to_range().map(|r| r.start), one_line(&e.kind.to_string())),
+        None => (None, "parse error".to_string()),
+    })?;
+    let info = Validator::new(ValidationFlags::all(), Capabilities::default()).validate(&module).map_err(|e| {
+        let mut msg = e.as_inner().to_string();
+        let mut src = std::error::Error::source(e.as_inner());
+        while let Some(s) = src {
+            msg = s.to_string();
+            src = s.source();
+        }
+        let offset = e.spans().filter_map(|(span, _)| span.to_range()).map(|r| r.start).next();
+        (offset, one_line(&msg))
+    })?;
+    Ok((module, info))
+}
+
+fn one_line(s: &str) -> String {
+    s.split_whitespace().collect::<Vec<_>>().join(" ")
+}

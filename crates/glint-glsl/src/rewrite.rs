@@ -1,0 +1,599 @@
+//! The rewrite of WebGL 1 / ES 3.00 / desktop GLSL into the Vulkan-style
+//! GLSL 450 that naga's front end accepts, keeping every line in place.
+//!
+//! What changes (token edits only; see [`crate::offsets`]):
+//! - the `#version` line is removed (naga then parses with 450 rules) and
+//!   the declarations glint injects go on that line, or, without a
+//!   `#version`, in front of the first top-level token;
+//! - `precision …;` statements and `#extension` lines of the accepted
+//!   extensions are blanked;
+//! - `attribute` → `layout(location = N) in`, `varying` → `in`/`out` with a
+//!   location shared by both stages (matched by name), stage inputs and
+//!   outputs get locations, a list `uniform vec3 Ia, Is, Id;` becomes one
+//!   declaration per name, each loose uniform gets a unique `binding`;
+//! - `uniform sampler2D t;` becomes a `texture2D t` plus a
+//!   `sampler glint_s_t`, and `texture2D(t, uv)` / `texture(t, uv)` (any
+//!   `texture*` call) becomes `texture(sampler2D(t, glint_s_t), uv)`;
+//! - `gl_FragColor` becomes the injected `out vec4 glint_FragColor`;
+//! - calls of glint's built-ins (see [`crate::GlintBuiltin`]) get an
+//!   injected definition whose body the compiler replaces by a host call.
+//!
+//! What is refused here, by name: other sampler and image types, arrays of
+//! samplers, interface blocks, `buffer`/`shared`, `gl_*` variables other
+//! than `gl_Position`, `gl_PointSize` (ignored), `gl_FragCoord`,
+//! `gl_FrontFacing` and `gl_FragColor`, identifiers starting `glint_`, and
+//! hostile input (see [`crate::limits`]).
+
+use crate::GlintBuiltin;
+use crate::lex::{Tok, Token, tokenize};
+use crate::limits;
+use crate::offsets::{Edit, OffsetMap, apply};
+use crate::{Dialect, Stage};
+use std::collections::HashMap;
+
+/// The rewritten text and what the rewrite learned about the interface.
+pub(crate) struct Rewritten {
+    pub text: String,
+    pub map: OffsetMap,
+    pub dialect: Dialect,
+    /// `sampler2D` uniforms in declaration order.
+    pub samplers: Vec<String>,
+    /// Stage outputs (vertex: varyings; fragment: the colour) with locations.
+    pub outputs: Vec<(String, u32)>,
+    /// glint built-ins the source calls.
+    pub builtins: Vec<GlintBuiltin>,
+}
+
+/// A refusal at byte `offset` of the user's source.
+#[derive(Debug)]
+pub(crate) struct RewriteError {
+    pub offset: usize,
+    pub message: String,
+}
+
+fn err<T>(offset: usize, message: impl Into<String>) -> Result<T, RewriteError> {
+    Err(RewriteError { offset, message: message.into() })
+}
+
+const QUALIFIERS: &[&str] = &[
+    "layout", "uniform", "in", "out", "inout", "attribute", "varying", "flat", "smooth", "noperspective", "centroid",
+    "invariant", "highp", "mediump", "lowp", "const", "precise", "buffer", "shared", "sample", "patch", "coherent",
+    "volatile", "restrict", "readonly", "writeonly",
+];
+const BUILTIN_VARS_OK: &[&str] = &["gl_Position", "gl_PointSize", "gl_FragCoord", "gl_FrontFacing", "gl_FragColor"];
+const EXTENSIONS_OK: &[&str] = &["GL_OES_standard_derivatives"];
+
+/// Rewrites one stage. `varying_locs` are the vertex outputs' locations
+/// (empty for the vertex stage); fragment inputs use them by name.
+pub(crate) fn rewrite(src: &str, stage: Stage, varying_locs: &HashMap<String, u32>) -> Result<Rewritten, RewriteError> {
+    if src.len() > limits::MAX_SOURCE_BYTES {
+        return err(0, format!("source is {} bytes (limit {})", src.len(), limits::MAX_SOURCE_BYTES));
+    }
+    let toks = tokenize(src).map_err(|b| RewriteError {
+        offset: b.offset,
+        message: format!("invalid character U+{:04X} in GLSL source", b.ch as u32),
+    })?;
+    check_hostile(src, &toks)?;
+    let mut rw = Rw {
+        src,
+        toks: &toks,
+        stage,
+        dialect: Dialect::Es100,
+        edits: Vec::new(),
+        next_binding: 0,
+        next_in: 0,
+        next_out: 0,
+        samplers: Vec::new(),
+        outputs: Vec::new(),
+        builtins: Vec::new(),
+        uses_frag_color: false,
+        varying_locs,
+        version_tok: None,
+    };
+    rw.run()?;
+    if rw.uses_frag_color && !rw.outputs.is_empty() {
+        return err(0, "a fragment shader may write gl_FragColor or declare an `out`, not both");
+    }
+    let mut inject = String::new();
+    if rw.uses_frag_color {
+        inject.push_str("layout(location = 0) out vec4 glint_FragColor; ");
+        rw.outputs.push(("glint_FragColor".into(), 0));
+    }
+    for b in &rw.builtins {
+        inject.push_str(b.injected_definition());
+        inject.push(' ');
+    }
+    if !inject.is_empty() {
+        let at = match rw.version_tok {
+            Some(v) => toks[v].start,
+            None => first_code_token(&toks).map_or(src.len(), |t| t.start),
+        };
+        match rw.edits.iter_mut().find(|e| e.start == at && e.end > at) {
+            Some(e) => e.text = format!("{inject}{}", e.text),
+            None => rw.edits.push(Edit { start: at, end: at, text: inject }),
+        }
+    }
+    let (text, map) = apply(src, std::mem::take(&mut rw.edits));
+    Ok(Rewritten { text, map, dialect: rw.dialect, samplers: rw.samplers, outputs: rw.outputs, builtins: rw.builtins })
+}
+
+/// The first token outside preprocessor conditionals that is not a directive.
+fn first_code_token(toks: &[Token]) -> Option<&Token> {
+    toks.iter().find(|t| t.kind != Tok::Directive)
+}
+
+/// Bounds what would make naga's recursive-descent parser recurse deeply,
+/// and array sizes, before naga sees the text.
+fn check_hostile(src: &str, toks: &[Token]) -> Result<(), RewriteError> {
+    let mut depth = 0usize;
+    let mut unary_run = 0usize;
+    for (i, t) in toks.iter().enumerate() {
+        let s = t.text(src);
+        match s {
+            "(" | "[" | "{" => {
+                depth += 1;
+                if depth > limits::MAX_NESTING {
+                    return err(t.start, format!("brackets nested deeper than {}", limits::MAX_NESTING));
+                }
+            }
+            ")" | "]" | "}" => depth = depth.saturating_sub(1),
+            _ => {}
+        }
+        if matches!(s, "-" | "+" | "!" | "~" | "++" | "--") {
+            unary_run += 1;
+            if unary_run > limits::MAX_NESTING {
+                return err(t.start, format!("more than {} operators in a row", limits::MAX_NESTING));
+            }
+        } else {
+            unary_run = 0;
+        }
+        if s == "[" && t.kind == Tok::Punct {
+            if let (Some(n), Some(close)) = (toks.get(i + 1), toks.get(i + 2)) {
+                if n.kind == Tok::Number && close.text(src) == "]" {
+                    let digits = n.text(src).trim_end_matches(['u', 'U']);
+                    let big = digits.parse::<u64>().map_or(digits.len() > 6, |v| v > limits::MAX_ARRAY_LEN as u64);
+                    if big {
+                        return err(n.start, format!("array size {digits} exceeds the limit {}", limits::MAX_ARRAY_LEN));
+                    }
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+struct Rw<'a> {
+    src: &'a str,
+    toks: &'a [Token],
+    stage: Stage,
+    dialect: Dialect,
+    edits: Vec<Edit>,
+    next_binding: u32,
+    next_in: u32,
+    next_out: u32,
+    samplers: Vec<String>,
+    outputs: Vec<(String, u32)>,
+    builtins: Vec<GlintBuiltin>,
+    uses_frag_color: bool,
+    varying_locs: &'a HashMap<String, u32>,
+    version_tok: Option<usize>,
+}
+
+impl<'a> Rw<'a> {
+    fn text(&self, i: usize) -> &'a str {
+        self.toks.get(i).map_or("", |t| t.text(self.src))
+    }
+    fn start(&self, i: usize) -> usize {
+        self.toks.get(i).map_or(self.src.len(), |t| t.start)
+    }
+    fn replace(&mut self, i: usize, text: impl Into<String>) {
+        let t = self.toks[i];
+        self.edits.push(Edit { start: t.start, end: t.end, text: text.into() });
+    }
+    fn insert_before(&mut self, i: usize, text: impl Into<String>) {
+        let at = self.start(i);
+        self.edits.push(Edit { start: at, end: at, text: text.into() });
+    }
+    fn insert_after(&mut self, i: usize, text: impl Into<String>) {
+        let at = self.toks[i].end;
+        self.edits.push(Edit { start: at, end: at, text: text.into() });
+    }
+
+    fn run(&mut self) -> Result<(), RewriteError> {
+        let mut i = 0;
+        while i < self.toks.len() {
+            if self.toks[i].kind == Tok::Directive {
+                self.directive(i)?;
+                i += 1;
+                continue;
+            }
+            i = self.top_level(i)?;
+        }
+        Ok(())
+    }
+
+    fn directive(&mut self, i: usize) -> Result<(), RewriteError> {
+        let text = self.text(i);
+        let words: Vec<&str> = text[1..].split_whitespace().collect();
+        match words.first().copied() {
+            Some("version") => {
+                if self.toks[..i].iter().any(|t| t.kind != Tok::Directive) || self.version_tok.is_some() {
+                    return err(self.start(i), "#version must come before anything else");
+                }
+                self.dialect = match (words.get(1).copied(), words.get(2).copied()) {
+                    (Some("100"), None | Some("es")) => Dialect::Es100,
+                    (Some("300" | "310" | "320"), Some("es")) => Dialect::Es300,
+                    (Some(v @ ("330" | "400" | "410" | "420" | "430" | "440" | "450" | "460")), None | Some("core")) => {
+                        Dialect::Desktop(v.parse().unwrap_or(450))
+                    }
+                    (Some(_), Some("compatibility")) => return err(self.start(i), "unsupported: compatibility profile"),
+                    _ => {
+                        return err(
+                            self.start(i),
+                            format!("unsupported: `{}` (supported: 100, 300 es, 330 and later)", text.trim()),
+                        );
+                    }
+                };
+                self.version_tok = Some(i);
+                self.replace(i, "");
+            }
+            Some("extension") => {
+                let name = words.get(1).copied().unwrap_or("").trim_end_matches(':');
+                if !EXTENSIONS_OK.contains(&name) {
+                    return err(self.start(i), format!("unsupported: extension {name}"));
+                }
+                self.replace(i, "");
+            }
+            _ => {}
+        }
+        Ok(())
+    }
+
+    /// One top-level statement starting at token `i`; returns the index after it.
+    fn top_level(&mut self, i: usize) -> Result<usize, RewriteError> {
+        let first = self.text(i);
+        if first == "precision" {
+            let mut j = i;
+            while j < self.toks.len() && self.text(j) != ";" {
+                self.replace(j, "");
+                j += 1;
+            }
+            if j < self.toks.len() {
+                self.replace(j, "");
+            }
+            return Ok(j + 1);
+        }
+        // gather the statement head up to `;` or `{` at bracket depth 0
+        let mut j = i;
+        let mut depth = 0i32;
+        while j < self.toks.len() {
+            match self.text(j) {
+                "(" | "[" => depth += 1,
+                ")" | "]" => depth -= 1,
+                ";" | "{" if depth <= 0 => break,
+                _ => {}
+            }
+            if self.toks[j].kind == Tok::Directive {
+                return err(self.start(j), "preprocessor directives inside a declaration are not supported");
+            }
+            j += 1;
+        }
+        let head: Vec<usize> = (i..j).collect();
+        let ends_brace = self.text(j) == "{";
+        for &k in &head {
+            self.check_ident(k, true)?;
+        }
+        let storage = head.iter().map(|&k| self.text(k)).find(|w| {
+            matches!(*w, "uniform" | "in" | "out" | "attribute" | "varying" | "buffer" | "shared")
+        });
+        if first == "struct" && ends_brace {
+            let close = self.skip_braces(j)?;
+            return Ok(close + 1);
+        }
+        if ends_brace {
+            if let Some(q) = storage {
+                let what = if q == "uniform" { "uniform block" } else { "interface block" };
+                return err(self.start(i), format!("unsupported: {what} (declare the variables one by one)"));
+            }
+            // a function definition: parameters are in the head, then the body
+            let close = self.skip_braces(j)?;
+            for k in j + 1..close {
+                self.check_ident(k, false)?;
+                self.body_token(k)?;
+            }
+            return Ok(close + 1);
+        }
+        if let Some(q) = storage {
+            self.storage_decl(&head, q)?;
+        } else if first == "invariant" {
+            for &k in &head {
+                self.replace(k, "");
+            }
+            if j < self.toks.len() {
+                self.replace(j, "");
+            }
+        } else {
+            for &k in &head {
+                self.body_token(k)?;
+            }
+        }
+        Ok(j + 1)
+    }
+
+    /// The index of the `}` matching the `{` at `open`.
+    fn skip_braces(&self, open: usize) -> Result<usize, RewriteError> {
+        let mut depth = 0;
+        for k in open..self.toks.len() {
+            match self.text(k) {
+                "{" => depth += 1,
+                "}" => {
+                    depth -= 1;
+                    if depth == 0 {
+                        return Ok(k);
+                    }
+                }
+                _ => {}
+            }
+            if self.toks[k].kind == Tok::Directive && k > open {
+                continue;
+            }
+        }
+        err(self.start(open), "unbalanced `{`")
+    }
+
+    /// Refuses opaque types other than `sampler2D`, and `glint_` names.
+    fn check_ident(&mut self, k: usize, top: bool) -> Result<(), RewriteError> {
+        let t = self.text(k);
+        if self.toks[k].kind != Tok::Ident {
+            return Ok(());
+        }
+        let opaque = ["sampler", "isampler", "usampler", "image", "iimage", "uimage", "texture"]
+            .iter()
+            .any(|p| t.strip_prefix(p).is_some_and(|r| r.starts_with(|c: char| c.is_ascii_digit() || c.is_ascii_uppercase())));
+        if (opaque || t == "sampler" || t == "atomic_uint") && t != "sampler2D" && t != "texture2D" {
+            return err(self.start(k), format!("unsupported: {t}"));
+        }
+        if (t == "texture2D" && top) || (t == "sampler2D" && !top) {
+            let what = if t == "texture2D" { "separate texture2D (use sampler2D)" } else { "sampler2D outside a uniform declaration" };
+            return err(self.start(k), format!("unsupported: {what}"));
+        }
+        if t.starts_with("glint_") && (top || GlintBuiltin::from_name(t).is_none()) {
+            return err(self.start(k), format!("`{t}`: identifiers starting with glint_ are reserved"));
+        }
+        Ok(())
+    }
+
+    /// Renames inside code: gl_ variables, texture calls, glint built-ins.
+    fn body_token(&mut self, k: usize) -> Result<(), RewriteError> {
+        let t = self.text(k);
+        if self.toks[k].kind != Tok::Ident {
+            return Ok(());
+        }
+        if t.starts_with("gl_") {
+            if !BUILTIN_VARS_OK.contains(&t) {
+                return err(self.start(k), format!("unsupported: {t}"));
+            }
+            if t == "gl_FragColor" {
+                if self.stage != Stage::Fragment {
+                    return err(self.start(k), "gl_FragColor exists only in fragment shaders");
+                }
+                if self.dialect == Dialect::Es300 {
+                    return err(self.start(k), "gl_FragColor does not exist in GLSL ES 3.00 (declare an `out vec4`)");
+                }
+                self.uses_frag_color = true;
+                self.replace(k, "glint_FragColor");
+            }
+            return Ok(());
+        }
+        if let Some(b) = GlintBuiltin::from_name(t) {
+            if !self.builtins.contains(&b) {
+                self.builtins.push(b);
+            }
+            return Ok(());
+        }
+        if let Some(s) = self.samplers.iter().position(|s| s == t) {
+            let name = self.samplers[s].clone();
+            let callee = k.checked_sub(2).map(|c| self.text(c)).unwrap_or("");
+            let is_first_arg = self.text(k - 1) == "(" && callee.starts_with("texture") && matches!(self.text(k + 1), "," | ")");
+            if !is_first_arg {
+                return err(self.start(k), format!("unsupported: sampler `{name}` used other than as the first argument of texture()"));
+            }
+            let renamed = match callee {
+                "texture2D" => Some("texture"),
+                "texture2DLod" | "texture2DLodEXT" => Some("textureLod"),
+                "texture2DProj" => Some("textureProj"),
+                "texture2DProjLod" | "texture2DProjLodEXT" => Some("textureProjLod"),
+                "texture2DGradEXT" => Some("textureGrad"),
+                _ => None,
+            };
+            if let Some(r) = renamed {
+                self.replace(k - 2, r);
+            }
+            self.replace(k, format!("sampler2D({name}, glint_s_{name})"));
+        }
+        Ok(())
+    }
+
+    /// A global `uniform`/`in`/`out`/`attribute`/`varying` declaration.
+    fn storage_decl(&mut self, head: &[usize], storage: &str) -> Result<(), RewriteError> {
+        let at = self.start(head[0]);
+        let es100 = self.dialect == Dialect::Es100;
+        match storage {
+            "buffer" => return err(at, "unsupported: shader storage buffer (buffer)"),
+            "shared" => return err(at, "unsupported: shared variables (compute shaders)"),
+            "attribute" | "varying" if !es100 => {
+                return err(at, format!("`{storage}` is GLSL ES 1.00 only (use in/out with #version {})", self.dialect.name()));
+            }
+            "in" | "out" if es100 => {
+                return err(at, format!("`{storage}` needs #version 300 es or later (GLSL ES 1.00 uses attribute/varying)"));
+            }
+            "attribute" if self.stage == Stage::Fragment => return err(at, "`attribute` in a fragment shader"),
+            _ => {}
+        }
+        // split the head: [layout(...)] qualifiers type [dims] name [dims] (, name [dims])*
+        let mut k = 0;
+        let mut layout: Option<(usize, usize)> = None; // token index range of layout(...)
+        let mut explicit_location = None;
+        let mut quals: Vec<String> = Vec::new();
+        while k < head.len() && QUALIFIERS.contains(&self.text(head[k])) {
+            let word = self.text(head[k]);
+            if word == "layout" {
+                let open = k + 1;
+                let mut close = open;
+                while close < head.len() && self.text(head[close]) != ")" {
+                    close += 1;
+                }
+                let inner: String = (open + 1..close).map(|c| self.text(head[c])).collect::<Vec<_>>().join(" ");
+                if let Some(loc) = inner.split(',').find_map(|p| p.trim().strip_prefix("location")) {
+                    explicit_location = loc.trim().trim_start_matches('=').trim().parse::<u32>().ok();
+                }
+                layout = Some((k, close.min(head.len() - 1)));
+                k = close + 1;
+                continue;
+            }
+            let mapped = match (word, self.stage) {
+                ("attribute", _) => "in",
+                ("varying", Stage::Vertex) => "out",
+                ("varying", Stage::Fragment) => "in",
+                (w, _) => w,
+            };
+            if mapped != word {
+                self.replace(head[k], mapped);
+            }
+            quals.push(mapped.to_string());
+            k += 1;
+        }
+        let Some(&ty_tok) = head.get(k) else { return err(at, "declaration without a type") };
+        let ty = self.text(ty_tok);
+        let is_sampler = ty == "sampler2D";
+        if is_sampler {
+            if storage != "uniform" {
+                return err(at, "a sampler2D must be a uniform");
+            }
+            self.replace(ty_tok, "texture2D");
+        }
+        if let Some((a, b)) = layout {
+            let keep = explicit_location.is_some()
+                && ((storage == "in" && self.stage == Stage::Vertex) || (storage == "out" && self.stage == Stage::Fragment));
+            if !keep {
+                for c in a..=b {
+                    self.replace(head[c], "");
+                }
+            }
+        }
+        let mut type_text = ty.to_string();
+        k += 1;
+        while k < head.len() && self.text(head[k]) == "[" {
+            if is_sampler {
+                return err(self.start(head[k]), "unsupported: array of sampler2D");
+            }
+            while k < head.len() && self.text(head[k]) != "]" {
+                type_text.push_str(self.text(head[k]));
+                k += 1;
+            }
+            type_text.push(']');
+            k += 1;
+        }
+        // the declarators, split at depth-0 commas
+        let mut names: Vec<(usize, usize)> = Vec::new(); // (name token, separator token or end)
+        let mut depth = 0;
+        let mut name_tok = None;
+        for (n, &tok) in head.iter().enumerate().skip(k) {
+            match self.text(tok) {
+                "(" | "[" => depth += 1,
+                ")" | "]" => depth -= 1,
+                "," if depth == 0 => {
+                    names.push((name_tok.take().unwrap_or(tok), n));
+                    continue;
+                }
+                _ => {}
+            }
+            if name_tok.is_none() && self.toks[tok].kind == Tok::Ident {
+                name_tok = Some(tok);
+            }
+            if depth > 0 && is_sampler {
+                return err(self.start(tok), "unsupported: array of sampler2D");
+            }
+        }
+        names.push((name_tok.unwrap_or(head[head.len() - 1]), head.len()));
+        let qual_text = quals.join(" ");
+        for (idx, &(name_tok, sep)) in names.iter().enumerate() {
+            let name = self.text(name_tok).to_string();
+            let lay = self.layout_for(storage, &name, explicit_location.filter(|_| names.len() == 1), at)?;
+            if idx == 0 {
+                if layout.is_none() || !lay.is_empty() {
+                    self.insert_before(head[0], lay);
+                }
+            } else {
+                let prev = head[names[idx - 1].1];
+                let sampler_tail = if is_sampler { self.sampler_decl(&self.text(names[idx - 1].0).to_string()) } else { String::new() };
+                self.replace(prev, format!(";{sampler_tail} {lay}{qual_text} {type_text}"));
+            }
+            if is_sampler {
+                self.samplers.push(name.clone());
+            }
+            if idx == names.len() - 1 && is_sampler {
+                let last = head[head.len() - 1];
+                let tail = self.sampler_decl(&name);
+                // after the `;` that ends the statement
+                self.insert_after(last + 1, tail);
+            }
+            let _ = sep;
+        }
+        Ok(())
+    }
+
+    fn sampler_decl(&mut self, name: &str) -> String {
+        let b = self.next_binding;
+        self.next_binding += 1;
+        format!(" layout(binding = {b}) uniform sampler glint_s_{name};")
+    }
+
+    /// The layout qualifier for one declared name ("" when it keeps the user's).
+    fn layout_for(&mut self, storage: &str, name: &str, explicit: Option<u32>, at: usize) -> Result<String, RewriteError> {
+        Ok(match (storage, self.stage) {
+            ("uniform", _) => {
+                let b = self.next_binding;
+                self.next_binding += 1;
+                format!("layout(binding = {b}) ")
+            }
+            ("in" | "attribute", Stage::Vertex) => match explicit {
+                Some(_) => String::new(),
+                None => {
+                    let l = self.next_in;
+                    self.next_in += 1;
+                    format!("layout(location = {l}) ")
+                }
+            },
+            ("out" | "varying", Stage::Vertex) => {
+                let l = self.next_out;
+                self.next_out += 1;
+                self.outputs.push((name.to_string(), l));
+                format!("layout(location = {l}) ")
+            }
+            ("in" | "varying", Stage::Fragment) => {
+                let l = match self.varying_locs.get(name) {
+                    Some(&l) => l,
+                    None => {
+                        let l = self.varying_locs.values().max().map_or(0, |m| m + 1) + self.next_in;
+                        self.next_in += 1;
+                        l
+                    }
+                };
+                format!("layout(location = {l}) ")
+            }
+            ("out", Stage::Fragment) => {
+                if !self.outputs.is_empty() || self.uses_frag_color {
+                    return err(at, "unsupported: more than one fragment output");
+                }
+                let l = explicit.unwrap_or(0);
+                if l != 0 {
+                    return err(at, "unsupported: a fragment output at a location other than 0");
+                }
+                self.outputs.push((name.to_string(), 0));
+                if explicit.is_some() { String::new() } else { "layout(location = 0) ".to_string() }
+            }
+            _ => return err(at, format!("`{storage}` here is not supported")),
+        })
+    }
+}
