@@ -83,12 +83,21 @@ pub(crate) fn flatten(ty: &GlslType, v: &Value) -> Result<Vec<u32>, String> {
         (GlslType::Scalar(ScalarKind::Uint), Value::Uint(u)) => vec![*u],
         (GlslType::Scalar(ScalarKind::Uint), Value::Int(i)) if *i >= 0 => vec![*i as u32],
         (GlslType::Scalar(ScalarKind::Bool), Value::Bool(b)) => vec![bw(*b)],
-        (GlslType::Vector(ScalarKind::Float, n), Value::Vec(x)) if x.len() == *n as usize => x.iter().map(|&x| fw(x)).collect(),
-        (GlslType::Vector(ScalarKind::Int, n), Value::IVec(x)) if x.len() == *n as usize => x.iter().map(|&x| x as u32).collect(),
-        (GlslType::Vector(ScalarKind::Uint, n), Value::UVec(x)) if x.len() == *n as usize => x.clone(),
-        (GlslType::Vector(ScalarKind::Bool, n), Value::BVec(x)) if x.len() == *n as usize => x.iter().map(|&b| bw(b)).collect(),
+        (GlslType::Vector(ScalarKind::Float, n), Value::Vec(x)) if x.len() == *n as usize => {
+            x.iter().map(|&x| fw(x)).collect()
+        }
+        (GlslType::Vector(ScalarKind::Int, n), Value::IVec(x)) if x.len() == *n as usize => {
+            x.iter().map(|&x| x as u32).collect()
+        }
+        (GlslType::Vector(ScalarKind::Uint, n), Value::UVec(x)) if x.len() == *n as usize => {
+            x.clone()
+        }
+        (GlslType::Vector(ScalarKind::Bool, n), Value::BVec(x)) if x.len() == *n as usize => {
+            x.iter().map(|&b| bw(b)).collect()
+        }
         (GlslType::Matrix { columns, rows }, Value::Mat(cols))
-            if cols.len() == *columns as usize && cols.iter().all(|c| c.len() == *rows as usize) =>
+            if cols.len() == *columns as usize
+                && cols.iter().all(|c| c.len() == *rows as usize) =>
         {
             cols.iter().flatten().map(|&x| fw(x)).collect()
         }
@@ -111,7 +120,10 @@ pub(crate) fn flatten(ty: &GlslType, v: &Value) -> Result<Vec<u32>, String> {
                 };
                 out.extend(flatten(t, mv).map_err(|e| format!("member `{name}`: {e}"))?);
             }
-            if let Some((extra, _)) = given.iter().find(|(n, _)| !members.iter().any(|(m, _)| m == n)) {
+            if let Some((extra, _)) = given
+                .iter()
+                .find(|(n, _)| !members.iter().any(|(m, _)| m == n))
+            {
                 return Err(format!("{ty} has no member `{extra}`"));
             }
             out
@@ -123,7 +135,10 @@ pub(crate) fn flatten(ty: &GlslType, v: &Value) -> Result<Vec<u32>, String> {
 }
 
 pub(crate) fn err(uniform: &str, message: impl Into<String>) -> BindError {
-    BindError { uniform: uniform.to_string(), message: message.into() }
+    BindError {
+        uniform: uniform.to_string(),
+        message: message.into(),
+    }
 }
 
 #[cfg(test)]
@@ -132,12 +147,22 @@ mod tests {
 
     #[test]
     fn flattens_and_refuses() {
-        let m3 = GlslType::Matrix { columns: 3, rows: 3 };
-        let cols = vec![vec![1.0, 2.0, 3.0], vec![4.0, 5.0, 6.0], vec![7.0, 8.0, 9.0]];
+        let m3 = GlslType::Matrix {
+            columns: 3,
+            rows: 3,
+        };
+        let cols = vec![
+            vec![1.0, 2.0, 3.0],
+            vec![4.0, 5.0, 6.0],
+            vec![7.0, 8.0, 9.0],
+        ];
         let w = flatten(&m3, &Value::Mat(cols)).unwrap();
         assert_eq!(f32::from_bits(w[3]), 4.0);
         let v3 = GlslType::Vector(ScalarKind::Float, 3);
-        assert_eq!(flatten(&v3, &Value::Float(1.0)).unwrap_err(), "expected vec3, got float");
+        assert_eq!(
+            flatten(&v3, &Value::Float(1.0)).unwrap_err(),
+            "expected vec3, got float"
+        );
         let arr = GlslType::Array(Box::new(v3), 4);
         let w = flatten(&arr, &Value::Array(vec![Value::Vec(vec![1.0, 2.0, 3.0])])).unwrap();
         assert_eq!(w.len(), 12);

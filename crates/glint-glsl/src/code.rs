@@ -29,36 +29,102 @@ pub(crate) type Reg = u32;
 /// index the mask slots (see the module docs).
 #[derive(Clone, Copy, Debug)]
 pub(crate) enum Inst {
-    Alu { op: Alu, d: Reg, a: Reg, b: Reg, c: Reg },
+    Alu {
+        op: Alu,
+        d: Reg,
+        a: Reg,
+        b: Reg,
+        c: Reg,
+    },
     /// `d = a` in every lane.
-    Copy { d: Reg, a: Reg },
+    Copy {
+        d: Reg,
+        a: Reg,
+    },
     /// `d = a` in the current lanes.
-    Store { d: Reg, a: Reg },
+    Store {
+        d: Reg,
+        a: Reg,
+    },
     /// `d = regs[cands[start + clamp(idx)]]` per lane (`n` candidates).
-    DynLoad { d: Reg, idx: Reg, start: u32, n: u32 },
+    DynLoad {
+        d: Reg,
+        idx: Reg,
+        start: u32,
+        n: u32,
+    },
     /// `regs[cands[start + clamp(idx)]] = src` in the current lanes.
-    DynStore { src: Reg, idx: Reg, start: u32, n: u32 },
+    DynStore {
+        src: Reg,
+        idx: Reg,
+        start: u32,
+        n: u32,
+    },
     /// Quad difference of `a` along x (`y == false`) or y, fine or coarse.
-    Deriv { d: Reg, a: Reg, y: bool, fine: bool },
-    IfBegin { cond: Reg, slot: u32, else_pc: u32 },
-    Else { slot: u32, end_pc: u32 },
-    IfEnd { slot: u32 },
-    LoopBegin { slot: u32 },
-    LoopHead { slot: u32, exit_pc: u32 },
-    Continuing { slot: u32 },
-    BreakIf { cond: Reg, slot: u32 },
-    LoopBack { slot: u32, head_pc: u32, site: u32 },
-    LoopExit { slot: u32 },
-    FuncBegin { slot: u32 },
-    FuncEnd { slot: u32 },
+    Deriv {
+        d: Reg,
+        a: Reg,
+        y: bool,
+        fine: bool,
+    },
+    IfBegin {
+        cond: Reg,
+        slot: u32,
+        else_pc: u32,
+    },
+    Else {
+        slot: u32,
+        end_pc: u32,
+    },
+    IfEnd {
+        slot: u32,
+    },
+    LoopBegin {
+        slot: u32,
+    },
+    LoopHead {
+        slot: u32,
+        exit_pc: u32,
+    },
+    Continuing {
+        slot: u32,
+    },
+    BreakIf {
+        cond: Reg,
+        slot: u32,
+    },
+    LoopBack {
+        slot: u32,
+        head_pc: u32,
+        site: u32,
+    },
+    LoopExit {
+        slot: u32,
+    },
+    FuncBegin {
+        slot: u32,
+    },
+    FuncEnd {
+        slot: u32,
+    },
     /// The current lanes leave slots `from..=to`.
-    Exit { from: u32, to: u32 },
+    Exit {
+        from: u32,
+        to: u32,
+    },
     /// `discard`: the current lanes leave slots `0..=to` for good.
-    Kill { to: u32 },
+    Kill {
+        to: u32,
+    },
     /// Texture sample; operands at `ext[args..]` (see `exec`).
-    Sample { args: u32 },
+    Sample {
+        args: u32,
+    },
     /// A glint visibility built-in; operands at `ext[args..]`.
-    Visibility { args: u32, dir: bool },
+    Visibility {
+        args: u32,
+        dir: bool,
+    },
 }
 
 /// Where a loop is, for the budget error.
@@ -87,7 +153,13 @@ impl Code {
     /// to one of its operands.
     pub fn check(&self) -> Result<(), String> {
         let n = self.nregs as u32;
-        let ok = |r: Reg| if r < n { Ok(()) } else { Err(format!("register {r} out of range")) };
+        let ok = |r: Reg| {
+            if r < n {
+                Ok(())
+            } else {
+                Err(format!("register {r} out of range"))
+            }
+        };
         for (pc, inst) in self.insts.iter().enumerate() {
             match *inst {
                 Inst::Alu { d, a, b, c, .. } => {
@@ -103,12 +175,28 @@ impl Code {
                         return Err(format!("instruction {pc}: destination aliases an operand"));
                     }
                 }
-                Inst::DynLoad { d, idx, start, n: len } | Inst::DynStore { src: d, idx, start, n: len } => {
+                Inst::DynLoad {
+                    d,
+                    idx,
+                    start,
+                    n: len,
+                }
+                | Inst::DynStore {
+                    src: d,
+                    idx,
+                    start,
+                    n: len,
+                } => {
                     ok(d)?;
                     ok(idx)?;
-                    let c = self.cands.get(start as usize..(start + len) as usize).ok_or("candidates out of range")?;
+                    let c = self
+                        .cands
+                        .get(start as usize..(start + len) as usize)
+                        .ok_or("candidates out of range")?;
                     c.iter().copied().try_for_each(ok)?;
-                    if len == 0 || (matches!(inst, Inst::DynLoad { .. }) && (c.contains(&d) || d == idx)) {
+                    if len == 0
+                        || (matches!(inst, Inst::DynLoad { .. }) && (c.contains(&d) || d == idx))
+                    {
                         return Err(format!("instruction {pc}: bad dynamic access"));
                     }
                 }

@@ -24,7 +24,12 @@ pub struct ShaderError {
 impl ShaderError {
     pub(crate) fn new(path: &str, pos: Option<(u32, u32)>, message: impl Into<String>) -> Self {
         let (line, col) = pos.unwrap_or((0, 0));
-        ShaderError { path: path.to_string(), line, col, message: message.into() }
+        ShaderError {
+            path: path.to_string(),
+            line,
+            col,
+            message: message.into(),
+        }
     }
 }
 
@@ -33,7 +38,11 @@ impl fmt::Display for ShaderError {
         if self.line == 0 {
             write!(f, "{}: {}", self.path, self.message)
         } else {
-            write!(f, "{}:{}:{}: {}", self.path, self.line, self.col, self.message)
+            write!(
+                f,
+                "{}:{}:{}: {}",
+                self.path, self.line, self.col, self.message
+            )
         }
     }
 }

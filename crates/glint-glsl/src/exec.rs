@@ -50,7 +50,10 @@ impl Machine {
         for &(r, v) in &code.consts {
             regs[r as usize] = [v; LANES];
         }
-        Machine { regs, slots: vec![0; code.nslots.max(1)] }
+        Machine {
+            regs,
+            slots: vec![0; code.nslots.max(1)],
+        }
     }
 
     /// Runs `code` for the lanes in `entry`; returns the discarded lanes.
@@ -108,7 +111,11 @@ impl Machine {
                     let v = self.regs[a as usize];
                     self.regs[d as usize] = derivative(&v, y, fine);
                 }
-                Inst::IfBegin { cond, slot, else_pc } => {
+                Inst::IfBegin {
+                    cond,
+                    slot,
+                    else_pc,
+                } => {
                     let s = slot as usize;
                     let t = cur & lanes_of(&self.regs[cond as usize]);
                     slots[s] = cur;
@@ -124,7 +131,9 @@ impl Machine {
                         pc = end_pc as usize;
                     }
                 }
-                Inst::IfEnd { slot } | Inst::LoopExit { slot } | Inst::FuncEnd { slot } => cur = slots[slot as usize],
+                Inst::IfEnd { slot } | Inst::LoopExit { slot } | Inst::FuncEnd { slot } => {
+                    cur = slots[slot as usize]
+                }
                 Inst::LoopBegin { slot } => {
                     slots[slot as usize] = cur;
                     slots[slot as usize + 1] = cur;
@@ -138,14 +147,19 @@ impl Machine {
                     }
                 }
                 Inst::Continuing { slot } => cur = slots[slot as usize + 1],
-                Inst::BreakIf { cond, slot } => slots[slot as usize + 1] &= !(cur & lanes_of(&self.regs[cond as usize])),
+                Inst::BreakIf { cond, slot } => {
+                    slots[slot as usize + 1] &= !(cur & lanes_of(&self.regs[cond as usize]))
+                }
                 Inst::LoopBack { head_pc, site, .. } => {
                     if executed > env.budget {
                         return Err(Trap::Budget { site });
                     }
                     pc = head_pc as usize;
                 }
-                Inst::FuncBegin { slot } => slots[slot as usize] = cur,
+                Inst::FuncBegin { slot } => {
+                    slots[slot as usize] = cur;
+                    slots[slot as usize + 1] = cur;
+                }
                 Inst::Exit { from, to } => {
                     for s in &mut slots[from as usize..=to as usize] {
                         *s &= !cur;
@@ -178,33 +192,39 @@ impl Machine {
         }
         Ok(discarded)
     }
-
 }
 
 fn sample(regs: &mut [[u32; LANES]], code: &Code, args: usize, cur: u64, env: &mut RunEnv<'_>) {
-        let e = &code.ext[args..args + 12];
-        let mut out = [[0.0f32; LANES]; 4];
-        if cur != 0 {
-            let r = |i: usize| as_f32(&regs[e[i] as usize]);
-            let (u, v) = (r(1), r(2));
-            let derivs = env.quads.then(|| {
-                let f = |x: &Lanes, y: bool| derivative(&x.map(f32::to_bits), y, true).map(f32::from_bits);
-                [f(u, false), f(v, false), f(u, true), f(v, true)]
-            });
-            let d = derivs.as_ref().map(|d| [&d[0], &d[1], &d[2], &d[3]]);
-            let lod = match e[3] {
-                0 => Lod::Implicit(d),
-                1 => Lod::Bias(r(4), d),
-                2 => Lod::Level(r(4)),
-                _ => Lod::Gradient([r(4), r(5), r(6), r(7)]),
-            };
-            let unit = env.units.get(e[0] as usize).copied().unwrap_or(0);
-            let req = SampleRequest { unit, mask: cur, u, v, lod };
-            env.host.sample_texture(&req, &mut out);
-        }
-        for (ch, o) in out.iter().enumerate() {
-            regs[e[8 + ch] as usize] = o.map(f32::to_bits);
-        }
+    let e = &code.ext[args..args + 12];
+    let mut out = [[0.0f32; LANES]; 4];
+    if cur != 0 {
+        let r = |i: usize| as_f32(&regs[e[i] as usize]);
+        let (u, v) = (r(1), r(2));
+        let derivs = env.quads.then(|| {
+            let f =
+                |x: &Lanes, y: bool| derivative(&x.map(f32::to_bits), y, true).map(f32::from_bits);
+            [f(u, false), f(v, false), f(u, true), f(v, true)]
+        });
+        let d = derivs.as_ref().map(|d| [&d[0], &d[1], &d[2], &d[3]]);
+        let lod = match e[3] {
+            0 => Lod::Implicit(d),
+            1 => Lod::Bias(r(4), d),
+            2 => Lod::Level(r(4)),
+            _ => Lod::Gradient([r(4), r(5), r(6), r(7)]),
+        };
+        let unit = env.units.get(e[0] as usize).copied().unwrap_or(0);
+        let req = SampleRequest {
+            unit,
+            mask: cur,
+            u,
+            v,
+            lod,
+        };
+        env.host.sample_texture(&req, &mut out);
+    }
+    for (ch, o) in out.iter().enumerate() {
+        regs[e[8 + ch] as usize] = o.map(f32::to_bits);
+    }
 }
 
 /// Lanes whose bool word is true.
@@ -240,20 +260,37 @@ fn derivative(v: &[u32; LANES], y: bool, fine: bool) -> [u32; LANES] {
     for q in (0..LANES).step_by(4) {
         for i in 0..4 {
             let (row, col) = if fine { (i / 2, i % 2) } else { (0, 0) };
-            let diff = if y { f(q + 2 + col) - f(q + col) } else { f(q + 2 * row + 1) - f(q + 2 * row) };
+            let diff = if y {
+                f(q + 2 + col) - f(q + col)
+            } else {
+                f(q + 2 * row + 1) - f(q + 2 * row)
+            };
             out[q + i] = diff.to_bits();
         }
     }
     out
 }
 
-type Quad<'a> = (&'a mut [u32; LANES], &'a [u32; LANES], &'a [u32; LANES], &'a [u32; LANES]);
+type Quad<'a> = (
+    &'a mut [u32; LANES],
+    &'a [u32; LANES],
+    &'a [u32; LANES],
+    &'a [u32; LANES],
+);
 
 /// The destination and operands of an ALU instruction.
 #[inline(always)]
 fn dabc(regs: &mut [[u32; LANES]], d: Reg, a: Reg, b: Reg, c: Reg) -> Quad<'_> {
     let (d, a, b, c) = (d as usize, a as usize, b as usize, c as usize);
-    assert!(d < regs.len() && a < regs.len() && b < regs.len() && c < regs.len() && d != a && d != b && d != c);
+    assert!(
+        d < regs.len()
+            && a < regs.len()
+            && b < regs.len()
+            && c < regs.len()
+            && d != a
+            && d != b
+            && d != c
+    );
     let p = regs.as_mut_ptr();
     // SAFETY: all four indices are in bounds and `d` differs from the
     // operands (asserted above; `Code::check` proves it for every

@@ -35,7 +35,11 @@ impl Parsed {
 }
 
 /// Rewrites, parses and validates one stage.
-pub(crate) fn parse_stage(src: &Source, stage: Stage, varying_locs: &HashMap<String, u32>) -> Result<Parsed, ShaderError> {
+pub(crate) fn parse_stage(
+    src: &Source,
+    stage: Stage,
+    varying_locs: &HashMap<String, u32>,
+) -> Result<Parsed, ShaderError> {
     if src.text.trim().is_empty() {
         return Err(ShaderError::new(&src.path, None, "empty shader source"));
     }
@@ -51,9 +55,17 @@ pub(crate) fn parse_stage(src: &Source, stage: Stage, varying_locs: &HashMap<Str
     let result = std::thread::Builder::new()
         .stack_size(limits::PARSE_STACK_BYTES)
         .spawn(move || parse_and_validate(&text, naga_stage, es))
-        .map_err(|e| ShaderError::new(&src.path, None, format!("cannot start the parser thread: {e}")))?
+        .map_err(|e| {
+            ShaderError::new(
+                &src.path,
+                None,
+                format!("cannot start the parser thread: {e}"),
+            )
+        })?
         .join()
-        .map_err(|_| ShaderError::new(&src.path, None, "internal error: the GLSL parser panicked"))?;
+        .map_err(|_| {
+            ShaderError::new(&src.path, None, "internal error: the GLSL parser panicked")
+        })?;
     let mut parsed = Parsed {
         module: naga::Module::default(),
         info: ModuleInfo::default(),
@@ -81,20 +93,32 @@ fn parse_and_validate(text: &str, stage: naga::ShaderStage, es: bool) -> NagaRes
     if es {
         options.defines.insert("GL_ES".into(), "1".into());
     }
-    let module = Frontend::default().parse(&options, text).map_err(|errs| match errs.errors.first() {
-        Some(e) => (e.meta.to_range().map(|r| r.start), one_line(&e.kind.to_string())),
-        None => (None, "parse error".to_string()),
-    })?;
-    let info = Validator::new(ValidationFlags::all(), Capabilities::default()).validate(&module).map_err(|e| {
-        let mut msg = e.as_inner().to_string();
-        let mut src = std::error::Error::source(e.as_inner());
-        while let Some(s) = src {
-            msg = s.to_string();
-            src = s.source();
-        }
-        let offset = e.spans().filter_map(|(span, _)| span.to_range()).map(|r| r.start).next();
-        (offset, one_line(&msg))
-    })?;
+    let module =
+        Frontend::default()
+            .parse(&options, text)
+            .map_err(|errs| match errs.errors.first() {
+                Some(e) => (
+                    e.meta.to_range().map(|r| r.start),
+                    one_line(&e.kind.to_string()),
+                ),
+                None => (None, "parse error".to_string()),
+            })?;
+    let info = Validator::new(ValidationFlags::all(), Capabilities::default())
+        .validate(&module)
+        .map_err(|e| {
+            let mut msg = e.as_inner().to_string();
+            let mut src = std::error::Error::source(e.as_inner());
+            while let Some(s) = src {
+                msg = s.to_string();
+                src = s.source();
+            }
+            let offset = e
+                .spans()
+                .filter_map(|(span, _)| span.to_range())
+                .map(|r| r.start)
+                .next();
+            (offset, one_line(&msg))
+        })?;
     Ok((module, info))
 }
 

@@ -60,7 +60,13 @@ impl Host for NoHost {
     fn visibility(&mut self, _mask: u64, _from: [&Lanes; 3], _to: [&Lanes; 3], out: &mut Lanes) {
         *out = [1.0; LANES];
     }
-    fn visibility_dir(&mut self, _mask: u64, _from: [&Lanes; 3], _dir: [&Lanes; 3], out: &mut Lanes) {
+    fn visibility_dir(
+        &mut self,
+        _mask: u64,
+        _from: [&Lanes; 3],
+        _dir: [&Lanes; 3],
+        out: &mut Lanes,
+    ) {
         *out = [1.0; LANES];
     }
 }

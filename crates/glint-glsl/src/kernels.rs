@@ -212,7 +212,14 @@ mod tests {
         let a: [u32; LANES] = std::array::from_fn(|l| (l as f32 * 0.37 - 5.0).to_bits());
         let b: [u32; LANES] = std::array::from_fn(|l| (l as f32 * -0.21 + 2.5).to_bits());
         let c: [u32; LANES] = std::array::from_fn(|l| (l as f32 * 0.05).to_bits());
-        for op in [Alu::FPow, Alu::FMix, Alu::FAtan2, Alu::FSmoothStep, Alu::IDiv, Alu::FFract] {
+        for op in [
+            Alu::FPow,
+            Alu::FMix,
+            Alu::FAtan2,
+            Alu::FSmoothStep,
+            Alu::IDiv,
+            Alu::FFract,
+        ] {
             let mut d = [0u32; LANES];
             op.run(&mut d, &a, &b, &c);
             for l in 0..LANES {
@@ -223,7 +230,9 @@ mod tests {
 
     #[test]
     fn glsl_definitions() {
-        let e = |op: Alu, x: f32, y: f32, z: f32| f32::from_bits(op.eval(x.to_bits(), y.to_bits(), z.to_bits()));
+        let e = |op: Alu, x: f32, y: f32, z: f32| {
+            f32::from_bits(op.eval(x.to_bits(), y.to_bits(), z.to_bits()))
+        };
         assert_eq!(e(Alu::FStep, 0.5, 0.5, 0.0), 1.0);
         assert_eq!(e(Alu::FStep, 0.5, 0.4, 0.0), 0.0);
         assert_eq!(e(Alu::FFract, -1.25, 0.0, 0.0), 0.75);
@@ -232,6 +241,9 @@ mod tests {
         assert_eq!(e(Alu::FSmoothStep, 0.0, 1.0, 0.5), 0.5);
         assert_eq!(Alu::IDiv.eval(7, 0, 0), 0);
         assert_eq!(Alu::IDiv.eval((-7i32) as u32, 2, 0) as i32, -3);
-        assert_eq!(Alu::IDiv.eval(i32::MIN as u32, (-1i32) as u32, 0) as i32, i32::MIN);
+        assert_eq!(
+            Alu::IDiv.eval(i32::MIN as u32, (-1i32) as u32, 0) as i32,
+            i32::MIN
+        );
     }
 }

@@ -75,34 +75,61 @@ pub(crate) fn tokenize(src: &str) -> Result<Vec<Token>, BadChar> {
                     }
                     i += 1;
                 }
-                out.push(Token { kind: Tok::Directive, start, end: i });
+                out.push(Token {
+                    kind: Tok::Directive,
+                    start,
+                    end: i,
+                });
             }
             _ if c.is_ascii_alphabetic() || c == b'_' => {
                 let start = i;
                 while i < b.len() && (b[i].is_ascii_alphanumeric() || b[i] == b'_') {
                     i += 1;
                 }
-                out.push(Token { kind: Tok::Ident, start, end: i });
+                out.push(Token {
+                    kind: Tok::Ident,
+                    start,
+                    end: i,
+                });
                 line_start = false;
             }
-            _ if c.is_ascii_digit() || (c == b'.' && b.get(i + 1).is_some_and(u8::is_ascii_digit)) => {
+            _ if c.is_ascii_digit()
+                || (c == b'.' && b.get(i + 1).is_some_and(u8::is_ascii_digit)) =>
+            {
                 let start = i;
                 while i < b.len() {
                     let d = b[i];
-                    let exp_sign = (d == b'+' || d == b'-') && matches!(b[i - 1], b'e' | b'E') && !src[start..i].starts_with("0x");
+                    let exp_sign = (d == b'+' || d == b'-')
+                        && matches!(b[i - 1], b'e' | b'E')
+                        && !src[start..i].starts_with("0x");
                     if d.is_ascii_alphanumeric() || d == b'.' || exp_sign {
                         i += 1;
                     } else {
                         break;
                     }
                 }
-                out.push(Token { kind: Tok::Number, start, end: i });
+                out.push(Token {
+                    kind: Tok::Number,
+                    start,
+                    end: i,
+                });
                 line_start = false;
             }
             _ if c.is_ascii_graphic() => {
-                let two = [b"++", b"--", b"&&", b"||", b"^^", b"==", b"!=", b"<=", b">=", b"<<", b">>", b"+=", b"-=", b"*=", b"/="];
-                let len = if two.iter().any(|t| b[i..].starts_with(&t[..])) { 2 } else { 1 };
-                out.push(Token { kind: Tok::Punct, start: i, end: i + len });
+                let two = [
+                    b"++", b"--", b"&&", b"||", b"^^", b"==", b"!=", b"<=", b">=", b"<<", b">>",
+                    b"+=", b"-=", b"*=", b"/=",
+                ];
+                let len = if two.iter().any(|t| b[i..].starts_with(&t[..])) {
+                    2
+                } else {
+                    1
+                };
+                out.push(Token {
+                    kind: Tok::Punct,
+                    start: i,
+                    end: i + len,
+                });
                 i += len;
                 line_start = false;
             }
@@ -124,7 +151,22 @@ mod tests {
         let src = "#version 100\n// c\nuniform vec3 a; /* x\ny */ float b=1.5e-3;\n  #define X 1\n";
         let t = tokenize(src).unwrap();
         let texts: Vec<&str> = t.iter().map(|t| t.text(src)).collect();
-        assert_eq!(texts, ["#version 100", "uniform", "vec3", "a", ";", "float", "b", "=", "1.5e-3", ";", "#define X 1"]);
+        assert_eq!(
+            texts,
+            [
+                "#version 100",
+                "uniform",
+                "vec3",
+                "a",
+                ";",
+                "float",
+                "b",
+                "=",
+                "1.5e-3",
+                ";",
+                "#define X 1"
+            ]
+        );
         assert_eq!(t[0].kind, Tok::Directive);
         assert_eq!(t[10].kind, Tok::Directive);
     }

@@ -49,7 +49,10 @@ pub struct Source {
 
 impl Source {
     pub fn new(path: impl Into<String>, text: impl Into<String>) -> Self {
-        Source { path: path.into(), text: text.into() }
+        Source {
+            path: path.into(),
+            text: text.into(),
+        }
     }
 }
 
@@ -109,8 +112,12 @@ impl GlintBuiltin {
     /// by a call of [`Host::visibility`].
     pub(crate) fn injected_definition(self) -> &'static str {
         match self {
-            GlintBuiltin::Visibility => "float glint_visibility(vec3 from_world, vec3 to_world) { return 1.0; }",
-            GlintBuiltin::VisibilityDir => "float glint_visibility_dir(vec3 from_world, vec3 dir_world) { return 1.0; }",
+            GlintBuiltin::Visibility => {
+                "float glint_visibility(vec3 from_world, vec3 to_world) { return 1.0; }"
+            }
+            GlintBuiltin::VisibilityDir => {
+                "float glint_visibility_dir(vec3 from_world, vec3 dir_world) { return 1.0; }"
+            }
         }
     }
 }

@@ -57,9 +57,17 @@ pub(crate) fn apply(orig: &str, mut edits: Vec<Edit>) -> (String, OffsetMap) {
     for e in edits {
         debug_assert!(e.start >= at && e.end >= e.start, "overlapping edits");
         debug_assert!(!e.text.contains('\n'), "an edit must not add a line");
-        debug_assert!(!orig[e.start..e.end].contains('\n'), "an edit must not remove a line");
+        debug_assert!(
+            !orig[e.start..e.end].contains('\n'),
+            "an edit must not remove a line"
+        );
         out.push_str(&orig[at..e.start]);
-        segs.push(Seg { new_start: out.len(), new_len: e.text.len(), orig_start: e.start, orig_end: e.end });
+        segs.push(Seg {
+            new_start: out.len(),
+            new_len: e.text.len(),
+            orig_start: e.start,
+            orig_end: e.end,
+        });
         out.push_str(&e.text);
         at = e.end;
     }
@@ -75,8 +83,16 @@ mod tests {
     fn maps_around_edits() {
         let orig = "attribute vec3 a;\nvarying vec3 b;";
         let edits = vec![
-            Edit { start: 0, end: 9, text: "layout(location=0) in".into() },
-            Edit { start: 18, end: 25, text: "out".into() },
+            Edit {
+                start: 0,
+                end: 9,
+                text: "layout(location=0) in".into(),
+            },
+            Edit {
+                start: 18,
+                end: 25,
+                text: "out".into(),
+            },
         ];
         let (new, map) = apply(orig, edits);
         assert_eq!(new, "layout(location=0) in vec3 a;\nout vec3 b;");

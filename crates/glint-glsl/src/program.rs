@@ -60,7 +60,10 @@ pub struct FragmentOutput {
 
 impl Default for FragmentOutput {
     fn default() -> Self {
-        FragmentOutput { color: [[0.0; LANES]; 4], discarded: 0 }
+        FragmentOutput {
+            color: [[0.0; LANES]; 4],
+            discarded: 0,
+        }
     }
 }
 
@@ -73,18 +76,32 @@ impl Program {
         let vs = compile(&pv, Stage::Vertex)?;
         let fs = compile(&pf, Stage::Fragment)?;
         let fs_err = |name: &str, msg: String| {
-            let pos = pf.orig.find(name).map(|o| crate::error::line_col(&pf.orig, o));
+            let pos = pf
+                .orig
+                .find(name)
+                .map(|o| crate::error::line_col(&pf.orig, o));
             ShaderError::new(&fragment.path, pos, msg)
         };
         for io in &fs.inputs {
             if let naga::Binding::BuiltIn(b) = &io.binding {
-                if !matches!(b, naga::BuiltIn::Position { .. } | naga::BuiltIn::FrontFacing) {
-                    return Err(fs_err(&io.name, format!("unsupported: fragment input {}", io.name)));
+                if !matches!(
+                    b,
+                    naga::BuiltIn::Position { .. } | naga::BuiltIn::FrontFacing
+                ) {
+                    return Err(fs_err(
+                        &io.name,
+                        format!("unsupported: fragment input {}", io.name),
+                    ));
                 }
             }
         }
         let reflection = link(&vs, &fs, &vertex.path, fs_err)?;
-        Ok(Program { stages: [vs, fs], paths: [vertex.path, fragment.path], reflection, budget: limits::DEFAULT_BUDGET })
+        Ok(Program {
+            stages: [vs, fs],
+            paths: [vertex.path, fragment.path],
+            reflection,
+            budget: limits::DEFAULT_BUDGET,
+        })
     }
 
     pub fn reflection(&self) -> &Reflection {
@@ -106,10 +123,15 @@ impl Program {
                 Some(v) => {
                     flatten(&u.ty, v).map_err(|m| err(&u.name, m))?;
                     if !u.active {
-                        bound.warnings.push(format!("uniform `{}` is bound but not used by the program", u.name));
+                        bound.warnings.push(format!(
+                            "uniform `{}` is bound but not used by the program",
+                            u.name
+                        ));
                     }
                 }
-                None if u.active => return Err(err(&u.name, format!("not bound (expected {})", u.ty))),
+                None if u.active => {
+                    return Err(err(&u.name, format!("not bound (expected {})", u.ty)));
+                }
                 None => {}
             }
         }
@@ -117,7 +139,9 @@ impl Program {
         names.sort();
         for name in names {
             if self.reflection.uniform(name).is_none() {
-                bound.warnings.push(format!("uniform `{name}` is not declared by the program"));
+                bound
+                    .warnings
+                    .push(format!("uniform `{name}` is not declared by the program"));
             }
         }
         for (s, stage) in self.stages.iter().enumerate() {
@@ -130,7 +154,9 @@ impl Program {
             }
             for name in &stage.samplers {
                 let unit = match values.get(name) {
-                    Some(v) => flatten(&crate::GlslType::Sampler2D, v).map_err(|m| err(name, m))?[0],
+                    Some(v) => {
+                        flatten(&crate::GlslType::Sampler2D, v).map_err(|m| err(name, m))?[0]
+                    }
                     None => 0,
                 };
                 sw.units.push(unit);
@@ -152,12 +178,23 @@ impl Program {
     /// Runs the vertex shader over `n` vertices. `attributes` has one
     /// stream per entry of `Reflection::attributes` (an inactive one may be
     /// empty), each `n × components` floats.
-    pub fn run_vertex(&self, bound: &Bound, attributes: &[&[f32]], n: usize) -> Result<VertexOutput, ShaderError> {
+    pub fn run_vertex(
+        &self,
+        bound: &Bound,
+        attributes: &[&[f32]],
+        n: usize,
+    ) -> Result<VertexOutput, ShaderError> {
         self.vertex_runner(bound).run_vertex(attributes, n)
     }
 
     /// Runs the fragment shader over one batch into `out`.
-    pub fn run_fragment(&self, bound: &Bound, batch: &FragmentBatch<'_>, host: &mut dyn Host, out: &mut FragmentOutput) -> Result<(), ShaderError> {
+    pub fn run_fragment(
+        &self,
+        bound: &Bound,
+        batch: &FragmentBatch<'_>,
+        host: &mut dyn Host,
+        out: &mut FragmentOutput,
+    ) -> Result<(), ShaderError> {
         self.fragment_runner(bound).run_fragment(batch, host, out)
     }
 }
@@ -177,39 +214,81 @@ impl<'p> Runner<'p> {
         for &(r, w) in &bound.stages[stage].words {
             machine.regs[r as usize] = [w; LANES];
         }
-        Runner { program, stage, machine, units: bound.stages[stage].units.clone() }
+        Runner {
+            program,
+            stage,
+            machine,
+            units: bound.stages[stage].units.clone(),
+        }
     }
 
     fn trap(&self, t: Trap) -> ShaderError {
         let Trap::Budget { site } = t;
         let c = &self.program.stages[self.stage];
         let s = &c.code.sites[site as usize];
-        let msg = format!("loop did not finish within {} instructions", self.program.budget);
-        ShaderError::new(&self.program.paths[self.stage], (s.line > 0).then_some((s.line, s.col)), msg)
+        let msg = format!(
+            "loop did not finish within {} instructions",
+            self.program.budget
+        );
+        ShaderError::new(
+            &self.program.paths[self.stage],
+            (s.line > 0).then_some((s.line, s.col)),
+            msg,
+        )
     }
 
     /// See [`Program::run_vertex`].
-    pub fn run_vertex(&mut self, attributes: &[&[f32]], n: usize) -> Result<VertexOutput, ShaderError> {
+    pub fn run_vertex(
+        &mut self,
+        attributes: &[&[f32]],
+        n: usize,
+    ) -> Result<VertexOutput, ShaderError> {
         let p = self.program;
         let c = &p.stages[0];
         let path = &p.paths[0];
         let refl = &p.reflection;
         if attributes.len() != refl.attributes.len() {
-            let msg = format!("{} attribute streams given, the program declares {}", attributes.len(), refl.attributes.len());
+            let msg = format!(
+                "{} attribute streams given, the program declares {}",
+                attributes.len(),
+                refl.attributes.len()
+            );
             return Err(ShaderError::new(path, None, msg));
         }
         let mut streams = Vec::new();
         for (a, s) in refl.attributes.iter().zip(attributes) {
             let k = a.ty.components();
             if a.active && s.len() < n * k {
-                return Err(ShaderError::new(path, None, format!("attribute `{}`: {} floats for {n} vertices of {}", a.name, s.len(), a.ty)));
+                return Err(ShaderError::new(
+                    path,
+                    None,
+                    format!(
+                        "attribute `{}`: {} floats for {n} vertices of {}",
+                        a.name,
+                        s.len(),
+                        a.ty
+                    ),
+                ));
             }
             let io = c.inputs.iter().find(|io| io.name == a.name);
-            streams.push((io.map(|io| io.regs.clone()).unwrap_or_default(), k, *s, a.active));
+            streams.push((
+                io.map(|io| io.regs.clone()).unwrap_or_default(),
+                k,
+                *s,
+                a.active,
+            ));
         }
-        let pos = c.outputs.iter().find(|o| matches!(o.binding, naga::Binding::BuiltIn(naga::BuiltIn::Position { .. })));
+        let pos = c.outputs.iter().find(|o| {
+            matches!(
+                o.binding,
+                naga::Binding::BuiltIn(naga::BuiltIn::Position { .. })
+            )
+        });
         let stride = refl.varying_components;
-        let mut out = VertexOutput { position: vec![[0.0; 4]; n], varyings: vec![0.0; n * stride] };
+        let mut out = VertexOutput {
+            position: vec![[0.0; 4]; n],
+            varyings: vec![0.0; n * stride],
+        };
         let mut host = NoHost;
         for base in (0..n).step_by(LANES) {
             let len = (n - base).min(LANES);
@@ -224,22 +303,37 @@ impl<'p> Runner<'p> {
                     }
                 }
             }
-            let entry = if len == LANES { u64::MAX } else { (1u64 << len) - 1 };
-            let mut env = RunEnv { host: &mut host, budget: p.budget, quads: false, units: &self.units };
-            self.machine.run(&c.code, entry, &mut env).map_err(|t| self.trap(t))?;
+            let entry = if len == LANES {
+                u64::MAX
+            } else {
+                (1u64 << len) - 1
+            };
+            let mut env = RunEnv {
+                host: &mut host,
+                budget: p.budget,
+                quads: false,
+                units: &self.units,
+            };
+            self.machine
+                .run(&c.code, entry, &mut env)
+                .map_err(|t| self.trap(t))?;
             if let Some(pos) = pos {
                 for l in 0..len {
                     for (i, &r) in pos.regs.iter().enumerate().take(4) {
-                        out.position[base + l][i] = f32::from_bits(self.machine.regs[r as usize][l]);
+                        out.position[base + l][i] =
+                            f32::from_bits(self.machine.regs[r as usize][l]);
                     }
                 }
             }
             for v in &refl.varyings {
-                let Some(o) = c.outputs.iter().find(|o| o.name == v.name) else { continue };
+                let Some(o) = c.outputs.iter().find(|o| o.name == v.name) else {
+                    continue;
+                };
                 for (comp, &r) in o.regs.iter().enumerate() {
                     let reg = &self.machine.regs[r as usize];
                     for l in 0..len {
-                        out.varyings[(base + l) * stride + v.offset + comp] = f32::from_bits(reg[l]);
+                        out.varyings[(base + l) * stride + v.offset + comp] =
+                            f32::from_bits(reg[l]);
                     }
                 }
             }
@@ -248,7 +342,12 @@ impl<'p> Runner<'p> {
     }
 
     /// See [`Program::run_fragment`].
-    pub fn run_fragment(&mut self, batch: &FragmentBatch<'_>, host: &mut dyn Host, out: &mut FragmentOutput) -> Result<(), ShaderError> {
+    pub fn run_fragment(
+        &mut self,
+        batch: &FragmentBatch<'_>,
+        host: &mut dyn Host,
+        out: &mut FragmentOutput,
+    ) -> Result<(), ShaderError> {
         let p = self.program;
         let c = &p.stages[1];
         let refl = &p.reflection;
@@ -257,7 +356,11 @@ impl<'p> Runner<'p> {
             return Err(ShaderError::new(&p.paths[1], None, msg));
         }
         if batch.varyings.len() < refl.varying_components {
-            return Err(ShaderError::new(&p.paths[1], None, "fragment batch has too few varying components"));
+            return Err(ShaderError::new(
+                &p.paths[1],
+                None,
+                "fragment batch has too few varying components",
+            ));
         }
         for io in &c.inputs {
             match &io.binding {
@@ -267,7 +370,13 @@ impl<'p> Runner<'p> {
                     }
                 }
                 naga::Binding::BuiltIn(naga::BuiltIn::FrontFacing) => {
-                    self.machine.regs[io.regs[0] as usize] = std::array::from_fn(|l| if batch.front_facing >> l & 1 != 0 { u32::MAX } else { 0 });
+                    self.machine.regs[io.regs[0] as usize] = std::array::from_fn(|l| {
+                        if batch.front_facing >> l & 1 != 0 {
+                            u32::MAX
+                        } else {
+                            0
+                        }
+                    });
                 }
                 _ => {
                     let v = refl.varyings.iter().find(|v| v.name == io.name);
@@ -280,9 +389,20 @@ impl<'p> Runner<'p> {
                 }
             }
         }
-        let mut env = RunEnv { host, budget: p.budget, quads: batch.quads, units: &self.units };
-        out.discarded = self.machine.run(&c.code, batch.lanes, &mut env).map_err(|t| self.trap(t))?;
-        let color = c.outputs.iter().find(|o| matches!(o.binding, naga::Binding::Location { location: 0, .. }));
+        let mut env = RunEnv {
+            host,
+            budget: p.budget,
+            quads: batch.quads,
+            units: &self.units,
+        };
+        out.discarded = self
+            .machine
+            .run(&c.code, batch.lanes, &mut env)
+            .map_err(|t| self.trap(t))?;
+        let color = c
+            .outputs
+            .iter()
+            .find(|o| matches!(o.binding, naga::Binding::Location { location: 0, .. }));
         out.color = [[0.0; LANES], [0.0; LANES], [0.0; LANES], [1.0; LANES]];
         if let Some(o) = color {
             for (ch, &r) in o.regs.iter().enumerate().take(4) {

@@ -104,8 +104,14 @@ impl Reflection {
 
 fn interpolation(b: &naga::Binding) -> Interpolation {
     match b {
-        naga::Binding::Location { interpolation: Some(naga::Interpolation::Flat), .. } => Interpolation::Flat,
-        naga::Binding::Location { interpolation: Some(naga::Interpolation::Linear), .. } => Interpolation::NoPerspective,
+        naga::Binding::Location {
+            interpolation: Some(naga::Interpolation::Flat),
+            ..
+        } => Interpolation::Flat,
+        naga::Binding::Location {
+            interpolation: Some(naga::Interpolation::Linear),
+            ..
+        } => Interpolation::NoPerspective,
         _ => Interpolation::Smooth,
     }
 }
@@ -127,34 +133,74 @@ pub(crate) fn link(
 ) -> Result<Reflection, ShaderError> {
     let mut r = Reflection::default();
     for io in &vs.inputs {
-        let Some(loc) = location(&io.binding) else { continue };
-        if io.ty.component_kinds().iter().any(|k| *k != crate::ScalarKind::Float) {
-            return Err(ShaderError::new(vs_path, None, format!("unsupported: integer attribute `{}`", io.name)));
+        let Some(loc) = location(&io.binding) else {
+            continue;
+        };
+        if io
+            .ty
+            .component_kinds()
+            .iter()
+            .any(|k| *k != crate::ScalarKind::Float)
+        {
+            return Err(ShaderError::new(
+                vs_path,
+                None,
+                format!("unsupported: integer attribute `{}`", io.name),
+            ));
         }
         let active = vs.used.read_globals.contains(&io.name);
-        r.attributes.push(Attribute { name: io.name.clone(), ty: io.ty.clone(), location: loc, active });
+        r.attributes.push(Attribute {
+            name: io.name.clone(),
+            ty: io.ty.clone(),
+            location: loc,
+            active,
+        });
     }
     for out in vs.outputs.iter() {
-        let Some(loc) = location(&out.binding) else { continue };
+        let Some(loc) = location(&out.binding) else {
+            continue;
+        };
         let consumer = fs.inputs.iter().find(|i| location(&i.binding) == Some(loc));
         let interp = interpolation(consumer.map_or(&out.binding, |c| &c.binding));
         let active = consumer.is_some_and(|c| fs.used.read_globals.contains(&c.name));
         if let Some(c) = consumer {
             if c.ty != out.ty {
-                return Err(fs_err(&c.name, format!("varying `{}` is {} here but {} in the vertex shader", c.name, c.ty, out.ty)));
+                return Err(fs_err(
+                    &c.name,
+                    format!(
+                        "varying `{}` is {} here but {} in the vertex shader",
+                        c.name, c.ty, out.ty
+                    ),
+                ));
             }
         }
         if !matches!(out.ty, GlslType::Scalar(_) | GlslType::Vector(..)) {
-            return Err(ShaderError::new(vs_path, None, format!("unsupported: varying `{}` of type {}", out.name, out.ty)));
+            return Err(ShaderError::new(
+                vs_path,
+                None,
+                format!("unsupported: varying `{}` of type {}", out.name, out.ty),
+            ));
         }
-        r.varyings.push(Varying { name: out.name.clone(), ty: out.ty.clone(), interpolation: interp, offset: r.varying_components, active });
+        r.varyings.push(Varying {
+            name: out.name.clone(),
+            ty: out.ty.clone(),
+            interpolation: interp,
+            offset: r.varying_components,
+            active,
+        });
         r.varying_components += out.ty.components();
     }
     for input in &fs.inputs {
         if let Some(loc) = location(&input.binding) {
             let written = vs.outputs.iter().any(|o| location(&o.binding) == Some(loc));
             if !written && fs.used.read_globals.contains(&input.name) {
-                return Err(fs_err(&input.name, format!("varying `{}` is not written by the vertex shader ({vs_path})", input.name)));
+                return Err(fs_err(
+                    &input.name,
+                    format!(
+                        "varying `{}` is not written by the vertex shader ({vs_path})",
+                        input.name
+                    ),
+                ));
             }
         }
     }
@@ -162,10 +208,20 @@ pub(crate) fn link(
         for u in &stage.uniforms {
             match r.uniforms.iter_mut().find(|x| x.name == u.name) {
                 Some(x) if x.ty != u.ty => {
-                    return Err(fs_err(&u.name, format!("uniform `{}` is {} here but {} in the vertex shader", u.name, u.ty, x.ty)));
+                    return Err(fs_err(
+                        &u.name,
+                        format!(
+                            "uniform `{}` is {} here but {} in the vertex shader",
+                            u.name, u.ty, x.ty
+                        ),
+                    ));
                 }
                 Some(x) => x.active |= u.active,
-                None => r.uniforms.push(Uniform { name: u.name.clone(), ty: u.ty.clone(), active: u.active }),
+                None => r.uniforms.push(Uniform {
+                    name: u.name.clone(),
+                    ty: u.ty.clone(),
+                    active: u.active,
+                }),
             }
         }
         for s in &stage.samplers {
@@ -175,7 +231,11 @@ pub(crate) fn link(
             }
             match r.uniforms.iter_mut().find(|x| x.name == *s) {
                 Some(x) => x.active |= active,
-                None => r.uniforms.push(Uniform { name: s.clone(), ty: GlslType::Sampler2D, active }),
+                None => r.uniforms.push(Uniform {
+                    name: s.clone(),
+                    ty: GlslType::Sampler2D,
+                    active,
+                }),
             }
         }
     }

@@ -38,6 +38,8 @@ pub(crate) struct Rewritten {
     pub dialect: Dialect,
     /// `sampler2D` uniforms in declaration order.
     pub samplers: Vec<String>,
+    /// Loose (non-sampler) uniforms, which the rewrite turns into plain globals.
+    pub uniforms: Vec<String>,
     /// Stage outputs (vertex: varyings; fragment: the colour) with locations.
     pub outputs: Vec<(String, u32)>,
     /// glint built-ins the source calls.
@@ -52,22 +54,65 @@ pub(crate) struct RewriteError {
 }
 
 fn err<T>(offset: usize, message: impl Into<String>) -> Result<T, RewriteError> {
-    Err(RewriteError { offset, message: message.into() })
+    Err(RewriteError {
+        offset,
+        message: message.into(),
+    })
 }
 
 const QUALIFIERS: &[&str] = &[
-    "layout", "uniform", "in", "out", "inout", "attribute", "varying", "flat", "smooth", "noperspective", "centroid",
-    "invariant", "highp", "mediump", "lowp", "const", "precise", "buffer", "shared", "sample", "patch", "coherent",
-    "volatile", "restrict", "readonly", "writeonly",
+    "layout",
+    "uniform",
+    "in",
+    "out",
+    "inout",
+    "attribute",
+    "varying",
+    "flat",
+    "smooth",
+    "noperspective",
+    "centroid",
+    "invariant",
+    "highp",
+    "mediump",
+    "lowp",
+    "const",
+    "precise",
+    "buffer",
+    "shared",
+    "sample",
+    "patch",
+    "coherent",
+    "volatile",
+    "restrict",
+    "readonly",
+    "writeonly",
 ];
-const BUILTIN_VARS_OK: &[&str] = &["gl_Position", "gl_PointSize", "gl_FragCoord", "gl_FrontFacing", "gl_FragColor"];
+const BUILTIN_VARS_OK: &[&str] = &[
+    "gl_Position",
+    "gl_PointSize",
+    "gl_FragCoord",
+    "gl_FrontFacing",
+    "gl_FragColor",
+];
 const EXTENSIONS_OK: &[&str] = &["GL_OES_standard_derivatives"];
 
 /// Rewrites one stage. `varying_locs` are the vertex outputs' locations
 /// (empty for the vertex stage); fragment inputs use them by name.
-pub(crate) fn rewrite(src: &str, stage: Stage, varying_locs: &HashMap<String, u32>) -> Result<Rewritten, RewriteError> {
+pub(crate) fn rewrite(
+    src: &str,
+    stage: Stage,
+    varying_locs: &HashMap<String, u32>,
+) -> Result<Rewritten, RewriteError> {
     if src.len() > limits::MAX_SOURCE_BYTES {
-        return err(0, format!("source is {} bytes (limit {})", src.len(), limits::MAX_SOURCE_BYTES));
+        return err(
+            0,
+            format!(
+                "source is {} bytes (limit {})",
+                src.len(),
+                limits::MAX_SOURCE_BYTES
+            ),
+        );
     }
     let toks = tokenize(src).map_err(|b| RewriteError {
         offset: b.offset,
@@ -84,15 +129,28 @@ pub(crate) fn rewrite(src: &str, stage: Stage, varying_locs: &HashMap<String, u3
         next_in: 0,
         next_out: 0,
         samplers: Vec::new(),
+        uniforms: Vec::new(),
         outputs: Vec::new(),
         builtins: Vec::new(),
         uses_frag_color: false,
         varying_locs,
         version_tok: None,
+        reserved: Vec::new(),
     };
+    // explicit `location = N` anywhere: implicit locations skip them
+    for w in toks.windows(3) {
+        if w[0].text(src) == "location" && w[1].text(src) == "=" {
+            if let Ok(n) = w[2].text(src).parse::<u32>() {
+                rw.reserved.push(n);
+            }
+        }
+    }
     rw.run()?;
     if rw.uses_frag_color && !rw.outputs.is_empty() {
-        return err(0, "a fragment shader may write gl_FragColor or declare an `out`, not both");
+        return err(
+            0,
+            "a fragment shader may write gl_FragColor or declare an `out`, not both",
+        );
     }
     let mut inject = String::new();
     if rw.uses_frag_color {
@@ -110,11 +168,23 @@ pub(crate) fn rewrite(src: &str, stage: Stage, varying_locs: &HashMap<String, u3
         };
         match rw.edits.iter_mut().find(|e| e.start == at && e.end > at) {
             Some(e) => e.text = format!("{inject}{}", e.text),
-            None => rw.edits.push(Edit { start: at, end: at, text: inject }),
+            None => rw.edits.push(Edit {
+                start: at,
+                end: at,
+                text: inject,
+            }),
         }
     }
     let (text, map) = apply(src, std::mem::take(&mut rw.edits));
-    Ok(Rewritten { text, map, dialect: rw.dialect, samplers: rw.samplers, outputs: rw.outputs, builtins: rw.builtins })
+    Ok(Rewritten {
+        text,
+        map,
+        dialect: rw.dialect,
+        samplers: rw.samplers,
+        uniforms: rw.uniforms,
+        outputs: rw.outputs,
+        builtins: rw.builtins,
+    })
 }
 
 /// The first token outside preprocessor conditionals that is not a directive.
@@ -133,7 +203,10 @@ fn check_hostile(src: &str, toks: &[Token]) -> Result<(), RewriteError> {
             "(" | "[" | "{" => {
                 depth += 1;
                 if depth > limits::MAX_NESTING {
-                    return err(t.start, format!("brackets nested deeper than {}", limits::MAX_NESTING));
+                    return err(
+                        t.start,
+                        format!("brackets nested deeper than {}", limits::MAX_NESTING),
+                    );
                 }
             }
             ")" | "]" | "}" => depth = depth.saturating_sub(1),
@@ -142,7 +215,10 @@ fn check_hostile(src: &str, toks: &[Token]) -> Result<(), RewriteError> {
         if matches!(s, "-" | "+" | "!" | "~" | "++" | "--") {
             unary_run += 1;
             if unary_run > limits::MAX_NESTING {
-                return err(t.start, format!("more than {} operators in a row", limits::MAX_NESTING));
+                return err(
+                    t.start,
+                    format!("more than {} operators in a row", limits::MAX_NESTING),
+                );
             }
         } else {
             unary_run = 0;
@@ -151,9 +227,17 @@ fn check_hostile(src: &str, toks: &[Token]) -> Result<(), RewriteError> {
             if let (Some(n), Some(close)) = (toks.get(i + 1), toks.get(i + 2)) {
                 if n.kind == Tok::Number && close.text(src) == "]" {
                     let digits = n.text(src).trim_end_matches(['u', 'U']);
-                    let big = digits.parse::<u64>().map_or(digits.len() > 6, |v| v > limits::MAX_ARRAY_LEN as u64);
+                    let big = digits
+                        .parse::<u64>()
+                        .map_or(digits.len() > 6, |v| v > limits::MAX_ARRAY_LEN as u64);
                     if big {
-                        return err(n.start, format!("array size {digits} exceeds the limit {}", limits::MAX_ARRAY_LEN));
+                        return err(
+                            n.start,
+                            format!(
+                                "array size {digits} exceeds the limit {}",
+                                limits::MAX_ARRAY_LEN
+                            ),
+                        );
                     }
                 }
             }
@@ -172,11 +256,14 @@ struct Rw<'a> {
     next_in: u32,
     next_out: u32,
     samplers: Vec<String>,
+    uniforms: Vec<String>,
     outputs: Vec<(String, u32)>,
     builtins: Vec<GlintBuiltin>,
     uses_frag_color: bool,
     varying_locs: &'a HashMap<String, u32>,
     version_tok: Option<usize>,
+    /// Locations the source gives explicitly.
+    reserved: Vec<u32>,
 }
 
 impl<'a> Rw<'a> {
@@ -188,15 +275,27 @@ impl<'a> Rw<'a> {
     }
     fn replace(&mut self, i: usize, text: impl Into<String>) {
         let t = self.toks[i];
-        self.edits.push(Edit { start: t.start, end: t.end, text: text.into() });
+        self.edits.push(Edit {
+            start: t.start,
+            end: t.end,
+            text: text.into(),
+        });
     }
     fn insert_before(&mut self, i: usize, text: impl Into<String>) {
         let at = self.start(i);
-        self.edits.push(Edit { start: at, end: at, text: text.into() });
+        self.edits.push(Edit {
+            start: at,
+            end: at,
+            text: text.into(),
+        });
     }
     fn insert_after(&mut self, i: usize, text: impl Into<String>) {
         let at = self.toks[i].end;
-        self.edits.push(Edit { start: at, end: at, text: text.into() });
+        self.edits.push(Edit {
+            start: at,
+            end: at,
+            text: text.into(),
+        });
     }
 
     fn run(&mut self) -> Result<(), RewriteError> {
@@ -217,20 +316,28 @@ impl<'a> Rw<'a> {
         let words: Vec<&str> = text[1..].split_whitespace().collect();
         match words.first().copied() {
             Some("version") => {
-                if self.toks[..i].iter().any(|t| t.kind != Tok::Directive) || self.version_tok.is_some() {
+                if self.toks[..i].iter().any(|t| t.kind != Tok::Directive)
+                    || self.version_tok.is_some()
+                {
                     return err(self.start(i), "#version must come before anything else");
                 }
                 self.dialect = match (words.get(1).copied(), words.get(2).copied()) {
                     (Some("100"), None | Some("es")) => Dialect::Es100,
                     (Some("300" | "310" | "320"), Some("es")) => Dialect::Es300,
-                    (Some(v @ ("330" | "400" | "410" | "420" | "430" | "440" | "450" | "460")), None | Some("core")) => {
-                        Dialect::Desktop(v.parse().unwrap_or(450))
+                    (
+                        Some(v @ ("330" | "400" | "410" | "420" | "430" | "440" | "450" | "460")),
+                        None | Some("core"),
+                    ) => Dialect::Desktop(v.parse().unwrap_or(450)),
+                    (Some(_), Some("compatibility")) => {
+                        return err(self.start(i), "unsupported: compatibility profile");
                     }
-                    (Some(_), Some("compatibility")) => return err(self.start(i), "unsupported: compatibility profile"),
                     _ => {
                         return err(
                             self.start(i),
-                            format!("unsupported: `{}` (supported: 100, 300 es, 330 and later)", text.trim()),
+                            format!(
+                                "unsupported: `{}` (supported: 100, 300 es, 330 and later)",
+                                text.trim()
+                            ),
                         );
                     }
                 };
@@ -274,7 +381,10 @@ impl<'a> Rw<'a> {
                 _ => {}
             }
             if self.toks[j].kind == Tok::Directive {
-                return err(self.start(j), "preprocessor directives inside a declaration are not supported");
+                return err(
+                    self.start(j),
+                    "preprocessor directives inside a declaration are not supported",
+                );
             }
             j += 1;
         }
@@ -283,17 +393,33 @@ impl<'a> Rw<'a> {
         for &k in &head {
             self.check_ident(k, true)?;
         }
-        let storage = head.iter().map(|&k| self.text(k)).find(|w| {
-            matches!(*w, "uniform" | "in" | "out" | "attribute" | "varying" | "buffer" | "shared")
+        let is_function = head.windows(2).any(|w| {
+            self.toks[w[0]].kind == Tok::Ident
+                && self.text(w[0]) != "layout"
+                && self.text(w[1]) == "("
         });
+        let storage = head.iter().map(|&k| self.text(k)).find(|w| {
+            matches!(
+                *w,
+                "uniform" | "in" | "out" | "attribute" | "varying" | "buffer" | "shared"
+            )
+        });
+        let storage = storage.filter(|_| !is_function);
         if first == "struct" && ends_brace {
             let close = self.skip_braces(j)?;
             return Ok(close + 1);
         }
         if ends_brace {
             if let Some(q) = storage {
-                let what = if q == "uniform" { "uniform block" } else { "interface block" };
-                return err(self.start(i), format!("unsupported: {what} (declare the variables one by one)"));
+                let what = if q == "uniform" {
+                    "uniform block"
+                } else {
+                    "interface block"
+                };
+                return err(
+                    self.start(i),
+                    format!("unsupported: {what} (declare the variables one by one)"),
+                );
             }
             // a function definition: parameters are in the head, then the body
             let close = self.skip_braces(j)?;
@@ -347,18 +473,32 @@ impl<'a> Rw<'a> {
         if self.toks[k].kind != Tok::Ident {
             return Ok(());
         }
-        let opaque = ["sampler", "isampler", "usampler", "image", "iimage", "uimage", "texture"]
-            .iter()
-            .any(|p| t.strip_prefix(p).is_some_and(|r| r.starts_with(|c: char| c.is_ascii_digit() || c.is_ascii_uppercase())));
-        if (opaque || t == "sampler" || t == "atomic_uint") && t != "sampler2D" && t != "texture2D" {
+        let opaque = [
+            "sampler", "isampler", "usampler", "image", "iimage", "uimage", "texture",
+        ]
+        .iter()
+        .any(|p| {
+            t.strip_prefix(p).is_some_and(|r| {
+                r.starts_with(|c: char| c.is_ascii_digit() || c.is_ascii_uppercase())
+            })
+        });
+        if (opaque || t == "sampler" || t == "atomic_uint") && t != "sampler2D" && t != "texture2D"
+        {
             return err(self.start(k), format!("unsupported: {t}"));
         }
         if (t == "texture2D" && top) || (t == "sampler2D" && !top) {
-            let what = if t == "texture2D" { "separate texture2D (use sampler2D)" } else { "sampler2D outside a uniform declaration" };
+            let what = if t == "texture2D" {
+                "separate texture2D (use sampler2D)"
+            } else {
+                "sampler2D outside a uniform declaration"
+            };
             return err(self.start(k), format!("unsupported: {what}"));
         }
         if t.starts_with("glint_") && (top || GlintBuiltin::from_name(t).is_none()) {
-            return err(self.start(k), format!("`{t}`: identifiers starting with glint_ are reserved"));
+            return err(
+                self.start(k),
+                format!("`{t}`: identifiers starting with glint_ are reserved"),
+            );
         }
         Ok(())
     }
@@ -375,10 +515,16 @@ impl<'a> Rw<'a> {
             }
             if t == "gl_FragColor" {
                 if self.stage != Stage::Fragment {
-                    return err(self.start(k), "gl_FragColor exists only in fragment shaders");
+                    return err(
+                        self.start(k),
+                        "gl_FragColor exists only in fragment shaders",
+                    );
                 }
                 if self.dialect == Dialect::Es300 {
-                    return err(self.start(k), "gl_FragColor does not exist in GLSL ES 3.00 (declare an `out vec4`)");
+                    return err(
+                        self.start(k),
+                        "gl_FragColor does not exist in GLSL ES 3.00 (declare an `out vec4`)",
+                    );
                 }
                 self.uses_frag_color = true;
                 self.replace(k, "glint_FragColor");
@@ -394,9 +540,16 @@ impl<'a> Rw<'a> {
         if let Some(s) = self.samplers.iter().position(|s| s == t) {
             let name = self.samplers[s].clone();
             let callee = k.checked_sub(2).map(|c| self.text(c)).unwrap_or("");
-            let is_first_arg = self.text(k - 1) == "(" && callee.starts_with("texture") && matches!(self.text(k + 1), "," | ")");
+            let is_first_arg = self.text(k - 1) == "("
+                && callee.starts_with("texture")
+                && matches!(self.text(k + 1), "," | ")");
             if !is_first_arg {
-                return err(self.start(k), format!("unsupported: sampler `{name}` used other than as the first argument of texture()"));
+                return err(
+                    self.start(k),
+                    format!(
+                        "unsupported: sampler `{name}` used other than as the first argument of texture()"
+                    ),
+                );
             }
             let renamed = match callee {
                 "texture2D" => Some("texture"),
@@ -422,12 +575,25 @@ impl<'a> Rw<'a> {
             "buffer" => return err(at, "unsupported: shader storage buffer (buffer)"),
             "shared" => return err(at, "unsupported: shared variables (compute shaders)"),
             "attribute" | "varying" if !es100 => {
-                return err(at, format!("`{storage}` is GLSL ES 1.00 only (use in/out with #version {})", self.dialect.name()));
+                return err(
+                    at,
+                    format!(
+                        "`{storage}` is GLSL ES 1.00 only (use in/out with #version {})",
+                        self.dialect.name()
+                    ),
+                );
             }
             "in" | "out" if es100 => {
-                return err(at, format!("`{storage}` needs #version 300 es or later (GLSL ES 1.00 uses attribute/varying)"));
+                return err(
+                    at,
+                    format!(
+                        "`{storage}` needs #version 300 es or later (GLSL ES 1.00 uses attribute/varying)"
+                    ),
+                );
             }
-            "attribute" if self.stage == Stage::Fragment => return err(at, "`attribute` in a fragment shader"),
+            "attribute" if self.stage == Stage::Fragment => {
+                return err(at, "`attribute` in a fragment shader");
+            }
             _ => {}
         }
         // split the head: [layout(...)] qualifiers type [dims] name [dims] (, name [dims])*
@@ -443,9 +609,20 @@ impl<'a> Rw<'a> {
                 while close < head.len() && self.text(head[close]) != ")" {
                     close += 1;
                 }
-                let inner: String = (open + 1..close).map(|c| self.text(head[c])).collect::<Vec<_>>().join(" ");
-                if let Some(loc) = inner.split(',').find_map(|p| p.trim().strip_prefix("location")) {
-                    explicit_location = loc.trim().trim_start_matches('=').trim().parse::<u32>().ok();
+                let inner: String = (open + 1..close)
+                    .map(|c| self.text(head[c]))
+                    .collect::<Vec<_>>()
+                    .join(" ");
+                if let Some(loc) = inner
+                    .split(',')
+                    .find_map(|p| p.trim().strip_prefix("location"))
+                {
+                    explicit_location = loc
+                        .trim()
+                        .trim_start_matches('=')
+                        .trim()
+                        .parse::<u32>()
+                        .ok();
                 }
                 layout = Some((k, close.min(head.len() - 1)));
                 k = close + 1;
@@ -463,9 +640,31 @@ impl<'a> Rw<'a> {
             quals.push(mapped.to_string());
             k += 1;
         }
-        let Some(&ty_tok) = head.get(k) else { return err(at, "declaration without a type") };
+        let Some(&ty_tok) = head.get(k) else {
+            return err(at, "declaration without a type");
+        };
         let ty = self.text(ty_tok);
         let is_sampler = ty == "sampler2D";
+        if storage == "uniform" && !is_sampler {
+            // a loose uniform becomes a plain global: no std140 layout
+            // rules, no bindings; the compiler pins it and refuses writes
+            for &t in &head[..k] {
+                if self.text(t) == "uniform"
+                    || layout.is_some_and(|(a, b)| (head[a]..=head[b]).contains(&t))
+                {
+                    self.replace(t, "");
+                }
+            }
+            for &t in &head[k + 1..] {
+                if self.toks[t].kind == Tok::Ident && !is_type_word(self.text(t)) {
+                    let name = self.text(t).to_string();
+                    if !self.uniforms.contains(&name) {
+                        self.uniforms.push(name);
+                    }
+                }
+            }
+            return Ok(());
+        }
         if is_sampler {
             if storage != "uniform" {
                 return err(at, "a sampler2D must be a uniform");
@@ -474,7 +673,8 @@ impl<'a> Rw<'a> {
         }
         if let Some((a, b)) = layout {
             let keep = explicit_location.is_some()
-                && ((storage == "in" && self.stage == Stage::Vertex) || (storage == "out" && self.stage == Stage::Fragment));
+                && ((storage == "in" && self.stage == Stage::Vertex)
+                    || (storage == "out" && self.stage == Stage::Fragment));
             if !keep {
                 for c in a..=b {
                     self.replace(head[c], "");
@@ -519,15 +719,27 @@ impl<'a> Rw<'a> {
         let qual_text = quals.join(" ");
         for (idx, &(name_tok, sep)) in names.iter().enumerate() {
             let name = self.text(name_tok).to_string();
-            let lay = self.layout_for(storage, &name, explicit_location.filter(|_| names.len() == 1), at)?;
+            let lay = self.layout_for(
+                storage,
+                &name,
+                explicit_location.filter(|_| names.len() == 1),
+                at,
+            )?;
             if idx == 0 {
                 if layout.is_none() || !lay.is_empty() {
                     self.insert_before(head[0], lay);
                 }
             } else {
                 let prev = head[names[idx - 1].1];
-                let sampler_tail = if is_sampler { self.sampler_decl(&self.text(names[idx - 1].0).to_string()) } else { String::new() };
-                self.replace(prev, format!(";{sampler_tail} {lay}{qual_text} {type_text}"));
+                let sampler_tail = if is_sampler {
+                    self.sampler_decl(&self.text(names[idx - 1].0).to_string())
+                } else {
+                    String::new()
+                };
+                self.replace(
+                    prev,
+                    format!(";{sampler_tail} {lay}{qual_text} {type_text}"),
+                );
             }
             if is_sampler {
                 self.samplers.push(name.clone());
@@ -550,7 +762,13 @@ impl<'a> Rw<'a> {
     }
 
     /// The layout qualifier for one declared name ("" when it keeps the user's).
-    fn layout_for(&mut self, storage: &str, name: &str, explicit: Option<u32>, at: usize) -> Result<String, RewriteError> {
+    fn layout_for(
+        &mut self,
+        storage: &str,
+        name: &str,
+        explicit: Option<u32>,
+        at: usize,
+    ) -> Result<String, RewriteError> {
         Ok(match (storage, self.stage) {
             ("uniform", _) => {
                 let b = self.next_binding;
@@ -560,6 +778,9 @@ impl<'a> Rw<'a> {
             ("in" | "attribute", Stage::Vertex) => match explicit {
                 Some(_) => String::new(),
                 None => {
+                    while self.reserved.contains(&self.next_in) {
+                        self.next_in += 1;
+                    }
                     let l = self.next_in;
                     self.next_in += 1;
                     format!("layout(location = {l}) ")
@@ -575,7 +796,8 @@ impl<'a> Rw<'a> {
                 let l = match self.varying_locs.get(name) {
                     Some(&l) => l,
                     None => {
-                        let l = self.varying_locs.values().max().map_or(0, |m| m + 1) + self.next_in;
+                        let l =
+                            self.varying_locs.values().max().map_or(0, |m| m + 1) + self.next_in;
                         self.next_in += 1;
                         l
                     }
@@ -588,12 +810,26 @@ impl<'a> Rw<'a> {
                 }
                 let l = explicit.unwrap_or(0);
                 if l != 0 {
-                    return err(at, "unsupported: a fragment output at a location other than 0");
+                    return err(
+                        at,
+                        "unsupported: a fragment output at a location other than 0",
+                    );
                 }
                 self.outputs.push((name.to_string(), 0));
-                if explicit.is_some() { String::new() } else { "layout(location = 0) ".to_string() }
+                if explicit.is_some() {
+                    String::new()
+                } else {
+                    "layout(location = 0) ".to_string()
+                }
             }
             _ => return err(at, format!("`{storage}` here is not supported")),
         })
     }
+}
+
+/// Identifiers that can appear after the type in a declarator list
+/// without being declared names (array sizes may be constants: those are
+/// declared elsewhere, so a false "uniform" name is harmless).
+fn is_type_word(w: &str) -> bool {
+    matches!(w, "true" | "false")
 }

@@ -25,11 +25,17 @@ pub enum GlslType {
     /// `vecN`, `ivecN`, `uvecN`, `bvecN`: kind and size 2..=4.
     Vector(ScalarKind, u8),
     /// `matC` / `matCxR` (float), `columns` columns of `rows` rows.
-    Matrix { columns: u8, rows: u8 },
+    Matrix {
+        columns: u8,
+        rows: u8,
+    },
     /// `T[n]`.
     Array(Box<GlslType>, u32),
     /// A user struct: its name and its members in order.
-    Struct { name: String, members: Vec<(String, GlslType)> },
+    Struct {
+        name: String,
+        members: Vec<(String, GlslType)>,
+    },
     /// `sampler2D` (bound to a texture unit).
     Sampler2D,
 }
@@ -58,7 +64,9 @@ impl GlslType {
         match self {
             GlslType::Scalar(k) => out.push(*k),
             GlslType::Vector(k, n) => out.extend(std::iter::repeat_n(*k, *n as usize)),
-            GlslType::Matrix { .. } => out.extend(std::iter::repeat_n(ScalarKind::Float, self.components())),
+            GlslType::Matrix { .. } => {
+                out.extend(std::iter::repeat_n(ScalarKind::Float, self.components()))
+            }
             GlslType::Array(t, n) => (0..*n).for_each(|_| t.push_kinds(out)),
             GlslType::Struct { members, .. } => members.iter().for_each(|(_, t)| t.push_kinds(out)),
             GlslType::Sampler2D => {}
@@ -66,16 +74,26 @@ impl GlslType {
     }
 
     /// Converts naga's type; refuses by name what the engine does not run.
-    pub(crate) fn from_naga(module: &naga::Module, ty: naga::Handle<naga::Type>) -> Result<GlslType, String> {
+    pub(crate) fn from_naga(
+        module: &naga::Module,
+        ty: naga::Handle<naga::Type>,
+    ) -> Result<GlslType, String> {
         use naga::TypeInner as T;
         let t = match &module.types[ty].inner {
             T::Scalar(s) => GlslType::Scalar(kind(*s)?),
             T::Vector { size, scalar } => GlslType::Vector(kind(*scalar)?, *size as u8),
-            T::Matrix { columns, rows, scalar } => {
+            T::Matrix {
+                columns,
+                rows,
+                scalar,
+            } => {
                 if kind(*scalar)? != ScalarKind::Float {
                     return Err("unsupported: non-float matrix".into());
                 }
-                GlslType::Matrix { columns: *columns as u8, rows: *rows as u8 }
+                GlslType::Matrix {
+                    columns: *columns as u8,
+                    rows: *rows as u8,
+                }
             }
             T::Array { base, size, .. } => {
                 let n = match size {
@@ -83,7 +101,10 @@ impl GlslType {
                     _ => return Err("unsupported: runtime-sized array".into()),
                 };
                 if n as usize > limits::MAX_ARRAY_LEN {
-                    return Err(format!("array of {n} elements exceeds the limit {}", limits::MAX_ARRAY_LEN));
+                    return Err(format!(
+                        "array of {n} elements exceeds the limit {}",
+                        limits::MAX_ARRAY_LEN
+                    ));
                 }
                 GlslType::Array(Box::new(GlslType::from_naga(module, *base)?), n)
             }
@@ -91,16 +112,27 @@ impl GlslType {
                 name: module.types[ty].name.clone().unwrap_or_default(),
                 members: members
                     .iter()
-                    .map(|m| Ok((m.name.clone().unwrap_or_default(), GlslType::from_naga(module, m.ty)?)))
+                    .map(|m| {
+                        Ok((
+                            m.name.clone().unwrap_or_default(),
+                            GlslType::from_naga(module, m.ty)?,
+                        ))
+                    })
                     .collect::<Result<_, String>>()?,
             },
-            T::Image { dim: naga::ImageDimension::D2, arrayed: false, class: naga::ImageClass::Sampled { multi: false, .. } } => {
-                GlslType::Sampler2D
-            }
+            T::Image {
+                dim: naga::ImageDimension::D2,
+                arrayed: false,
+                class: naga::ImageClass::Sampled { multi: false, .. },
+            } => GlslType::Sampler2D,
             other => return Err(format!("unsupported: type {other:?}")),
         };
         if t.components() > limits::MAX_VARIABLE_COMPONENTS {
-            return Err(format!("a {t} has {} components (limit {})", t.components(), limits::MAX_VARIABLE_COMPONENTS));
+            return Err(format!(
+                "a {t} has {} components (limit {})",
+                t.components(),
+                limits::MAX_VARIABLE_COMPONENTS
+            ));
         }
         Ok(t)
     }

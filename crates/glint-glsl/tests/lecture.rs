@@ -27,15 +27,36 @@ fn normalize(a: [f32; 3]) -> [f32; 3] {
 }
 
 // a rotation about z by 30° plus a translation (model-view), a projection
-const MV: [[f32; 4]; 4] = [[0.8660254, 0.5, 0.0, 0.0], [-0.5, 0.8660254, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0], [0.3, -0.2, -5.0, 1.0]];
-const P: [[f32; 4]; 4] = [[1.2, 0.0, 0.0, 0.0], [0.0, 1.6, 0.0, 0.0], [0.0, 0.0, -1.002, -1.0], [0.0, 0.0, -0.2002, 0.0]];
-const NM: [[f32; 3]; 3] = [[0.8660254, 0.5, 0.0], [-0.5, 0.8660254, 0.0], [0.0, 0.0, 1.0]];
+const MV: [[f32; 4]; 4] = [
+    [0.8660254, 0.5, 0.0, 0.0],
+    [-0.5, 0.8660254, 0.0, 0.0],
+    [0.0, 0.0, 1.0, 0.0],
+    [0.3, -0.2, -5.0, 1.0],
+];
+const P: [[f32; 4]; 4] = [
+    [1.2, 0.0, 0.0, 0.0],
+    [0.0, 1.6, 0.0, 0.0],
+    [0.0, 0.0, -1.002, -1.0],
+    [0.0, 0.0, -0.2002, 0.0],
+];
+const NM: [[f32; 3]; 3] = [
+    [0.8660254, 0.5, 0.0],
+    [-0.5, 0.8660254, 0.0],
+    [0.0, 0.0, 1.0],
+];
 
 #[test]
 fn gouraud_pair_matches_the_equation() {
-    let p = Program::compile(shader("gouraud.vert"), shader("gouraud.frag")).unwrap_or_else(|e| panic!("{e}"));
+    let p = Program::compile(shader("gouraud.vert"), shader("gouraud.frag"))
+        .unwrap_or_else(|e| panic!("{e}"));
     let r = p.reflection();
-    assert_eq!(r.attributes.iter().map(|a| a.name.as_str()).collect::<Vec<_>>(), ["aVertexPosition", "aVertexNormal"]);
+    assert_eq!(
+        r.attributes
+            .iter()
+            .map(|a| a.name.as_str())
+            .collect::<Vec<_>>(),
+        ["aVertexPosition", "aVertexNormal"]
+    );
     assert_eq!(r.varyings.len(), 1);
     assert_eq!(r.varyings[0].interpolation, Interpolation::Smooth);
     let l = normalize([0.0, 1.0, 0.5]);
@@ -60,13 +81,20 @@ fn gouraud_pair_matches_the_equation() {
         let eye = mv4(&MV, [pos[i][0], pos[i][1], pos[i][2], 1.0]);
         let clip = mv4(&P, eye);
         for c in 0..4 {
-            assert!(close(out.position[i][c], clip[c], 1e-6), "vertex {i} gl_Position[{c}]");
+            assert!(
+                close(out.position[i][c], clip[c], 1e-6),
+                "vertex {i} gl_Position[{c}]"
+            );
         }
         let n = mv3(&NM, normalize(nrm[i]));
         let d = dot(n, l).max(0.0);
         for c in 0..3 {
             let want = ka[c] * ia[c] + kd[c] * ip[c] * d;
-            assert!(close(out.varyings[i * 3 + c], want, 1e-6), "vertex {i} colour {c}: {} vs {want}", out.varyings[i * 3 + c]);
+            assert!(
+                close(out.varyings[i * 3 + c], want, 1e-6),
+                "vertex {i} colour {c}: {} vs {want}",
+                out.varyings[i * 3 + c]
+            );
         }
     }
     // the fragment shader passes the colour through with alpha 1
@@ -77,14 +105,23 @@ fn gouraud_pair_matches_the_equation() {
 
 #[test]
 fn phong_pair_matches_the_equation() {
-    let p = Program::compile(shader("phong.vert"), shader("phong.frag")).unwrap_or_else(|e| panic!("{e}"));
+    let p = Program::compile(shader("phong.vert"), shader("phong.frag"))
+        .unwrap_or_else(|e| panic!("{e}"));
     let r = p.reflection();
     let names: Vec<&str> = r.varyings.iter().map(|v| v.name.as_str()).collect();
-    assert_eq!(names, ["vertNormalEye", "vertPositionEye", "lightSourcePositionEye"]);
+    assert_eq!(
+        names,
+        ["vertNormalEye", "vertPositionEye", "lightSourcePositionEye"]
+    );
     assert_eq!(r.varying_components, 11);
     let light = [2.0f32, 3.0, 1.0];
     let (ia, is, id) = ([0.2f32, 0.2, 0.2], [0.9f32, 0.8, 0.7], [0.6f32, 0.6, 0.5]);
-    let (ka, ks, kd, s) = ([1.0f32, 0.3, 0.0], [0.5f32, 0.5, 0.5], [0.8f32, 0.4, 0.1], 25.0f32);
+    let (ka, ks, kd, s) = (
+        [1.0f32, 0.3, 0.0],
+        [0.5f32, 0.5, 0.5],
+        [0.8f32, 0.4, 0.1],
+        25.0f32,
+    );
     let u = uniforms(&[
         ("uMVMMatrix", mat4_cols(MV)),
         ("uPMMatrix", mat4_cols(P)),
@@ -125,7 +162,11 @@ fn phong_pair_matches_the_equation() {
         let drv = dot(rr, vv).max(0.0).powf(s);
         for c in 0..3 {
             let w = ka[c] * ia[c] + kd[c] * id[c] * dnl + ks[c] * is[c] * drv;
-            assert!(close(col[lane][c], w, 1e-6), "lane {lane} channel {c}: {} vs {w}", col[lane][c]);
+            assert!(
+                close(col[lane][c], w, 1e-6),
+                "lane {lane} channel {c}: {} vs {w}",
+                col[lane][c]
+            );
         }
         assert_eq!(col[lane][3], 1.0);
     }

@@ -59,7 +59,11 @@ fn elements(m: &naga::Module, t: &T) -> Option<(u32, u32)> {
     Some(match t {
         T::Vector { size, .. } => (1, *size as u32),
         T::Matrix { columns, rows, .. } => (*rows as u32, *columns as u32),
-        T::Array { base, size: naga::ArraySize::Constant(n), .. } => (type_size(m, &m.types[*base].inner) as u32, n.get()),
+        T::Array {
+            base,
+            size: naga::ArraySize::Constant(n),
+            ..
+        } => (type_size(m, &m.types[*base].inner) as u32, n.get()),
         T::Pointer { base, .. } => return elements(m, &m.types[*base].inner),
         T::ValuePointer { size: Some(s), .. } => (1, *s as u32),
         _ => return None,
@@ -69,8 +73,15 @@ fn elements(m: &naga::Module, t: &T) -> Option<(u32, u32)> {
 /// (offset, length) of member/element `i` of type `t`.
 fn member(m: &naga::Module, t: &T, i: u32) -> Option<(u32, u32)> {
     if let T::Struct { members, .. } = t {
-        let off = members.iter().take(i as usize).map(|mm| type_size(m, &m.types[mm.ty].inner) as u32).sum();
-        return Some((off, type_size(m, &m.types[members.get(i as usize)?.ty].inner) as u32));
+        let off = members
+            .iter()
+            .take(i as usize)
+            .map(|mm| type_size(m, &m.types[mm.ty].inner) as u32)
+            .sum();
+        return Some((
+            off,
+            type_size(m, &m.types[members.get(i as usize)?.ty].inner) as u32,
+        ));
     }
     if let T::Pointer { base, .. } = t {
         return member(m, &m.types[*base].inner, i);
@@ -100,9 +111,18 @@ fn compile_expr(cx: &mut Cx, fx: &mut Fx, h: Handle<E>) -> Result<Val, ShaderErr
             let r = regs(cx, fx, v)?;
             Val::Regs(vec![r[0]; size as usize])
         }
-        E::Swizzle { size, vector, pattern } => {
+        E::Swizzle {
+            size,
+            vector,
+            pattern,
+        } => {
             let r = regs(cx, fx, vector)?;
-            Val::Regs(pattern[..size as usize].iter().map(|&c| r[c as usize]).collect())
+            Val::Regs(
+                pattern[..size as usize]
+                    .iter()
+                    .map(|&c| r[c as usize])
+                    .collect(),
+            )
         }
         E::AccessIndex { base, index } => access_static(cx, fx, h, base, index)?,
         E::Access { base, index } => {
@@ -113,8 +133,16 @@ fn compile_expr(cx: &mut Cx, fx: &mut Fx, h: Handle<E>) -> Result<Val, ShaderErr
             }
         }
         E::FunctionArgument(i) => fx.args[i as usize].clone(),
-        E::GlobalVariable(g) => cx.globals.get(&g).cloned().ok_or_else(|| cx.fail(span, "unknown global"))?,
-        E::LocalVariable(l) => fx.locals.get(&l).cloned().ok_or_else(|| cx.fail(span, "unknown local"))?,
+        E::GlobalVariable(g) => cx
+            .globals
+            .get(&g)
+            .cloned()
+            .ok_or_else(|| cx.fail(span, "unknown global"))?,
+        E::LocalVariable(l) => fx
+            .locals
+            .get(&l)
+            .cloned()
+            .ok_or_else(|| cx.fail(span, "unknown local"))?,
         E::Load { pointer } => {
             if let E::GlobalVariable(g) = fx.f.expressions[pointer] {
                 let name = cx.m.global_variables[g].name.clone().unwrap_or_default();
@@ -134,12 +162,25 @@ fn compile_expr(cx: &mut Cx, fx: &mut Fx, h: Handle<E>) -> Result<Val, ShaderErr
                 _ => Alu::Not,
             };
             let r = regs(cx, fx, expr)?;
-            Val::Regs(r.into_iter().map(|x| cx.alu(alu, &[x])).collect::<Result<_, _>>()?)
+            Val::Regs(
+                r.into_iter()
+                    .map(|x| cx.alu(alu, &[x]))
+                    .collect::<Result<_, _>>()?,
+            )
         }
         E::Binary { op, left, right } => Val::Regs(binary(cx, fx, h, op, left, right)?),
-        E::Select { condition, accept, reject } => {
-            let (c, a, b) = (regs(cx, fx, condition)?, regs(cx, fx, accept)?, regs(cx, fx, reject)?);
-            let out = (0..a.len()).map(|i| cx.alu(Alu::Select, &[c[i.min(c.len() - 1)], a[i], b[i]]));
+        E::Select {
+            condition,
+            accept,
+            reject,
+        } => {
+            let (c, a, b) = (
+                regs(cx, fx, condition)?,
+                regs(cx, fx, accept)?,
+                regs(cx, fx, reject)?,
+            );
+            let out =
+                (0..a.len()).map(|i| cx.alu(Alu::Select, &[c[i.min(c.len() - 1)], a[i], b[i]]));
             Val::Regs(out.collect::<Result<_, _>>()?)
         }
         E::Derivative { axis, ctrl, expr } => {
@@ -177,26 +218,45 @@ fn compile_expr(cx: &mut Cx, fx: &mut Fx, h: Handle<E>) -> Result<Val, ShaderErr
                     }
                     vec![acc]
                 }
-                R::IsNan => r.into_iter().map(|x| cx.alu(Alu::FIsNan, &[x])).collect::<Result<_, _>>()?,
-                R::IsInf => r.into_iter().map(|x| cx.alu(Alu::FIsInf, &[x])).collect::<Result<_, _>>()?,
+                R::IsNan => r
+                    .into_iter()
+                    .map(|x| cx.alu(Alu::FIsNan, &[x]))
+                    .collect::<Result<_, _>>()?,
+                R::IsInf => r
+                    .into_iter()
+                    .map(|x| cx.alu(Alu::FIsInf, &[x]))
+                    .collect::<Result<_, _>>()?,
             })
         }
-        E::Math { fun, arg, arg1, arg2, arg3 } => Val::Regs(math::math(cx, fx, h, fun, [Some(arg), arg1, arg2, arg3])?),
+        E::Math {
+            fun,
+            arg,
+            arg1,
+            arg2,
+            arg3,
+        } => Val::Regs(math::math(cx, fx, h, fun, [Some(arg), arg1, arg2, arg3])?),
         E::As { expr, target } => {
             let from = scalar_kind(inner(cx, fx, expr)).unwrap_or(ScalarKind::Float);
             let to = scalar_kind(&T::Scalar(target)).unwrap_or(ScalarKind::Float);
             let op = convert_op(from, to);
             let r = regs(cx, fx, expr)?;
             Val::Regs(match op {
-                Some(op) => r.into_iter().map(|x| cx.alu(op, &[x])).collect::<Result<_, _>>()?,
+                Some(op) => r
+                    .into_iter()
+                    .map(|x| cx.alu(op, &[x]))
+                    .collect::<Result<_, _>>()?,
                 None => r,
             })
         }
         E::Bitcast { expr, .. } => value(cx, fx, expr)?,
-        E::CallResult(_) => return Err(cx.fail(span, "internal error: call result before its call")),
+        E::CallResult(_) => {
+            return Err(cx.fail(span, "internal error: call result before its call"));
+        }
         E::ImageSample { .. } => Val::Regs(super::stmt::sample(cx, fx, h)?),
         E::ImageLoad { .. } => return Err(cx.fail(span, "unsupported: texelFetch")),
-        E::ImageQuery { .. } => return Err(cx.fail(span, "unsupported: textureSize / image queries")),
+        E::ImageQuery { .. } => {
+            return Err(cx.fail(span, "unsupported: textureSize / image queries"));
+        }
         E::ArrayLength(_) => return Err(cx.fail(span, "unsupported: runtime array length")),
         other => return Err(cx.fail(span, format!("unsupported: {}", expr_name(&other)))),
     })
@@ -204,11 +264,17 @@ fn compile_expr(cx: &mut Cx, fx: &mut Fx, h: Handle<E>) -> Result<Val, ShaderErr
 
 fn expr_name(e: &E) -> String {
     let s = format!("{e:?}");
-    s.split([' ', '(', '{']).next().unwrap_or("expression").to_string()
+    s.split([' ', '(', '{'])
+        .next()
+        .unwrap_or("expression")
+        .to_string()
 }
 
 /// The global a pointer expression chain starts from.
-fn root_global(f: &naga::Function, mut h: Handle<E>) -> Option<Handle<naga::GlobalVariable>> {
+pub(crate) fn root_global(
+    f: &naga::Function,
+    mut h: Handle<E>,
+) -> Option<Handle<naga::GlobalVariable>> {
     loop {
         match f.expressions[h] {
             E::GlobalVariable(g) => return Some(g),
@@ -218,21 +284,39 @@ fn root_global(f: &naga::Function, mut h: Handle<E>) -> Option<Handle<naga::Glob
     }
 }
 
-fn access_static(cx: &mut Cx, fx: &mut Fx, h: Handle<E>, base: Handle<E>, index: u32) -> Result<Val, ShaderError> {
+fn access_static(
+    cx: &mut Cx,
+    fx: &mut Fx,
+    h: Handle<E>,
+    base: Handle<E>,
+    index: u32,
+) -> Result<Val, ShaderError> {
     let span = fx.span(h);
     let bt = inner(cx, fx, base).clone();
-    let (off, len) = member(cx.m, &bt, index).ok_or_else(|| cx.fail(span, format!("index {index} out of range")))?;
+    let (off, len) = member(cx.m, &bt, index)
+        .ok_or_else(|| cx.fail(span, format!("index {index} out of range")))?;
     Ok(match value(cx, fx, base)? {
         Val::Regs(r) => Val::Regs(r[off as usize..(off + len) as usize].to_vec()),
-        Val::Place(p) => Val::Place(Place { offsets: p.offsets.iter().map(|o| o + off).collect(), len, ..p }),
+        Val::Place(p) => Val::Place(Place {
+            offsets: p.offsets.iter().map(|o| o + off).collect(),
+            len,
+            ..p
+        }),
         _ => return Err(cx.fail(span, "unsupported: indexing an opaque value")),
     })
 }
 
-fn access_dynamic(cx: &mut Cx, fx: &mut Fx, h: Handle<E>, base: Handle<E>, idx: Reg) -> Result<Val, ShaderError> {
+fn access_dynamic(
+    cx: &mut Cx,
+    fx: &mut Fx,
+    h: Handle<E>,
+    base: Handle<E>,
+    idx: Reg,
+) -> Result<Val, ShaderError> {
     let span = fx.span(h);
     let bt = inner(cx, fx, base).clone();
-    let (stride, n) = elements(cx.m, &bt).ok_or_else(|| cx.fail(span, "unsupported: dynamic index here"))?;
+    let (stride, n) =
+        elements(cx.m, &bt).ok_or_else(|| cx.fail(span, "unsupported: dynamic index here"))?;
     let bv = value(cx, fx, base)?;
     let (p, is_value) = match bv {
         Val::Regs(r) => (Place::whole(r), true),
@@ -250,12 +334,25 @@ fn access_dynamic(cx: &mut Cx, fx: &mut Fx, h: Handle<E>, base: Handle<E>, idx: 
             cx.alu(Alu::IAdd, &[scaled, clamped])?
         }
     };
-    let offsets: Vec<u32> = p.offsets.iter().flat_map(|&o| (0..n).map(move |k| o + k * stride)).collect();
+    let offsets: Vec<u32> = p
+        .offsets
+        .iter()
+        .flat_map(|&o| (0..n).map(move |k| o + k * stride))
+        .collect();
     if offsets.len() > crate::limits::MAX_VARIABLE_COMPONENTS {
         return Err(cx.fail(span, "dynamic indexing too wide"));
     }
-    let place = Place { root: p.root.clone(), offsets, idx: Some(combined), len: stride };
-    Ok(if is_value { Val::Regs(load(cx, &place)?) } else { Val::Place(place) })
+    let place = Place {
+        root: p.root.clone(),
+        offsets,
+        idx: Some(combined),
+        len: stride,
+    };
+    Ok(if is_value {
+        Val::Regs(load(cx, &place)?)
+    } else {
+        Val::Place(place)
+    })
 }
 
 /// Reads a place into fresh registers.
@@ -269,9 +366,15 @@ pub(crate) fn load(cx: &mut Cx, p: &Place) -> Result<Vec<Reg>, ShaderError> {
             }
             Some(idx) => {
                 let start = cx.cands.len() as u32;
-                cx.cands.extend(p.offsets.iter().map(|o| p.root[(o + c) as usize]));
+                cx.cands
+                    .extend(p.offsets.iter().map(|o| p.root[(o + c) as usize]));
                 let d = cx.reg()?;
-                cx.emit(Inst::DynLoad { d, idx, start, n: p.offsets.len() as u32 })?;
+                cx.emit(Inst::DynLoad {
+                    d,
+                    idx,
+                    start,
+                    n: p.offsets.len() as u32,
+                })?;
                 out.push(d);
             }
         }
@@ -285,12 +388,21 @@ pub(crate) fn store(cx: &mut Cx, p: &Place, vals: &[Reg]) -> Result<(), ShaderEr
         let src = vals[c as usize];
         match p.idx {
             None => {
-                cx.emit(Inst::Store { d: p.root[(p.offsets[0] + c) as usize], a: src })?;
+                cx.emit(Inst::Store {
+                    d: p.root[(p.offsets[0] + c) as usize],
+                    a: src,
+                })?;
             }
             Some(idx) => {
                 let start = cx.cands.len() as u32;
-                cx.cands.extend(p.offsets.iter().map(|o| p.root[(o + c) as usize]));
-                cx.emit(Inst::DynStore { src, idx, start, n: p.offsets.len() as u32 })?;
+                cx.cands
+                    .extend(p.offsets.iter().map(|o| p.root[(o + c) as usize]));
+                cx.emit(Inst::DynStore {
+                    src,
+                    idx,
+                    start,
+                    n: p.offsets.len() as u32,
+                })?;
             }
         }
     }
@@ -312,14 +424,32 @@ fn convert_op(from: ScalarKind, to: ScalarKind) -> Option<Alu> {
     }
 }
 
-fn binary(cx: &mut Cx, fx: &mut Fx, h: Handle<E>, op: B, left: Handle<E>, right: Handle<E>) -> Result<Vec<Reg>, ShaderError> {
+fn binary(
+    cx: &mut Cx,
+    fx: &mut Fx,
+    h: Handle<E>,
+    op: B,
+    left: Handle<E>,
+    right: Handle<E>,
+) -> Result<Vec<Reg>, ShaderError> {
     let (lt, rt) = (inner(cx, fx, left).clone(), inner(cx, fx, right).clone());
     let (a, b) = (regs(cx, fx, left)?, regs(cx, fx, right)?);
     if op == B::Multiply {
         match (&lt, &rt) {
-            (T::Matrix { columns, rows, .. }, T::Vector { .. }) => return math::mat_vec(cx, &a, *columns as usize, *rows as usize, &b),
-            (T::Vector { .. }, T::Matrix { columns, rows, .. }) => return math::vec_mat(cx, &a, &b, *columns as usize, *rows as usize),
-            (T::Matrix { columns: c1, rows: r1, .. }, T::Matrix { columns: c2, .. }) => {
+            (T::Matrix { columns, rows, .. }, T::Vector { .. }) => {
+                return math::mat_vec(cx, &a, *columns as usize, *rows as usize, &b);
+            }
+            (T::Vector { .. }, T::Matrix { columns, rows, .. }) => {
+                return math::vec_mat(cx, &a, &b, *columns as usize, *rows as usize);
+            }
+            (
+                T::Matrix {
+                    columns: c1,
+                    rows: r1,
+                    ..
+                },
+                T::Matrix { columns: c2, .. },
+            ) => {
                 let (c1, r1, c2) = (*c1 as usize, *r1 as usize, *c2 as usize);
                 let mut out = Vec::new();
                 for c in 0..c2 {
@@ -372,7 +502,17 @@ fn binary(cx: &mut Cx, fx: &mut Fx, h: Handle<E>, op: B, left: Handle<E>, right:
     if !(a.len() == n || a.len() == 1) || !(b.len() == n || b.len() == 1) {
         return Err(cx.fail(fx.span(h), "internal error: operand shapes"));
     }
-    (0..n).map(|i| cx.alu(alu, &[a[if a.len() == 1 { 0 } else { i }], b[if b.len() == 1 { 0 } else { i }]])).collect()
+    (0..n)
+        .map(|i| {
+            cx.alu(
+                alu,
+                &[
+                    a[if a.len() == 1 { 0 } else { i }],
+                    b[if b.len() == 1 { 0 } else { i }],
+                ],
+            )
+        })
+        .collect()
 }
 
 /// The word of a literal (abstract literals become f32 / i32).
@@ -385,7 +525,13 @@ pub(crate) fn literal_word(l: naga::Literal) -> u32 {
         L::I32(x) => x as u32,
         L::I64(x) | L::AbstractInt(x) => x as i32 as u32,
         L::U64(x) => x as u32,
-        L::Bool(b) => if b { u32::MAX } else { 0 },
+        L::Bool(b) => {
+            if b {
+                u32::MAX
+            } else {
+                0
+            }
+        }
         L::F16(x) => f32::from(x).to_bits(),
         L::U16(x) => u32::from(x),
         L::I16(x) => x as i32 as u32,
@@ -406,6 +552,11 @@ pub(crate) fn const_words(cx: &Cx, h: Handle<E>) -> Result<Vec<u32>, String> {
             out
         }
         E::Splat { size, value } => vec![const_words(cx, *value)?[0]; *size as usize],
-        other => return Err(format!("unsupported: constant expression {}", expr_name(other))),
+        other => {
+            return Err(format!(
+                "unsupported: constant expression {}",
+                expr_name(other)
+            ));
+        }
     })
 }

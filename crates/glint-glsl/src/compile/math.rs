@@ -19,20 +19,35 @@ use naga::{Expression as E, Handle, MathFunction as M, TypeInner as T};
 
 type R = Result<Vec<Reg>, ShaderError>;
 
-pub(crate) fn math(cx: &mut Cx, fx: &mut Fx, h: Handle<E>, fun: M, args: [Option<Handle<E>>; 4]) -> R {
+pub(crate) fn math(
+    cx: &mut Cx,
+    fx: &mut Fx,
+    h: Handle<E>,
+    fun: M,
+    args: [Option<Handle<E>>; 4],
+) -> R {
     let span = fx.span(h);
     let mut a: Vec<Vec<Reg>> = Vec::new();
     for x in args.iter().flatten() {
         a.push(regs(cx, fx, *x)?);
     }
-    let kind = args[0].map(|x| scalar_kind(inner(cx, fx, x)).unwrap_or(ScalarKind::Float)).unwrap_or(ScalarKind::Float);
+    let kind = args[0]
+        .map(|x| scalar_kind(inner(cx, fx, x)).unwrap_or(ScalarKind::Float))
+        .unwrap_or(ScalarKind::Float);
     let t0 = args[0].map(|x| inner(cx, fx, x).clone());
     let n = a[0].len();
-    let map1 = |cx: &mut Cx, op: Alu, x: &[Reg]| -> R { x.iter().map(|&r| cx.alu(op, &[r])).collect() };
+    let map1 =
+        |cx: &mut Cx, op: Alu, x: &[Reg]| -> R { x.iter().map(|&r| cx.alu(op, &[r])).collect() };
     let bc = |v: &Vec<Reg>, i: usize| if v.len() == 1 { v[0] } else { v[i] };
-    let map2 = |cx: &mut Cx, op: Alu, x: &Vec<Reg>, y: &Vec<Reg>| -> R { (0..x.len().max(y.len())).map(|i| cx.alu(op, &[bc(x, i), bc(y, i)])).collect() };
+    let map2 = |cx: &mut Cx, op: Alu, x: &Vec<Reg>, y: &Vec<Reg>| -> R {
+        (0..x.len().max(y.len()))
+            .map(|i| cx.alu(op, &[bc(x, i), bc(y, i)]))
+            .collect()
+    };
     let map3 = |cx: &mut Cx, op: Alu, x: &Vec<Reg>, y: &Vec<Reg>, z: &Vec<Reg>| -> R {
-        (0..x.len().max(y.len()).max(z.len())).map(|i| cx.alu(op, &[bc(x, i), bc(y, i), bc(z, i)])).collect()
+        (0..x.len().max(y.len()).max(z.len()))
+            .map(|i| cx.alu(op, &[bc(x, i), bc(y, i), bc(z, i)]))
+            .collect()
     };
     use ScalarKind::*;
     let pick = |f: Alu, i: Alu, u: Alu| match kind {
@@ -42,10 +57,24 @@ pub(crate) fn math(cx: &mut Cx, fx: &mut Fx, h: Handle<E>, fun: M, args: [Option
     };
     Ok(match fun {
         M::Abs => map1(cx, if kind == Float { Alu::FAbs } else { Alu::IAbs }, &a[0])?,
-        M::Sign => map1(cx, if kind == Float { Alu::FSign } else { Alu::ISign }, &a[0])?,
+        M::Sign => map1(
+            cx,
+            if kind == Float {
+                Alu::FSign
+            } else {
+                Alu::ISign
+            },
+            &a[0],
+        )?,
         M::Min => map2(cx, pick(Alu::FMin, Alu::IMin, Alu::UMin), &a[0], &a[1])?,
         M::Max => map2(cx, pick(Alu::FMax, Alu::IMax, Alu::UMax), &a[0], &a[1])?,
-        M::Clamp => map3(cx, pick(Alu::FClamp, Alu::IClamp, Alu::UClamp), &a[0], &a[1], &a[2])?,
+        M::Clamp => map3(
+            cx,
+            pick(Alu::FClamp, Alu::IClamp, Alu::UClamp),
+            &a[0],
+            &a[1],
+            &a[2],
+        )?,
         M::Saturate => {
             let (z, o) = (vec![cx.kf(0.0)], vec![cx.kf(1.0)]);
             map3(cx, Alu::FClamp, &a[0], &z, &o)?
@@ -97,7 +126,9 @@ pub(crate) fn math(cx: &mut Cx, fx: &mut Fx, h: Handle<E>, fun: M, args: [Option
         }
         M::Normalize => {
             let l = length(cx, &a[0])?;
-            a[0].iter().map(|&x| cx.alu(Alu::FDiv, &[x, l])).collect::<R>()?
+            a[0].iter()
+                .map(|&x| cx.alu(Alu::FDiv, &[x, l]))
+                .collect::<R>()?
         }
         M::Cross => {
             let (x, y) = (&a[0], &a[1]);
@@ -167,7 +198,10 @@ pub(crate) fn math(cx: &mut Cx, fx: &mut Fx, h: Handle<E>, fun: M, args: [Option
         M::Transpose => match t0 {
             Some(T::Matrix { columns, rows, .. }) => {
                 let (c, r) = (columns as usize, rows as usize);
-                (0..r).flat_map(|i| (0..c).map(move |j| (i, j))).map(|(i, j)| a[0][j * r + i]).collect()
+                (0..r)
+                    .flat_map(|i| (0..c).map(move |j| (i, j)))
+                    .map(|(i, j)| a[0][j * r + i])
+                    .collect()
             }
             _ => return Err(cx.fail(span, "transpose of a non-matrix")),
         },
@@ -179,12 +213,21 @@ pub(crate) fn math(cx: &mut Cx, fx: &mut Fx, h: Handle<E>, fun: M, args: [Option
             let m = square(cx, &a[0], n, span)?;
             inverse(cx, &m)?
         }
-        other => return Err(cx.fail(span, format!("unsupported: {}", format!("{other:?}").to_lowercase()))),
+        other => {
+            return Err(cx.fail(
+                span,
+                format!("unsupported: {}", format!("{other:?}").to_lowercase()),
+            ));
+        }
     })
 }
 
 pub(crate) fn dot(cx: &mut Cx, x: &[Reg], y: &[Reg], kind: ScalarKind) -> Result<Reg, ShaderError> {
-    let (mul, add) = if kind == ScalarKind::Float { (Alu::FMul, Alu::FAdd) } else { (Alu::IMul, Alu::IAdd) };
+    let (mul, add) = if kind == ScalarKind::Float {
+        (Alu::FMul, Alu::FAdd)
+    } else {
+        (Alu::IMul, Alu::IAdd)
+    };
     let mut acc = cx.alu(mul, &[x[0], y[0]])?;
     for i in 1..x.len() {
         let p = cx.alu(mul, &[x[i], y[i]])?;
@@ -217,7 +260,9 @@ pub(crate) fn mat_vec(cx: &mut Cx, m: &[Reg], c: usize, r: usize, v: &[Reg]) -> 
 
 /// `v·M` for a matrix of `c` columns × `r` rows: one dot per column.
 pub(crate) fn vec_mat(cx: &mut Cx, v: &[Reg], m: &[Reg], c: usize, r: usize) -> R {
-    (0..c).map(|col| dot(cx, v, &m[col * r..(col + 1) * r], ScalarKind::Float)).collect()
+    (0..c)
+        .map(|col| dot(cx, v, &m[col * r..(col + 1) * r], ScalarKind::Float))
+        .collect()
 }
 
 /// Rows of a square matrix: `m[row][col]`.
@@ -226,14 +271,22 @@ fn square(cx: &Cx, regs: &[Reg], n: usize, span: naga::Span) -> Result<Vec<Vec<R
     if k * k != n || !(2..=4).contains(&k) {
         return Err(cx.fail(span, "determinant/inverse of a non-square matrix"));
     }
-    Ok((0..k).map(|row| (0..k).map(|col| regs[col * k + row]).collect()).collect())
+    Ok((0..k)
+        .map(|row| (0..k).map(|col| regs[col * k + row]).collect())
+        .collect())
 }
 
 fn minor(m: &[Vec<Reg>], skip_row: usize, skip_col: usize) -> Vec<Vec<Reg>> {
     m.iter()
         .enumerate()
         .filter(|(r, _)| *r != skip_row)
-        .map(|(_, row)| row.iter().enumerate().filter(|(c, _)| *c != skip_col).map(|(_, &x)| x).collect())
+        .map(|(_, row)| {
+            row.iter()
+                .enumerate()
+                .filter(|(c, _)| *c != skip_col)
+                .map(|(_, &x)| x)
+                .collect()
+        })
         .collect()
 }
 
@@ -266,8 +319,16 @@ fn inverse(cx: &mut Cx, m: &[Vec<Reg>]) -> R {
         for col in 0..k {
             // inverse[row][col] = cofactor(col, row) / det
             let sub = minor(m, col, row);
-            let c = if sub.len() == 1 { sub[0][0] } else { det(cx, &sub)? };
-            let signed = if (row + col) % 2 == 1 { cx.alu(Alu::FNeg, &[c])? } else { c };
+            let c = if sub.len() == 1 {
+                sub[0][0]
+            } else {
+                det(cx, &sub)?
+            };
+            let signed = if (row + col) % 2 == 1 {
+                cx.alu(Alu::FNeg, &[c])?
+            } else {
+                c
+            };
             out[col * k + row] = cx.alu(Alu::FDiv, &[signed, d])?;
         }
     }

@@ -126,6 +126,8 @@ pub(crate) struct Cx<'m> {
     pub sites: Vec<Site>,
     pub loops: Vec<(usize, usize)>,
     pub used: Used,
+    /// Globals that are uniforms (writes are refused).
+    pub uniform_globals: HashSet<Handle<naga::GlobalVariable>>,
 }
 
 impl<'m> Cx<'m> {
@@ -166,7 +168,13 @@ impl<'m> Cx<'m> {
     }
     pub fn emit(&mut self, i: Inst) -> Result<usize, ShaderError> {
         if self.code.len() >= limits::MAX_INSTRUCTIONS {
-            return Err(self.fail(Span::default(), format!("program too large (more than {} instructions after inlining)", limits::MAX_INSTRUCTIONS)));
+            return Err(self.fail(
+                Span::default(),
+                format!(
+                    "program too large (more than {} instructions after inlining)",
+                    limits::MAX_INSTRUCTIONS
+                ),
+            ));
         }
         self.code.push(i);
         Ok(self.code.len() - 1)
@@ -177,7 +185,9 @@ impl<'m> Cx<'m> {
         let b = *args.get(1).unwrap_or(&a);
         let c = *args.get(2).unwrap_or(&a);
         debug_assert_eq!(args.len(), op.arity());
-        if let (Some(&x), Some(&y), Some(&z)) = (self.konst.get(&a), self.konst.get(&b), self.konst.get(&c)) {
+        if let (Some(&x), Some(&y), Some(&z)) =
+            (self.konst.get(&a), self.konst.get(&b), self.konst.get(&c))
+        {
             return Ok(self.konst(op.eval(x, y, z)));
         }
         let d = self.reg()?;
@@ -215,7 +225,10 @@ impl<'m> Cx<'m> {
 /// Compiles the (single) entry point of a parsed stage.
 pub(crate) fn compile(p: &Parsed, stage: Stage) -> Result<Compiled, ShaderError> {
     let m = &p.module;
-    let ep = m.entry_points.first().ok_or_else(|| p.error(Span::default(), "missing entry point `main`"))?;
+    let ep = m
+        .entry_points
+        .first()
+        .ok_or_else(|| p.error(Span::default(), "missing entry point `main`"))?;
     let mut cx = Cx {
         p,
         m,
@@ -236,6 +249,7 @@ pub(crate) fn compile(p: &Parsed, stage: Stage) -> Result<Compiled, ShaderError>
         sites: Vec::new(),
         loops: Vec::new(),
         used: Used::default(),
+        uniform_globals: HashSet::new(),
     };
     // globals: uniforms pinned (bound from outside), private variables zeroed
     let mut uniforms = Vec::new();
@@ -243,11 +257,28 @@ pub(crate) fn compile(p: &Parsed, stage: Stage) -> Result<Compiled, ShaderError>
     for (h, g) in m.global_variables.iter() {
         let span = m.global_variables.get_span(h);
         let name = g.name.clone().unwrap_or_default();
-        let ty = GlslType::from_naga(m, g.ty).map_err(|e| cx.fail(span, format!("`{name}`: {e}")))?;
+        let ty =
+            GlslType::from_naga(m, g.ty).map_err(|e| cx.fail(span, format!("`{name}`: {e}")))?;
         let val = match g.space {
+            naga::AddressSpace::Private if p.rw.uniforms.contains(&name) => {
+                let regs = cx.pinned_regs(ty.components())?;
+                uniforms.push(UniformSlot {
+                    name: name.clone(),
+                    ty,
+                    regs: regs.clone(),
+                    active: false,
+                });
+                cx.uniform_globals.insert(h);
+                Val::Place(Place::whole(regs))
+            }
             naga::AddressSpace::Uniform => {
                 let regs = cx.pinned_regs(ty.components())?;
-                uniforms.push(UniformSlot { name: name.clone(), ty, regs: regs.clone(), active: false });
+                uniforms.push(UniformSlot {
+                    name: name.clone(),
+                    ty,
+                    regs: regs.clone(),
+                    active: false,
+                });
                 Val::Place(Place::whole(regs))
             }
             naga::AddressSpace::Private | naga::AddressSpace::Function => {
@@ -257,15 +288,27 @@ pub(crate) fn compile(p: &Parsed, stage: Stage) -> Result<Compiled, ShaderError>
             }
             naga::AddressSpace::Handle => match ty {
                 GlslType::Sampler2D => {
-                    let i = cx.samplers.iter().position(|s| *s == name).unwrap_or(usize::MAX);
+                    let i = cx
+                        .samplers
+                        .iter()
+                        .position(|s| *s == name)
+                        .unwrap_or(usize::MAX);
                     if i == usize::MAX {
-                        return Err(cx.fail(span, format!("unsupported: texture `{name}` not declared as sampler2D")));
+                        return Err(cx.fail(
+                            span,
+                            format!("unsupported: texture `{name}` not declared as sampler2D"),
+                        ));
                     }
                     Val::Image(i as u32)
                 }
                 _ => Val::Sampler,
             },
-            other => return Err(cx.fail(span, format!("unsupported: `{name}` in address space {other:?}"))),
+            other => {
+                return Err(cx.fail(
+                    span,
+                    format!("unsupported: `{name}` in address space {other:?}"),
+                ));
+            }
         };
         cx.globals.insert(h, val);
     }
@@ -283,13 +326,23 @@ pub(crate) fn compile(p: &Parsed, stage: Stage) -> Result<Compiled, ShaderError>
     let mut inputs = Vec::new();
     for arg in &ep.function.arguments {
         let name = arg.name.clone().unwrap_or_default();
-        let ty = GlslType::from_naga(m, arg.ty).map_err(|e| cx.fail(Span::default(), format!("input `{name}`: {e}")))?;
-        let binding = arg.binding.clone().ok_or_else(|| cx.fail(Span::default(), format!("input `{name}` has no binding")))?;
+        let ty = GlslType::from_naga(m, arg.ty)
+            .map_err(|e| cx.fail(Span::default(), format!("input `{name}`: {e}")))?;
+        let binding = arg
+            .binding
+            .clone()
+            .ok_or_else(|| cx.fail(Span::default(), format!("input `{name}` has no binding")))?;
         let regs = cx.pinned_regs(ty.components())?;
-        inputs.push(Io { name, ty, binding, regs });
+        inputs.push(Io {
+            name,
+            ty,
+            binding,
+            regs,
+        });
     }
     let args: Vec<Val> = inputs.iter().map(|io| Val::Regs(io.regs.clone())).collect();
-    let out_val = stmt::inline_function(&mut cx, &ep.function, p.info.get_entry_point(0), args, None)?;
+    let out_val =
+        stmt::inline_function(&mut cx, &ep.function, p.info.get_entry_point(0), args, None)?;
     // outputs: the members of the wrapper's result struct
     let mut outputs = Vec::new();
     if let (Some(res), Some(Val::Regs(vals))) = (&ep.function.result, out_val) {
@@ -303,25 +356,49 @@ pub(crate) fn compile(p: &Parsed, stage: Stage) -> Result<Compiled, ShaderError>
             let n = ty.components();
             let regs = cx.pinned_regs(n)?;
             for (k, &r) in regs.iter().enumerate() {
-                cx.emit(Inst::Copy { d: r, a: vals[at + k] })?;
+                cx.emit(Inst::Copy {
+                    d: r,
+                    a: vals[at + k],
+                })?;
             }
             at += n;
-            let binding = mem.binding.clone().ok_or_else(|| cx.fail(Span::default(), "output without binding"))?;
-            outputs.push(Io { name: mem.name.clone().unwrap_or_default(), ty, binding, regs });
+            let binding = mem
+                .binding
+                .clone()
+                .ok_or_else(|| cx.fail(Span::default(), "output without binding"))?;
+            outputs.push(Io {
+                name: mem.name.clone().unwrap_or_default(),
+                ty,
+                binding,
+                regs,
+            });
         }
     }
     for u in &mut uniforms {
         u.active = cx.used.read_globals.contains(&u.name);
     }
     let code = regalloc::finish(&mut cx, &mut inputs, &mut outputs, &mut uniforms)?;
-    code.check().map_err(|e| cx.fail(Span::default(), format!("internal error: {e}")))?;
-    Ok(Compiled { code, inputs, outputs, uniforms, samplers: cx.samplers.clone(), used: cx.used })
+    code.check()
+        .map_err(|e| cx.fail(Span::default(), format!("internal error: {e}")))?;
+    Ok(Compiled {
+        code,
+        inputs,
+        outputs,
+        uniforms,
+        samplers: cx.samplers.clone(),
+        used: cx.used,
+    })
 }
 
 impl Place {
     pub fn whole(regs: Vec<Reg>) -> Place {
         let len = regs.len() as u32;
-        Place { root: Rc::new(regs), offsets: vec![0], idx: None, len }
+        Place {
+            root: Rc::new(regs),
+            offsets: vec![0],
+            idx: None,
+            len,
+        }
     }
 }
 
@@ -348,8 +425,15 @@ pub(crate) fn type_size(m: &naga::Module, inner: &naga::TypeInner) -> usize {
         T::Scalar(_) | T::Atomic(_) => 1,
         T::Vector { size, .. } => *size as usize,
         T::Matrix { columns, rows, .. } => *columns as usize * *rows as usize,
-        T::Array { base, size: naga::ArraySize::Constant(n), .. } => type_size(m, &m.types[*base].inner) * n.get() as usize,
-        T::Struct { members, .. } => members.iter().map(|mm| type_size(m, &m.types[mm.ty].inner)).sum(),
+        T::Array {
+            base,
+            size: naga::ArraySize::Constant(n),
+            ..
+        } => type_size(m, &m.types[*base].inner) * n.get() as usize,
+        T::Struct { members, .. } => members
+            .iter()
+            .map(|mm| type_size(m, &m.types[mm.ty].inner))
+            .sum(),
         T::Pointer { base, .. } => type_size(m, &m.types[*base].inner),
         T::ValuePointer { size: Some(s), .. } => *s as usize,
         T::ValuePointer { size: None, .. } => 1,

@@ -6,9 +6,11 @@
 //!    renames: every read of `d` becomes a read of `a` and the copy goes.
 //!    This removes the copies that loads of uniforms, inputs and
 //!    variables written once would otherwise cost.
-//! 2. Live ranges are [first access, last access], extended to a loop's
-//!    end when the range starts before the loop and reaches into it (the
-//!    value must survive the back edge). Linear scan maps them onto
+//! 2. Live ranges are [first access, last access]; a range that reaches
+//!    into or out of a loop is widened to cover the whole loop (a value
+//!    set before the loop must survive the back edge, and a variable
+//!    written in some iteration, e.g. a function result stored by an early
+//!    `return`, must survive the iterations other lanes still run). Linear scan maps them onto
 //!    physical registers; ranges are inclusive, so an instruction's
 //!    destination never shares a register with its operands. Pinned
 //!    registers (constants, uniforms, inputs, outputs) come first.
@@ -46,13 +48,17 @@ fn operands(inst: &mut Inst, ext: &mut [u32], cands: &mut [Reg], mut f: impl FnM
         }
         Inst::DynLoad { d, idx, start, n } => {
             f(idx, Read);
-            cands[*start as usize..(*start + *n) as usize].iter_mut().for_each(|r| f(r, Read));
+            cands[*start as usize..(*start + *n) as usize]
+                .iter_mut()
+                .for_each(|r| f(r, Read));
             f(d, Write);
         }
         Inst::DynStore { src, idx, start, n } => {
             f(idx, Read);
             f(src, Read);
-            cands[*start as usize..(*start + *n) as usize].iter_mut().for_each(|r| f(r, Update));
+            cands[*start as usize..(*start + *n) as usize]
+                .iter_mut()
+                .for_each(|r| f(r, Update));
         }
         Inst::IfBegin { cond, .. } | Inst::BreakIf { cond, .. } => f(cond, Read),
         Inst::Sample { args } => {
@@ -77,7 +83,12 @@ fn operands(inst: &mut Inst, ext: &mut [u32], cands: &mut [Reg], mut f: impl FnM
 
 const NOP: Inst = Inst::FuncBegin { slot: u32::MAX };
 
-pub(crate) fn finish(cx: &mut Cx, inputs: &mut [Io], outputs: &mut [Io], uniforms: &mut [UniformSlot]) -> Result<Code, ShaderError> {
+pub(crate) fn finish(
+    cx: &mut Cx,
+    inputs: &mut [Io],
+    outputs: &mut [Io],
+    uniforms: &mut [UniformSlot],
+) -> Result<Code, ShaderError> {
     let mut code = std::mem::take(&mut cx.code);
     let mut ext = std::mem::take(&mut cx.ext);
     let mut cands = std::mem::take(&mut cx.cands);
@@ -100,7 +111,9 @@ pub(crate) fn finish(cx: &mut Cx, inputs: &mut [Io], outputs: &mut [Io], uniform
     // 1. copy propagation
     let mut rename: Vec<Reg> = (0..n as u32).collect();
     for pc in 0..code.len() {
-        let Inst::Copy { d, a } = code[pc] else { continue };
+        let Inst::Copy { d, a } = code[pc] else {
+            continue;
+        };
         let a = find(&rename, a);
         if cx.pinned[d as usize] || writes[d as usize].len() != 1 || d == a {
             continue;
@@ -113,7 +126,9 @@ pub(crate) fn finish(cx: &mut Cx, inputs: &mut [Io], outputs: &mut [Io], uniform
                 }
             }
         }
-        let clobbered = writes[a as usize].iter().any(|&w| w > pc as u32 && w <= end);
+        let clobbered = writes[a as usize]
+            .iter()
+            .any(|&w| w > pc as u32 && w <= end);
         if clobbered {
             continue;
         }
@@ -148,8 +163,11 @@ pub(crate) fn finish(cx: &mut Cx, inputs: &mut [Io], outputs: &mut [Io], uniform
         for &(b, e) in &loops {
             let (b, e) = (b as u32, e as u32);
             for r in 0..n {
-                if first[r] < b && last[r] >= b && last[r] < e {
-                    last[r] = e;
+                let overlaps = first[r] <= e && last[r] >= b;
+                let inside = first[r] >= b && last[r] <= e;
+                if overlaps && !inside && (first[r] > b || last[r] < e) {
+                    first[r] = first[r].min(b);
+                    last[r] = last[r].max(e);
                     changed = true;
                 }
             }
@@ -164,7 +182,9 @@ pub(crate) fn finish(cx: &mut Cx, inputs: &mut [Io], outputs: &mut [Io], uniform
             next += 1;
         }
     }
-    let mut order: Vec<usize> = (0..n).filter(|&r| !cx.pinned[r] && first[r] != u32::MAX).collect();
+    let mut order: Vec<usize> = (0..n)
+        .filter(|&r| !cx.pinned[r] && first[r] != u32::MAX)
+        .collect();
     order.sort_by_key(|&r| first[r]);
     let mut active: Vec<(u32, u32)> = Vec::new(); // (last, phys)
     let mut free: Vec<u32> = Vec::new();
@@ -185,7 +205,13 @@ pub(crate) fn finish(cx: &mut Cx, inputs: &mut [Io], outputs: &mut [Io], uniform
         active.push((last[r], p));
     }
     if next as usize > limits::MAX_REGISTERS {
-        return Err(cx.fail(naga::Span::default(), format!("program needs {next} registers (limit {})", limits::MAX_REGISTERS)));
+        return Err(cx.fail(
+            naga::Span::default(),
+            format!(
+                "program needs {next} registers (limit {})",
+                limits::MAX_REGISTERS
+            ),
+        ));
     }
     let map = |r: Reg| phys[r as usize];
     for inst in code.iter_mut() {
@@ -221,7 +247,15 @@ pub(crate) fn finish(cx: &mut Cx, inputs: &mut [Io], outputs: &mut [Io], uniform
         }
         out.push(inst);
     }
-    Ok(Code { insts: out, cands, ext, nregs: next as usize, nslots: cx.max_slots as usize, consts, sites: cx.sites.clone() })
+    Ok(Code {
+        insts: out,
+        cands,
+        ext,
+        nregs: next as usize,
+        nslots: cx.max_slots as usize,
+        consts,
+        sites: cx.sites.clone(),
+    })
 }
 
 fn find(rename: &[Reg], mut r: Reg) -> Reg {

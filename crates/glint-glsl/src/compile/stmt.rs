@@ -19,19 +19,36 @@ pub(crate) fn inline_function(
     args: Vec<Val>,
     _unused: Option<()>,
 ) -> Result<Option<Val>, ShaderError> {
-    let slot = cx.open(1)?;
+    // slot: lanes at entry (restored at the end); slot + 1: not yet returned
+    let slot = cx.open(2)?;
     cx.emit(Inst::FuncBegin { slot })?;
     let result = match &f.result {
         Some(r) => Some(cx.regs(type_size(cx.m, &cx.m.types[r.ty].inner))?),
         None => None,
     };
-    cx.constructs.push(Construct::Func { slot, result: result.clone() });
-    let mut fx = Fx { f, info, args, locals: HashMap::new(), memo: vec![None; f.expressions.len()], slot };
+    cx.constructs.push(Construct::Func {
+        slot,
+        result: result.clone(),
+    });
+    let mut fx = Fx {
+        f,
+        info,
+        args,
+        locals: HashMap::new(),
+        memo: vec![None; f.expressions.len()],
+        slot,
+    };
     for (h, lv) in f.local_variables.iter() {
         let n = type_size(cx.m, &cx.m.types[lv.ty].inner);
         if n > crate::limits::MAX_VARIABLE_COMPONENTS {
             let span = f.local_variables.get_span(h);
-            return Err(cx.fail(span, format!("local `{}` is too large", lv.name.clone().unwrap_or_default())));
+            return Err(cx.fail(
+                span,
+                format!(
+                    "local `{}` is too large",
+                    lv.name.clone().unwrap_or_default()
+                ),
+            ));
         }
         let vars = cx.regs(n)?;
         let init = match lv.init {
@@ -46,7 +63,7 @@ pub(crate) fn inline_function(
     block(cx, &mut fx, &f.body, true)?;
     cx.emit(Inst::FuncEnd { slot })?;
     cx.constructs.pop();
-    cx.depth -= 1;
+    cx.depth -= 2;
     Ok(result.map(Val::Regs))
 }
 
@@ -62,7 +79,13 @@ fn block(cx: &mut Cx, fx: &mut Fx, b: &Block, tail: bool) -> Result<bool, Shader
     Ok(false)
 }
 
-fn statement(cx: &mut Cx, fx: &mut Fx, st: &S, span: Span, tail: bool) -> Result<bool, ShaderError> {
+fn statement(
+    cx: &mut Cx,
+    fx: &mut Fx,
+    st: &S,
+    span: Span,
+    tail: bool,
+) -> Result<bool, ShaderError> {
     match st {
         S::Emit(range) => {
             for h in range.clone() {
@@ -70,14 +93,22 @@ fn statement(cx: &mut Cx, fx: &mut Fx, st: &S, span: Span, tail: bool) -> Result
             }
         }
         S::Block(b) => return block(cx, fx, b, tail),
-        S::If { condition, accept, reject } => {
+        S::If {
+            condition,
+            accept,
+            reject,
+        } => {
             let c = regs(cx, fx, *condition)?[0];
             if let Some(&k) = cx.konst.get(&c) {
                 return block(cx, fx, if k != 0 { accept } else { reject }, tail);
             }
             let slot = cx.open(2)?;
             cx.constructs.push(Construct::If);
-            let begin = cx.emit(Inst::IfBegin { cond: c, slot, else_pc: 0 })?;
+            let begin = cx.emit(Inst::IfBegin {
+                cond: c,
+                slot,
+                else_pc: 0,
+            })?;
             block(cx, fx, accept, false)?;
             let else_at = if reject.is_empty() {
                 None
@@ -87,14 +118,22 @@ fn statement(cx: &mut Cx, fx: &mut Fx, st: &S, span: Span, tail: bool) -> Result
                 Some(e)
             };
             let end = cx.emit(Inst::IfEnd { slot })? as u32;
-            cx.code[begin] = Inst::IfBegin { cond: c, slot, else_pc: else_at.map_or(end, |e| e as u32) };
+            cx.code[begin] = Inst::IfBegin {
+                cond: c,
+                slot,
+                else_pc: else_at.map_or(end, |e| e as u32),
+            };
             if let Some(e) = else_at {
                 cx.code[e] = Inst::Else { slot, end_pc: end };
             }
             cx.constructs.pop();
             cx.depth -= 2;
         }
-        S::Loop { body, continuing, break_if } => {
+        S::Loop {
+            body,
+            continuing,
+            break_if,
+        } => {
             let slot = cx.open(3)?;
             cx.constructs.push(Construct::Loop { slot });
             let begin = cx.emit(Inst::LoopBegin { slot })?;
@@ -109,9 +148,16 @@ fn statement(cx: &mut Cx, fx: &mut Fx, st: &S, span: Span, tail: bool) -> Result
             let (line, col) = cx.p.pos_of_span(span).unwrap_or((0, 0));
             let site = cx.sites.len() as u32;
             cx.sites.push(Site { line, col });
-            let back = cx.emit(Inst::LoopBack { slot, head_pc: head as u32, site })?;
+            let back = cx.emit(Inst::LoopBack {
+                slot,
+                head_pc: head as u32,
+                site,
+            })?;
             let exit = cx.emit(Inst::LoopExit { slot })?;
-            cx.code[head] = Inst::LoopHead { slot, exit_pc: exit as u32 };
+            cx.code[head] = Inst::LoopHead {
+                slot,
+                exit_pc: exit as u32,
+            };
             cx.loops.push((begin, back));
             cx.constructs.pop();
             cx.depth -= 3;
@@ -123,7 +169,10 @@ fn statement(cx: &mut Cx, fx: &mut Fx, st: &S, span: Span, tail: bool) -> Result
                 _ => None,
             });
             let slot = slot.ok_or_else(|| cx.fail(span, "break outside a loop"))?;
-            cx.emit(Inst::Exit { from: slot + 1, to: cx.top() })?;
+            cx.emit(Inst::Exit {
+                from: slot + 1,
+                to: cx.top(),
+            })?;
             return Ok(true);
         }
         S::Continue => {
@@ -132,7 +181,10 @@ fn statement(cx: &mut Cx, fx: &mut Fx, st: &S, span: Span, tail: bool) -> Result
                 _ => None,
             });
             let slot = slot.ok_or_else(|| cx.fail(span, "continue outside a loop"))?;
-            cx.emit(Inst::Exit { from: slot + 2, to: cx.top() })?;
+            cx.emit(Inst::Exit {
+                from: slot + 2,
+                to: cx.top(),
+            })?;
             return Ok(true);
         }
         S::Return { value: v } => {
@@ -153,7 +205,10 @@ fn statement(cx: &mut Cx, fx: &mut Fx, st: &S, span: Span, tail: bool) -> Result
             }
             let at_function_level = matches!(cx.constructs.last(), Some(Construct::Func { .. }));
             if !(tail && at_function_level) {
-                cx.emit(Inst::Exit { from: slot, to: cx.top() })?;
+                cx.emit(Inst::Exit {
+                    from: slot + 1,
+                    to: cx.top(),
+                })?;
             }
             return Ok(true);
         }
@@ -163,14 +218,23 @@ fn statement(cx: &mut Cx, fx: &mut Fx, st: &S, span: Span, tail: bool) -> Result
             return Ok(true);
         }
         S::Store { pointer, value: v } => {
+            refuse_uniform_write(cx, fx, *pointer, span)?;
             let p = expr::place(cx, fx, *pointer)?;
             let vals = regs(cx, fx, *v)?;
             expr::store(cx, &p, &vals)?;
         }
-        S::Call { function, arguments, result } => call(cx, fx, *function, arguments, *result, span)?,
-        S::ControlBarrier(_) | S::MemoryBarrier(_) => return Err(cx.fail(span, "unsupported: barrier")),
+        S::Call {
+            function,
+            arguments,
+            result,
+        } => call(cx, fx, *function, arguments, *result, span)?,
+        S::ControlBarrier(_) | S::MemoryBarrier(_) => {
+            return Err(cx.fail(span, "unsupported: barrier"));
+        }
         S::ImageStore { .. } => return Err(cx.fail(span, "unsupported: imageStore")),
-        S::Atomic { .. } | S::ImageAtomic { .. } => return Err(cx.fail(span, "unsupported: atomic operations")),
+        S::Atomic { .. } | S::ImageAtomic { .. } => {
+            return Err(cx.fail(span, "unsupported: atomic operations"));
+        }
         other => {
             let name = format!("{other:?}");
             let name = name.split([' ', '(', '{']).next().unwrap_or("statement");
@@ -182,7 +246,12 @@ fn statement(cx: &mut Cx, fx: &mut Fx, st: &S, span: Span, tail: bool) -> Result
 
 /// A `switch` is a loop body that runs once: `break` leaves it, cases
 /// are ifs on (selector matches or an earlier case fell through).
-fn switch(cx: &mut Cx, fx: &mut Fx, selector: Handle<E>, cases: &[naga::SwitchCase]) -> Result<(), ShaderError> {
+fn switch(
+    cx: &mut Cx,
+    fx: &mut Fx,
+    selector: Handle<E>,
+    cases: &[naga::SwitchCase],
+) -> Result<(), ShaderError> {
     let sel = regs(cx, fx, selector)?[0];
     let slot = cx.open(3)?;
     cx.constructs.push(Construct::Switch { slot });
@@ -215,14 +284,25 @@ fn switch(cx: &mut Cx, fx: &mut Fx, selector: Handle<E>, cases: &[naga::SwitchCa
         let cond = cx.alu(Alu::Or, &[hit, matched])?;
         let if_slot = cx.open(2)?;
         cx.constructs.push(Construct::If);
-        let begin = cx.emit(Inst::IfBegin { cond, slot: if_slot, else_pc: 0 })?;
+        let begin = cx.emit(Inst::IfBegin {
+            cond,
+            slot: if_slot,
+            else_pc: 0,
+        })?;
         cx.emit(Inst::Store { d: matched, a: t })?;
         let exited = block(cx, fx, &c.body, false)?;
         if !c.fall_through && !exited {
-            cx.emit(Inst::Exit { from: slot + 1, to: cx.top() })?;
+            cx.emit(Inst::Exit {
+                from: slot + 1,
+                to: cx.top(),
+            })?;
         }
         let end = cx.emit(Inst::IfEnd { slot: if_slot })? as u32;
-        cx.code[begin] = Inst::IfBegin { cond, slot: if_slot, else_pc: end };
+        cx.code[begin] = Inst::IfBegin {
+            cond,
+            slot: if_slot,
+            else_pc: end,
+        };
         cx.constructs.pop();
         cx.depth -= 2;
     }
@@ -252,7 +332,10 @@ fn call(
         let args = cx.ext.len() as u32;
         cx.ext.extend(ops);
         cx.ext.push(out);
-        cx.emit(Inst::Visibility { args, dir: b == GlintBuiltin::VisibilityDir })?;
+        cx.emit(Inst::Visibility {
+            args,
+            dir: b == GlintBuiltin::VisibilityDir,
+        })?;
         if !cx.used.builtins.contains(&b) {
             cx.used.builtins.push(b);
         }
@@ -262,13 +345,17 @@ fn call(
         return Ok(());
     }
     if cx.calls.contains(&function) {
-        return Err(cx.fail(span, format!("unsupported: recursion (`{name}` calls itself)")));
+        return Err(cx.fail(
+            span,
+            format!("unsupported: recursion (`{name}` calls itself)"),
+        ));
     }
     if cx.calls.len() >= crate::limits::MAX_CONTROL_DEPTH {
         return Err(cx.fail(span, "calls nested too deeply"));
     }
     let mut args = Vec::new();
     for &a in arguments {
+        refuse_uniform_write(cx, fx, a, span)?;
         args.push(value(cx, fx, a)?);
     }
     cx.calls.push(function);
@@ -283,7 +370,17 @@ fn call(
 /// `texture*()`: a host call returning rgba.
 pub(crate) fn sample(cx: &mut Cx, fx: &mut Fx, h: Handle<E>) -> Result<Vec<Reg>, ShaderError> {
     let span = fx.span(h);
-    let E::ImageSample { image, gather, coordinate, array_index, offset, level, depth_ref, .. } = fx.f.expressions[h].clone() else {
+    let E::ImageSample {
+        image,
+        gather,
+        coordinate,
+        array_index,
+        offset,
+        level,
+        depth_ref,
+        ..
+    } = fx.f.expressions[h].clone()
+    else {
         unreachable!("sample() on a non-sample expression")
     };
     let refuse = |cx: &Cx, what: &str| Err(cx.fail(span, format!("unsupported: {what}")));
@@ -328,4 +425,20 @@ pub(crate) fn sample(cx: &mut Cx, fx: &mut Fx, h: Handle<E>) -> Result<Vec<Reg>,
     cx.ext.extend(&out);
     cx.emit(Inst::Sample { args })?;
     Ok(out)
+}
+
+/// GLSL uniforms are read-only (the rewrite made them plain globals).
+fn refuse_uniform_write(
+    cx: &Cx,
+    fx: &Fx,
+    pointer: Handle<E>,
+    span: Span,
+) -> Result<(), ShaderError> {
+    if let Some(g) = expr::root_global(fx.f, pointer) {
+        if cx.uniform_globals.contains(&g) {
+            let name = cx.m.global_variables[g].name.clone().unwrap_or_default();
+            return Err(cx.fail(span, format!("cannot assign to uniform `{name}`")));
+        }
+    }
+    Ok(())
 }
