@@ -411,10 +411,10 @@ impl<'a> Rw<'a> {
         }
         if ends_brace {
             if let Some(q) = storage {
-                let what = if q == "uniform" {
-                    "uniform block"
-                } else {
-                    "interface block"
+                let what = match q {
+                    "uniform" => "uniform block",
+                    "buffer" => "shader storage buffer (buffer)",
+                    _ => "interface block",
                 };
                 return err(
                     self.start(i),
