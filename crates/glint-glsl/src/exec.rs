@@ -76,14 +76,14 @@ impl Machine {
                 }
                 Inst::Copy { d, a } => {
                     if d != a {
-                        let v = self.regs[a as usize];
-                        self.regs[d as usize] = v;
+                        let (d, a, _, _) = dabc(&mut self.regs, d, a, a, a);
+                        *d = *a;
                     }
                 }
                 Inst::Store { d, a } => {
                     if d != a {
-                        let v = self.regs[a as usize];
-                        store(&mut self.regs[d as usize], &v, cur, entry);
+                        let (d, a, _, _) = dabc(&mut self.regs, d, a, a, a);
+                        store(d, a, cur, entry);
                     }
                 }
                 Inst::DynLoad { d, idx, start, n } => {

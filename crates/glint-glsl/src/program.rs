@@ -381,10 +381,14 @@ impl<'p> Runner<'p> {
                 _ => {
                     let v = refl.varyings.iter().find(|v| v.name == io.name);
                     for (comp, &r) in io.regs.iter().enumerate() {
-                        self.machine.regs[r as usize] = match v {
-                            Some(v) => batch.varyings[v.offset + comp].map(f32::to_bits),
-                            None => [0; LANES],
-                        };
+                        let dst = &mut self.machine.regs[r as usize];
+                        match v {
+                            Some(v) => dst
+                                .iter_mut()
+                                .zip(&batch.varyings[v.offset + comp])
+                                .for_each(|(d, s)| *d = s.to_bits()),
+                            None => *dst = [0; LANES],
+                        }
                     }
                 }
             }
@@ -403,10 +407,15 @@ impl<'p> Runner<'p> {
             .outputs
             .iter()
             .find(|o| matches!(o.binding, naga::Binding::Location { location: 0, .. }));
-        out.color = [[0.0; LANES], [0.0; LANES], [0.0; LANES], [1.0; LANES]];
-        if let Some(o) = color {
-            for (ch, &r) in o.regs.iter().enumerate().take(4) {
-                out.color[ch] = self.machine.regs[r as usize].map(f32::from_bits);
+        let n = color.map_or(0, |o| o.regs.len().min(4));
+        for ch in 0..4 {
+            let dst = &mut out.color[ch];
+            match color.filter(|_| ch < n) {
+                Some(o) => dst
+                    .iter_mut()
+                    .zip(&self.machine.regs[o.regs[ch] as usize])
+                    .for_each(|(d, s)| *d = f32::from_bits(*s)),
+                None => *dst = [if ch == 3 { 1.0 } else { 0.0 }; LANES],
             }
         }
         Ok(())

@@ -19,10 +19,44 @@ fn v3(x: [f32; 3]) -> Value {
 }
 
 fn main() {
-    let p = Program::compile(Source::new("phong.vert", PHONG_VS), Source::new("phong.frag", PHONG_FS)).unwrap_or_else(|e| panic!("{e}"));
-    let mat4 = |s: f32| Value::Mat((0..4).map(|c| (0..4).map(|r| if c == r { s } else if c == 3 && r == 2 { -5.0 } else { 0.0 }).collect()).collect());
-    let mat3 = Value::Mat((0..3).map(|c| (0..3).map(|r| if c == r { 1.0 } else { 0.0 }).collect()).collect());
-    let (ia, is, id, ka, ks, kd, s) = ([0.2f32; 3], [0.9f32, 0.8, 0.7], [0.6f32, 0.6, 0.5], [1.0f32, 0.3, 0.0], [0.5f32; 3], [0.8f32, 0.4, 0.1], 25.0f32);
+    let p = Program::compile(
+        Source::new("phong.vert", PHONG_VS),
+        Source::new("phong.frag", PHONG_FS),
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    let mat4 = |s: f32| {
+        Value::Mat(
+            (0..4)
+                .map(|c| {
+                    (0..4)
+                        .map(|r| {
+                            if c == r {
+                                s
+                            } else if c == 3 && r == 2 {
+                                -5.0
+                            } else {
+                                0.0
+                            }
+                        })
+                        .collect()
+                })
+                .collect(),
+        )
+    };
+    let mat3 = Value::Mat(
+        (0..3)
+            .map(|c| (0..3).map(|r| if c == r { 1.0 } else { 0.0 }).collect())
+            .collect(),
+    );
+    let (ia, is, id, ka, ks, kd, s) = (
+        [0.2f32; 3],
+        [0.9f32, 0.8, 0.7],
+        [0.6f32, 0.6, 0.5],
+        [1.0f32, 0.3, 0.0],
+        [0.5f32; 3],
+        [0.8f32, 0.4, 0.1],
+        25.0f32,
+    );
     let u: HashMap<String, Value> = [
         ("uMVMMatrix", mat4(1.0)),
         ("uPMMatrix", mat4(1.5)),
@@ -48,7 +82,19 @@ fn main() {
     for (b, batch) in batches.iter_mut().enumerate() {
         for l in 0..LANES {
             let t = (b * LANES + l) as f32 * 0.013;
-            let vals = [t.sin(), t.cos(), 1.0, 0.1 * t.cos(), 0.2 * t.sin(), -3.0, 1.0, 2.0, 3.0, -4.0, 1.0];
+            let vals = [
+                t.sin(),
+                t.cos(),
+                1.0,
+                0.1 * t.cos(),
+                0.2 * t.sin(),
+                -3.0,
+                1.0,
+                2.0,
+                3.0,
+                -4.0,
+                1.0,
+            ];
             for c in 0..comps {
                 batch[c][l] = vals[c];
             }
@@ -62,7 +108,14 @@ fn main() {
     let t0 = Instant::now();
     for i in 0..n_batches {
         let v = &batches[i % pools];
-        let batch = FragmentBatch { lanes: u64::MAX, helpers: 0, varyings: v, frag_coord: &fc, front_facing: u64::MAX, quads: true };
+        let batch = FragmentBatch {
+            lanes: u64::MAX,
+            helpers: 0,
+            varyings: v,
+            frag_coord: &fc,
+            front_facing: u64::MAX,
+            quads: true,
+        };
         runner.run_fragment(&batch, &mut NoHost, &mut out).unwrap();
         sum += out.color[0][i % LANES];
     }
@@ -97,16 +150,28 @@ fn main() {
         sum2 += black_box(&rgb)[i % LANES][0];
     }
     let scalar_ns = t1.elapsed().as_nanos() as f64 / (n_batches * LANES) as f64;
-    println!("phong.frag, {} fragments in {LANES}-lane batches, 1 thread:", n_batches * LANES);
+    println!(
+        "phong.frag, {} fragments in {LANES}-lane batches, 1 thread:",
+        n_batches * LANES
+    );
     println!("  glint-glsl executor   {shader_ns:7.2} ns/fragment");
-    println!("  hand-written scalar   {scalar_ns:7.2} ns/fragment   (ratio {:.2}x; checksums {sum:.3} / {sum2:.3})", shader_ns / scalar_ns);
+    println!(
+        "  hand-written scalar   {scalar_ns:7.2} ns/fragment   (ratio {:.2}x; checksums {sum:.3} / {sum2:.3})",
+        shader_ns / scalar_ns
+    );
 
     // vertex shader over 500k vertices
     let nv = 500_000;
     let pos: Vec<f32> = (0..nv * 3).map(|i| (i as f32 * 0.001).sin()).collect();
     let nrm: Vec<f32> = (0..nv * 3).map(|i| (i as f32 * 0.002).cos()).collect();
     let t2 = Instant::now();
-    let vo = p.vertex_runner(&bound).run_vertex(&[&pos, &nrm], nv).unwrap();
+    let vo = p
+        .vertex_runner(&bound)
+        .run_vertex(&[&pos, &nrm], nv)
+        .unwrap();
     let vertex_ns = t2.elapsed().as_nanos() as f64 / nv as f64;
-    println!("phong.vert, {nv} vertices: {vertex_ns:7.2} ns/vertex (checksum {:.3})", vo.varyings[7]);
+    println!(
+        "phong.vert, {nv} vertices: {vertex_ns:7.2} ns/vertex (checksum {:.3})",
+        vo.varyings[7]
+    );
 }
