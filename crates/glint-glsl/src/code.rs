@@ -94,7 +94,6 @@ pub(crate) enum Inst {
         slot: u32,
     },
     LoopBack {
-        slot: u32,
         head_pc: u32,
         site: u32,
     },

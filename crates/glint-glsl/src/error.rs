@@ -1,6 +1,6 @@
 //! Errors: one line each, `path:line:col: message`.
 //!
-//! Positions are the user's own: the rewrite (see [`crate::rewrite`])
+//! Positions are the user's own: the rewrite (see the `rewrite` module)
 //! keeps every line where it was and records each edit, so an offset in
 //! the text naga parsed maps back to the user's byte, whose line and
 //! column (1-based; the column counts characters) are printed here.

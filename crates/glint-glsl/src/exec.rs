@@ -1,4 +1,4 @@
-//! The executor: runs a flat program ([`crate::code`]) over one batch of
+//! The executor: runs a flat program (the `code` module) over one batch of
 //! [`LANES`] lanes.
 //!
 //! Lane model: a batch is 64 lanes (an 8×8 ray packet, or 16 pixel
@@ -11,7 +11,7 @@
 //!
 //! Budget: every executed instruction counts 1 (for the whole batch); a
 //! loop's back edge checks the count against the budget and stops the run
-//! with [`Trap::Budget`] when it is exceeded. Only loops can run long
+//! with `Trap::Budget` when it is exceeded. Only loops can run long
 //! (there is no recursion), so this bounds every run.
 
 use crate::code::{Code, Inst, Reg, as_f32};

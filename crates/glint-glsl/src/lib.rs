@@ -2,12 +2,12 @@
 //! and validated by naga, run by glint's batched executor.
 //!
 //! The pipeline of [`Program::compile`]:
-//! 1. [`rewrite`]: WebGL 1 (GLSL ES 1.00), ES 3.00 and desktop 330+ source
+//! 1. `rewrite`: WebGL 1 (GLSL ES 1.00), ES 3.00 and desktop 330+ source
 //!    becomes the Vulkan-style GLSL 450 naga accepts, line for line;
 //! 2. naga parses and validates each stage; errors map back to the user's
 //!    `file:line:col`;
 //! 3. [`reflect`]: attributes, uniforms, varyings and used features;
-//! 4. [`compile`]: each entry point becomes one flat program of scalar
+//! 4. `compile`: each entry point becomes one flat program of scalar
 //!    instructions over registers (every user function inlined, literals
 //!    folded, registers allocated);
 //! 5. [`exec`]: the flat program runs over a batch of [`LANES`] lanes at a
@@ -15,6 +15,15 @@
 //!
 //! See the crate README for the dialects, what is refused, the built-ins
 //! and the instruction budget.
+
+// Lane code indexes several per-lane arrays with one lane index; a range
+// loop says that most plainly. Nested `if let` chains read as the GLSL rules.
+#![allow(
+    clippy::needless_range_loop,
+    clippy::collapsible_if,
+    clippy::type_complexity,
+    clippy::manual_memcpy
+)]
 
 pub mod bind;
 mod code;

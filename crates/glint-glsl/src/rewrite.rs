@@ -42,8 +42,6 @@ pub(crate) struct Rewritten {
     pub uniforms: Vec<String>,
     /// Stage outputs (vertex: varyings; fragment: the colour) with locations.
     pub outputs: Vec<(String, u32)>,
-    /// glint built-ins the source calls.
-    pub builtins: Vec<GlintBuiltin>,
 }
 
 /// A refusal at byte `offset` of the user's source.
@@ -183,7 +181,6 @@ pub(crate) fn rewrite(
         samplers: rw.samplers,
         uniforms: rw.uniforms,
         outputs: rw.outputs,
-        builtins: rw.builtins,
     })
 }
 
@@ -732,7 +729,7 @@ impl<'a> Rw<'a> {
             } else {
                 let prev = head[names[idx - 1].1];
                 let sampler_tail = if is_sampler {
-                    self.sampler_decl(&self.text(names[idx - 1].0).to_string())
+                    self.sampler_decl(self.text(names[idx - 1].0))
                 } else {
                     String::new()
                 };

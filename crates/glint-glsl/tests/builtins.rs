@@ -1,5 +1,10 @@
 //! Every built-in against a scalar Rust reference at a spread of inputs
 //! (lane l: a = (l − 32) / 8.5, b = l / 21 + 0.1, c = (63 − l) / 40).
+#![allow(
+    clippy::needless_range_loop,
+    clippy::type_complexity,
+    invalid_from_utf8
+)]
 
 mod common;
 use common::*;

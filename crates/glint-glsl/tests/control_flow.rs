@@ -1,5 +1,10 @@
 //! Control flow with divergent lanes, against a per-lane Rust reference.
 //! Every test runs 64 lanes with `x = lane / 64`.
+#![allow(
+    clippy::needless_range_loop,
+    clippy::type_complexity,
+    invalid_from_utf8
+)]
 
 mod common;
 use common::*;

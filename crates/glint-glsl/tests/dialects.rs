@@ -1,4 +1,9 @@
 //! One small program in each dialect gives identical results.
+#![allow(
+    clippy::needless_range_loop,
+    clippy::type_complexity,
+    invalid_from_utf8
+)]
 
 mod common;
 use common::*;

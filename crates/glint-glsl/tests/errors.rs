@@ -1,6 +1,11 @@
 //! Bad shaders give one line `file:line:col: message` at the user's
 //! position; unsupported features are named; budgets and bindings fail
 //! clearly. Also a small hostile set.
+#![allow(
+    clippy::needless_range_loop,
+    clippy::type_complexity,
+    invalid_from_utf8
+)]
 
 mod common;
 use common::*;

@@ -1,6 +1,11 @@
 //! The lecture's four shaders, copied verbatim into scenes/shaders/, run
 //! on hand-chosen inputs and compared with the lecture's equations
 //! evaluated here in f32 (same operation order as GLSL's definitions).
+#![allow(
+    clippy::needless_range_loop,
+    clippy::type_complexity,
+    invalid_from_utf8
+)]
 
 mod common;
 use common::*;

@@ -6,6 +6,8 @@
 //! inputs (same run), and ns per vertex for the vertex shader over 500k
 //! vertices.
 
+#![allow(clippy::needless_range_loop)]
+
 use glint_glsl::{FragmentBatch, FragmentOutput, LANES, NoHost, Program, Source, Value};
 use std::collections::HashMap;
 use std::hint::black_box;

@@ -15,8 +15,6 @@ pub(crate) struct Fx<'f> {
     pub args: Vec<Val>,
     pub locals: HashMap<Handle<naga::LocalVariable>, Val>,
     pub memo: Vec<Option<Val>>,
-    /// This instance's function slot.
-    pub slot: u32,
 }
 
 impl Fx<'_> {

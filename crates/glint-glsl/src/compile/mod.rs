@@ -53,8 +53,6 @@ pub(crate) struct UniformSlot {
 pub(crate) struct Used {
     pub discard: bool,
     pub derivatives: bool,
-    pub frag_coord: bool,
-    pub front_facing: bool,
     pub texture: bool,
     pub builtins: Vec<GlintBuiltin>,
     /// Names of globals the code reads (inputs, uniforms, samplers).

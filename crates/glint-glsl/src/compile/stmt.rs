@@ -36,7 +36,6 @@ pub(crate) fn inline_function(
         args,
         locals: HashMap::new(),
         memo: vec![None; f.expressions.len()],
-        slot,
     };
     for (h, lv) in f.local_variables.iter() {
         let n = type_size(cx.m, &cx.m.types[lv.ty].inner);
@@ -149,7 +148,6 @@ fn statement(
             let site = cx.sites.len() as u32;
             cx.sites.push(Site { line, col });
             let back = cx.emit(Inst::LoopBack {
-                slot,
                 head_pc: head as u32,
                 site,
             })?;
