@@ -257,6 +257,56 @@ def dialects(orc):
         check(got == want, f"dialect {name}: the error is reported at line {got}, the source's line {want}")
 
 
+def texel_override(orc, tmp, cases_dir):
+    """--texel-override: the JPEG's texels come from DIR/<glb>.images0.png;
+    without that file the render is refused."""
+    from PIL import Image
+
+    from gloracle.gltf import Gltf
+    from gloracle.render import Oracle
+
+    scene = read_scene(os.path.join(cases_dir, "tex-jpeg.toml"))
+    over = os.path.join(tmp, "override")
+    os.makedirs(over, exist_ok=True)
+    try:
+        Oracle.set_texel_override(orc, over)
+        orc.render(scene, "phong")
+        check(False, "texel override: a JPEG without its override PNG is refused")
+    except OracleError as e:
+        check("tex-jpeg.glb.images0.png" in str(e), f"texel override: a JPEG without its override PNG is refused ({e})")
+    g = Gltf(os.path.join(cases_dir, "tex-jpeg.glb"))
+    import io
+
+    decoded = np.asarray(Image.open(io.BytesIO(g.view_bytes(g.doc["images"][0]["bufferView"], "image"))).convert("RGB")).copy()
+    base_rgb, _, _ = (Oracle.set_texel_override(orc, None), orc.render(scene, "phong"))[1]
+    Image.fromarray(decoded).save(os.path.join(over, "tex-jpeg.glb.images0.png"))
+    Oracle.set_texel_override(orc, over)
+    same_rgb, _, _ = orc.render(scene, "phong")
+    decoded[:, :, 0] = 255 - decoded[:, :, 0]
+    Image.fromarray(decoded).save(os.path.join(over, "tex-jpeg.glb.images0.png"))
+    Oracle.set_texel_override(orc, None)
+    Oracle.set_texel_override(orc, over)
+    other_rgb, _, _ = orc.render(scene, "phong")
+    Oracle.set_texel_override(orc, None)
+    check(np.array_equal(base_rgb, same_rgb) and float(np.abs(other_rgb[..., 0] - base_rgb[..., 0]).max()) > 0.1,
+          "texel override: the PNG of the same texels renders the same image, changed texels change it")
+
+
+def missing_binding(orc, tmp, cases_dir):
+    sh = os.path.join(cases_dir, "shaders")
+    write(os.path.join(tmp, "unbound.toml"),
+          f'[render]\nwidth = 32\nheight = 24\n[[objects]]\nmesh = "{cases_dir}/shader-sphere.glb"\n'
+          f'[shader]\nvertex = "{sh}/rim.vert"\nfragment = "{sh}/rim.frag"\n'
+          '[shader.attributes]\nposition = "position"\nnormal = "normal"\n'
+          '[shader.uniforms]\nmvp = "model_view_projection"\nmodel = "model"\nnworld = "world_normal_matrix"\n'
+          'eye = "camera_position"\nbase = [0.2, 0.3, 0.6]\nrim_color = [1.0, 0.8, 0.3]\n')
+    try:
+        orc.render(read_scene(os.path.join(tmp, "unbound.toml")))
+        check(False, "[shader]: an unbound uniform is an error naming it")
+    except OracleError as e:
+        check("rim_power" in str(e), f"[shader]: an unbound uniform is an error naming it ({e})")
+
+
 def compare_rules():
     h, w = 40, 50
     ids = np.zeros((h, w), dtype=np.uint32)
@@ -302,6 +352,8 @@ def main(argv):
         try:
             compare_rules()
             dialects(orc)
+            texel_override(orc, tmp, cases)
+            missing_binding(orc, tmp, cases)
             spot_angles(orc, tmp, cases)
             ortho_point(orc, tmp)
             lecture_vs_builtin(orc, tmp, cases)

@@ -88,6 +88,7 @@ class Oracle:
         self.meshes = {}
         self.images = Images(texel_override)
         self.textures = {}
+        self.warned = set()
         self.dummy = self.ctx.texture((1, 1), 4, data=np.ones(4, dtype="f4").tobytes(), dtype="f4")
 
     def set_texel_override(self, folder):
@@ -281,7 +282,8 @@ class Oracle:
             put("x_ks", tuple(x.get("ks", np.zeros(3))))
             put("x_shininess", float(x.get("shininess", 1.0)))
             cutoff = m["alpha_cutoff"]
-            if m["alpha_mode"] == "BLEND":
+            if m["alpha_mode"] == "BLEND" and m["name"] not in self.warned:
+                self.warned.add(m["name"])
                 warn(f"{m['name']}: alphaMode BLEND is rendered as MASK at 0.5 (textures.md); not part of the cross-check")
         put("alpha_test", 1 if cutoff is not None else 0)
         put("cutoff", float(cutoff) if cutoff is not None else 0.0)
