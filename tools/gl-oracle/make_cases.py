@@ -431,6 +431,20 @@ def texture_cases(c):
     c.add(name, render() + camera() + AMBIENT + point + mat + obj(f"{name}.glb", "tex") + obj(f"{name}-back.glb", "grey"),
           "a TOML material with kd_texture (alpha cut at 0.5), ks_texture, normal_texture, emissive_texture; REPEAT on TEXCOORD_0")
 
+    # WebP (lossless, so every decoder gives the same texels) by EXT_texture_webp
+    name = "tex-webp"
+    from PIL import Image
+
+    buf = io.BytesIO()
+    Image.fromarray(checker(8, (240, 90, 60), (30, 160, 120)).astype(np.uint8), "RGBA").save(buf, "WEBP", lossless=True)
+    g = Glb()
+    p = plane(1.0, (0.0, 0.0), (1.5, 1.5))
+    fallback = g.image(png_bytes(grid4()))
+    p["material"] = g.material(pbr({"index": g.texture(fallback, g.sampler(), webp_image=g.image(buf.getvalue(), "image/webp"))}))
+    g.mesh([p])
+    g.write(os.path.join(c.out, f"{name}.glb"))
+    c.add(name, scene + obj(f"{name}.glb"), "a lossless WebP by EXT_texture_webp (preferred over the PNG fallback source)")
+
     # JPEG: both sides need the same decoded texels
     name = "tex-jpeg"
     rng = np.random.default_rng(7)

@@ -307,6 +307,32 @@ def missing_binding(orc, tmp, cases_dir):
         check("rim_power" in str(e), f"[shader]: an unbound uniform is an error naming it ({e})")
 
 
+def excluded_mask(orc, tmp):
+    """Pixels whose centres fall on NEAREST texel boundaries (u·W = 2i + 1
+    exactly), and an alpha equal to the cutoff, are all marked Excluded."""
+    from glb_writer import Glb, plane
+    from make_cases import png_bytes
+
+    w, h = 8, 6
+    for label, tex, extra in (
+        ("nearest", np.full((4, 16, 4), 200), {"mag": 9728}),
+        ("cutoff", np.concatenate([np.full((4, 4, 3), 200), np.full((4, 4, 1), 128)], axis=2), {}),
+    ):
+        g = Glb()
+        p = plane(1.0)
+        info = {"index": g.texture(g.image(png_bytes(tex)), g.sampler(10497, 10497, extra.get("mag")))}
+        more = {"alphaMode": "MASK", "alphaCutoff": 128 / 255} if label == "cutoff" else {}
+        p["material"] = g.material({"pbrMetallicRoughness": {"baseColorTexture": info, "metallicFactor": 0.0}, **more})
+        g.mesh([p])
+        g.write(os.path.join(tmp, f"ex-{label}.glb"))
+        write(os.path.join(tmp, f"ex-{label}.toml"),
+              f'[render]\nwidth = {w}\nheight = {h}\ntexture_filter = "bilinear"\n'
+              '[camera]\nposition = [0.0, 0.0, 3.0]\ntarget = [0.0, 0.0, 0.0]\nprojection = "orthographic"\northo_height = 1.5\n'
+              f"[[objects]]\nmesh = \"ex-{label}.glb\"\n")  # the plane spans the view's width 2 exactly
+        rgb, ids, exc = orc.render(read_scene(os.path.join(tmp, f"ex-{label}.toml")), "phong")
+        check(exc is not None and int(exc.sum()) == w * h, f"Excluded: {label}: {int(exc.sum()) if exc is not None else None} of {w * h} pixels marked")
+
+
 def compare_rules():
     h, w = 40, 50
     ids = np.zeros((h, w), dtype=np.uint32)
@@ -352,6 +378,7 @@ def main(argv):
         try:
             compare_rules()
             dialects(orc)
+            excluded_mask(orc, tmp)
             texel_override(orc, tmp, cases)
             missing_binding(orc, tmp, cases)
             spot_angles(orc, tmp, cases)
