@@ -55,6 +55,7 @@ pub mod camera;
 pub mod compare;
 pub mod error;
 pub mod film;
+pub mod flip;
 pub mod geometry;
 pub mod image_io;
 pub mod primitives;
