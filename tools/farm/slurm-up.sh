@@ -66,6 +66,7 @@ AccountingStorageType=accounting_storage/none
 JobCompType=jobcomp/none
 ReturnToService=2
 MinJobAge=600
+MailProg=/bin/true
 SlurmdTimeout=60
 InactiveLimit=0
 KillWait=5
