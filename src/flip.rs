@@ -9,8 +9,8 @@
 //! filtered by the eye's contrast sensitivity, compared in a perceptual
 //! colour space (HyAB distance in CIELAB, with the Hunt effect), and the
 //! colour difference is amplified where edges or points differ. Each pixel
-//! gets an error in [0, 1]: 0 is no visible difference; 1 is the largest,
-//! about the difference between pure green and pure blue. The figures are
+//! gets an error in [0, 1]: 0 is no visible difference; the scale's top, 1,
+//! is set by the difference between pure green and pure blue. The figures are
 //! statistics of that per-pixel map:
 //! - **mean**, the single number the FLIP authors recommend;
 //! - **min**, **max**;
@@ -46,8 +46,8 @@
 //! The images must have the same size, and at most [`MAX_PIXELS`] pixels:
 //! FLIP keeps about six float RGB images of that size at once (see
 //! [`BYTES_PER_PIXEL`]), and takes about 1.3 µs a pixel on one core (its
-//! C++ is built without OpenMP). Both are checked before anything is allocated, so
-//! a bad pair gives an error, never `nv-flip`'s panic.
+//! C++ is built without OpenMP). Both are checked before anything is
+//! allocated, so a bad pair gives an error, never `nv-flip`'s panic.
 
 use std::path::Path;
 
