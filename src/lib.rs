@@ -65,6 +65,7 @@ pub mod render;
 pub mod sampling;
 pub mod scene;
 pub mod shading;
+pub mod texture;
 pub mod tiles;
 
 pub use error::{Error, Result};
