@@ -20,7 +20,7 @@
 //!   copies are appended, so an unsplit mesh keeps its layout. A vertex
 //!   no triangle uses gets the fallback below.
 //! - A corner MikkTSpace cannot compute (zero UV area with no welded
-//!   neighbour) takes the first computed tangent of the same vertex, if
+//!   neighbour; or a non-finite, non-unit result from NaN input) takes the first computed tangent of the same vertex, if
 //!   any, else [`glam::Vec3::any_orthonormal_vector`] of its normal with
 //!   `w = +1` (deterministic, perpendicular to N). Such corners are counted.
 
@@ -147,7 +147,10 @@ pub fn generate_tangents(
     let computed: Vec<Option<Vec4>> = corners
         .out
         .iter()
-        .map(|t| t.map(|[x, y, z, w]| Vec4::new(x, y, z, -w)))
+        .map(|t| {
+            t.map(|[x, y, z, w]| Vec4::new(x, y, z, -w))
+                .filter(|t| t.is_finite() && (t.truncate().length() - 1.0).abs() < 1e-3)
+        })
         .collect();
     let corner_vertex = |c: usize| triangles[c / 3][c % 3];
     let mut first_of_vertex: HashMap<u32, Vec4> = HashMap::new();
