@@ -69,6 +69,16 @@ pub fn linear8_table() -> &'static [f32; 256] {
     &LINEAR8
 }
 
+/// The 256-entry table of `space` (what [`decode8`] reads).
+#[inline]
+#[must_use]
+pub fn table8(space: ColorSpace) -> &'static [f32; 256] {
+    match space {
+        ColorSpace::Srgb => &SRGB8,
+        ColorSpace::Linear => &LINEAR8,
+    }
+}
+
 /// One 8-bit colour channel decoded in `space`.
 #[inline]
 #[must_use]

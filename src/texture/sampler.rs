@@ -12,8 +12,9 @@
 //!   `clamp(i, 0, W−1)`; MIRRORED_REPEAT `(W−1) − mirror((i mod 2W) − W)`
 //!   with `mirror(a) = a` for `a ≥ 0`, else `−(1 + a)`.
 //!
-//! A non-finite coordinate (NaN, ±∞) is read as 0 (decided: an upstream
-//! bug must not turn a pixel into NaN or panic).
+//! A coordinate whose texel-space value is not finite (NaN, ±∞, or
+//! `u·W` overflowing) is read as `u = 0` (decided: an upstream bug must
+//! not turn a pixel into NaN or panic).
 
 use super::color_space::ColorSpace;
 use glam::Vec2;
@@ -47,6 +48,9 @@ impl Wrap {
     #[must_use]
     pub fn apply(self, i: i64, size: u32) -> usize {
         let n = size as i64;
+        if (0..n).contains(&i) {
+            return i as usize; // every mode is the identity inside the image
+        }
         let wrapped = match self {
             Wrap::Repeat => i.rem_euclid(n),
             Wrap::ClampToEdge => i.clamp(0, n - 1),
@@ -155,25 +159,42 @@ pub struct BilinearTaps {
     pub weight: [f32; 4],
 }
 
+/// `u·size − shift`, or `−shift` (u read as 0) where that is not finite
+/// (NaN, ±∞, or an overflowing product).
 #[inline]
-fn finite_or_zero(x: f32) -> f32 {
-    if x.is_finite() { x } else { 0.0 }
+fn texel_coord(u: f32, size: u32, shift: f32) -> f32 {
+    let x = u * size as f32 - shift;
+    if x.is_finite() { x } else { -shift }
 }
 
 /// Splits texel-space coordinate `x` into its floor (as an index,
 /// saturating) and `fx = x − floor(x)`.
 #[inline]
 fn split(x: f32) -> (i64, f32) {
-    let fl = x.floor();
+    let fl = floor(x);
     (fl as i64, x - fl)
+}
+
+/// `x.floor()`, without the libm call that baseline x86-64 (no SSE4.1)
+/// makes for it: below 2^23 in magnitude, truncation and a correction are
+/// exact; beyond, every f32 is an integer already.
+#[inline]
+fn floor(x: f32) -> f32 {
+    const EXACT: f32 = 8_388_608.0; // 2^23
+    if x.abs() < EXACT {
+        let t = x as i32 as f32;
+        if t > x { t - 1.0 } else { t }
+    } else {
+        x
+    }
 }
 
 /// The bilinear taps at `uv` on a `width × height` level.
 #[inline]
 #[must_use]
 pub fn bilinear_taps(uv: Vec2, width: u32, height: u32, sampler: Sampler) -> BilinearTaps {
-    let x = finite_or_zero(uv.x) * width as f32 - 0.5;
-    let y = finite_or_zero(uv.y) * height as f32 - 0.5;
+    let x = texel_coord(uv.x, width, 0.5);
+    let y = texel_coord(uv.y, height, 0.5);
     let (i0, fx) = split(x);
     let (j0, fy) = split(y);
     let (c0, c1) = (
@@ -200,8 +221,8 @@ pub fn bilinear_taps(uv: Vec2, width: u32, height: u32, sampler: Sampler) -> Bil
 #[inline]
 #[must_use]
 pub fn nearest_tap(uv: Vec2, width: u32, height: u32, sampler: Sampler) -> usize {
-    let i = (finite_or_zero(uv.x) * width as f32).floor() as i64;
-    let j = (finite_or_zero(uv.y) * height as f32).floor() as i64;
+    let i = floor(texel_coord(uv.x, width, 0.0)) as i64;
+    let j = floor(texel_coord(uv.y, height, 0.0)) as i64;
     sampler.wrap_t.apply(j, height) * width as usize + sampler.wrap_s.apply(i, width)
 }
 
@@ -220,6 +241,24 @@ mod tests {
         assert_eq!(MagFilter::from_gl(9987), None);
         assert_eq!(Filter::from_name("bilinear"), Some(Filter::Bilinear));
         assert_eq!(Filter::from_name("trilinear"), None);
+    }
+
+    #[test]
+    fn fast_floor_equals_floor() {
+        let mut probes = vec![-0.0, 0.0, -0.5, 0.5, -1.0, 1.0, -1e-30, 8_388_607.5, -8_388_607.5, 8_388_608.0];
+        probes.extend([f32::MAX, f32::MIN, f32::INFINITY, f32::NEG_INFINITY]);
+        let mut x = 1e-3f32;
+        while x < 3.0e7 {
+            probes.extend([x, -x]);
+            x *= 1.001;
+        }
+        for k in -4000..4000 {
+            probes.push(k as f32 * 0.001);
+            probes.push(f32::from_bits((k as f32).to_bits().wrapping_add(1)));
+        }
+        for p in probes {
+            assert_eq!(floor(p), p.floor(), "{p}");
+        }
     }
 
     #[test]

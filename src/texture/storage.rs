@@ -6,7 +6,7 @@
 //! Texel (i, j) is column i, row j from the top of the image as stored,
 //! which is where glTF's UV (0, 0) sits.
 
-use super::color_space::{ColorSpace, decode8, decode16};
+use super::color_space::{ColorSpace, decode16, linear8_table, table8};
 use super::error::{TextureError, TextureErrorKind};
 use super::mip::{self, MipChain};
 use glam::Vec4;
@@ -131,11 +131,12 @@ impl Texture {
         match &self.texels {
             Texels::Rgba8(t) => {
                 let p = &t[k..k + 4];
+                let (rgb, alpha) = (table8(space), linear8_table());
                 Vec4::new(
-                    decode8(p[0], space),
-                    decode8(p[1], space),
-                    decode8(p[2], space),
-                    decode8(p[3], ColorSpace::Linear),
+                    rgb[p[0] as usize],
+                    rgb[p[1] as usize],
+                    rgb[p[2] as usize],
+                    alpha[p[3] as usize],
                 )
             }
             Texels::Rgba16(t) => {
