@@ -57,10 +57,30 @@ fn lookups(c: &mut Criterion) {
         start.elapsed().as_secs_f64() * 1e3
     );
     let modes = [
-        ("bilinear_srgb", ColorSpace::Srgb, MagFilter::Linear, Filter::Bilinear),
-        ("bilinear_linear", ColorSpace::Linear, MagFilter::Linear, Filter::Bilinear),
-        ("nearest", ColorSpace::Srgb, MagFilter::Nearest, Filter::Bilinear),
-        ("trilinear_srgb", ColorSpace::Srgb, MagFilter::Linear, Filter::Mipmapped),
+        (
+            "bilinear_srgb",
+            ColorSpace::Srgb,
+            MagFilter::Linear,
+            Filter::Bilinear,
+        ),
+        (
+            "bilinear_linear",
+            ColorSpace::Linear,
+            MagFilter::Linear,
+            Filter::Bilinear,
+        ),
+        (
+            "nearest",
+            ColorSpace::Srgb,
+            MagFilter::Nearest,
+            Filter::Bilinear,
+        ),
+        (
+            "trilinear_srgb",
+            ColorSpace::Srgb,
+            MagFilter::Linear,
+            Filter::Mipmapped,
+        ),
     ];
     for (pattern, uvs, duv) in patterns() {
         let mut group = c.benchmark_group(format!("texture_sample/{pattern}"));

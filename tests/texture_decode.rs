@@ -14,9 +14,7 @@ use glint::texture::{
 };
 use image::{ExtendedColorType, ImageEncoder};
 
-const BUDGET: DecodeLimits = DecodeLimits {
-    max_bytes: 1 << 30,
-};
+const BUDGET: DecodeLimits = DecodeLimits { max_bytes: 1 << 30 };
 
 fn png(data: &[u8], w: u32, h: u32, color: ExtendedColorType) -> Vec<u8> {
     let mut out = Vec::new();
@@ -98,7 +96,12 @@ fn sixteen_bit_pngs_stay_sixteen_bit() {
     for (i, g) in [0u16, 1, 65535, 40000].into_iter().enumerate() {
         assert_eq!(t.texel(i as u32, 0, ColorSpace::Linear), Some(want(g)));
     }
-    let t = decode(&png16(&[100, 200, 300, 30000], 1, 1, ExtendedColorType::Rgba16));
+    let t = decode(&png16(
+        &[100, 200, 300, 30000],
+        1,
+        1,
+        ExtendedColorType::Rgba16,
+    ));
     let px = t.texel(0, 0, ColorSpace::Linear).unwrap();
     assert_eq!(px, Vec4::new(100.0, 200.0, 300.0, 30000.0) / 65535.0);
     assert_eq!(t.heap_bytes(), 8 + "test".len() as u64);
@@ -137,7 +140,10 @@ fn jpeg_grey_rgb_cmyk_and_progressive_decode() {
         (6, 6, [255, 255, 255]),
     ] {
         let got = bytes_at(&t, i, j);
-        assert!(near(got, want), "CMYK texel ({i},{j}) = {got:?}, want {want:?}");
+        assert!(
+            near(got, want),
+            "CMYK texel ({i},{j}) = {got:?}, want {want:?}"
+        );
     }
 
     let t = decode(&fixture("progressive.jpg"));
@@ -150,7 +156,13 @@ fn jpeg_grey_rgb_cmyk_and_progressive_decode() {
 #[test]
 fn webp_lossless_and_lossy_with_alpha_decode() {
     let data: Vec<u8> = (0..4 * 3 * 2).map(|k| (k * 37 % 256) as u8).collect();
-    let d = decode_image(&webp_lossless(&data, 3, 2), "w", Some("image/webp"), &BUDGET).unwrap();
+    let d = decode_image(
+        &webp_lossless(&data, 3, 2),
+        "w",
+        Some("image/webp"),
+        &BUDGET,
+    )
+    .unwrap();
     assert_eq!(d.format, ImageKind::WebP);
     assert!(d.warning.is_none());
     for k in 0..6u32 {
@@ -189,7 +201,10 @@ fn sizes_are_refused_from_the_header() {
     let bytes = png(&[1; 64 * 64], 64, 64, ExtendedColorType::L8);
     let tight = DecodeLimits { max_bytes: 16383 };
     let e = decode_image(&bytes, "b", None, &tight).unwrap_err();
-    assert!(matches!(e.kind, TextureErrorKind::OverBudget { bytes: 16384, .. }), "{e}");
+    assert!(
+        matches!(e.kind, TextureErrorKind::OverBudget { bytes: 16384, .. }),
+        "{e}"
+    );
     assert!(decode_image(&bytes, "b", None, &DecodeLimits { max_bytes: 16384 }).is_ok());
 
     // The check comes before decoding: a header that claims 16000×16000
@@ -214,7 +229,11 @@ fn crc32(data: &[u8]) -> u32 {
     for &b in data {
         c ^= b as u32;
         for _ in 0..8 {
-            c = if c & 1 != 0 { 0xEDB8_8320 ^ (c >> 1) } else { c >> 1 };
+            c = if c & 1 != 0 {
+                0xEDB8_8320 ^ (c >> 1)
+            } else {
+                c >> 1
+            };
         }
     }
     !c
@@ -228,7 +247,10 @@ fn ktx2_and_unknown_formats_are_refused_by_name() {
     ktx.extend([0u8; 100]);
     let e = decode_image(&ktx, "images[2]", Some("image/ktx2"), &BUDGET).unwrap_err();
     let msg = e.to_string();
-    assert!(msg.contains("KHR_texture_basisu") && msg.contains("ETC1S"), "{msg}");
+    assert!(
+        msg.contains("KHR_texture_basisu") && msg.contains("ETC1S"),
+        "{msg}"
+    );
     assert!(matches!(e.kind, TextureErrorKind::Unsupported(_)));
     // Declared KTX2 over PNG bytes: still refused by name.
     let p = png(&[0], 1, 1, ExtendedColorType::L8);
@@ -248,7 +270,12 @@ fn a_mime_type_that_disagrees_is_a_warning_and_the_bytes_win() {
     assert_eq!(d.format, ImageKind::Png);
     let w = d.warning.expect("a warning");
     assert!(w.contains("image/jpeg") && w.contains("PNG"), "{w}");
-    assert!(decode_image(&p, "i", Some("image/png"), &BUDGET).unwrap().warning.is_none());
+    assert!(
+        decode_image(&p, "i", Some("image/png"), &BUDGET)
+            .unwrap()
+            .warning
+            .is_none()
+    );
 }
 
 /// A tiny deterministic generator (xorshift64*).
@@ -276,7 +303,12 @@ fn all_texels(t: &Texture) -> Vec<Vec4> {
 fn truncations_and_bit_flips_error_or_decode_but_never_panic() {
     let mut rng = Rng(0x9E37_79B9_7F4A_7C15);
     let noise: Vec<u8> = (0..16 * 16 * 4).map(|_| rng.next() as u8).collect();
-    let rgb: Vec<u8> = noise.iter().enumerate().filter(|(k, _)| k % 4 != 3).map(|(_, &v)| v).collect();
+    let rgb: Vec<u8> = noise
+        .iter()
+        .enumerate()
+        .filter(|(k, _)| k % 4 != 3)
+        .map(|(_, &v)| v)
+        .collect();
     let files = [
         ("png", png(&noise, 16, 16, ExtendedColorType::Rgba8)),
         ("jpeg", jpeg(&rgb, 16, 16, ExtendedColorType::Rgb8)),

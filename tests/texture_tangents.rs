@@ -93,10 +93,17 @@ fn degenerate_uvs_get_a_deterministic_perpendicular_fallback() {
     assert_eq!(g.tangents.len(), 3);
     for t in &g.tangents {
         assert!((t.truncate().length() - 1.0).abs() < 1e-6, "{t}");
-        assert!(t.truncate().dot(n[0]).abs() < 1e-6, "perpendicular to N: {t}");
+        assert!(
+            t.truncate().dot(n[0]).abs() < 1e-6,
+            "perpendicular to N: {t}"
+        );
         assert_eq!(t.w, 1.0);
     }
-    assert_eq!(generate_tangents(&p, &n, &uv, &tris).unwrap(), g, "deterministic");
+    assert_eq!(
+        generate_tangents(&p, &n, &uv, &tris).unwrap(),
+        g,
+        "deterministic"
+    );
 
     // A zero-UV-area triangle welded to a good quad borrows the good
     // tangent at the shared vertex instead of splitting it.
@@ -108,12 +115,21 @@ fn degenerate_uvs_get_a_deterministic_perpendicular_fallback() {
     tris.push([1, 4, 2]);
     let g = generate_tangents(&p, &n, &uv, &tris).unwrap();
     assert_eq!(g.tangents.len(), 5, "no split");
-    assert_eq!(g.fallback_corners, 1, "only the unwelded corner (vertex 4) falls back");
+    assert_eq!(
+        g.fallback_corners, 1,
+        "only the unwelded corner (vertex 4) falls back"
+    );
     for t in &g.tangents {
-        assert!((t.truncate().length() - 1.0).abs() < 1e-6 && t.truncate().dot(Vec3::Z).abs() < 1e-6);
+        assert!(
+            (t.truncate().length() - 1.0).abs() < 1e-6 && t.truncate().dot(Vec3::Z).abs() < 1e-6
+        );
     }
     for &v in &[1usize, 2] {
-        assert!(close(g.tangents[v], Vec4::new(1.0, 0.0, 0.0, -1.0)), "{}", g.tangents[v]);
+        assert!(
+            close(g.tangents[v], Vec4::new(1.0, 0.0, 0.0, -1.0)),
+            "{}",
+            g.tangents[v]
+        );
     }
 }
 
@@ -122,7 +138,14 @@ fn bad_input_is_an_error_not_a_panic() {
     let (p, n, _) = quad();
     let uv = vec![Vec2::ZERO; 4];
     let e = generate_tangents(&p, &n, &uv, &[[0, 1, 9]]).unwrap_err();
-    assert_eq!(e, TangentError::Index { triangle: 0, index: 9, count: 4 });
+    assert_eq!(
+        e,
+        TangentError::Index {
+            triangle: 0,
+            index: 9,
+            count: 4
+        }
+    );
     assert!(e.to_string().contains("vertex 9"));
     let e = generate_tangents(&p, &n[..3], &uv, &[]).unwrap_err();
     assert!(matches!(e, TangentError::Lengths { normals: 3, .. }));
@@ -131,5 +154,9 @@ fn bad_input_is_an_error_not_a_panic() {
     // NaN normals and positions: finite unit tangents anyway.
     let nan = vec![Vec3::NAN; 3];
     let g = generate_tangents(&nan, &nan, &[Vec2::NAN; 3], &[[0, 1, 2]]).unwrap();
-    assert!(g.tangents.iter().all(|t| t.is_finite() && (t.truncate().length() - 1.0).abs() < 1e-6));
+    assert!(
+        g.tangents
+            .iter()
+            .all(|t| t.is_finite() && (t.truncate().length() - 1.0).abs() < 1e-6)
+    );
 }

@@ -14,7 +14,7 @@
 //! | [`transform`] | KHR_texture_transform | Texture coordinates and sampling |
 //! | [`tangents`] | MikkTSpace tangents with vertex splitting | Normal maps |
 //! | [`normal_map`] | shading normal from a normal-map texel | Normal maps |
-//! | [`pbr_to_phong`] | glTF factors and texels → Ka, Kd, Ks, s, E, alpha | What a material supplies |
+//! | [`mod@pbr_to_phong`] | glTF factors and texels → Ka, Kd, Ks, s, E, alpha | What a material supplies |
 //!
 //! This module imports nothing else of the crate: scene loaders build
 //! [`Texture`]s, materials hold them (e.g. `Arc<Texture>` plus a

@@ -47,6 +47,9 @@ mod tests {
             let s = perturb_normal(n, t, 1.0, rgb, 1.0);
             assert!((s.length() - 1.0).abs() < 1e-6, "{s}");
         }
-        assert_eq!(perturb_normal(n, Vec3::X, 1.0, Vec3::splat(0.5), 1.0), Vec3::Z);
+        assert_eq!(
+            perturb_normal(n, Vec3::X, 1.0, Vec3::splat(0.5), 1.0),
+            Vec3::Z
+        );
     }
 }

@@ -74,7 +74,11 @@ pub fn pbr_to_phong(p: &PbrInputs) -> PhongTerms {
 pub fn shininess_from_roughness(r: f32) -> f32 {
     let alpha = r * r;
     let s = 2.0 / (alpha * alpha) - 2.0;
-    if s.is_nan() { 1000.0 } else { s.clamp(1.0, 1000.0) }
+    if s.is_nan() {
+        1000.0
+    } else {
+        s.clamp(1.0, 1000.0)
+    }
 }
 
 /// `F0 = ((ior − 1)/(ior + 1))²` (KHR_materials_ior); 0.04 at glTF's

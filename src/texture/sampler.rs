@@ -245,7 +245,18 @@ mod tests {
 
     #[test]
     fn fast_floor_equals_floor() {
-        let mut probes = vec![-0.0, 0.0, -0.5, 0.5, -1.0, 1.0, -1e-30, 8_388_607.5, -8_388_607.5, 8_388_608.0];
+        let mut probes = vec![
+            -0.0,
+            0.0,
+            -0.5,
+            0.5,
+            -1.0,
+            1.0,
+            -1e-30,
+            8_388_607.5,
+            -8_388_607.5,
+            8_388_608.0,
+        ];
         probes.extend([f32::MAX, f32::MIN, f32::INFINITY, f32::NEG_INFINITY]);
         let mut x = 1e-3f32;
         while x < 3.0e7 {
@@ -271,7 +282,14 @@ mod tests {
             }
         }
         let s = Sampler::default();
-        for u in [f32::NAN, f32::INFINITY, f32::NEG_INFINITY, 1e30, -1e30, f32::MAX] {
+        for u in [
+            f32::NAN,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            1e30,
+            -1e30,
+            f32::MAX,
+        ] {
             let t = bilinear_taps(Vec2::new(u, u), 3, 5, s);
             assert!(t.index.iter().all(|&k| k < 15));
             assert!(t.weight.iter().all(|w| w.is_finite()));

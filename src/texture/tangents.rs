@@ -48,7 +48,9 @@ pub struct GeneratedTangents {
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum TangentError {
     /// Attribute arrays of different lengths.
-    #[error("{positions} positions, {normals} normals and {uvs} TEXCOORD_0 values: the counts must agree")]
+    #[error(
+        "{positions} positions, {normals} normals and {uvs} TEXCOORD_0 values: the counts must agree"
+    )]
     Lengths {
         /// Positions given.
         positions: usize,
