@@ -118,7 +118,12 @@ fn trilinear_at_lod_half_is_the_mean_of_two_bilinear_lookups() {
     // λ = 0.5: (10 + 50)/2 = 30 (REPEAT), (10 + 30)/2 = 20 (CLAMP).
     let t = mip_texture();
     let uv = Vec2::new(0.375, 0.125);
-    for (wrap, level1, want) in [(Wrap::Repeat, 50.0, 30.0), (Wrap::ClampToEdge, 30.0, 20.0)] {
+    // λ = 0.25 weights level 0 by 0.75: 0.75·10 + 0.25·50 = 20 (REPEAT),
+    // 0.75·10 + 0.25·30 = 15 (CLAMP).
+    for (wrap, level1, want, quarter) in [
+        (Wrap::Repeat, 50.0, 30.0, 20.0),
+        (Wrap::ClampToEdge, 30.0, 20.0, 15.0),
+    ] {
         let s = mipmapped(wrap).sampler;
         let l0 = t.sample_lod(uv, 0.0, ColorSpace::Linear, s);
         let l1 = t.sample_lod(uv, 1.0, ColorSpace::Linear, s);
@@ -135,6 +140,12 @@ fn trilinear_at_lod_half_is_the_mean_of_two_bilinear_lookups() {
             tri.x * 255.0
         );
         assert!((tri - (l0 + l1) * 0.5).length() < EPS);
+        let q = t.sample_lod(uv, 0.25, ColorSpace::Linear, s);
+        assert!(
+            (q.x * 255.0 - quarter).abs() < 1e-4,
+            "{wrap:?} at λ = 0.25: {}",
+            q.x * 255.0
+        );
         // Through derivatives: ρ = √2 texels per pixel → λ = 0.5.
         let d = Some((Vec2::new(1.0 / 4.0, 1.0 / 4.0), Vec2::ZERO));
         let via = t.sample(uv, d, &mipmapped(wrap));
