@@ -9,8 +9,9 @@ mod common;
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use glint::progress::NoProgress;
-use glint::render::{Backend, RenderSettings, render_region};
-use glint::shading::ShadingModel;
+use glint::render::render_region;
+use glint::settings::ShadingModel;
+use glint::settings::{Backend, RenderSettings};
 
 fn renders(c: &mut Criterion) {
     let inputs = common::inputs();

@@ -109,7 +109,7 @@ fn main() -> Res<()> {
                 trace_best = trace_best.min(t.elapsed().as_secs_f64() * 1e3);
                 std::hint::black_box(hits);
             }
-            let mrays = out.stats.primary_rays as f64 / (best * 1e3);
+            let mrays = out.stats.camera_rays as f64 / (best * 1e3);
             let bytes = out.stats.accel_bytes as f64 / tris as f64;
             let hits = out.image.triangle.iter().filter(|&&t| t != u32::MAX).count();
             eprintln!(

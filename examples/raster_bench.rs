@@ -86,7 +86,7 @@ fn main() {
         };
         let best = |backend| {
             if only.is_some_and(|o| o != backend) {
-                return (glint::render::RenderStats::default(), 0.0);
+                return (glint::RenderStats::default(), 0.0);
             }
             let s = RenderSettings {
                 width: w,

@@ -88,3 +88,9 @@ impl Error {
 
 /// Result with the crate's error.
 pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+impl From<crate::settings::InvalidSettings> for Error {
+    fn from(e: crate::settings::InvalidSettings) -> Self {
+        Error::Invalid(e.0)
+    }
+}

@@ -57,6 +57,7 @@ pub mod error;
 pub mod film;
 pub mod geometry;
 pub mod image_io;
+pub mod limits;
 pub mod primitives;
 pub mod progress;
 pub mod raster;
@@ -64,20 +65,24 @@ pub mod raytrace;
 pub mod render;
 pub mod sampling;
 pub mod scene;
+pub mod settings;
 pub mod shading;
+pub mod stats;
 pub mod tiles;
 
 pub use error::{Error, Result};
 pub use glam::{Mat4, Vec3};
-pub use render::{Backend, RenderSettings, Rendered, render, render_region};
-pub use shading::ShadingModel;
+pub use render::{render, render_region};
+pub use settings::{AreaSampling, Backend, PixelSamples, RenderSettings, ShadingModel};
+pub use stats::{RenderStats, Rendered};
 
 /// The types most programs need.
 pub mod prelude {
     pub use crate::camera::Camera;
     pub use crate::film::{Image, Region};
-    pub use crate::render::{Backend, RenderSettings, Rendered, render};
+    pub use crate::render::render;
     pub use crate::scene::{Light, Material, Mesh, MeshData, Scene};
-    pub use crate::shading::ShadingModel;
+    pub use crate::settings::{Backend, RenderSettings, ShadingModel};
+    pub use crate::stats::Rendered;
     pub use glam::{Mat4, Vec3};
 }

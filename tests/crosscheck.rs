@@ -17,9 +17,9 @@ use glint::film::{Image, NO_TRIANGLE};
 use glint::image_io::{self, AovSet, WriteOptions};
 use glint::prelude::*;
 use glint::primitives;
-use glint::render::AreaSamplingMode;
 use glint::scene::LightKind;
 use glint::scene::toml::LoadOptions;
+use glint::settings::AreaSampling;
 
 /// Interior pixels must agree this well.
 const INTERIOR_TOLERANCE: f64 = 1e-4;
@@ -216,7 +216,7 @@ fn area_light_convergence(name: &str, scene: &Scene, base: &RenderSettings) {
         shadows: false,
         // The sampled estimate (without shadows the ray tracer would
         // otherwise take the grid itself).
-        area_sampling: AreaSamplingMode::Jittered,
+        area_sampling: AreaSampling::Jittered,
         width: base.width.min(160),
         height: ((base.height as u64 * base.width.min(160) as u64) / base.width as u64).max(1)
             as u32,
@@ -463,7 +463,7 @@ fn area_light_estimate_converges_to_the_dense_grid() {
     scene.ambient = Vec3::splat(0.05);
     scene.camera.position = Vec3::new(0.0, 1.0, 4.0);
     let s = RenderSettings {
-        area_sampling: AreaSamplingMode::Jittered,
+        area_sampling: AreaSampling::Jittered,
         ..settings(96, 72, ShadingModel::Phong)
     };
 

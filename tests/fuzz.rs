@@ -10,8 +10,8 @@ use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::Path;
 use std::time::{Duration, Instant};
 
-use glint::render::RenderSettings;
 use glint::scene::toml::{LoadOptions, parse};
+use glint::settings::RenderSettings;
 
 /// splitmix64: the fuzzer's deterministic random numbers.
 struct Rng(u64);

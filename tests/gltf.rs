@@ -1195,7 +1195,7 @@ fn hostile_accessor_counts_are_refused_without_allocating() {
 #[test]
 fn instancing_bombs_are_refused_from_the_counts() {
     // 1024 triangles (3072 vertices, unindexed) placed by 2^16 + 1 nodes:
-    // 2^26 + 1024 triangles, over render::MAX_TRIANGLES (2^25).
+    // 2^26 + 1024 triangles, over limits::MAX_SCENE_TRIANGLES (2^25).
     let tris: Vec<[f32; 3]> = (0..3072).map(|i| [i as f32, (i % 3) as f32, 0.0]).collect();
     let mut m = Model::triangle(&tris);
     let nodes = (1 << 16) + 1;
@@ -1208,7 +1208,7 @@ fn instancing_bombs_are_refused_from_the_counts() {
     let (r, largest) = largest_allocation_during(|| gltf::load(&p, &STRICT));
     let e = r.unwrap_err().to_string();
     // Vertices (3·1024 per instance) cross the limit first.
-    let max = glint::render::MAX_TRIANGLES;
+    let max = glint::limits::MAX_SCENE_TRIANGLES;
     let node = format!("nodes[{}]", max / 3072);
     let limit = format!("limit of {max}");
     assert_names(&e, &[node.as_str(), "meshes[0]", limit.as_str()]);

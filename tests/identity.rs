@@ -29,6 +29,14 @@ fn outputs_are_byte_identical_to_main() {
         .filter(|(a, b)| a != b)
         .map(|(a, b)| format!("main {a}\nnow  {b}"))
         .collect();
-    assert_eq!(old.lines().count(), new.lines().count(), "a different set of outputs");
-    assert!(differ.is_empty(), "outputs differ from main:\n{}", differ.join("\n"));
+    assert_eq!(
+        old.lines().count(),
+        new.lines().count(),
+        "a different set of outputs"
+    );
+    assert!(
+        differ.is_empty(),
+        "outputs differ from main:\n{}",
+        differ.join("\n")
+    );
 }

@@ -422,7 +422,7 @@ fn shadows_leave_ambient_in_the_umbra_and_soften_under_an_area_light() {
         for model in ALL {
             // The same area-light estimator with and without shadows.
             let mut s = RenderSettings {
-                area_sampling: glint::render::AreaSamplingMode::Jittered,
+                area_sampling: glint::AreaSampling::Jittered,
                 ..settings(41, 31, model)
             };
             let lit = render(&scene, &s);

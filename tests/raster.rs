@@ -4,12 +4,13 @@
 //! reference, independence from the thread count and from the region, a
 //! known-answer image, and the warnings for what it cannot do.
 
+use glint::PixelSamples;
 use glint::compare;
 use glint::film::{Image, NO_TRIANGLE, Region};
 use glint::geometry::Geometry;
 use glint::prelude::*;
 use glint::primitives;
-use glint::raster::{self, PixelSamples, Rasterizer};
+use glint::raster::{self, Rasterizer};
 use glint::sampling::{hash, unit_f32};
 use glint::scene::MeshData;
 
@@ -423,8 +424,8 @@ fn tiled_rasterizer_equals_the_reference_bit_for_bit() {
         let fast = raster::render(&scene, &g, &s, region, &glint::progress::NoProgress).unwrap();
         let plain = raster::reference(&scene, &g, &s, region, PixelSamples::Centre).unwrap();
         assert_eq!(fast.image, plain.image, "{model}");
-        assert_eq!(fast.stats.primary_rays, plain.stats.primary_rays);
-        assert!(fast.stats.primary_rays > 10_000);
+        assert_eq!(fast.stats.fragments, plain.stats.fragments);
+        assert!(fast.stats.fragments > 10_000);
     }
     let fan = fan_scene(0.45);
     let g = Geometry::from_scene(&fan);
@@ -698,7 +699,7 @@ fn empty_scene_and_stats() {
     };
     let out = glint::render(&scene, &s).unwrap();
     assert!(out.image.rgb.iter().all(|&c| c == Vec3::new(0.1, 0.2, 0.3)));
-    assert_eq!(out.stats.primary_rays, 0);
+    assert_eq!(out.stats.fragments, 0);
     let big = big_scene();
     let out = glint::render(
         &big,
@@ -715,7 +716,7 @@ fn empty_scene_and_stats() {
         .iter()
         .filter(|&&t| t != NO_TRIANGLE)
         .count();
-    assert_eq!(out.stats.primary_rays, shown as u64);
+    assert_eq!(out.stats.fragments, shown as u64);
     assert_eq!(
         out.stats.triangles,
         Geometry::from_scene(&big).triangle_count()

@@ -4,7 +4,7 @@
 
 use std::path::Path;
 
-use glint::render::RenderSettings;
+use glint::settings::RenderSettings;
 use glint::scene::toml::{LoadOptions, parse};
 use libfuzzer_sys::fuzz_target;
 

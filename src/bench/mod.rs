@@ -29,9 +29,11 @@ use rayon::prelude::*;
 use crate::geometry::Geometry;
 use crate::progress::{NoProgress, Progress};
 use crate::raytrace::{BuildQuality, Bvh};
-use crate::render::{Backend, RenderSettings, RenderStats, render_region};
+use crate::render::render_region;
 use crate::scene::{Light, Material, Mesh, MeshData, Scene};
-use crate::shading::ShadingModel;
+use crate::settings::ShadingModel;
+use crate::settings::{Backend, RenderSettings};
+use crate::stats::RenderStats;
 
 pub use meshes::{BenchMesh, MeshKind};
 

@@ -15,7 +15,7 @@ use plotters::prelude::*;
 
 use super::{Measured, MeshKind, Row};
 use crate::error::{Error, Result};
-use crate::render::Backend;
+use crate::settings::Backend;
 
 /// One figure: what is plotted against the triangle count.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

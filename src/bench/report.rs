@@ -7,7 +7,7 @@ use std::path::Path;
 
 use super::{Measured, MeshKind, Row};
 use crate::error::{Error, Result};
-use crate::render::Backend;
+use crate::settings::Backend;
 
 /// The CSV header, in column order.
 pub const CSV_HEADER: &str = "kind,mesh,triangles,backend,width,height,repeats,status,\

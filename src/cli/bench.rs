@@ -21,10 +21,10 @@ pub fn options_from(args: &BenchArgs) -> Result<SweepOptions> {
         if n == 0 {
             return Err(Error::Invalid("--max-triangles must be at least 1".into()));
         }
-        if n > glint::render::MAX_TRIANGLES {
+        if n > glint::limits::MAX_SCENE_TRIANGLES {
             return Err(Error::Invalid(format!(
                 "--max-triangles {n} is over glint's limit of {}",
-                glint::render::MAX_TRIANGLES
+                glint::limits::MAX_SCENE_TRIANGLES
             )));
         }
         o.max_triangles = n;

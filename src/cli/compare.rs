@@ -6,10 +6,11 @@ use std::time::Instant;
 
 use clap::Args;
 
+use glint::PixelSamples;
+use glint::Rendered;
 use glint::compare::{self, Comparison};
 use glint::image_io::{self, WriteOptions};
-use glint::raster::PixelSamples;
-use glint::render::{Rendered, render_region};
+use glint::render::render_region;
 use glint::{Backend, Error, Result};
 
 use super::render::{Job, refuse_overwriting, stats_json, summary};
@@ -145,8 +146,8 @@ pub fn render_both(args: &RenderArgs) -> Result<()> {
     } = &job;
     let (aovs, region) = (*aovs, *region);
     let outputs = [
-        with_suffix(output, Backend::RayTrace.name(), None),
-        with_suffix(output, Backend::Raster.name(), None),
+        with_suffix(output, &Backend::RayTrace.to_string(), None),
+        with_suffix(output, &Backend::Raster.to_string(), None),
     ];
     let diff_path = with_suffix(output, "diff", Some("png"));
     for out in outputs.iter().chain([&diff_path]) {
@@ -184,7 +185,7 @@ pub fn render_both(args: &RenderArgs) -> Result<()> {
         let total_ms = start.elapsed().as_secs_f64() * 1e3;
         let json: serde_json::Value =
             serde_json::from_str(&stats_json(&settings, &r, total_ms)).unwrap_or_default();
-        stats.insert(backend.name().into(), json);
+        stats.insert(backend.to_string(), json);
         rendered.push(r);
     }
     let (rt, ra) = (&rendered[0].image, &rendered[1].image);

@@ -8,11 +8,12 @@ use std::time::Instant;
 
 use clap::Args;
 
+use glint::Rendered;
 use glint::compare::{self, Comparison};
 use glint::film::Image;
 use glint::image_io::{self, WriteOptions};
 use glint::progress::{NoProgress, Progress, Reporter};
-use glint::render::{Rendered, render_region};
+use glint::render::render_region;
 use glint::scene::{self, LightKind, Scene, toml::LoadOptions};
 use glint::{Backend, Error, Result, ShadingModel};
 
@@ -108,7 +109,7 @@ pub fn run(args: &GalleryArgs) -> Result<()> {
             let ray = render_region(&l.scene, &settings, None, &NoProgress)?;
             let raster_settings = glint::RenderSettings {
                 backend: Backend::Raster,
-                raster_samples: glint::raster::PixelSamples::RayTracer,
+                raster_samples: glint::PixelSamples::RayTracer,
                 ..settings.clone()
             };
             let raster = render_region(&l.scene, &raster_settings, None, &NoProgress)?;

@@ -6,10 +6,11 @@ use std::time::Instant;
 use glint::film::{Image, Region};
 use glint::image_io::{self, AovSet, WriteOptions};
 use glint::progress::Reporter;
-use glint::render::{RenderSettings, Rendered, render_region};
+use glint::render::render_region;
 use glint::scene::{self, Scene, toml::LoadOptions};
 use glint::tiles;
 use glint::{Backend, Error, Result, ShadingModel};
+use glint::{RenderSettings, Rendered};
 
 use crate::RenderArgs;
 
@@ -165,13 +166,13 @@ pub fn stats_json(settings: &RenderSettings, r: &Rendered, total_ms: f64) -> Str
         "width": settings.width,
         "height": settings.height,
         "spp": settings.spp,
-        "backend": settings.backend.name(),
-        "shading": settings.shading.name(),
+        "backend": settings.backend.to_string(),
+        "shading": settings.shading.to_string(),
         "prepare_ms": s.prepare.as_secs_f64() * 1e3,
         "build_ms": s.build.as_secs_f64() * 1e3,
         "render_ms": s.render.as_secs_f64() * 1e3,
         "total_ms": total_ms,
-        "primary_rays": s.primary_rays,
+        "primary_rays": s.samples_shaded(),
         "shadow_rays": s.shadow_rays,
         "mrays_per_s": s.rays_per_second() / 1e6,
         "accel_bytes": s.accel_bytes,

@@ -49,9 +49,10 @@ use crate::error::Result;
 use crate::film::{PixelSum, Region};
 use crate::geometry::Geometry;
 use crate::progress::Progress;
-use crate::render::{RenderSettings, Rendered};
 use crate::scene::Scene;
-use crate::shading::{AreaSampling, Hit, Lighting, NoShadows, SampleKey, Shader};
+use crate::settings::{AreaSampling, PixelSamples, RenderSettings};
+use crate::shading::{Hit, Lighting, NoShadows, SampleKey, Shader};
+use crate::stats::Rendered;
 use vertex::{Vertices, Viewport, Weights};
 
 /// Which of the two rasterizers runs.
@@ -62,28 +63,6 @@ pub enum Rasterizer {
     Tiled,
     /// The plain oracle ([`reference()`]).
     Reference,
-}
-
-/// Where the rasterizer samples each pixel.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum PixelSamples {
-    /// Once, at the centre, as GL does (the backend's behaviour: the
-    /// scene's `spp` is the ray tracer's and is ignored with a warning).
-    #[default]
-    Centre,
-    /// The ray tracer's `spp` samples, at its very positions
-    /// ([`crate::raytrace::sample_position`]), averaged as it averages
-    /// them: an anti-aliased image to compare with the ray tracer's.
-    RayTracer,
-}
-
-impl PixelSamples {
-    fn count(self, settings: &RenderSettings) -> u32 {
-        match self {
-            PixelSamples::Centre => 1,
-            PixelSamples::RayTracer => settings.spp.max(1),
-        }
-    }
 }
 
 /// Renders `region` of `scene` the way a GL pipeline does: the backend
@@ -120,7 +99,7 @@ pub fn render_with(
         settings,
         region,
         progress,
-        samples.count(settings),
+        samples.count(settings.spp),
     )?;
     out.warnings = warnings(settings, samples);
     Ok(out)
@@ -135,7 +114,13 @@ pub fn reference(
     region: Region,
     samples: PixelSamples,
 ) -> Result<Rendered> {
-    let mut out = reference::render(scene, geometry, settings, region, samples.count(settings))?;
+    let mut out = reference::render(
+        scene,
+        geometry,
+        settings,
+        region,
+        samples.count(settings.spp),
+    )?;
     out.warnings = warnings(settings, samples);
     Ok(out)
 }
@@ -167,6 +152,7 @@ fn lighting(scene: &Scene) -> Lighting<'_> {
         ambient: scene.ambient,
         eye: scene.camera.position,
         sampling: AreaSampling::Grid,
+        seed: 0,
     }
 }
 

@@ -14,8 +14,9 @@ use crate::error::Result;
 use crate::film::{Image, PixelSum, Region};
 use crate::geometry::Geometry;
 use crate::raytrace::sample_position;
-use crate::render::{RenderSettings, RenderStats, Rendered};
 use crate::scene::Scene;
+use crate::settings::RenderSettings;
+use crate::stats::{RenderStats, Rendered};
 
 /// What a pixel sees: the triangle and its weights.
 #[derive(Debug, Clone, Copy)]
@@ -109,7 +110,7 @@ pub(super) fn render(
             triangles: geometry.triangle_count(),
             build,
             render: start.elapsed(),
-            primary_rays: fragments,
+            fragments,
             accel_bytes: verts.heap_bytes()
                 + depth.capacity() * 4
                 + vis.capacity() * std::mem::size_of::<Option<Vis>>(),

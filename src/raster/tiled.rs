@@ -29,10 +29,12 @@ use super::{shade_into, shader};
 use crate::error::{Error, Result};
 use crate::film::{Image, PixelSum, Region};
 use crate::geometry::Geometry;
+use crate::limits::MAX_RASTER_TRIANGLES;
 use crate::progress::Progress;
 use crate::raytrace::sample_position;
-use crate::render::{RenderSettings, RenderStats, Rendered};
 use crate::scene::Scene;
+use crate::settings::RenderSettings;
+use crate::stats::{RenderStats, Rendered};
 
 /// Side of the square tiles, in pixels, for images of up to
 /// [`MAX_TILES`] such tiles; bigger images take tiles of 128 or 256.
@@ -47,8 +49,9 @@ pub const CHUNK: usize = 8192;
 
 const _: () = assert!(CHUNK * MAX_PRIMS_PER_TRIANGLE < 1 << 16);
 
-/// Most triangles the visibility buffer's ids can name.
-pub const MAX_TRIANGLES: usize = CHUNK << 16;
+// The visibility buffer's ids name up to MAX_RASTER_TRIANGLES triangles:
+// 2^16 prims in each chunk.
+const _: () = assert!(MAX_RASTER_TRIANGLES == CHUNK << 16);
 
 /// Visibility-buffer value of a pixel no prim covers.
 const NO_PRIM: u32 = u32::MAX;
@@ -285,9 +288,9 @@ fn render_tiles(
     spp: u32,
     max_tiles: u32,
 ) -> Result<Rendered> {
-    if geometry.triangle_count() > MAX_TRIANGLES {
+    if geometry.triangle_count() > MAX_RASTER_TRIANGLES {
         return Err(Error::Invalid(format!(
-            "the raster backend draws at most {MAX_TRIANGLES} triangles; the scene has {}",
+            "the raster backend draws at most {MAX_RASTER_TRIANGLES} triangles; the scene has {}",
             geometry.triangle_count()
         )));
     }
@@ -382,7 +385,7 @@ fn render_tiles(
             triangles: geometry.triangle_count(),
             build,
             render,
-            primary_rays: fragments,
+            fragments,
             accel_bytes: verts.heap_bytes() + chunks.iter().map(Chunk::heap_bytes).sum::<usize>(),
             ..RenderStats::default()
         },

@@ -40,10 +40,11 @@ use crate::error::Result;
 use crate::film::{FilmBand, Image, PixelSum, Region};
 use crate::geometry::Geometry;
 use crate::progress::Progress;
-use crate::render::{RenderSettings, RenderStats, Rendered};
 use crate::sampling;
 use crate::scene::Scene;
+use crate::settings::RenderSettings;
 use crate::shading::{Hit, Lighting, NoShadows, Occluder, SampleKey, Shader};
+use crate::stats::{RenderStats, Rendered};
 use packet::{LANES, NO_HIT, Packet, Projection, SIDE, Scratch, prefetch};
 
 /// Side of the square tiles pixels are traced in.
@@ -153,9 +154,8 @@ pub fn render_bvh(
         lights: &scene.lights,
         ambient: scene.ambient,
         eye: scene.camera.position,
-        sampling: settings
-            .area_sampling
-            .resolve(settings.shadows, settings.seed),
+        sampling: settings.area_sampling.resolve(settings.shadows),
+        seed: settings.seed,
     };
     let shader = Shader::new(
         geometry,
@@ -204,7 +204,7 @@ pub fn render_bvh(
             triangles: geometry.triangle_count(),
             build: bvh.build_time,
             render,
-            primary_rays: primary,
+            camera_rays: primary,
             shadow_rays,
             accel_bytes: match traversal {
                 Traversal::Plain => {

@@ -27,7 +27,7 @@ use glam::{Mat4, Vec3};
 
 use crate::camera::Camera;
 use crate::error::{Error, Result};
-use crate::render::RenderSettings;
+use crate::settings::RenderSettings;
 
 /// Phong material: the lecture's reflectivities Ka, Kd, Ks and shininess s.
 #[derive(Debug, Clone, PartialEq)]
@@ -242,7 +242,7 @@ pub struct SceneInfo {
     /// What the images show.
     pub caption: Option<String>,
     /// The shading models the gallery renders (empty: the scene's own).
-    pub models: Vec<crate::shading::ShadingModel>,
+    pub models: Vec<crate::settings::ShadingModel>,
     /// The README shows this scene (`glint gallery --docs` writes it).
     pub readme: bool,
 }

@@ -16,9 +16,11 @@ use super::gltf::{self, GltfOptions};
 use super::{Light, LightKind, Material, Mesh, Scene, SceneInfo};
 use crate::camera::Camera;
 use crate::error::{Error, Result};
+use crate::limits::{
+    MAX_LIGHT_SAMPLES, MAX_PIXELS, MAX_SCENE_BYTES, MAX_SCENE_TRIANGLES, MAX_SIDE, MAX_SPP,
+};
 use crate::primitives;
-use crate::render::{MAX_PIXELS, MAX_SPP, MAX_TRIANGLES, RenderSettings};
-use crate::shading::ShadingModel;
+use crate::settings::{RenderSettings, ShadingModel};
 
 /// A loaded scene and the warnings its loading raised (each naming its
 /// file, line and key).
@@ -36,7 +38,7 @@ pub struct LoadOptions {
     /// Let glTF models read buffers outside their own folder.
     pub gltf: GltfOptions,
     /// Most triangles a built-in primitive may have (checked before it is
-    /// generated); [`MAX_TRIANGLES`] by default.
+    /// generated); [`MAX_SCENE_TRIANGLES`] by default.
     pub max_primitive_triangles: usize,
 }
 
@@ -44,16 +46,10 @@ impl Default for LoadOptions {
     fn default() -> Self {
         LoadOptions {
             gltf: GltfOptions::default(),
-            max_primitive_triangles: MAX_TRIANGLES,
+            max_primitive_triangles: MAX_SCENE_TRIANGLES,
         }
     }
 }
-
-/// Largest scene file read (16 MiB): scenes are small; meshes live in glTF files.
-pub const MAX_SCENE_BYTES: u64 = 16 << 20;
-
-/// Largest number of area-light samples accepted.
-pub const MAX_LIGHT_SAMPLES: u32 = 1 << 16;
 
 /// Reads and parses the scene file at `path`.
 pub fn load(path: &Path, options: LoadOptions) -> Result<Loaded> {
@@ -421,10 +417,10 @@ const RENDER_KEYS: &[&str] = &[
 fn read_render(t: &Tbl) -> Result<RenderSettings> {
     t.only(RENDER_KEYS)?;
     let mut s = RenderSettings::default();
-    if let Some(w) = t.integer("width", 1..65_537)? {
+    if let Some(w) = t.integer("width", 1..MAX_SIDE as i64 + 1)? {
         s.width = w;
     }
-    if let Some(h) = t.integer("height", 1..65_537)? {
+    if let Some(h) = t.integer("height", 1..MAX_SIDE as i64 + 1)? {
         s.height = h;
     }
     if s.width as u64 * s.height as u64 > MAX_PIXELS {

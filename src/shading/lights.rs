@@ -6,26 +6,16 @@
 //! points on its rectangle (the contract's definition): each of `k` points
 //! carries Id/k and Is/k. The rasterizer takes the n×n grid of cell centres
 //! ([`AreaSampling::Grid`]); the ray tracer takes `samples` stratified,
-//! jittered points ([`AreaSampling::Stratified`]) whose jitter is a hash of
-//! the seed and a key (pixel sample, vertex or face).
+//! jittered points ([`AreaSampling::Jittered`]) whose jitter is a hash of
+//! the seed and a key (pixel sample, vertex or face). The sampling given
+//! here is resolved ([`AreaSampling::resolve`]); `Auto` reads as `Grid`.
 
 use glam::Vec3;
 
 use super::phong::direct;
 use crate::sampling;
 use crate::scene::{Light, LightKind, Material};
-
-/// How an area light's rectangle becomes point samples.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum AreaSampling {
-    /// The n×n grid of cell centres, n = ceil(sqrt(samples)).
-    Grid,
-    /// `samples` stratified jittered points per shading point.
-    Stratified {
-        /// The render's seed.
-        seed: u64,
-    },
-}
+use crate::settings::AreaSampling;
 
 /// Which stream of random numbers a shading point draws from; the key and
 /// the stream together make its area-light points independent of every
@@ -100,25 +90,32 @@ pub struct SurfacePoint {
 #[inline]
 pub fn area_sample_count(samples: u32, mode: AreaSampling) -> u32 {
     match mode {
-        AreaSampling::Grid => {
+        AreaSampling::Grid | AreaSampling::Auto => {
             let n = (samples.max(1) as f64).sqrt().ceil() as u32;
             n * n
         }
-        AreaSampling::Stratified { .. } => samples.max(1),
+        AreaSampling::Jittered => samples.max(1),
     }
 }
 
 /// The `j`-th of `count` sample positions in [0, 1)² on light `li`'s
 /// rectangle.
 #[inline]
-fn area_uv(mode: AreaSampling, count: u32, j: u32, li: usize, key: SampleKey) -> (f32, f32) {
+fn area_uv(
+    mode: AreaSampling,
+    seed: u64,
+    count: u32,
+    j: u32,
+    li: usize,
+    key: SampleKey,
+) -> (f32, f32) {
     match mode {
-        AreaSampling::Grid => {
+        AreaSampling::Grid | AreaSampling::Auto => {
             let n = (count as f64).sqrt() as u32;
             let inv = 1.0 / n as f32;
             (((j % n) as f32 + 0.5) * inv, ((j / n) as f32 + 0.5) * inv)
         }
-        AreaSampling::Stratified { seed } => sampling::stratified(
+        AreaSampling::Jittered => sampling::stratified(
             sampling::strata(count),
             j,
             seed,
@@ -138,13 +135,16 @@ fn attenuate(light: &Light, d: f32) -> f32 {
 
 /// The response of light `li` at `s` with material `m`: its diffuse plus
 /// specular terms, each point sample weighted by visibility under `occ`.
+/// `seed` is the render's, for jittered area-light points.
 #[inline]
+#[allow(clippy::too_many_arguments)]
 pub fn light_response<O: Occluder>(
     light: &Light,
     li: usize,
     m: &Material,
     s: &SurfacePoint,
     mode: AreaSampling,
+    seed: u64,
     key: SampleKey,
     occ: &O,
 ) -> Vec3 {
@@ -157,7 +157,7 @@ pub fn light_response<O: Occluder>(
         }
         LightKind::Point { position } => point_response(light, m, s, position, 1.0, occ),
         LightKind::Area { .. } => {
-            let points = area_points(light, li, mode, key);
+            let points = area_points(light, li, mode, seed, key);
             let w = 1.0 / points.len() as f32;
             let mut sum = Vec3::ZERO;
             for q in points {
@@ -175,6 +175,7 @@ fn area_points(
     light: &Light,
     li: usize,
     mode: AreaSampling,
+    seed: u64,
     key: SampleKey,
 ) -> impl ExactSizeIterator<Item = Vec3> {
     let (corner, edge_u, edge_v, count) = match light.kind {
@@ -192,7 +193,7 @@ fn area_points(
         _ => (Vec3::ZERO, Vec3::ZERO, Vec3::ZERO, 0),
     };
     (0..count).map(move |j| {
-        let (u, v) = area_uv(mode, count, j, li, key);
+        let (u, v) = area_uv(mode, seed, count, j, li, key);
         corner + edge_u * u + edge_v * v
     })
 }
@@ -224,12 +225,14 @@ fn point_response<O: Occluder>(
 /// point or directional light, the share of visible samples for an area
 /// light). Flat and Gouraud shading light a face or vertex once and take
 /// shadows per pixel by this factor.
+#[allow(clippy::too_many_arguments)]
 pub fn visible_fraction<O: Occluder>(
     light: &Light,
     li: usize,
     p: Vec3,
     ng: Vec3,
     mode: AreaSampling,
+    seed: u64,
     key: SampleKey,
     occ: &O,
 ) -> f32 {
@@ -244,7 +247,7 @@ pub fn visible_fraction<O: Occluder>(
         }
         LightKind::Point { position } => reach(position) as u32 as f32,
         LightKind::Area { .. } => {
-            let points = area_points(light, li, mode, key);
+            let points = area_points(light, li, mode, seed, key);
             let count = points.len();
             points.filter(|&q| reach(q)).count() as f32 / count as f32
         }
@@ -270,10 +273,7 @@ mod tests {
         assert_eq!(area_sample_count(16, AreaSampling::Grid), 16);
         assert_eq!(area_sample_count(10, AreaSampling::Grid), 16);
         assert_eq!(area_sample_count(1, AreaSampling::Grid), 1);
-        assert_eq!(
-            area_sample_count(10, AreaSampling::Stratified { seed: 0 }),
-            10
-        );
+        assert_eq!(area_sample_count(10, AreaSampling::Jittered), 10);
     }
 
     #[test]
@@ -294,6 +294,7 @@ mod tests {
             &lambert(),
             &s,
             AreaSampling::Grid,
+            0,
             key,
             &NoShadows,
         );
@@ -303,6 +304,7 @@ mod tests {
             &lambert(),
             &s,
             AreaSampling::Grid,
+            0,
             key,
             &NoShadows,
         );
@@ -329,6 +331,7 @@ mod tests {
             &lambert(),
             &s,
             AreaSampling::Grid,
+            0,
             SampleKey::pixel(0, 0, 1),
             &NoShadows,
         );

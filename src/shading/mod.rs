@@ -19,65 +19,13 @@
 pub mod lights;
 pub mod phong;
 
-use std::fmt;
-use std::str::FromStr;
-
 use glam::Vec3;
 use rayon::prelude::*;
 
 use crate::geometry::Geometry;
 use crate::scene::{Light, Material};
-pub use lights::{AreaSampling, NoShadows, Occluder, SampleKey, SurfacePoint};
-
-/// Where the illumination equation is evaluated.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
-pub enum ShadingModel {
-    /// Once per triangle, face normal.
-    Flat,
-    /// Once per vertex, colours interpolated.
-    Gouraud,
-    /// Once per sample, normals interpolated.
-    #[default]
-    Phong,
-}
-
-impl ShadingModel {
-    /// All three, in the lecture's order.
-    pub const ALL: [ShadingModel; 3] = [
-        ShadingModel::Flat,
-        ShadingModel::Gouraud,
-        ShadingModel::Phong,
-    ];
-
-    /// The lower-case name used in scene files and on the command line.
-    pub fn name(self) -> &'static str {
-        match self {
-            ShadingModel::Flat => "flat",
-            ShadingModel::Gouraud => "gouraud",
-            ShadingModel::Phong => "phong",
-        }
-    }
-}
-
-impl fmt::Display for ShadingModel {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-impl FromStr for ShadingModel {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        match s {
-            "flat" => Ok(ShadingModel::Flat),
-            "gouraud" => Ok(ShadingModel::Gouraud),
-            "phong" => Ok(ShadingModel::Phong),
-            _ => Err(format!(
-                "unknown shading model \"{s}\" (expected \"flat\", \"gouraud\" or \"phong\")"
-            )),
-        }
-    }
-}
+use crate::settings::{AreaSampling, ShadingModel};
+pub use lights::{NoShadows, Occluder, SampleKey, SurfacePoint};
 
 /// What a sample sees: a triangle and the barycentric weights of its
 /// second (`b1`) and third (`b2`) corners.
@@ -100,8 +48,11 @@ pub struct Lighting<'a> {
     pub ambient: Vec3,
     /// The camera position (V points from the surface to here).
     pub eye: Vec3,
-    /// How area lights are split into points.
+    /// How area lights are split into points: `Grid` or `Jittered`
+    /// ([`AreaSampling::resolve`]d; `Auto` reads as `Grid`).
     pub sampling: AreaSampling,
+    /// The render's seed, for jittered area-light points.
+    pub seed: u64,
 }
 
 impl Lighting<'_> {
@@ -116,7 +67,7 @@ impl Lighting<'_> {
     ) -> Vec3 {
         let mut c = phong::ambient(m, self.ambient);
         for (li, light) in self.lights.iter().enumerate() {
-            c += lights::light_response(light, li, m, s, self.sampling, key, occ);
+            c += lights::light_response(light, li, m, s, self.sampling, self.seed, key, occ);
         }
         c
     }
@@ -276,6 +227,7 @@ impl<'a> Shader<'a> {
             p,
             ng,
             self.lighting.sampling,
+            self.lighting.seed,
             key,
             occ,
         )
@@ -330,7 +282,16 @@ where
                 .into_par_iter()
                 .map(|i| {
                     let (m, s, key) = point(i);
-                    lights::light_response(light, li, m, &s, lighting.sampling, key, &NoShadows)
+                    lights::light_response(
+                        light,
+                        li,
+                        m,
+                        &s,
+                        lighting.sampling,
+                        lighting.seed,
+                        key,
+                        &NoShadows,
+                    )
                 })
                 .collect()
         })

@@ -12,11 +12,7 @@ use gltf::json::validation::Checked;
 
 use super::Cx;
 use crate::error::Result;
-
-/// Most elements of an accessor that has no bufferView (all zeros by the
-/// spec, apart from its sparse values): its size is not bounded by any
-/// data in the file, so it is bounded here.
-pub const MAX_UNBACKED_COUNT: u64 = 1 << 22;
+use crate::limits::MAX_UNBACKED_COUNT;
 
 /// The loaded buffers (`None` for buffers nothing reads).
 pub(super) struct Buffers<'a> {

@@ -67,8 +67,8 @@
 //! URI schemes are refused. A declared byteLength must not exceed the data
 //! (checked against the file size before reading); accessors must lie in
 //! their bufferViews and bufferViews in their buffers; accessors without a
-//! bufferView hold at most [`MAX_UNBACKED_COUNT`] elements; the instanced
-//! total is at most [`MAX_TRIANGLES`] triangles and as many vertices; the
+//! bufferView hold at most [`crate::limits::MAX_UNBACKED_COUNT`] elements; the instanced
+//! total is at most [`MAX_SCENE_TRIANGLES`] triangles and as many vertices; the
 //! file itself at most [`MAX_MODEL_BYTES`].
 
 mod accessor;
@@ -88,18 +88,13 @@ use glam::{Mat3, Mat4, Vec3};
 use super::{Light, Material, Mesh, MeshData, Scene};
 use crate::camera::Camera;
 use crate::error::{Error, Result};
-use crate::render::MAX_TRIANGLES;
+use crate::limits::{MAX_MODEL_BYTES, MAX_SCENE_TRIANGLES};
 
-pub use accessor::MAX_UNBACKED_COUNT;
 pub use material::{MAX_SHININESS, roughness_from_shininess, shininess_from_roughness};
 pub use view::{
     DEFAULT_LIGHT, FAR_PER_NEAR, FRAMING_DIRECTION, FRAMING_FOV_Y, FRAMING_MARGIN, default_light,
     framing_camera,
 };
-
-/// Largest glTF file (.glb or .gltf) read: 2 GiB. External buffers are
-/// read only up to their declared byteLength.
-pub const MAX_MODEL_BYTES: u64 = 1 << 31;
 
 /// Ambient intensity of a scene made from a model alone.
 pub const DEFAULT_AMBIENT: f32 = 0.2;
@@ -217,7 +212,7 @@ pub fn load_bytes(bytes: &[u8], path: &Path, options: &GltfOptions) -> Result<Gl
         for (i, prim) in root.meshes[m].primitives.iter().enumerate() {
             if let Some(mode) = modes[&(m, i)] {
                 let (v, t) = mesh::size_of(root, prim, mode);
-                if v.max(t) > MAX_TRIANGLES as u64 {
+                if v.max(t) > MAX_SCENE_TRIANGLES as u64 {
                     let list: Vec<String> = mesh::accessors_of(prim)
                         .iter()
                         .map(|a| format!("accessors[{a}]"))
@@ -225,7 +220,7 @@ pub fn load_bytes(bytes: &[u8], path: &Path, options: &GltfOptions) -> Result<Gl
                     return Err(cx.err(
                         mesh::primitive_item(root, m, i),
                         format!(
-                            "{} declare {v} vertices and {t} triangles, over glint's limit of {MAX_TRIANGLES}",
+                            "{} declare {v} vertices and {t} triangles, over glint's limit of {MAX_SCENE_TRIANGLES}",
                             list.join(" and ")
                         ),
                     ));
@@ -234,11 +229,11 @@ pub fn load_bytes(bytes: &[u8], path: &Path, options: &GltfOptions) -> Result<Gl
                 total_tris = total_tris.saturating_add(t);
             }
         }
-        if total_tris > MAX_TRIANGLES as u64 || total_verts > MAX_TRIANGLES as u64 {
+        if total_tris > MAX_SCENE_TRIANGLES as u64 || total_verts > MAX_SCENE_TRIANGLES as u64 {
             return Err(cx.err(
                 format!("nodes[{}]", p.node),
                 format!(
-                    "instancing meshes[{m}] here brings the model over glint's limit of {MAX_TRIANGLES} triangles or vertices"
+                    "instancing meshes[{m}] here brings the model over glint's limit of {MAX_SCENE_TRIANGLES} triangles or vertices"
                 ),
             ));
         }
