@@ -21,7 +21,7 @@ fn renders(c: &mut Criterion) {
             backend: Backend::Raster,
             width: 8,
             height: 8,
-            ..first.scene.settings.clone()
+            ..first.scene.render.settings()
         };
         match render_region(&first.scene, &probe, None, &NoProgress) {
             Ok(_) => backends.push(Backend::Raster),
@@ -29,7 +29,7 @@ fn renders(c: &mut Criterion) {
         }
     }
     for input in &inputs {
-        let s = &input.scene.settings;
+        let s = &input.scene.render.settings();
         let mut group = c.benchmark_group(format!("render/{}", input.kind));
         group.throughput(Throughput::Elements(s.width as u64 * s.height as u64));
         for &backend in &backends {

@@ -44,17 +44,17 @@ fn traces(c: &mut Criterion) {
     for input in common::inputs() {
         let bvh = Bvh::build(&input.geometry, BuildQuality::Medium);
         let dirs = primary_directions(&input.scene);
-        let rays = input
-            .scene
-            .camera
-            .rays(input.scene.settings.width, input.scene.settings.height);
+        let rays = input.scene.camera.rays(
+            input.scene.render.settings().width,
+            input.scene.render.settings().height,
+        );
         let (o, near, far) = (rays.origin, rays.near, rays.far);
         let light = match input.scene.lights[0].kind {
             LightKind::Point { position } => position,
             _ => unreachable!("the benchmark scene has one point light"),
         };
         let shadows = shadow_rays(&bvh, &input, &dirs, light);
-        let width = input.scene.settings.width as usize;
+        let width = input.scene.render.settings().width as usize;
 
         let mut group = c.benchmark_group(format!("rays/{}", input.kind));
         group.throughput(Throughput::Elements(dirs.len() as u64));

@@ -79,7 +79,7 @@ fn main() -> Res<()> {
         );
         let bvh = Bvh::build(&geometry, quality);
         let build_ms = bvh.build_time.as_secs_f64() * 1e3;
-        let settings = scene.settings.clone();
+        let settings = scene.render.settings();
         let region = Region::full(size, size);
         let mut json = Vec::new();
         let mut images = Vec::new();

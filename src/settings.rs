@@ -3,8 +3,8 @@
 //!
 //! A leaf: nothing here imports the rest of the crate, so every stage can
 //! read the settings without depending on the stage that dispatches them.
-//! How the built-in defaults, a scene's `[render]` table and the command
-//! line combine is [`crate::scene::SceneRender::settings`]
+//! How the built-in defaults, a scene's `[render]` table ([`SceneRender`])
+//! and the command line combine is [`RenderSettings::from_layers`]
 //! (docs/conventions.md, "Settings precedence").
 //!
 //! The names of the enums in scene files and on the command line come from
@@ -145,8 +145,8 @@ named!(Backend, "backend");
 named!(ShadingModel, "shading model");
 named!(AreaSampling, "area sampling");
 
-/// How to render. [`crate::scene::SceneRender::settings`] makes one from
-/// the built-in defaults, a scene's `[render]` table and the command line.
+/// How to render. [`RenderSettings::from_layers`] makes one from the
+/// built-in defaults, a scene's `[render]` table and the command line.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RenderSettings {
     /// Image width in pixels.
@@ -190,6 +190,65 @@ impl Default for RenderSettings {
             aovs: false,
             area_sampling: AreaSampling::Auto,
             raster_samples: PixelSamples::Centre,
+        }
+    }
+}
+
+/// What a scene's `[render]` table says, key by key; `None` where it says
+/// nothing. The command line's overrides of the same keys have the same
+/// shape. Backend, AOVs and raster samples are not scene keys.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct SceneRender {
+    /// `width`.
+    pub width: Option<u32>,
+    /// `height`.
+    pub height: Option<u32>,
+    /// `shading`.
+    pub shading: Option<ShadingModel>,
+    /// `spp`.
+    pub spp: Option<u32>,
+    /// `background`.
+    pub background: Option<Vec3>,
+    /// `shadows`.
+    pub shadows: Option<bool>,
+    /// `seed`.
+    pub seed: Option<u64>,
+    /// `area_sampling`.
+    pub area_sampling: Option<AreaSampling>,
+}
+
+impl SceneRender {
+    /// The settings this table alone gives:
+    /// [`RenderSettings::from_layers`] with no command line.
+    pub fn settings(&self) -> RenderSettings {
+        RenderSettings::from_layers(self, &SceneRender::default())
+    }
+}
+
+impl RenderSettings {
+    /// **Settings precedence**, the one rule: each setting is the command
+    /// line's value where it gives one, else the scene's `[render]` value
+    /// where it gives one, else the built-in default
+    /// ([`RenderSettings::default`]): defaults < scene < command line.
+    /// The keys a scene cannot set (backend, AOVs, raster samples) are the
+    /// defaults here, for the caller to set. docs/conventions.md, "Settings
+    /// precedence".
+    pub fn from_layers(scene: &SceneRender, command_line: &SceneRender) -> RenderSettings {
+        let d = RenderSettings::default();
+        let (s, c) = (scene, command_line);
+        RenderSettings {
+            width: c.width.or(s.width).unwrap_or(d.width),
+            height: c.height.or(s.height).unwrap_or(d.height),
+            shading: c.shading.or(s.shading).unwrap_or(d.shading),
+            spp: c.spp.or(s.spp).unwrap_or(d.spp),
+            background: c.background.or(s.background).unwrap_or(d.background),
+            shadows: c.shadows.or(s.shadows).unwrap_or(d.shadows),
+            seed: c.seed.or(s.seed).unwrap_or(d.seed),
+            area_sampling: c
+                .area_sampling
+                .or(s.area_sampling)
+                .unwrap_or(d.area_sampling),
+            ..d
         }
     }
 }
@@ -260,6 +319,31 @@ mod tests {
             "Phong".parse::<ShadingModel>().is_err(),
             "names are case-sensitive"
         );
+    }
+
+    #[test]
+    fn command_line_over_scene_over_defaults() {
+        let scene = SceneRender {
+            width: Some(100),
+            height: Some(50),
+            spp: Some(4),
+            shadows: Some(true),
+            ..SceneRender::default()
+        };
+        let cli = SceneRender {
+            width: Some(7),
+            shadows: Some(false),
+            seed: Some(9),
+            ..SceneRender::default()
+        };
+        let s = RenderSettings::from_layers(&scene, &cli);
+        assert_eq!(
+            (s.width, s.height, s.spp, s.shadows, s.seed),
+            (7, 50, 4, false, 9)
+        );
+        assert_eq!(s.shading, ShadingModel::Phong);
+        assert_eq!((s.background, s.backend), (Vec3::ZERO, Backend::RayTrace));
+        assert_eq!(SceneRender::default().settings(), RenderSettings::default());
     }
 
     #[test]

@@ -280,7 +280,7 @@ fn every_scene_in_the_scenes_folder_in_every_shading_model() {
         for model in ShadingModel::ALL {
             let settings = RenderSettings {
                 shading: model,
-                ..shrink(scene.settings.clone())
+                ..shrink(scene.render.settings())
             };
             crosscheck(&name, scene, &settings);
             if has_area {

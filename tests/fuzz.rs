@@ -230,8 +230,8 @@ fn exercise(input: &[u8]) -> bool {
     let settings = RenderSettings {
         width: 8,
         height: 6,
-        spp: loaded.scene.settings.spp.min(4),
-        ..loaded.scene.settings.clone()
+        spp: loaded.scene.render.settings().spp.min(4),
+        ..loaded.scene.render.settings()
     };
     let _ = glint::render(&loaded.scene, &settings);
     true

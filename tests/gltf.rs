@@ -363,7 +363,7 @@ fn render_pair(scene_a: &str, scene_b: &str, files: &[(&str, Vec<u8>)], test: &s
             width: 96,
             height: 72,
             shading,
-            ..la.scene.settings.clone()
+            ..la.scene.render.settings()
         };
         let ia = glint::render(&la.scene, &s).unwrap().image;
         let ib = glint::render(&lb.scene, &s).unwrap().image;
@@ -861,7 +861,7 @@ fn a_model_alone_becomes_a_framed_and_lit_scene() {
     let scene = &loaded.scene;
     assert_eq!(scene.meshes.len(), 1);
     assert_eq!(scene.ambient, Vec3::splat(0.2));
-    assert_eq!(scene.settings, glint::RenderSettings::default());
+    assert_eq!(scene.render, glint::settings::SceneRender::default());
     // Bounding sphere: centred on the box, radius of the farthest vertex
     // (the ball's radius 2, up to rounding).
     let (lo, hi) = scene.bounds().unwrap();

@@ -20,8 +20,8 @@ fuzz_target!(|data: &[u8]| {
         let settings = RenderSettings {
             width: 8,
             height: 6,
-            spp: loaded.scene.settings.spp.min(4),
-            ..loaded.scene.settings.clone()
+            spp: loaded.scene.render.settings().spp.min(4),
+            ..loaded.scene.render.settings()
         };
         let _ = glint::render(&loaded.scene, &settings);
     }

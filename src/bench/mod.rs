@@ -32,7 +32,7 @@ use crate::raytrace::{BuildQuality, Bvh};
 use crate::render::render_region;
 use crate::scene::{Light, Material, Mesh, MeshData, Scene};
 use crate::settings::ShadingModel;
-use crate::settings::{Backend, RenderSettings};
+use crate::settings::{Backend, RenderSettings, SceneRender};
 use crate::stats::RenderStats;
 
 pub use meshes::{BenchMesh, MeshKind};
@@ -111,13 +111,13 @@ pub fn bench_scene(data: MeshData, width: u32, height: u32) -> Scene {
         .lights
         .push(Light::point(Vec3::new(2.0, 3.0, 4.0), Vec3::splat(0.8)));
     scene.ambient = Vec3::splat(0.2);
-    scene.settings = RenderSettings {
-        width,
-        height,
-        shading: ShadingModel::Phong,
-        spp: 1,
-        shadows: false,
-        ..RenderSettings::default()
+    scene.render = SceneRender {
+        width: Some(width),
+        height: Some(height),
+        shading: Some(ShadingModel::Phong),
+        spp: Some(1),
+        shadows: Some(false),
+        ..SceneRender::default()
     };
     scene
 }
@@ -252,7 +252,7 @@ pub fn measure_renders(
 ) -> Result<Measured, String> {
     let settings = RenderSettings {
         backend,
-        ..scene.settings.clone()
+        ..scene.render.settings()
     };
     let mut build = Vec::new();
     let mut render = Vec::new();
@@ -279,7 +279,8 @@ pub fn measure_renders(
 /// The camera's primary-ray directions through every pixel centre of the
 /// scene's image, row by row.
 pub fn primary_directions(scene: &Scene) -> Vec<Vec3> {
-    let (w, h) = (scene.settings.width, scene.settings.height);
+    let s = scene.render.settings();
+    let (w, h) = (s.width, s.height);
     let rays = scene.camera.rays(w, h);
     (0..h)
         .flat_map(|y| (0..w).map(move |x| (x, y)))
@@ -292,11 +293,10 @@ pub fn primary_directions(scene: &Scene) -> Vec<Vec3> {
 pub fn trace_only(scene: &Scene, repeats: u32, done: &dyn Fn()) -> f64 {
     let geometry = Geometry::from_scene(scene);
     let bvh = Bvh::build(&geometry, BuildQuality::default());
-    let rays = scene
-        .camera
-        .rays(scene.settings.width, scene.settings.height);
+    let s = scene.render.settings();
+    let rays = scene.camera.rays(s.width, s.height);
     let dirs = primary_directions(scene);
-    let width = scene.settings.width as usize;
+    let width = s.width as usize;
     let mut rates = Vec::new();
     for _ in 0..repeats.max(1) {
         let start = Instant::now();

@@ -77,7 +77,7 @@ fn scene_files(dir: &Path) -> Result<Vec<PathBuf>> {
 
 fn models_of(scene: &Scene) -> Vec<ShadingModel> {
     if scene.info.models.is_empty() {
-        vec![scene.settings.shading]
+        vec![scene.render.settings().shading]
     } else {
         scene.info.models.clone()
     }
@@ -104,7 +104,7 @@ pub fn run(args: &GalleryArgs) -> Result<()> {
             let settings = glint::RenderSettings {
                 shading: model,
                 backend: Backend::RayTrace,
-                ..l.scene.settings.clone()
+                ..l.scene.render.settings()
             };
             let ray = render_region(&l.scene, &settings, None, &NoProgress)?;
             let raster_settings = glint::RenderSettings {
@@ -258,7 +258,7 @@ point lights, so shadows and sampled area lights show in the difference. Made by
         if let Some(c) = &info.caption {
             let _ = writeln!(h, "<p>{}</p>", esc(c));
         }
-        let s = &e.scene.settings;
+        let s = &e.scene.render.settings();
         let area = e
             .scene
             .lights

@@ -8,6 +8,7 @@ use glint::image_io::{self, AovSet, WriteOptions};
 use glint::progress::Reporter;
 use glint::render::render_region;
 use glint::scene::{self, Scene, toml::LoadOptions};
+use glint::settings::SceneRender;
 use glint::tiles;
 use glint::{Backend, Error, Result, ShadingModel};
 use glint::{RenderSettings, Rendered};
@@ -31,39 +32,40 @@ pub fn set_threads(threads: Option<usize>) -> Result<()> {
     Ok(())
 }
 
-/// The scene's settings with the command line's overrides.
+/// The settings of a render: built-in defaults < the scene's `[render]`
+/// table < the command line ([`RenderSettings::from_layers`]), plus the
+/// backend and AOVs, which only the command line sets.
 pub fn settings_from(scene: &Scene, args: &RenderArgs, aovs: AovSet) -> Result<RenderSettings> {
-    let mut s = scene.settings.clone();
+    let command_line = SceneRender {
+        width: args.width,
+        height: args.height,
+        shading: parse_opt(&args.shading)?,
+        spp: args.spp,
+        background: None,
+        shadows: if args.no_shadows {
+            Some(false)
+        } else if args.shadows {
+            Some(true)
+        } else {
+            None
+        },
+        seed: args.seed,
+        area_sampling: parse_opt(&args.area_sampling)?,
+    };
+    let mut s = RenderSettings::from_layers(&scene.render, &command_line);
     if let Some(b) = &args.backend {
         s.backend = b.parse::<Backend>().map_err(Error::Invalid)?;
-    }
-    if let Some(m) = &args.shading {
-        s.shading = m.parse::<ShadingModel>().map_err(Error::Invalid)?;
-    }
-    if let Some(w) = args.width {
-        s.width = w;
-    }
-    if let Some(h) = args.height {
-        s.height = h;
-    }
-    if let Some(spp) = args.spp {
-        s.spp = spp;
-    }
-    if let Some(seed) = args.seed {
-        s.seed = seed;
-    }
-    if let Some(a) = &args.area_sampling {
-        s.area_sampling = a.parse().map_err(Error::Invalid)?;
-    }
-    if args.shadows {
-        s.shadows = true;
-    }
-    if args.no_shadows {
-        s.shadows = false;
     }
     s.aovs = aovs.needs_aovs();
     s.validate()?;
     Ok(s)
+}
+
+fn parse_opt<T: std::str::FromStr<Err = String>>(v: &Option<String>) -> Result<Option<T>> {
+    v.as_deref()
+        .map(str::parse)
+        .transpose()
+        .map_err(Error::Invalid)
 }
 
 /// Peak resident memory of this process in MiB (Linux; 0 elsewhere).
@@ -322,7 +324,7 @@ pub fn run_default() -> Result<()> {
     for model in ShadingModel::ALL {
         let settings = RenderSettings {
             shading: model,
-            ..loaded.scene.settings.clone()
+            ..loaded.scene.render.settings()
         };
         let r = render_region(&loaded.scene, &settings, None, &reporter)?;
         let out = PathBuf::from("out").join(format!("default-{model}.png"));

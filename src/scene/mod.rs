@@ -27,7 +27,7 @@ use glam::{Mat4, Vec3};
 
 use crate::camera::Camera;
 use crate::error::{Error, Result};
-use crate::settings::RenderSettings;
+use crate::settings::SceneRender;
 
 /// Phong material: the lecture's reflectivities Ka, Kd, Ks and shininess s.
 #[derive(Debug, Clone, PartialEq)]
@@ -212,12 +212,16 @@ impl Mesh {
     }
 }
 
-/// Everything that is rendered: geometry, materials, lights, camera and
-/// the scene's own render settings (which the command line may override).
+/// Everything that is rendered: geometry, materials, lights, camera, and
+/// what the scene file's `[render]` table says. How to render is the
+/// [`crate::settings::RenderSettings`] given to [`crate::render()`]; the
+/// `[render]` table is one layer of it
+/// ([`crate::settings::RenderSettings::from_layers`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Scene {
-    /// Render settings from the scene's `[render]` table.
-    pub settings: RenderSettings,
+    /// The scene file's `[render]` table (all `None` for a glTF model or a
+    /// scene built by a program).
+    pub render: SceneRender,
     /// The camera.
     pub camera: Camera,
     /// Ia: the scene-wide ambient intensity.
@@ -251,7 +255,7 @@ impl Default for Scene {
     fn default() -> Self {
         Scene {
             info: SceneInfo::default(),
-            settings: RenderSettings::default(),
+            render: SceneRender::default(),
             camera: Camera::default(),
             ambient: Vec3::ZERO,
             lights: Vec::new(),

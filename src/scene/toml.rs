@@ -20,7 +20,7 @@ use crate::limits::{
     MAX_LIGHT_SAMPLES, MAX_PIXELS, MAX_SCENE_BYTES, MAX_SCENE_TRIANGLES, MAX_SIDE, MAX_SPP,
 };
 use crate::primitives;
-use crate::settings::{RenderSettings, ShadingModel};
+use crate::settings::{AreaSampling, RenderSettings, SceneRender, ShadingModel};
 
 /// A loaded scene and the warnings its loading raised (each naming its
 /// file, line and key).
@@ -414,46 +414,39 @@ const RENDER_KEYS: &[&str] = &[
     "seed",
 ];
 
-fn read_render(t: &Tbl) -> Result<RenderSettings> {
+fn read_render(t: &Tbl) -> Result<SceneRender> {
     t.only(RENDER_KEYS)?;
-    let mut s = RenderSettings::default();
-    if let Some(w) = t.integer("width", 1..MAX_SIDE as i64 + 1)? {
-        s.width = w;
-    }
-    if let Some(h) = t.integer("height", 1..MAX_SIDE as i64 + 1)? {
-        s.height = h;
-    }
-    if s.width as u64 * s.height as u64 > MAX_PIXELS {
+    let mut s = SceneRender {
+        width: t.integer("width", 1..MAX_SIDE as i64 + 1)?,
+        height: t.integer("height", 1..MAX_SIDE as i64 + 1)?,
+        ..SceneRender::default()
+    };
+    let d = RenderSettings::default();
+    let (w, h) = (s.width.unwrap_or(d.width), s.height.unwrap_or(d.height));
+    if w as u64 * h as u64 > MAX_PIXELS {
         return Err(t.err(
             "height",
-            format!(
-                "{}×{} is over the limit of {MAX_PIXELS} pixels (2^28)",
-                s.width, s.height
-            ),
+            format!("{w}×{h} is over the limit of {MAX_PIXELS} pixels (2^28)"),
         ));
     }
     if let Some(name) = t.string("shading")? {
-        s.shading = name
-            .parse::<ShadingModel>()
-            .map_err(|e| t.err("shading", e))?;
+        s.shading = Some(
+            name.parse::<ShadingModel>()
+                .map_err(|e| t.err("shading", e))?,
+        );
     }
-    if let Some(spp) = t.integer("spp", 1..MAX_SPP as i64 + 1)? {
-        s.spp = spp;
-    }
-    if let Some(bg) = t.vec3("background")? {
-        s.background = bg;
-    }
-    if let Some(sh) = t.boolean("shadows")? {
-        s.shadows = sh;
-    }
+    s.spp = t.integer("spp", 1..MAX_SPP as i64 + 1)?;
+    s.background = t.vec3("background")?;
+    s.shadows = t.boolean("shadows")?;
     if let Some(name) = t.string("area_sampling")? {
-        s.area_sampling = name
-            .parse()
-            .map_err(|e: String| t.err("area_sampling", e))?;
+        s.area_sampling = Some(
+            name.parse::<AreaSampling>()
+                .map_err(|e| t.err("area_sampling", e))?,
+        );
     }
     if let Some(item) = t.get("seed") {
         match item.as_integer() {
-            Some(v) if v >= 0 => s.seed = v as u64,
+            Some(v) if v >= 0 => s.seed = Some(v as u64),
             _ => {
                 return Err(t.err(
                     "seed",
@@ -741,7 +734,7 @@ fn read_scene(root: &Tbl) -> Result<Scene> {
     ])?;
     let mut scene = Scene::default();
     if let Some(t) = root.sub("render")? {
-        scene.settings = read_render(&t)?;
+        scene.render = read_render(&t)?;
     }
     if let Some(t) = root.sub("gallery")? {
         scene.info = read_gallery(&t)?;
