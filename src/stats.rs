@@ -1,5 +1,5 @@
 //! What a render returns: the image, its figures and its warnings. Both
-//! backends fill these; the dispatcher ([`crate::render`]) adds the
+//! backends fill these; the dispatcher ([`crate::render()`]) adds the
 //! preparation figures.
 
 use std::time::Duration;

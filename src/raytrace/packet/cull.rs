@@ -1,0 +1,125 @@
+//! Culling masks: a wide node's child boxes projected by interval
+//! arithmetic onto the packet's 8×8 pixels, as film rectangles, 64-bit
+//! lane masks and nearest eye depths. Conservative: boxes are padded by a
+//! sixteenth of a pixel and by relative rounding margins.
+
+use super::projection::Projection;
+use crate::raytrace::wide::{WIDTH, WideNode};
+
+/// Pixels of an 8×8 packet in columns `c0..=c1` and rows `r0..=r1`
+/// (already clamped to 0..=7, non-empty).
+#[inline(always)]
+pub(super) fn rect_mask(c0: i32, c1: i32, r0: i32, r1: i32) -> u64 {
+    let cols = (((1u32 << (c1 + 1)) - (1u32 << c0)) & 0xFF) as u64;
+    let hi = if r1 >= 7 {
+        u64::MAX
+    } else {
+        (1u64 << (8 * (r1 + 1))) - 1
+    };
+    let lo = (1u64 << (8 * r0)) - 1;
+    (cols * 0x0101_0101_0101_0101) & hi & !lo
+}
+
+/// The packet-local film rectangle and nearest depth of each child box.
+pub(super) struct ChildCull {
+    pub(super) c0: [i32; WIDTH],
+    pub(super) c1: [i32; WIDTH],
+    pub(super) r0: [i32; WIDTH],
+    pub(super) r1: [i32; WIDTH],
+    pub(super) depth: [f32; WIDTH],
+}
+
+#[inline(always)]
+pub(super) fn project_children(n: &WideNode, pr: &Projection, x0: f32, y0: f32) -> ChildCull {
+    let mut out = ChildCull {
+        c0: [0; WIDTH],
+        c1: [0; WIDTH],
+        r0: [0; WIDTH],
+        r1: [0; WIDTH],
+        depth: [0.0; WIDTH],
+    };
+    let o = pr.origin;
+    for i in 0..WIDTH {
+        let cx = (n.min_x[i] + n.max_x[i]) * 0.5 - o.x;
+        let cy = (n.min_y[i] + n.max_y[i]) * 0.5 - o.y;
+        let cz = (n.min_z[i] + n.max_z[i]) * 0.5 - o.z;
+        let hx = (n.max_x[i] - n.min_x[i]) * 0.5;
+        let hy = (n.max_y[i] - n.min_y[i]) * 0.5;
+        let hz = (n.max_z[i] - n.min_z[i]) * 0.5;
+        // Margin for the rounding of everything above and below.
+        let eps = 1e-5 * (cx.abs() + cy.abs() + cz.abs() + hx + hy + hz);
+        let xc = cx * pr.right.x + cy * pr.right.y + cz * pr.right.z;
+        let xh = hx * pr.abs_right.x + hy * pr.abs_right.y + hz * pr.abs_right.z + eps;
+        let yc = cx * pr.up.x + cy * pr.up.y + cz * pr.up.z;
+        let yh = hx * pr.abs_up.x + hy * pr.abs_up.y + hz * pr.abs_up.z + eps;
+        let zc = cx * pr.forward.x + cy * pr.forward.y + cz * pr.forward.z;
+        let zh = hx * pr.abs_forward.x + hy * pr.abs_forward.y + hz * pr.abs_forward.z + eps;
+        let (xlo, xhi, ylo, yhi) = (xc - xh, xc + xh, yc - yh, yc + yh);
+        let (zlo, zhi) = (zc - zh, zc + zh);
+        let front = zlo > 0.0;
+        let (izlo, izhi) = (1.0 / zlo, 1.0 / zhi);
+        let exlo = (xlo * izlo).min(xlo * izhi);
+        let exhi = (xhi * izlo).max(xhi * izhi);
+        let eylo = (ylo * izlo).min(ylo * izhi);
+        let eyhi = (yhi * izlo).max(yhi * izhi);
+        let sxlo = exlo * pr.ax + pr.bx - x0;
+        let sxhi = exhi * pr.ax + pr.bx - x0;
+        let sylo = pr.by - eyhi * pr.ay - y0;
+        let syhi = pr.by - eylo * pr.ay - y0;
+        let padx = 0.0625 + 1e-5 * (sxlo.abs() + sxhi.abs() + x0);
+        let pady = 0.0625 + 1e-5 * (sylo.abs() + syhi.abs() + y0);
+        // Clamp in float first: the values may be huge or NaN (an empty
+        // slot), and NaN clamps to the low end here and is rejected below.
+        let c0 = (sxlo - padx).floor().clamp(-1.0, 8.0);
+        let c1 = (sxhi + padx).floor().clamp(-1.0, 8.0);
+        let r0 = (sylo - pady).floor().clamp(-1.0, 8.0);
+        let r1 = (syhi + pady).floor().clamp(-1.0, 8.0);
+        let seen = zhi >= pr.near_cull;
+        let (c0, c1, r0, r1) = if front {
+            (c0, c1, r0, r1)
+        } else {
+            (0.0, 7.0, 0.0, 7.0)
+        };
+        let nan = c0.is_nan() | c1.is_nan() | r0.is_nan() | r1.is_nan();
+        let none = !seen | (c0 > 7.0) | (c1 < 0.0) | (r0 > 7.0) | (r1 < 0.0) | nan;
+        // Plain truncating conversions of values known to lie in [0, 8]
+        // (`as` would add saturation and NaN fix-ups to each).
+        let (c0, c1, r0, r1) = if none {
+            (8.0, 0.0, 0.0, 0.0)
+        } else {
+            (c0.max(0.0), c1.min(7.0), r0.max(0.0), r1.min(7.0))
+        };
+        // SAFETY: each value is finite and in [0, 8].
+        unsafe {
+            out.c0[i] = c0.to_int_unchecked::<i32>();
+            out.c1[i] = c1.to_int_unchecked::<i32>();
+            out.r0[i] = r0.to_int_unchecked::<i32>();
+            out.r1[i] = r1.to_int_unchecked::<i32>();
+        }
+        out.depth[i] = zlo - 1e-4 * zlo.abs();
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rect_masks_cover_exactly_the_rectangle() {
+        for c0 in 0..8 {
+            for c1 in c0..8 {
+                for r0 in 0..8 {
+                    for r1 in r0..8 {
+                        let m = rect_mask(c0, c1, r0, r1);
+                        for lane in 0..64 {
+                            let (r, c) = (lane / 8, lane % 8);
+                            let inside = (c0..=c1).contains(&c) && (r0..=r1).contains(&r);
+                            assert_eq!((m >> lane) & 1 == 1, inside, "{c0} {c1} {r0} {r1} {lane}");
+                        }
+                    }
+                }
+            }
+        }
+    }
+}

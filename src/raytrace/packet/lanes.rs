@@ -1,0 +1,165 @@
+//! The lane-parallel pieces of the packet traversal, behind one trait that
+//! each instruction set implements: the Möller–Trumbore test of one
+//! triangle against a block of lanes ([`mt_lanes`], exactly the plain
+//! path's arithmetic), depth masks and the packet's farthest `t`. This
+//! file holds the portable version; `x86.rs` the AVX2 and AVX-512 ones.
+
+use glam::Vec3;
+
+use super::{LANES, Packet};
+use crate::raytrace::bvh::PreTri;
+
+/// One instruction-set version of the lane-parallel pieces.
+pub(super) trait Lanes {
+    /// Lanes per triangle test.
+    const N: usize;
+    /// [`mt_lanes`] for `N` lanes from `l0` (a multiple of `N`).
+    #[allow(clippy::too_many_arguments)]
+    fn mt(
+        p: &mut Packet,
+        l0: usize,
+        bits: u64,
+        tri: &PreTri,
+        s: Vec3,
+        q: Vec3,
+        e2q: f32,
+        id: u32,
+        tmin: f32,
+    );
+    /// Lanes whose `t` is at least `x`.
+    fn ge_mask(t: &[f32; LANES], x: f32) -> u64;
+    /// The largest `t` of all lanes.
+    fn max_t(t: &[f32; LANES]) -> f32;
+}
+
+/// The portable version: plain Rust over 8 lanes.
+pub(super) struct Portable;
+
+impl Lanes for Portable {
+    const N: usize = 8;
+    #[inline(always)]
+    fn mt(
+        p: &mut Packet,
+        l0: usize,
+        bits: u64,
+        tri: &PreTri,
+        s: Vec3,
+        q: Vec3,
+        e2q: f32,
+        id: u32,
+        tmin: f32,
+    ) {
+        mt_lanes::<8>(p, l0, bits, tri, s, q, e2q, id, tmin);
+    }
+    #[inline(always)]
+    fn ge_mask(t: &[f32; LANES], x: f32) -> u64 {
+        let mut m = 0u64;
+        for (i, &v) in t.iter().enumerate() {
+            m |= ((v >= x) as u64) << i;
+        }
+        m
+    }
+    #[inline(always)]
+    fn max_t(t: &[f32; LANES]) -> f32 {
+        let mut best = [f32::NEG_INFINITY; 8];
+        for c in t.chunks_exact(8) {
+            for i in 0..8 {
+                best[i] = if c[i] > best[i] { c[i] } else { best[i] };
+            }
+        }
+        best.iter()
+            .fold(f32::NEG_INFINITY, |a, &b| if b > a { b } else { a })
+    }
+}
+
+/// The Möller–Trumbore test of one triangle against `N` consecutive lanes
+/// from `l0` (those set in `bits`), keeping each lane's closest hit.
+/// `s = o - v0`, `q = s × e1` and `e2q = e2 · q` are shared by all lanes.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+pub(super) fn mt_lanes<const N: usize>(
+    p: &mut Packet,
+    l0: usize,
+    bits: u64,
+    tri: &PreTri,
+    s: Vec3,
+    q: Vec3,
+    e2q: f32,
+    id: u32,
+    tmin: f32,
+) {
+    let (e1, e2) = (tri.e1, tri.e2);
+    let dx: &[f32; N] = p.dx[l0..l0 + N].try_into().unwrap();
+    let dy: &[f32; N] = p.dy[l0..l0 + N].try_into().unwrap();
+    let dz: &[f32; N] = p.dz[l0..l0 + N].try_into().unwrap();
+    let mut hit = [false; N];
+    let mut th = [0.0f32; N];
+    let mut u = [0.0f32; N];
+    let mut v = [0.0f32; N];
+    for l in 0..N {
+        let (x, y, z) = (dx[l], dy[l], dz[l]);
+        // p = d × e2, det = e1 · p: glam's operation order.
+        let px = y * e2.z - e2.y * z;
+        let py = z * e2.x - e2.z * x;
+        let pz = x * e2.y - e2.x * y;
+        let det = e1.x * px + e1.y * py + e1.z * pz;
+        let inv = 1.0 / det;
+        let b1 = (s.x * px + s.y * py + s.z * pz) * inv;
+        let b2 = (x * q.x + y * q.y + z * q.z) * inv;
+        let t = e2q * inv;
+        let ok_b1 = (0.0..=1.0).contains(&b1);
+        let ok_b2 = !((b2 < 0.0) | (b1 + b2 > 1.0));
+        let on = (bits >> l) & 1 != 0;
+        hit[l] = on & (det != 0.0) & ok_b1 & ok_b2 & (t >= tmin);
+        th[l] = t;
+        u[l] = b1;
+        v[l] = b2;
+    }
+    let tb: &mut [f32; N] = (&mut p.t[l0..l0 + N]).try_into().unwrap();
+    let mut better = [false; N];
+    for l in 0..N {
+        better[l] = hit[l] & ((th[l] < tb[l]) | ((th[l] == tb[l]) & (id < p.tri[l0 + l])));
+        tb[l] = if better[l] { th[l] } else { tb[l] };
+    }
+    for l in 0..N {
+        let i = l0 + l;
+        p.tri[i] = if better[l] { id } else { p.tri[i] };
+        p.b1[i] = if better[l] { u[l] } else { p.b1[i] };
+        p.b2[i] = if better[l] { v[l] } else { p.b2[i] };
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::raytrace::packet::Simd;
+    #[cfg(target_arch = "x86_64")]
+    use crate::raytrace::packet::x86;
+
+    #[test]
+    fn lane_masks_by_depth() {
+        let mut t = [1.0f32; LANES];
+        t[3] = 5.0;
+        t[63] = 7.0;
+        assert_eq!(Portable::ge_mask(&t, 2.0), (1 << 3) | (1 << 63));
+        assert_eq!(Portable::ge_mask(&t, 1.0), u64::MAX);
+        assert_eq!(Portable::max_t(&t), 7.0);
+        #[cfg(target_arch = "x86_64")]
+        {
+            if Simd::Avx2.available() {
+                // SAFETY: checked.
+                unsafe {
+                    assert_eq!(x86::avx2_ge_mask(&t, 2.0), (1 << 3) | (1 << 63));
+                    assert_eq!(x86::avx2_max_t(&t), 7.0);
+                }
+            }
+            if Simd::Avx512.available() {
+                // SAFETY: checked.
+                unsafe {
+                    assert_eq!(x86::avx512_ge_mask(&t, 2.0), (1 << 3) | (1 << 63));
+                    assert_eq!(x86::avx512_max_t(&t), 7.0);
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,149 @@
+//! The fast primary-ray path: 8×8 pixel packets of camera rays traced
+//! together through the [wide BVH](super::wide).
+//!
+//! Camera rays share their origin, so a box is culled for a whole packet
+//! by projecting it into the film: interval arithmetic gives the range of
+//! film columns and rows its points can be seen at, which becomes a 64-bit
+//! mask of the packet's pixels that can possibly reach the box, and its
+//! nearest eye depth (a hit's `t` is its eye depth) culls it for every ray
+//! that already has a closer hit. The culling is conservative (boxes are
+//! padded by a sixteenth of a pixel and by relative rounding margins), so
+//! it only saves work: each ray that reaches a leaf runs exactly the plain
+//! path's Möller–Trumbore arithmetic ([`PreTri::intersect`](super::bvh::PreTri::intersect)), the same
+//! operations in the same order, eight or sixteen rays at a time, and the
+//! same rule (nearest `t`, ties to the lower triangle id) picks the hit.
+//! Hence the same triangle and bit-identical `t`, `b1`, `b2`.
+//!
+//! The kernel is written once over fixed-size lane arrays and compiled
+//! three times: for AVX-512 (16 lanes per triangle test), AVX2 (8 lanes)
+//! and the portable baseline (8 lanes, whatever the compiler makes of
+//! them), chosen at run time by [`Simd::detect`].
+//!
+//! Files: `simd` (which kernel this CPU runs), `projection` (the
+//! camera and film as the culling sees them), `cull` (a node's child
+//! boxes projected to lane masks), `traverse` (the packet traversal),
+//! `lanes` (the lane-parallel pieces, portable) and `x86` (the AVX2 and
+//! AVX-512 versions of those pieces).
+
+mod cull;
+mod lanes;
+mod projection;
+mod simd;
+mod traverse;
+#[cfg(target_arch = "x86_64")]
+mod x86;
+
+use glam::Vec3;
+
+use super::bvh::RayHitInfo;
+pub use projection::Projection;
+pub use simd::Simd;
+pub(crate) use traverse::prefetch;
+pub use traverse::trace;
+
+/// Side of a packet in pixels.
+pub const SIDE: usize = 8;
+/// Rays in a packet.
+pub const LANES: usize = SIDE * SIDE;
+/// Triangle id of a lane without a hit.
+pub const NO_HIT: u32 = u32::MAX;
+/// 64 camera rays of an 8×8 block of pixels (lane `r·8 + c` is pixel
+/// (`x0 + c`, `y0 + r`)) and their closest hits so far. A lane's ray
+/// must pass through its pixel's square (the film position lies in
+/// `[x, x + 1] × [y, y + 1]`).
+#[derive(Debug, Clone)]
+#[repr(C, align(64))]
+pub struct Packet {
+    /// Direction x of each lane.
+    pub dx: [f32; LANES],
+    /// Direction y of each lane.
+    pub dy: [f32; LANES],
+    /// Direction z of each lane.
+    pub dz: [f32; LANES],
+    /// Hit distance, or the ray's `tmax` while there is none.
+    pub t: [f32; LANES],
+    /// Barycentric weight of corner 1 of the hit.
+    pub b1: [f32; LANES],
+    /// Barycentric weight of corner 2 of the hit.
+    pub b2: [f32; LANES],
+    /// Global triangle id of the hit, or [`NO_HIT`].
+    pub tri: [u32; LANES],
+    /// Lanes holding a ray.
+    pub active: u64,
+    /// Film column of lane 0's pixel.
+    pub x0: u32,
+    /// Film row of lane 0's pixel.
+    pub y0: u32,
+}
+
+impl Default for Packet {
+    fn default() -> Self {
+        Packet {
+            dx: [0.0; LANES],
+            dy: [0.0; LANES],
+            dz: [0.0; LANES],
+            t: [f32::NEG_INFINITY; LANES],
+            b1: [0.0; LANES],
+            b2: [0.0; LANES],
+            tri: [NO_HIT; LANES],
+            active: 0,
+            x0: 0,
+            y0: 0,
+        }
+    }
+}
+
+impl Packet {
+    /// Starts a packet at pixel (`x0`, `y0`) with no rays.
+    pub fn reset(&mut self, x0: u32, y0: u32) {
+        self.x0 = x0;
+        self.y0 = y0;
+        self.active = 0;
+        // Lanes without a ray never pass a depth test.
+        self.t = [f32::NEG_INFINITY; LANES];
+        self.tri = [NO_HIT; LANES];
+    }
+
+    /// Sets lane `lane`'s ray direction and its `tmax`.
+    #[inline]
+    pub fn set_ray(&mut self, lane: usize, d: Vec3, tmax: f32) {
+        self.dx[lane] = d.x;
+        self.dy[lane] = d.y;
+        self.dz[lane] = d.z;
+        self.t[lane] = tmax;
+        self.tri[lane] = NO_HIT;
+        self.b1[lane] = 0.0;
+        self.b2[lane] = 0.0;
+        self.active |= 1 << lane;
+    }
+
+    /// Lane `lane`'s closest hit, if it has one.
+    #[inline]
+    pub fn hit(&self, lane: usize) -> Option<RayHitInfo> {
+        (self.tri[lane] != NO_HIT).then(|| RayHitInfo {
+            tri: self.tri[lane],
+            t: self.t[lane],
+            b1: self.b1[lane],
+            b2: self.b2[lane],
+        })
+    }
+}
+
+/// Reusable per-thread traversal stack.
+#[derive(Debug, Default)]
+pub struct Scratch {
+    pub(super) stack: Vec<Entry>,
+}
+
+/// A node or leaf waiting on the traversal stack.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Entry {
+    /// Wide node index, or first triangle of a leaf.
+    pub(super) node: u32,
+    /// Triangles of a leaf, 0 for an inner node.
+    pub(super) count: u32,
+    /// Lanes that may reach it.
+    pub(super) mask: u64,
+    /// Lanes whose best `t` is below this cannot hit anything in it.
+    pub(super) depth: f32,
+}

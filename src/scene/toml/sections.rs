@@ -1,0 +1,241 @@
+//! The readers of the scene file's sections: `[render]`, `[gallery]`,
+//! `[camera]`, each `[[lights]]` entry and each `[materials.NAME]`.
+
+use glam::Vec3;
+
+use super::reader::{Tbl, describe};
+use crate::camera::Camera;
+use crate::error::Result;
+use crate::limits::{MAX_LIGHT_SAMPLES, MAX_PIXELS, MAX_SIDE, MAX_SPP};
+use crate::scene::{Light, LightKind, Material, SceneInfo};
+use crate::settings::{AreaSampling, RenderSettings, SceneRender, ShadingModel};
+
+const RENDER_KEYS: &[&str] = &[
+    "area_sampling",
+    "width",
+    "height",
+    "shading",
+    "spp",
+    "background",
+    "shadows",
+    "seed",
+];
+
+pub(super) fn read_render(t: &Tbl) -> Result<SceneRender> {
+    t.only(RENDER_KEYS)?;
+    let mut s = SceneRender {
+        width: t.integer("width", 1..MAX_SIDE as i64 + 1)?,
+        height: t.integer("height", 1..MAX_SIDE as i64 + 1)?,
+        ..SceneRender::default()
+    };
+    let d = RenderSettings::default();
+    let (w, h) = (s.width.unwrap_or(d.width), s.height.unwrap_or(d.height));
+    if w as u64 * h as u64 > MAX_PIXELS {
+        return Err(t.err(
+            "height",
+            format!("{w}×{h} is over the limit of {MAX_PIXELS} pixels (2^28)"),
+        ));
+    }
+    if let Some(name) = t.string("shading")? {
+        s.shading = Some(
+            name.parse::<ShadingModel>()
+                .map_err(|e| t.err("shading", e))?,
+        );
+    }
+    s.spp = t.integer("spp", 1..MAX_SPP as i64 + 1)?;
+    s.background = t.vec3("background")?;
+    s.shadows = t.boolean("shadows")?;
+    if let Some(name) = t.string("area_sampling")? {
+        s.area_sampling = Some(
+            name.parse::<AreaSampling>()
+                .map_err(|e| t.err("area_sampling", e))?,
+        );
+    }
+    if let Some(item) = t.get("seed") {
+        match item.as_integer() {
+            Some(v) if v >= 0 => s.seed = Some(v as u64),
+            _ => {
+                return Err(t.err(
+                    "seed",
+                    format!("expected a non-negative integer, found {}", describe(item)),
+                ));
+            }
+        }
+    }
+    Ok(s)
+}
+
+pub(super) fn read_gallery(t: &Tbl) -> Result<SceneInfo> {
+    t.only(&["title", "slide", "caption", "models", "readme"])?;
+    let mut models = Vec::new();
+    if let Some(item) = t.get("models") {
+        let arr = item.as_array().ok_or_else(|| {
+            t.err(
+                "models",
+                format!(
+                    "expected an array of shading model names, found {}",
+                    describe(item)
+                ),
+            )
+        })?;
+        for v in arr.iter() {
+            let name = v
+                .as_str()
+                .ok_or_else(|| t.err("models", "every element must be a shading model name"))?;
+            models.push(
+                name.parse::<ShadingModel>()
+                    .map_err(|e| t.err("models", e))?,
+            );
+        }
+    }
+    Ok(SceneInfo {
+        title: t.string("title")?.map(str::to_string),
+        slide: t.string("slide")?.map(str::to_string),
+        caption: t.string("caption")?.map(str::to_string),
+        models,
+        readme: t.boolean("readme")?.unwrap_or(false),
+    })
+}
+
+pub(super) fn read_camera(t: &Tbl) -> Result<Camera> {
+    t.only(&["position", "target", "up", "fov_y", "near", "far"])?;
+    let d = Camera::default();
+    let cam = Camera {
+        position: t.vec3("position")?.unwrap_or(d.position),
+        target: t.vec3("target")?.unwrap_or(d.target),
+        up: t.direction("up")?.unwrap_or(d.up),
+        fov_y: t.number("fov_y")?.unwrap_or(d.fov_y),
+        near: t.number("near")?.unwrap_or(d.near),
+        far: t.number("far")?.unwrap_or(d.far),
+    };
+    let view = cam.target - cam.position;
+    if view.length_squared() == 0.0 || !view.length_squared().is_normal() {
+        return Err(t.err(
+            "target",
+            "equals the camera position: there is no view direction",
+        ));
+    }
+    if view.normalize().cross(cam.up).length() < 1e-6 {
+        return Err(t.err(
+            "up",
+            "is parallel to the view direction (target - position)",
+        ));
+    }
+    if !(cam.fov_y > 0.0 && cam.fov_y < 180.0) {
+        return Err(t.err(
+            "fov_y",
+            format!(
+                "must lie strictly between 0 and 180 degrees, found {}",
+                cam.fov_y
+            ),
+        ));
+    }
+    if cam.near <= 0.0 {
+        return Err(t.err(
+            "near",
+            format!("must be greater than 0, found {}", cam.near),
+        ));
+    }
+    if cam.near >= cam.far {
+        return Err(t.err(
+            "far",
+            format!(
+                "must be greater than near ({}), found {}",
+                cam.near, cam.far
+            ),
+        ));
+    }
+    Ok(cam)
+}
+
+pub(super) fn read_light(t: &Tbl) -> Result<Light> {
+    let Some(kind) = t.string("type")? else {
+        return Err(t.table_err("a light needs a type: \"directional\", \"point\" or \"area\""));
+    };
+    let common = ["type", "diffuse", "specular"];
+    let kind = match kind {
+        "directional" => {
+            t.only(&[&common[..], &["direction"]].concat())?;
+            let direction = t
+                .direction("direction")?
+                .ok_or_else(|| t.table_err("a directional light needs a direction"))?;
+            LightKind::Directional { direction }
+        }
+        "point" => {
+            t.only(&[&common[..], &["position", "attenuation"]].concat())?;
+            let position = t
+                .vec3("position")?
+                .ok_or_else(|| t.table_err("a point light needs a position"))?;
+            LightKind::Point { position }
+        }
+        "area" => {
+            t.only(
+                &[
+                    &common[..],
+                    &["center", "edge_u", "edge_v", "samples", "attenuation"],
+                ]
+                .concat(),
+            )?;
+            let need = |k: &str| {
+                t.vec3(k)?
+                    .ok_or_else(|| t.table_err(format!("an area light needs {k}")))
+            };
+            let center = need("center")?;
+            let edge_u = need("edge_u")?;
+            let edge_v = need("edge_v")?;
+            let area = edge_u.cross(edge_v).length();
+            if !area.is_normal() {
+                return Err(t.err(
+                    "edge_v",
+                    "the rectangle has zero area: edge_u and edge_v must be non-zero and not parallel",
+                ));
+            }
+            let samples = t
+                .integer("samples", 1..MAX_LIGHT_SAMPLES as i64 + 1)?
+                .unwrap_or(16);
+            LightKind::Area {
+                center,
+                edge_u,
+                edge_v,
+                samples,
+            }
+        }
+        other => {
+            return Err(t.err(
+                "type",
+                format!("unknown light type \"{other}\" (expected \"directional\", \"point\" or \"area\")"),
+            ));
+        }
+    };
+    let diffuse = t.intensity("diffuse")?.unwrap_or(Vec3::ONE);
+    let specular = t.intensity("specular")?.unwrap_or(diffuse);
+    let attenuation = match t.vec3("attenuation")? {
+        Some(a) if a.min_element() < 0.0 || a.max_element() <= 0.0 => {
+            return Err(t.err(
+                "attenuation",
+                "must be [constant, linear, quadratic], none negative and not all zero",
+            ));
+        }
+        Some(a) => Some(a.to_array()),
+        None => None,
+    };
+    Ok(Light {
+        kind,
+        diffuse,
+        specular,
+        attenuation,
+    })
+}
+
+pub(super) fn read_material(t: &Tbl, name: &str) -> Result<Material> {
+    t.only(&["ka", "kd", "ks", "shininess"])?;
+    let d = Material::default();
+    let kd = t.coefficient("kd")?.unwrap_or(d.kd);
+    Ok(Material {
+        name: name.to_string(),
+        ka: t.coefficient("ka")?.unwrap_or(kd),
+        kd,
+        ks: t.coefficient("ks")?.unwrap_or(d.ks),
+        shininess: t.positive("shininess")?.unwrap_or(d.shininess),
+    })
+}
