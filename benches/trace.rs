@@ -12,9 +12,9 @@ use std::hint::black_box;
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use glam::Vec3;
-use glint::bench::primary_directions;
 use glint::raytrace::{BuildQuality, Bvh};
 use glint::scene::LightKind;
+use glint::workload::primary_directions;
 use rayon::prelude::*;
 
 /// Shadow rays toward `light` from every primary hit, leaving the surface

@@ -70,7 +70,7 @@ fn main() -> Res<()> {
         .build()?;
     pool.install(|| -> Res<()> {
         let t0 = Instant::now();
-        let scene = glint::bench::primary_ray_scene(triangles, size, 1);
+        let scene = glint::workload::primary_ray_scene(triangles, size, 1);
         let geometry = Geometry::from_scene(&scene);
         let tris = geometry.triangle_count();
         eprintln!(

@@ -50,7 +50,6 @@
 //! # Ok::<(), glint::Error>(())
 //! ```
 
-pub mod bench;
 pub mod camera;
 pub mod compare;
 pub mod error;
@@ -69,6 +68,7 @@ pub mod settings;
 pub mod shading;
 pub mod stats;
 pub mod tiles;
+pub mod workload;
 
 pub use error::{Error, Result};
 pub use glam::{Mat4, Vec3};

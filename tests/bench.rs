@@ -9,10 +9,13 @@ use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use glint::bench::meshes::{self, AMPLITUDE, SEED, frequency_for, irregular_sphere};
-use glint::bench::report::CSV_HEADER;
-use glint::bench::sweep_sizes;
 use glint::scene::MeshData;
+use glint::workload::{self as meshes, AMPLITUDE, SEED, frequency_for, irregular_sphere};
+
+/// The CSV header `glint bench` writes, column by column (as the README
+/// documents it).
+const CSV_HEADER: &str = "kind,mesh,triangles,backend,width,height,repeats,status,\
+build_ms,render_ms,msamples_per_s,trace_mrays_per_s,accel_bytes,geometry_bytes,bytes_per_triangle";
 
 fn glint() -> Command {
     Command::new(env!("CARGO_BIN_EXE_glint"))
@@ -68,9 +71,10 @@ fn quick_sweep_writes_csv_table_and_plots() {
     let names: Vec<String> = csv_fields(header);
     let col = |name: &str| names.iter().position(|n| n == name).unwrap();
     let rows: Vec<Vec<String>> = lines.map(csv_fields).collect();
-    // 1280, 2560 and 5120 triangles, both kinds, both backends.
-    let sizes = sweep_sizes(6_000);
-    assert_eq!(sizes, vec![1280, 2560, 5120]);
+    // 1280, 2560 and 5120 triangles (20·4^n and 40·4^n up to 6000; 5120
+    // is over 0.8·6000, so 6000 itself is not added), both kinds, both
+    // backends.
+    let sizes: [usize; 3] = [1280, 2560, 5120];
     assert_eq!(rows.len(), sizes.len() * 2 * 2, "{text}");
     let mut seen = HashMap::new();
     for r in &rows {

@@ -14,9 +14,9 @@
 use std::time::Duration;
 
 use criterion::Criterion;
-use glint::bench::{BenchMesh, MeshKind, bench_scene};
 use glint::geometry::Geometry;
 use glint::scene::Scene;
+use glint::workload::{BenchMesh, MeshKind, bench_scene};
 
 fn env_number(name: &str, default: usize) -> usize {
     match std::env::var(name) {

@@ -1,5 +1,7 @@
-//! Deterministic procedural meshes for the benchmarks, from about a
-//! thousand to several million triangles, in two kinds:
+//! The benchmark workloads: deterministic procedural meshes from about a
+//! thousand to several million triangles, and the scene around them that
+//! `glint bench`, `cargo bench`, the examples and the tests render. The
+//! meshes come in two kinds:
 //!
 //! - **smooth**: [`primitives::icosphere`] at its 20·4^n sizes, a
 //!   latitude-longitude [`primitives::uv_sphere`] in between;
@@ -13,8 +15,11 @@
 //! thread count or a random-number crate: the same arguments give the same
 //! bytes.
 
+use glam::Vec3;
+
 use crate::primitives;
-use crate::scene::MeshData;
+use crate::scene::{Light, Material, Mesh, MeshData, Scene};
+use crate::settings::{SceneRender, ShadingModel};
 
 /// Which kind of mesh a benchmark runs on.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -122,6 +127,50 @@ pub fn irregular_sphere(target: usize) -> (String, MeshData) {
         format!("noisy_icosphere r={RADIUS} f={f} amplitude={AMPLITUDE} seed={SEED}"),
         primitives::noisy_icosphere(RADIUS, f, AMPLITUDE, SEED),
     )
+}
+
+/// The primary-ray benchmark scene of the performance work: the irregular
+/// (noise-displaced) sphere with at least `triangles` triangles
+/// ([`crate::primitives::frequency_for`]), `size` × `size`, in [`bench_scene`].
+pub fn primary_ray_scene(triangles: usize, size: u32, seed: u64) -> Scene {
+    let f = crate::primitives::frequency_for(triangles);
+    let mesh = crate::primitives::noisy_icosphere(RADIUS, f, AMPLITUDE, seed);
+    bench_scene(mesh, size, size)
+}
+
+/// The benchmark scene around `data`: the default camera, a lecture
+/// material with a highlight, one point light, Phong, 1 spp, no shadows.
+pub fn bench_scene(data: MeshData, width: u32, height: u32) -> Scene {
+    let mut scene = Scene::default();
+    let m = scene.add_material(
+        Material::lecture(Vec3::new(0.9, 0.45, 0.2)).with_specular(Vec3::splat(0.6), 40.0),
+    );
+    scene.meshes.push(Mesh::new("sphere", data, m));
+    scene
+        .lights
+        .push(Light::point(Vec3::new(2.0, 3.0, 4.0), Vec3::splat(0.8)));
+    scene.ambient = Vec3::splat(0.2);
+    scene.render = SceneRender {
+        width: Some(width),
+        height: Some(height),
+        shading: Some(ShadingModel::Phong),
+        spp: Some(1),
+        shadows: Some(false),
+        ..SceneRender::default()
+    };
+    scene
+}
+
+/// The camera's primary-ray directions through every pixel centre of the
+/// scene's image, row by row.
+pub fn primary_directions(scene: &Scene) -> Vec<Vec3> {
+    let s = scene.render.settings();
+    let (w, h) = (s.width, s.height);
+    let rays = scene.camera.rays(w, h);
+    (0..h)
+        .flat_map(|y| (0..w).map(move |x| (x, y)))
+        .map(|(x, y)| rays.direction(x as f32 + 0.5, y as f32 + 0.5))
+        .collect()
 }
 
 #[cfg(test)]

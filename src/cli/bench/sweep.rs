@@ -1,9 +1,9 @@
 //! The mesh-size sweep behind `glint bench`: BVH build and render cost of
 //! both backends against the triangle count, measured on deterministic
-//! procedural meshes ([`meshes`]), written as CSV, Markdown and SVG plots
-//! ([`report`], [`plot`]).
+//! procedural meshes ([`glint::workload`]), written as CSV, Markdown and
+//! SVG plots (`report`, `plot`).
 //!
-//! Every mesh is a sphere of radius [`meshes::RADIUS`] filling most of the
+//! Every mesh is a sphere of radius [`glint::workload::RADIUS`] filling most of the
 //! default camera's view (at (0, 0, 4), 45° field of view), Phong-shaded under one point light, one
 //! sample per pixel, no shadows. For each mesh and backend the whole
 //! render ([`render_region`]) is run [`SweepOptions::repeats`] times and
@@ -16,26 +16,22 @@
 //! [`RenderStats::geometry_bytes`] of each render, not from the
 //! process's peak resident size, which only grows during a sweep.
 
-pub mod meshes;
-pub mod plot;
-pub mod report;
-
 use std::cell::Cell;
 use std::time::{Duration, Instant};
 
-use glam::Vec3;
 use rayon::prelude::*;
 
-use crate::geometry::Geometry;
-use crate::progress::{NoProgress, Progress};
-use crate::raytrace::{BuildQuality, Bvh};
-use crate::render::render_region;
-use crate::scene::{Light, Material, Mesh, MeshData, Scene};
-use crate::settings::ShadingModel;
-use crate::settings::{Backend, RenderSettings, SceneRender};
-use crate::stats::RenderStats;
+use glint::geometry::Geometry;
+use glint::progress::{NoProgress, Progress};
+use glint::raytrace::{BuildQuality, Bvh};
+use glint::render::render_region;
+use glint::scene::Scene;
+use glint::settings::{Backend, RenderSettings};
+use glint::stats::RenderStats;
+use glint::workload::{BenchMesh, MeshKind, bench_scene, primary_directions};
 
-pub use meshes::{BenchMesh, MeshKind};
+use super::report;
+pub use super::row::{Measured, Row};
 
 /// What the sweep measures and how.
 #[derive(Debug, Clone, PartialEq)]
@@ -88,87 +84,6 @@ pub fn sweep_sizes(max: usize) -> Vec<usize> {
         _ => {}
     }
     sizes
-}
-
-/// The primary-ray benchmark scene of the performance work: the irregular
-/// (noise-displaced) sphere with at least `triangles` triangles
-/// ([`crate::primitives::frequency_for`]), `size` × `size`, in [`bench_scene`].
-pub fn primary_ray_scene(triangles: usize, size: u32, seed: u64) -> Scene {
-    let f = crate::primitives::frequency_for(triangles);
-    let mesh = crate::primitives::noisy_icosphere(meshes::RADIUS, f, meshes::AMPLITUDE, seed);
-    bench_scene(mesh, size, size)
-}
-
-/// The benchmark scene around `data`: the default camera, a lecture
-/// material with a highlight, one point light, Phong, 1 spp, no shadows.
-pub fn bench_scene(data: MeshData, width: u32, height: u32) -> Scene {
-    let mut scene = Scene::default();
-    let m = scene.add_material(
-        Material::lecture(Vec3::new(0.9, 0.45, 0.2)).with_specular(Vec3::splat(0.6), 40.0),
-    );
-    scene.meshes.push(Mesh::new("sphere", data, m));
-    scene
-        .lights
-        .push(Light::point(Vec3::new(2.0, 3.0, 4.0), Vec3::splat(0.8)));
-    scene.ambient = Vec3::splat(0.2);
-    scene.render = SceneRender {
-        width: Some(width),
-        height: Some(height),
-        shading: Some(ShadingModel::Phong),
-        spp: Some(1),
-        shadows: Some(false),
-        ..SceneRender::default()
-    };
-    scene
-}
-
-/// Medians of one backend's runs on one mesh.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Measured {
-    /// BVH build (ray tracer) or set-up (rasterizer), ms.
-    pub build_ms: f64,
-    /// Everything after the build until the image is in memory, ms.
-    pub render_ms: f64,
-    /// Primary rays (ray tracer) or pixel samples (rasterizer) per second
-    /// of render time, in millions: width·height·spp / render time.
-    pub msamples_per_s: f64,
-    /// Ray tracer only: closest-hit rays per second, in millions, of the
-    /// single-ray [`Bvh::closest`] on the same camera rays (trace only, no
-    /// shading, all threads).
-    pub trace_mrays_per_s: Option<f64>,
-    /// Heap bytes of the BVH or the raster set-up.
-    pub accel_bytes: usize,
-    /// Heap bytes of the world-space geometry.
-    pub geometry_bytes: usize,
-}
-
-impl Measured {
-    /// Bytes of acceleration structure and geometry per triangle.
-    pub fn bytes_per_triangle(&self, triangles: usize) -> f64 {
-        (self.accel_bytes + self.geometry_bytes) as f64 / triangles.max(1) as f64
-    }
-}
-
-/// One mesh × backend of the sweep.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Row {
-    /// Smooth or irregular.
-    pub kind: MeshKind,
-    /// The generator and its arguments.
-    pub mesh: String,
-    /// Triangles of the mesh.
-    pub triangles: usize,
-    /// Which backend.
-    pub backend: Backend,
-    /// Image width.
-    pub width: u32,
-    /// Image height.
-    pub height: u32,
-    /// Runs behind each median.
-    pub repeats: u32,
-    /// The figures, or why the backend could not render (e.g. the
-    /// rasterizer is not there yet).
-    pub result: Result<Measured, String>,
 }
 
 /// The median of `v` (the mean of the middle two for an even count).
@@ -274,18 +189,6 @@ pub fn measure_renders(
         accel_bytes: last.accel_bytes,
         geometry_bytes: last.geometry_bytes,
     })
-}
-
-/// The camera's primary-ray directions through every pixel centre of the
-/// scene's image, row by row.
-pub fn primary_directions(scene: &Scene) -> Vec<Vec3> {
-    let s = scene.render.settings();
-    let (w, h) = (s.width, s.height);
-    let rays = scene.camera.rays(w, h);
-    (0..h)
-        .flat_map(|y| (0..w).map(move |x| (x, y)))
-        .map(|(x, y)| rays.direction(x as f32 + 0.5, y as f32 + 0.5))
-        .collect()
 }
 
 /// Median rate, in millions of rays per second, of [`Bvh::closest`] on

@@ -5,9 +5,11 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use super::{Measured, MeshKind, Row};
-use crate::error::{Error, Result};
-use crate::settings::Backend;
+use glint::error::{Error, Result};
+use glint::settings::Backend;
+use glint::workload::MeshKind;
+
+use super::row::{Measured, Row};
 
 /// The CSV header, in column order.
 pub const CSV_HEADER: &str = "kind,mesh,triangles,backend,width,height,repeats,status,\
@@ -148,11 +150,6 @@ pub fn parse_csv(text: &str, file: &Path) -> Result<Vec<Row>> {
         });
     }
     Ok(rows)
-}
-
-/// Writes [`csv`] to `path`, creating its folder.
-pub fn write_csv(path: &Path, rows: &[Row]) -> Result<()> {
-    write_text(path, &csv(rows))
 }
 
 /// Writes `text` to `path`, creating its folder.

@@ -13,9 +13,11 @@ use plotters::coord::Shift;
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 
-use super::{Measured, MeshKind, Row};
-use crate::error::{Error, Result};
-use crate::settings::Backend;
+use glint::error::{Error, Result};
+use glint::settings::Backend;
+use glint::workload::MeshKind;
+
+use super::row::{Measured, Row};
 
 /// One figure: what is plotted against the triangle count.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

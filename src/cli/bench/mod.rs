@@ -1,11 +1,17 @@
-//! `glint bench`: the mesh-size sweep of [`glint::bench`], with a progress
-//! bar, files in `--out` and the Markdown table on stdout.
+//! `glint bench`: the mesh-size sweep ([`sweep`]), with a progress bar,
+//! files in `--out` (CSV and Markdown by [`report`], SVG by [`plot`]) and
+//! the Markdown table on stdout.
+
+pub mod plot;
+pub mod report;
+pub mod row;
+pub mod sweep;
 
 use std::path::Path;
 
-use glint::bench::{self, SweepOptions, plot, report};
 use glint::progress::Reporter;
 use glint::{Error, Result};
+use sweep::SweepOptions;
 
 use crate::BenchArgs;
 use crate::cli::render::{peak_rss_mb, set_threads};
@@ -87,12 +93,12 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     let machine = report::machine();
     reporter.say(&format!(
         "glint bench: sizes {:?} at {}×{}, {} run(s) each, on {machine}",
-        bench::sweep_sizes(options.max_triangles),
+        sweep::sweep_sizes(options.max_triangles),
         options.width,
         options.height,
         options.repeats
     ));
-    let measured = bench::run_sweep(&options, &reporter, &|line| reporter.say(line));
+    let measured = sweep::run_sweep(&options, &reporter, &|line| reporter.say(line));
     let csv = args.out.join("sweep.csv");
     let text = report::csv(&measured);
     report::write_text(&csv, &text)?;
