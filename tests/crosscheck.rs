@@ -17,6 +17,7 @@ use glint::film::{Image, NO_TRIANGLE};
 use glint::image_io::{self, AovSet, WriteOptions};
 use glint::prelude::*;
 use glint::primitives;
+use glint::progress::NoProgress;
 use glint::scene::LightKind;
 use glint::scene::toml::LoadOptions;
 use glint::settings::AreaSampling;
@@ -54,9 +55,6 @@ fn write_failure(name: &str, rt: &Image, ra: &Image) -> PathBuf {
     dir
 }
 
-/// Renders `scene` with both backends at 1 spp without shadows and checks
-/// the contract's comparison. Returns the comparison for the caller's
-/// report.
 /// `scene` by the rasterizer, with `s` otherwise.
 fn raster_image(scene: &Scene, s: &RenderSettings) -> Image {
     let s = RenderSettings {
@@ -66,25 +64,19 @@ fn raster_image(scene: &Scene, s: &RenderSettings) -> Image {
     glint::render(scene, &s).unwrap().image
 }
 
+/// Renders `scene` with both backends at 1 spp without shadows
+/// ([`compare::render_both`], the routine `--backend both` and the gallery
+/// use) and checks the contract's comparison. Returns the comparison for
+/// the caller's report.
 fn crosscheck(name: &str, scene: &Scene, base: &RenderSettings) -> Comparison {
     let settings = RenderSettings {
         spp: 1,
         shadows: false,
         ..base.clone()
     };
-    let render = |backend| {
-        glint::render(
-            scene,
-            &RenderSettings {
-                backend,
-                ..settings.clone()
-            },
-        )
-        .unwrap_or_else(|e| panic!("{name}: {backend} render failed: {e}"))
-    };
-    let rt = render(Backend::RayTrace).image;
-    let ra = render(Backend::Raster).image;
-    let c = compare::compare(&rt, &ra, INTERIOR_TOLERANCE, true).unwrap();
+    let both = compare::render_both(scene, &settings, None, &NoProgress, INTERIOR_TOLERANCE)
+        .unwrap_or_else(|e| panic!("{name}: render failed: {e}"));
+    let (rt, ra, c) = (both.raytrace.image, both.raster.image, both.comparison);
     let f = c.ids.unwrap();
     let shown = rt.triangle.iter().filter(|&&t| t != NO_TRIANGLE).count();
     println!(

@@ -1,26 +1,15 @@
-//! `glint compare A B` and `glint render SCENE --backend both`.
+//! `glint compare A B`: two image files compared by the comparison rule.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::ExitCode;
-use std::time::Instant;
 
 use clap::Args;
 
-use glint::PixelSamples;
-use glint::Rendered;
-use glint::compare::{self, Comparison};
+use glint::compare;
 use glint::image_io::{self, WriteOptions};
-use glint::render::render_region;
-use glint::{Backend, Error, Result};
+use glint::{Error, Result};
 
-use super::render::{Job, refuse_overwriting, stats_json, summary};
-use crate::RenderArgs;
-
-/// The tolerance of `render --backend both`: the contract's, for interior pixels.
-const BOTH_TOLERANCE: f64 = 1e-3;
-
-/// The contract's bound on the share of pixels that may differ.
-const BOTH_MAX_SHARE: f64 = 0.01;
+use super::report::print_verdict;
 
 /// Options of `glint compare`.
 #[derive(Args, Debug, Clone)]
@@ -100,142 +89,4 @@ pub fn run(args: &CompareArgs) -> Result<bool> {
         println!("  diff image  {}", d.display());
     }
     Ok(print_verdict(&c, args.max_share))
-}
-
-fn print_verdict(c: &Comparison, max_share: f64) -> bool {
-    match c.verdict(max_share) {
-        Ok(()) => {
-            println!("  result      PASS");
-            true
-        }
-        Err(why) => {
-            println!("  result      FAIL: {why}");
-            false
-        }
-    }
-}
-
-/// `out/x.exr` + `raster` -> `out/x-raster.exr`.
-fn with_suffix(path: &Path, suffix: &str, ext: Option<&str>) -> PathBuf {
-    let stem = path
-        .file_stem()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "render".into());
-    let ext = ext
-        .map(str::to_string)
-        .or_else(|| path.extension().map(|e| e.to_string_lossy().into_owned()))
-        .unwrap_or_else(|| "png".into());
-    path.with_file_name(format!("{stem}-{suffix}.{ext}"))
-}
-
-/// `glint render SCENE --backend both`: renders with the ray tracer and
-/// the rasterizer, writes `<out>-raytrace.<ext>`, `<out>-raster.<ext>` and
-/// `<out>-diff.png`, and prints the comparison. At spp > 1 the rasterizer
-/// takes the ray tracer's samples (not its usual one per pixel), so that
-/// anti-aliased images compare like for like.
-pub fn render_both(args: &RenderArgs) -> Result<()> {
-    let start = Instant::now();
-    let job = Job::prepare(args)?;
-    let Job {
-        reporter,
-        aovs,
-        settings: base,
-        region,
-        output,
-        ..
-    } = &job;
-    let (aovs, region) = (*aovs, *region);
-    let outputs = [
-        with_suffix(output, &Backend::RayTrace.to_string(), None),
-        with_suffix(output, &Backend::Raster.to_string(), None),
-    ];
-    let diff_path = with_suffix(output, "diff", Some("png"));
-    for out in outputs.iter().chain([&diff_path]) {
-        refuse_overwriting(&args.scene, out)?;
-    }
-    let mut rendered: Vec<Rendered> = Vec::new();
-    let mut stats = serde_json::Map::new();
-    for (backend, out) in [Backend::RayTrace, Backend::Raster]
-        .into_iter()
-        .zip(&outputs)
-    {
-        // The rasterizer takes the ray tracer's samples, so that the images
-        // compare like for like when the scene asks for spp > 1.
-        let settings = glint::RenderSettings {
-            backend,
-            raster_samples: PixelSamples::RayTracer,
-            ..base.clone()
-        };
-        let r = render_region(&job.scene, &settings, region, reporter)?;
-        for w in &r.warnings {
-            reporter.say(&format!("glint: warning: {w}"));
-        }
-        let write = WriteOptions {
-            srgb: args.srgb,
-            aovs,
-            metadata: job.metadata(&settings, &args.scene, &r),
-        };
-        image_io::write(out, &r.image, &write)?;
-        if !args.quiet {
-            eprintln!(
-                "{}",
-                summary(&format!("{} ({backend})", args.scene.display()), &r, out)
-            );
-        }
-        let total_ms = start.elapsed().as_secs_f64() * 1e3;
-        let json: serde_json::Value =
-            serde_json::from_str(&stats_json(&settings, &r, total_ms)).unwrap_or_default();
-        stats.insert(backend.to_string(), json);
-        rendered.push(r);
-    }
-    let (rt, ra) = (&rendered[0].image, &rendered[1].image);
-    let c = compare::compare(rt, ra, BOTH_TOLERANCE, true)?;
-    image_io::write(
-        &diff_path,
-        &compare::diff_image(rt, ra, BOTH_TOLERANCE)?,
-        &WriteOptions::default(),
-    )?;
-    if !args.quiet {
-        println!(
-            "glint compare: {} vs {} ({} pixels)",
-            outputs[0].display(),
-            outputs[1].display(),
-            c.pixels
-        );
-        print!("{}", c.report());
-        println!("  diff image  {}", diff_path.display());
-        if base.shadows {
-            println!(
-                "  note        the rasterizer casts no shadows: shadowed pixels differ (compare with --no-shadows)"
-            );
-        }
-        let area = job
-            .scene
-            .lights
-            .iter()
-            .any(|l| matches!(l.kind, glint::scene::LightKind::Area { .. }));
-        if area {
-            println!(
-                "  note        area lights: the ray tracer samples them, the rasterizer takes the grid; they agree only as samples grow"
-            );
-        }
-        print_verdict(&c, BOTH_MAX_SHARE);
-    }
-    if args.stats {
-        stats.insert(
-            "comparison".into(),
-            serde_json::json!({
-                "max_abs": c.max_abs,
-                "mean_abs": c.mean_abs,
-                "rmse": c.rmse,
-                "psnr": c.psnr,
-                "share_over": c.share_over(),
-                "tolerance": c.tolerance,
-                "interior_max": c.ids.map(|f| f.interior_max),
-                "share_differing": c.share_differing(),
-            }),
-        );
-        println!("{}", serde_json::Value::Object(stats));
-    }
-    Ok(())
 }

@@ -9,15 +9,15 @@ use std::time::Instant;
 use clap::Args;
 
 use glint::Rendered;
-use glint::compare::{self, Comparison};
+use glint::compare::{self, Comparison, TOLERANCE};
 use glint::film::Image;
 use glint::image_io::{self, WriteOptions};
 use glint::progress::{NoProgress, Progress, Reporter};
-use glint::render::render_region;
 use glint::scene::{self, LightKind, Scene, toml::LoadOptions};
-use glint::{Backend, Error, Result, ShadingModel};
+use glint::{Error, Result, ShadingModel};
 
-use super::render::{set_threads, side_by_side};
+use super::default::side_by_side;
+use super::job::set_threads;
 
 /// Options of `glint gallery`.
 #[derive(Args, Debug, Clone)]
@@ -40,9 +40,6 @@ pub struct GalleryArgs {
     #[arg(short, long)]
     pub quiet: bool,
 }
-
-/// The tolerance the difference images and numbers use (the contract's).
-const TOLERANCE: f64 = 1e-3;
 
 struct Shot {
     model: ShadingModel,
@@ -103,22 +100,15 @@ pub fn run(args: &GalleryArgs) -> Result<()> {
         for model in models_of(&l.scene) {
             let settings = glint::RenderSettings {
                 shading: model,
-                backend: Backend::RayTrace,
                 ..l.scene.render.settings()
             };
-            let ray = render_region(&l.scene, &settings, None, &NoProgress)?;
-            let raster_settings = glint::RenderSettings {
-                backend: Backend::Raster,
-                raster_samples: glint::PixelSamples::RayTracer,
-                ..settings.clone()
-            };
-            let raster = render_region(&l.scene, &raster_settings, None, &NoProgress)?;
+            let both = compare::render_both(&l.scene, &settings, None, &NoProgress, TOLERANCE)?;
+            let (ray, raster, comparison) = (both.raytrace, both.raster, both.comparison);
             for w in raster.warnings.iter().chain(&ray.warnings) {
                 if !warnings.contains(w) {
                     warnings.push(w.clone());
                 }
             }
-            let comparison = compare::compare(&ray.image, &raster.image, TOLERANCE, true)?;
             let base = args.out.join(format!("{stem}-{model}"));
             let write = |suffix: &str, img: &Image| {
                 image_io::write(

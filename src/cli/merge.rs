@@ -1,10 +1,26 @@
 //! `glint merge TILE.exr... -o FULL.exr|FULL.png`
 
+use std::path::PathBuf;
+
+use clap::Args;
+
 use glint::Result;
 use glint::image_io::{self, WriteOptions};
 use glint::tiles::{self, TileFile};
 
-use crate::MergeArgs;
+/// Options of `glint merge`.
+#[derive(Args, Debug, Clone)]
+pub struct MergeArgs {
+    /// The tile EXRs (any order).
+    #[arg(required = true)]
+    pub tiles: Vec<PathBuf>,
+    /// The whole image (.exr keeps every channel; .png the colour).
+    #[arg(short, long)]
+    pub output: PathBuf,
+    /// Encode a PNG output with the sRGB curve.
+    #[arg(long)]
+    pub srgb: bool,
+}
 
 /// Reads every tile, checks they make one image, writes it.
 pub fn run(args: &MergeArgs) -> Result<()> {

@@ -7,14 +7,51 @@ pub mod report;
 pub mod row;
 pub mod sweep;
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
+
+use clap::Args;
 
 use glint::progress::Reporter;
 use glint::{Error, Result};
 use sweep::SweepOptions;
 
-use crate::BenchArgs;
-use crate::cli::render::{peak_rss_mb, set_threads};
+use super::job::set_threads;
+use super::report::peak_rss_mb;
+
+/// Options of `glint bench`.
+#[derive(Args, Debug, Clone)]
+pub struct BenchArgs {
+    /// Folder for sweep.csv, sweep.md and the plots.
+    #[arg(long, default_value = "out/bench")]
+    pub out: PathBuf,
+    /// Largest mesh in triangles (default 4000000; 6000 with --quick).
+    #[arg(long, value_name = "N")]
+    pub max_triangles: Option<usize>,
+    /// A small sweep of seconds: up to 6000 triangles at 64×64, one run
+    /// per measurement.
+    #[arg(long)]
+    pub quick: bool,
+    /// Image width (default 1024; 64 with --quick).
+    #[arg(long)]
+    pub width: Option<u32>,
+    /// Image height (default 1024; 64 with --quick).
+    #[arg(long)]
+    pub height: Option<u32>,
+    /// Runs of each measurement, of which the median is kept (default 3;
+    /// 1 with --quick).
+    #[arg(long)]
+    pub repeats: Option<u32>,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// No progress and no per-mesh lines; the table still goes to stdout.
+    #[arg(short, long)]
+    pub quiet: bool,
+    /// Measure nothing: redraw the plots, sweep.md and the table from the
+    /// sweep.csv of an earlier run.
+    #[arg(long, value_name = "CSV", conflicts_with_all = ["max_triangles", "quick", "width", "height", "repeats", "threads"])]
+    pub from_csv: Option<PathBuf>,
+}
 
 /// The sweep's options from the command line.
 pub fn options_from(args: &BenchArgs) -> Result<SweepOptions> {

@@ -18,11 +18,18 @@
 //! - pixels where the two images show different triangles are counted;
 //!   those that are not on an edge point at a real disagreement (depth
 //!   order, a missing triangle), not at a fill-rule difference.
+//!
+//! [`render_both`] renders one scene with both backends and compares them:
+//! the one routine behind `glint render --backend both`, `glint gallery`
+//! and the cross-check tests.
+
+mod both;
 
 use glam::Vec3;
 
 use crate::error::{Error, Result};
 use crate::film::{Image, Region};
+pub use both::{BothResult, MAX_SHARE, TOLERANCE, render_both};
 
 /// The triangle-id figures of a comparison.
 #[derive(Debug, Clone, Copy, PartialEq)]
