@@ -2,7 +2,8 @@
 //! and the rasterizer's view and projection matrices, so that the
 //! pixel-centre and row-order conventions live in one place.
 //!
-//! Conventions (the shading contract's): right-handed world, +Y up, the
+//! Conventions (docs/conventions.md, "Spaces and camera" and "Pixels and
+//! samples"): right-handed world, +Y up, the
 //! camera looks down its own -Z. Pixel (i, j) is column i from the left and
 //! row j from the top; its centre is (i + 0.5, j + 0.5). A sample at film
 //! position (sx, sy), in pixels, has NDC x = 2·sx/W - 1, y = 1 - 2·sy/H and

@@ -105,7 +105,8 @@ impl Image {
         self.rgb[self.index(x, y)]
     }
 
-    /// The contract's 8-bit encoding of one linear value:
+    /// The 8-bit encoding of one linear value (docs/conventions.md, "Output
+    /// encoding"):
     /// floor(clamp(v, 0, 1)·255 + 0.5), optionally sRGB-encoded first.
     #[inline]
     pub fn encode(v: f32, srgb: bool) -> u8 {

@@ -1,7 +1,8 @@
 //! World-space triangle soup prepared once from a [`Scene`] and read by both
 //! backends and the shading core.
 //!
-//! Here the contract's geometric decisions are carried out: missing vertex
+//! Here the geometric rules of docs/conventions.md ("Spaces and camera")
+//! are carried out: missing vertex
 //! normals become the area-weighted average of the faces sharing the vertex
 //! (object space), normals go through the normal matrix (inverse-transpose
 //! of the model matrix's upper 3×3) and are normalized, and each face's
@@ -29,7 +30,7 @@ pub struct Geometry {
     pub materials: Vec<u32>,
 }
 
-/// Derives vertex normals as the contract decides: the normalized sum of
+/// Derives vertex normals as docs/conventions.md says: the normalized sum of
 /// the unnormalized cross products of the faces that share each vertex.
 pub fn area_weighted_normals(data: &MeshData) -> Vec<Vec3> {
     let mut sum = vec![Vec3::ZERO; data.positions.len()];

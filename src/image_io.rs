@@ -1,4 +1,5 @@
-//! Writing and reading images: PNG by the contract (no gamma unless asked),
+//! Writing and reading images: PNG as docs/conventions.md ("Output
+//! encoding") says (no gamma unless asked),
 //! OpenEXR with linear float RGB and optional AOV channels. The format
 //! follows the file's extension. Every file is written to a temporary file
 //! in the target folder and renamed, so a failed or interrupted write never
@@ -92,7 +93,8 @@ pub type Settings = Vec<(String, String)>;
 /// How to write an image.
 #[derive(Debug, Clone, Default)]
 pub struct WriteOptions {
-    /// PNG: encode with the sRGB curve (off: the contract's plain 8-bit).
+    /// PNG: encode with the sRGB curve (off: the plain 8-bit bytes of
+    /// docs/conventions.md, "Output encoding").
     pub srgb: bool,
     /// EXR: which AOV channels to add.
     pub aovs: AovSet,

@@ -16,16 +16,19 @@
 //!    tracer ([`raytrace`], an obvhs BVH) or the rasterizer ([`raster`]);
 //! 4. the one shading core, [`shading::Shader`], turns the hit into a
 //!    colour by the chosen [`ShadingModel`];
-//! 5. the [`film::Image`] is written as PNG or EXR by [`image_io`].
+//! 5. the [`film::Image`] (in a [`Rendered`] with its [`RenderStats`]) is
+//!    written as PNG or EXR by [`image_io`].
 //!
 //! ## Conventions
-//! Right-handed world space, +Y up, the camera looks down its own -Z;
-//! triangles are counter-clockwise from their front. Pixel (i, j) is column
-//! i from the left, row j from the top, sampled at its centre (i + 0.5,
-//! j + 0.5) at 1 sample per pixel. Lights are given in world space. PNG
-//! bytes are `floor(clamp(I, 0, 1)·255 + 0.5)` with no gamma curve unless
-//! sRGB is asked for; EXR holds the linear values unclamped. The exact
-//! arithmetic is the shading contract's (see the README).
+//! Every convention (spaces and camera, pixels and samples, the
+//! illumination equation, the shading models, lights, output encoding,
+//! the comparison rule, settings precedence, limits, the scene-format and
+//! texture rules) is stated once, in `docs/conventions.md` in the
+//! repository; the module docs point there. How to render is
+//! [`RenderSettings`] ([`settings`], a leaf module), built by the one
+//! precedence rule [`RenderSettings::from_layers`]: built-in defaults <
+//! the scene's `[render]` table ([`scene::Scene::render`]) < the command
+//! line. The named limits are in [`limits`].
 //!
 //! ## Example
 //! ```

@@ -20,7 +20,7 @@ pub struct RenderArgs {
     /// What to render, how and where to.
     #[command(flatten)]
     pub job: JobArgs,
-    /// Encode PNG with the sRGB curve (default: the contract's plain bytes).
+    /// Encode PNG with the sRGB curve (default: plain bytes, no gamma).
     #[arg(long)]
     pub srgb: bool,
     /// Print one JSON object of figures as the last line on stdout.

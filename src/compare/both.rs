@@ -39,7 +39,8 @@ pub struct BothResult {
 /// tracer and with the rasterizer, both from `settings` (its `backend` is
 /// ignored; the rasterizer takes the ray tracer's sample positions,
 /// [`PixelSamples::RayTracer`]), and compares the two at `tolerance`
-/// ([`TOLERANCE`] for the contract's rule) with triangle ids.
+/// ([`TOLERANCE`] for the comparison rule of docs/conventions.md) with
+/// triangle ids.
 pub fn render_both(
     scene: &Scene,
     settings: &RenderSettings,

@@ -1,5 +1,5 @@
-//! Comparing two images pixel by pixel, as the shading contract's "How two
-//! renderers are compared" section describes.
+//! Comparing two images pixel by pixel, by the comparison rule of
+//! docs/conventions.md ("Comparison rule").
 //!
 //! Colour figures are over the linear float values of every channel: the
 //! largest absolute difference, the mean absolute difference, the RMSE,
@@ -91,7 +91,8 @@ impl Comparison {
     /// the tolerance must not exceed `max_share`; with triangle ids, also
     /// no interior pixel may be over the tolerance, the share of pixels
     /// that see different triangles must not exceed `max_share`, and all
-    /// of those must lie on edges (the contract's test). `Err` says why.
+    /// of those must lie on edges (docs/conventions.md, "Comparison rule").
+    /// `Err` says why.
     pub fn verdict(&self, max_share: f64) -> std::result::Result<(), String> {
         let mut why = Vec::new();
         if self.share_over() > max_share {

@@ -5,7 +5,8 @@
 //!    already in world space, so the model matrix and the normal matrix
 //!    were applied by [`Geometry`]). Gouraud's per-vertex and flat's
 //!    per-face colours are the shared [`Shader`]'s caches, computed here
-//!    with area lights as the contract's n×n grid ([`AreaSampling::Grid`]).
+//!    with area lights as the n×n grid of docs/conventions.md ("Lights",
+//!    [`AreaSampling::Grid`]).
 //! 2. **Clipping** ([`clip`]) in homogeneous clip space against the near,
 //!    far and four side planes (Sutherland–Hodgman); clipped vertices carry
 //!    their barycentrics with respect to the original triangle.

@@ -167,7 +167,7 @@ pub struct MeshData {
     /// Vertex positions.
     pub positions: Vec<Vec3>,
     /// Vertex normals, one per position, or `None` to derive them
-    /// (area-weighted face normals, as the contract decides).
+    /// (area-weighted face normals: docs/conventions.md, "Spaces and camera").
     pub normals: Option<Vec<Vec3>>,
     /// Counter-clockwise triangles, indices into `positions`.
     pub triangles: Vec<[u32; 3]>,

@@ -3,7 +3,7 @@
 //! ray tracer, shadow visibility.
 //!
 //! The area light's response is the mean of the point-light response over
-//! points on its rectangle (the contract's definition): each of `k` points
+//! points on its rectangle (docs/conventions.md, "Lights"): each of `k` points
 //! carries Id/k and Is/k. The rasterizer takes the n×n grid of cell centres
 //! ([`AreaSampling::Grid`]); the ray tracer takes `samples` stratified,
 //! jittered points ([`AreaSampling::Jittered`]) whose jitter is a hash of

@@ -5,7 +5,7 @@
 //! ```
 //! per colour channel, with N, L, V unit vectors, L toward the light, V
 //! toward the eye and R = reflect(-L, N) = 2(N·L)N - L. The factor
-//! `[N·L > 0]` is the contract's: no highlight from a light behind the
+//! `[N·L > 0]` is glint's choice (docs/conventions.md, "Illumination"): no highlight from a light behind the
 //! surface. The arithmetic is the GLSL one, in f32, in this order.
 
 use glam::Vec3;

@@ -39,12 +39,20 @@ pub fn trace(
     trace_impl::<Portable>(bvh, proj, tmin, packet, scratch);
 }
 
+/// [`trace_impl`] with the AVX-512 lanes.
+///
+/// # Safety
+/// The CPU must support the enabled features ([`Simd::Avx512`]`.available()`).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,avx512vl,avx512bw,avx512dq,avx2,fma,bmi1,bmi2,lzcnt,popcnt")]
 unsafe fn trace_avx512(bvh: &Bvh, proj: &Projection, tmin: f32, p: &mut Packet, s: &mut Scratch) {
     trace_impl::<x86::Avx512>(bvh, proj, tmin, p, s);
 }
 
+/// [`trace_impl`] with the AVX2 lanes.
+///
+/// # Safety
+/// The CPU must support the enabled features ([`Simd::Avx2`]`.available()`).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma,bmi1,bmi2,lzcnt,popcnt")]
 unsafe fn trace_avx2(bvh: &Bvh, proj: &Projection, tmin: f32, p: &mut Packet, s: &mut Scratch) {

@@ -111,6 +111,14 @@ impl Lanes for Avx512 {
     }
 }
 
+/// [`Lanes::mt`] for the 8 lanes `l0..l0 + 8` in AVX2: the Möller–Trumbore
+/// test of `tri` on those lanes set in `bits`, keeping each lane's closest
+/// hit.
+///
+/// # Safety
+/// The CPU must support AVX2 and FMA ([`super::Simd::Avx2`]`.available()`),
+/// and `l0` must be a multiple of 8 with `l0 + 8 <= LANES` (the loads and
+/// stores are aligned, 8-lane accesses into the packet's arrays).
 #[inline]
 #[target_feature(enable = "avx2,fma")]
 #[allow(clippy::too_many_arguments)]
@@ -186,6 +194,10 @@ pub unsafe fn avx2_mt(
     }
 }
 
+/// The lanes whose `t` is at least `x`, as a 64-bit mask, in AVX2.
+///
+/// # Safety
+/// The CPU must support AVX2 ([`super::Simd::Avx2`]`.available()`).
 #[inline]
 #[target_feature(enable = "avx2")]
 pub unsafe fn avx2_ge_mask(t: &[f32; LANES], x: f32) -> u64 {
@@ -200,6 +212,10 @@ pub unsafe fn avx2_ge_mask(t: &[f32; LANES], x: f32) -> u64 {
     }
 }
 
+/// The largest `t` of all 64 lanes, in AVX2.
+///
+/// # Safety
+/// The CPU must support AVX2 ([`super::Simd::Avx2`]`.available()`).
 #[inline]
 #[target_feature(enable = "avx2")]
 pub unsafe fn avx2_max_t(t: &[f32; LANES]) -> f32 {
@@ -215,6 +231,15 @@ pub unsafe fn avx2_max_t(t: &[f32; LANES]) -> f32 {
     }
 }
 
+/// [`Lanes::mt`] for the 16 lanes `l0..l0 + 16` in AVX-512: the
+/// Möller–Trumbore test of `tri` on those lanes set in `bits`, keeping each
+/// lane's closest hit.
+///
+/// # Safety
+/// The CPU must support AVX-512 F/VL/BW/DQ
+/// ([`super::Simd::Avx512`]`.available()`), and `l0` must be a multiple of
+/// 16 with `l0 + 16 <= LANES` (the loads and stores are aligned, 16-lane
+/// accesses into the packet's arrays).
 #[inline]
 #[target_feature(enable = "avx512f,avx512vl,avx512bw,avx512dq")]
 #[allow(clippy::too_many_arguments)]
@@ -270,6 +295,11 @@ pub unsafe fn avx512_mt(
     }
 }
 
+/// The lanes whose `t` is at least `x`, as a 64-bit mask, in AVX-512.
+///
+/// # Safety
+/// The CPU must support AVX-512 F/VL/BW/DQ
+/// ([`super::Simd::Avx512`]`.available()`).
 #[inline]
 #[target_feature(enable = "avx512f,avx512vl,avx512bw,avx512dq")]
 pub unsafe fn avx512_ge_mask(t: &[f32; LANES], x: f32) -> u64 {
@@ -284,6 +314,11 @@ pub unsafe fn avx512_ge_mask(t: &[f32; LANES], x: f32) -> u64 {
     }
 }
 
+/// The largest `t` of all 64 lanes, in AVX-512.
+///
+/// # Safety
+/// The CPU must support AVX-512 F/VL/BW/DQ
+/// ([`super::Simd::Avx512`]`.available()`).
 #[inline]
 #[target_feature(enable = "avx512f,avx512vl,avx512bw,avx512dq")]
 pub unsafe fn avx512_max_t(t: &[f32; LANES]) -> f32 {
