@@ -60,7 +60,6 @@ pub mod film;
 pub mod geometry;
 pub mod image_io;
 pub mod limits;
-pub mod primitives;
 pub mod progress;
 pub mod raster;
 pub mod raytrace;
@@ -76,6 +75,8 @@ pub mod workload;
 pub use error::{Error, Result};
 pub use glam::{Mat4, Vec3};
 pub use render::{render, render_region};
+/// The built-in meshes ([`scene::primitives`]).
+pub use scene::primitives;
 pub use settings::{AreaSampling, Backend, PixelSamples, RenderSettings, ShadingModel};
 pub use stats::{RenderStats, Rendered};
 

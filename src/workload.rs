@@ -17,7 +17,7 @@
 
 use glam::Vec3;
 
-use crate::primitives;
+use crate::scene::primitives;
 use crate::scene::{Light, Material, Mesh, MeshData, Scene};
 use crate::settings::{SceneRender, ShadingModel};
 
@@ -131,10 +131,10 @@ pub fn irregular_sphere(target: usize) -> (String, MeshData) {
 
 /// The primary-ray benchmark scene of the performance work: the irregular
 /// (noise-displaced) sphere with at least `triangles` triangles
-/// ([`crate::primitives::frequency_for`]), `size` × `size`, in [`bench_scene`].
+/// ([`crate::scene::primitives::frequency_for`]), `size` × `size`, in [`bench_scene`].
 pub fn primary_ray_scene(triangles: usize, size: u32, seed: u64) -> Scene {
-    let f = crate::primitives::frequency_for(triangles);
-    let mesh = crate::primitives::noisy_icosphere(RADIUS, f, AMPLITUDE, seed);
+    let f = crate::scene::primitives::frequency_for(triangles);
+    let mesh = crate::scene::primitives::noisy_icosphere(RADIUS, f, AMPLITUDE, seed);
     bench_scene(mesh, size, size)
 }
 

@@ -426,8 +426,8 @@ pub(super) fn coverage(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::primitives;
     use crate::progress::NoProgress;
+    use crate::scene::primitives;
     use crate::scene::{Light, Material, Mesh};
     use glam::Vec3;
 

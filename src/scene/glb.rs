@@ -257,7 +257,7 @@ mod tests {
 
     #[test]
     fn chunks_are_aligned_and_lengths_add_up() {
-        let cube = crate::primitives::cube(1.0);
+        let cube = crate::scene::primitives::cube(1.0);
         let bytes = glb_bytes(&[GlbMesh::new(&cube)]);
         let le = |at: usize| u32::from_le_bytes(bytes[at..at + 4].try_into().unwrap()) as usize;
         assert_eq!(le(8), bytes.len());

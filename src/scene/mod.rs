@@ -19,6 +19,7 @@
 
 pub mod glb;
 pub mod gltf;
+pub mod primitives;
 pub mod toml;
 
 use std::path::Path;
@@ -294,6 +295,16 @@ impl Scene {
     }
 }
 
+/// A loaded scene and the warnings its loading raised (each naming its
+/// file, line and key).
+#[derive(Debug, Clone)]
+pub struct Loaded {
+    /// The scene.
+    pub scene: Scene,
+    /// Problems that did not stop loading.
+    pub warnings: Vec<String>,
+}
+
 /// Reads an input file whole, refusing before reading what cannot be a
 /// scene or model: a folder, a device or pipe, an empty file, or a file
 /// larger than `max_bytes`.
@@ -349,7 +360,7 @@ pub fn read_input_file(path: &Path, max_bytes: u64, what: &str) -> Result<Vec<u8
 }
 
 /// Loads a scene file (.toml) or a glTF model (.glb, .gltf) as a scene.
-pub fn load(path: &Path, options: toml::LoadOptions) -> Result<toml::Loaded> {
+pub fn load(path: &Path, options: toml::LoadOptions) -> Result<Loaded> {
     let ext = path
         .extension()
         .and_then(|e| e.to_str())

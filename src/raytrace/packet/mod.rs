@@ -147,3 +147,36 @@ pub(super) struct Entry {
     /// Lanes whose best `t` is below this cannot hit anything in it.
     pub(super) depth: f32,
 }
+
+#[cfg(test)]
+mod tests {
+    use super::lanes::{Lanes, Portable};
+    use super::*;
+
+    #[test]
+    fn lane_masks_by_depth() {
+        let mut t = [1.0f32; LANES];
+        t[3] = 5.0;
+        t[63] = 7.0;
+        assert_eq!(Portable::ge_mask(&t, 2.0), (1 << 3) | (1 << 63));
+        assert_eq!(Portable::ge_mask(&t, 1.0), u64::MAX);
+        assert_eq!(Portable::max_t(&t), 7.0);
+        #[cfg(target_arch = "x86_64")]
+        {
+            if Simd::Avx2.available() {
+                // SAFETY: checked.
+                unsafe {
+                    assert_eq!(x86::avx2_ge_mask(&t, 2.0), (1 << 3) | (1 << 63));
+                    assert_eq!(x86::avx2_max_t(&t), 7.0);
+                }
+            }
+            if Simd::Avx512.available() {
+                // SAFETY: checked.
+                unsafe {
+                    assert_eq!(x86::avx512_ge_mask(&t, 2.0), (1 << 3) | (1 << 63));
+                    assert_eq!(x86::avx512_max_t(&t), 7.0);
+                }
+            }
+        }
+    }
+}

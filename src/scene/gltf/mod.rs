@@ -373,7 +373,7 @@ fn warn_ignored(cx: &mut Cx, root: &gltf::json::Root, ignored: &material::Ignore
 /// A whole scene from a glTF file: its meshes and materials, its camera
 /// (or one framing its bounds), its KHR_lights_punctual lights (or a
 /// default light), ambient 0.2 (see the module docs).
-pub fn load_scene(path: &Path, options: &GltfOptions) -> Result<super::toml::Loaded> {
+pub fn load_scene(path: &Path, options: &GltfOptions) -> Result<super::Loaded> {
     let model = load(path, options)?;
     let mut warnings = model.warnings;
     if model.meshes.is_empty() {
@@ -413,5 +413,5 @@ pub fn load_scene(path: &Path, options: &GltfOptions) -> Result<super::toml::Loa
             .collect(),
         ..Scene::default()
     };
-    Ok(super::toml::Loaded { scene, warnings })
+    Ok(super::Loaded { scene, warnings })
 }

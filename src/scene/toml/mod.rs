@@ -22,20 +22,10 @@ use toml_edit::ImDocument;
 
 use crate::error::{Error, Result};
 use crate::limits::{MAX_SCENE_BYTES, MAX_SCENE_TRIANGLES};
-use crate::scene::Scene;
+use crate::scene::Loaded;
 use crate::scene::gltf::GltfOptions;
 use assemble::read_scene;
 use reader::{Cx, Tbl, line_of};
-
-/// A loaded scene and the warnings its loading raised (each naming its
-/// file, line and key).
-#[derive(Debug, Clone)]
-pub struct Loaded {
-    /// The scene.
-    pub scene: Scene,
-    /// Problems that did not stop loading.
-    pub warnings: Vec<String>,
-}
 
 /// Options of scene loading.
 #[derive(Debug, Clone, Copy)]

@@ -6,8 +6,8 @@ use glam::{Mat4, Quat, Vec3};
 
 use super::reader::Tbl;
 use crate::error::Result;
-use crate::primitives;
 use crate::scene::MeshData;
+use crate::scene::primitives;
 
 pub(super) const TRANSFORM_KEYS: &[&str] =
     &["translation", "rotation_axis", "rotation_degrees", "scale"];
