@@ -254,15 +254,14 @@ fn paths_in(code: &str) -> Vec<(Vec<String>, Vec<String>, usize)> {
         }
         let mut lx = Lexer { s: &s, i };
         let word = lx.ident().unwrap();
-        if word == "mod" {
-            if let Some(name) = lx.ident() {
-                if lx.eat("{") {
-                    inline.push((name, depth));
-                    depth += 1;
-                    i = lx.i;
-                    continue;
-                }
-            }
+        if word == "mod"
+            && let Some(name) = lx.ident()
+            && lx.eat("{")
+        {
+            inline.push((name, depth));
+            depth += 1;
+            i = lx.i;
+            continue;
         }
         if matches!(word.as_str(), "crate" | "super" | "self") && lx.eat("::") {
             let mut paths = Vec::new();
@@ -391,13 +390,13 @@ fn graph(
     };
     let mut g: BTreeMap<String, BTreeMap<String, String>> = BTreeMap::new();
     for e in edges.iter().filter(|e| e.krate == krate) {
-        if let (Some(a), Some(b)) = (node(&e.from), node(&e.to)) {
-            if a != b {
-                g.entry(a)
-                    .or_default()
-                    .entry(b)
-                    .or_insert_with(|| e.at.clone());
-            }
+        if let (Some(a), Some(b)) = (node(&e.from), node(&e.to))
+            && a != b
+        {
+            g.entry(a)
+                .or_default()
+                .entry(b)
+                .or_insert_with(|| e.at.clone());
         }
     }
     g
