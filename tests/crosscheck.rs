@@ -17,9 +17,10 @@ use glint::film::{Image, NO_TRIANGLE};
 use glint::image_io::{self, AovSet, WriteOptions};
 use glint::prelude::*;
 use glint::primitives;
-use glint::render::AreaSamplingMode;
+use glint::progress::NoProgress;
 use glint::scene::LightKind;
 use glint::scene::toml::LoadOptions;
+use glint::settings::AreaSampling;
 
 /// Interior pixels must agree this well.
 const INTERIOR_TOLERANCE: f64 = 1e-4;
@@ -54,9 +55,6 @@ fn write_failure(name: &str, rt: &Image, ra: &Image) -> PathBuf {
     dir
 }
 
-/// Renders `scene` with both backends at 1 spp without shadows and checks
-/// the contract's comparison. Returns the comparison for the caller's
-/// report.
 /// `scene` by the rasterizer, with `s` otherwise.
 fn raster_image(scene: &Scene, s: &RenderSettings) -> Image {
     let s = RenderSettings {
@@ -66,25 +64,19 @@ fn raster_image(scene: &Scene, s: &RenderSettings) -> Image {
     glint::render(scene, &s).unwrap().image
 }
 
+/// Renders `scene` with both backends at 1 spp without shadows
+/// ([`compare::render_both`], the routine `--backend both` and the gallery
+/// use) and checks the contract's comparison. Returns the comparison for
+/// the caller's report.
 fn crosscheck(name: &str, scene: &Scene, base: &RenderSettings) -> Comparison {
     let settings = RenderSettings {
         spp: 1,
         shadows: false,
         ..base.clone()
     };
-    let render = |backend| {
-        glint::render(
-            scene,
-            &RenderSettings {
-                backend,
-                ..settings.clone()
-            },
-        )
-        .unwrap_or_else(|e| panic!("{name}: {backend} render failed: {e}"))
-    };
-    let rt = render(Backend::RayTrace).image;
-    let ra = render(Backend::Raster).image;
-    let c = compare::compare(&rt, &ra, INTERIOR_TOLERANCE, true).unwrap();
+    let both = compare::render_both(scene, &settings, None, &NoProgress, INTERIOR_TOLERANCE)
+        .unwrap_or_else(|e| panic!("{name}: render failed: {e}"));
+    let (rt, ra, c) = (both.raytrace.image, both.raster.image, both.comparison);
     let f = c.ids.unwrap();
     let shown = rt.triangle.iter().filter(|&&t| t != NO_TRIANGLE).count();
     println!(
@@ -216,7 +208,7 @@ fn area_light_convergence(name: &str, scene: &Scene, base: &RenderSettings) {
         shadows: false,
         // The sampled estimate (without shadows the ray tracer would
         // otherwise take the grid itself).
-        area_sampling: AreaSamplingMode::Jittered,
+        area_sampling: AreaSampling::Jittered,
         width: base.width.min(160),
         height: ((base.height as u64 * base.width.min(160) as u64) / base.width as u64).max(1)
             as u32,
@@ -280,7 +272,7 @@ fn every_scene_in_the_scenes_folder_in_every_shading_model() {
         for model in ShadingModel::ALL {
             let settings = RenderSettings {
                 shading: model,
-                ..shrink(scene.settings.clone())
+                ..shrink(scene.render.settings())
             };
             crosscheck(&name, scene, &settings);
             if has_area {
@@ -463,7 +455,7 @@ fn area_light_estimate_converges_to_the_dense_grid() {
     scene.ambient = Vec3::splat(0.05);
     scene.camera.position = Vec3::new(0.0, 1.0, 4.0);
     let s = RenderSettings {
-        area_sampling: AreaSamplingMode::Jittered,
+        area_sampling: AreaSampling::Jittered,
         ..settings(96, 72, ShadingModel::Phong)
     };
 

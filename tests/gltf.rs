@@ -363,7 +363,7 @@ fn render_pair(scene_a: &str, scene_b: &str, files: &[(&str, Vec<u8>)], test: &s
             width: 96,
             height: 72,
             shading,
-            ..la.scene.settings.clone()
+            ..la.scene.render.settings()
         };
         let ia = glint::render(&la.scene, &s).unwrap().image;
         let ib = glint::render(&lb.scene, &s).unwrap().image;
@@ -861,7 +861,7 @@ fn a_model_alone_becomes_a_framed_and_lit_scene() {
     let scene = &loaded.scene;
     assert_eq!(scene.meshes.len(), 1);
     assert_eq!(scene.ambient, Vec3::splat(0.2));
-    assert_eq!(scene.settings, glint::RenderSettings::default());
+    assert_eq!(scene.render, glint::settings::SceneRender::default());
     // Bounding sphere: centred on the box, radius of the farthest vertex
     // (the ball's radius 2, up to rounding).
     let (lo, hi) = scene.bounds().unwrap();
@@ -1195,7 +1195,7 @@ fn hostile_accessor_counts_are_refused_without_allocating() {
 #[test]
 fn instancing_bombs_are_refused_from_the_counts() {
     // 1024 triangles (3072 vertices, unindexed) placed by 2^16 + 1 nodes:
-    // 2^26 + 1024 triangles, over render::MAX_TRIANGLES (2^25).
+    // 2^26 + 1024 triangles, over limits::MAX_SCENE_TRIANGLES (2^25).
     let tris: Vec<[f32; 3]> = (0..3072).map(|i| [i as f32, (i % 3) as f32, 0.0]).collect();
     let mut m = Model::triangle(&tris);
     let nodes = (1 << 16) + 1;
@@ -1208,7 +1208,7 @@ fn instancing_bombs_are_refused_from_the_counts() {
     let (r, largest) = largest_allocation_during(|| gltf::load(&p, &STRICT));
     let e = r.unwrap_err().to_string();
     // Vertices (3·1024 per instance) cross the limit first.
-    let max = glint::render::MAX_TRIANGLES;
+    let max = glint::limits::MAX_SCENE_TRIANGLES;
     let node = format!("nodes[{}]", max / 3072);
     let limit = format!("limit of {max}");
     assert_names(&e, &[node.as_str(), "meshes[0]", limit.as_str()]);

@@ -13,8 +13,8 @@ use std::collections::HashMap;
 use std::hint::black_box;
 use std::time::Instant;
 
-const PHONG_VS: &str = include_str!("../../../../scenes/shaders/phong.vert");
-const PHONG_FS: &str = include_str!("../../../../scenes/shaders/phong.frag");
+const PHONG_VS: &str = include_str!("../../../scenes/shaders/phong.vert");
+const PHONG_FS: &str = include_str!("../../../scenes/shaders/phong.frag");
 
 fn v3(x: [f32; 3]) -> Value {
     Value::Vec(x.to_vec())

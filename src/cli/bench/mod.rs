@@ -1,14 +1,57 @@
-//! `glint bench`: the mesh-size sweep of [`glint::bench`], with a progress
-//! bar, files in `--out` and the Markdown table on stdout.
+//! `glint bench`: the mesh-size sweep ([`sweep`]), with a progress bar,
+//! files in `--out` (CSV and Markdown by [`report`], SVG by [`plot`]) and
+//! the Markdown table on stdout.
 
-use std::path::Path;
+pub mod plot;
+pub mod report;
+pub mod row;
+pub mod sweep;
 
-use glint::bench::{self, SweepOptions, plot, report};
+use std::path::{Path, PathBuf};
+
+use clap::Args;
+
 use glint::progress::Reporter;
 use glint::{Error, Result};
+use sweep::SweepOptions;
 
-use crate::BenchArgs;
-use crate::cli::render::{peak_rss_mb, set_threads};
+use super::job::set_threads;
+use super::report::peak_rss_mb;
+
+/// Options of `glint bench`.
+#[derive(Args, Debug, Clone)]
+pub struct BenchArgs {
+    /// Folder for sweep.csv, sweep.md and the plots.
+    #[arg(long, default_value = "out/bench")]
+    pub out: PathBuf,
+    /// Largest mesh in triangles (default 4000000; 6000 with --quick).
+    #[arg(long, value_name = "N")]
+    pub max_triangles: Option<usize>,
+    /// A small sweep of seconds: up to 6000 triangles at 64×64, one run
+    /// per measurement.
+    #[arg(long)]
+    pub quick: bool,
+    /// Image width (default 1024; 64 with --quick).
+    #[arg(long)]
+    pub width: Option<u32>,
+    /// Image height (default 1024; 64 with --quick).
+    #[arg(long)]
+    pub height: Option<u32>,
+    /// Runs of each measurement, of which the median is kept (default 3;
+    /// 1 with --quick).
+    #[arg(long)]
+    pub repeats: Option<u32>,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// No progress and no per-mesh lines; the table still goes to stdout.
+    #[arg(short, long)]
+    pub quiet: bool,
+    /// Measure nothing: redraw the plots, sweep.md and the table from the
+    /// sweep.csv of an earlier run.
+    #[arg(long, value_name = "CSV", conflicts_with_all = ["max_triangles", "quick", "width", "height", "repeats", "threads"])]
+    pub from_csv: Option<PathBuf>,
+}
 
 /// The sweep's options from the command line.
 pub fn options_from(args: &BenchArgs) -> Result<SweepOptions> {
@@ -21,10 +64,10 @@ pub fn options_from(args: &BenchArgs) -> Result<SweepOptions> {
         if n == 0 {
             return Err(Error::Invalid("--max-triangles must be at least 1".into()));
         }
-        if n > glint::render::MAX_TRIANGLES {
+        if n > glint::limits::MAX_SCENE_TRIANGLES {
             return Err(Error::Invalid(format!(
                 "--max-triangles {n} is over glint's limit of {}",
-                glint::render::MAX_TRIANGLES
+                glint::limits::MAX_SCENE_TRIANGLES
             )));
         }
         o.max_triangles = n;
@@ -87,12 +130,12 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     let machine = report::machine();
     reporter.say(&format!(
         "glint bench: sizes {:?} at {}×{}, {} run(s) each, on {machine}",
-        bench::sweep_sizes(options.max_triangles),
+        sweep::sweep_sizes(options.max_triangles),
         options.width,
         options.height,
         options.repeats
     ));
-    let measured = bench::run_sweep(&options, &reporter, &|line| reporter.say(line));
+    let measured = sweep::run_sweep(&options, &reporter, &|line| reporter.say(line));
     let csv = args.out.join("sweep.csv");
     let text = report::csv(&measured);
     report::write_text(&csv, &text)?;
