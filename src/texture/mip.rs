@@ -17,8 +17,8 @@
 //! Levels 1.. are stored as f32 RGBA (16 bytes per texel, about a third
 //! of level 0's texel count); level 0 is the texture's own compact texels.
 
+#[cfg(doc)]
 use super::color_space::ColorSpace;
-use super::storage::Texture;
 use glam::Vec4;
 
 /// Number of levels of a `width × height` chain, level 0 included.
@@ -60,12 +60,13 @@ pub(crate) struct MipChain {
 }
 
 impl MipChain {
-    /// Builds levels 1.. of `tex` decoded in `space`.
-    pub fn build(tex: &Texture, space: ColorSpace) -> MipChain {
+    /// Builds levels 1.. of a `width × height` level 0 whose decoded
+    /// texels `level0` gives by row-major index.
+    pub fn build(width: u32, height: u32, level0: impl Fn(usize) -> Vec4) -> MipChain {
         let mut levels: Vec<MipLevel> = Vec::new();
-        for _ in 1..tex.level_count() {
+        for _ in 1..level_count(width, height) {
             let next = match levels.last() {
-                None => downsample(tex.width, tex.height, |k| tex.fetch(k, space)),
+                None => downsample(width, height, &level0),
                 Some(prev) => downsample(prev.width, prev.height, |k| prev.texels[k]),
             };
             levels.push(next);

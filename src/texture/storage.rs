@@ -158,7 +158,8 @@ impl Texture {
 
     /// The mip chain for `space`, built on first use.
     pub(super) fn mips(&self, space: ColorSpace) -> &MipChain {
-        self.mips[space.index()].get_or_init(|| MipChain::build(self, space))
+        self.mips[space.index()]
+            .get_or_init(|| MipChain::build(self.width, self.height, |k| self.fetch(k, space)))
     }
 
     /// Builds the mip chain for `space` now (it is otherwise built on the
