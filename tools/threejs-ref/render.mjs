@@ -91,9 +91,17 @@ async function main() {
     page.on('console', (m) => {
       const t = m.type();
       if (t === 'error') problems.push(`console error: ${m.text()}`);
-      else if (t === 'warning') process.stderr.write(`threejs-ref: page warning: ${m.text()}\n`);
+      // SwiftShader's note on every readback is noise, not a problem of the asset.
+      else if (t === 'warning' && !/GPU stall due to ReadPixels/.test(m.text())) process.stderr.write(`threejs-ref: page warning: ${m.text()}\n`);
     });
-    page.on('requestfailed', (r) => problems.push(`request ${r.url()} failed: ${r.failure()?.errorText}`));
+    // Chromium reports ERR_ABORTED for fetches whose body a loader read as a
+    // stream, though the file arrived whole; a file the server did not have
+    // is reported by the server itself (onMissing), so only other failures
+    // count here.
+    page.on('requestfailed', (r) => {
+      const why = r.failure()?.errorText;
+      if (why !== 'net::ERR_ABORTED') problems.push(`request ${r.url()} failed: ${why}`);
+    });
     await page.goto(`${server.url}/page/index.html`);
     // The page's modules are ready, or a request or script failed (a module
     // that fails to load raises no page error: its request does).
@@ -123,7 +131,7 @@ async function main() {
     try {
       result = await page.evaluate((o) => window.threejsRef.render(o), opts);
     } catch (e) {
-      problems.push(`render failed: ${e.message.split('\n')[0]}`);
+      problems.push(`render failed: ${e.message.split('\n')[0].replace(/^page\.evaluate: /, '')}`);
     }
     if (problems.length > 0) {
       throw new Error(`not rendered (${problems.length} problem${problems.length > 1 ? 's' : ''} above); ${args.out} not written`);
@@ -134,7 +142,8 @@ async function main() {
     const fmt = (v) => v.map((x) => +x.toFixed(4)).join(',');
     process.stderr.write(
       `threejs-ref: three r${i.three} (${i.renderer}); camera: ${i.camera}, eye ${fmt(i.eye)}, fov ${+i.fovY.toFixed(3)}°, ` +
-      `near ${+i.near.toPrecision(4)}, far ${+i.far.toPrecision(4)}; lights: ${i.fileLights} from the file, ` +
+      `near ${+i.near.toPrecision(4)}, far ${+i.far.toPrecision(4)}; ` +
+      `bounding sphere ${i.sphere ? `${fmt(i.sphere.centre)} r ${+i.sphere.radius.toPrecision(5)}` : 'none'}; lights: ${i.fileLights} from the file, ` +
       `directional ${+i.directIntensity.toFixed(4)}, ambient ${+i.ambientIntensity.toFixed(4)}; ` +
       `${args.lighting}, env ${args.env}, tone mapping ${args.toneMapping}, exposure ${args.exposure} EV, output ${args.output}\n`,
     );
