@@ -98,6 +98,11 @@ function hasFileLights(root) {
   return n;
 }
 
+function debugRenderer(gl) {
+  const ext = gl.getExtension('WEBGL_debug_renderer_info');
+  return ext ? gl.getParameter(ext.UNMASKED_RENDERER_WEBGL) : gl.getParameter(gl.RENDERER);
+}
+
 async function render(opts) {
   const warnings = [];
   const canvas = document.createElement('canvas');
@@ -157,8 +162,12 @@ async function render(opts) {
     light.target.position.set(0, 0, 0);
     scene.add(light, light.target);
   }
-  const ambientIntensity = opts.ambient ?? (opts.env === 'none' ? GLINT_AMBIENT * Math.PI : 0);
+  // glint's ambient 0.2 wherever no environment lights the materials.
+  const ambientIntensity = opts.ambient ?? (phong || opts.env === 'none' ? GLINT_AMBIENT * Math.PI : 0);
   if (ambientIntensity > 0) scene.add(new THREE.AmbientLight(0xffffff, ambientIntensity));
+  if (phong && opts.env === 'neutral') {
+    warnings.push('phong: --env neutral has no effect (scene.environment lights only MeshStandardMaterial and MeshPhysicalMaterial)');
+  }
   if (opts.env === 'neutral') {
     const pmrem = new THREE.PMREMGenerator(renderer);
     scene.environment = pmrem.fromScene(new RoomEnvironment(), 0.04).texture;
@@ -181,7 +190,7 @@ async function render(opts) {
     fileLights,
     directIntensity,
     ambientIntensity,
-    renderer: gl.getParameter(gl.VERSION),
+    renderer: `${gl.getParameter(gl.VERSION)}, ${debugRenderer(gl)}`,
     warnings,
   };
   renderer.dispose();
