@@ -129,7 +129,18 @@ async function main() {
     };
     let result;
     try {
-      result = await page.evaluate((o) => window.threejsRef.render(o), opts);
+      // page.evaluate has no timeout of its own: a load that never settles
+      // must not hang the run.
+      let timer;
+      const left = Math.max(deadline - Date.now(), 1000);
+      const late = new Promise((_, bad) => {
+        timer = setTimeout(() => bad(new Error(`no image after ${args.timeout} s (load and render)`)), left);
+      });
+      try {
+        result = await Promise.race([page.evaluate((o) => window.threejsRef.render(o), opts), late]);
+      } finally {
+        clearTimeout(timer);
+      }
     } catch (e) {
       problems.push(`render failed: ${e.message.split('\n')[0].replace(/^page\.evaluate: /, '')}`);
     }
