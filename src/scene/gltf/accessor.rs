@@ -2,8 +2,11 @@
 //! bufferView, bufferView in its buffer, sparse indices and values) is
 //! checked with overflow-free arithmetic before a single element is
 //! allocated, so a hostile count is refused at the cost of a comparison.
+//! A bufferView compressed by EXT_meshopt_compression is read from its
+//! decoded bytes ([`Buffers::decoded`], filled by [`super::meshopt`]).
 
 use std::borrow::Cow;
+use std::collections::HashMap;
 
 use glam::Vec3;
 use gltf::json;
@@ -11,6 +14,8 @@ use gltf::json::accessor::{ComponentType, Type};
 use gltf::json::validation::Checked;
 
 use super::Cx;
+use super::meshopt::DecodedView;
+use super::quantization::{self, Attribute, Channel};
 use crate::error::Result;
 
 /// Most elements of an accessor that has no bufferView (all zeros by the
@@ -18,9 +23,12 @@ use crate::error::Result;
 /// data in the file, so it is bounded here.
 pub const MAX_UNBACKED_COUNT: u64 = 1 << 22;
 
-/// The loaded buffers (`None` for buffers nothing reads).
+/// The loaded buffers (`None` for buffers nothing reads), and the decoded
+/// bytes of the compressed bufferViews that are read.
 pub(super) struct Buffers<'a> {
     pub data: Vec<Option<Cow<'a, [u8]>>>,
+    /// bufferView index -> its decompressed bytes (exactly its byteLength).
+    pub decoded: HashMap<usize, DecodedView>,
 }
 
 /// The accessor's type and component type, for messages and checks.
@@ -38,27 +46,40 @@ fn kind(root: &json::Root, index: usize) -> (Option<Type>, Option<ComponentType>
 }
 
 fn type_name(t: Option<Type>) -> &'static str {
-    match t {
-        Some(Type::Scalar) => "SCALAR",
-        Some(Type::Vec2) => "VEC2",
-        Some(Type::Vec3) => "VEC3",
-        Some(Type::Vec4) => "VEC4",
-        Some(Type::Mat2) => "MAT2",
-        Some(Type::Mat3) => "MAT3",
-        Some(Type::Mat4) => "MAT4",
-        None => "an invalid type",
-    }
+    t.map_or("an invalid type", quantization::type_name)
 }
 
 fn component_name(c: Option<ComponentType>) -> &'static str {
-    match c {
-        Some(ComponentType::I8) => "BYTE",
-        Some(ComponentType::U8) => "UNSIGNED_BYTE",
-        Some(ComponentType::I16) => "SHORT",
-        Some(ComponentType::U16) => "UNSIGNED_SHORT",
-        Some(ComponentType::U32) => "UNSIGNED_INT",
-        Some(ComponentType::F32) => "FLOAT",
-        None => "an invalid component type",
+    c.map_or("an invalid component type", quantization::name)
+}
+
+/// The bytes of bufferView `view`: its range of its buffer, checked, or
+/// its decoded bytes when it is compressed.
+pub(super) fn view_bytes<'b>(
+    cx: &Cx,
+    root: &json::Root,
+    buffers: &'b Buffers,
+    view: usize,
+) -> Result<&'b [u8]> {
+    if let Some(bytes) = buffers.decoded.get(&view) {
+        return Ok(bytes.bytes());
+    }
+    let v = &root.buffer_views[view];
+    let buffer = v.buffer.value();
+    let data: &[u8] = buffers.data[buffer].as_deref().unwrap_or(&[]);
+    let view_start = v.byte_offset.map_or(0, |o| o.0);
+    let view_len = v.byte_length.0;
+    let view_end = view_start.checked_add(view_len);
+    match view_end {
+        Some(end) if end <= data.len() as u64 => Ok(&data[view_start as usize..end as usize]),
+        _ => Err(cx.err(
+            format!("bufferViews[{view}]"),
+            format!(
+                "bytes {view_start}..{} run past the end of buffers[{buffer}] ({} bytes)",
+                view_start as u128 + view_len as u128,
+                data.len()
+            ),
+        )),
     }
 }
 
@@ -89,21 +110,8 @@ fn view_range<'b>(
         tight,
     } = span;
     let v = &root.buffer_views[view];
-    let buffer = v.buffer.value();
-    let data: &[u8] = buffers.data[buffer].as_deref().unwrap_or(&[]);
-    let view_start = v.byte_offset.map_or(0, |o| o.0);
-    let view_len = v.byte_length.0;
-    let view_end = view_start.checked_add(view_len);
-    if view_end.is_none_or(|e| e > data.len() as u64) {
-        return Err(cx.err(
-            format!("bufferViews[{view}]"),
-            format!(
-                "bytes {view_start}..{} run past the end of buffers[{buffer}] ({} bytes)",
-                view_start as u128 + view_len as u128,
-                data.len()
-            ),
-        ));
-    }
+    let data = view_bytes(cx, root, buffers, view)?;
+    let view_len = data.len() as u64;
     let stride = match (v.byte_stride, tight) {
         (Some(s), false) => s.0 as u64,
         _ => elem,
@@ -126,15 +134,7 @@ fn view_range<'b>(
             ));
         }
     }
-    let start = (view_start + offset.min(view_len)) as usize;
-    Ok((
-        &data[start..(view_start + view_len) as usize],
-        stride as usize,
-    ))
-}
-
-fn f32_at(b: &[u8], at: usize) -> f32 {
-    f32::from_le_bytes([b[at], b[at + 1], b[at + 2], b[at + 3]])
+    Ok((&data[offset.min(view_len) as usize..], stride as usize))
 }
 
 fn uint_at(b: &[u8], at: usize, c: ComponentType) -> u32 {
@@ -145,40 +145,79 @@ fn uint_at(b: &[u8], at: usize, c: ComponentType) -> u32 {
     }
 }
 
-/// Reads a FLOAT VEC3 accessor (POSITION, NORMAL), sparse included, and
-/// refuses non-finite values. `what` names the attribute in messages.
+/// Reads a vertex attribute accessor in any format the
+/// [`quantization`] table allows for `attribute`, dequantized to f32,
+/// sparse included, and refuses non-finite values. `what` names the
+/// attribute in messages (`POSITION`, `TEXCOORD_1`).
+pub(super) fn read_channel(
+    cx: &Cx,
+    root: &json::Root,
+    buffers: &Buffers,
+    index: usize,
+    attribute: Attribute,
+    what: &str,
+) -> Result<Channel> {
+    let item = format!("accessors[{index}]");
+    let a = &root.accessors[index];
+    let (t, c) = kind(root, index);
+    let format = t
+        .zip(c)
+        .filter(|&(t, c)| attribute.types().contains(&t) && attribute.allows(c, a.normalized));
+    let Some((t, c)) = format else {
+        let norm = if a.normalized { "normalized " } else { "" };
+        return Err(cx.err(
+            &item,
+            format!(
+                "{what} must be {}; found {norm}{} {}",
+                attribute.allowed_list(),
+                component_name(c),
+                type_name(t)
+            ),
+        ));
+    };
+    let components = t.multiplicity();
+    let normalized = a.normalized;
+    let elem = (components * c.size()) as u64;
+    let zero = [0.0f32; 4];
+    let read = |b: &[u8], at: usize| {
+        let mut v = [0.0f32; 4];
+        for (k, slot) in v.iter_mut().enumerate().take(components) {
+            *slot =
+                quantization::dequantize(c, normalized, quantization::raw_component(b, at, c, k));
+        }
+        v
+    };
+    let elements = read_elements(cx, root, buffers, index, elem, zero, read)?;
+    let channel = Channel {
+        components,
+        values: elements
+            .iter()
+            .flat_map(|v| v[..components].iter().copied())
+            .collect(),
+    };
+    if let Some((i, _)) = channel.first_non_finite() {
+        let shown: Vec<String> = channel.values[i * components..(i + 1) * components]
+            .iter()
+            .map(|v| v.to_string())
+            .collect();
+        return Err(cx.err(
+            item,
+            format!("{what} element {i} is not finite: [{}]", shown.join(", ")),
+        ));
+    }
+    Ok(channel)
+}
+
+/// Reads a POSITION or NORMAL accessor (see [`read_channel`]).
 pub(super) fn read_vec3(
     cx: &Cx,
     root: &json::Root,
     buffers: &Buffers,
     index: usize,
+    attribute: Attribute,
     what: &str,
 ) -> Result<Vec<Vec3>> {
-    let item = format!("accessors[{index}]");
-    let (t, c) = kind(root, index);
-    if t != Some(Type::Vec3) || c != Some(ComponentType::F32) {
-        return Err(cx.err(
-            &item,
-            format!(
-                "{what} must be FLOAT VEC3, found {} {} (quantized attributes are not supported)",
-                component_name(c),
-                type_name(t)
-            ),
-        ));
-    }
-    let elem = 12;
-    let read = |b: &[u8], at: usize| Vec3::new(f32_at(b, at), f32_at(b, at + 4), f32_at(b, at + 8));
-    let values = read_elements(cx, root, buffers, index, elem, Vec3::ZERO, read)?;
-    if let Some((i, v)) = values.iter().enumerate().find(|(_, v)| !v.is_finite()) {
-        return Err(cx.err(
-            item,
-            format!(
-                "{what} element {i} is not finite: [{}, {}, {}]",
-                v.x, v.y, v.z
-            ),
-        ));
-    }
-    Ok(values)
+    Ok(read_channel(cx, root, buffers, index, attribute, what)?.vec3s())
 }
 
 /// Reads an index accessor: SCALAR of UNSIGNED_BYTE, UNSIGNED_SHORT or

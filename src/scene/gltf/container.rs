@@ -15,6 +15,10 @@ use crate::error::{Error, Result};
 /// Extensions a model may require: glint either implements them or they
 /// only concern what glint ignores (textures, emission, variants).
 const USABLE_REQUIRED: &[&str] = &[
+    "KHR_draco_mesh_compression",
+    "EXT_meshopt_compression",
+    "KHR_meshopt_compression",
+    "KHR_mesh_quantization",
     "KHR_lights_punctual",
     "KHR_materials_specular",
     "KHR_materials_ior",
@@ -200,16 +204,10 @@ fn check_required(cx: &Cx, root: &json::Root) -> Result<()> {
         if USABLE_REQUIRED.contains(&ext.as_str()) {
             continue;
         }
-        let what = match ext.as_str() {
-            "KHR_draco_mesh_compression" => " (Draco-compressed meshes)",
-            "EXT_meshopt_compression" => " (meshoptimizer-compressed buffers)",
-            "KHR_mesh_quantization" => " (quantized vertex attributes)",
-            _ => "",
-        };
         return Err(cx.err(
             format!("extensionsRequired[{i}]"),
             format!(
-                "the model requires the glTF extension {ext}{what}, which glint does not support; re-export the model without it"
+                "the model requires the glTF extension {ext}, which glint does not support; re-export the model without it"
             ),
         ));
     }
@@ -218,7 +216,9 @@ fn check_required(cx: &Cx, root: &json::Root) -> Result<()> {
 
 /// The crate's validation (references in range, enums known, required
 /// fields present), reported as the first problem plus a count. Missing
-/// POSITION min/max is tolerated: glint computes its own bounds.
+/// POSITION min/max is tolerated: glint computes its own bounds; so is a
+/// missing bufferView of an accessor a Draco stream fills (the stream and
+/// the accessor's counts are checked when it is decoded).
 fn validate(cx: &Cx, root: &json::Root) -> Result<()> {
     // gltf-json 1.4.1's primitive hook indexes `accessors` with the POSITION
     // index before checking it (and panics when it is out of range): check
@@ -240,12 +240,18 @@ fn validate(cx: &Cx, root: &json::Root) -> Result<()> {
             }
         }
     }
+    // Accessors filled from a Draco stream have no bufferView.
+    let from_stream: Vec<String> = super::draco::all_stream_accessors(root)
+        .into_iter()
+        .map(|a| format!("accessors[{a}].bufferView"))
+        .collect();
     let mut problems = Vec::new();
     root.validate(root, json::Path::new, &mut |path, error| {
         let path = path();
         let tolerated = error == Invalid::Missing
             && (path.as_str().ends_with("[\"POSITION\"].min")
-                || path.as_str().ends_with("[\"POSITION\"].max"));
+                || path.as_str().ends_with("[\"POSITION\"].max")
+                || from_stream.iter().any(|p| p == path.as_str()));
         if !tolerated {
             problems.push((path, error));
         }

@@ -1,5 +1,8 @@
 //! One mesh primitive to [`MeshData`]: attributes, indices, and the
-//! primitive mode turned into a triangle list.
+//! primitive mode turned into a triangle list. A primitive with
+//! KHR_draco_mesh_compression takes its mapped attributes and its
+//! triangles from the decoded stream ([`super::draco`]), the rest from its
+//! accessors.
 
 use gltf::json;
 use gltf::json::mesh::{Mode, Semantic};
@@ -7,11 +10,26 @@ use gltf::json::validation::Checked;
 
 use super::Cx;
 use super::accessor::{self, Buffers};
+use super::draco;
+use super::quantization::Attribute;
 use crate::error::Result;
 use crate::scene::MeshData;
 
-/// The accessors a primitive reads (for loading only the buffers needed).
+/// The accessors a primitive reads from buffers (for loading only the
+/// buffers needed): not those its Draco stream supplies.
 pub(super) fn accessors_of(p: &json::mesh::Primitive) -> Vec<usize> {
+    let from_stream = draco::stream_accessors(p);
+    let mut out: Vec<usize> = [Semantic::Positions, Semantic::Normals]
+        .into_iter()
+        .filter_map(|s| p.attributes.get(&Checked::Valid(s)).map(|a| a.value()))
+        .collect();
+    out.extend(p.indices.map(|i| i.value()));
+    out.retain(|a| !from_stream.contains(a));
+    out
+}
+
+/// Every accessor a primitive names for glint (for messages).
+pub(super) fn all_accessors_of(p: &json::mesh::Primitive) -> Vec<usize> {
     let mut out: Vec<usize> = [Semantic::Positions, Semantic::Normals]
         .into_iter()
         .filter_map(|s| p.attributes.get(&Checked::Valid(s)).map(|a| a.value()))
@@ -80,10 +98,32 @@ pub(super) fn decode(
     let Some(pa) = attr(Semantic::Positions) else {
         return Err(cx.err(item, "has no POSITION attribute"));
     };
-    let positions = accessor::read_vec3(cx, root, buffers, pa, "POSITION")?;
+    let stream = match draco::extension(cx, root, prim, &item)? {
+        Some(ext) => {
+            if mode == Mode::TriangleFan {
+                return Err(cx.err(
+                    item,
+                    "mode TRIANGLE_FAN cannot carry KHR_draco_mesh_compression (TRIANGLES or TRIANGLE_STRIP only)",
+                ));
+            }
+            Some(draco::decode(cx, root, buffers, prim, &item, &ext)?)
+        }
+        None => None,
+    };
+    let stream_vec3 = |semantic: &str| {
+        let s = stream.as_ref()?;
+        s.channels.get(semantic).map(|c| c.vec3s())
+    };
+    let positions = match stream_vec3("POSITION") {
+        Some(p) => p,
+        None => accessor::read_vec3(cx, root, buffers, pa, Attribute::Position, "POSITION")?,
+    };
     let normals = match attr(Semantic::Normals) {
         Some(na) => {
-            let normals = accessor::read_vec3(cx, root, buffers, na, "NORMAL")?;
+            let normals = match stream_vec3("NORMAL") {
+                Some(n) => n,
+                None => accessor::read_vec3(cx, root, buffers, na, Attribute::Normal, "NORMAL")?,
+            };
             if normals.len() != positions.len() {
                 return Err(cx.err(
                     item,
@@ -105,8 +145,21 @@ pub(super) fn decode(
             format!("{vertices} vertices are more than glint's 32-bit indices address"),
         ));
     }
-    let indices = match prim.indices {
-        Some(ia) => {
+    let indices = match (stream, prim.indices) {
+        // Draco streams hold triangle lists, whatever the mode says.
+        (Some(s), _) => {
+            debug_assert_eq!(s.points, vertices);
+            return Ok(MeshData {
+                positions,
+                normals,
+                triangles: s
+                    .indices
+                    .chunks_exact(3)
+                    .map(|t| [t[0], t[1], t[2]])
+                    .collect(),
+            });
+        }
+        (None, Some(ia)) => {
             let ia = ia.value();
             let indices = accessor::read_indices(cx, root, buffers, ia)?;
             if let Some((k, &i)) = indices
@@ -123,7 +176,7 @@ pub(super) fn decode(
             }
             indices
         }
-        None => (0..vertices as u32).collect(),
+        (None, None) => (0..vertices as u32).collect(),
     };
     let triangles = assemble(cx, &item, mode, &indices);
     Ok(MeshData {

@@ -73,13 +73,16 @@
 
 mod accessor;
 mod container;
+mod draco;
 mod material;
 mod mesh;
+mod meshopt;
 mod nodes;
+mod quantization;
 mod uri;
 mod view;
 
-use std::collections::HashMap;
+use std::collections::{BTreeSet, HashMap};
 use std::fmt::Display;
 use std::path::Path;
 
@@ -91,7 +94,9 @@ use crate::error::{Error, Result};
 use crate::render::MAX_TRIANGLES;
 
 pub use accessor::MAX_UNBACKED_COUNT;
+pub use draco::MAX_BYTES_PER_POINT as MAX_DRACO_BYTES_PER_POINT;
 pub use material::{MAX_SHININESS, roughness_from_shininess, shininess_from_roughness};
+pub use meshopt::MAX_DECODED_BYTES as MAX_MESHOPT_DECODED_BYTES;
 pub use view::{
     DEFAULT_LIGHT, FAR_PER_NEAR, FRAMING_DIRECTION, FRAMING_FOV_Y, FRAMING_MARGIN, default_light,
     framing_camera,
@@ -186,7 +191,7 @@ pub fn load_bytes(bytes: &[u8], path: &Path, options: &GltfOptions) -> Result<Gl
     let mut instances = Vec::new();
     let mut modes = HashMap::new();
     let mut uses: HashMap<(usize, usize), usize> = HashMap::new();
-    let mut needed = vec![false; root.buffers.len()];
+    let mut views = BTreeSet::new();
     let (mut total_tris, mut total_verts) = (0u64, 0u64);
     for p in &placed {
         let Some(m) = root.nodes[p.node].mesh.map(|m| m.value()) else {
@@ -208,7 +213,11 @@ pub fn load_bytes(bytes: &[u8], path: &Path, options: &GltfOptions) -> Result<Gl
             let mode = mesh::triangle_mode(&mut cx, root, m, i);
             if mode.is_some() {
                 for a in mesh::accessors_of(prim) {
-                    mark_buffers(root, a, &mut needed);
+                    views_of(root, a, &mut views);
+                }
+                let item = mesh::primitive_item(root, m, i);
+                if let Some(ext) = draco::extension(&cx, root, prim, &item)? {
+                    views.insert(ext.view);
                 }
             }
             modes.insert((m, i), mode);
@@ -218,7 +227,7 @@ pub fn load_bytes(bytes: &[u8], path: &Path, options: &GltfOptions) -> Result<Gl
             if let Some(mode) = modes[&(m, i)] {
                 let (v, t) = mesh::size_of(root, prim, mode);
                 if v.max(t) > MAX_TRIANGLES as u64 {
-                    let list: Vec<String> = mesh::accessors_of(prim)
+                    let list: Vec<String> = mesh::all_accessors_of(prim)
                         .iter()
                         .map(|a| format!("accessors[{a}]"))
                         .collect();
@@ -243,9 +252,31 @@ pub fn load_bytes(bytes: &[u8], path: &Path, options: &GltfOptions) -> Result<Gl
             ));
         }
     }
-    let mut buffers = accessor::Buffers { data: Vec::new() };
+    // The buffers the needed views read: a compressed view reads its
+    // extension's buffer, never its (fallback) parent buffer.
+    let mut needed = vec![false; root.buffers.len()];
+    let mut compressed = Vec::new();
+    for &v in &views {
+        match meshopt::compression(&cx, root, v)? {
+            Some(c) => {
+                needed[c.buffer] = true;
+                compressed.push((v, c));
+            }
+            None => needed[root.buffer_views[v].buffer.value()] = true,
+        }
+    }
+    let mut buffers = accessor::Buffers {
+        data: Vec::new(),
+        decoded: HashMap::new(),
+    };
     for (i, &need) in needed.iter().enumerate() {
         let data = match need {
+            true if meshopt::is_fallback(root, i) && root.buffers[i].uri.is_none() => {
+                return Err(cx.err(
+                    format!("buffers[{i}]"),
+                    "is an EXT_meshopt_compression fallback buffer without data, but a bufferView without the extension reads it",
+                ));
+            }
             true => Some(container::load_buffer(
                 &cx,
                 &parsed,
@@ -255,6 +286,10 @@ pub fn load_bytes(bytes: &[u8], path: &Path, options: &GltfOptions) -> Result<Gl
             false => None,
         };
         buffers.data.push(data);
+    }
+    let mut budget = meshopt::MAX_DECODED_BYTES;
+    for (v, c) in &compressed {
+        meshopt::decode_view(&cx, &mut buffers, *v, c, &mut budget)?;
     }
 
     let mut ignored = material::Ignored::default();
@@ -319,16 +354,15 @@ pub fn load_bytes(bytes: &[u8], path: &Path, options: &GltfOptions) -> Result<Gl
     })
 }
 
-/// Marks the buffers accessor `a` reads (its bufferView and sparse views).
-fn mark_buffers(root: &gltf::json::Root, a: usize, needed: &mut [bool]) {
+/// Adds the bufferViews accessor `a` reads (its own and its sparse ones).
+fn views_of(root: &gltf::json::Root, a: usize, views: &mut BTreeSet<usize>) {
     let acc = &root.accessors[a];
-    let mut mark = |view: usize| needed[root.buffer_views[view].buffer.value()] = true;
     if let Some(v) = acc.buffer_view {
-        mark(v.value());
+        views.insert(v.value());
     }
     if let Some(s) = &acc.sparse {
-        mark(s.indices.buffer_view.value());
-        mark(s.values.buffer_view.value());
+        views.insert(s.indices.buffer_view.value());
+        views.insert(s.values.buffer_view.value());
     }
 }
 
