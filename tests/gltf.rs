@@ -1057,15 +1057,14 @@ fn nan_position() {
 #[test]
 fn unsupported_required_extension() {
     let mut m = Model::triangle(&TRI);
-    m.json["extensionsUsed"] = json!(["KHR_draco_mesh_compression"]);
-    m.json["extensionsRequired"] = json!(["KHR_draco_mesh_compression"]);
-    let e = refusal("draco", "d.glb", &m.glb());
+    m.json["extensionsUsed"] = json!(["EXT_mesh_gpu_instancing"]);
+    m.json["extensionsRequired"] = json!(["EXT_mesh_gpu_instancing"]);
+    let e = refusal("instancing", "d.glb", &m.glb());
     assert_names(
         &e,
         &[
             "extensionsRequired[0]",
-            "KHR_draco_mesh_compression",
-            "Draco",
+            "EXT_mesh_gpu_instancing",
             "does not support",
         ],
     );
@@ -1253,12 +1252,31 @@ fn other_malformed_models() {
         &refusal("extras_s", "e.glb", &m.glb()),
         &["materials[0].extras.shininess", "greater than 0"],
     );
-    // Positions that are not FLOAT VEC3.
+    // Positions that are not VEC3 (of FLOAT or a KHR_mesh_quantization type).
     let mut m = Model::triangle(&TRI);
     m.json["accessors"][0]["type"] = json!("VEC2");
     assert_names(
         &refusal("vec2", "v.glb", &m.glb()),
-        &["accessors[0]", "POSITION must be FLOAT VEC3", "VEC2"],
+        &[
+            "accessors[0]",
+            "POSITION must be VEC3 FLOAT",
+            "found FLOAT VEC2",
+        ],
+    );
+    // Normals as UNSIGNED_BYTE: not among the extension's types.
+    let mut m = Model::new();
+    let p = m.vec3s(&TRI);
+    let v = m.view(&[0u8; 12], Some(4));
+    let n = m.accessor(v, U8, 3, "VEC3");
+    m.json["accessors"][n]["normalized"] = json!(true);
+    m.primitive(json!({"attributes": {"POSITION": p, "NORMAL": n}}));
+    assert_names(
+        &refusal("u8_normal", "n.glb", &m.glb()),
+        &[
+            "accessors[1]",
+            "NORMAL must be VEC3 FLOAT, normalized BYTE, normalized SHORT",
+            "found normalized UNSIGNED_BYTE VEC3",
+        ],
     );
     // A light that does not exist, with and without the root extension.
     let mut m = Model::triangle(&TRI);
