@@ -51,6 +51,28 @@ enum Filter {
     Color,
 }
 
+impl Mode {
+    fn name(self) -> &'static str {
+        match self {
+            Mode::Attributes => "ATTRIBUTES",
+            Mode::Triangles => "TRIANGLES",
+            Mode::Indices => "INDICES",
+        }
+    }
+}
+
+impl Filter {
+    fn name(self) -> &'static str {
+        match self {
+            Filter::None => "NONE",
+            Filter::Octahedral => "OCTAHEDRAL",
+            Filter::Quaternion => "QUATERNION",
+            Filter::Exponential => "EXPONENTIAL",
+            Filter::Color => "COLOR",
+        }
+    }
+}
+
 /// A compressed bufferView, read and checked from its extension object.
 #[derive(Debug, Clone)]
 pub(super) struct Compressed {
@@ -176,8 +198,9 @@ fn check_layout(cx: &Cx, parent: &json::buffer::View, c: &Compressed) -> Result<
         (Mode::Triangles | Mode::Indices, Filter::None) => s == 2 || s == 4,
         (Mode::Triangles | Mode::Indices, f) => {
             return bad(format!(
-                "the {:?} filter is for ATTRIBUTES only; {:?} data takes NONE",
-                f, c.mode
+                "the {} filter is for ATTRIBUTES only; {} data takes NONE",
+                f.name(),
+                c.mode.name()
             ));
         }
     };
@@ -314,8 +337,8 @@ pub(super) fn decode_view(
         cx.err(
             &c.item,
             format!(
-                "the {:?} stream ({} bytes for {} elements of {} bytes) does not decode: meshopt error {rc} ({})",
-                c.mode,
+                "the {} stream ({} bytes for {} elements of {} bytes) does not decode: meshopt error {rc} ({})",
+                c.mode.name(),
                 src.len(),
                 c.count,
                 c.stride,
