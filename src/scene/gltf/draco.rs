@@ -401,3 +401,7 @@ mod tests {
         assert_eq!(attribute_of("_BATCHID"), None);
     }
 }
+
+#[cfg(test)]
+#[path = "draco_tests.rs"]
+mod stream_tests;
