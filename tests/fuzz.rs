@@ -334,7 +334,16 @@ fn gltf_seeds() -> Vec<Vec<u8>> {
     knot.normals = None;
     let m = Material::default().with_specular(glint::Vec3::splat(0.5), 20.0);
     let moved = glint::Mat4::from_translation(glint::Vec3::new(1.0, 2.0, 3.0));
-    vec![
+    // Draco (Edgebreaker and sequential), meshopt and quantized models.
+    let compressed = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/compressed");
+    let compressed = [
+        "parts-draco.glb",
+        "parts-draco-seq.glb",
+        "parts-meshopt.glb",
+        "parts-quantized.glb",
+    ]
+    .map(|f| std::fs::read(compressed.join(f)).unwrap());
+    let mut seeds = vec![
         glb_bytes(&[GlbMesh::new(&cube)]),
         glb_bytes(&[GlbMesh::new(&ball).with_material(&m), GlbMesh::new(&knot).with_transform(moved)]),
         br#"{"asset":{"version":"2.0"},"scene":0,"scenes":[{"nodes":[0]}],"nodes":[{"mesh":0,"translation":[0,0,-1]}],
@@ -343,7 +352,9 @@ fn gltf_seeds() -> Vec<Vec<u8>> {
 "bufferViews":[{"buffer":0,"byteLength":48}],
 "buffers":[{"byteLength":48,"uri":"data:application/octet-stream;base64,AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAgD8AAAAAAACAPwAAgD8AAAAA"}]}"#
             .to_vec(),
-    ]
+    ];
+    seeds.extend(compressed);
+    seeds
 }
 
 fn exercise_gltf(input: &[u8]) -> bool {

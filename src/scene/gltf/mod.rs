@@ -11,11 +11,15 @@
 //! and LINES* are skipped with a warning) reached from the default scene —
 //! no default scene: the first scene; no scenes: every root node — placed
 //! by its node's world transform (matrix, or T·R·S; parents first). A
-//! primitive needs FLOAT VEC3 positions; FLOAT VEC3 normals are used when
-//! present (otherwise glint derives them); indices are u8, u16, u32 or
-//! absent; sparse accessors are supported. Textures, skins, morph targets,
-//! animations, emission and transparency are ignored, with one warning
-//! each per file.
+//! primitive needs VEC3 positions; VEC3 normals are used when present
+//! (otherwise glint derives them); both FLOAT or, with
+//! KHR_mesh_quantization, the integer types its table allows (module
+//! `quantization`); indices are u8, u16, u32 or absent; sparse accessors
+//! are supported. Compressed geometry is decoded first:
+//! KHR_draco_mesh_compression primitives by `draco-core` (module `draco`),
+//! EXT_meshopt_compression bufferViews by meshoptimizer (module
+//! `meshopt`). Textures, skins, morph targets, animations, emission and
+//! transparency are ignored, with one warning each per file.
 //!
 //! # Materials → Phong
 //! With `c` = baseColorFactor.rgb, `m` = metallicFactor, `r` =
@@ -68,8 +72,11 @@
 //! (checked against the file size before reading); accessors must lie in
 //! their bufferViews and bufferViews in their buffers; accessors without a
 //! bufferView hold at most [`MAX_UNBACKED_COUNT`] elements; the instanced
-//! total is at most [`MAX_TRIANGLES`] triangles and as many vertices; the
-//! file itself at most [`MAX_MODEL_BYTES`].
+//! total is at most [`MAX_TRIANGLES`] triangles and as many vertices
+//! (counted from the accessors, before anything is decoded, Draco
+//! primitives included); the file itself at most [`MAX_MODEL_BYTES`];
+//! its meshopt views decode to at most [`MAX_MESHOPT_DECODED_BYTES`] in
+//! all; a Draco stream decodes under ceilings taken from its accessors.
 
 mod accessor;
 mod container;
