@@ -220,7 +220,7 @@ pub(super) fn decode(
     let corners = match prim.indices {
         Some(ia) => {
             let n = root.accessors[ia.value()].count.0;
-            if n % 3 != 0 {
+            if !n.is_multiple_of(3) {
                 return Err(cx.err(
                     item,
                     format!(
