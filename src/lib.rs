@@ -55,6 +55,7 @@ pub mod camera;
 pub mod compare;
 pub mod error;
 pub mod film;
+pub mod flip;
 pub mod geometry;
 pub mod image_io;
 pub mod primitives;
@@ -65,6 +66,7 @@ pub mod render;
 pub mod sampling;
 pub mod scene;
 pub mod shading;
+pub mod texture;
 pub mod tiles;
 
 pub use error::{Error, Result};
