@@ -238,3 +238,21 @@ fn khronos_draco_sample_matches_its_uncompressed_twin() {
     );
     assert!(m.max_normal_angle.to_degrees() < NORMAL_DEGREES);
 }
+
+/// KHR_meshopt_compression (the ratified successor) has the same JSON:
+/// the meshopt model with the extension renamed decodes the same.
+#[test]
+fn khr_meshopt_compression_reads_as_ext() {
+    let mut g = compressed::Glb::read(&data("parts-meshopt.glb"));
+    let text = serde_json::to_string(&g.json).unwrap();
+    g.json =
+        serde_json::from_str(&text.replace("EXT_meshopt_compression", "KHR_meshopt_compression"))
+            .unwrap();
+    let d = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("khr-meshopt");
+    std::fs::create_dir_all(&d).unwrap();
+    let path = d.join("parts-khr-meshopt.glb");
+    std::fs::write(&path, g.bytes()).unwrap();
+    let orig = world_triangles(&load(&original("parts")));
+    let dec = world_triangles(&load(&path));
+    match_triangles(&orig, &dec, tolerance(extent(&orig))).unwrap();
+}
