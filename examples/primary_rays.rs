@@ -70,7 +70,7 @@ fn main() -> Res<()> {
         .build()?;
     pool.install(|| -> Res<()> {
         let t0 = Instant::now();
-        let scene = glint::bench::primary_ray_scene(triangles, size, 1);
+        let scene = glint::workload::primary_ray_scene(triangles, size, 1);
         let geometry = Geometry::from_scene(&scene);
         let tris = geometry.triangle_count();
         eprintln!(
@@ -79,7 +79,7 @@ fn main() -> Res<()> {
         );
         let bvh = Bvh::build(&geometry, quality);
         let build_ms = bvh.build_time.as_secs_f64() * 1e3;
-        let settings = scene.settings.clone();
+        let settings = scene.render.settings();
         let region = Region::full(size, size);
         let mut json = Vec::new();
         let mut images = Vec::new();
@@ -109,7 +109,7 @@ fn main() -> Res<()> {
                 trace_best = trace_best.min(t.elapsed().as_secs_f64() * 1e3);
                 std::hint::black_box(hits);
             }
-            let mrays = out.stats.primary_rays as f64 / (best * 1e3);
+            let mrays = out.stats.camera_rays as f64 / (best * 1e3);
             let bytes = out.stats.accel_bytes as f64 / tris as f64;
             let hits = out.image.triangle.iter().filter(|&&t| t != u32::MAX).count();
             eprintln!(

@@ -16,16 +16,19 @@
 //!    tracer ([`raytrace`], an obvhs BVH) or the rasterizer ([`raster`]);
 //! 4. the one shading core, [`shading::Shader`], turns the hit into a
 //!    colour by the chosen [`ShadingModel`];
-//! 5. the [`film::Image`] is written as PNG or EXR by [`image_io`].
+//! 5. the [`film::Image`] (in a [`Rendered`] with its [`RenderStats`]) is
+//!    written as PNG or EXR by [`image_io`].
 //!
 //! ## Conventions
-//! Right-handed world space, +Y up, the camera looks down its own -Z;
-//! triangles are counter-clockwise from their front. Pixel (i, j) is column
-//! i from the left, row j from the top, sampled at its centre (i + 0.5,
-//! j + 0.5) at 1 sample per pixel. Lights are given in world space. PNG
-//! bytes are `floor(clamp(I, 0, 1)·255 + 0.5)` with no gamma curve unless
-//! sRGB is asked for; EXR holds the linear values unclamped. The exact
-//! arithmetic is the shading contract's (see the README).
+//! Every convention (spaces and camera, pixels and samples, the
+//! illumination equation, the shading models, lights, output encoding,
+//! the comparison rule, settings precedence, limits, the scene-format and
+//! texture rules) is stated once, in `docs/conventions.md` in the
+//! repository; the module docs point there. How to render is
+//! [`RenderSettings`] ([`settings`], a leaf module), built by the one
+//! precedence rule [`RenderSettings::from_layers`]: built-in defaults <
+//! the scene's `[render]` table ([`scene::Scene::render`]) < the command
+//! line. The named limits are in [`limits`].
 //!
 //! ## Example
 //! ```
@@ -50,7 +53,6 @@
 //! # Ok::<(), glint::Error>(())
 //! ```
 
-pub mod bench;
 pub mod camera;
 pub mod compare;
 pub mod error;
@@ -58,28 +60,35 @@ pub mod film;
 pub mod flip;
 pub mod geometry;
 pub mod image_io;
-pub mod primitives;
+pub mod limits;
 pub mod progress;
 pub mod raster;
 pub mod raytrace;
 pub mod render;
 pub mod sampling;
 pub mod scene;
+pub mod settings;
 pub mod shading;
+pub mod stats;
 pub mod texture;
 pub mod tiles;
+pub mod workload;
 
 pub use error::{Error, Result};
 pub use glam::{Mat4, Vec3};
-pub use render::{Backend, RenderSettings, Rendered, render, render_region};
-pub use shading::ShadingModel;
+pub use render::{render, render_region};
+/// The built-in meshes ([`scene::primitives`]).
+pub use scene::primitives;
+pub use settings::{AreaSampling, Backend, PixelSamples, RenderSettings, ShadingModel};
+pub use stats::{RenderStats, Rendered};
 
 /// The types most programs need.
 pub mod prelude {
     pub use crate::camera::Camera;
     pub use crate::film::{Image, Region};
-    pub use crate::render::{Backend, RenderSettings, Rendered, render};
+    pub use crate::render::render;
     pub use crate::scene::{Light, Material, Mesh, MeshData, Scene};
-    pub use crate::shading::ShadingModel;
+    pub use crate::settings::{Backend, RenderSettings, ShadingModel};
+    pub use crate::stats::Rendered;
     pub use glam::{Mat4, Vec3};
 }

@@ -5,7 +5,8 @@
 //!    already in world space, so the model matrix and the normal matrix
 //!    were applied by [`Geometry`]). Gouraud's per-vertex and flat's
 //!    per-face colours are the shared [`Shader`]'s caches, computed here
-//!    with area lights as the contract's n×n grid ([`AreaSampling::Grid`]).
+//!    with area lights as the n×n grid of docs/conventions.md ("Lights",
+//!    [`AreaSampling::Grid`]).
 //! 2. **Clipping** ([`clip`]) in homogeneous clip space against the near,
 //!    far and four side planes (Sutherland–Hodgman); clipped vertices carry
 //!    their barycentrics with respect to the original triangle.
@@ -49,9 +50,10 @@ use crate::error::Result;
 use crate::film::{PixelSum, Region};
 use crate::geometry::Geometry;
 use crate::progress::Progress;
-use crate::render::{RenderSettings, Rendered};
 use crate::scene::Scene;
-use crate::shading::{AreaSampling, Hit, Lighting, NoShadows, SampleKey, Shader};
+use crate::settings::{AreaSampling, PixelSamples, RenderSettings};
+use crate::shading::{Hit, Lighting, NoShadows, SampleKey, Shader};
+use crate::stats::Rendered;
 use vertex::{Vertices, Viewport, Weights};
 
 /// Which of the two rasterizers runs.
@@ -62,28 +64,6 @@ pub enum Rasterizer {
     Tiled,
     /// The plain oracle ([`reference()`]).
     Reference,
-}
-
-/// Where the rasterizer samples each pixel.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum PixelSamples {
-    /// Once, at the centre, as GL does (the backend's behaviour: the
-    /// scene's `spp` is the ray tracer's and is ignored with a warning).
-    #[default]
-    Centre,
-    /// The ray tracer's `spp` samples, at its very positions
-    /// ([`crate::raytrace::sample_position`]), averaged as it averages
-    /// them: an anti-aliased image to compare with the ray tracer's.
-    RayTracer,
-}
-
-impl PixelSamples {
-    fn count(self, settings: &RenderSettings) -> u32 {
-        match self {
-            PixelSamples::Centre => 1,
-            PixelSamples::RayTracer => settings.spp.max(1),
-        }
-    }
 }
 
 /// Renders `region` of `scene` the way a GL pipeline does: the backend
@@ -120,7 +100,7 @@ pub fn render_with(
         settings,
         region,
         progress,
-        samples.count(settings),
+        samples.count(settings.spp),
     )?;
     out.warnings = warnings(settings, samples);
     Ok(out)
@@ -135,7 +115,13 @@ pub fn reference(
     region: Region,
     samples: PixelSamples,
 ) -> Result<Rendered> {
-    let mut out = reference::render(scene, geometry, settings, region, samples.count(settings))?;
+    let mut out = reference::render(
+        scene,
+        geometry,
+        settings,
+        region,
+        samples.count(settings.spp),
+    )?;
     out.warnings = warnings(settings, samples);
     Ok(out)
 }
@@ -167,6 +153,7 @@ fn lighting(scene: &Scene) -> Lighting<'_> {
         ambient: scene.ambient,
         eye: scene.camera.position,
         sampling: AreaSampling::Grid,
+        seed: 0,
     }
 }
 

@@ -19,6 +19,7 @@
 
 pub mod glb;
 pub mod gltf;
+pub mod primitives;
 pub mod toml;
 
 use std::path::Path;
@@ -27,7 +28,7 @@ use glam::{Mat4, Vec3};
 
 use crate::camera::Camera;
 use crate::error::{Error, Result};
-use crate::render::RenderSettings;
+use crate::settings::SceneRender;
 
 /// Phong material: the lecture's reflectivities Ka, Kd, Ks and shininess s.
 #[derive(Debug, Clone, PartialEq)]
@@ -167,7 +168,7 @@ pub struct MeshData {
     /// Vertex positions.
     pub positions: Vec<Vec3>,
     /// Vertex normals, one per position, or `None` to derive them
-    /// (area-weighted face normals, as the contract decides).
+    /// (area-weighted face normals: docs/conventions.md, "Spaces and camera").
     pub normals: Option<Vec<Vec3>>,
     /// Counter-clockwise triangles, indices into `positions`.
     pub triangles: Vec<[u32; 3]>,
@@ -212,12 +213,16 @@ impl Mesh {
     }
 }
 
-/// Everything that is rendered: geometry, materials, lights, camera and
-/// the scene's own render settings (which the command line may override).
+/// Everything that is rendered: geometry, materials, lights, camera, and
+/// what the scene file's `[render]` table says. How to render is the
+/// [`crate::settings::RenderSettings`] given to [`crate::render()`]; the
+/// `[render]` table is one layer of it
+/// ([`crate::settings::RenderSettings::from_layers`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Scene {
-    /// Render settings from the scene's `[render]` table.
-    pub settings: RenderSettings,
+    /// The scene file's `[render]` table (all `None` for a glTF model or a
+    /// scene built by a program).
+    pub render: SceneRender,
     /// The camera.
     pub camera: Camera,
     /// Ia: the scene-wide ambient intensity.
@@ -242,7 +247,7 @@ pub struct SceneInfo {
     /// What the images show.
     pub caption: Option<String>,
     /// The shading models the gallery renders (empty: the scene's own).
-    pub models: Vec<crate::shading::ShadingModel>,
+    pub models: Vec<crate::settings::ShadingModel>,
     /// The README shows this scene (`glint gallery --docs` writes it).
     pub readme: bool,
 }
@@ -251,7 +256,7 @@ impl Default for Scene {
     fn default() -> Self {
         Scene {
             info: SceneInfo::default(),
-            settings: RenderSettings::default(),
+            render: SceneRender::default(),
             camera: Camera::default(),
             ambient: Vec3::ZERO,
             lights: Vec::new(),
@@ -288,6 +293,16 @@ impl Scene {
         }
         any.then_some((lo, hi))
     }
+}
+
+/// A loaded scene and the warnings its loading raised (each naming its
+/// file, line and key).
+#[derive(Debug, Clone)]
+pub struct Loaded {
+    /// The scene.
+    pub scene: Scene,
+    /// Problems that did not stop loading.
+    pub warnings: Vec<String>,
 }
 
 /// Reads an input file whole, refusing before reading what cannot be a
@@ -345,7 +360,7 @@ pub fn read_input_file(path: &Path, max_bytes: u64, what: &str) -> Result<Vec<u8
 }
 
 /// Loads a scene file (.toml) or a glTF model (.glb, .gltf) as a scene.
-pub fn load(path: &Path, options: toml::LoadOptions) -> Result<toml::Loaded> {
+pub fn load(path: &Path, options: toml::LoadOptions) -> Result<Loaded> {
     let ext = path
         .extension()
         .and_then(|e| e.to_str())

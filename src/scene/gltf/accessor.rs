@@ -17,11 +17,7 @@ use super::Cx;
 use super::meshopt::DecodedView;
 use super::quantization::{self, Attribute, Channel};
 use crate::error::Result;
-
-/// Most elements of an accessor that has no bufferView (all zeros by the
-/// spec, apart from its sparse values): its size is not bounded by any
-/// data in the file, so it is bounded here.
-pub const MAX_UNBACKED_COUNT: u64 = 1 << 22;
+use crate::limits::MAX_UNBACKED_COUNT;
 
 /// The loaded buffers (`None` for buffers nothing reads), and the decoded
 /// bytes of the compressed bufferViews that are read.

@@ -30,7 +30,7 @@ use crate::error::Result;
 /// Most bytes the compressed bufferViews of one file may decode to, in
 /// total: as much as the largest file glint reads (2 GiB), so a
 /// compressed model costs no more memory than the largest plain one.
-pub const MAX_DECODED_BYTES: u64 = 1 << 31;
+pub const MAX_DECODED_BYTES: u64 = crate::limits::MAX_MODEL_BYTES;
 
 /// The extension names, each with the same JSON.
 const NAMES: [&str; 2] = ["EXT_meshopt_compression", "KHR_meshopt_compression"];
