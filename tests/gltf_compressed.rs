@@ -122,7 +122,7 @@ fn renders_of_both_backends_agree_with_the_originals() {
                     // A shadow boundary moved by the quantization error
                     // flips whole pixels: compare the shading alone.
                     shadows: false,
-                    ..a.settings.clone()
+                    ..a.render.settings()
                 };
                 let ia = glint::render(&a, &settings).unwrap().image;
                 let ib = glint::render(&b, &settings).unwrap().image;
@@ -154,18 +154,18 @@ fn renders_of_both_backends_agree_with_the_originals() {
                 let mean = sum / agree as f64;
                 eprintln!(
                     "{model}-{variant} {}: {covered} covered pixels, {wrong} see another triangle; where they agree, mean colour difference {mean:.2e}, {off} pixels over the bound {bound:.2e}",
-                    backend.name()
+                    backend
                 );
                 assert!(covered > 10_000, "{model}: the model fills the image");
                 assert!(
                     wrong * 100 < covered,
                     "{model}-{variant} {}: {wrong} pixels see another triangle",
-                    backend.name()
+                    backend
                 );
                 assert!(
                     off * 200 < agree,
                     "{model}-{variant} {}: colours differ ({off} pixels over {bound})",
-                    backend.name()
+                    backend
                 );
             }
         }

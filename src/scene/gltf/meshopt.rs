@@ -24,7 +24,6 @@ use gltf::json;
 use serde_json::Value;
 
 use super::Cx;
-use super::accessor::Buffers;
 use crate::error::Result;
 
 /// Most bytes the compressed bufferViews of one file may decode to, in
@@ -277,16 +276,14 @@ fn least_stream_bytes(mode: Mode, stride: u64, count: u64, header: Option<u8>) -
     }
 }
 
-/// Decodes bufferView `view` (compressed as `c`) into `buffers.decoded`,
-/// charging its size to `budget` (bytes still allowed).
+/// Decodes a bufferView compressed as `c`, whose extension's buffer holds
+/// `data`, charging its size to `budget` (bytes still allowed).
 pub(super) fn decode_view(
     cx: &Cx,
-    buffers: &mut Buffers,
-    view: usize,
+    data: &[u8],
     c: &Compressed,
     budget: &mut u64,
-) -> Result<()> {
-    let data: &[u8] = buffers.data[c.buffer].as_deref().unwrap_or(&[]);
+) -> Result<DecodedView> {
     let end = c.offset.checked_add(c.length);
     let Some(end) = end.filter(|&e| e <= data.len() as u64) else {
         return Err(cx.err(
@@ -347,8 +344,7 @@ pub(super) fn decode_view(
         )
     })?;
     *budget -= size;
-    buffers.decoded.insert(view, bytes);
-    Ok(())
+    Ok(bytes)
 }
 
 /// Runs the decoder and the filter; `Err` is meshopt's return code.

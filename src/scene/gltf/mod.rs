@@ -292,7 +292,9 @@ pub fn load_bytes(bytes: &[u8], path: &Path, options: &GltfOptions) -> Result<Gl
     }
     let mut budget = meshopt::MAX_DECODED_BYTES;
     for (v, c) in &compressed {
-        meshopt::decode_view(&cx, &mut buffers, *v, c, &mut budget)?;
+        let data = buffers.data[c.buffer].as_deref().unwrap_or(&[]);
+        let decoded = meshopt::decode_view(&cx, data, c, &mut budget)?;
+        buffers.decoded.insert(*v, decoded);
     }
 
     let mut ignored = material::Ignored::default();
