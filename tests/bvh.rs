@@ -1,6 +1,7 @@
 //! The BVH paths against brute force, and the packet path against the
-//! plain one: same triangle, same `t` bits, whatever the kernel, the
-//! thread count or the region.
+//! plain one: same triangle, same `t` bits, whatever the builder, the
+//! kernel, the thread count or the region; glint's builder on degenerate
+//! input (bounded work) and across thread counts (the same tree).
 
 use glint::camera::Camera;
 use glint::film::Region;
@@ -50,6 +51,9 @@ fn same(a: Option<RayHitInfo>, b: Option<RayHitInfo>) -> bool {
     }
 }
 
+/// glint's builder and the obvhs one it replaced.
+const BUILDERS: [BuildQuality; 2] = [BuildQuality::BinnedSah, BuildQuality::Medium];
+
 fn kernels() -> Vec<Simd> {
     [Simd::Portable, Simd::Avx2, Simd::Avx512]
         .into_iter()
@@ -61,7 +65,13 @@ fn kernels() -> Vec<Simd> {
 fn closest_matches_brute_force_on_random_rays() {
     let s = scene();
     let g = Geometry::from_scene(&s);
-    let bvh = Bvh::build(&g, BuildQuality::Medium);
+    for q in BUILDERS {
+        closest_and_any_hit_match_brute_force(&g, q);
+    }
+}
+
+fn closest_and_any_hit_match_brute_force(g: &Geometry, q: BuildQuality) {
+    let bvh = Bvh::build(g, q);
     let mut hits = 0;
     for i in 0..3000u64 {
         let u = |d| sampling::unit_f32(sampling::hash(9, i, 0, d)) * 2.0 - 1.0;
@@ -69,16 +79,21 @@ fn closest_matches_brute_force_on_random_rays() {
         let d = Vec3::new(u(3), u(4), u(5));
         let d = if i % 3 == 0 { -o + d * 0.3 } else { d };
         let a = bvh.closest(o, d, 1e-3, 100.0);
-        let b = Bvh::brute_force(&g, o, d, 1e-3, 100.0);
-        assert!(same(a, b), "ray {i}: {a:?} vs {b:?}");
+        let b = Bvh::brute_force(g, o, d, 1e-3, 100.0);
+        assert!(same(a, b), "{q:?} ray {i}: {a:?} vs {b:?}");
         hits += a.is_some() as u32;
         assert_eq!(
             bvh.any_hit(o, d, 1e-3, 100.0),
             b.is_some(),
-            "any_hit of ray {i}"
+            "{q:?} any_hit of ray {i}"
         );
+        // A segment ending just before or just after the hit (shadow rays).
+        if let Some(h) = b {
+            assert!(!bvh.any_hit(o, d, 1e-3, h.t * 0.999), "{q:?} ray {i} short");
+            assert!(bvh.any_hit(o, d, 1e-3, h.t * 1.001), "{q:?} ray {i} long");
+        }
     }
-    assert!(hits > 1000, "only {hits} rays hit");
+    assert!(hits > 1000, "{q:?}: only {hits} rays hit");
 }
 
 /// Every camera ray of a few cameras, including one inside the sphere
@@ -87,7 +102,13 @@ fn closest_matches_brute_force_on_random_rays() {
 fn packets_match_plain_and_brute_force_on_camera_rays() {
     let s = scene();
     let g = Geometry::from_scene(&s);
-    let bvh = Bvh::build(&g, BuildQuality::Medium);
+    for q in BUILDERS {
+        camera_rays_agree(&g, q);
+    }
+}
+
+fn camera_rays_agree(g: &Geometry, q: BuildQuality) {
+    let bvh = Bvh::build(g, q);
     let cameras = [
         Camera::default(),
         Camera {
@@ -114,10 +135,10 @@ fn packets_match_plain_and_brute_force_on_camera_rays() {
         let mut hits = 0;
         for (i, &p) in plain.iter().enumerate() {
             let (x, y) = ((i as u32 % w) as f32 + 0.5, (i as u32 / w) as f32 + 0.5);
-            let b = Bvh::brute_force(&g, rays.origin, rays.direction(x, y), rays.near, rays.far);
+            let b = Bvh::brute_force(g, rays.origin, rays.direction(x, y), rays.near, rays.far);
             assert!(
                 same(p, b),
-                "camera {ci} pixel {i}: {p:?} vs brute force {b:?}"
+                "{q:?} camera {ci} pixel {i}: {p:?} vs brute force {b:?}"
             );
             hits += p.is_some() as u32;
         }
@@ -125,7 +146,10 @@ fn packets_match_plain_and_brute_force_on_camera_rays() {
         for simd in kernels() {
             let fast = raytrace::primary_hits(&bvh, cam, w, h, region, Traversal::Packets(simd));
             for (i, (&p, &f)) in plain.iter().zip(&fast).enumerate() {
-                assert!(same(p, f), "camera {ci} {simd:?} pixel {i}: {p:?} vs {f:?}");
+                assert!(
+                    same(p, f),
+                    "{q:?} camera {ci} {simd:?} pixel {i}: {p:?} vs {f:?}"
+                );
             }
         }
     }
@@ -149,33 +173,37 @@ fn ties_go_to_the_lower_triangle_id() {
     for z in [0.0, 0.0, 0.0, 0.5] {
         s.meshes.push(Mesh::new("t", tri(z), m));
     }
-    let g = Geometry::from_scene(&s);
-    let bvh = Bvh::build(&g, BuildQuality::Medium);
     let cam = Camera::default();
     let region = Region::full(16, 16);
-    for t in [Traversal::Plain]
-        .into_iter()
-        .chain(kernels().into_iter().map(Traversal::Packets))
-    {
-        let hits = raytrace::primary_hits(&bvh, &cam, 16, 16, region, t);
-        assert!(hits.iter().flatten().count() > 20);
-        for h in hits.iter().flatten() {
-            assert_eq!(h.tri, 3, "{t:?}: {h:?}");
+    for q in BUILDERS {
+        let g = Geometry::from_scene(&s);
+        let bvh = Bvh::build(&g, q);
+        for t in [Traversal::Plain]
+            .into_iter()
+            .chain(kernels().into_iter().map(Traversal::Packets))
+        {
+            let hits = raytrace::primary_hits(&bvh, &cam, 16, 16, region, t);
+            assert!(hits.iter().flatten().count() > 20);
+            for h in hits.iter().flatten() {
+                assert_eq!(h.tri, 3, "{q:?} {t:?}: {h:?}");
+            }
         }
     }
     // Without the front copy: the lowest of the three coincident ones.
     s.meshes.pop();
-    let g = Geometry::from_scene(&s);
-    let bvh = Bvh::build(&g, BuildQuality::Medium);
-    for t in [Traversal::Plain]
-        .into_iter()
-        .chain(kernels().into_iter().map(Traversal::Packets))
-    {
-        for h in raytrace::primary_hits(&bvh, &cam, 16, 16, region, t)
-            .iter()
-            .flatten()
+    for q in BUILDERS {
+        let g = Geometry::from_scene(&s);
+        let bvh = Bvh::build(&g, q);
+        for t in [Traversal::Plain]
+            .into_iter()
+            .chain(kernels().into_iter().map(Traversal::Packets))
         {
-            assert_eq!(h.tri, 0, "{t:?}: {h:?}");
+            for h in raytrace::primary_hits(&bvh, &cam, 16, 16, region, t)
+                .iter()
+                .flatten()
+            {
+                assert_eq!(h.tri, 0, "{q:?} {t:?}: {h:?}");
+            }
         }
     }
 }
@@ -214,7 +242,7 @@ fn render(
 fn images_agree_across_paths_threads_regions_and_spp() {
     let s = scene();
     let g = Geometry::from_scene(&s);
-    let bvh = Bvh::build(&g, BuildQuality::Medium);
+    let bvh = Bvh::build(&g, BuildQuality::default());
     for (spp, shadows, aovs) in [(1, false, false), (4, true, true), (3, false, true)] {
         let st = settings(spp, shadows, aovs);
         let full = Region::full(st.width, st.height);
@@ -288,17 +316,20 @@ fn the_default_render_uses_packets_and_agrees_with_brute_force_ids() {
 fn empty_and_tiny_scenes() {
     let mut s = Scene::default();
     let g = Geometry::from_scene(&s);
-    let bvh = Bvh::build(&g, BuildQuality::Medium);
-    for t in [Traversal::Plain, Traversal::default()] {
-        let h = raytrace::primary_hits(&bvh, &s.camera, 9, 9, Region::full(9, 9), t);
-        assert!(h.iter().all(Option::is_none));
+    for q in BUILDERS {
+        let bvh = Bvh::build(&g, q);
+        for t in [Traversal::Plain, Traversal::default()] {
+            let h = raytrace::primary_hits(&bvh, &s.camera, 9, 9, Region::full(9, 9), t);
+            assert!(h.iter().all(Option::is_none));
+        }
+        assert!(!bvh.any_hit(Vec3::ZERO, Vec3::X, 0.0, 10.0));
     }
     let m = s.add_material(Material::default());
     s.meshes.push(
         Mesh::new("t", plane(1.0, 1).clone(), m).with_transform(Mat4::from_rotation_x(1.5707964)),
     );
     let g = Geometry::from_scene(&s);
-    let bvh = Bvh::build(&g, BuildQuality::Medium);
+    let bvh = Bvh::build(&g, BuildQuality::default());
     let plain = raytrace::primary_hits(&bvh, &s.camera, 9, 9, Region::full(9, 9), Traversal::Plain);
     assert!(plain.iter().flatten().count() > 0);
     for simd in kernels() {
@@ -311,5 +342,123 @@ fn empty_and_tiny_scenes() {
             Traversal::Packets(simd),
         );
         assert!(plain.iter().zip(&fast).all(|(&a, &b)| same(a, b)));
+    }
+}
+
+/// `copies` copies of `mesh` at the same place, as one scene.
+fn copies(mesh: MeshData, copies: usize) -> Geometry {
+    let mut s = Scene::default();
+    let m = s.add_material(Material::default());
+    let n = mesh.positions.len() as u32;
+    let mut all = MeshData {
+        positions: Vec::new(),
+        normals: None,
+        triangles: Vec::new(),
+    };
+    for c in 0..copies as u32 {
+        all.positions.extend_from_slice(&mesh.positions);
+        all.triangles
+            .extend(mesh.triangles.iter().map(|t| t.map(|v| v + c * n)));
+    }
+    s.meshes.push(Mesh::new("copies", all, m));
+    Geometry::from_scene(&s)
+}
+
+/// Issue 15: coincident triangles made the obvhs build quadratic (20,000
+/// copies took 14–24 s). glint's builder halves ranges whose centroids
+/// coincide, so its work stays within a small multiple of n·log2(n); the
+/// bound is on counted work and tree size, not on time.
+#[test]
+fn coincident_triangles_build_in_n_log_n() {
+    let tri = MeshData {
+        positions: vec![
+            Vec3::new(-1.0, -1.0, 0.0),
+            Vec3::new(1.0, -1.0, 0.0),
+            Vec3::new(0.0, 1.0, 0.0),
+        ],
+        normals: None,
+        triangles: vec![[0, 1, 2]],
+    };
+    let cube = glint::primitives::cube(1.0);
+    for (name, g) in [
+        ("65536 triangles", copies(tri, 65_536)),
+        ("10000 cubes", copies(cube, 10_000)),
+    ] {
+        let n = g.triangle_count();
+        let bvh = Bvh::build(&g, BuildQuality::BinnedSah);
+        let k = bvh.report.counters.expect("glint's builder counts");
+        let log_n = (n as f64).log2().ceil() as u64;
+        assert!(
+            k.work <= 4 * n as u64 * log_n,
+            "{name}: work {} over 4·n·log2(n) = {}",
+            k.work,
+            4 * n as u64 * log_n
+        );
+        assert!(
+            k.max_depth as u64 <= log_n + 8,
+            "{name}: depth {}",
+            k.max_depth
+        );
+        let st = bvh.stats();
+        assert_eq!(st.leaf_tris, n, "{name}: every triangle in one leaf");
+        assert!(st.nodes <= n / 4, "{name}: {} nodes", st.nodes);
+        assert!(k.halvings > 0, "{name}: the fallback was not taken");
+        // Still correct: the lowest id of the front-most copies.
+        for (o, d) in [
+            (Vec3::new(0.1, 0.0, 3.0), Vec3::new(0.0, 0.0, -1.0)),
+            (Vec3::new(0.2, -0.1, -3.0), Vec3::new(0.01, 0.02, 1.0)),
+            (Vec3::new(3.0, 0.1, 0.2), Vec3::new(-1.0, 0.0, 0.0)),
+        ] {
+            let a = bvh.closest(o, d, 0.0, 100.0);
+            let b = Bvh::brute_force(&g, o, d, 0.0, 100.0);
+            assert!(same(a, b), "{name}: {a:?} vs {b:?}");
+            assert_eq!(bvh.any_hit(o, d, 0.0, 100.0), b.is_some());
+        }
+    }
+}
+
+/// The bytes of a wide tree and its triangle order, for comparisons.
+fn tree_bytes(bvh: &Bvh) -> (Vec<u32>, Vec<u32>) {
+    let mut v = Vec::new();
+    for n in &bvh.wide {
+        for a in [&n.min_x, &n.min_y, &n.min_z, &n.max_x, &n.max_y, &n.max_z] {
+            v.extend(a.iter().map(|x| x.to_bits()));
+        }
+        v.extend_from_slice(&n.child);
+        v.extend_from_slice(&n.count);
+    }
+    (v, bvh.tris.iter().map(|t| t.id).collect())
+}
+
+/// A mesh large enough for the parallel paths (parallel binning and
+/// subtrees), built on 1, 2 and 3 threads: the same tree.
+#[test]
+fn the_tree_is_the_same_for_any_thread_count() {
+    let mut s = Scene::default();
+    let m = s.add_material(Material::default());
+    s.meshes.push(Mesh::new(
+        "ball",
+        noisy_icosphere(1.0, glint::primitives::frequency_for(150_000), 0.1, 7),
+        m,
+    ));
+    let g = Geometry::from_scene(&s);
+    assert!(g.triangle_count() > 140_000);
+    let build = |threads| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| Bvh::build(&g, BuildQuality::BinnedSah))
+    };
+    let one = build(1);
+    let reference = tree_bytes(&one);
+    assert_eq!(one.stats().leaf_tris, g.triangle_count());
+    for threads in [2, 3] {
+        let other = build(threads);
+        assert!(
+            tree_bytes(&other) == reference,
+            "{threads} threads built another tree"
+        );
+        assert_eq!(other.report.counters, one.report.counters);
     }
 }

@@ -1,17 +1,23 @@
-//! The acceleration structure: an obvhs BVH2 over every triangle, with the
-//! triangles stored in BVH leaf order in a precomputed form for the
+//! The acceleration structure: an 8-wide BVH over every triangle ([`wide`]),
+//! with the triangles stored in leaf order in a precomputed form for the
 //! Möller–Trumbore test.
+//!
+//! The tree comes from glint's own binned-SAH builder ([`build`], the
+//! default) or from an obvhs PLOC BVH2 collapsed to 8-wide (kept to
+//! compare against); either way only the wide tree and the triangle table
+//! are kept, and every traversal (single rays, packets) reads them.
 
 use std::time::{Duration, Instant};
 
-use glam::{Vec3, Vec3A};
+use glam::Vec3;
 use obvhs::BvhBuildParams;
 use obvhs::bvh2::Bvh2;
 use obvhs::bvh2::builder::build_bvh2_from_tris;
-use obvhs::ray::{Ray, RayHit};
 use obvhs::triangle::Triangle;
+use rayon::prelude::*;
 
-use super::wide::{self, WideNode};
+use super::wide::bins::{Aabb, Prim};
+use super::wide::{self, WideNode, build};
 use crate::geometry::Geometry;
 
 /// A triangle ready for intersection: one corner, the two edges from it
@@ -88,50 +94,147 @@ impl PreTri {
     }
 }
 
-/// Which obvhs builder preset to use.
+/// Which builder makes the tree.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum BuildQuality {
-    /// `BvhBuildParams::fastest_build()`.
-    Fastest,
-    /// `BvhBuildParams::fast_build()`.
-    Fast,
-    /// `BvhBuildParams::medium_build()` (the default).
+    /// glint's own binned-SAH builder, straight to 8-wide nodes, with
+    /// [`build::Options::default`] (the default: fastest build, O(n log n)
+    /// on any input, the same tree for any thread count).
     #[default]
+    BinnedSah,
+    /// obvhs PLOC, `BvhBuildParams::fastest_build()`, then the collapse.
+    Fastest,
+    /// obvhs PLOC, `BvhBuildParams::fast_build()`, then the collapse.
+    Fast,
+    /// obvhs PLOC, `BvhBuildParams::medium_build()`, then the collapse.
     Medium,
-    /// `BvhBuildParams::slow_build()`.
+    /// obvhs PLOC, `BvhBuildParams::slow_build()`, then the collapse.
     Slow,
 }
 
 impl BuildQuality {
-    /// The obvhs preset.
-    pub fn params(self) -> BvhBuildParams {
+    /// Every builder, glint's first.
+    pub const ALL: [BuildQuality; 5] = [
+        BuildQuality::BinnedSah,
+        BuildQuality::Fastest,
+        BuildQuality::Fast,
+        BuildQuality::Medium,
+        BuildQuality::Slow,
+    ];
+
+    /// The obvhs preset, for the obvhs builders.
+    pub fn obvhs_params(self) -> Option<BvhBuildParams> {
         match self {
-            BuildQuality::Fastest => BvhBuildParams::fastest_build(),
-            BuildQuality::Fast => BvhBuildParams::fast_build(),
-            BuildQuality::Medium => BvhBuildParams::medium_build(),
-            BuildQuality::Slow => BvhBuildParams::slow_build(),
+            BuildQuality::BinnedSah => None,
+            BuildQuality::Fastest => Some(BvhBuildParams::fastest_build()),
+            BuildQuality::Fast => Some(BvhBuildParams::fast_build()),
+            BuildQuality::Medium => Some(BvhBuildParams::medium_build()),
+            BuildQuality::Slow => Some(BvhBuildParams::slow_build()),
+        }
+    }
+
+    /// A short name for reports: `binned-sah`, `obvhs-medium`, ….
+    pub fn name(self) -> &'static str {
+        match self {
+            BuildQuality::BinnedSah => "binned-sah",
+            BuildQuality::Fastest => "obvhs-fastest",
+            BuildQuality::Fast => "obvhs-fast",
+            BuildQuality::Medium => "obvhs-medium",
+            BuildQuality::Slow => "obvhs-slow",
         }
     }
 }
 
-/// A BVH over a scene's triangles.
+/// Where a build spent its time, and the builder's counters.
+#[derive(Debug, Clone, Default)]
+pub struct BuildReport {
+    /// Which builder.
+    pub quality: BuildQuality,
+    /// Each phase in order, with its wall time.
+    pub phases: Vec<(&'static str, Duration)>,
+    /// glint's builder only: its work counters.
+    pub counters: Option<build::Counters>,
+}
+
+/// A BVH over a scene's triangles: the 8-wide tree and the triangle table
+/// its leaves index. Nothing else is kept after the build.
 pub struct Bvh {
-    /// The obvhs tree; leaves index `tris` directly.
-    pub tree: Bvh2,
     /// Triangles in leaf order, each with its global id.
     pub tris: Vec<PreTri>,
-    /// The same tree collapsed to 8-wide nodes (node 0 is the root), for
-    /// the packet path; empty for an empty scene.
+    /// The wide tree (node 0 is the root); empty for an empty scene.
     pub wide: Vec<WideNode>,
-    /// Time spent building (tree, triangle table and wide tree).
+    /// Time spent building (everything from the geometry to this value).
     pub build_time: Duration,
+    /// The build's phases and counters.
+    pub report: BuildReport,
+}
+
+/// Times phases of a build.
+struct Phases {
+    last: Instant,
+    list: Vec<(&'static str, Duration)>,
+}
+
+impl Phases {
+    fn new() -> Phases {
+        Phases {
+            last: Instant::now(),
+            list: Vec::new(),
+        }
+    }
+    fn done(&mut self, name: &'static str) {
+        let now = Instant::now();
+        self.list.push((name, now - self.last));
+        self.last = now;
+    }
 }
 
 impl Bvh {
     /// Builds the BVH over every triangle of `geometry`.
     pub fn build(geometry: &Geometry, quality: BuildQuality) -> Bvh {
+        match quality.obvhs_params() {
+            None => Bvh::build_binned(geometry, &build::Options::default()),
+            Some(params) => Bvh::build_obvhs(geometry, quality, params),
+        }
+    }
+
+    /// Builds with glint's binned-SAH builder and the given options.
+    pub fn build_binned(geometry: &Geometry, options: &build::Options) -> Bvh {
         let start = Instant::now();
+        let mut ph = Phases::new();
+        let prims: Vec<Prim> = (0..geometry.triangle_count())
+            .into_par_iter()
+            .map(|t| Prim::new(t as u32, geometry.corners(t)))
+            .collect();
+        ph.done("boxes");
+        let built = build::build(prims, options);
+        ph.done("tree");
+        let tris = built
+            .order
+            .par_iter()
+            .map(|&id| PreTri::of(geometry, id))
+            .collect();
+        drop(built.order);
+        ph.done("triangle table");
+        Bvh {
+            tris,
+            wide: built.nodes,
+            build_time: start.elapsed(),
+            report: BuildReport {
+                quality: BuildQuality::BinnedSah,
+                phases: ph.list,
+                counters: Some(built.counters),
+            },
+        }
+    }
+
+    /// Builds an obvhs BVH2 with `params`, collapses it to the wide tree
+    /// and drops it.
+    fn build_obvhs(geometry: &Geometry, quality: BuildQuality, params: BvhBuildParams) -> Bvh {
+        let start = Instant::now();
+        let mut ph = Phases::new();
         let tris: Vec<Triangle> = (0..geometry.triangle_count())
+            .into_par_iter()
             .map(|t| {
                 let [a, b, c] = geometry.corners(t);
                 Triangle {
@@ -141,27 +244,34 @@ impl Bvh {
                 }
             })
             .collect();
+        ph.done("obvhs triangles");
         let mut core = Duration::ZERO;
         let mut tree = if tris.is_empty() {
             Bvh2::default()
         } else {
-            build_bvh2_from_tris(&tris, quality.params(), &mut core)
+            build_bvh2_from_tris(&tris, params, &mut core)
         };
         drop(tris);
+        ph.done("obvhs build");
         // Reorder the triangles into leaf order so that leaves index them
         // directly, and map back to global ids.
         let ids = std::mem::take(&mut tree.primitive_indices);
-        let pre = ids.iter().map(|&id| PreTri::of(geometry, id)).collect();
+        let pre = ids.par_iter().map(|&id| PreTri::of(geometry, id)).collect();
         drop(ids);
-        // Leaves now index `tris` directly; the tree's own map is not needed.
-        tree.primitive_indices = Vec::new();
+        ph.done("triangle table");
         pad_boxes(&mut tree);
         let wide = wide::collapse(&tree);
+        drop(tree);
+        ph.done("collapse");
         Bvh {
-            tree,
             tris: pre,
             wide,
             build_time: start.elapsed(),
+            report: BuildReport {
+                quality,
+                phases: ph.list,
+                counters: None,
+            },
         }
     }
 
@@ -169,42 +279,17 @@ impl Bvh {
     /// go to the lower global triangle id, so the answer does not depend
     /// on traversal order.
     pub fn closest(&self, o: Vec3, d: Vec3, tmin: f32, tmax: f32) -> Option<RayHitInfo> {
-        let ray = Ray::new(Vec3A::from(o), Vec3A::from(d), tmin, tmax);
-        let mut best: Option<RayHitInfo> = None;
-        let mut hit = RayHit::none();
-        let mut stack = Vec::with_capacity(64);
-        let mut leaf = |node: &obvhs::bvh2::node::Bvh2Node, ray: &mut Ray, _: &mut RayHit| {
-            for k in node.first_index..node.first_index + node.prim_count {
-                let tri = &self.tris[k as usize];
-                if let Some((t, b1, b2)) = tri.intersect(o, d, ray.tmin, ray.tmax) {
-                    let id = tri.id;
-                    let better = match best {
-                        None => true,
-                        Some(b) => t < b.t || (t == b.t && id < b.tri),
-                    };
-                    if better {
-                        best = Some(RayHitInfo { tri: id, t, b1, b2 });
-                        // Keep nodes at exactly t reachable for the tie rule.
-                        ray.tmax = next_up(t);
-                    }
-                }
-            }
-            true
-        };
-        self.tree
-            .ray_traverse_dynamic(&mut stack, ray, &mut hit, &mut leaf);
-        best
+        wide::ray::closest(&self.wide, &self.tris, o, d, tmin, tmax)
     }
 
     /// True when anything lies on `o + t·d` with `tmin <= t <= tmax`.
     pub fn any_hit(&self, o: Vec3, d: Vec3, tmin: f32, tmax: f32) -> bool {
-        let ray = Ray::new(Vec3A::from(o), Vec3A::from(d), tmin, tmax);
-        !self.tree.ray_traverse_miss(ray, |ray, k| {
-            match self.tris[k].intersect(o, d, ray.tmin, ray.tmax) {
-                Some((t, _, _)) => t,
-                None => f32::INFINITY,
-            }
-        })
+        wide::ray::any_hit(&self.wide, &self.tris, o, d, tmin, tmax)
+    }
+
+    /// The wide tree's SAH cost and shape.
+    pub fn stats(&self) -> wide::cost::TreeStats {
+        wide::cost::stats(&self.wide)
     }
 
     /// The same closest hit by testing every triangle: the oracle for tests.
@@ -234,39 +319,26 @@ impl Bvh {
 
     /// Heap bytes of the tree and triangle table.
     pub fn heap_bytes(&self) -> usize {
-        self.tree.nodes.capacity() * std::mem::size_of::<obvhs::bvh2::node::Bvh2Node>()
-            + self.tree.primitive_indices.capacity() * 4
-            + self.tris.capacity() * std::mem::size_of::<PreTri>()
-            + self.wide.capacity() * std::mem::size_of::<WideNode>()
+        self.packet_bytes()
     }
 
     /// Heap bytes of what the packet path reads: the wide tree and the
-    /// triangle table (not the obvhs tree).
+    /// triangle table (all there is).
     pub fn packet_bytes(&self) -> usize {
         self.tris.capacity() * std::mem::size_of::<PreTri>()
             + self.wide.capacity() * std::mem::size_of::<WideNode>()
     }
 }
 
-/// Grows every node's box by a margin far above the rounding of a slab
-/// test, so that a ray that Möller–Trumbore finds on a triangle's edge
-/// lying in a face of the box is not culled by that rounding (obvhs'
-/// boxes are exactly tight). Only makes the culling more conservative.
+/// Pads every node's box ([`wide::pad_box`]; obvhs' boxes are exactly
+/// tight).
 fn pad_boxes(tree: &mut Bvh2) {
-    for n in &mut tree.nodes {
-        let (lo, hi) = (n.aabb.min, n.aabb.max);
-        let pad = (hi - lo).max_element() * 1e-5 + lo.abs().max(hi.abs()).max_element() * 4e-6;
-        n.aabb.min = lo - Vec3A::splat(pad);
-        n.aabb.max = hi + Vec3A::splat(pad);
-    }
-}
-
-/// The next float above a finite positive `x`.
-#[inline]
-fn next_up(x: f32) -> f32 {
-    if x.is_finite() && x >= 0.0 {
-        f32::from_bits(x.to_bits() + 1)
-    } else {
-        x
-    }
+    tree.nodes.par_iter_mut().for_each(|n| {
+        let b = wide::pad_box(Aabb {
+            lo: n.aabb.min,
+            hi: n.aabb.max,
+        });
+        n.aabb.min = b.lo;
+        n.aabb.max = b.hi;
+    });
 }

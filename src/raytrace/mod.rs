@@ -1,5 +1,5 @@
-//! The ray-tracing backend: one primary ray per sample through an obvhs
-//! BVH, the closest hit shaded by the shared [`Shader`], shadow rays
+//! The ray-tracing backend: one primary ray per sample through the 8-wide
+//! BVH ([`bvh`], [`wide`]), the closest hit shaded by the shared [`Shader`], shadow rays
 //! (any-hit) toward every light when asked.
 //!
 //! Samples: at 1 spp the pixel centre, exactly where a GL rasterizer
@@ -12,11 +12,11 @@
 //! which write their rows of the image in place.
 //!
 //! Two traversals find the same hits (bit for bit; `tests/bvh.rs`):
-//! - [`Traversal::Plain`]: one ray at a time through the obvhs BVH2
+//! - [`Traversal::Plain`]: one ray at a time through the wide tree
 //!   ([`Bvh::closest`]), in [`TILE`]×[`TILE`] tiles;
 //! - [`Traversal::Packets`] (the default): each sample index of an 8×8
 //!   block of pixels is one packet of camera rays traced together through
-//!   the 8-wide tree collapsed from the BVH2 ([`packet`], [`wide`]), with
+//!   the same tree ([`packet`]), with
 //!   AVX-512, AVX2 or portable kernels picked at run time.
 //!
 //! Both sum a pixel's samples through the same code in the same order, so
@@ -91,7 +91,7 @@ pub fn sample_position(x: u32, y: u32, s: u32, spp: u32, seed: u64, width: u32) 
 /// How primary rays go through the BVH.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Traversal {
-    /// One ray at a time through the obvhs BVH2 ([`Bvh::closest`]).
+    /// One ray at a time through the wide tree ([`Bvh::closest`]).
     Plain,
     /// 8×8 packets through the wide BVH ([`packet`]), by the given kernel.
     Packets(Simd),
@@ -206,12 +206,7 @@ pub fn render_bvh(
             render,
             primary_rays: primary,
             shadow_rays,
-            accel_bytes: match traversal {
-                Traversal::Plain => {
-                    bvh.heap_bytes() - bvh.wide.capacity() * size_of::<wide::WideNode>()
-                }
-                Traversal::Packets(_) => bvh.packet_bytes(),
-            },
+            accel_bytes: bvh.heap_bytes(),
             ..RenderStats::default()
         },
         warnings: Vec::new(),

@@ -1,13 +1,28 @@
-//! An 8-wide BVH collapsed from the obvhs BVH2, with the children's boxes
+//! The 8-wide BVH that every traversal reads, with the children's boxes
 //! stored structure-of-arrays so that one node tests all eight at once.
 //!
-//! The collapse is the usual greedy one: starting from a BVH2 node's two
-//! children, the inner child of largest surface area is replaced by its
-//! own two children until there are eight or only leaves remain. Leaves
-//! keep obvhs' triangle ranges (in leaf order), so the wide tree has the
-//! same leaves as the BVH2 and only fewer, wider inner nodes.
+//! Two ways make it:
+//! - [`build`]: glint's own binned-SAH builder, straight to wide nodes
+//!   (the default);
+//! - [`collapse`] of an obvhs BVH2: the usual greedy collapse. Starting
+//!   from a BVH2 node's two children, the inner child of largest surface
+//!   area is replaced by its own two children until there are eight or
+//!   only leaves remain. Leaves keep obvhs' triangle ranges (in leaf
+//!   order), so the wide tree has the same leaves as the BVH2 and only
+//!   fewer, wider inner nodes.
+//!
+//! [`ray`] traces single rays through it (closest hit and any hit),
+//! [`cost`] measures it (SAH cost, node and leaf counts, bytes).
 
+pub mod bins;
+pub mod build;
+pub mod cost;
+pub mod ray;
+
+use glam::Vec3A;
 use obvhs::bvh2::Bvh2;
+
+use bins::Aabb;
 
 /// Children per node.
 pub const WIDTH: usize = 8;
@@ -40,7 +55,8 @@ pub struct WideNode {
 }
 
 impl WideNode {
-    fn empty() -> Self {
+    /// A node with every slot empty.
+    pub fn empty() -> Self {
         WideNode {
             min_x: [0.0; WIDTH],
             min_y: [0.0; WIDTH],
@@ -51,6 +67,20 @@ impl WideNode {
             child: [EMPTY; WIDTH],
             count: [0; WIDTH],
         }
+    }
+}
+
+/// Grows a tight box by a margin far above the rounding of a slab test or
+/// of the packet kernel's projection, so that a ray that Möller–Trumbore
+/// finds on a triangle's edge lying in a face of the box is not culled by
+/// that rounding. Only makes the culling more conservative.
+#[inline]
+pub fn pad_box(b: Aabb) -> Aabb {
+    let (lo, hi) = (b.lo, b.hi);
+    let pad = (hi - lo).max_element() * 1e-5 + lo.abs().max(hi.abs()).max_element() * 4e-6;
+    Aabb {
+        lo: lo - Vec3A::splat(pad),
+        hi: hi + Vec3A::splat(pad),
     }
 }
 

@@ -1,0 +1,318 @@
+//! glint's own BVH builder: top-down binned SAH straight to 8-wide nodes.
+//!
+//! A wide node starts as one range of primitives; the range of largest
+//! surface area that the SAH says to split is split in two (the best of
+//! [`BINS`](super::bins::BINS) binned planes per axis) until there are
+//! eight children or none is worth splitting, which is the greedy collapse
+//! of the binary SAH tree done on the fly, without storing that tree. A
+//! range becomes a leaf when splitting does not pay (`c_trav + c_tri ·
+//! (A_l·n_l + A_r·n_r) / A ≥ c_tri · n`) and it has at most `max_leaf`
+//! triangles.
+//!
+//! Degenerate input stays O(n log n): when the centroids of a range do not
+//! spread over two bins (coincident triangles, identical cubes) it is cut
+//! into the halves of its present order, and below `max_sah_depth` binary
+//! levels every range is cut that way, so no sequence of lopsided SAH
+//! splits can make the build quadratic.
+//!
+//! Determinism: every decision is a function of the range's primitives
+//! only (ties to the lower axis and bin; parallel binning merges with
+//! min/max and integer sums), and the nodes are laid out in depth-first
+//! preorder whether a subtree was built by this thread or another, so the
+//! tree is the same bytes for any thread count.
+
+use rayon::prelude::*;
+
+use super::bins::{self, Aabb, Bounds, Prim};
+use super::{EMPTY, WIDTH, WideNode, pad_box};
+
+/// Subtrees of at least this many primitives are built as rayon tasks.
+const PAR_SUBTREE: usize = 1 << 14;
+
+/// The builder's parameters.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Options {
+    /// SAH cost of traversing one binary node, relative to `c_tri`.
+    pub c_trav: f32,
+    /// SAH cost of one triangle test.
+    pub c_tri: f32,
+    /// Most triangles in a leaf (larger ranges are always split).
+    pub max_leaf: usize,
+    /// Below this many binary levels every split is a halving.
+    pub max_sah_depth: u32,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Options {
+            c_trav: 1.0,
+            c_tri: 1.0,
+            max_leaf: 8,
+            max_sah_depth: 48,
+        }
+    }
+}
+
+/// Counters of one build, for tests and reports.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Counters {
+    /// Primitives visited by binning and partitioning, summed over every
+    /// split: the work of the build (O(n log n) for any input).
+    pub work: u64,
+    /// Binary splits made.
+    pub splits: u64,
+    /// Of which halvings (coincident centroids or too deep).
+    pub halvings: u64,
+    /// Deepest binary level reached.
+    pub max_depth: u32,
+}
+
+impl Counters {
+    fn add(&mut self, o: &Counters) {
+        self.work += o.work;
+        self.splits += o.splits;
+        self.halvings += o.halvings;
+        self.max_depth = self.max_depth.max(o.max_depth);
+    }
+}
+
+/// What the builder makes: the wide nodes (root first) and the triangle
+/// ids in leaf order (leaves index this order).
+#[derive(Debug, Clone)]
+pub struct Built {
+    /// Wide nodes in depth-first preorder; node 0 is the root.
+    pub nodes: Vec<WideNode>,
+    /// Triangle id of each position of the leaf order.
+    pub order: Vec<u32>,
+    /// Counters of the build.
+    pub counters: Counters,
+}
+
+/// One child in the making: a range of `prims` and what is known of it.
+#[derive(Debug, Clone, Copy)]
+struct Cand {
+    start: usize,
+    len: usize,
+    b: Bounds,
+    depth: u32,
+    /// The leaf decision has been made: this range is a leaf.
+    leaf: bool,
+}
+
+/// Builds the tree over `prims` (reordered in place into leaf order).
+pub fn build(mut prims: Vec<Prim>, opt: &Options) -> Built {
+    let mut nodes = Vec::new();
+    let mut counters = Counters::default();
+    if !prims.is_empty() {
+        let b = Bounds::of(&prims);
+        let root = Cand {
+            start: 0,
+            len: prims.len(),
+            b,
+            depth: 0,
+            leaf: false,
+        };
+        nodes.reserve(prims.len() / 16 + 1);
+        subtree(&mut prims, 0, root, opt, &mut nodes, &mut counters);
+    }
+    let order = prims.par_iter().map(Prim::id).collect();
+    drop(prims);
+    nodes.shrink_to_fit();
+    Built {
+        nodes,
+        order,
+        counters,
+    }
+}
+
+/// What the SAH says to do with a candidate.
+enum Decision {
+    Leaf,
+    Sah(bins::Split),
+    Halve,
+}
+
+/// The leaf-or-split decision for `c`, whose primitives are `prims`.
+fn decide(prims: &[Prim], c: &Cand, opt: &Options, k: &mut Counters) -> Decision {
+    let n = c.len;
+    if n <= 1 {
+        return Decision::Leaf;
+    }
+    if c.depth >= opt.max_sah_depth {
+        return if n <= opt.max_leaf {
+            Decision::Leaf
+        } else {
+            Decision::Halve
+        };
+    }
+    k.work += n as u64;
+    match bins::best_split(prims, &c.b) {
+        Some(s) => {
+            let split_cost = opt.c_trav + opt.c_tri * s.cost / c.b.geo.half_area();
+            let leaf_cost = opt.c_tri * n as f32;
+            // A flat or degenerate box (area 0, cost NaN) never pays.
+            if n <= opt.max_leaf && !(split_cost < leaf_cost) {
+                Decision::Leaf
+            } else {
+                Decision::Sah(s)
+            }
+        }
+        None if n <= opt.max_leaf => Decision::Leaf,
+        None => Decision::Halve,
+    }
+}
+
+/// Carries out a split decision on `c`: its two halves.
+fn split(prims: &mut [Prim], c: &Cand, how: Decision, k: &mut Counters) -> (Cand, Cand) {
+    let n = c.len;
+    k.splits += 1;
+    k.work += n as u64;
+    let (bl, br, nl) = match how {
+        Decision::Sah(s) => {
+            let (l, r) = bins::partition(prims, &s);
+            (l, r, s.left)
+        }
+        _ => {
+            k.halvings += 1;
+            let (l, r) = bins::halves(prims);
+            (l, r, n / 2)
+        }
+    };
+    let depth = c.depth + 1;
+    k.max_depth = k.max_depth.max(depth);
+    let side = |start, len, b| Cand {
+        start,
+        len,
+        b,
+        depth,
+        leaf: false,
+    };
+    (side(c.start, nl, bl), side(c.start + nl, n - nl, br))
+}
+
+/// Chooses the children of the wide node over `root` (at most
+/// [`WIDTH`]), splitting the widest candidate that is worth it first.
+fn children(
+    prims: &mut [Prim],
+    base: usize,
+    root: Cand,
+    opt: &Options,
+    k: &mut Counters,
+) -> Vec<Cand> {
+    let mut kids = vec![root];
+    let range = |c: &Cand| c.start - base..c.start - base + c.len;
+    while kids.len() < WIDTH {
+        let pick = kids
+            .iter()
+            .enumerate()
+            .filter(|(_, c)| !c.leaf)
+            .max_by(|a, b| {
+                // Largest area first; equal areas to the earlier child.
+                let (aa, ab) = (a.1.b.geo.half_area(), b.1.b.geo.half_area());
+                aa.total_cmp(&ab).then(b.0.cmp(&a.0))
+            })
+            .map(|(i, _)| i);
+        let Some(i) = pick else { break };
+        let c = kids[i];
+        let p = &mut prims[range(&c)];
+        match decide(p, &c, opt, k) {
+            Decision::Leaf => kids[i].leaf = true,
+            how => {
+                let (l, r) = split(p, &c, how, k);
+                kids[i] = l;
+                kids.insert(i + 1, r);
+            }
+        }
+    }
+    // Small children not yet decided: decide now, so that no child
+    // becomes a node holding one leaf.
+    for c in kids.iter_mut() {
+        if !c.leaf && c.len <= opt.max_leaf {
+            c.leaf = matches!(decide(&prims[range(c)], c, opt, k), Decision::Leaf);
+        }
+    }
+    kids
+}
+
+/// Builds the subtree of `root` (whose primitives are `prims`, starting at
+/// global position `base`) and appends it to `out` in preorder.
+fn subtree(
+    prims: &mut [Prim],
+    base: usize,
+    root: Cand,
+    opt: &Options,
+    out: &mut Vec<WideNode>,
+    k: &mut Counters,
+) {
+    let kids = children(prims, base, root, opt, k);
+    let here = out.len();
+    out.push(node_of(&kids));
+    let inner: Vec<usize> = (0..kids.len()).filter(|&i| !kids[i].leaf).collect();
+    if inner.iter().any(|&i| kids[i].len >= PAR_SUBTREE) {
+        // Cut `prims` into the inner children's disjoint ranges and build
+        // each into its own vector, in parallel; append them in order.
+        let mut parts: Vec<(&mut [Prim], Cand)> = Vec::with_capacity(inner.len());
+        let mut rest: &mut [Prim] = prims;
+        let mut at = base;
+        for &i in &inner {
+            let c = kids[i];
+            let (_, tail) = std::mem::take(&mut rest).split_at_mut(c.start - at);
+            let (mine, tail) = tail.split_at_mut(c.len);
+            parts.push((mine, c));
+            rest = tail;
+            at = c.start + c.len;
+        }
+        let built: Vec<(Vec<WideNode>, Counters)> = parts
+            .into_par_iter()
+            .map(|(p, c)| {
+                let mut v = Vec::new();
+                let mut kk = Counters::default();
+                subtree(p, c.start, c, opt, &mut v, &mut kk);
+                (v, kk)
+            })
+            .collect();
+        for (&i, (v, kk)) in inner.iter().zip(built) {
+            let off = out.len() as u32;
+            out[here].child[i] = off;
+            out.extend(v.into_iter().map(|mut n| {
+                for s in 0..WIDTH {
+                    if n.count[s] == 0 && n.child[s] != EMPTY {
+                        n.child[s] += off;
+                    }
+                }
+                n
+            }));
+            k.add(&kk);
+        }
+    } else {
+        for &i in &inner {
+            let c = kids[i];
+            out[here].child[i] = out.len() as u32;
+            let r = c.start - base..c.start - base + c.len;
+            subtree(&mut prims[r], c.start, c, opt, out, k);
+        }
+    }
+}
+
+/// The wide node over `kids`: padded boxes, leaves' ranges; inner
+/// children's indices are filled in by the caller.
+fn node_of(kids: &[Cand]) -> WideNode {
+    let mut n = WideNode::empty();
+    for (s, c) in kids.iter().enumerate() {
+        let Aabb { lo, hi } = pad_box(c.b.geo);
+        n.min_x[s] = lo.x;
+        n.min_y[s] = lo.y;
+        n.min_z[s] = lo.z;
+        n.max_x[s] = hi.x;
+        n.max_y[s] = hi.y;
+        n.max_z[s] = hi.z;
+        if c.leaf {
+            n.child[s] = c.start as u32;
+            n.count[s] = c.len as u32;
+        } else {
+            // Placeholder until the child's index is known.
+            n.child[s] = 0;
+        }
+    }
+    n
+}
