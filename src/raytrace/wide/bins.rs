@@ -9,23 +9,37 @@
 use glam::{Vec3A, Vec4};
 use rayon::prelude::*;
 
-/// Bins per axis.
+/// Most bins per axis.
 pub const BINS: usize = 16;
+
+/// Bins per axis for a range of `n` primitives: fewer for short ranges,
+/// where the fixed cost of the bins and their sweep would dominate.
+#[inline]
+fn bins_for(n: usize) -> usize {
+    (4 + n / 20).min(BINS)
+}
 
 /// Ranges at least this long are binned by several threads (the bins are
 /// merged with min/max and integer sums, so the result does not depend on
 /// how the range was cut).
 const PAR_BIN: usize = 1 << 16;
 
-/// One primitive's box, with its triangle id in `lo.w` (as bits), 32 bytes.
+/// One primitive's box, with its triangle id in `lo.w`, 32 bytes.
 #[derive(Debug, Clone, Copy)]
 #[repr(C, align(32))]
 pub struct Prim {
-    /// Box minimum; `w` holds the triangle id's bits.
+    /// Box minimum; `w` holds the triangle id ([`ID_FLIP`]).
     pub lo: Vec4,
     /// Box maximum; `w` is 0.
     pub hi: Vec4,
 }
+
+/// The id is stored as the float of bits `id ^ ID_FLIP`: the SIMD box
+/// arithmetic also runs on the `w` lane, and a small id's own bits would
+/// be a denormal float, which costs a microcode assist (about a hundred
+/// cycles) per operation on x86. Flipped, ids below 2³⁰ are normal floats
+/// (or NaN, which costs nothing).
+const ID_FLIP: u32 = 0x4000_0000;
 
 impl Prim {
     /// The record of triangle `id` with corners `c`.
@@ -34,7 +48,7 @@ impl Prim {
         let lo = c[0].min(c[1]).min(c[2]);
         let hi = c[0].max(c[1]).max(c[2]);
         Prim {
-            lo: lo.extend(f32::from_bits(id)),
+            lo: lo.extend(f32::from_bits(id ^ ID_FLIP)),
             hi: hi.extend(0.0),
         }
     }
@@ -42,7 +56,7 @@ impl Prim {
     /// The triangle id.
     #[inline]
     pub fn id(&self) -> u32 {
-        self.lo.w.to_bits()
+        self.lo.w.to_bits() ^ ID_FLIP
     }
 
     #[inline]
@@ -151,25 +165,51 @@ impl Bounds {
 struct Binner {
     base: Vec3A,
     scale: Vec3A,
+    /// Bins per axis in use.
+    nb: usize,
 }
 
 impl Binner {
-    fn new(cen: &Aabb) -> Binner {
+    fn new(cen: &Aabb, nb: usize) -> Binner {
         let ext = cen.hi - cen.lo;
-        let k = BINS as f32 * (1.0 - 1e-5);
+        let k = nb as f32 * (1.0 - 1e-5);
         let s = |e: f32| if e > 0.0 && e.is_finite() { k / e } else { 0.0 };
         Binner {
             base: cen.lo,
             scale: Vec3A::new(s(ext.x), s(ext.y), s(ext.z)),
+            nb,
         }
     }
 
     /// The bin of `p` along each axis (NaN and overflow go to the ends).
     #[inline(always)]
     fn bin(&self, p: &Prim) -> [usize; 3] {
-        let f = (p.c2() - self.base) * self.scale;
-        let b = |x: f32| (x.max(0.0) as usize).min(BINS - 1);
-        [b(f.x), b(f.y), b(f.z)]
+        let f = ((p.c2() - self.base) * self.scale)
+            .max(Vec3A::ZERO)
+            .min(Vec3A::splat((self.nb - 1) as f32));
+        #[cfg(target_arch = "x86_64")]
+        {
+            // SSE2 (always there on x86-64): one truncating conversion
+            // of the lanes, already clamped to [0, BINS - 1].
+            use std::arch::x86_64::{__m128i, _mm_cvttps_epi32, _mm_storeu_si128};
+            let mut k = [0i32; 4];
+            // SAFETY: SSE2 is part of x86-64; `k` holds four i32.
+            unsafe { _mm_storeu_si128(k.as_mut_ptr() as *mut __m128i, _mm_cvttps_epi32(f.into())) };
+            [k[0] as usize, k[1] as usize, k[2] as usize]
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        [f.x as usize, f.y as usize, f.z as usize]
+    }
+
+    /// Whether `p` falls in bins `0..=k` along axis `a`: the same
+    /// operations as [`bin`](Self::bin)'s lane `a` (clamped, truncated,
+    /// it is at most `k < nb - 1` exactly when `x < k + 1`, NaN going to
+    /// bin 0), without the conversion.
+    #[inline(always)]
+    fn left_of(&self, p: &Prim, a: usize, k: usize) -> bool {
+        let c = p.lo[a] + p.hi[a];
+        let x = (c - self.base[a]) * self.scale[a];
+        k >= self.nb - 1 || !(x >= (k + 1) as f32)
     }
 }
 
@@ -188,20 +228,45 @@ impl Bins {
         }
     }
 
-    fn fill(&mut self, binner: &Binner, prims: &[Prim]) {
-        for p in prims {
-            let k = binner.bin(p);
-            let (lo, hi) = (p.lo3(), p.hi3());
-            for a in 0..3 {
-                self.boxes[a][k[a]].grow(lo, hi);
-                self.counts[a][k[a]] += 1;
-            }
+    #[inline(always)]
+    fn add(&mut self, binner: &Binner, p: &Prim) {
+        let k = binner.bin(p);
+        let (lo, hi) = (p.lo3(), p.hi3());
+        for a in 0..3 {
+            self.boxes[a][k[a]].grow(lo, hi);
+            self.counts[a][k[a]] += 1;
         }
+    }
+
+    /// Bins `prims`. Neighbours in memory are often neighbours in space
+    /// and fall into the same bins, so every other primitive goes to a
+    /// second set of bins, to halve the chains of dependent updates.
+    fn fill(&mut self, binner: &Binner, prims: &[Prim]) {
+        if prims.len() < 256 {
+            for p in prims {
+                self.add(binner, p);
+            }
+            return;
+        }
+        let mut other = Bins::new();
+        let mut pairs = prims.chunks_exact(2);
+        for (i, pair) in (&mut pairs).enumerate() {
+            prefetch_ahead(prims, 2 * i + 16);
+            self.add(binner, &pair[0]);
+            other.add(binner, &pair[1]);
+        }
+        for p in pairs.remainder() {
+            self.add(binner, p);
+        }
+        *self = std::mem::replace(self, Bins::new()).merge(other);
     }
 
     fn merge(mut self, o: Bins) -> Bins {
         for a in 0..3 {
             for k in 0..BINS {
+                if self.counts[a][k] == 0 && o.counts[a][k] == 0 {
+                    continue;
+                }
                 self.boxes[a][k].join(&o.boxes[a][k]);
                 self.counts[a][k] += o.counts[a][k];
             }
@@ -223,12 +288,40 @@ impl Bins {
     }
 }
 
-/// The best binned split of a range: left = bins `0..=bin` along `axis`.
+/// Asks for `prims[i]`'s cache line (ignored past the end).
+#[inline(always)]
+fn prefetch_ahead(prims: &[Prim], i: usize) {
+    #[cfg(target_arch = "x86_64")]
+    if let Some(p) = prims.get(i) {
+        use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
+        // SAFETY: prefetching has no effect on memory.
+        unsafe { _mm_prefetch::<_MM_HINT_T0>((p as *const Prim).cast()) };
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = (prims, i);
+}
+
+/// Ranges of at most this many primitives are split exactly: every
+/// position in centroid order along each axis is tried.
+pub const SMALL: usize = 16;
+
+/// How a split cuts its range.
+#[derive(Debug, Clone, Copy)]
+enum Cut {
+    /// Left = bins `0..=bin` along `axis`.
+    Binned {
+        axis: usize,
+        bin: usize,
+        binner: Binner,
+    },
+    /// Left = the first `left` in (doubled centroid, id) order along `axis`.
+    Sorted { axis: usize },
+}
+
+/// The best split of a range.
 #[derive(Debug, Clone, Copy)]
 pub struct Split {
-    axis: usize,
-    bin: usize,
-    binner: Binner,
+    cut: Cut,
     /// Σ half-area · count over both sides (the SAH numerator).
     pub cost: f32,
     /// Primitives on the left.
@@ -236,12 +329,17 @@ pub struct Split {
 }
 
 /// The cheapest split of `prims` (whose bounds are `b`) by the surface-area
-/// heuristic over [`BINS`] bins per axis; `None` when the centroids do not
-/// spread over two bins along any axis (coincident or nearly so). Ties go
-/// to the lower axis, then the lower bin, so the choice is a pure function
-/// of the input.
+/// heuristic: exact for at most [`SMALL`] primitives, else over [`BINS`]
+/// bins per axis; `None` for one primitive, or when the centroids of a
+/// long range do not spread over two bins along any axis (coincident or
+/// nearly so). Ties go to the lower axis, then the lower position, so the
+/// choice is a pure function of the input.
 pub fn best_split(prims: &[Prim], b: &Bounds) -> Option<Split> {
-    let binner = Binner::new(&b.cen);
+    if prims.len() <= SMALL {
+        return best_split_small(prims);
+    }
+    let nb = bins_for(prims.len());
+    let binner = Binner::new(&b.cen, nb);
     if binner.scale == Vec3A::ZERO {
         return None;
     }
@@ -255,14 +353,14 @@ pub fn best_split(prims: &[Prim], b: &Bounds) -> Option<Split> {
         let mut right_cost = [0.0f32; BINS];
         let mut acc = Aabb::EMPTY;
         let mut n = 0u32;
-        for k in (1..BINS).rev() {
+        for k in (1..nb).rev() {
             acc.join(&bins.boxes[a][k]);
             n += bins.counts[a][k];
             right_cost[k] = acc.half_area() * n as f32;
         }
         let mut acc = Aabb::EMPTY;
         let mut n = 0u32;
-        for k in 0..BINS - 1 {
+        for k in 0..nb - 1 {
             acc.join(&bins.boxes[a][k]);
             n += bins.counts[a][k];
             if n == 0 || n as usize == prims.len() {
@@ -271,11 +369,69 @@ pub fn best_split(prims: &[Prim], b: &Bounds) -> Option<Split> {
             let cost = acc.half_area() * n as f32 + right_cost[k + 1];
             if best.is_none_or(|s| cost < s.cost) {
                 best = Some(Split {
-                    axis: a,
-                    bin: k,
-                    binner,
+                    cut: Cut::Binned {
+                        axis: a,
+                        bin: k,
+                        binner,
+                    },
                     cost,
                     left: n as usize,
+                });
+            }
+        }
+    }
+    best
+}
+
+/// The (doubled centroid, id) order along axis `a` as one integer: the
+/// float's bits made monotonic (negatives flipped), then the id.
+#[inline]
+fn order_key(p: &Prim, a: usize) -> u64 {
+    let c = (p.lo[a] + p.hi[a]).to_bits();
+    let mono = if c & 0x8000_0000 != 0 {
+        !c
+    } else {
+        c | 0x8000_0000
+    };
+    ((mono as u64) << 32) | p.id() as u64
+}
+
+/// The exact SAH split of a short range.
+fn best_split_small(prims: &[Prim]) -> Option<Split> {
+    let n = prims.len();
+    if n < 2 {
+        return None;
+    }
+    let mut best: Option<Split> = None;
+    for a in 0..3 {
+        // (key, index) sorted by key: insertion sort, n <= SMALL.
+        let mut order = [(0u64, 0u8); SMALL];
+        for (i, p) in prims.iter().enumerate() {
+            let key = order_key(p, a);
+            let mut j = i;
+            while j > 0 && order[j - 1].0 > key {
+                order[j] = order[j - 1];
+                j -= 1;
+            }
+            order[j] = (key, i as u8);
+        }
+        let mut right_cost = [0.0f32; SMALL];
+        let mut acc = Aabb::EMPTY;
+        for k in (1..n).rev() {
+            let p = &prims[order[k].1 as usize];
+            acc.grow(p.lo3(), p.hi3());
+            right_cost[k] = acc.half_area() * (n - k) as f32;
+        }
+        let mut acc = Aabb::EMPTY;
+        for k in 0..n - 1 {
+            let p = &prims[order[k].1 as usize];
+            acc.grow(p.lo3(), p.hi3());
+            let cost = acc.half_area() * (k + 1) as f32 + right_cost[k + 1];
+            if best.is_none_or(|s| cost < s.cost) {
+                best = Some(Split {
+                    cut: Cut::Sorted { axis: a },
+                    cost,
+                    left: k + 1,
                 });
             }
         }
@@ -286,22 +442,34 @@ pub fn best_split(prims: &[Prim], b: &Bounds) -> Option<Split> {
 /// Reorders `prims` so that the left side of `split` comes first; returns
 /// the bounds of both sides.
 pub fn partition(prims: &mut [Prim], split: &Split) -> (Bounds, Bounds) {
-    let (a, k, binner) = (split.axis, split.bin, split.binner);
-    let mut left = Bounds::EMPTY;
-    let mut right = Bounds::EMPTY;
-    let (mut i, mut j) = (0, prims.len());
-    while i < j {
-        if binner.bin(&prims[i])[a] <= k {
-            left.add(&prims[i]);
-            i += 1;
-        } else {
-            j -= 1;
-            prims.swap(i, j);
-            right.add(&prims[j]);
+    match split.cut {
+        Cut::Binned { axis, bin, binner } => {
+            let mut left = Bounds::EMPTY;
+            let mut right = Bounds::EMPTY;
+            let (mut i, mut j) = (0, prims.len());
+            while i < j {
+                prefetch_ahead(prims, i + 16);
+                if j >= 16 {
+                    prefetch_ahead(prims, j - 16);
+                }
+                if binner.left_of(&prims[i], axis, bin) {
+                    left.add(&prims[i]);
+                    i += 1;
+                } else {
+                    j -= 1;
+                    prims.swap(i, j);
+                    right.add(&prims[j]);
+                }
+            }
+            debug_assert_eq!(i, split.left);
+            (left, right)
+        }
+        Cut::Sorted { axis } => {
+            prims.sort_unstable_by_key(|p| order_key(p, axis));
+            let (l, r) = prims.split_at(split.left);
+            (Bounds::of(l), Bounds::of(r))
         }
     }
-    debug_assert_eq!(i, split.left);
-    (left, right)
 }
 
 /// The fallback split for coincident centroids: the first and second half
@@ -329,7 +497,7 @@ mod tests {
 
     #[test]
     fn two_clusters_split_between_them() {
-        let mut prims: Vec<Prim> = (0..40)
+        let mut prims: Vec<Prim> = (0..40u32)
             .map(|i| tri_at(i, if i % 2 == 0 { 0.0 } else { 10.0 } + (i as f32) * 1e-3))
             .collect();
         let b = Bounds::of(&prims);
@@ -353,6 +521,31 @@ mod tests {
         assert!(best_split(&prims, &Bounds::of(&prims)).is_none());
         let (l, r) = halves(&prims);
         assert_eq!(l.geo, r.geo);
+        // A short range is split exactly, by id among equal centroids, at
+        // the cost of two full boxes.
+        let mut few = prims[..6].to_vec();
+        few.reverse();
+        let s = best_split(&few, &Bounds::of(&few)).unwrap();
+        let (l, r) = partition(&mut few, &s);
+        assert_eq!(l.geo, r.geo);
+        let ids: Vec<u32> = few.iter().map(Prim::id).collect();
+        assert_eq!(ids, [0, 1, 2, 3, 4, 5]);
+        let a = l.geo.half_area();
+        assert_eq!(s.cost, a * s.left as f32 + a * (6 - s.left) as f32);
+    }
+
+    /// The exact split of a short range against every position tried by
+    /// hand: three triangles on x = 0, 1 and 5 split after the second.
+    #[test]
+    fn small_ranges_split_exactly() {
+        let mut prims = vec![tri_at(7, 5.0), tri_at(8, 0.0), tri_at(9, 1.0)];
+        let s = best_split(&prims, &Bounds::of(&prims)).unwrap();
+        assert_eq!(s.left, 2);
+        // Left box: x 0..1.1, y 0..0.1 → half area 0.11; right 0.01.
+        assert!((s.cost - (0.11 * 2.0 + 0.01)).abs() < 1e-6, "{}", s.cost);
+        partition(&mut prims, &s);
+        let ids: Vec<u32> = prims.iter().map(Prim::id).collect();
+        assert_eq!(ids, [8, 9, 7]);
     }
 
     #[test]
@@ -373,10 +566,20 @@ mod tests {
             serial.add(p);
         }
         assert_eq!(b, serial);
-        let binner = Binner::new(&b.cen);
+        let binner = Binner::new(&b.cen, BINS);
+        for p in &prims {
+            let k = binner.bin(p);
+            for a in 0..3 {
+                for bin in 0..BINS {
+                    assert_eq!(binner.left_of(p, a, bin), k[a] <= bin);
+                }
+            }
+        }
         let par = Bins::of(&binner, &prims);
         let mut ser = Bins::new();
-        ser.fill(&binner, &prims);
+        for p in &prims {
+            ser.add(&binner, p);
+        }
         assert_eq!(par.counts, ser.counts);
         for a in 0..3 {
             for k in 0..BINS {

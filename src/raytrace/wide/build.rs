@@ -5,9 +5,11 @@
 //! [`BINS`](super::bins::BINS) binned planes per axis) until there are
 //! eight children or none is worth splitting, which is the greedy collapse
 //! of the binary SAH tree done on the fly, without storing that tree. A
-//! range becomes a leaf when splitting does not pay (`c_trav + c_tri ·
-//! (A_l·n_l + A_r·n_r) / A ≥ c_tri · n`) and it has at most `max_leaf`
-//! triangles.
+//! range is split when it has more than `max_leaf` triangles or when the
+//! split pays, `c + (A_l·n_l + A_r·n_r) / A < n` (costs relative to one
+//! triangle test), where the cost `c` of a split is `c_split` while the
+//! node has free slots and `c_node` (a new wide node) for a child that
+//! would have to become a node of its own.
 //!
 //! Degenerate input stays O(n log n): when the centroids of a range do not
 //! spread over two bins (coincident triangles, identical cubes) it is cut
@@ -29,13 +31,14 @@ use super::{EMPTY, WIDTH, WideNode, pad_box};
 /// Subtrees of at least this many primitives are built as rayon tasks.
 const PAR_SUBTREE: usize = 1 << 14;
 
-/// The builder's parameters.
+/// The builder's parameters. Costs are relative to one triangle test.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Options {
-    /// SAH cost of traversing one binary node, relative to `c_tri`.
-    pub c_trav: f32,
-    /// SAH cost of one triangle test.
-    pub c_tri: f32,
+    /// SAH cost of a split that stays inside the wide node being filled
+    /// (one more child box, tested with the others anyway).
+    pub c_split: f32,
+    /// SAH cost of opening a new wide node for a child.
+    pub c_node: f32,
     /// Most triangles in a leaf (larger ranges are always split).
     pub max_leaf: usize,
     /// Below this many binary levels every split is a halving.
@@ -45,8 +48,8 @@ pub struct Options {
 impl Default for Options {
     fn default() -> Self {
         Options {
-            c_trav: 1.0,
-            c_tri: 1.0,
+            c_split: 0.25,
+            c_node: 2.0,
             max_leaf: 8,
             max_sah_depth: 48,
         }
@@ -97,6 +100,8 @@ struct Cand {
     depth: u32,
     /// The leaf decision has been made: this range is a leaf.
     leaf: bool,
+    /// Its best split, once computed (`Some(None)`: none possible).
+    best: Option<Option<bins::Split>>,
 }
 
 /// Builds the tree over `prims` (reordered in place into leaf order).
@@ -111,6 +116,7 @@ pub fn build(mut prims: Vec<Prim>, opt: &Options) -> Built {
             b,
             depth: 0,
             leaf: false,
+            best: None,
         };
         nodes.reserve(prims.len() / 16 + 1);
         subtree(&mut prims, 0, root, opt, &mut nodes, &mut counters);
@@ -132,8 +138,9 @@ enum Decision {
     Halve,
 }
 
-/// The leaf-or-split decision for `c`, whose primitives are `prims`.
-fn decide(prims: &[Prim], c: &Cand, opt: &Options, k: &mut Counters) -> Decision {
+/// The leaf-or-split decision for `c`, whose primitives are `prims`, when
+/// a split costs `c_split`.
+fn decide(prims: &[Prim], c: &mut Cand, c_split: f32, opt: &Options, k: &mut Counters) -> Decision {
     let n = c.len;
     if n <= 1 {
         return Decision::Leaf;
@@ -145,13 +152,15 @@ fn decide(prims: &[Prim], c: &Cand, opt: &Options, k: &mut Counters) -> Decision
             Decision::Halve
         };
     }
-    k.work += n as u64;
-    match bins::best_split(prims, &c.b) {
+    let best = *c.best.get_or_insert_with(|| {
+        k.work += n as u64;
+        bins::best_split(prims, &c.b)
+    });
+    match best {
         Some(s) => {
-            let split_cost = opt.c_trav + opt.c_tri * s.cost / c.b.geo.half_area();
-            let leaf_cost = opt.c_tri * n as f32;
+            let split_cost = c_split + s.cost / c.b.geo.half_area();
             // A flat or degenerate box (area 0, cost NaN) never pays.
-            if n <= opt.max_leaf && !(split_cost < leaf_cost) {
+            if n <= opt.max_leaf && !(split_cost < n as f32) {
                 Decision::Leaf
             } else {
                 Decision::Sah(s)
@@ -186,6 +195,7 @@ fn split(prims: &mut [Prim], c: &Cand, how: Decision, k: &mut Counters) -> (Cand
         b,
         depth,
         leaf: false,
+        best: None,
     };
     (side(c.start, nl, bl), side(c.start + nl, n - nl, br))
 }
@@ -213,10 +223,13 @@ fn children(
             })
             .map(|(i, _)| i);
         let Some(i) = pick else { break };
-        let c = kids[i];
+        let mut c = kids[i];
         let p = &mut prims[range(&c)];
-        match decide(p, &c, opt, k) {
-            Decision::Leaf => kids[i].leaf = true,
+        match decide(p, &mut c, opt.c_split, opt, k) {
+            Decision::Leaf => {
+                c.leaf = true;
+                kids[i] = c;
+            }
             how => {
                 let (l, r) = split(p, &c, how, k);
                 kids[i] = l;
@@ -228,7 +241,9 @@ fn children(
     // becomes a node holding one leaf.
     for c in kids.iter_mut() {
         if !c.leaf && c.len <= opt.max_leaf {
-            c.leaf = matches!(decide(&prims[range(c)], c, opt, k), Decision::Leaf);
+            let r = range(c);
+            let d = decide(&prims[r], c, opt.c_node, opt, k);
+            c.leaf = matches!(d, Decision::Leaf);
         }
     }
     kids
