@@ -314,8 +314,9 @@ enum Cut {
         bin: usize,
         binner: Binner,
     },
-    /// Left = the first `left` in (doubled centroid, id) order along `axis`.
-    Sorted { axis: usize },
+    /// Left = the first `left` of `order` (the range's indices in
+    /// (doubled centroid, id) order along the chosen axis).
+    Sorted { order: [u8; SMALL] },
 }
 
 /// The best split of a range.
@@ -428,8 +429,12 @@ fn best_split_small(prims: &[Prim]) -> Option<Split> {
             acc.grow(p.lo3(), p.hi3());
             let cost = acc.half_area() * (k + 1) as f32 + right_cost[k + 1];
             if best.is_none_or(|s| cost < s.cost) {
+                let mut idx = [0u8; SMALL];
+                for (i, o) in order[..n].iter().enumerate() {
+                    idx[i] = o.1;
+                }
                 best = Some(Split {
-                    cut: Cut::Sorted { axis: a },
+                    cut: Cut::Sorted { order: idx },
                     cost,
                     left: k + 1,
                 });
@@ -464,8 +469,13 @@ pub fn partition(prims: &mut [Prim], split: &Split) -> (Bounds, Bounds) {
             debug_assert_eq!(i, split.left);
             (left, right)
         }
-        Cut::Sorted { axis } => {
-            prims.sort_unstable_by_key(|p| order_key(p, axis));
+        Cut::Sorted { order } => {
+            let n = prims.len();
+            let mut sorted = [prims[0]; SMALL];
+            for (i, &o) in order[..n].iter().enumerate() {
+                sorted[i] = prims[o as usize];
+            }
+            prims.copy_from_slice(&sorted[..n]);
             let (l, r) = prims.split_at(split.left);
             (Bounds::of(l), Bounds::of(r))
         }

@@ -47,9 +47,12 @@ pub struct Options {
 
 impl Default for Options {
     fn default() -> Self {
+        // Tuned on the primary-ray benchmark (1M triangles, 1024²): the
+        // packet kernel projects all eight boxes of a node, so full nodes
+        // and leaves of about four triangles trace fastest.
         Options {
-            c_split: 0.25,
-            c_node: 2.0,
+            c_split: 2.0,
+            c_node: 4.0,
             max_leaf: 8,
             max_sah_depth: 48,
         }
@@ -142,7 +145,9 @@ enum Decision {
 /// a split costs `c_split`.
 fn decide(prims: &[Prim], c: &mut Cand, c_split: f32, opt: &Options, k: &mut Counters) -> Decision {
     let n = c.len;
-    if n <= 1 {
+    // A split costs c_split plus a positive term, so it never beats the
+    // leaf's n when n <= c_split.
+    if n <= 1 || (n as f32 <= c_split && n <= opt.max_leaf) {
         return Decision::Leaf;
     }
     if c.depth >= opt.max_sah_depth {
@@ -280,7 +285,7 @@ fn subtree(
         let built: Vec<(Vec<WideNode>, Counters)> = parts
             .into_par_iter()
             .map(|(p, c)| {
-                let mut v = Vec::new();
+                let mut v = Vec::with_capacity(c.len / 16 + 1);
                 let mut kk = Counters::default();
                 subtree(p, c.start, c, opt, &mut v, &mut kk);
                 (v, kk)
