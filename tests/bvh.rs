@@ -8,6 +8,7 @@ use glint::film::Region;
 use glint::geometry::Geometry;
 use glint::primitives::{noisy_icosphere, plane};
 use glint::progress::NoProgress;
+use glint::raytrace::wide::compact::CompactTree;
 use glint::raytrace::{self, BuildQuality, Bvh, RayHitInfo, Simd, Traversal};
 use glint::sampling;
 use glint::scene::{Light, Material, Mesh, MeshData, Scene};
@@ -72,6 +73,8 @@ fn closest_matches_brute_force_on_random_rays() {
 
 fn closest_and_any_hit_match_brute_force(g: &Geometry, q: BuildQuality) {
     let bvh = Bvh::build(g, q);
+    let compact = CompactTree::from_wide(&bvh.wide, &bvh.tris);
+    assert_eq!(compact.ids.len(), bvh.tris.len());
     let mut hits = 0;
     for i in 0..3000u64 {
         let u = |d| sampling::unit_f32(sampling::hash(9, i, 0, d)) * 2.0 - 1.0;
@@ -81,6 +84,9 @@ fn closest_and_any_hit_match_brute_force(g: &Geometry, q: BuildQuality) {
         let a = bvh.closest(o, d, 1e-3, 100.0);
         let b = Bvh::brute_force(g, o, d, 1e-3, 100.0);
         assert!(same(a, b), "{q:?} ray {i}: {a:?} vs {b:?}");
+        let c = compact.closest(g, o, d, 1e-3, 100.0);
+        assert!(same(c, b), "{q:?} compact ray {i}: {c:?} vs {b:?}");
+        assert_eq!(compact.any_hit(g, o, d, 1e-3, 100.0), b.is_some());
         hits += a.is_some() as u32;
         assert_eq!(
             bvh.any_hit(o, d, 1e-3, 100.0),
@@ -412,6 +418,9 @@ fn coincident_triangles_build_in_n_log_n() {
             let a = bvh.closest(o, d, 0.0, 100.0);
             let b = Bvh::brute_force(&g, o, d, 0.0, 100.0);
             assert!(same(a, b), "{name}: {a:?} vs {b:?}");
+            let compact = CompactTree::from_wide(&bvh.wide, &bvh.tris);
+            let c = compact.closest(&g, o, d, 0.0, 100.0);
+            assert!(same(c, b), "{name} compact: {c:?} vs {b:?}");
             assert_eq!(bvh.any_hit(o, d, 0.0, 100.0), b.is_some());
         }
     }

@@ -8,6 +8,7 @@ use std::sync::atomic::Ordering;
 use rayon::prelude::*;
 
 use super::*;
+use glint::raytrace::wide::compact::{CompactTree, QNode};
 
 /// Builds once with `b` and prints the memory figures of this fresh
 /// process: peak RSS (VmHWM) and the heap peak during the build.
@@ -249,7 +250,68 @@ fn measure(s: &Setup, b: &Builder, reference: &mut Option<Reference>) -> Res<Fig
             set.len() as f64 / (ms * 1e3),
         );
     }
+    compact(s, &bvh, r, &mut f)?;
     Ok(f)
+}
+/// The compact form of the same tree (quantized nodes, 4-byte triangle
+/// ids reading the geometry): its bytes and its single-ray rates, with
+/// the same hits checked.
+fn compact(s: &Setup, bvh: &Bvh, r: &Reference, f: &mut Figures) -> Res<()> {
+    let (a, g) = (s.a, &s.g);
+    let n = g.triangle_count().max(1) as f64;
+    let (ms, _, c) = timed(1, || CompactTree::from_wide(&bvh.wide, &bvh.tris));
+    f.insert("compact_convert_ms".into(), ms);
+    f.insert(
+        "compact_node_bytes_per_tri".into(),
+        (c.nodes.capacity() * size_of::<QNode>()) as f64 / n,
+    );
+    f.insert(
+        "compact_accel_bytes_per_tri".into(),
+        c.heap_bytes() as f64 / n,
+    );
+    f.insert(
+        "compact_at_rest_bytes_per_tri".into(),
+        (c.heap_bytes() + g.heap_bytes()) as f64 / n,
+    );
+    let st = &s.scene.settings;
+    let rays = s.scene.camera.rays(st.width, st.height);
+    let w = st.width as usize;
+    let (ms, _, hits) = timed(a.reps, || {
+        (0..r.hits.len())
+            .into_par_iter()
+            .with_min_len(4096)
+            .map(|i| {
+                let d = rays.direction((i % w) as f32 + 0.5, (i / w) as f32 + 0.5);
+                c.closest(g, rays.origin, d, rays.near, rays.far)
+            })
+            .collect::<Vec<_>>()
+    });
+    if !same(&hits, &r.hits) {
+        return Err("the compact tree's hits differ".into());
+    }
+    f.insert(
+        "compact_plain_mrays".into(),
+        r.hits.len() as f64 / (ms * 1e3),
+    );
+    for (name, set) in ["point", "area"].iter().zip(&r.shadows) {
+        let (ms, _, occ) = timed(a.reps, || {
+            set.par_chunks(4096)
+                .map(|ch| {
+                    ch.iter()
+                        .filter(|x| c.any_hit(g, x.o, x.d, 0.0, x.tmax))
+                        .count()
+                })
+                .sum::<usize>()
+        });
+        if occ as f64 != f[&format!("shadow_{name}_occluded")] {
+            return Err(format!("the compact tree occludes {occ} {name}-light rays").into());
+        }
+        f.insert(
+            format!("compact_shadow_{name}_mrays"),
+            set.len() as f64 / (ms * 1e3),
+        );
+    }
+    Ok(())
 }
 
 /// The ray file for tools/embree-bench (format in its README.md).

@@ -12,10 +12,12 @@
 //!   fewer, wider inner nodes.
 //!
 //! [`ray`] traces single rays through it (closest hit and any hit),
-//! [`cost`] measures it (SAH cost, node and leaf counts, bytes).
+//! [`cost`] measures it (SAH cost, node and leaf counts, bytes);
+//! [`compact`] is its 80-byte-node, 4-byte-triangle form.
 
 pub mod bins;
 pub mod build;
+pub mod compact;
 pub mod cost;
 pub mod ray;
 

@@ -248,17 +248,25 @@ impl Bins {
             }
             return;
         }
-        let mut other = Bins::new();
-        let mut pairs = prims.chunks_exact(2);
-        for (i, pair) in (&mut pairs).enumerate() {
-            prefetch_ahead(prims, 2 * i + 16);
-            self.add(binner, &pair[0]);
-            other.add(binner, &pair[1]);
+        let mut b = Bins::new();
+        let mut c = Bins::new();
+        let mut d = Bins::new();
+        let mut quads = prims.chunks_exact(4);
+        for (i, q) in (&mut quads).enumerate() {
+            prefetch_ahead(prims, 4 * i + 16);
+            prefetch_ahead(prims, 4 * i + 18);
+            self.add(binner, &q[0]);
+            b.add(binner, &q[1]);
+            c.add(binner, &q[2]);
+            d.add(binner, &q[3]);
         }
-        for p in pairs.remainder() {
+        for p in quads.remainder() {
             self.add(binner, p);
         }
-        *self = std::mem::replace(self, Bins::new()).merge(other);
+        *self = std::mem::replace(self, Bins::new())
+            .merge(b)
+            .merge(c)
+            .merge(d);
     }
 
     fn merge(mut self, o: Bins) -> Bins {

@@ -12,10 +12,52 @@
 //! of every path, and the nearest `t` wins, ties to the lower triangle id,
 //! so the answer is brute force's, bit for bit, whatever the tree.
 
+use std::ops::Deref;
+
 use glam::Vec3;
 
 use super::{EMPTY, WIDTH, WideNode};
 use crate::raytrace::bvh::{PreTri, RayHitInfo};
+
+/// What a traversal reads: nodes (as [`WideNode`]s, stored or decoded)
+/// and the triangle at each leaf position.
+pub(crate) trait Source {
+    /// A node, borrowed or decoded.
+    type Node<'a>: Deref<Target = WideNode>
+    where
+        Self: 'a;
+    /// True when there is no tree.
+    fn is_empty(&self) -> bool;
+    /// Node `i`.
+    fn node(&self, i: u32) -> Self::Node<'_>;
+    /// The triangle at leaf position `k`.
+    fn tri(&self, k: u32) -> PreTri;
+}
+
+/// The uncompressed tree and triangle table.
+pub(crate) struct Plain<'a> {
+    pub nodes: &'a [WideNode],
+    pub tris: &'a [PreTri],
+}
+
+impl Source for Plain<'_> {
+    type Node<'b>
+        = &'b WideNode
+    where
+        Self: 'b;
+    #[inline(always)]
+    fn is_empty(&self) -> bool {
+        self.nodes.is_empty()
+    }
+    #[inline(always)]
+    fn node(&self, i: u32) -> &WideNode {
+        &self.nodes[i as usize]
+    }
+    #[inline(always)]
+    fn tri(&self, k: u32) -> PreTri {
+        self.tris[k as usize]
+    }
+}
 
 /// Widening of the far distance: 1 + 2γ₃ (γₙ = nε / (1 - nε)), the
 /// rounding bound of the slab test's subtract-multiply-compare.
@@ -26,17 +68,17 @@ const ROBUST: f32 = 1.0 + 2.0 * (3.0 * f32::EPSILON * 0.5) / (1.0 - 3.0 * f32::E
 const STACK: usize = 256;
 
 #[derive(Debug, Clone, Copy)]
-struct Entry {
+pub(crate) struct Entry {
     /// Node index, or first triangle of a leaf.
-    node: u32,
+    pub node: u32,
     /// Triangles of a leaf, 0 for a node.
-    count: u32,
+    pub count: u32,
     /// Entry distance of the box.
-    near: f32,
+    pub near: f32,
 }
 
 /// A traversal stack that spills to the heap only for very deep trees.
-struct Stack {
+pub(crate) struct Stack {
     buf: [Entry; STACK],
     len: usize,
     spill: Vec<Entry>,
@@ -44,7 +86,7 @@ struct Stack {
 
 impl Stack {
     #[inline(always)]
-    fn new() -> Stack {
+    pub fn new() -> Stack {
         Stack {
             buf: [Entry {
                 node: 0,
@@ -57,7 +99,7 @@ impl Stack {
     }
 
     #[inline(always)]
-    fn push(&mut self, e: Entry) {
+    pub fn push(&mut self, e: Entry) {
         if self.len < STACK {
             self.buf[self.len] = e;
             self.len += 1;
@@ -67,7 +109,7 @@ impl Stack {
     }
 
     #[inline(always)]
-    fn pop(&mut self) -> Option<Entry> {
+    pub fn pop(&mut self) -> Option<Entry> {
         if let Some(e) = self.spill.pop() {
             return Some(e);
         }
@@ -81,7 +123,7 @@ impl Stack {
 
 /// The ray's constants for the slab test.
 #[derive(Clone, Copy)]
-struct RayConsts {
+pub(crate) struct RayConsts {
     o: Vec3,
     inv: Vec3,
     /// Per axis: whether the near plane is the box maximum (negative
@@ -91,7 +133,7 @@ struct RayConsts {
 
 impl RayConsts {
     #[inline(always)]
-    fn new(o: Vec3, d: Vec3) -> RayConsts {
+    pub fn new(o: Vec3, d: Vec3) -> RayConsts {
         let inv = Vec3::new(1.0 / d.x, 1.0 / d.y, 1.0 / d.z);
         RayConsts {
             o,
@@ -114,7 +156,7 @@ fn min(a: f32, b: f32) -> f32 {
 /// The entry distances of `n`'s children and the mask of those the ray
 /// reaches within `[tmin, tmax]`.
 #[inline(always)]
-fn slabs(n: &WideNode, r: &RayConsts, tmin: f32, tmax: f32) -> ([f32; WIDTH], u32) {
+pub(crate) fn slabs(n: &WideNode, r: &RayConsts, tmin: f32, tmax: f32) -> ([f32; WIDTH], u32) {
     let pick = |neg: bool, lo: &'_ [f32; WIDTH], hi: &'_ [f32; WIDTH]| {
         if neg { (*hi, *lo) } else { (*lo, *hi) }
     };
@@ -144,7 +186,7 @@ fn slabs(n: &WideNode, r: &RayConsts, tmin: f32, tmax: f32) -> ([f32; WIDTH], u3
 
 /// Pushes the children of `n` in `mask`, farthest first.
 #[inline(always)]
-fn push_sorted(stack: &mut Stack, n: &WideNode, near: &[f32; WIDTH], mut mask: u32) {
+pub(crate) fn push_sorted(stack: &mut Stack, n: &WideNode, near: &[f32; WIDTH], mut mask: u32) {
     let mut list = [(0.0f32, 0usize); WIDTH];
     let mut k = 0;
     while mask != 0 {
@@ -169,14 +211,7 @@ fn push_sorted(stack: &mut Stack, n: &WideNode, near: &[f32; WIDTH], mut mask: u
 }
 
 #[inline(always)]
-fn closest_impl(
-    nodes: &[WideNode],
-    tris: &[PreTri],
-    o: Vec3,
-    d: Vec3,
-    tmin: f32,
-    tmax: f32,
-) -> Option<RayHitInfo> {
+fn closest_impl<S: Source>(src: &S, o: Vec3, d: Vec3, tmin: f32, tmax: f32) -> Option<RayHitInfo> {
     let r = RayConsts::new(o, d);
     let mut best: Option<RayHitInfo> = None;
     let mut far = tmax;
@@ -193,7 +228,8 @@ fn closest_impl(
             continue;
         }
         if e.count > 0 {
-            for tri in &tris[e.node as usize..(e.node + e.count) as usize] {
+            for k in e.node..e.node + e.count {
+                let tri = src.tri(k);
                 if let Some((t, b1, b2)) = tri.intersect(o, d, tmin, far) {
                     let id = tri.id;
                     if best.is_none_or(|b| t < b.t || (t == b.t && id < b.tri)) {
@@ -204,22 +240,15 @@ fn closest_impl(
             }
             continue;
         }
-        let n = &nodes[e.node as usize];
-        let (near, mask) = slabs(n, &r, tmin, far);
-        push_sorted(&mut stack, n, &near, mask);
+        let n = src.node(e.node);
+        let (near, mask) = slabs(&n, &r, tmin, far);
+        push_sorted(&mut stack, &n, &near, mask);
     }
     best
 }
 
 #[inline(always)]
-fn any_hit_impl(
-    nodes: &[WideNode],
-    tris: &[PreTri],
-    o: Vec3,
-    d: Vec3,
-    tmin: f32,
-    tmax: f32,
-) -> bool {
+fn any_hit_impl<S: Source>(src: &S, o: Vec3, d: Vec3, tmin: f32, tmax: f32) -> bool {
     let r = RayConsts::new(o, d);
     let mut stack = Stack::new();
     stack.push(Entry {
@@ -229,14 +258,14 @@ fn any_hit_impl(
     });
     while let Some(e) = stack.pop() {
         if e.count > 0 {
-            let leaf = &tris[e.node as usize..(e.node + e.count) as usize];
-            if leaf.iter().any(|t| t.intersect(o, d, tmin, tmax).is_some()) {
+            if (e.node..e.node + e.count).any(|k| src.tri(k).intersect(o, d, tmin, tmax).is_some())
+            {
                 return true;
             }
             continue;
         }
-        let n = &nodes[e.node as usize];
-        let (_, mut mask) = slabs(n, &r, tmin, tmax);
+        let n = src.node(e.node);
+        let (_, mut mask) = slabs(&n, &r, tmin, tmax);
         while mask != 0 {
             let i = mask.trailing_zeros() as usize;
             mask &= mask - 1;
@@ -257,28 +286,54 @@ fn has_avx2() -> bool {
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-unsafe fn closest_avx2(
-    nodes: &[WideNode],
-    tris: &[PreTri],
+unsafe fn closest_avx2<S: Source>(
+    src: &S,
     o: Vec3,
     d: Vec3,
     tmin: f32,
     tmax: f32,
 ) -> Option<RayHitInfo> {
-    closest_impl(nodes, tris, o, d, tmin, tmax)
+    closest_impl(src, o, d, tmin, tmax)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-unsafe fn any_hit_avx2(
-    nodes: &[WideNode],
-    tris: &[PreTri],
+unsafe fn any_hit_avx2<S: Source>(src: &S, o: Vec3, d: Vec3, tmin: f32, tmax: f32) -> bool {
+    any_hit_impl(src, o, d, tmin, tmax)
+}
+
+/// The closest hit of `o + t·d` with `tmin <= t <= tmax` in the tree of
+/// `src` (ties to the lower triangle id).
+pub(crate) fn closest_in<S: Source>(
+    src: &S,
     o: Vec3,
     d: Vec3,
     tmin: f32,
     tmax: f32,
-) -> bool {
-    any_hit_impl(nodes, tris, o, d, tmin, tmax)
+) -> Option<RayHitInfo> {
+    if src.is_empty() {
+        return None;
+    }
+    #[cfg(target_arch = "x86_64")]
+    if has_avx2() {
+        // SAFETY: the CPU has AVX2 and FMA.
+        return unsafe { closest_avx2(src, o, d, tmin, tmax) };
+    }
+    closest_impl(src, o, d, tmin, tmax)
+}
+
+/// True when some triangle of `src` lies on `o + t·d` with
+/// `tmin <= t <= tmax`; stops at the first one found.
+pub(crate) fn any_hit_in<S: Source>(src: &S, o: Vec3, d: Vec3, tmin: f32, tmax: f32) -> bool {
+    if src.is_empty() {
+        return false;
+    }
+    #[cfg(target_arch = "x86_64")]
+    if has_avx2() {
+        // SAFETY: the CPU has AVX2 and FMA.
+        return unsafe { any_hit_avx2(src, o, d, tmin, tmax) };
+    }
+    any_hit_impl(src, o, d, tmin, tmax)
 }
 
 /// The closest hit of `o + t·d` with `tmin <= t <= tmax` in the tree
@@ -291,15 +346,7 @@ pub fn closest(
     tmin: f32,
     tmax: f32,
 ) -> Option<RayHitInfo> {
-    if nodes.is_empty() {
-        return None;
-    }
-    #[cfg(target_arch = "x86_64")]
-    if has_avx2() {
-        // SAFETY: the CPU has AVX2 and FMA.
-        return unsafe { closest_avx2(nodes, tris, o, d, tmin, tmax) };
-    }
-    closest_impl(nodes, tris, o, d, tmin, tmax)
+    closest_in(&Plain { nodes, tris }, o, d, tmin, tmax)
 }
 
 /// True when some triangle of `tris` lies on `o + t·d` with
@@ -312,13 +359,5 @@ pub fn any_hit(
     tmin: f32,
     tmax: f32,
 ) -> bool {
-    if nodes.is_empty() {
-        return false;
-    }
-    #[cfg(target_arch = "x86_64")]
-    if has_avx2() {
-        // SAFETY: the CPU has AVX2 and FMA.
-        return unsafe { any_hit_avx2(nodes, tris, o, d, tmin, tmax) };
-    }
-    any_hit_impl(nodes, tris, o, d, tmin, tmax)
+    any_hit_in(&Plain { nodes, tris }, o, d, tmin, tmax)
 }
