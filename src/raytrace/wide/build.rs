@@ -121,7 +121,6 @@ pub fn build(mut prims: Vec<Prim>, opt: &Options) -> Built {
             leaf: false,
             best: None,
         };
-        nodes.reserve(prims.len() / 16 + 1);
         subtree(&mut prims, 0, root, opt, &mut nodes, &mut counters);
     }
     let order = prims.par_iter().map(Prim::id).collect();
@@ -285,12 +284,15 @@ fn subtree(
         let built: Vec<(Vec<WideNode>, Counters)> = parts
             .into_par_iter()
             .map(|(p, c)| {
-                let mut v = Vec::with_capacity(c.len / 16 + 1);
+                // About one node per 25 triangles with the default
+                // options: room for most subtrees without regrowing.
+                let mut v = Vec::with_capacity(c.len / 20 + 1);
                 let mut kk = Counters::default();
                 subtree(p, c.start, c, opt, &mut v, &mut kk);
                 (v, kk)
             })
             .collect();
+        out.reserve(built.iter().map(|b| b.0.len()).sum());
         for (&i, (v, kk)) in inner.iter().zip(built) {
             let off = out.len() as u32;
             out[here].child[i] = off;
