@@ -1,7 +1,8 @@
 //! BVH build time per triangle: obvhs' BVH2 and CWBVH builders at the
-//! presets fastest / fast / medium / slow, and glint's own `Bvh::build`
-//! (obvhs BVH2 medium plus the leaf-ordered triangle table), on smooth and
-//! irregular meshes. Criterion's throughput is triangles per second; its
+//! presets fastest / fast / medium / slow, and glint's `Bvh::build` with
+//! its own binned-SAH builder (the default) and with obvhs BVH2 medium
+//! (each plus the 8-wide tree and the leaf-ordered triangle table), on
+//! smooth and irregular meshes. Criterion's throughput is triangles per second; its
 //! inverse is the build time per triangle. The obvhs triangles are made
 //! outside the timed closure. See `common` for the sizes.
 
@@ -59,11 +60,14 @@ fn builds(c: &mut Criterion) {
                 },
             );
         }
-        group.bench_with_input(
-            BenchmarkId::new("glint_bvh_medium", input.triangles),
-            g,
-            |b, g| b.iter_with_large_drop(|| Bvh::build(black_box(g), BuildQuality::Medium)),
-        );
+        for (name, q) in [
+            ("glint_bvh_binned_sah", BuildQuality::BinnedSah),
+            ("glint_bvh_obvhs_medium", BuildQuality::Medium),
+        ] {
+            group.bench_with_input(BenchmarkId::new(name, input.triangles), g, |b, g| {
+                b.iter_with_large_drop(|| Bvh::build(black_box(g), q))
+            });
+        }
         group.finish();
     }
 }

@@ -42,7 +42,7 @@ fn shadow_rays(
 
 fn traces(c: &mut Criterion) {
     for input in common::inputs() {
-        let bvh = Bvh::build(&input.geometry, BuildQuality::Medium);
+        let bvh = Bvh::build(&input.geometry, BuildQuality::default());
         let dirs = primary_directions(&input.scene);
         let rays = input
             .scene

@@ -19,6 +19,15 @@ fn bins_for(n: usize) -> usize {
     (4 + n / 20).min(BINS)
 }
 
+/// Ranges at least this long choose their split from every
+/// [`SAMPLE_STRIDE`]-th primitive (at fixed positions, so the choice is
+/// still a pure function of the input): with over 30,000 samples the
+/// plane is as good, for a quarter of the binning. The partition then
+/// moves every primitive.
+const SAMPLE_MIN: usize = 1 << 17;
+/// See [`SAMPLE_MIN`].
+const SAMPLE_STRIDE: usize = 4;
+
 /// Ranges at least this long are binned by several threads (the bins are
 /// merged with min/max and integer sums, so the result does not depend on
 /// how the range was cut).
@@ -282,16 +291,40 @@ impl Bins {
         self
     }
 
+    /// Every `stride`-th primitive of `prims` (from the first) binned.
+    fn sampled(binner: &Binner, prims: &[Prim], stride: usize) -> Bins {
+        let mut b = Bins::new();
+        if stride == 1 {
+            b.fill(binner, prims);
+        } else {
+            let mut o = Bins::new();
+            let mut it = prims.iter().step_by(stride);
+            while let (Some(p), q) = (it.next(), it.next()) {
+                b.add(binner, p);
+                if let Some(q) = q {
+                    o.add(binner, q);
+                }
+            }
+            b = b.merge(o);
+        }
+        b
+    }
+
     fn of(binner: &Binner, prims: &[Prim]) -> Bins {
+        let stride = if prims.len() >= SAMPLE_MIN {
+            SAMPLE_STRIDE
+        } else {
+            1
+        };
         if prims.len() >= PAR_BIN {
+            // Chunks are multiples of the stride: the same samples
+            // whatever the split into tasks.
             prims
                 .par_chunks(PAR_BIN / 4)
-                .map(|c| Bins::of(binner, c))
+                .map(|c| Bins::sampled(binner, c, stride))
                 .reduce(Bins::new, Bins::merge)
         } else {
-            let mut b = Bins::new();
-            b.fill(binner, prims);
-            b
+            Bins::sampled(binner, prims, stride)
         }
     }
 }
@@ -331,9 +364,10 @@ enum Cut {
 #[derive(Debug, Clone, Copy)]
 pub struct Split {
     cut: Cut,
-    /// Σ half-area · count over both sides (the SAH numerator).
+    /// Σ half-area · count over both sides (the SAH numerator; counted
+    /// over the samples for very long ranges).
     pub cost: f32,
-    /// Primitives on the left.
+    /// Primitives on the left (of the samples, for very long ranges).
     pub left: usize,
 }
 
@@ -453,8 +487,9 @@ fn best_split_small(prims: &[Prim]) -> Option<Split> {
 }
 
 /// Reorders `prims` so that the left side of `split` comes first; returns
-/// the bounds of both sides.
-pub fn partition(prims: &mut [Prim], split: &Split) -> (Bounds, Bounds) {
+/// the bounds of both sides and the length of the left one (never 0 nor
+/// the whole range: the split's sides are non-empty among the samples).
+pub fn partition(prims: &mut [Prim], split: &Split) -> (Bounds, Bounds, usize) {
     match split.cut {
         Cut::Binned { axis, bin, binner } => {
             let mut left = Bounds::EMPTY;
@@ -474,8 +509,8 @@ pub fn partition(prims: &mut [Prim], split: &Split) -> (Bounds, Bounds) {
                     right.add(&prims[j]);
                 }
             }
-            debug_assert_eq!(i, split.left);
-            (left, right)
+            debug_assert!(prims.len() >= SAMPLE_MIN || i == split.left);
+            (left, right, i)
         }
         Cut::Sorted { order } => {
             let n = prims.len();
@@ -485,7 +520,7 @@ pub fn partition(prims: &mut [Prim], split: &Split) -> (Bounds, Bounds) {
             }
             prims.copy_from_slice(&sorted[..n]);
             let (l, r) = prims.split_at(split.left);
-            (Bounds::of(l), Bounds::of(r))
+            (Bounds::of(l), Bounds::of(r), split.left)
         }
     }
 }
@@ -521,7 +556,8 @@ mod tests {
         let b = Bounds::of(&prims);
         let s = best_split(&prims, &b).unwrap();
         assert_eq!(s.left, 20);
-        let (l, r) = partition(&mut prims, &s);
+        let (l, r, nl) = partition(&mut prims, &s);
+        assert_eq!(nl, 20);
         assert!(prims[..20].iter().all(|p| p.lo.x < 1.0));
         assert!(prims[20..].iter().all(|p| p.lo.x > 9.0));
         assert_eq!(l, Bounds::of(&prims[..20]));
@@ -544,7 +580,7 @@ mod tests {
         let mut few = prims[..6].to_vec();
         few.reverse();
         let s = best_split(&few, &Bounds::of(&few)).unwrap();
-        let (l, r) = partition(&mut few, &s);
+        let (l, r, _) = partition(&mut few, &s);
         assert_eq!(l.geo, r.geo);
         let ids: Vec<u32> = few.iter().map(Prim::id).collect();
         assert_eq!(ids, [0, 1, 2, 3, 4, 5]);
@@ -573,35 +609,44 @@ mod tests {
         }
     }
 
+    /// Parallel binning (and, for the longest ranges, sampled binning)
+    /// against plain loops: the same bins, so the same split.
     #[test]
     fn parallel_binning_equals_serial() {
-        let prims: Vec<Prim> = (0..(PAR_BIN as u32 * 2 + 77))
-            .map(|i| tri_at(i, ((i * 7919) % 1000) as f32 * 0.01))
-            .collect();
-        let b = Bounds::of(&prims);
-        let mut serial = Bounds::EMPTY;
-        for p in &prims {
-            serial.add(p);
-        }
-        assert_eq!(b, serial);
-        let binner = Binner::new(&b.cen, BINS);
-        for p in &prims {
-            let k = binner.bin(p);
-            for a in 0..3 {
-                for bin in 0..BINS {
-                    assert_eq!(binner.left_of(p, a, bin), k[a] <= bin);
+        for len in [PAR_BIN as u32 + 77, SAMPLE_MIN as u32 + 77] {
+            let prims: Vec<Prim> = (0..len)
+                .map(|i| tri_at(i, ((i * 7919) % 1000) as f32 * 0.01))
+                .collect();
+            let b = Bounds::of(&prims);
+            let mut serial = Bounds::EMPTY;
+            for p in &prims {
+                serial.add(p);
+            }
+            assert_eq!(b, serial);
+            let binner = Binner::new(&b.cen, BINS);
+            for p in &prims {
+                let k = binner.bin(p);
+                for a in 0..3 {
+                    for bin in 0..BINS {
+                        assert_eq!(binner.left_of(p, a, bin), k[a] <= bin);
+                    }
                 }
             }
-        }
-        let par = Bins::of(&binner, &prims);
-        let mut ser = Bins::new();
-        for p in &prims {
-            ser.add(&binner, p);
-        }
-        assert_eq!(par.counts, ser.counts);
-        for a in 0..3 {
-            for k in 0..BINS {
-                assert_eq!(par.boxes[a][k], ser.boxes[a][k]);
+            let par = Bins::of(&binner, &prims);
+            let stride = if prims.len() >= SAMPLE_MIN {
+                SAMPLE_STRIDE
+            } else {
+                1
+            };
+            let mut ser = Bins::new();
+            for p in prims.iter().step_by(stride) {
+                ser.add(&binner, p);
+            }
+            assert_eq!(par.counts, ser.counts, "{len}");
+            for a in 0..3 {
+                for k in 0..BINS {
+                    assert_eq!(par.boxes[a][k], ser.boxes[a][k]);
+                }
             }
         }
     }

@@ -181,10 +181,7 @@ fn split(prims: &mut [Prim], c: &Cand, how: Decision, k: &mut Counters) -> (Cand
     k.splits += 1;
     k.work += n as u64;
     let (bl, br, nl) = match how {
-        Decision::Sah(s) => {
-            let (l, r) = bins::partition(prims, &s);
-            (l, r, s.left)
-        }
+        Decision::Sah(s) => bins::partition(prims, &s),
         _ => {
             k.halvings += 1;
             let (l, r) = bins::halves(prims);
