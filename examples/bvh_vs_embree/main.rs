@@ -200,7 +200,7 @@ fn args() -> Res<Args> {
             "--builders" => {
                 a.builders = val()?
                     .split(';')
-                    .flat_map(|g| split_builders(g))
+                    .flat_map(split_builders)
                     .map(|s| Builder::parse(&s))
                     .collect::<Res<_>>()?
             }

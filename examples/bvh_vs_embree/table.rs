@@ -5,12 +5,15 @@ use std::collections::BTreeMap;
 
 use super::*;
 
+/// Embree's figure for a row, from its lines and the triangle count.
+type EmbreeFigure = fn(&BTreeMap<String, String>, f64) -> Option<f64>;
+
 /// A table row: label, glint figure, Embree figure (computed from its
 /// lines), and whether lower is better.
 struct Row {
     label: &'static str,
     glint: &'static str,
-    embree: Option<fn(&BTreeMap<String, String>, f64) -> Option<f64>>,
+    embree: Option<EmbreeFigure>,
     lower_is_better: bool,
 }
 

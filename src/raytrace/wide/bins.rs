@@ -3,7 +3,7 @@
 //! in-place partition that carries it out.
 //!
 //! Centroids are kept doubled (`lo + hi`, no halving) everywhere: the bin
-//! of a primitive is computed by one function ([`Binner::bin`]) for the
+//! of a primitive is computed by one function (`Binner::bin`) for the
 //! binning and for the partition, so both always agree.
 
 use glam::{Vec3A, Vec4};
@@ -37,7 +37,7 @@ const PAR_BIN: usize = 1 << 16;
 #[derive(Debug, Clone, Copy)]
 #[repr(C, align(32))]
 pub struct Prim {
-    /// Box minimum; `w` holds the triangle id ([`ID_FLIP`]).
+    /// Box minimum; `w` holds the triangle id (bits flipped, see `ID_FLIP`).
     pub lo: Vec4,
     /// Box maximum; `w` is 0.
     pub hi: Vec4,
@@ -218,7 +218,7 @@ impl Binner {
     fn left_of(&self, p: &Prim, a: usize, k: usize) -> bool {
         let c = p.lo[a] + p.hi[a];
         let x = (c - self.base[a]) * self.scale[a];
-        k >= self.nb - 1 || !(x >= (k + 1) as f32)
+        k >= self.nb - 1 || x < (k + 1) as f32 || x.is_nan()
     }
 }
 
@@ -241,9 +241,9 @@ impl Bins {
     fn add(&mut self, binner: &Binner, p: &Prim) {
         let k = binner.bin(p);
         let (lo, hi) = (p.lo3(), p.hi3());
-        for a in 0..3 {
-            self.boxes[a][k[a]].grow(lo, hi);
-            self.counts[a][k[a]] += 1;
+        for (a, &ka) in k.iter().enumerate() {
+            self.boxes[a][ka].grow(lo, hi);
+            self.counts[a][ka] += 1;
         }
     }
 
@@ -625,10 +625,9 @@ mod tests {
             assert_eq!(b, serial);
             let binner = Binner::new(&b.cen, BINS);
             for p in &prims {
-                let k = binner.bin(p);
-                for a in 0..3 {
+                for (a, &ka) in binner.bin(p).iter().enumerate() {
                     for bin in 0..BINS {
-                        assert_eq!(binner.left_of(p, a, bin), k[a] <= bin);
+                        assert_eq!(binner.left_of(p, a, bin), ka <= bin);
                     }
                 }
             }

@@ -164,7 +164,7 @@ fn decide(prims: &[Prim], c: &mut Cand, c_split: f32, opt: &Options, k: &mut Cou
         Some(s) => {
             let split_cost = c_split + s.cost / c.b.geo.half_area();
             // A flat or degenerate box (area 0, cost NaN) never pays.
-            if n <= opt.max_leaf && !(split_cost < n as f32) {
+            if n <= opt.max_leaf && (split_cost >= n as f32 || split_cost.is_nan()) {
                 Decision::Leaf
             } else {
                 Decision::Sah(s)

@@ -250,8 +250,8 @@ impl QNode {
         ];
         for (p, dst) in planes.into_iter().enumerate() {
             let a = p % 3;
-            for i in 0..WIDTH {
-                dst[i] = decode(o[a], self.q[p][i], s[a]);
+            for (d, &q) in dst.iter_mut().zip(&self.q[p]) {
+                *d = decode(o[a], q, s[a]);
             }
         }
         let mut inner = self.child_base;
