@@ -177,7 +177,7 @@ fn measure(s: &Setup, b: &Builder, reference: &mut Option<Reference>) -> Res<Fig
         live_peak as f64 / n,
     );
 
-    let st = &scene.settings;
+    let st = &scene.render.settings();
     let (w, h) = (st.width, st.height);
     let region = Region::full(w, h);
     let rays = (w as u64 * h as u64) as f64;
@@ -273,7 +273,7 @@ fn compact(s: &Setup, bvh: &Bvh, r: &Reference, f: &mut Figures) -> Res<()> {
         "compact_at_rest_bytes_per_tri".into(),
         (c.heap_bytes() + g.heap_bytes()) as f64 / n,
     );
-    let st = &s.scene.settings;
+    let st = &s.scene.render.settings();
     let rays = s.scene.camera.rays(st.width, st.height);
     let w = st.width as usize;
     let (ms, _, hits) = timed(a.reps, || {
@@ -316,7 +316,7 @@ fn compact(s: &Setup, bvh: &Bvh, r: &Reference, f: &mut Figures) -> Res<()> {
 
 /// The ray file for tools/embree-bench (format in its README.md).
 fn write_rays(path: &Path, s: &Setup, hits: &[Option<RayHitInfo>], pts: &[HitPoint]) -> Res<()> {
-    let st = &s.scene.settings;
+    let st = &s.scene.render.settings();
     let rays = s.scene.camera.rays(st.width, st.height);
     if let Some(dir) = path.parent() {
         std::fs::create_dir_all(dir)?;
