@@ -24,6 +24,7 @@
 
 pub mod bvh;
 pub mod packet;
+pub mod tri;
 pub mod wide;
 
 use std::cell::Cell;

@@ -19,6 +19,7 @@ pub mod bins;
 pub mod build;
 pub mod compact;
 pub mod cost;
+pub mod prim;
 pub mod ray;
 
 use glam::Vec3A;

@@ -7,7 +7,7 @@
 use glam::Vec3;
 
 use super::{LANES, Packet};
-use crate::raytrace::bvh::PreTri;
+use crate::raytrace::tri::PreTri;
 
 /// One instruction-set version of the lane-parallel pieces.
 pub(super) trait Lanes {

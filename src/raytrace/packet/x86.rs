@@ -7,7 +7,7 @@ use glam::Vec3;
 
 use super::lanes::Lanes;
 use super::{LANES, Packet};
-use crate::raytrace::bvh::PreTri;
+use crate::raytrace::tri::PreTri;
 
 /// The Möller–Trumbore arithmetic of [`PreTri::intersect`] on the
 /// lanes `l0..` of a packet, in one instruction set's intrinsics: the

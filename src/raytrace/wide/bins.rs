@@ -1,13 +1,16 @@
-//! The binned SAH split of a range of primitives: the primitive records
-//! the builder sorts, the bins, the best split of one range, and the
+//! The binned SAH split of a range of primitives ([`Prim`], in
+//! `prim.rs`): the bins, the best split of one range, and the
 //! in-place partition that carries it out.
 //!
 //! Centroids are kept doubled (`lo + hi`, no halving) everywhere: the bin
 //! of a primitive is computed by one function (`Binner::bin`) for the
 //! binning and for the partition, so both always agree.
 
-use glam::{Vec3A, Vec4};
+use glam::Vec3A;
 use rayon::prelude::*;
+
+use super::prim::PAR_BIN;
+pub use super::prim::{Aabb, Bounds, Prim};
 
 /// Most bins per axis.
 pub const BINS: usize = 16;
@@ -27,147 +30,6 @@ fn bins_for(n: usize) -> usize {
 const SAMPLE_MIN: usize = 1 << 17;
 /// See [`SAMPLE_MIN`].
 const SAMPLE_STRIDE: usize = 4;
-
-/// Ranges at least this long are binned by several threads (the bins are
-/// merged with min/max and integer sums, so the result does not depend on
-/// how the range was cut).
-const PAR_BIN: usize = 1 << 16;
-
-/// One primitive's box, with its triangle id in `lo.w`, 32 bytes.
-#[derive(Debug, Clone, Copy)]
-#[repr(C, align(32))]
-pub struct Prim {
-    /// Box minimum; `w` holds the triangle id (bits flipped, see `ID_FLIP`).
-    pub lo: Vec4,
-    /// Box maximum; `w` is 0.
-    pub hi: Vec4,
-}
-
-/// The id is stored as the float of bits `id ^ ID_FLIP`: the SIMD box
-/// arithmetic also runs on the `w` lane, and a small id's own bits would
-/// be a denormal float, which costs a microcode assist (about a hundred
-/// cycles) per operation on x86. Flipped, ids below 2³⁰ are normal floats
-/// (or NaN, which costs nothing).
-const ID_FLIP: u32 = 0x4000_0000;
-
-impl Prim {
-    /// The record of triangle `id` with corners `c`.
-    #[inline]
-    pub fn new(id: u32, c: [glam::Vec3; 3]) -> Prim {
-        let lo = c[0].min(c[1]).min(c[2]);
-        let hi = c[0].max(c[1]).max(c[2]);
-        Prim {
-            lo: lo.extend(f32::from_bits(id ^ ID_FLIP)),
-            hi: hi.extend(0.0),
-        }
-    }
-
-    /// The triangle id.
-    #[inline]
-    pub fn id(&self) -> u32 {
-        self.lo.w.to_bits() ^ ID_FLIP
-    }
-
-    #[inline]
-    fn lo3(&self) -> Vec3A {
-        Vec3A::from_vec4(self.lo)
-    }
-
-    #[inline]
-    fn hi3(&self) -> Vec3A {
-        Vec3A::from_vec4(self.hi)
-    }
-
-    /// The doubled centroid.
-    #[inline]
-    fn c2(&self) -> Vec3A {
-        self.lo3() + self.hi3()
-    }
-}
-
-/// An axis-aligned box; empty when `lo > hi`.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Aabb {
-    /// Minimum corner.
-    pub lo: Vec3A,
-    /// Maximum corner.
-    pub hi: Vec3A,
-}
-
-impl Aabb {
-    /// The empty box.
-    pub const EMPTY: Aabb = Aabb {
-        lo: Vec3A::splat(f32::INFINITY),
-        hi: Vec3A::splat(f32::NEG_INFINITY),
-    };
-
-    /// Grows the box to hold `lo..hi`.
-    #[inline]
-    pub fn grow(&mut self, lo: Vec3A, hi: Vec3A) {
-        self.lo = self.lo.min(lo);
-        self.hi = self.hi.max(hi);
-    }
-
-    /// Grows the box to hold `o`.
-    #[inline]
-    pub fn join(&mut self, o: &Aabb) {
-        self.grow(o.lo, o.hi);
-    }
-
-    /// Half the surface area (0 for an empty box).
-    #[inline]
-    pub fn half_area(&self) -> f32 {
-        let d = (self.hi - self.lo).max(Vec3A::ZERO);
-        d.x * d.y + d.y * d.z + d.z * d.x
-    }
-}
-
-/// A range of primitives as the builder sees it: their boxes' union and
-/// the box of their doubled centroids.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Bounds {
-    /// Union of the primitives' boxes.
-    pub geo: Aabb,
-    /// Bounds of their doubled centroids.
-    pub cen: Aabb,
-}
-
-impl Bounds {
-    /// No primitives.
-    pub const EMPTY: Bounds = Bounds {
-        geo: Aabb::EMPTY,
-        cen: Aabb::EMPTY,
-    };
-
-    #[inline]
-    fn add(&mut self, p: &Prim) {
-        self.geo.grow(p.lo3(), p.hi3());
-        let c = p.c2();
-        self.cen.grow(c, c);
-    }
-
-    fn join(mut self, o: Bounds) -> Bounds {
-        self.geo.join(&o.geo);
-        self.cen.join(&o.cen);
-        self
-    }
-
-    /// The bounds of `prims` (several threads for long slices).
-    pub fn of(prims: &[Prim]) -> Bounds {
-        if prims.len() >= PAR_BIN {
-            prims
-                .par_chunks(PAR_BIN / 4)
-                .map(Bounds::of)
-                .reduce(|| Bounds::EMPTY, Bounds::join)
-        } else {
-            let mut b = Bounds::EMPTY;
-            for p in prims {
-                b.add(p);
-            }
-            b
-        }
-    }
-}
 
 /// Maps doubled centroids to bins for one range.
 #[derive(Debug, Clone, Copy)]
@@ -533,120 +395,5 @@ pub fn halves(prims: &[Prim]) -> (Bounds, Bounds) {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use glam::Vec3;
-
-    fn tri_at(id: u32, x: f32) -> Prim {
-        Prim::new(
-            id,
-            [
-                Vec3::new(x, 0.0, 0.0),
-                Vec3::new(x + 0.1, 0.0, 0.0),
-                Vec3::new(x, 0.1, 0.0),
-            ],
-        )
-    }
-
-    #[test]
-    fn two_clusters_split_between_them() {
-        let mut prims: Vec<Prim> = (0..40u32)
-            .map(|i| tri_at(i, if i % 2 == 0 { 0.0 } else { 10.0 } + (i as f32) * 1e-3))
-            .collect();
-        let b = Bounds::of(&prims);
-        let s = best_split(&prims, &b).unwrap();
-        assert_eq!(s.left, 20);
-        let (l, r, nl) = partition(&mut prims, &s);
-        assert_eq!(nl, 20);
-        assert!(prims[..20].iter().all(|p| p.lo.x < 1.0));
-        assert!(prims[20..].iter().all(|p| p.lo.x > 9.0));
-        assert_eq!(l, Bounds::of(&prims[..20]));
-        assert_eq!(r, Bounds::of(&prims[20..]));
-        // Known answer: each side is 20 triangles spanning 0.1 × 0.1 (plus
-        // the 0.039 of spread along x on the odd/even side).
-        let side = |x: f32| x * 0.1;
-        let expect = 20.0 * side(0.1 + 0.038) + 20.0 * side(0.1 + 0.038);
-        assert!((s.cost - expect).abs() < 1e-3, "{} vs {expect}", s.cost);
-    }
-
-    #[test]
-    fn coincident_centroids_have_no_binned_split() {
-        let prims: Vec<Prim> = (0..100).map(|i| tri_at(i, 1.0)).collect();
-        assert!(best_split(&prims, &Bounds::of(&prims)).is_none());
-        let (l, r) = halves(&prims);
-        assert_eq!(l.geo, r.geo);
-        // A short range is split exactly, by id among equal centroids, at
-        // the cost of two full boxes.
-        let mut few = prims[..6].to_vec();
-        few.reverse();
-        let s = best_split(&few, &Bounds::of(&few)).unwrap();
-        let (l, r, _) = partition(&mut few, &s);
-        assert_eq!(l.geo, r.geo);
-        let ids: Vec<u32> = few.iter().map(Prim::id).collect();
-        assert_eq!(ids, [0, 1, 2, 3, 4, 5]);
-        let a = l.geo.half_area();
-        assert_eq!(s.cost, a * s.left as f32 + a * (6 - s.left) as f32);
-    }
-
-    /// The exact split of a short range against every position tried by
-    /// hand: three triangles on x = 0, 1 and 5 split after the second.
-    #[test]
-    fn small_ranges_split_exactly() {
-        let mut prims = vec![tri_at(7, 5.0), tri_at(8, 0.0), tri_at(9, 1.0)];
-        let s = best_split(&prims, &Bounds::of(&prims)).unwrap();
-        assert_eq!(s.left, 2);
-        // Left box: x 0..1.1, y 0..0.1 → half area 0.11; right 0.01.
-        assert!((s.cost - (0.11 * 2.0 + 0.01)).abs() < 1e-6, "{}", s.cost);
-        partition(&mut prims, &s);
-        let ids: Vec<u32> = prims.iter().map(Prim::id).collect();
-        assert_eq!(ids, [8, 9, 7]);
-    }
-
-    #[test]
-    fn ids_survive_the_record() {
-        for id in [0, 1, 12345, u32::MAX >> 4, u32::MAX] {
-            assert_eq!(tri_at(id, 0.0).id(), id);
-        }
-    }
-
-    /// Parallel binning (and, for the longest ranges, sampled binning)
-    /// against plain loops: the same bins, so the same split.
-    #[test]
-    fn parallel_binning_equals_serial() {
-        for len in [PAR_BIN as u32 + 77, SAMPLE_MIN as u32 + 77] {
-            let prims: Vec<Prim> = (0..len)
-                .map(|i| tri_at(i, ((i * 7919) % 1000) as f32 * 0.01))
-                .collect();
-            let b = Bounds::of(&prims);
-            let mut serial = Bounds::EMPTY;
-            for p in &prims {
-                serial.add(p);
-            }
-            assert_eq!(b, serial);
-            let binner = Binner::new(&b.cen, BINS);
-            for p in &prims {
-                for (a, &ka) in binner.bin(p).iter().enumerate() {
-                    for bin in 0..BINS {
-                        assert_eq!(binner.left_of(p, a, bin), ka <= bin);
-                    }
-                }
-            }
-            let par = Bins::of(&binner, &prims);
-            let stride = if prims.len() >= SAMPLE_MIN {
-                SAMPLE_STRIDE
-            } else {
-                1
-            };
-            let mut ser = Bins::new();
-            for p in prims.iter().step_by(stride) {
-                ser.add(&binner, p);
-            }
-            assert_eq!(par.counts, ser.counts, "{len}");
-            for a in 0..3 {
-                for k in 0..BINS {
-                    assert_eq!(par.boxes[a][k], ser.boxes[a][k]);
-                }
-            }
-        }
-    }
-}
+#[path = "bins_tests.rs"]
+mod tests;

@@ -26,7 +26,7 @@ use glam::Vec3;
 use super::ray;
 use super::{EMPTY, WIDTH, WideNode};
 use crate::geometry::Geometry;
-use crate::raytrace::bvh::{PreTri, RayHitInfo};
+use crate::raytrace::tri::{PreTri, RayHitInfo};
 
 /// One quantized 8-wide node, 80 bytes.
 #[derive(Debug, Clone, Copy)]

@@ -17,7 +17,7 @@ use std::ops::Deref;
 use glam::Vec3;
 
 use super::{EMPTY, WIDTH, WideNode};
-use crate::raytrace::bvh::{PreTri, RayHitInfo};
+use crate::raytrace::tri::{PreTri, RayHitInfo};
 
 /// What a traversal reads: nodes (as [`WideNode`]s, stored or decoded)
 /// and the triangle at each leaf position.

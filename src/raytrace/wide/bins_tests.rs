@@ -1,0 +1,117 @@
+//! Tests of the binned SAH split (`bins.rs`).
+
+use super::*;
+use glam::Vec3;
+
+fn tri_at(id: u32, x: f32) -> Prim {
+    Prim::new(
+        id,
+        [
+            Vec3::new(x, 0.0, 0.0),
+            Vec3::new(x + 0.1, 0.0, 0.0),
+            Vec3::new(x, 0.1, 0.0),
+        ],
+    )
+}
+
+#[test]
+fn two_clusters_split_between_them() {
+    let mut prims: Vec<Prim> = (0..40u32)
+        .map(|i| tri_at(i, if i % 2 == 0 { 0.0 } else { 10.0 } + (i as f32) * 1e-3))
+        .collect();
+    let b = Bounds::of(&prims);
+    let s = best_split(&prims, &b).unwrap();
+    assert_eq!(s.left, 20);
+    let (l, r, nl) = partition(&mut prims, &s);
+    assert_eq!(nl, 20);
+    assert!(prims[..20].iter().all(|p| p.lo.x < 1.0));
+    assert!(prims[20..].iter().all(|p| p.lo.x > 9.0));
+    assert_eq!(l, Bounds::of(&prims[..20]));
+    assert_eq!(r, Bounds::of(&prims[20..]));
+    // Known answer: each side is 20 triangles spanning 0.1 × 0.1 (plus
+    // the 0.039 of spread along x on the odd/even side).
+    let side = |x: f32| x * 0.1;
+    let expect = 20.0 * side(0.1 + 0.038) + 20.0 * side(0.1 + 0.038);
+    assert!((s.cost - expect).abs() < 1e-3, "{} vs {expect}", s.cost);
+}
+
+#[test]
+fn coincident_centroids_have_no_binned_split() {
+    let prims: Vec<Prim> = (0..100).map(|i| tri_at(i, 1.0)).collect();
+    assert!(best_split(&prims, &Bounds::of(&prims)).is_none());
+    let (l, r) = halves(&prims);
+    assert_eq!(l.geo, r.geo);
+    // A short range is split exactly, by id among equal centroids, at
+    // the cost of two full boxes.
+    let mut few = prims[..6].to_vec();
+    few.reverse();
+    let s = best_split(&few, &Bounds::of(&few)).unwrap();
+    let (l, r, _) = partition(&mut few, &s);
+    assert_eq!(l.geo, r.geo);
+    let ids: Vec<u32> = few.iter().map(Prim::id).collect();
+    assert_eq!(ids, [0, 1, 2, 3, 4, 5]);
+    let a = l.geo.half_area();
+    assert_eq!(s.cost, a * s.left as f32 + a * (6 - s.left) as f32);
+}
+
+/// The exact split of a short range against every position tried by
+/// hand: three triangles on x = 0, 1 and 5 split after the second.
+#[test]
+fn small_ranges_split_exactly() {
+    let mut prims = vec![tri_at(7, 5.0), tri_at(8, 0.0), tri_at(9, 1.0)];
+    let s = best_split(&prims, &Bounds::of(&prims)).unwrap();
+    assert_eq!(s.left, 2);
+    // Left box: x 0..1.1, y 0..0.1 → half area 0.11; right 0.01.
+    assert!((s.cost - (0.11 * 2.0 + 0.01)).abs() < 1e-6, "{}", s.cost);
+    partition(&mut prims, &s);
+    let ids: Vec<u32> = prims.iter().map(Prim::id).collect();
+    assert_eq!(ids, [8, 9, 7]);
+}
+
+#[test]
+fn ids_survive_the_record() {
+    for id in [0, 1, 12345, u32::MAX >> 4, u32::MAX] {
+        assert_eq!(tri_at(id, 0.0).id(), id);
+    }
+}
+
+/// Parallel binning (and, for the longest ranges, sampled binning)
+/// against plain loops: the same bins, so the same split.
+#[test]
+fn parallel_binning_equals_serial() {
+    for len in [PAR_BIN as u32 + 77, SAMPLE_MIN as u32 + 77] {
+        let prims: Vec<Prim> = (0..len)
+            .map(|i| tri_at(i, ((i * 7919) % 1000) as f32 * 0.01))
+            .collect();
+        let b = Bounds::of(&prims);
+        let mut serial = Bounds::EMPTY;
+        for p in &prims {
+            serial.add(p);
+        }
+        assert_eq!(b, serial);
+        let binner = Binner::new(&b.cen, BINS);
+        for p in &prims {
+            for (a, &ka) in binner.bin(p).iter().enumerate() {
+                for bin in 0..BINS {
+                    assert_eq!(binner.left_of(p, a, bin), ka <= bin);
+                }
+            }
+        }
+        let par = Bins::of(&binner, &prims);
+        let stride = if prims.len() >= SAMPLE_MIN {
+            SAMPLE_STRIDE
+        } else {
+            1
+        };
+        let mut ser = Bins::new();
+        for p in prims.iter().step_by(stride) {
+            ser.add(&binner, p);
+        }
+        assert_eq!(par.counts, ser.counts, "{len}");
+        for a in 0..3 {
+            for k in 0..BINS {
+                assert_eq!(par.boxes[a][k], ser.boxes[a][k]);
+            }
+        }
+    }
+}
