@@ -124,6 +124,12 @@ pub(crate) enum Inst {
         args: u32,
         dir: bool,
     },
+    /// Compile time only: the stage outputs `ext[args..args + n]` are read
+    /// at the end (removed by register allocation).
+    Live {
+        args: u32,
+        n: u32,
+    },
 }
 
 /// Where a loop is, for the budget error.
@@ -136,7 +142,10 @@ pub(crate) struct Site {
 /// One compiled stage's flat program.
 #[derive(Clone, Debug, Default)]
 pub(crate) struct Code {
+    /// The prologue (`insts[..pre_len]`, run once per bind: the hoisted
+    /// uniform-only instructions), then the program run per batch.
     pub insts: Vec<Inst>,
+    pub pre_len: usize,
     pub cands: Vec<Reg>,
     pub ext: Vec<u32>,
     pub nregs: usize,

@@ -56,14 +56,33 @@ impl Machine {
         }
     }
 
-    /// Runs `code` for the lanes in `entry`; returns the discarded lanes.
+    /// Runs the prologue (hoisted uniform expressions) over all lanes;
+    /// once, after the uniforms are written.
+    pub fn run_prologue(&mut self, code: &Code, env: &mut RunEnv<'_>) -> Result<(), Trap> {
+        self.run_range(code, 0, code.pre_len, u64::MAX, env)
+            .map(|_| ())
+    }
+
+    /// Runs the per-batch program for the lanes in `entry`; returns the
+    /// discarded lanes.
     pub fn run(&mut self, code: &Code, entry: u64, env: &mut RunEnv<'_>) -> Result<u64, Trap> {
+        self.run_range(code, code.pre_len, code.insts.len(), entry, env)
+    }
+
+    fn run_range(
+        &mut self,
+        code: &Code,
+        start: usize,
+        end: usize,
+        entry: u64,
+        env: &mut RunEnv<'_>,
+    ) -> Result<u64, Trap> {
         debug_assert!(self.regs.len() == code.nregs);
-        let insts = &code.insts[..];
+        let insts = &code.insts[..end];
         let mut cur = entry;
         let mut discarded = 0u64;
         let mut executed = 0u64;
-        let mut pc = 0usize;
+        let mut pc = start;
         let slots = &mut self.slots[..];
         while pc < insts.len() {
             let inst = insts[pc];
@@ -188,6 +207,7 @@ impl Machine {
                     }
                     self.regs[e[6] as usize] = out.map(f32::to_bits);
                 }
+                Inst::Live { .. } => {}
             }
         }
         Ok(discarded)

@@ -7,7 +7,7 @@ use crate::exec::{LANES, Machine, RunEnv, Trap};
 use crate::front::parse_stage;
 use crate::host::{Host, NoHost};
 use crate::reflect::{Reflection, link};
-use crate::{Source, Stage, Value, limits};
+use crate::{Options, Source, Stage, Value, limits};
 use std::collections::HashMap;
 
 /// A compiled vertex + fragment program.
@@ -16,6 +16,7 @@ pub struct Program {
     paths: [String; 2],
     reflection: Reflection,
     budget: u64,
+    options: Options,
 }
 
 /// Per-vertex results of [`Program::run_vertex`].
@@ -68,13 +69,24 @@ impl Default for FragmentOutput {
 }
 
 impl Program {
-    /// Parses, validates, compiles and links a vertex and a fragment shader.
+    /// Parses, validates, compiles and links a vertex and a fragment
+    /// shader, with every optimization on ([`Options::default`]).
     pub fn compile(vertex: Source, fragment: Source) -> Result<Program, ShaderError> {
+        Self::compile_with(vertex, fragment, Options::default())
+    }
+
+    /// [`Program::compile`] with chosen [`Options`] (results are the same
+    /// for every choice; only the speed differs).
+    pub fn compile_with(
+        vertex: Source,
+        fragment: Source,
+        options: Options,
+    ) -> Result<Program, ShaderError> {
         let pv = parse_stage(&vertex, Stage::Vertex, &HashMap::new())?;
         let locs: HashMap<String, u32> = pv.rw.outputs.iter().cloned().collect();
         let pf = parse_stage(&fragment, Stage::Fragment, &locs)?;
-        let vs = compile(&pv, Stage::Vertex)?;
-        let fs = compile(&pf, Stage::Fragment)?;
+        let vs = compile(&pv, Stage::Vertex, options)?;
+        let fs = compile(&pf, Stage::Fragment, options)?;
         let fs_err = |name: &str, msg: String| {
             let pos = pf
                 .orig
@@ -101,7 +113,13 @@ impl Program {
             paths: [vertex.path, fragment.path],
             reflection,
             budget: limits::DEFAULT_BUDGET,
+            options,
         })
+    }
+
+    /// The options the program was compiled with.
+    pub fn options(&self) -> Options {
+        self.options
     }
 
     pub fn reflection(&self) -> &Reflection {
@@ -214,11 +232,20 @@ impl<'p> Runner<'p> {
         for &(r, w) in &bound.stages[stage].words {
             machine.regs[r as usize] = [w; LANES];
         }
+        let units = bound.stages[stage].units.clone();
+        let mut env = RunEnv {
+            host: &mut NoHost,
+            budget: u64::MAX,
+            quads: false,
+            units: &units,
+        };
+        // straight-line arithmetic only: it cannot trap
+        let _ = machine.run_prologue(&c.code, &mut env);
         Runner {
             program,
             stage,
             machine,
-            units: bound.stages[stage].units.clone(),
+            units,
         }
     }
 
@@ -419,5 +446,32 @@ impl<'p> Runner<'p> {
             }
         }
         Ok(())
+    }
+}
+
+impl Program {
+    #[doc(hidden)]
+    pub fn debug_listing(&self, stage: usize) -> String {
+        let c = &self.stages[stage];
+        let mut s = String::new();
+        for (pc, i) in c.code.insts.iter().enumerate() {
+            s += &format!("{pc:4} {i:?}\n");
+        }
+        s += &format!(
+            "inputs {:?}\noutputs {:?}\nuniforms {:?}\n",
+            c.inputs
+                .iter()
+                .map(|i| (&i.name, &i.regs))
+                .collect::<Vec<_>>(),
+            c.outputs
+                .iter()
+                .map(|i| (&i.name, &i.regs))
+                .collect::<Vec<_>>(),
+            c.uniforms
+                .iter()
+                .map(|i| (&i.name, &i.regs))
+                .collect::<Vec<_>>()
+        );
+        s
     }
 }

@@ -353,7 +353,8 @@ fn access_dynamic(
     })
 }
 
-/// Reads a place into fresh registers.
+/// Reads a place: the registers of its current value (a copy where the
+/// variable may change later, see `vars`).
 pub(crate) fn load(cx: &mut Cx, p: &Place) -> Result<Vec<Reg>, ShaderError> {
     let mut out = Vec::with_capacity(p.len as usize);
     for c in 0..p.len {
@@ -364,15 +365,21 @@ pub(crate) fn load(cx: &mut Cx, p: &Place) -> Result<Vec<Reg>, ShaderError> {
             }
             Some(idx) => {
                 let start = cx.cands.len() as u32;
-                cx.cands
-                    .extend(p.offsets.iter().map(|o| p.root[(o + c) as usize]));
+                let cands: Vec<Reg> = p.offsets.iter().map(|o| p.root[(o + c) as usize]).collect();
+                for &r in &cands {
+                    cx.materialize(r)?;
+                }
+                let mut ins = cands.clone();
+                ins.push(idx);
+                cx.cands.extend(cands);
                 let d = cx.reg()?;
-                cx.emit(Inst::DynLoad {
+                let inst = Inst::DynLoad {
                     d,
                     idx,
                     start,
                     n: p.offsets.len() as u32,
-                })?;
+                };
+                cx.emit_value(inst, &ins, &[d])?;
                 out.push(d);
             }
         }
@@ -385,16 +392,14 @@ pub(crate) fn store(cx: &mut Cx, p: &Place, vals: &[Reg]) -> Result<(), ShaderEr
     for c in 0..p.len {
         let src = vals[c as usize];
         match p.idx {
-            None => {
-                cx.emit(Inst::Store {
-                    d: p.root[(p.offsets[0] + c) as usize],
-                    a: src,
-                })?;
-            }
+            None => cx.write_var(p.root[(p.offsets[0] + c) as usize], src)?,
             Some(idx) => {
                 let start = cx.cands.len() as u32;
-                cx.cands
-                    .extend(p.offsets.iter().map(|o| p.root[(o + c) as usize]));
+                let cands: Vec<Reg> = p.offsets.iter().map(|o| p.root[(o + c) as usize]).collect();
+                for &r in &cands {
+                    cx.materialize(r)?;
+                }
+                cx.cands.extend(cands);
                 cx.emit(Inst::DynStore {
                     src,
                     idx,

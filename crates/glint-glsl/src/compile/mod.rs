@@ -15,9 +15,11 @@
 //! name at its source position (mapped back through the rewrite).
 
 mod expr;
+mod fuse;
 mod math;
 mod regalloc;
 mod stmt;
+mod vars;
 
 use crate::code::{Code, Inst, Reg, Site};
 use crate::error::ShaderError;
@@ -25,9 +27,9 @@ use crate::front::Parsed;
 use crate::kernels::Alu;
 use crate::limits;
 use crate::types::{GlslType, ScalarKind};
-use crate::{GlintBuiltin, Stage};
+use crate::{GlintBuiltin, Options, Stage};
 use naga::{Handle, Span};
-use std::collections::{HashMap, HashSet};
+use std::collections::{BTreeMap, HashMap, HashSet};
 use std::rc::Rc;
 
 /// One entry point input or output: its name, type, binding and registers.
@@ -95,10 +97,19 @@ pub(crate) struct Place {
 /// An enclosing control construct (innermost last).
 #[derive(Clone, Debug)]
 pub(crate) enum Construct {
-    Func { slot: u32, result: Option<Vec<Reg>> },
+    /// `diverged`: lanes have returned early (see `vars`).
+    Func {
+        slot: u32,
+        result: Option<Vec<Reg>>,
+        diverged: bool,
+    },
     If,
-    Loop { slot: u32 },
-    Switch { slot: u32 },
+    Loop {
+        slot: u32,
+    },
+    Switch {
+        slot: u32,
+    },
 }
 
 /// The compiler's state for one stage.
@@ -106,7 +117,10 @@ pub(crate) struct Cx<'m> {
     pub p: &'m Parsed,
     pub m: &'m naga::Module,
     pub stage: Stage,
+    pub opts: Options,
     pub code: Vec<Inst>,
+    /// The prologue: hoisted uniform-only instructions, run once per bind.
+    pub pre: Vec<Inst>,
     pub cands: Vec<Reg>,
     pub ext: Vec<u32>,
     pub nregs: u32,
@@ -126,6 +140,13 @@ pub(crate) struct Cx<'m> {
     pub used: Used,
     /// Globals that are uniforms (writes are refused).
     pub uniform_globals: HashSet<Handle<naga::GlobalVariable>>,
+    /// Per register: its value depends only on uniforms and constants
+    /// (and it is written once, or never).
+    pub uniform: Vec<bool>,
+    /// Rebound variables: home register → the register holding its value.
+    pub vals: BTreeMap<Reg, Reg>,
+    /// Variable home registers → the function frame that owns them.
+    pub owner: HashMap<Reg, u32>,
 }
 
 impl<'m> Cx<'m> {
@@ -134,6 +155,7 @@ impl<'m> Cx<'m> {
         let r = self.nregs;
         self.nregs += 1;
         self.pinned.push(false);
+        self.uniform.push(false);
         if self.nregs as usize > limits::MAX_REGISTERS * 16 {
             return Err(self.fail(Span::default(), "program too large (registers)"));
         }
@@ -149,6 +171,14 @@ impl<'m> Cx<'m> {
         }
         Ok(r)
     }
+    /// Registers a uniform is bound into (pinned; never written by the code).
+    fn uniform_regs(&mut self, n: usize) -> Result<Vec<Reg>, ShaderError> {
+        let r = self.pinned_regs(n)?;
+        for &x in &r {
+            self.uniform[x as usize] = true;
+        }
+        Ok(r)
+    }
     /// The register holding constant word `w` (one per distinct word).
     pub fn konst(&mut self, w: u32) -> Reg {
         if let Some(&r) = self.const_regs.get(&w) {
@@ -157,6 +187,7 @@ impl<'m> Cx<'m> {
         let r = self.nregs;
         self.nregs += 1;
         self.pinned.push(true);
+        self.uniform.push(true);
         self.konst.insert(r, w);
         self.const_regs.insert(w, r);
         r
@@ -189,11 +220,31 @@ impl<'m> Cx<'m> {
             return Ok(self.konst(op.eval(x, y, z)));
         }
         let d = self.reg()?;
-        self.emit(Inst::Alu { op, d, a, b, c })?;
+        self.emit_value(Inst::Alu { op, d, a, b, c }, &[a, b, c], &[d])?;
         Ok(d)
+    }
+    /// Emits an instruction that computes `outs` from `ins` and nothing
+    /// else: into the prologue when every input is uniform (and hoisting
+    /// is on), then the outputs are uniform too.
+    pub fn emit_value(&mut self, i: Inst, ins: &[Reg], outs: &[Reg]) -> Result<(), ShaderError> {
+        if self.opts.hoist_uniforms && ins.iter().all(|&r| self.uniform[r as usize]) {
+            if self.pre.len() + self.code.len() >= limits::MAX_INSTRUCTIONS {
+                return Err(self.fail(Span::default(), "program too large (instructions)"));
+            }
+            self.pre.push(i);
+            for &o in outs {
+                self.uniform[o as usize] = true;
+            }
+            return Ok(());
+        }
+        self.emit(i)?;
+        Ok(())
     }
     /// A fresh copy of `a` (for loads: the variable may change later).
     pub fn copy(&mut self, a: Reg) -> Result<Reg, ShaderError> {
+        if let Some(r) = self.read_direct(a) {
+            return Ok(r);
+        }
         if self.konst.contains_key(&a) {
             return Ok(a);
         }
@@ -221,7 +272,7 @@ impl<'m> Cx<'m> {
 }
 
 /// Compiles the (single) entry point of a parsed stage.
-pub(crate) fn compile(p: &Parsed, stage: Stage) -> Result<Compiled, ShaderError> {
+pub(crate) fn compile(p: &Parsed, stage: Stage, opts: Options) -> Result<Compiled, ShaderError> {
     let m = &p.module;
     let ep = m
         .entry_points
@@ -231,7 +282,9 @@ pub(crate) fn compile(p: &Parsed, stage: Stage) -> Result<Compiled, ShaderError>
         p,
         m,
         stage,
+        opts,
         code: Vec::new(),
+        pre: Vec::new(),
         cands: Vec::new(),
         ext: Vec::new(),
         nregs: 0,
@@ -248,6 +301,9 @@ pub(crate) fn compile(p: &Parsed, stage: Stage) -> Result<Compiled, ShaderError>
         loops: Vec::new(),
         used: Used::default(),
         uniform_globals: HashSet::new(),
+        uniform: Vec::new(),
+        vals: BTreeMap::new(),
+        owner: HashMap::new(),
     };
     // globals: uniforms pinned (bound from outside), private variables zeroed
     let mut uniforms = Vec::new();
@@ -259,7 +315,7 @@ pub(crate) fn compile(p: &Parsed, stage: Stage) -> Result<Compiled, ShaderError>
             GlslType::from_naga(m, g.ty).map_err(|e| cx.fail(span, format!("`{name}`: {e}")))?;
         let val = match g.space {
             naga::AddressSpace::Private if p.rw.uniforms.contains(&name) => {
-                let regs = cx.pinned_regs(ty.components())?;
+                let regs = cx.uniform_regs(ty.components())?;
                 uniforms.push(UniformSlot {
                     name: name.clone(),
                     ty,
@@ -270,7 +326,7 @@ pub(crate) fn compile(p: &Parsed, stage: Stage) -> Result<Compiled, ShaderError>
                 Val::Place(Place::whole(regs))
             }
             naga::AddressSpace::Uniform => {
-                let regs = cx.pinned_regs(ty.components())?;
+                let regs = cx.uniform_regs(ty.components())?;
                 uniforms.push(UniformSlot {
                     name: name.clone(),
                     ty,
@@ -281,6 +337,7 @@ pub(crate) fn compile(p: &Parsed, stage: Stage) -> Result<Compiled, ShaderError>
             }
             naga::AddressSpace::Private | naga::AddressSpace::Function => {
                 let regs = cx.regs(ty.components())?;
+                cx.set_home(&regs, 0);
                 private_inits.push((regs.clone(), g.init));
                 Val::Place(Place::whole(regs))
             }
@@ -317,7 +374,7 @@ pub(crate) fn compile(p: &Parsed, stage: Stage) -> Result<Compiled, ShaderError>
         };
         for (r, w) in regs.into_iter().zip(words) {
             let k = cx.konst(w);
-            cx.emit(Inst::Copy { d: r, a: k })?;
+            cx.write_var(r, k)?;
         }
     }
     // inputs: the entry wrapper's arguments
@@ -341,7 +398,8 @@ pub(crate) fn compile(p: &Parsed, stage: Stage) -> Result<Compiled, ShaderError>
     let args: Vec<Val> = inputs.iter().map(|io| Val::Regs(io.regs.clone())).collect();
     let out_val =
         stmt::inline_function(&mut cx, &ep.function, p.info.get_entry_point(0), args, None)?;
-    // outputs: the members of the wrapper's result struct
+    // outputs: the members of the wrapper's result struct, left in the
+    // registers that hold them (live to the end: see `Inst::Live`)
     let mut outputs = Vec::new();
     if let (Some(res), Some(Val::Regs(vals))) = (&ep.function.result, out_val) {
         let members = match &m.types[res.ty].inner {
@@ -352,13 +410,7 @@ pub(crate) fn compile(p: &Parsed, stage: Stage) -> Result<Compiled, ShaderError>
         for mem in members {
             let ty = GlslType::from_naga(m, mem.ty).map_err(|e| cx.fail(Span::default(), e))?;
             let n = ty.components();
-            let regs = cx.pinned_regs(n)?;
-            for (k, &r) in regs.iter().enumerate() {
-                cx.emit(Inst::Copy {
-                    d: r,
-                    a: vals[at + k],
-                })?;
-            }
+            let regs = vals[at..at + n].to_vec();
             at += n;
             let binding = mem
                 .binding
@@ -372,6 +424,16 @@ pub(crate) fn compile(p: &Parsed, stage: Stage) -> Result<Compiled, ShaderError>
             });
         }
     }
+    let live: Vec<Reg> = outputs
+        .iter()
+        .flat_map(|o| o.regs.iter().copied())
+        .collect();
+    let args = cx.ext.len() as u32;
+    cx.ext.extend(&live);
+    cx.emit(Inst::Live {
+        args,
+        n: live.len() as u32,
+    })?;
     for u in &mut uniforms {
         u.active = cx.used.read_globals.contains(&u.name);
     }

@@ -77,6 +77,11 @@ fn operands(inst: &mut Inst, ext: &mut [u32], cands: &mut [Reg], mut f: impl FnM
             }
             f(&mut e[6], Write);
         }
+        Inst::Live { args, n } => {
+            for r in &mut ext[*args as usize..(*args + *n) as usize] {
+                f(r, Read);
+            }
+        }
         _ => {}
     }
 }
@@ -89,11 +94,28 @@ pub(crate) fn finish(
     outputs: &mut [Io],
     uniforms: &mut [UniformSlot],
 ) -> Result<Code, ShaderError> {
-    let mut code = std::mem::take(&mut cx.code);
+    // the prologue first, then the per-batch code (its jumps shifted)
+    let pre_len = cx.pre.len();
+    let mut code = std::mem::take(&mut cx.pre);
+    let shift = |pc: &mut u32| *pc += pre_len as u32;
+    for mut inst in std::mem::take(&mut cx.code) {
+        match &mut inst {
+            Inst::IfBegin { else_pc, .. } => shift(else_pc),
+            Inst::Else { end_pc, .. } => shift(end_pc),
+            Inst::LoopHead { exit_pc, .. } => shift(exit_pc),
+            Inst::LoopBack { head_pc, .. } => shift(head_pc),
+            _ => {}
+        }
+        code.push(inst);
+    }
     let mut ext = std::mem::take(&mut cx.ext);
     let mut cands = std::mem::take(&mut cx.cands);
     let n = cx.nregs as usize;
-    let loops = cx.loops.clone();
+    let loops: Vec<(usize, usize)> = cx
+        .loops
+        .iter()
+        .map(|&(b, e)| (b + pre_len, e + pre_len))
+        .collect();
     // where each register is read and written
     let mut reads: Vec<Vec<u32>> = vec![Vec::new(); n];
     let mut writes: Vec<Vec<u32>> = vec![Vec::new(); n];
@@ -217,27 +239,46 @@ pub(crate) fn finish(
     for inst in code.iter_mut() {
         operands(inst, &mut ext, &mut cands, |r, _| *r = map(*r));
     }
-    for io in inputs.iter_mut().chain(outputs.iter_mut()) {
+    for io in inputs.iter_mut() {
         io.regs.iter_mut().for_each(|r| *r = map(*r));
     }
     for u in uniforms.iter_mut() {
         u.regs.iter_mut().for_each(|r| *r = map(*r));
     }
     let consts = cx.konst.iter().map(|(&r, &w)| (map(r), w)).collect();
-    // 3. drop the removed copies, remapping jump targets
+    // 3. drop the removed copies and `Live` (whose operands are the
+    // outputs' registers, now renamed and mapped), remapping jump targets
+    let is_dropped = |i: &Inst| matches!(i, Inst::FuncBegin { slot: u32::MAX } | Inst::Live { .. });
     let mut new_pc = Vec::with_capacity(code.len() + 1);
     let mut kept = 0u32;
-    for inst in &code {
+    let mut pre_kept = 0;
+    for (pc, inst) in code.iter().enumerate() {
         new_pc.push(kept);
-        if !matches!(inst, Inst::FuncBegin { slot: u32::MAX }) {
+        if pc == pre_len {
+            pre_kept = kept as usize;
+        }
+        if !is_dropped(inst) {
             kept += 1;
         }
+    }
+    if pre_len == code.len() {
+        pre_kept = kept as usize;
     }
     new_pc.push(kept);
     let fix = |pc: &mut u32| *pc = new_pc[*pc as usize];
     let mut out = Vec::with_capacity(kept as usize);
     for mut inst in code {
         match &mut inst {
+            Inst::Live { args, .. } => {
+                let mut at = *args as usize;
+                for o in outputs.iter_mut() {
+                    for r in o.regs.iter_mut() {
+                        *r = ext[at];
+                        at += 1;
+                    }
+                }
+                continue;
+            }
             Inst::FuncBegin { slot: u32::MAX } => continue,
             Inst::IfBegin { else_pc, .. } => fix(else_pc),
             Inst::Else { end_pc, .. } => fix(end_pc),
@@ -249,6 +290,7 @@ pub(crate) fn finish(
     }
     Ok(Code {
         insts: out,
+        pre_len: pre_kept,
         cands,
         ext,
         nregs: next as usize,

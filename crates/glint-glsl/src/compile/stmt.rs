@@ -22,13 +22,19 @@ pub(crate) fn inline_function(
     // slot: lanes at entry (restored at the end); slot + 1: not yet returned
     let slot = cx.open(2)?;
     cx.emit(Inst::FuncBegin { slot })?;
+    let caller = cx.frame();
     let result = match &f.result {
-        Some(r) => Some(cx.regs(type_size(cx.m, &cx.m.types[r.ty].inner))?),
+        Some(r) => {
+            let regs = cx.regs(type_size(cx.m, &cx.m.types[r.ty].inner))?;
+            cx.set_home(&regs, caller);
+            Some(regs)
+        }
         None => None,
     };
     cx.constructs.push(Construct::Func {
         slot,
         result: result.clone(),
+        diverged: false,
     });
     let mut fx = Fx {
         f,
@@ -50,12 +56,17 @@ pub(crate) fn inline_function(
             ));
         }
         let vars = cx.regs(n)?;
+        cx.set_home(&vars, caller + 1);
         let init = match lv.init {
             Some(e) => regs(cx, &mut fx, e)?,
             None => vec![cx.konst(0); n],
         };
         for (&d, &a) in vars.iter().zip(&init) {
-            cx.emit(Inst::Copy { d, a })?;
+            if cx.opts.promote_variables {
+                cx.write_var(d, a)?;
+            } else {
+                cx.emit(Inst::Copy { d, a })?;
+            }
         }
         fx.locals.insert(h, Val::Place(Place::whole(vars)));
     }
@@ -63,6 +74,13 @@ pub(crate) fn inline_function(
     cx.emit(Inst::FuncEnd { slot })?;
     cx.constructs.pop();
     cx.depth -= 2;
+    cx.end_frame(caller + 1);
+    // a rebound result is read from its value's registers
+    let result = result.map(|r| {
+        r.iter()
+            .map(|h| cx.vals.remove(h).unwrap_or(*h))
+            .collect::<Vec<_>>()
+    });
     Ok(result.map(Val::Regs))
 }
 
@@ -101,6 +119,7 @@ fn statement(
             if let Some(&k) = cx.konst.get(&c) {
                 return block(cx, fx, if k != 0 { accept } else { reject }, tail);
             }
+            cx.materialize_all()?;
             let slot = cx.open(2)?;
             cx.constructs.push(Construct::If);
             let begin = cx.emit(Inst::IfBegin {
@@ -133,6 +152,7 @@ fn statement(
             continuing,
             break_if,
         } => {
+            cx.materialize_all()?;
             let slot = cx.open(3)?;
             cx.constructs.push(Construct::Loop { slot });
             let begin = cx.emit(Inst::LoopBegin { slot })?;
@@ -191,14 +211,14 @@ fn statement(
                 .iter()
                 .rev()
                 .find_map(|c| match c {
-                    Construct::Func { slot, result } => Some((*slot, result.clone())),
+                    Construct::Func { slot, result, .. } => Some((*slot, result.clone())),
                     _ => None,
                 })
                 .ok_or_else(|| cx.fail(span, "return outside a function"))?;
             if let (Some(v), Some(res)) = (v, result) {
                 let vals = regs(cx, fx, *v)?;
                 for (&d, &a) in res.iter().zip(&vals) {
-                    cx.emit(Inst::Store { d, a })?;
+                    cx.write_var(d, a)?;
                 }
             }
             let at_function_level = matches!(cx.constructs.last(), Some(Construct::Func { .. }));
@@ -207,6 +227,7 @@ fn statement(
                     from: slot + 1,
                     to: cx.top(),
                 })?;
+                cx.mark_diverged();
             }
             return Ok(true);
         }
@@ -251,6 +272,7 @@ fn switch(
     cases: &[naga::SwitchCase],
 ) -> Result<(), ShaderError> {
     let sel = regs(cx, fx, selector)?[0];
+    cx.materialize_all()?;
     let slot = cx.open(3)?;
     cx.constructs.push(Construct::Switch { slot });
     cx.emit(Inst::LoopBegin { slot })?;
