@@ -40,16 +40,20 @@ mod options;
 pub mod program;
 pub mod reflect;
 mod rewrite;
+pub mod runner;
 pub mod types;
+pub mod vertex;
 
 pub use bind::{Bound, Value};
 pub use error::{BindError, ShaderError};
 pub use exec::LANES;
 pub use host::{Host, Lod, NoHost, SampleRequest};
 pub use options::Options;
-pub use program::{FragmentBatch, FragmentOutput, Program, Runner, VertexOutput};
+pub use program::Program;
 pub use reflect::{Attribute, Features, Interpolation, Reflection, Uniform, Varying};
+pub use runner::{FragmentBatch, FragmentOutput, Runner};
 pub use types::{GlslType, ScalarKind};
+pub use vertex::{AttributeData, VertexOutput, VertexOutputSoa, VertexSoaMut};
 
 /// One shader stage's source: a path (used only in messages) and its text.
 #[derive(Clone, Debug)]
