@@ -1,44 +1,56 @@
 //! Micro-benchmark: the lecture's Phong program on one thread.
 //!
-//! `cargo run --release -p glint-glsl --bin glsl_bench`
+//! `cargo run --release -p glint-glsl --example glsl_bench [-- --each]`
+//!
 //! Prints ns per fragment for the fragment shader over 1M lanes in
-//! 64-lane batches, next to a hand-written scalar Rust Phong on the same
-//! inputs (same run), and ns per vertex for the vertex shader over 500k
-//! vertices.
+//! 64-lane batches, and ns per vertex for the vertex shader over 500k
+//! vertices, for the optimized program (`Options::default()`) and the
+//! straightforward one (`Options::straightforward()`: one instruction per
+//! scalar operation, every variable access a copy, no hoisting, baseline
+//! kernels), next to a hand-written scalar Rust Phong on the same inputs.
+//! `--each` adds one variant per option turned off. Variants run in
+//! interleaved rounds (the machine is shared and noisy); the figure is the
+//! median round. Checksums show every variant computes the same bits.
 
 #![allow(clippy::needless_range_loop)]
 
-use glint_glsl::{FragmentBatch, FragmentOutput, LANES, NoHost, Program, Source, Value};
+use glint_glsl::{
+    AttributeData, FragmentBatch, FragmentOutput, LANES, NoHost, Options, Program, Source, Stage,
+    Value, VertexOutputSoa,
+};
 use std::collections::HashMap;
 use std::hint::black_box;
 use std::time::Instant;
 
 const PHONG_VS: &str = include_str!("../../../scenes/shaders/phong.vert");
 const PHONG_FS: &str = include_str!("../../../scenes/shaders/phong.frag");
+const ROUNDS: usize = 7;
+const FRAGMENTS: usize = 1 << 20;
+const VERTICES: usize = 500_000;
 
 fn v3(x: [f32; 3]) -> Value {
     Value::Vec(x.to_vec())
 }
 
-fn main() {
-    let p = Program::compile(
-        Source::new("phong.vert", PHONG_VS),
-        Source::new("phong.frag", PHONG_FS),
-    )
-    .unwrap_or_else(|e| panic!("{e}"));
+const IA: [f32; 3] = [0.2; 3];
+const IS: [f32; 3] = [0.9, 0.8, 0.7];
+const ID: [f32; 3] = [0.6, 0.6, 0.5];
+const KA: [f32; 3] = [1.0, 0.3, 0.0];
+const KS: [f32; 3] = [0.5; 3];
+const KD: [f32; 3] = [0.8, 0.4, 0.1];
+const S: f32 = 25.0;
+
+fn uniforms() -> HashMap<String, Value> {
     let mat4 = |s: f32| {
         Value::Mat(
             (0..4)
                 .map(|c| {
                     (0..4)
-                        .map(|r| {
-                            if c == r {
-                                s
-                            } else if c == 3 && r == 2 {
-                                -5.0
-                            } else {
-                                0.0
-                            }
+                        .map(|r| match (c, r) {
+                            _ if c == r => s,
+                            (3, 2) => -5.0,
+                            (1, 0) => 0.25,
+                            _ => 0.0,
                         })
                         .collect()
                 })
@@ -47,93 +59,97 @@ fn main() {
     };
     let mat3 = Value::Mat(
         (0..3)
-            .map(|c| (0..3).map(|r| if c == r { 1.0 } else { 0.0 }).collect())
+            .map(|c| (0..3).map(|r| if c == r { 1.0 } else { 0.1 }).collect())
             .collect(),
     );
-    let (ia, is, id, ka, ks, kd, s) = (
-        [0.2f32; 3],
-        [0.9f32, 0.8, 0.7],
-        [0.6f32, 0.6, 0.5],
-        [1.0f32, 0.3, 0.0],
-        [0.5f32; 3],
-        [0.8f32, 0.4, 0.1],
-        25.0f32,
-    );
-    let u: HashMap<String, Value> = [
+    [
         ("uMVMMatrix", mat4(1.0)),
         ("uPMMatrix", mat4(1.5)),
         ("uNMatrix", mat3),
         ("uLightSourcePosition", v3([2.0, 3.0, 1.0])),
-        ("Ia", v3(ia)),
-        ("Is", v3(is)),
-        ("Id", v3(id)),
-        ("Ka", v3(ka)),
-        ("Ks", v3(ks)),
-        ("Kd", v3(kd)),
-        ("s", Value::Float(s)),
+        ("Ia", v3(IA)),
+        ("Is", v3(IS)),
+        ("Id", v3(ID)),
+        ("Ka", v3(KA)),
+        ("Ks", v3(KS)),
+        ("Kd", v3(KD)),
+        ("s", Value::Float(S)),
     ]
     .into_iter()
     .map(|(k, v)| (k.to_string(), v))
-    .collect();
-    let bound = p.bind(&u).unwrap();
+    .collect()
+}
 
-    // 16 distinct batches of inputs, cycled: 11 varying components per lane
-    let pools = 16;
-    let comps = p.reflection().varying_components;
-    let mut batches = vec![vec![[0.0f32; LANES]; comps]; pools];
-    for (b, batch) in batches.iter_mut().enumerate() {
-        for l in 0..LANES {
-            let t = (b * LANES + l) as f32 * 0.013;
-            let vals = [
-                t.sin(),
-                t.cos(),
-                1.0,
-                0.1 * t.cos(),
-                0.2 * t.sin(),
-                -3.0,
-                1.0,
-                2.0,
-                3.0,
-                -4.0,
-                1.0,
-            ];
-            for c in 0..comps {
-                batch[c][l] = vals[c];
+/// 16 distinct batches of fragment inputs (11 varying components), cycled.
+fn fragment_inputs() -> Vec<Vec<[f32; LANES]>> {
+    (0..16)
+        .map(|b| {
+            let mut batch = vec![[0.0f32; LANES]; 11];
+            for l in 0..LANES {
+                let t = (b * LANES + l) as f32 * 0.013;
+                let vals = [
+                    t.sin(),
+                    t.cos(),
+                    1.0,
+                    0.1 * t.cos(),
+                    0.2 * t.sin(),
+                    -3.0,
+                    1.0,
+                    2.0,
+                    3.0,
+                    -4.0,
+                    1.0,
+                ];
+                for c in 0..11 {
+                    batch[c][l] = vals[c];
+                }
             }
-        }
-    }
+            batch
+        })
+        .collect()
+}
+
+/// ns/fragment and a checksum of every output bit pattern.
+fn run_fragments(
+    p: &Program,
+    u: &HashMap<String, Value>,
+    inputs: &[Vec<[f32; LANES]>],
+) -> (f64, u64) {
+    let bound = p.bind(u).unwrap();
+    let mut runner = p.fragment_runner(&bound);
     let fc = [[0.5f32; LANES]; 4];
     let mut out = FragmentOutput::default();
-    let mut runner = p.fragment_runner(&bound);
-    let n_batches = (1 << 20) / LANES;
-    let mut sum = 0.0f32;
-    let t0 = Instant::now();
-    for i in 0..n_batches {
-        let v = &batches[i % pools];
+    let mut sum = 0u64;
+    let n = FRAGMENTS / LANES;
+    let t = Instant::now();
+    for i in 0..n {
         let batch = FragmentBatch {
             lanes: u64::MAX,
             helpers: 0,
-            varyings: v,
+            varyings: &inputs[i % inputs.len()],
             frag_coord: &fc,
             front_facing: u64::MAX,
             quads: true,
         };
         runner.run_fragment(&batch, &mut NoHost, &mut out).unwrap();
-        sum += out.color[0][i % LANES];
+        sum = sum.wrapping_add(out.color[0][i % LANES].to_bits() as u64);
     }
-    let shader_ns = t0.elapsed().as_nanos() as f64 / (n_batches * LANES) as f64;
+    (t.elapsed().as_nanos() as f64 / FRAGMENTS as f64, sum)
+}
 
-    // the same equation, hand-written scalar Rust over the same inputs
+/// The same equation, hand-written scalar Rust over the same inputs.
+fn run_scalar(inputs: &[Vec<[f32; LANES]>]) -> (f64, u64) {
     let norm = |v: [f32; 3]| {
         let l = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
         [v[0] / l, v[1] / l, v[2] / l]
     };
     let dot = |a: [f32; 3], b: [f32; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
     let mut rgb = [[0.0f32; 3]; LANES];
-    let mut sum2 = 0.0f32;
-    let t1 = Instant::now();
-    for i in 0..n_batches {
-        let v = black_box(&batches[i % pools]);
+    let mut sum = 0u64;
+    let n = FRAGMENTS / LANES;
+    let t = Instant::now();
+    for i in 0..n {
+        let v = black_box(&inputs[i % inputs.len()]);
         for l in 0..LANES {
             let n = norm([v[0][l], v[1][l], v[2][l]]);
             let pe = [v[3][l], v[4][l], v[5][l]];
@@ -144,36 +160,191 @@ fn main() {
             let nl = [-lv[0], -lv[1], -lv[2]];
             let t = 2.0 * dot(n, nl);
             let r = [nl[0] - t * n[0], nl[1] - t * n[1], nl[2] - t * n[2]];
-            let spec = dot(r, vv).max(0.0).powf(s);
+            let spec = dot(r, vv).max(0.0).powf(S);
             for c in 0..3 {
-                rgb[l][c] = ka[c] * ia[c] + kd[c] * id[c] * dnl + ks[c] * is[c] * spec;
+                rgb[l][c] = KA[c] * IA[c] + KD[c] * ID[c] * dnl + KS[c] * IS[c] * spec;
             }
         }
-        sum2 += black_box(&rgb)[i % LANES][0];
+        sum = sum.wrapping_add(black_box(&rgb)[i % LANES][0].to_bits() as u64);
     }
-    let scalar_ns = t1.elapsed().as_nanos() as f64 / (n_batches * LANES) as f64;
-    println!(
-        "phong.frag, {} fragments in {LANES}-lane batches, 1 thread:",
-        n_batches * LANES
-    );
-    println!("  glint-glsl executor   {shader_ns:7.2} ns/fragment");
-    println!(
-        "  hand-written scalar   {scalar_ns:7.2} ns/fragment   (ratio {:.2}x; checksums {sum:.3} / {sum2:.3})",
-        shader_ns / scalar_ns
-    );
+    (t.elapsed().as_nanos() as f64 / FRAGMENTS as f64, sum)
+}
 
-    // vertex shader over 500k vertices
-    let nv = 500_000;
-    let pos: Vec<f32> = (0..nv * 3).map(|i| (i as f32 * 0.001).sin()).collect();
-    let nrm: Vec<f32> = (0..nv * 3).map(|i| (i as f32 * 0.002).cos()).collect();
-    let t2 = Instant::now();
-    let vo = p
+struct Vertices {
+    interleaved: [Vec<f32>; 2],
+    planar: [Vec<Vec<f32>>; 2],
+}
+
+fn vertex_inputs() -> Vertices {
+    let pos: Vec<f32> = (0..VERTICES * 3)
+        .map(|i| (i as f32 * 0.001).sin())
+        .collect();
+    let nrm: Vec<f32> = (0..VERTICES * 3)
+        .map(|i| (i as f32 * 0.002).cos())
+        .collect();
+    let planar = |s: &[f32]| -> Vec<Vec<f32>> {
+        (0..3)
+            .map(|c| s.iter().skip(c).step_by(3).copied().collect())
+            .collect()
+    };
+    Vertices {
+        planar: [planar(&pos), planar(&nrm)],
+        interleaved: [pos, nrm],
+    }
+}
+
+fn checksum(values: impl Iterator<Item = f32>) -> u64 {
+    values.fold(0u64, |s, x| {
+        s.wrapping_mul(31).wrapping_add(x.to_bits() as u64)
+    })
+}
+
+/// `run_vertex` (vertex after vertex, allocating): ns/vertex, checksum.
+fn run_vertex_aos(p: &Program, u: &HashMap<String, Value>, v: &Vertices) -> (f64, u64) {
+    let bound = p.bind(u).unwrap();
+    let t = Instant::now();
+    let out = p
         .vertex_runner(&bound)
-        .run_vertex(&[&pos, &nrm], nv)
+        .run_vertex(&[&v.interleaved[0], &v.interleaved[1]], VERTICES)
         .unwrap();
-    let vertex_ns = t2.elapsed().as_nanos() as f64 / nv as f64;
+    let ns = t.elapsed().as_nanos() as f64 / VERTICES as f64;
+    let stride = p.reflection().varying_components;
+    let mut vals = Vec::new();
+    for vtx in 0..VERTICES {
+        vals.extend_from_slice(&out.varyings[vtx * stride..(vtx + 1) * stride]);
+        vals.extend_from_slice(&out.position[vtx]);
+    }
+    (ns, checksum(vals.into_iter()))
+}
+
+/// `run_vertex_soa` (planar in and out, into a reused output).
+fn run_vertex_soa(
+    p: &Program,
+    u: &HashMap<String, Value>,
+    v: &Vertices,
+    out: &mut VertexOutputSoa,
+) -> (f64, u64) {
+    let bound = p.bind(u).unwrap();
+    let pos: Vec<&[f32]> = v.planar[0].iter().map(|c| &c[..]).collect();
+    let nrm: Vec<&[f32]> = v.planar[1].iter().map(|c| &c[..]).collect();
+    let attrs = [AttributeData::Planar(&pos), AttributeData::Planar(&nrm)];
+    let t = Instant::now();
+    p.vertex_runner(&bound)
+        .run_vertex_soa(&attrs, 0, out.as_mut())
+        .unwrap();
+    let ns = t.elapsed().as_nanos() as f64 / VERTICES as f64;
+    let mut vals = Vec::new();
+    for vtx in 0..VERTICES {
+        vals.extend(out.varyings.iter().map(|c| c[vtx]));
+        vals.extend(out.position.iter().map(|c| c[vtx]));
+    }
+    (ns, checksum(vals.into_iter()))
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+fn main() {
+    let each = std::env::args().any(|a| a == "--each");
+    let mut variants: Vec<(&str, Options)> = vec![
+        ("optimized", Options::default()),
+        ("straightforward", Options::straightforward()),
+    ];
+    if each {
+        let d = Options::default();
+        variants.extend([
+            (
+                "no promote_variables",
+                Options {
+                    promote_variables: false,
+                    ..d
+                },
+            ),
+            (
+                "no hoist_uniforms",
+                Options {
+                    hoist_uniforms: false,
+                    ..d
+                },
+            ),
+            ("no fuse", Options { fuse: false, ..d }),
+            (
+                "no wide_kernels",
+                Options {
+                    wide_kernels: false,
+                    ..d
+                },
+            ),
+        ]);
+    }
+    let programs: Vec<Program> = variants
+        .iter()
+        .map(|(_, o)| {
+            Program::compile_with(
+                Source::new("phong.vert", PHONG_VS),
+                Source::new("phong.frag", PHONG_FS),
+                *o,
+            )
+            .unwrap_or_else(|e| panic!("{e}"))
+        })
+        .collect();
+    let u = uniforms();
+    let frag_in = fragment_inputs();
+    let vtx_in = vertex_inputs();
+    let comps = programs[0].reflection().varying_components;
+    let mut soa_out = VertexOutputSoa::new(comps, VERTICES);
+    let nv = variants.len();
+    let (mut frag, mut scalar) = (vec![Vec::new(); nv], Vec::new());
+    let (mut soa, mut aos) = (vec![Vec::new(); nv], vec![Vec::new(); nv]);
+    let (mut frag_ck, mut soa_ck, mut aos_ck) = (vec![0; nv], vec![0; nv], vec![0; nv]);
+    let mut scalar_ck = 0;
+    for _ in 0..ROUNDS {
+        for (i, p) in programs.iter().enumerate() {
+            let (ns, ck) = run_fragments(p, &u, &frag_in);
+            frag[i].push(ns);
+            frag_ck[i] = ck;
+            let (ns, ck) = run_vertex_soa(p, &u, &vtx_in, &mut soa_out);
+            soa[i].push(ns);
+            soa_ck[i] = ck;
+            let (ns, ck) = run_vertex_aos(p, &u, &vtx_in);
+            aos[i].push(ns);
+            aos_ck[i] = ck;
+        }
+        let (ns, ck) = run_scalar(&frag_in);
+        scalar.push(ns);
+        scalar_ck = ck;
+    }
+    let kernels = programs[0].kernel_set();
     println!(
-        "phong.vert, {nv} vertices: {vertex_ns:7.2} ns/vertex (checksum {:.3})",
-        vo.varyings[7]
+        "glint-glsl, the lecture's Phong program, 1 thread, median of {ROUNDS} interleaved rounds \
+         (kernels: {kernels} when wide_kernels is on)"
     );
+    println!("phong.frag, {FRAGMENTS} fragments in {LANES}-lane batches:");
+    let scalar_ns = median(scalar);
+    for (i, (name, _)) in variants.iter().enumerate() {
+        let (per_batch, prologue) = programs[i].instruction_counts(Stage::Fragment);
+        let ns = median(std::mem::take(&mut frag[i]));
+        println!(
+            "  {name:<22} {ns:7.2} ns/fragment  ({:.2}x scalar; {per_batch} instructions per batch + {prologue} per bind; checksum {:016x})",
+            ns / scalar_ns,
+            frag_ck[i]
+        );
+    }
+    println!(
+        "  {:<22} {scalar_ns:7.2} ns/fragment  (checksum {scalar_ck:016x})",
+        "hand-written scalar"
+    );
+    println!("phong.vert, {VERTICES} vertices:");
+    for (i, (name, _)) in variants.iter().enumerate() {
+        let (per_batch, prologue) = programs[i].instruction_counts(Stage::Vertex);
+        println!(
+            "  {name:<22} run_vertex_soa {:7.2} ns/vertex (checksum {:016x}), run_vertex {:7.2} ns/vertex (checksum {:016x}); {per_batch} instructions per batch + {prologue} per bind",
+            median(std::mem::take(&mut soa[i])),
+            soa_ck[i],
+            median(std::mem::take(&mut aos[i])),
+            aos_ck[i],
+        );
+    }
 }

@@ -36,6 +36,21 @@ pub(crate) enum Inst {
         b: Reg,
         c: Reg,
     },
+    /// `d = t0 + t1 + … + t(n−1)` left to right, term `i` a product of
+    /// two operands when bit `i` of `prods` is set, else one operand; the
+    /// operands at `ext[args..]` in term order (see [`crate::fused`]).
+    Sum {
+        d: Reg,
+        args: u32,
+        n: u8,
+        prods: u8,
+    },
+    /// `normalize` of `n` components: inputs `ext[args..args + n]`,
+    /// outputs `ext[args + n..args + 2n]`.
+    Normalize {
+        args: u32,
+        n: u8,
+    },
     /// `d = a` in every lane.
     Copy {
         d: Reg,
@@ -208,12 +223,50 @@ impl Code {
                         return Err(format!("instruction {pc}: bad dynamic access"));
                     }
                 }
+                Inst::Sum { d, args, n, prods } => {
+                    if !crate::fused::sum_shape_ok(n, prods) {
+                        return Err(format!("instruction {pc}: bad sum shape"));
+                    }
+                    let k = crate::fused::sum_operands(n, prods);
+                    let ops = self
+                        .ext
+                        .get(args as usize..args as usize + k)
+                        .ok_or("sum operands out of range")?;
+                    ok(d)?;
+                    ops.iter().copied().try_for_each(ok)?;
+                    if ops.contains(&d) {
+                        return Err(format!("instruction {pc}: destination aliases an operand"));
+                    }
+                }
+                Inst::Normalize { args, n } => {
+                    if !(2..=4).contains(&n) {
+                        return Err(format!("instruction {pc}: bad normalize size"));
+                    }
+                    let n = n as usize;
+                    let r = self
+                        .ext
+                        .get(args as usize..args as usize + 2 * n)
+                        .ok_or("normalize operands out of range")?;
+                    r.iter().copied().try_for_each(ok)?;
+                    let (ins, outs) = r.split_at(n);
+                    for (i, o) in outs.iter().enumerate() {
+                        if ins.contains(o) || outs[..i].contains(o) {
+                            return Err(format!("instruction {pc}: normalize outputs alias"));
+                        }
+                    }
+                }
                 Inst::IfBegin { cond, .. } | Inst::BreakIf { cond, .. } => ok(cond)?,
                 _ => {}
             }
         }
         Ok(())
     }
+}
+
+/// Lanes of f32 viewed as register words.
+pub(crate) fn as_u32(r: &[f32; LANES]) -> &[u32; LANES] {
+    // SAFETY: same size and alignment, and every bit pattern is a valid u32.
+    unsafe { &*(r as *const [f32; LANES] as *const [u32; LANES]) }
 }
 
 /// Registers for `LANES` lanes: words, viewed as f32 where needed.

@@ -16,6 +16,7 @@
 
 use crate::code::{Code, Inst, Reg, as_f32};
 use crate::host::{Host, Lanes, Lod, SampleRequest};
+use crate::kernelset::KernelSet;
 
 /// Lanes per batch.
 pub const LANES: usize = 64;
@@ -32,6 +33,7 @@ pub(crate) enum Trap {
 pub(crate) struct Machine {
     pub regs: Vec<[u32; LANES]>,
     slots: Vec<u64>,
+    kernels: &'static KernelSet,
 }
 
 /// Per-run settings.
@@ -45,7 +47,7 @@ pub(crate) struct RunEnv<'h> {
 }
 
 impl Machine {
-    pub fn new(code: &Code) -> Machine {
+    pub fn new(code: &Code, wide: bool) -> Machine {
         let mut regs = vec![[0u32; LANES]; code.nregs];
         for &(r, v) in &code.consts {
             regs[r as usize] = [v; LANES];
@@ -53,6 +55,7 @@ impl Machine {
         Machine {
             regs,
             slots: vec![0; code.nslots.max(1)],
+            kernels: crate::kernelset::select(wide),
         }
     }
 
@@ -91,7 +94,30 @@ impl Machine {
             match inst {
                 Inst::Alu { op, d, a, b, c } => {
                     let (d, a, b, c) = dabc(&mut self.regs, d, a, b, c);
-                    op.run(d, a, b, c);
+                    // SAFETY: the kernel set was selected for this CPU
+                    unsafe { (self.kernels.alu)(op, d, a, b, c) };
+                }
+                Inst::Sum { d, args, n, prods } => {
+                    let k = crate::fused::sum_operands(n, prods);
+                    let ops = &code.ext[args as usize..args as usize + k];
+                    let (d, refs) = d_and_operands(&mut self.regs, d, ops);
+                    // SAFETY: the kernel set was selected for this CPU
+                    unsafe { (self.kernels.sum)(n, prods, d, &refs) };
+                }
+                Inst::Normalize { args, n } => {
+                    let (a, k) = (args as usize, n as usize);
+                    let e = &code.ext[a..a + 2 * k];
+                    let mut out = [[0u32; LANES]; 4];
+                    {
+                        let r = &self.regs;
+                        let refs: [&[u32; LANES]; 4] =
+                            std::array::from_fn(|i| &r[e[i.min(k - 1)] as usize]);
+                        // SAFETY: the kernel set was selected for this CPU
+                        unsafe { (self.kernels.normalize)(n, &refs, &mut out) };
+                    }
+                    for (i, &o) in e[k..].iter().enumerate() {
+                        self.regs[o as usize] = out[i];
+                    }
                 }
                 Inst::Copy { d, a } => {
                     if d != a {
@@ -289,6 +315,27 @@ fn derivative(v: &[u32; LANES], y: bool, fine: bool) -> [u32; LANES] {
         }
     }
     out
+}
+
+/// The destination and up to 8 operands of a `Sum` (unused slots repeat
+/// the last operand).
+#[inline(always)]
+fn d_and_operands<'a>(
+    regs: &'a mut [[u32; LANES]],
+    d: Reg,
+    ops: &[Reg],
+) -> (&'a mut [u32; LANES], [&'a [u32; LANES]; 8]) {
+    let n = regs.len();
+    assert!((d as usize) < n && !ops.is_empty() && ops.len() <= 8);
+    assert!(ops.iter().all(|&o| (o as usize) < n && o != d));
+    let p = regs.as_mut_ptr();
+    // SAFETY: every index is in bounds and no operand is `d` (asserted
+    // above; `Code::check` proves it at compile time), so the mutable
+    // reference does not alias the shared ones.
+    unsafe {
+        let refs = std::array::from_fn(|i| &*p.add(ops[i.min(ops.len() - 1)] as usize));
+        (&mut *p.add(d as usize), refs)
+    }
 }
 
 type Quad<'a> = (

@@ -89,8 +89,9 @@ macro_rules! alu_table {
                 }
             }
 
-            /// The operation over all lanes: `d[l] = op(a[l], b[l], c[l])`.
-            #[inline(never)]
+            /// The operation over all lanes: `d[l] = op(a[l], b[l], c[l])`
+            /// (inlined into each kernel set of [`crate::kernelset`]).
+            #[inline(always)]
             pub fn run(self, d: &mut [u32; LANES], a: &[u32; LANES], b: &[u32; LANES], c: &[u32; LANES]) {
                 match self {
                     $(Alu::$u => for l in 0..LANES { let $ua = a[l]; d[l] = $ue; },)*
@@ -197,6 +198,9 @@ alu_table! {
         FMix(x, y, a) = fb(f(x) * (1.0 - f(a)) + f(y) * f(a)),
         FSmoothStep(e0, e1, x) = fb(smooth(f(e0), f(e1), f(x))),
         FFma(x, y, z) = fb(f(x).mul_add(f(y), f(z))),
+        // fused by the compiler from a product and a difference (two roundings)
+        FSubMul(x, a, b) = fb(f(x) - f(a) * f(b)),
+        FMulSub(a, b, x) = fb(f(a) * f(b) - f(x)),
         IClamp(x, lo, hi) = ib(i(x).max(i(lo)).min(i(hi))),
         UClamp(x, lo, hi) = x.max(lo).min(hi),
         Select(cond, yes, no) = (yes & cond) | (no & !cond),

@@ -6,6 +6,7 @@ use crate::error::{BindError, ShaderError};
 use crate::front::parse_stage;
 use crate::host::Host;
 use crate::reflect::{Reflection, link};
+use crate::runner::FragmentIo;
 pub use crate::runner::{FragmentBatch, FragmentOutput, Runner};
 use crate::vertex::VertexIo;
 pub use crate::vertex::{AttributeData, VertexOutput, VertexOutputSoa, VertexSoaMut};
@@ -20,6 +21,7 @@ pub struct Program {
     budget: u64,
     options: Options,
     vertex_io: VertexIo,
+    fragment_io: FragmentIo,
 }
 
 impl Program {
@@ -69,6 +71,7 @@ impl Program {
             budget: limits::DEFAULT_BUDGET,
             options,
             vertex_io: VertexIo::default(),
+            fragment_io: FragmentIo::default(),
         }
         .with_vertex_io())
     }
@@ -189,6 +192,7 @@ impl Program {
 
     fn with_vertex_io(mut self) -> Program {
         self.vertex_io = VertexIo::new(&self.stages[0], &self.reflection);
+        self.fragment_io = FragmentIo::new(&self.stages[1], &self.reflection);
         self
     }
 
@@ -203,6 +207,9 @@ impl Program {
     }
     pub(crate) fn vertex_io(&self) -> &VertexIo {
         &self.vertex_io
+    }
+    pub(crate) fn fragment_io(&self) -> &FragmentIo {
+        &self.fragment_io
     }
 
     /// A readable listing of a stage's flat program (the prologue of
@@ -229,6 +236,12 @@ impl Program {
             s += &format!("uniform {} {:?}\n", u.name, u.regs);
         }
         s
+    }
+
+    /// The lane loops this program's runners use: `"avx2"` or `"baseline"`
+    /// ([`Options::wide_kernels`] and the CPU decide).
+    pub fn kernel_set(&self) -> &'static str {
+        crate::kernelset::select(self.options.wide_kernels).name
     }
 
     /// Instructions per batch, and in the prologue, of a stage.

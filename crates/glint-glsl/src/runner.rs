@@ -2,10 +2,13 @@
 //! batch types; the vertex stage's are in [`crate::vertex`].
 
 use crate::bind::Bound;
+use crate::code::{Reg, as_f32, as_u32};
+use crate::compile::Compiled;
 use crate::error::ShaderError;
 use crate::exec::{LANES, Machine, RunEnv, Trap};
 use crate::host::{Host, NoHost};
 use crate::program::Program;
+use crate::reflect::Reflection;
 
 /// One batch of fragments (see [`crate::exec`] for the lane model).
 #[derive(Clone, Copy, Debug)]
@@ -57,7 +60,7 @@ pub struct Runner<'p> {
 impl<'p> Runner<'p> {
     pub(crate) fn new(program: &'p Program, stage: usize, bound: &Bound) -> Self {
         let c = program.stage(stage);
-        let mut machine = Machine::new(&c.code);
+        let mut machine = Machine::new(&c.code, program.options().wide_kernels);
         for &(r, w) in &bound.stages[stage].words {
             machine.regs[r as usize] = [w; LANES];
         }
@@ -114,35 +117,19 @@ impl<'p> Runner<'p> {
                 "fragment batch has too few varying components",
             ));
         }
-        for io in &c.inputs {
-            match &io.binding {
-                naga::Binding::BuiltIn(naga::BuiltIn::Position { .. }) => {
-                    for (i, &r) in io.regs.iter().enumerate() {
-                        self.machine.regs[r as usize] = batch.frag_coord[i].map(f32::to_bits);
+        let io = p.fragment_io();
+        let regs = &mut self.machine.regs;
+        for &(r, src) in &io.inputs {
+            let dst = &mut regs[r as usize];
+            match src {
+                FragIn::Varying(c) => *dst = *as_u32(&batch.varyings[c]),
+                FragIn::FragCoord(i) => *dst = *as_u32(&batch.frag_coord[i]),
+                FragIn::FrontFacing => {
+                    for (l, d) in dst.iter_mut().enumerate() {
+                        *d = 0u32.wrapping_sub((batch.front_facing >> l & 1) as u32);
                     }
                 }
-                naga::Binding::BuiltIn(naga::BuiltIn::FrontFacing) => {
-                    self.machine.regs[io.regs[0] as usize] = std::array::from_fn(|l| {
-                        if batch.front_facing >> l & 1 != 0 {
-                            u32::MAX
-                        } else {
-                            0
-                        }
-                    });
-                }
-                _ => {
-                    let v = refl.varyings.iter().find(|v| v.name == io.name);
-                    for (comp, &r) in io.regs.iter().enumerate() {
-                        let dst = &mut self.machine.regs[r as usize];
-                        match v {
-                            Some(v) => dst
-                                .iter_mut()
-                                .zip(&batch.varyings[v.offset + comp])
-                                .for_each(|(d, s)| *d = s.to_bits()),
-                            None => *dst = [0; LANES],
-                        }
-                    }
-                }
+                FragIn::Zero => *dst = [0; LANES],
             }
         }
         let mut env = RunEnv {
@@ -155,21 +142,68 @@ impl<'p> Runner<'p> {
             .machine
             .run(&c.code, batch.lanes, &mut env)
             .map_err(|t| self.trap(t))?;
-        let color = c
-            .outputs
-            .iter()
-            .find(|o| matches!(o.binding, naga::Binding::Location { location: 0, .. }));
-        let n = color.map_or(0, |o| o.regs.len().min(4));
-        for ch in 0..4 {
-            let dst = &mut out.color[ch];
-            match color.filter(|_| ch < n) {
-                Some(o) => dst
-                    .iter_mut()
-                    .zip(&self.machine.regs[o.regs[ch] as usize])
-                    .for_each(|(d, s)| *d = f32::from_bits(*s)),
+        for (ch, dst) in out.color.iter_mut().enumerate() {
+            match io.color.get(ch) {
+                Some(&r) => *dst = *as_f32(&self.machine.regs[r as usize]),
                 None => *dst = [if ch == 3 { 1.0 } else { 0.0 }; LANES],
             }
         }
         Ok(())
+    }
+}
+
+/// Where a fragment input register is filled from.
+#[derive(Clone, Copy, Debug)]
+pub(crate) enum FragIn {
+    /// Component `c` of [`FragmentBatch::varyings`].
+    Varying(usize),
+    /// `gl_FragCoord[i]`.
+    FragCoord(usize),
+    FrontFacing,
+    /// An input no vertex output feeds (never read: linking checks).
+    Zero,
+}
+
+/// The fragment stage's registers, found once per program.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct FragmentIo {
+    inputs: Vec<(Reg, FragIn)>,
+    /// The colour output's registers (up to 4).
+    color: Vec<Reg>,
+}
+
+impl FragmentIo {
+    pub fn new(c: &Compiled, refl: &Reflection) -> FragmentIo {
+        let mut inputs = Vec::new();
+        for io in &c.inputs {
+            match &io.binding {
+                naga::Binding::BuiltIn(naga::BuiltIn::Position { .. }) => {
+                    inputs.extend(
+                        io.regs
+                            .iter()
+                            .take(4)
+                            .enumerate()
+                            .map(|(i, &r)| (r, FragIn::FragCoord(i))),
+                    );
+                }
+                naga::Binding::BuiltIn(naga::BuiltIn::FrontFacing) => {
+                    inputs.push((io.regs[0], FragIn::FrontFacing));
+                }
+                _ => {
+                    let v = refl.varyings.iter().find(|v| v.name == io.name);
+                    for (comp, &r) in io.regs.iter().enumerate() {
+                        let src = v.map_or(FragIn::Zero, |v| FragIn::Varying(v.offset + comp));
+                        inputs.push((r, src));
+                    }
+                }
+            }
+        }
+        let color = c
+            .outputs
+            .iter()
+            .find(|o| matches!(o.binding, naga::Binding::Location { location: 0, .. }))
+            .map(|o| o.regs.iter().take(4).copied().collect())
+            .unwrap_or_default();
+        FragmentIo { inputs, color }
     }
 }

@@ -11,7 +11,7 @@
 
 use super::expr::{Fx, inner, regs};
 use super::{Cx, scalar_kind};
-use crate::code::Reg;
+use crate::code::{Inst, Reg};
 use crate::error::ShaderError;
 use crate::kernels::Alu;
 use crate::types::ScalarKind;
@@ -123,6 +123,19 @@ pub(crate) fn math(
         M::Distance => {
             let d = map2(cx, Alu::FSub, &a[0], &a[1])?;
             vec![length(cx, &d)?]
+        }
+        M::Normalize
+            if cx.opts.fuse
+                && (2..=4).contains(&n)
+                && !a[0].iter().all(|r| cx.konst.contains_key(r)) =>
+        {
+            let outs = cx.regs(n)?;
+            let args = cx.ext.len() as u32;
+            cx.ext.extend(&a[0]);
+            cx.ext.extend(&outs);
+            let inst = Inst::Normalize { args, n: n as u8 };
+            cx.emit_value(inst, &a[0], &outs)?;
+            outs
         }
         M::Normalize => {
             let l = length(cx, &a[0])?;

@@ -147,6 +147,8 @@ pub(crate) struct Cx<'m> {
     pub vals: BTreeMap<Reg, Reg>,
     /// Variable home registers → the function frame that owns them.
     pub owner: HashMap<Reg, u32>,
+    /// `Exit` and `Kill` instructions emitted so far.
+    pub exits: u64,
 }
 
 impl<'m> Cx<'m> {
@@ -204,6 +206,9 @@ impl<'m> Cx<'m> {
                     limits::MAX_INSTRUCTIONS
                 ),
             ));
+        }
+        if matches!(i, Inst::Exit { .. } | Inst::Kill { .. }) {
+            self.exits += 1;
         }
         self.code.push(i);
         Ok(self.code.len() - 1)
@@ -304,6 +309,7 @@ pub(crate) fn compile(p: &Parsed, stage: Stage, opts: Options) -> Result<Compile
         uniform: Vec::new(),
         vals: BTreeMap::new(),
         owner: HashMap::new(),
+        exits: 0,
     };
     // globals: uniforms pinned (bound from outside), private variables zeroed
     let mut uniforms = Vec::new();
@@ -436,6 +442,10 @@ pub(crate) fn compile(p: &Parsed, stage: Stage, opts: Options) -> Result<Compile
     })?;
     for u in &mut uniforms {
         u.active = cx.used.read_globals.contains(&u.name);
+    }
+    if opts.fuse {
+        let n = cx.nregs as usize;
+        fuse::fuse([&mut cx.pre, &mut cx.code], &mut cx.ext, &mut cx.cands, n);
     }
     let code = regalloc::finish(&mut cx, &mut inputs, &mut outputs, &mut uniforms)?;
     code.check()

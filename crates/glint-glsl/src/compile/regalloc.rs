@@ -21,7 +21,7 @@ use crate::error::ShaderError;
 use crate::limits;
 
 #[derive(Clone, Copy, PartialEq, Eq)]
-enum Acc {
+pub(super) enum Acc {
     Read,
     Write,
     /// A partial (masked or indexed) write: reads the old value too.
@@ -29,7 +29,12 @@ enum Acc {
 }
 
 /// Visits every register operand of instruction `i`.
-fn operands(inst: &mut Inst, ext: &mut [u32], cands: &mut [Reg], mut f: impl FnMut(&mut Reg, Acc)) {
+pub(super) fn operands(
+    inst: &mut Inst,
+    ext: &mut [u32],
+    cands: &mut [Reg],
+    mut f: impl FnMut(&mut Reg, Acc),
+) {
     use Acc::*;
     match inst {
         Inst::Alu { d, a, b, c, .. } => {
@@ -37,6 +42,22 @@ fn operands(inst: &mut Inst, ext: &mut [u32], cands: &mut [Reg], mut f: impl FnM
             f(b, Read);
             f(c, Read);
             f(d, Write);
+        }
+        Inst::Sum { d, args, n, prods } => {
+            let k = crate::fused::sum_operands(*n, *prods);
+            for r in &mut ext[*args as usize..*args as usize + k] {
+                f(r, Read);
+            }
+            f(d, Write);
+        }
+        Inst::Normalize { args, n } => {
+            let (a, n) = (*args as usize, *n as usize);
+            for r in &mut ext[a..a + n] {
+                f(r, Read);
+            }
+            for r in &mut ext[a + n..a + 2 * n] {
+                f(r, Write);
+            }
         }
         Inst::Copy { d, a } | Inst::Deriv { d, a, .. } => {
             f(a, Read);
@@ -86,7 +107,7 @@ fn operands(inst: &mut Inst, ext: &mut [u32], cands: &mut [Reg], mut f: impl FnM
     }
 }
 
-const NOP: Inst = Inst::FuncBegin { slot: u32::MAX };
+pub(super) const NOP: Inst = Inst::FuncBegin { slot: u32::MAX };
 
 pub(crate) fn finish(
     cx: &mut Cx,
@@ -178,6 +199,12 @@ pub(crate) fn finish(
             first[r] = first[r].min(pc as u32);
             last[r] = last[r].max(pc as u32);
         });
+    }
+    // a prologue value read per batch must survive every batch
+    for r in 0..n {
+        if (first[r] as usize) < pre_len && last[r] as usize >= pre_len {
+            last[r] = code.len() as u32;
+        }
     }
     let mut changed = true;
     while changed {

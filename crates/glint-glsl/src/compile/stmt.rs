@@ -21,7 +21,8 @@ pub(crate) fn inline_function(
 ) -> Result<Option<Val>, ShaderError> {
     // slot: lanes at entry (restored at the end); slot + 1: not yet returned
     let slot = cx.open(2)?;
-    cx.emit(Inst::FuncBegin { slot })?;
+    let begin = cx.emit(Inst::FuncBegin { slot })?;
+    let exits = cx.exits;
     let caller = cx.frame();
     let result = match &f.result {
         Some(r) => {
@@ -71,7 +72,12 @@ pub(crate) fn inline_function(
         fx.locals.insert(h, Val::Place(Place::whole(vars)));
     }
     block(cx, &mut fx, &f.body, true)?;
-    cx.emit(Inst::FuncEnd { slot })?;
+    if cx.exits == exits && cx.opts.promote_variables {
+        // no lane leaves early: the mask at the end is the mask at the start
+        cx.code[begin] = super::regalloc::NOP;
+    } else {
+        cx.emit(Inst::FuncEnd { slot })?;
+    }
     cx.constructs.pop();
     cx.depth -= 2;
     cx.end_frame(caller + 1);
