@@ -230,7 +230,7 @@ fn run_vertex_soa(
     let attrs = [AttributeData::Planar(&pos), AttributeData::Planar(&nrm)];
     let t = Instant::now();
     p.vertex_runner(&bound)
-        .run_vertex_soa(&attrs, 0, out.as_mut())
+        .run_vertex_soa(&attrs, 0, out.as_mut(), &mut NoHost)
         .unwrap();
     let ns = t.elapsed().as_nanos() as f64 / VERTICES as f64;
     let mut vals = Vec::new();

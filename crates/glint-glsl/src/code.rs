@@ -134,6 +134,14 @@ pub(crate) enum Inst {
     Sample {
         args: u32,
     },
+    /// `texelFetch`; operands at `ext[args..]` (see `compile/texture.rs`).
+    Fetch {
+        args: u32,
+    },
+    /// `textureSize`; operands at `ext[args..]`.
+    TexSize {
+        args: u32,
+    },
     /// A glint visibility built-in; operands at `ext[args..]`.
     Visibility {
         args: u32,

@@ -15,17 +15,23 @@
 //! (there is no recursion), so this bounds every run.
 
 use crate::code::{Code, Inst, Reg, as_f32};
-use crate::host::{Host, Lanes, Lod, SampleRequest};
+use crate::host::{FetchRequest, Host, Lanes, Lod, SampleRequest};
 use crate::kernelset::KernelSet;
 
 /// Lanes per batch.
 pub const LANES: usize = 64;
 
 /// Why a run stopped early.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq, Eq)]
 pub(crate) enum Trap {
     /// The loop at `code.sites[site]` exceeded the budget.
     Budget { site: u32 },
+    /// The host refused the call at `code.sites[site]`.
+    Host {
+        site: u32,
+        what: &'static str,
+        message: String,
+    },
 }
 
 /// A register file and mask slots for one compiled stage; reused across
@@ -219,6 +225,8 @@ impl Machine {
                     cur = 0;
                 }
                 Inst::Sample { args } => sample(&mut self.regs, code, args as usize, cur, env),
+                Inst::Fetch { args } => fetch(&mut self.regs, code, args as usize, cur, env)?,
+                Inst::TexSize { args } => tex_size(&mut self.regs, code, args as usize, cur, env)?,
                 Inst::Visibility { args, dir } => {
                     let e = &code.ext[args as usize..args as usize + 7];
                     let r = |i: usize| as_f32(&self.regs[e[i] as usize]);
@@ -271,6 +279,83 @@ fn sample(regs: &mut [[u32; LANES]], code: &Code, args: usize, cur: u64, env: &m
     for (ch, o) in out.iter().enumerate() {
         regs[e[8 + ch] as usize] = o.map(f32::to_bits);
     }
+}
+
+fn fetch(
+    regs: &mut [[u32; LANES]],
+    code: &Code,
+    args: usize,
+    cur: u64,
+    env: &mut RunEnv<'_>,
+) -> Result<(), Trap> {
+    let e = &code.ext[args..args + 9];
+    let mut out = [[0.0f32; LANES]; 4];
+    if cur != 0 {
+        let r = |i: usize| as_i32(&regs[e[i] as usize]);
+        let req = FetchRequest {
+            unit: env.units.get(e[0] as usize).copied().unwrap_or(0),
+            mask: cur,
+            x: r(1),
+            y: r(2),
+            lod: r(3),
+        };
+        env.host
+            .fetch_texel(&req, &mut out)
+            .map_err(|m| Trap::Host {
+                site: e[8],
+                what: "texelFetch",
+                message: m.0,
+            })?;
+    }
+    for (ch, o) in out.iter().enumerate() {
+        regs[e[4 + ch] as usize] = o.map(f32::to_bits);
+    }
+    Ok(())
+}
+
+fn tex_size(
+    regs: &mut [[u32; LANES]],
+    code: &Code,
+    args: usize,
+    cur: u64,
+    env: &mut RunEnv<'_>,
+) -> Result<(), Trap> {
+    let e = &code.ext[args..args + 5];
+    let unit = env.units.get(e[0] as usize).copied().unwrap_or(0);
+    let lod = regs[e[1] as usize];
+    let (mut w, mut h) = ([0u32; LANES], [0u32; LANES]);
+    let mut last: Option<(u32, [i32; 2])> = None;
+    for l in 0..LANES {
+        if cur >> l & 1 == 0 {
+            continue;
+        }
+        let size = match last {
+            Some((k, s)) if k == lod[l] => s,
+            _ => {
+                let s = env
+                    .host
+                    .texture_size(unit, lod[l] as i32)
+                    .map_err(|m| Trap::Host {
+                        site: e[4],
+                        what: "textureSize",
+                        message: m.0,
+                    })?;
+                last = Some((lod[l], s));
+                s
+            }
+        };
+        w[l] = size[0] as u32;
+        h[l] = size[1] as u32;
+    }
+    regs[e[2] as usize] = w;
+    regs[e[3] as usize] = h;
+    Ok(())
+}
+
+/// Register words viewed as i32.
+fn as_i32(r: &[u32; LANES]) -> &[i32; LANES] {
+    // SAFETY: same size and alignment, and every bit pattern is a valid i32.
+    unsafe { &*(r as *const [u32; LANES] as *const [i32; LANES]) }
 }
 
 /// Lanes whose bool word is true.

@@ -35,8 +35,25 @@ pub struct SampleRequest<'a> {
     pub lod: Lod<'a>,
 }
 
-/// Services a shader may call. A vertex stage, or a fragment shader that
-/// samples nothing and calls no glint built-in, never calls the host.
+/// One batched `texelFetch(s, ivec2(x, y), lod)`.
+#[derive(Clone, Copy, Debug)]
+pub struct FetchRequest<'a> {
+    /// The texture unit bound to the sampler uniform.
+    pub unit: u32,
+    pub mask: u64,
+    pub x: &'a [i32; LANES],
+    pub y: &'a [i32; LANES],
+    pub lod: &'a [i32; LANES],
+}
+
+/// Why a host cannot answer a call; the run stops with this message at
+/// the call's position (`path:line:col: texelFetch: <message>`).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct HostError(pub String);
+
+/// Services a shader may call. A shader that samples nothing and calls no
+/// glint built-in never calls the host. The texel and size queries have
+/// default implementations that refuse (a host without them stays valid).
 pub trait Host {
     /// rgba for each lane in `req.mask`, into `out[channel][lane]`.
     fn sample_texture(&mut self, req: &SampleRequest<'_>, out: &mut [Lanes; 4]);
@@ -46,10 +63,30 @@ pub trait Host {
     /// `glint_visibility_dir(from_world, dir_world)`: 1.0 where the ray
     /// escapes, 0.0 where it hits something.
     fn visibility_dir(&mut self, mask: u64, from: [&Lanes; 3], dir: [&Lanes; 3], out: &mut Lanes);
+    /// `texelFetch`: rgba of texel (x, y) of level `lod`, unfiltered, for
+    /// each lane in `req.mask`. Coordinates outside the level are the
+    /// host's choice (GL leaves them undefined; robust access gives 0).
+    fn fetch_texel(
+        &mut self,
+        req: &FetchRequest<'_>,
+        out: &mut [Lanes; 4],
+    ) -> Result<(), HostError> {
+        let _ = (req, out);
+        Err(HostError("this backend does not provide texelFetch".into()))
+    }
+    /// `textureSize`: (width, height) of level `lod` of the texture on
+    /// `unit`. Called once per distinct level among the executing lanes.
+    fn texture_size(&mut self, unit: u32, lod: i32) -> Result<[i32; 2], HostError> {
+        let _ = (unit, lod);
+        Err(HostError(
+            "this backend does not provide textureSize".into(),
+        ))
+    }
 }
 
-/// A host with no textures (samples are opaque black) and nothing in the
-/// way (visibility is 1), for the vertex stage and for tests.
+/// A host with no textures (every texture is one opaque black texel:
+/// samples and fetches give (0, 0, 0, 1), sizes (1, 1)) and nothing in
+/// the way (visibility is 1), for the vertex stage and for tests.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct NoHost;
 
@@ -68,5 +105,16 @@ impl Host for NoHost {
         out: &mut Lanes,
     ) {
         *out = [1.0; LANES];
+    }
+    fn fetch_texel(
+        &mut self,
+        _req: &FetchRequest<'_>,
+        out: &mut [Lanes; 4],
+    ) -> Result<(), HostError> {
+        *out = [[0.0; LANES], [0.0; LANES], [0.0; LANES], [1.0; LANES]];
+        Ok(())
+    }
+    fn texture_size(&mut self, _unit: u32, _lod: i32) -> Result<[i32; 2], HostError> {
+        Ok([1, 1])
     }
 }

@@ -49,7 +49,7 @@ pub mod vertex;
 pub use bind::{Bound, Value};
 pub use error::{BindError, ShaderError};
 pub use exec::LANES;
-pub use host::{Host, Lod, NoHost, SampleRequest};
+pub use host::{FetchRequest, Host, HostError, Lod, NoHost, SampleRequest};
 pub use options::Options;
 pub use program::Program;
 pub use reflect::{Attribute, Features, Interpolation, Reflection, Uniform, Varying};

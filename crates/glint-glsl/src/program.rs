@@ -166,16 +166,17 @@ impl Program {
 
     /// Runs the vertex shader over `n` vertices into per-component arrays
     /// ([`VertexOutputSoa`]); `attributes` has one entry per
-    /// `Reflection::attributes`.
+    /// `Reflection::attributes`, `host` answers texture lookups.
     pub fn run_vertex_soa(
         &self,
         bound: &Bound,
         attributes: &[AttributeData<'_>],
         n: usize,
+        host: &mut dyn Host,
     ) -> Result<VertexOutputSoa, ShaderError> {
         let mut out = VertexOutputSoa::new(self.reflection.varying_components, n);
         self.vertex_runner(bound)
-            .run_vertex_soa(attributes, 0, out.as_mut())?;
+            .run_vertex_soa(attributes, 0, out.as_mut(), host)?;
         Ok(out)
     }
 

@@ -478,7 +478,7 @@ impl<'a> Rw<'a> {
             t.strip_prefix(p).is_some_and(|r| {
                 r.starts_with(|c: char| c.is_ascii_digit() || c.is_ascii_uppercase())
             })
-        });
+        }) && !is_texture_function(t);
         if (opaque || t == "sampler" || t == "atomic_uint") && t != "sampler2D" && t != "texture2D"
         {
             return err(self.start(k), format!("unsupported: {t}"));
@@ -538,7 +538,7 @@ impl<'a> Rw<'a> {
             let name = self.samplers[s].clone();
             let callee = k.checked_sub(2).map(|c| self.text(c)).unwrap_or("");
             let is_first_arg = self.text(k - 1) == "("
-                && callee.starts_with("texture")
+                && (callee.starts_with("texture") || callee.starts_with("texelFetch"))
                 && matches!(self.text(k + 1), "," | ")");
             if !is_first_arg {
                 return err(
@@ -548,7 +548,7 @@ impl<'a> Rw<'a> {
                     ),
                 );
             }
-            let renamed = match callee {
+            let mut renamed = match callee {
                 "texture2D" => Some("texture"),
                 "texture2DLod" | "texture2DLodEXT" => Some("textureLod"),
                 "texture2DProj" => Some("textureProj"),
@@ -556,12 +556,41 @@ impl<'a> Rw<'a> {
                 "texture2DGradEXT" => Some("textureGrad"),
                 _ => None,
             };
+            // a vertex shader has no implicit level of detail: GL samples
+            // level 0, so `texture(t, uv)` there is `textureLod(t, uv, 0.0)`
+            if self.stage == Stage::Vertex {
+                let implicit = match renamed.unwrap_or(callee) {
+                    "texture" => Some("textureLod"),
+                    "textureProj" => Some("textureProjLod"),
+                    _ => None,
+                };
+                if let (Some(lod), Some((close, 1))) = (implicit, self.call_end(k)) {
+                    renamed = Some(lod);
+                    self.insert_before(close, ", 0.0");
+                }
+            }
             if let Some(r) = renamed {
                 self.replace(k - 2, r);
             }
             self.replace(k, format!("sampler2D({name}, glint_s_{name})"));
         }
         Ok(())
+    }
+
+    /// For a token inside a call's parentheses: the closing `)` and the
+    /// number of top-level commas from `k` to it.
+    fn call_end(&self, k: usize) -> Option<(usize, usize)> {
+        let (mut depth, mut commas) = (0i32, 0);
+        for j in k..self.toks.len() {
+            match self.text(j) {
+                "(" | "[" => depth += 1,
+                ")" | "]" if depth == 0 => return Some((j, commas)),
+                ")" | "]" => depth -= 1,
+                "," if depth == 0 => commas += 1,
+                _ => {}
+            }
+        }
+        None
     }
 
     /// A global `uniform`/`in`/`out`/`attribute`/`varying` declaration.
@@ -822,6 +851,17 @@ impl<'a> Rw<'a> {
             _ => return err(at, format!("`{storage}` here is not supported")),
         })
     }
+}
+
+/// GLSL's texture functions, whose names start like the `texture*` types.
+fn is_texture_function(w: &str) -> bool {
+    w.strip_prefix("texture").is_some_and(|r| {
+        [
+            "Size", "Lod", "Grad", "Proj", "Offset", "Gather", "Query", "Samples",
+        ]
+        .iter()
+        .any(|f| r.starts_with(f))
+    }) || w.starts_with("texelFetch")
 }
 
 /// Identifiers that can appear after the type in a declarator list

@@ -82,13 +82,22 @@ impl<'p> Runner<'p> {
     }
 
     pub(crate) fn trap(&self, t: Trap) -> ShaderError {
-        let Trap::Budget { site } = t;
         let c = self.program.stage(self.stage);
+        let (site, msg) = match t {
+            Trap::Budget { site } => (
+                site,
+                format!(
+                    "loop did not finish within {} instructions",
+                    self.program.budget()
+                ),
+            ),
+            Trap::Host {
+                site,
+                what,
+                message,
+            } => (site, format!("{what}: {message}")),
+        };
         let s = &c.code.sites[site as usize];
-        let msg = format!(
-            "loop did not finish within {} instructions",
-            self.program.budget()
-        );
         ShaderError::new(
             self.program.path(self.stage),
             (s.line > 0).then_some((s.line, s.col)),

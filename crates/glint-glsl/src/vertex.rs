@@ -15,7 +15,7 @@ use crate::code::Reg;
 use crate::compile::Compiled;
 use crate::error::ShaderError;
 use crate::exec::{LANES, RunEnv};
-use crate::host::NoHost;
+use crate::host::{Host, NoHost};
 use crate::reflect::Reflection;
 use crate::runner::Runner;
 
@@ -189,7 +189,7 @@ impl Runner<'_> {
         };
         let mut rows = vec![0.0f32; LANES * stride];
         let io = self.program.vertex_io();
-        self.batches(&data, 0, n, |regs, _, len| {
+        self.batches(&data, 0, n, &mut NoHost, |regs, _, len| {
             let mut pos = [[0.0f32; 4]; LANES];
             if let Some(p) = &io.position {
                 for (i, &r) in p.iter().enumerate().take(4) {
@@ -215,12 +215,15 @@ impl Runner<'_> {
     }
 
     /// Runs vertices `first..first + out.len()` into `out`, one array per
-    /// component. `attributes` has one entry per `Reflection::attributes`.
+    /// component. `attributes` has one entry per `Reflection::attributes`;
+    /// `host` answers texture lookups in the vertex shader (implicit-LOD
+    /// samples there are level 0).
     pub fn run_vertex_soa(
         &mut self,
         attributes: &[AttributeData<'_>],
         first: usize,
         mut out: VertexSoaMut<'_>,
+        host: &mut dyn Host,
     ) -> Result<(), ShaderError> {
         let n = out.len();
         let comps = self.program.reflection().varying_components;
@@ -233,7 +236,7 @@ impl Runner<'_> {
         }
         self.check_attributes(attributes, attributes.len(), first, n)?;
         let io = self.program.vertex_io();
-        self.batches(attributes, first, n, |regs, base, len| {
+        self.batches(attributes, first, n, host, |regs, base, len| {
             let at = base - first;
             if let Some(pos) = &io.position {
                 for (dst, &r) in out.position.iter_mut().zip(pos) {
@@ -309,12 +312,12 @@ impl Runner<'_> {
         data: &[AttributeData<'_>],
         first: usize,
         n: usize,
+        host: &mut dyn Host,
         mut write: impl FnMut(&[[u32; LANES]], usize, usize),
     ) -> Result<(), ShaderError> {
         let p = self.program;
         let io = p.vertex_io();
         let code = &p.stage(0).code;
-        let mut host = NoHost;
         for base in (first..first + n).step_by(LANES) {
             let len = (first + n - base).min(LANES);
             for (regs, d) in io.attrs.iter().zip(data) {
@@ -343,7 +346,7 @@ impl Runner<'_> {
                 (1u64 << len) - 1
             };
             let mut env = RunEnv {
-                host: &mut host,
+                host: &mut *host,
                 budget: p.budget(),
                 quads: false,
                 units: &self.units,

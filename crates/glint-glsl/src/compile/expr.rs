@@ -250,11 +250,9 @@ fn compile_expr(cx: &mut Cx, fx: &mut Fx, h: Handle<E>) -> Result<Val, ShaderErr
         E::CallResult(_) => {
             return Err(cx.fail(span, "internal error: call result before its call"));
         }
-        E::ImageSample { .. } => Val::Regs(super::stmt::sample(cx, fx, h)?),
-        E::ImageLoad { .. } => return Err(cx.fail(span, "unsupported: texelFetch")),
-        E::ImageQuery { .. } => {
-            return Err(cx.fail(span, "unsupported: textureSize / image queries"));
-        }
+        E::ImageSample { .. } => Val::Regs(super::texture::sample(cx, fx, h)?),
+        E::ImageLoad { .. } => Val::Regs(super::texture::fetch(cx, fx, h)?),
+        E::ImageQuery { .. } => Val::Regs(super::texture::size(cx, fx, h)?),
         E::ArrayLength(_) => return Err(cx.fail(span, "unsupported: runtime array length")),
         other => return Err(cx.fail(span, format!("unsupported: {}", expr_name(&other)))),
     })

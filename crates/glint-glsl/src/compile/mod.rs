@@ -19,6 +19,7 @@ mod fuse;
 mod math;
 mod regalloc;
 mod stmt;
+mod texture;
 mod vars;
 
 use crate::code::{Code, Inst, Reg, Site};
@@ -317,6 +318,11 @@ pub(crate) fn compile(p: &Parsed, stage: Stage, opts: Options) -> Result<Compile
     for (h, g) in m.global_variables.iter() {
         let span = m.global_variables.get_span(h);
         let name = g.name.clone().unwrap_or_default();
+        if let naga::TypeInner::Sampler { comparison: false } = m.types[g.ty].inner {
+            // the rewrite's `glint_s_*` half of a sampler2D
+            cx.globals.insert(h, Val::Sampler);
+            continue;
+        }
         let ty =
             GlslType::from_naga(m, g.ty).map_err(|e| cx.fail(span, format!("`{name}`: {e}")))?;
         let val = match g.space {

@@ -91,6 +91,21 @@ pub(super) fn operands(
                 f(&mut e[k], Write);
             }
         }
+        Inst::Fetch { args } => {
+            let e = &mut ext[*args as usize..*args as usize + 8];
+            for r in &mut e[1..4] {
+                f(r, Read);
+            }
+            for r in &mut e[4..8] {
+                f(r, Write);
+            }
+        }
+        Inst::TexSize { args } => {
+            let e = &mut ext[*args as usize..*args as usize + 4];
+            f(&mut e[1], Read);
+            f(&mut e[2], Write);
+            f(&mut e[3], Write);
+        }
         Inst::Visibility { args, .. } => {
             let e = &mut ext[*args as usize..*args as usize + 7];
             for r in &mut e[..6] {

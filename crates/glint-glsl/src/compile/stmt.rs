@@ -4,10 +4,10 @@
 
 use super::expr::{self, Fx, regs, value};
 use super::{Construct, Cx, Place, Val, type_size};
-use crate::code::{Inst, Reg, Site};
+use crate::GlintBuiltin;
+use crate::code::{Inst, Site};
 use crate::error::ShaderError;
 use crate::kernels::Alu;
-use crate::{GlintBuiltin, Stage};
 use naga::{Block, Expression as E, Handle, Span, Statement as S};
 use std::collections::HashMap;
 
@@ -391,66 +391,6 @@ fn call(
         fx.memo[res.index()] = r;
     }
     Ok(())
-}
-
-/// `texture*()`: a host call returning rgba.
-pub(crate) fn sample(cx: &mut Cx, fx: &mut Fx, h: Handle<E>) -> Result<Vec<Reg>, ShaderError> {
-    let span = fx.span(h);
-    let E::ImageSample {
-        image,
-        gather,
-        coordinate,
-        array_index,
-        offset,
-        level,
-        depth_ref,
-        ..
-    } = fx.f.expressions[h].clone()
-    else {
-        unreachable!("sample() on a non-sample expression")
-    };
-    let refuse = |cx: &Cx, what: &str| Err(cx.fail(span, format!("unsupported: {what}")));
-    if gather.is_some() {
-        return refuse(cx, "textureGather");
-    }
-    if array_index.is_some() {
-        return refuse(cx, "array textures");
-    }
-    if offset.is_some() {
-        return refuse(cx, "texture offsets");
-    }
-    if depth_ref.is_some() {
-        return refuse(cx, "shadow samplers");
-    }
-    let unit = match value(cx, fx, image)? {
-        Val::Image(i) => i,
-        _ => return refuse(cx, "this texture expression"),
-    };
-    cx.used.texture = true;
-    let sampler_name = cx.samplers[unit as usize].clone();
-    cx.used.read_globals.insert(sampler_name);
-    let uv = regs(cx, fx, coordinate)?;
-    let zero = cx.kf(0.0);
-    let (kind, extra) = match level {
-        naga::SampleLevel::Auto if cx.stage == Stage::Vertex => (2, vec![zero]),
-        naga::SampleLevel::Auto => (0, vec![]),
-        naga::SampleLevel::Zero => (2, vec![zero]),
-        naga::SampleLevel::Bias(b) => (1, regs(cx, fx, b)?),
-        naga::SampleLevel::Exact(l) => (2, regs(cx, fx, l)?),
-        naga::SampleLevel::Gradient { x, y } => {
-            let (gx, gy) = (regs(cx, fx, x)?, regs(cx, fx, y)?);
-            (3, vec![gx[0], gx[1], gy[0], gy[1]])
-        }
-    };
-    let out = cx.regs(4)?;
-    let args = cx.ext.len() as u32;
-    cx.ext.extend([unit, uv[0], uv[1], kind]);
-    for i in 0..4 {
-        cx.ext.push(*extra.get(i).unwrap_or(&uv[0]));
-    }
-    cx.ext.extend(&out);
-    cx.emit(Inst::Sample { args })?;
-    Ok(out)
 }
 
 /// GLSL uniforms are read-only (the rewrite made them plain globals).
