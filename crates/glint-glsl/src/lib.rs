@@ -52,7 +52,9 @@ pub use exec::LANES;
 pub use host::{FetchRequest, Host, HostError, Lod, NoHost, SampleRequest};
 pub use options::Options;
 pub use program::Program;
-pub use reflect::{Attribute, Features, Interpolation, Reflection, Uniform, Varying};
+pub use reflect::{
+    Attribute, BlockMember, Features, Interpolation, Reflection, Uniform, UniformBlock, Varying,
+};
 pub use runner::{FragmentBatch, FragmentOutput, Runner};
 pub use types::{GlslType, ScalarKind};
 pub use vertex::{AttributeData, VertexOutput, VertexOutputSoa, VertexSoaMut};

@@ -30,6 +30,32 @@ pub struct Uniform {
     pub active: bool,
 }
 
+/// A uniform block (`uniform Block { … } [instance];`). Its members are
+/// bound by name like loose uniforms (they are in
+/// [`Reflection::uniforms`]): `member`, or `Block.member` when the block
+/// has an instance name, as GL names them. A block that is read needs
+/// every member bound.
+#[derive(Clone, Debug, PartialEq)]
+pub struct UniformBlock {
+    /// The block name.
+    pub name: String,
+    /// The instance name, if any.
+    pub instance: Option<String>,
+    /// std140 size in bytes.
+    pub size: u32,
+    pub members: Vec<BlockMember>,
+}
+
+/// A member of a [`UniformBlock`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct BlockMember {
+    /// The name it is bound by.
+    pub name: String,
+    pub ty: GlslType,
+    /// std140 byte offset in the block.
+    pub offset: u32,
+}
+
 /// How a varying is interpolated across a triangle.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Interpolation {
@@ -75,6 +101,9 @@ pub struct Reflection {
     pub uniforms: Vec<Uniform>,
     /// `sampler2D` uniforms (also listed in `uniforms`), in unit-table order.
     pub samplers: Vec<String>,
+    /// Uniform blocks of either stage (merged by name); their members are
+    /// also in `uniforms`.
+    pub blocks: Vec<UniformBlock>,
     pub varyings: Vec<Varying>,
     /// Total components of all varyings (the stride of `VertexOutput::varyings`).
     pub varying_components: usize,
@@ -237,6 +266,18 @@ pub(crate) fn link(
                     active,
                 }),
             }
+        }
+    }
+    for b in vs.blocks.iter().chain(&fs.blocks) {
+        match r.blocks.iter().find(|x| x.name == b.name) {
+            Some(x) if x != b => {
+                return Err(fs_err(
+                    &b.name,
+                    format!("uniform block `{}` differs between the stages", b.name),
+                ));
+            }
+            Some(_) => {}
+            None => r.blocks.push(b.clone()),
         }
     }
     let f = &mut r.features;

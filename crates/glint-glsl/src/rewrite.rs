@@ -131,6 +131,7 @@ pub(crate) fn rewrite(
         outputs: Vec::new(),
         builtins: Vec::new(),
         uses_frag_color: false,
+        uses_comp_mult: false,
         varying_locs,
         version_tok: None,
         reserved: Vec::new(),
@@ -158,6 +159,9 @@ pub(crate) fn rewrite(
     for b in &rw.builtins {
         inject.push_str(b.injected_definition());
         inject.push(' ');
+    }
+    if rw.uses_comp_mult {
+        inject.push_str(&comp_mult_definitions());
     }
     if !inject.is_empty() {
         let at = match rw.version_tok {
@@ -257,6 +261,8 @@ struct Rw<'a> {
     outputs: Vec<(String, u32)>,
     builtins: Vec<GlintBuiltin>,
     uses_frag_color: bool,
+    /// `matrixCompMult` is called (naga's front end lacks it).
+    uses_comp_mult: bool,
     varying_locs: &'a HashMap<String, u32>,
     version_tok: Option<usize>,
     /// Locations the source gives explicitly.
@@ -406,6 +412,9 @@ impl<'a> Rw<'a> {
             let close = self.skip_braces(j)?;
             return Ok(close + 1);
         }
+        if ends_brace && storage == Some("uniform") {
+            return self.uniform_block(&head, j);
+        }
         if ends_brace {
             if let Some(q) = storage {
                 let what = match q {
@@ -528,6 +537,11 @@ impl<'a> Rw<'a> {
             }
             return Ok(());
         }
+        if t == "matrixCompMult" {
+            self.uses_comp_mult = true;
+            self.replace(k, "glint_matrixCompMult");
+            return Ok(());
+        }
         if let Some(b) = GlintBuiltin::from_name(t) {
             if !self.builtins.contains(&b) {
                 self.builtins.push(b);
@@ -575,6 +589,59 @@ impl<'a> Rw<'a> {
             self.replace(k, format!("sampler2D({name}, glint_s_{name})"));
         }
         Ok(())
+    }
+
+    /// `[layout(…)] uniform Block { members } [instance];` (head: the
+    /// tokens before `{` at `open`): gets a `binding` (naga requires one;
+    /// the layout is std140 either way). Returns the index after `}`.
+    fn uniform_block(&mut self, head: &[usize], open: usize) -> Result<usize, RewriteError> {
+        let at = self.start(head[0]);
+        if self.dialect == Dialect::Es100 {
+            return err(at, "uniform blocks need #version 300 es or later");
+        }
+        let words: Vec<&str> = head.iter().map(|&k| self.text(k)).collect();
+        if let Some(w) = words
+            .iter()
+            .find(|w| matches!(**w, "row_major" | "packed" | "shared" | "std430"))
+        {
+            return err(
+                at,
+                format!("unsupported: `{w}` uniform block layout (std140 is)"),
+            );
+        }
+        let b = self.next_binding;
+        self.next_binding += 1;
+        match words.iter().position(|w| *w == "layout") {
+            Some(l) => {
+                if !words.contains(&"binding") {
+                    let close =
+                        (l..head.len())
+                            .find(|&c| words[c] == ")")
+                            .ok_or_else(|| RewriteError {
+                                offset: at,
+                                message: "unclosed layout(".into(),
+                            })?;
+                    self.insert_before(head[close], format!(", binding = {b}"));
+                }
+            }
+            None => self.insert_before(head[0], format!("layout(binding = {b}) ")),
+        }
+        let close = self.skip_braces(open)?;
+        for k in open + 1..close {
+            self.check_ident(k, false)?;
+        }
+        if self
+            .toks
+            .get(close + 1)
+            .is_some_and(|t| t.kind == Tok::Ident)
+            && self.text(close + 2) == "["
+        {
+            return err(
+                self.start(close + 1),
+                "unsupported: arrays of uniform blocks",
+            );
+        }
+        Ok(close + 1)
     }
 
     /// For a token inside a call's parentheses: the closing `)` and the
@@ -851,6 +918,27 @@ impl<'a> Rw<'a> {
             _ => return err(at, format!("`{storage}` here is not supported")),
         })
     }
+}
+
+/// `matrixCompMult` for every float matrix type: column times column
+/// (componentwise), one rounding per component as GLSL defines it.
+fn comp_mult_definitions() -> String {
+    let mut out = String::new();
+    for c in 2..=4 {
+        for r in 2..=4 {
+            let ty = if c == r {
+                format!("mat{c}")
+            } else {
+                format!("mat{c}x{r}")
+            };
+            let cols: Vec<String> = (0..c).map(|i| format!("a[{i}] * b[{i}]")).collect();
+            out.push_str(&format!(
+                "{ty} glint_matrixCompMult({ty} a, {ty} b) {{ return {ty}({}); }} ",
+                cols.join(", ")
+            ));
+        }
+    }
+    out
 }
 
 /// GLSL's texture functions, whose names start like the `texture*` types.

@@ -69,7 +69,7 @@ fn unsupported_features_are_named() {
         ),
         (
             "varying float x;\nuniform B { float k; };\nvoid main() { gl_FragColor = vec4(x); }\n",
-            "t.frag:2:1: unsupported: uniform block",
+            "t.frag:2:1: uniform blocks need #version 300 es or later",
         ),
         (
             "varying float x;\nvoid main() { gl_FragColor = vec4(textureSize(x)); }\n",

@@ -142,12 +142,8 @@ fn compile_expr(cx: &mut Cx, fx: &mut Fx, h: Handle<E>) -> Result<Val, ShaderErr
             .cloned()
             .ok_or_else(|| cx.fail(span, "unknown local"))?,
         E::Load { pointer } => {
-            if let E::GlobalVariable(g) = fx.f.expressions[pointer] {
-                let name = cx.m.global_variables[g].name.clone().unwrap_or_default();
-                cx.used.read_globals.insert(name);
-            } else if let Some(g) = root_global(fx.f, pointer) {
-                let name = cx.m.global_variables[g].name.clone().unwrap_or_default();
-                cx.used.read_globals.insert(name);
+            if let Some(g) = root_global(fx.f, pointer) {
+                cx.used.read_globals.insert(super::global_key(cx.m, g));
             }
             let p = place(cx, fx, pointer)?;
             Val::Regs(load(cx, &p)?)

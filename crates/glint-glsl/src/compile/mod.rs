@@ -27,6 +27,7 @@ use crate::error::ShaderError;
 use crate::front::Parsed;
 use crate::kernels::Alu;
 use crate::limits;
+use crate::reflect::{BlockMember, UniformBlock};
 use crate::types::{GlslType, ScalarKind};
 use crate::{GlintBuiltin, Options, Stage};
 use naga::{Handle, Span};
@@ -42,13 +43,17 @@ pub(crate) struct Io {
     pub regs: Vec<Reg>,
 }
 
-/// One uniform of the stage (loose uniforms only).
+/// One uniform of the stage: a loose uniform or a uniform block member
+/// (named as GL names it: `member`, or `Block.member` for a block with an
+/// instance name).
 #[derive(Clone, Debug)]
 pub(crate) struct UniformSlot {
     pub name: String,
     pub ty: GlslType,
     pub regs: Vec<Reg>,
     pub active: bool,
+    /// The `Used::read_globals` key that makes it active.
+    pub key: String,
 }
 
 /// What a stage uses (merged into [`crate::Features`]).
@@ -71,6 +76,7 @@ pub(crate) struct Compiled {
     /// `sampler2D` uniforms, in the order their index appears in `Sample` (`ext[args]`).
     pub samplers: Vec<String>,
     pub used: Used,
+    pub blocks: Vec<UniformBlock>,
 }
 
 /// A compile-time value.
@@ -314,6 +320,7 @@ pub(crate) fn compile(p: &Parsed, stage: Stage, opts: Options) -> Result<Compile
     };
     // globals: uniforms pinned (bound from outside), private variables zeroed
     let mut uniforms = Vec::new();
+    let mut blocks = Vec::new();
     let mut private_inits = Vec::new();
     for (h, g) in m.global_variables.iter() {
         let span = m.global_variables.get_span(h);
@@ -333,18 +340,31 @@ pub(crate) fn compile(p: &Parsed, stage: Stage, opts: Options) -> Result<Compile
                     ty,
                     regs: regs.clone(),
                     active: false,
+                    key: name.clone(),
                 });
                 cx.uniform_globals.insert(h);
                 Val::Place(Place::whole(regs))
             }
             naga::AddressSpace::Uniform => {
+                // a uniform block: one uniform per member, all of them
+                // active when the block is read (GL backs a block with one
+                // buffer holding every member)
                 let regs = cx.uniform_regs(ty.components())?;
-                uniforms.push(UniformSlot {
-                    name: name.clone(),
-                    ty,
-                    regs: regs.clone(),
-                    active: false,
-                });
+                let key = global_key(m, h);
+                let block = block_info(m, g, &ty);
+                let mut at = 0;
+                for mem in &block.members {
+                    let n = mem.ty.components();
+                    uniforms.push(UniformSlot {
+                        name: mem.name.clone(),
+                        ty: mem.ty.clone(),
+                        regs: regs[at..at + n].to_vec(),
+                        active: false,
+                        key: key.clone(),
+                    });
+                    at += n;
+                }
+                blocks.push(block);
                 Val::Place(Place::whole(regs))
             }
             naga::AddressSpace::Private | naga::AddressSpace::Function => {
@@ -447,7 +467,7 @@ pub(crate) fn compile(p: &Parsed, stage: Stage, opts: Options) -> Result<Compile
         n: live.len() as u32,
     })?;
     for u in &mut uniforms {
-        u.active = cx.used.read_globals.contains(&u.name);
+        u.active = cx.used.read_globals.contains(&u.key);
     }
     if opts.fuse {
         let n = cx.nregs as usize;
@@ -463,6 +483,7 @@ pub(crate) fn compile(p: &Parsed, stage: Stage, opts: Options) -> Result<Compile
         uniforms,
         samplers: cx.samplers.clone(),
         used: cx.used,
+        blocks,
     })
 }
 
@@ -475,6 +496,45 @@ impl Place {
             idx: None,
             len,
         }
+    }
+}
+
+/// The key under which reads of global `g` are recorded (its name; a
+/// uniform block without an instance name has none).
+pub(crate) fn global_key(m: &naga::Module, g: Handle<naga::GlobalVariable>) -> String {
+    match &m.global_variables[g].name {
+        Some(n) => n.clone(),
+        None => format!("#global{}", g.index()),
+    }
+}
+
+/// A uniform block's reflection: names as GL gives them, std140 offsets
+/// as naga laid them out.
+fn block_info(m: &naga::Module, g: &naga::GlobalVariable, ty: &GlslType) -> UniformBlock {
+    let name = m.types[g.ty].name.clone().unwrap_or_default();
+    let (members, size) = match (&m.types[g.ty].inner, ty) {
+        (naga::TypeInner::Struct { members, span }, GlslType::Struct { members: tys, .. }) => (
+            members
+                .iter()
+                .zip(tys)
+                .map(|(nm, (mname, mty))| BlockMember {
+                    name: match &g.name {
+                        Some(_) => format!("{name}.{mname}"),
+                        None => mname.clone(),
+                    },
+                    ty: mty.clone(),
+                    offset: nm.offset,
+                })
+                .collect(),
+            *span,
+        ),
+        _ => (Vec::new(), 0),
+    };
+    UniformBlock {
+        name,
+        instance: g.name.clone(),
+        size,
+        members,
     }
 }
 
