@@ -36,6 +36,13 @@ pub(crate) enum Inst {
         b: Reg,
         c: Reg,
     },
+    /// `n` (2..=4) `Alu`s of one operation, in order: member `k` is
+    /// `ext[args + 4k..args + 4k + 4]` = `[d, a, b, c]`.
+    AluN {
+        op: Alu,
+        n: u8,
+        args: u32,
+    },
     /// `d = t0 + t1 + … + t(n−1)` left to right, term `i` a product of
     /// two operands when bit `i` of `prods` is set, else one operand; the
     /// operands at `ext[args..]` in term order (see [`crate::fused`]).
@@ -229,6 +236,21 @@ impl Code {
                         || (matches!(inst, Inst::DynLoad { .. }) && (c.contains(&d) || d == idx))
                     {
                         return Err(format!("instruction {pc}: bad dynamic access"));
+                    }
+                }
+                Inst::AluN { n, args, .. } => {
+                    let m = self
+                        .ext
+                        .get(args as usize..args as usize + 4 * n as usize)
+                        .filter(|_| (2..=4).contains(&n))
+                        .ok_or("alu group operands out of range")?;
+                    for w in m.chunks_exact(4) {
+                        w.iter().copied().try_for_each(ok)?;
+                        if w[1..].contains(&w[0]) {
+                            return Err(format!(
+                                "instruction {pc}: destination aliases an operand"
+                            ));
+                        }
                     }
                 }
                 Inst::Sum { d, args, n, prods } => {

@@ -103,6 +103,21 @@ impl Machine {
                     // SAFETY: the kernel set was selected for this CPU
                     unsafe { (self.kernels.alu)(op, d, a, b, c) };
                 }
+                Inst::AluN { op, n, args } => {
+                    let e = &code.ext[args as usize..args as usize + 4 * n as usize];
+                    let nregs = self.regs.len();
+                    assert!(e.iter().all(|&r| (r as usize) < nregs));
+                    let p = self.regs.as_mut_ptr();
+                    let mut members = [[p; 4]; 4];
+                    for (m, w) in members.iter_mut().zip(e.chunks_exact(4)) {
+                        // SAFETY: in bounds (asserted)
+                        *m = std::array::from_fn(|i| unsafe { p.add(w[i] as usize) });
+                    }
+                    // SAFETY: the kernel set was selected for this CPU; the
+                    // pointers are in bounds and each member's destination
+                    // differs from its operands (`Code::check`)
+                    unsafe { (self.kernels.alu_n)(op, &members[..n as usize]) };
+                }
                 Inst::Sum { d, args, n, prods } => {
                     let k = crate::fused::sum_operands(n, prods);
                     let ops = &code.ext[args as usize..args as usize + k];
@@ -113,16 +128,17 @@ impl Machine {
                 Inst::Normalize { args, n } => {
                     let (a, k) = (args as usize, n as usize);
                     let e = &code.ext[a..a + 2 * k];
-                    let mut out = [[0u32; LANES]; 4];
-                    {
-                        let r = &self.regs;
-                        let refs: [&[u32; LANES]; 4] =
-                            std::array::from_fn(|i| &r[e[i.min(k - 1)] as usize]);
-                        // SAFETY: the kernel set was selected for this CPU
-                        unsafe { (self.kernels.normalize)(n, &refs, &mut out) };
-                    }
-                    for (i, &o) in e[k..].iter().enumerate() {
-                        self.regs[o as usize] = out[i];
+                    let nregs = self.regs.len();
+                    assert!(e.iter().all(|&r| (r as usize) < nregs));
+                    let p = self.regs.as_mut_ptr();
+                    // SAFETY: every index is in bounds (asserted); the
+                    // outputs are distinct and alias no input (`Code::check`)
+                    unsafe {
+                        let ins: [&[u32; LANES]; 4] =
+                            std::array::from_fn(|i| &*p.add(e[i.min(k - 1)] as usize));
+                        let outs: [*mut [u32; LANES]; 4] =
+                            std::array::from_fn(|i| p.add(e[k + i.min(k - 1)] as usize));
+                        (self.kernels.normalize)(n, &ins, &outs);
                     }
                 }
                 Inst::Copy { d, a } => {

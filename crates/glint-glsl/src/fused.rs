@@ -68,28 +68,54 @@ pub(crate) fn sum(n: u8, prods: u8, d: &mut W, ops: &[&W; 8]) {
         4: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15])
 }
 
+/// Lanes per chunk of the multi-output kernels (one AVX2 vector).
+const CHUNK: usize = 8;
+
+/// # Safety
+/// `out[..N]` must be valid, distinct, and not alias `x[..N]`.
 #[inline(always)]
-fn normalize_lanes<const N: usize>(x: &[&W; 4], out: &mut [W; 4]) {
-    for l in 0..LANES {
-        let mut dot = f(x[0][l]) * f(x[0][l]);
-        for i in 1..N {
-            dot += f(x[i][l]) * f(x[i][l]);
-        }
-        let len = dot.sqrt();
+unsafe fn normalize_lanes<const N: usize>(x: &[&W; 4], out: &[*mut W; 4]) {
+    for base in (0..LANES).step_by(CHUNK) {
+        // all loads of a chunk come before its stores, so the outputs may
+        // be written in place
+        let mut v = [[0.0f32; CHUNK]; N];
         for i in 0..N {
-            out[i][l] = (f(x[i][l]) / len).to_bits();
+            for l in 0..CHUNK {
+                v[i][l] = f(x[i][base + l]);
+            }
+        }
+        let mut len = [0.0f32; CHUNK];
+        for l in 0..CHUNK {
+            let mut dot = v[0][l] * v[0][l];
+            for vi in v.iter().skip(1) {
+                dot += vi[l] * vi[l];
+            }
+            len[l] = dot.sqrt();
+        }
+        for i in 0..N {
+            // SAFETY: the caller's contract
+            let o = unsafe { &mut *out[i] };
+            for l in 0..CHUNK {
+                o[base + l] = (v[i][l] / len[l]).to_bits();
+            }
         }
     }
 }
 
 /// `Normalize` of `n` components over all lanes, into `out[..n]`.
+///
+/// # Safety
+/// `out[..n]` must be valid, distinct, and not alias `x[..n]`.
 #[inline(always)]
-pub(crate) fn normalize(n: u8, x: &[&W; 4], out: &mut [W; 4]) {
-    match n {
-        2 => normalize_lanes::<2>(x, out),
-        3 => normalize_lanes::<3>(x, out),
-        4 => normalize_lanes::<4>(x, out),
-        _ => unreachable!("Code::check accepts no other Normalize size"),
+pub(crate) unsafe fn normalize(n: u8, x: &[&W; 4], out: &[*mut W; 4]) {
+    // SAFETY: the caller's contract
+    unsafe {
+        match n {
+            2 => normalize_lanes::<2>(x, out),
+            3 => normalize_lanes::<3>(x, out),
+            4 => normalize_lanes::<4>(x, out),
+            _ => unreachable!("Code::check accepts no other Normalize size"),
+        }
     }
 }
 
@@ -136,7 +162,10 @@ mod tests {
         let x: [&W; 4] = std::array::from_fn(|i| &regs[i]);
         for n in 2..=4u8 {
             let mut out = [[0; LANES]; 4];
-            normalize(n, &x, &mut out);
+            let [a, b, c, d] = &mut out;
+            let ptrs = [a as *mut W, b as *mut W, c as *mut W, d as *mut W];
+            // SAFETY: four distinct local arrays
+            unsafe { normalize(n, &x, &ptrs) };
             for l in 0..LANES {
                 let mut dot = Alu::FMul.eval(x[0][l], x[0][l], 0);
                 for i in 1..n as usize {

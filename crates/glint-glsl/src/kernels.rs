@@ -99,6 +99,32 @@ macro_rules! alu_table {
                     $(Alu::$t => for l in 0..LANES { let ($ta, $tb, $tc) = (a[l], b[l], c[l]); d[l] = $te; },)*
                 }
             }
+
+            /// [`Alu::run`] for each member `[d, a, b, c]` in order, with
+            /// one dispatch on the operation for all of them.
+            ///
+            /// # Safety
+            /// Every pointer must be valid, and each member's `d` must
+            /// differ from its own `a`, `b` and `c`.
+            #[inline(always)]
+            pub unsafe fn run_n(self, members: &[[*mut [u32; LANES]; 4]]) {
+                // SAFETY (each arm): the caller's contract; the references
+                // live for one member only
+                match self {
+                    $(Alu::$u => for m in members {
+                        let (d, a) = unsafe { (&mut *m[0], &*m[1]) };
+                        for l in 0..LANES { let $ua = a[l]; d[l] = $ue; }
+                    },)*
+                    $(Alu::$b => for m in members {
+                        let (d, a, b) = unsafe { (&mut *m[0], &*m[1], &*m[2]) };
+                        for l in 0..LANES { let ($ba, $bb) = (a[l], b[l]); d[l] = $be; }
+                    },)*
+                    $(Alu::$t => for m in members {
+                        let (d, a, b, c) = unsafe { (&mut *m[0], &*m[1], &*m[2], &*m[3]) };
+                        for l in 0..LANES { let ($ta, $tb, $tc) = (a[l], b[l], c[l]); d[l] = $te; }
+                    },)*
+                }
+            }
         }
     };
 }

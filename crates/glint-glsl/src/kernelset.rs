@@ -20,8 +20,11 @@ pub(crate) struct KernelSet {
     pub name: &'static str,
     /// Safety: the set must be [`select`]ed (its CPU features present).
     pub alu: unsafe fn(Alu, &mut W, &W, &W, &W),
+    /// Safety also: as [`Alu::run_n`].
+    pub alu_n: unsafe fn(Alu, &[[*mut W; 4]]),
     pub sum: unsafe fn(u8, u8, &mut W, &[&W; 8]),
-    pub normalize: unsafe fn(u8, &[&W; 4], &mut [W; 4]),
+    /// Safety also: the outputs are valid, distinct and alias no input.
+    pub normalize: unsafe fn(u8, &[&W; 4], &[*mut W; 4]),
 }
 
 mod base {
@@ -29,11 +32,14 @@ mod base {
     pub unsafe fn alu(op: Alu, d: &mut W, a: &W, b: &W, c: &W) {
         op.run(d, a, b, c)
     }
+    pub unsafe fn alu_n(op: Alu, members: &[[*mut W; 4]]) {
+        unsafe { op.run_n(members) }
+    }
     pub unsafe fn sum(n: u8, p: u8, d: &mut W, ops: &[&W; 8]) {
         fused::sum(n, p, d, ops)
     }
-    pub unsafe fn normalize(n: u8, x: &[&W; 4], out: &mut [W; 4]) {
-        fused::normalize(n, x, out)
+    pub unsafe fn normalize(n: u8, x: &[&W; 4], out: &[*mut W; 4]) {
+        unsafe { fused::normalize(n, x, out) }
     }
 }
 
@@ -45,18 +51,23 @@ mod avx2 {
         op.run(d, a, b, c)
     }
     #[target_feature(enable = "avx2,fma")]
+    pub unsafe fn alu_n(op: Alu, members: &[[*mut W; 4]]) {
+        unsafe { op.run_n(members) }
+    }
+    #[target_feature(enable = "avx2,fma")]
     pub unsafe fn sum(n: u8, p: u8, d: &mut W, ops: &[&W; 8]) {
         fused::sum(n, p, d, ops)
     }
     #[target_feature(enable = "avx2,fma")]
-    pub unsafe fn normalize(n: u8, x: &[&W; 4], out: &mut [W; 4]) {
-        fused::normalize(n, x, out)
+    pub unsafe fn normalize(n: u8, x: &[&W; 4], out: &[*mut W; 4]) {
+        unsafe { fused::normalize(n, x, out) }
     }
 }
 
 static BASE: KernelSet = KernelSet {
     name: "baseline",
     alu: base::alu,
+    alu_n: base::alu_n,
     sum: base::sum,
     normalize: base::normalize,
 };
@@ -65,6 +76,7 @@ static BASE: KernelSet = KernelSet {
 static AVX2: KernelSet = KernelSet {
     name: "avx2",
     alu: avx2::alu,
+    alu_n: avx2::alu_n,
     sum: avx2::sum,
     normalize: avx2::normalize,
 };

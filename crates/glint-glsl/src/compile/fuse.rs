@@ -6,7 +6,10 @@
 //!   read only by the next addition, becomes one `Sum` of up to 4 terms
 //!   (with at least one product): `dot`, the rows of a matrix × vector,
 //!   `a * b + c`;
-//! - `x - a * b` and `a * b - x` become the ternary `FSubMul` / `FMulSub`.
+//! - `x - a * b` and `a * b - x` become the ternary `FSubMul` / `FMulSub`;
+//! - then runs of up to 4 consecutive instructions of one operation (the
+//!   components of a vector operation) become one `AluN`, executed member
+//!   after member with one dispatch.
 //!
 //! The fused instruction reads the operands where the last instruction
 //! of the chain was, so fusion requires that nothing writes an operand
@@ -67,6 +70,46 @@ pub(crate) fn fuse(
     }
     for s in streams {
         fuse_stream(s, ext, cands, &reads);
+        group(s, ext);
+    }
+}
+
+/// Runs of consecutive `Alu`s of one operation (NOPs between them are
+/// fine: they are dropped later) become `AluN`s.
+fn group(code: &mut [Inst], ext: &mut Vec<u32>) {
+    let mut pc = 0;
+    while pc < code.len() {
+        let Inst::Alu { op, .. } = code[pc] else {
+            pc += 1;
+            continue;
+        };
+        let mut members = vec![pc];
+        let mut next = pc + 1;
+        while next < code.len() && members.len() < 4 {
+            match code[next] {
+                Inst::FuncBegin { slot: u32::MAX } => next += 1,
+                Inst::Alu { op: o, .. } if o == op => {
+                    members.push(next);
+                    next += 1;
+                }
+                _ => break,
+            }
+        }
+        if members.len() >= 2 {
+            let args = ext.len() as u32;
+            for &m in &members {
+                if let Inst::Alu { d, a, b, c, .. } = code[m] {
+                    ext.extend([d, a, b, c]);
+                }
+                code[m] = NOP;
+            }
+            code[pc] = Inst::AluN {
+                op,
+                n: members.len() as u8,
+                args,
+            };
+        }
+        pc = next;
     }
 }
 

@@ -43,6 +43,18 @@ pub(super) fn operands(
             f(c, Read);
             f(d, Write);
         }
+        Inst::AluN { n, args, .. } => {
+            // every member at this one position: reads first, then writes
+            let m = &mut ext[*args as usize..*args as usize + 4 * *n as usize];
+            for w in m.chunks_exact_mut(4) {
+                for r in &mut w[1..] {
+                    f(r, Read);
+                }
+            }
+            for w in m.chunks_exact_mut(4) {
+                f(&mut w[0], Write);
+            }
+        }
         Inst::Sum { d, args, n, prods } => {
             let k = crate::fused::sum_operands(*n, *prods);
             for r in &mut ext[*args as usize..*args as usize + k] {
