@@ -291,3 +291,13 @@ fn the_optimizations_shrink_the_lecture_programs() {
         assert!(a * 4 < b, "{stage:?}: {a} vs {b} instructions per batch");
     }
 }
+
+#[test]
+fn programs_are_shared_and_runners_sent_between_threads() {
+    fn shared<T: Send + Sync>() {}
+    fn sent<T: Send>() {}
+    shared::<Program>();
+    shared::<glint_glsl::Bound>();
+    sent::<glint_glsl::Runner<'static>>();
+    sent::<glint_glsl::VertexSoaMut<'static>>();
+}
