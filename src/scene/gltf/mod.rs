@@ -11,11 +11,15 @@
 //! and LINES* are skipped with a warning) reached from the default scene —
 //! no default scene: the first scene; no scenes: every root node — placed
 //! by its node's world transform (matrix, or T·R·S; parents first). A
-//! primitive needs FLOAT VEC3 positions; FLOAT VEC3 normals are used when
-//! present (otherwise glint derives them); indices are u8, u16, u32 or
-//! absent; sparse accessors are supported. Textures, skins, morph targets,
-//! animations, emission and transparency are ignored, with one warning
-//! each per file.
+//! primitive needs VEC3 positions; VEC3 normals are used when present
+//! (otherwise glint derives them); both FLOAT or, with
+//! KHR_mesh_quantization, the integer types its table allows (module
+//! `quantization`); indices are u8, u16, u32 or absent; sparse accessors
+//! are supported. Compressed geometry is decoded first:
+//! KHR_draco_mesh_compression primitives by `draco-core` (module `draco`),
+//! EXT_meshopt_compression bufferViews by meshoptimizer (module
+//! `meshopt`). Textures, skins, morph targets, animations, emission and
+//! transparency are ignored, with one warning each per file.
 //!
 //! # Materials → Phong
 //! With `c` = baseColorFactor.rgb, `m` = metallicFactor, `r` =
@@ -67,19 +71,26 @@
 //! URI schemes are refused. A declared byteLength must not exceed the data
 //! (checked against the file size before reading); accessors must lie in
 //! their bufferViews and bufferViews in their buffers; accessors without a
-//! bufferView hold at most [`crate::limits::MAX_UNBACKED_COUNT`] elements; the instanced
-//! total is at most [`MAX_SCENE_TRIANGLES`] triangles and as many vertices; the
-//! file itself at most [`MAX_MODEL_BYTES`].
+//! bufferView hold at most [`crate::limits::MAX_UNBACKED_COUNT`] elements;
+//! the instanced total is at most [`MAX_SCENE_TRIANGLES`] triangles and as
+//! many vertices (counted from the accessors, before anything is decoded,
+//! Draco primitives included); the file itself at most
+//! [`MAX_MODEL_BYTES`]; its meshopt views decode to at most
+//! [`MAX_MESHOPT_DECODED_BYTES`] in all; a Draco stream decodes under
+//! ceilings taken from its accessors.
 
 mod accessor;
 mod container;
+mod draco;
 mod material;
 mod mesh;
+mod meshopt;
 mod nodes;
+mod quantization;
 mod uri;
 mod view;
 
-use std::collections::HashMap;
+use std::collections::{BTreeSet, HashMap};
 use std::fmt::Display;
 use std::path::Path;
 
@@ -90,7 +101,9 @@ use crate::camera::Camera;
 use crate::error::{Error, Result};
 use crate::limits::{MAX_MODEL_BYTES, MAX_SCENE_TRIANGLES};
 
+pub use draco::MAX_BYTES_PER_POINT as MAX_DRACO_BYTES_PER_POINT;
 pub use material::{MAX_SHININESS, roughness_from_shininess, shininess_from_roughness};
+pub use meshopt::MAX_DECODED_BYTES as MAX_MESHOPT_DECODED_BYTES;
 pub use view::{
     DEFAULT_LIGHT, FAR_PER_NEAR, FRAMING_DIRECTION, FRAMING_FOV_Y, FRAMING_MARGIN, default_light,
     framing_camera,
@@ -181,7 +194,7 @@ pub fn load_bytes(bytes: &[u8], path: &Path, options: &GltfOptions) -> Result<Gl
     let mut instances = Vec::new();
     let mut modes = HashMap::new();
     let mut uses: HashMap<(usize, usize), usize> = HashMap::new();
-    let mut needed = vec![false; root.buffers.len()];
+    let mut views = BTreeSet::new();
     let (mut total_tris, mut total_verts) = (0u64, 0u64);
     for p in &placed {
         let Some(m) = root.nodes[p.node].mesh.map(|m| m.value()) else {
@@ -203,7 +216,11 @@ pub fn load_bytes(bytes: &[u8], path: &Path, options: &GltfOptions) -> Result<Gl
             let mode = mesh::triangle_mode(&mut cx, root, m, i);
             if mode.is_some() {
                 for a in mesh::accessors_of(prim) {
-                    mark_buffers(root, a, &mut needed);
+                    views_of(root, a, &mut views);
+                }
+                let item = mesh::primitive_item(root, m, i);
+                if let Some(ext) = draco::extension(&cx, root, prim, &item)? {
+                    views.insert(ext.view);
                 }
             }
             modes.insert((m, i), mode);
@@ -213,7 +230,7 @@ pub fn load_bytes(bytes: &[u8], path: &Path, options: &GltfOptions) -> Result<Gl
             if let Some(mode) = modes[&(m, i)] {
                 let (v, t) = mesh::size_of(root, prim, mode);
                 if v.max(t) > MAX_SCENE_TRIANGLES as u64 {
-                    let list: Vec<String> = mesh::accessors_of(prim)
+                    let list: Vec<String> = mesh::all_accessors_of(prim)
                         .iter()
                         .map(|a| format!("accessors[{a}]"))
                         .collect();
@@ -238,9 +255,31 @@ pub fn load_bytes(bytes: &[u8], path: &Path, options: &GltfOptions) -> Result<Gl
             ));
         }
     }
-    let mut buffers = accessor::Buffers { data: Vec::new() };
+    // The buffers the needed views read: a compressed view reads its
+    // extension's buffer, never its (fallback) parent buffer.
+    let mut needed = vec![false; root.buffers.len()];
+    let mut compressed = Vec::new();
+    for &v in &views {
+        match meshopt::compression(&cx, root, v)? {
+            Some(c) => {
+                needed[c.buffer] = true;
+                compressed.push((v, c));
+            }
+            None => needed[root.buffer_views[v].buffer.value()] = true,
+        }
+    }
+    let mut buffers = accessor::Buffers {
+        data: Vec::new(),
+        decoded: HashMap::new(),
+    };
     for (i, &need) in needed.iter().enumerate() {
         let data = match need {
+            true if meshopt::is_fallback(root, i) && root.buffers[i].uri.is_none() => {
+                return Err(cx.err(
+                    format!("buffers[{i}]"),
+                    "is an EXT_meshopt_compression fallback buffer without data, but a bufferView without the extension reads it",
+                ));
+            }
             true => Some(container::load_buffer(
                 &cx,
                 &parsed,
@@ -250,6 +289,12 @@ pub fn load_bytes(bytes: &[u8], path: &Path, options: &GltfOptions) -> Result<Gl
             false => None,
         };
         buffers.data.push(data);
+    }
+    let mut budget = meshopt::MAX_DECODED_BYTES;
+    for (v, c) in &compressed {
+        let data = buffers.data[c.buffer].as_deref().unwrap_or(&[]);
+        let decoded = meshopt::decode_view(&cx, data, c, &mut budget)?;
+        buffers.decoded.insert(*v, decoded);
     }
 
     let mut ignored = material::Ignored::default();
@@ -314,16 +359,15 @@ pub fn load_bytes(bytes: &[u8], path: &Path, options: &GltfOptions) -> Result<Gl
     })
 }
 
-/// Marks the buffers accessor `a` reads (its bufferView and sparse views).
-fn mark_buffers(root: &gltf::json::Root, a: usize, needed: &mut [bool]) {
+/// Adds the bufferViews accessor `a` reads (its own and its sparse ones).
+fn views_of(root: &gltf::json::Root, a: usize, views: &mut BTreeSet<usize>) {
     let acc = &root.accessors[a];
-    let mut mark = |view: usize| needed[root.buffer_views[view].buffer.value()] = true;
     if let Some(v) = acc.buffer_view {
-        mark(v.value());
+        views.insert(v.value());
     }
     if let Some(s) = &acc.sparse {
-        mark(s.indices.buffer_view.value());
-        mark(s.values.buffer_view.value());
+        views.insert(s.indices.buffer_view.value());
+        views.insert(s.values.buffer_view.value());
     }
 }
 
