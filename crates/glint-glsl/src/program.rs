@@ -63,7 +63,8 @@ impl Program {
                 }
             }
         }
-        let reflection = link(&vs, &fs, &vertex.path, fs_err)?;
+        let (reflection, varying_at) =
+            link(&vs, &fs, &pv.rw.splits, &pf.rw.splits, &vertex.path, fs_err)?;
         Ok(Program {
             stages: [vs, fs],
             paths: [vertex.path, fragment.path],
@@ -73,7 +74,7 @@ impl Program {
             vertex_io: VertexIo::default(),
             fragment_io: FragmentIo::default(),
         }
-        .with_vertex_io())
+        .with_io(&varying_at))
     }
 
     /// The options the program was compiled with.
@@ -191,9 +192,9 @@ impl Program {
         self.fragment_runner(bound).run_fragment(batch, host, out)
     }
 
-    fn with_vertex_io(mut self) -> Program {
-        self.vertex_io = VertexIo::new(&self.stages[0], &self.reflection);
-        self.fragment_io = FragmentIo::new(&self.stages[1], &self.reflection);
+    fn with_io(mut self, varying_at: &HashMap<String, usize>) -> Program {
+        self.vertex_io = VertexIo::new(&self.stages[0], &self.reflection, varying_at);
+        self.fragment_io = FragmentIo::new(&self.stages[1], varying_at);
         self
     }
 

@@ -10,7 +10,9 @@
 use crate::GlintBuiltin;
 use crate::compile::Compiled;
 use crate::error::ShaderError;
+use crate::rewrite::split::Split;
 use crate::types::GlslType;
+use std::collections::HashMap;
 
 /// A vertex attribute.
 #[derive(Clone, Debug, PartialEq)]
@@ -152,15 +154,30 @@ fn location(b: &naga::Binding) -> Option<u32> {
     }
 }
 
-/// Links the two stages and builds the reflection. `frag_pos(name)` gives
-/// an error position for a fragment input.
+/// The type the user wrote for a stage input/output of type `ty`.
+fn whole_type(splits: &[Split], io: &str, ty: &GlslType) -> GlslType {
+    Split::find(splits, io).map_or_else(|| ty.clone(), |(s, _)| s.whole(ty))
+}
+
+/// The name the user wrote for a stage input/output (split parts are
+/// named after their varying).
+fn user_name(splits: &[Split], io: &str) -> String {
+    Split::find(splits, io).map_or_else(|| io.to_string(), |(s, _)| s.name.clone())
+}
+
+/// Links the two stages and builds the reflection, and where each vertex
+/// output / fragment input starts in the varying layout (split parts
+/// included). `fs_err(name, msg)` gives an error at a fragment name.
 pub(crate) fn link(
     vs: &Compiled,
     fs: &Compiled,
+    splits: &[Split],
+    fs_splits: &[Split],
     vs_path: &str,
     fs_err: impl Fn(&str, String) -> ShaderError,
-) -> Result<Reflection, ShaderError> {
+) -> Result<(Reflection, HashMap<String, usize>), ShaderError> {
     let mut r = Reflection::default();
+    let mut at = HashMap::new();
     for io in &vs.inputs {
         let Some(loc) = location(&io.binding) else {
             continue;
@@ -185,6 +202,8 @@ pub(crate) fn link(
             active,
         });
     }
+    // split matrix/array varyings: the first part seen reserves the whole
+    let mut split_at: HashMap<String, usize> = HashMap::new();
     for out in vs.outputs.iter() {
         let Some(loc) = location(&out.binding) else {
             continue;
@@ -192,14 +211,17 @@ pub(crate) fn link(
         let consumer = fs.inputs.iter().find(|i| location(&i.binding) == Some(loc));
         let interp = interpolation(consumer.map_or(&out.binding, |c| &c.binding));
         let active = consumer.is_some_and(|c| fs.used.read_globals.contains(&c.name));
+        let part = Split::find(splits, &out.name);
         if let Some(c) = consumer {
-            if c.ty != out.ty {
+            let (vt, ft) = (
+                whole_type(splits, &out.name, &out.ty),
+                whole_type(fs_splits, &c.name, &c.ty),
+            );
+            if c.ty != out.ty || vt != ft {
+                let name = user_name(splits, &c.name);
                 return Err(fs_err(
-                    &c.name,
-                    format!(
-                        "varying `{}` is {} here but {} in the vertex shader",
-                        c.name, c.ty, out.ty
-                    ),
+                    &name,
+                    format!("varying `{name}` is {ft} here but {vt} in the vertex shader"),
                 ));
             }
         }
@@ -210,25 +232,49 @@ pub(crate) fn link(
                 format!("unsupported: varying `{}` of type {}", out.name, out.ty),
             ));
         }
-        r.varyings.push(Varying {
-            name: out.name.clone(),
-            ty: out.ty.clone(),
-            interpolation: interp,
-            offset: r.varying_components,
-            active,
-        });
-        r.varying_components += out.ty.components();
+        let n = out.ty.components();
+        match part {
+            Some((s, k)) => {
+                let base = match split_at.get(&s.name) {
+                    Some(&b) => b,
+                    None => {
+                        let ty = s.whole(&out.ty);
+                        let b = r.varying_components;
+                        r.varyings.push(Varying {
+                            name: s.name.clone(),
+                            ty,
+                            interpolation: interp,
+                            offset: b,
+                            active,
+                        });
+                        r.varying_components += n * s.parts;
+                        split_at.insert(s.name.clone(), b);
+                        b
+                    }
+                };
+                at.insert(out.name.clone(), base + k * n);
+            }
+            None => {
+                at.insert(out.name.clone(), r.varying_components);
+                r.varyings.push(Varying {
+                    name: out.name.clone(),
+                    ty: out.ty.clone(),
+                    interpolation: interp,
+                    offset: r.varying_components,
+                    active,
+                });
+                r.varying_components += n;
+            }
+        }
     }
     for input in &fs.inputs {
         if let Some(loc) = location(&input.binding) {
             let written = vs.outputs.iter().any(|o| location(&o.binding) == Some(loc));
             if !written && fs.used.read_globals.contains(&input.name) {
+                let name = user_name(splits, &input.name);
                 return Err(fs_err(
-                    &input.name,
-                    format!(
-                        "varying `{}` is not written by the vertex shader ({vs_path})",
-                        input.name
-                    ),
+                    &name,
+                    format!("varying `{name}` is not written by the vertex shader ({vs_path})"),
                 ));
             }
         }
@@ -291,5 +337,5 @@ pub(crate) fn link(
             f.glint_builtins.push(*b);
         }
     }
-    Ok(r)
+    Ok((r, at))
 }

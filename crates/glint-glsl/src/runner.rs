@@ -8,7 +8,7 @@ use crate::error::ShaderError;
 use crate::exec::{LANES, Machine, RunEnv, Trap};
 use crate::host::{Host, NoHost};
 use crate::program::Program;
-use crate::reflect::Reflection;
+use std::collections::HashMap;
 
 /// One batch of fragments (see [`crate::exec`] for the lane model).
 #[derive(Clone, Copy, Debug)]
@@ -182,7 +182,8 @@ pub(crate) struct FragmentIo {
 }
 
 impl FragmentIo {
-    pub fn new(c: &Compiled, refl: &Reflection) -> FragmentIo {
+    /// `varying_at`: where each input starts in the varying layout.
+    pub fn new(c: &Compiled, varying_at: &HashMap<String, usize>) -> FragmentIo {
         let mut inputs = Vec::new();
         for io in &c.inputs {
             match &io.binding {
@@ -199,9 +200,9 @@ impl FragmentIo {
                     inputs.push((io.regs[0], FragIn::FrontFacing));
                 }
                 _ => {
-                    let v = refl.varyings.iter().find(|v| v.name == io.name);
+                    let at = varying_at.get(&io.name);
                     for (comp, &r) in io.regs.iter().enumerate() {
-                        let src = v.map_or(FragIn::Zero, |v| FragIn::Varying(v.offset + comp));
+                        let src = at.map_or(FragIn::Zero, |&at| FragIn::Varying(at + comp));
                         inputs.push((r, src));
                     }
                 }

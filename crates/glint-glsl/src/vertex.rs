@@ -18,6 +18,7 @@ use crate::exec::{LANES, RunEnv};
 use crate::host::{Host, NoHost};
 use crate::reflect::Reflection;
 use crate::runner::Runner;
+use std::collections::HashMap;
 
 /// Per-vertex results of [`Runner::run_vertex`] (vertex after vertex).
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -129,7 +130,8 @@ pub(crate) struct VertexIo {
 }
 
 impl VertexIo {
-    pub fn new(c: &Compiled, refl: &Reflection) -> VertexIo {
+    /// `varying_at`: where each output starts in the varying layout.
+    pub fn new(c: &Compiled, refl: &Reflection, varying_at: &HashMap<String, usize>) -> VertexIo {
         let attrs = refl
             .attributes
             .iter()
@@ -149,10 +151,10 @@ impl VertexIo {
             })
             .map(|o| o.regs.clone());
         let mut varyings = vec![None; refl.varying_components];
-        for v in &refl.varyings {
-            if let Some(o) = c.outputs.iter().find(|o| o.name == v.name) {
+        for o in &c.outputs {
+            if let Some(&at) = varying_at.get(&o.name) {
                 for (k, &r) in o.regs.iter().enumerate() {
-                    varyings[v.offset + k] = Some(r);
+                    varyings[at + k] = Some(r);
                 }
             }
         }

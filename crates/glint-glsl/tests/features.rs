@@ -147,3 +147,67 @@ fn uniform_block_refusals() {
         "t.frag:2:1: uniform blocks need #version 300 es or later"
     );
 }
+
+#[test]
+fn matrix_and_array_varyings_are_split_and_merged_back() {
+    let vs = "#version 300 es\nin vec4 p;\nout mat3 m;\nflat out float a[3];\nout vec2 b[2];\n\
+              void main() { gl_Position = p; m = mat3(p.x, 2.0, 3.0, 4.0, p.y, 6.0, 7.0, 8.0, 9.0); a[0] = 1.0; a[1] = p.z; a[2] = 3.0;\n\
+              b[0] = p.xy; if (p.w > 0.5) { b[1] = vec2(-1.0); return; } b[1] = vec2(5.0, 6.0); }\n";
+    let fs = "#version 300 es\nprecision highp float;\nin mat3 m;\nflat in float a[3];\nin vec2 b[2];\nout vec4 c;\n\
+              void main() { vec3 v = m * vec3(1.0, 10.0, 100.0); c = vec4(v.x, a[1] + a[2], b[1].y, b[0].x); }\n";
+    for opts in [Options::default(), Options::straightforward()] {
+        let p = Program::compile_with(Source::new("t.vert", vs), Source::new("t.frag", fs), opts)
+            .unwrap_or_else(|e| panic!("{e}"));
+        let r = p.reflection();
+        let shape: Vec<(&str, String, usize, glint_glsl::Interpolation)> = r
+            .varyings
+            .iter()
+            .map(|v| (v.name.as_str(), v.ty.to_string(), v.offset, v.interpolation))
+            .collect();
+        use glint_glsl::Interpolation::*;
+        assert_eq!(
+            shape,
+            [
+                ("m", "mat3".to_string(), 0, Smooth),
+                ("a", "float[3]".to_string(), 9, Flat),
+                ("b", "vec2[2]".to_string(), 12, Smooth)
+            ]
+        );
+        assert_eq!(r.varying_components, 16);
+        let b = p.bind(&Default::default()).unwrap();
+        let pos = [0.5f32, 0.25, 7.0, 0.0, -1.0, -2.0, -3.0, 1.0];
+        let vo = p.run_vertex(&b, &[&pos], 2).unwrap();
+        let v0: Vec<f32> = vec![
+            0.5, 2.0, 3.0, 4.0, 0.25, 6.0, 7.0, 8.0, 9.0, 1.0, 7.0, 3.0, 0.5, 0.25, 5.0, 6.0,
+        ];
+        let v1: Vec<f32> = vec![
+            -1.0, 2.0, 3.0, 4.0, -2.0, 6.0, 7.0, 8.0, 9.0, 1.0, -3.0, 3.0, -1.0, -2.0, -1.0, -1.0,
+        ];
+        assert_eq!(&vo.varyings[..16], &v0[..]);
+        assert_eq!(
+            &vo.varyings[16..],
+            &v1[..],
+            "the copies run after an early return"
+        );
+        let (col, _) = run_frag(&p, &Default::default(), &[v0.clone(), v1.clone()]);
+        // (m · (1, 10, 100)).x = m[0][0] + 10 m[1][0] + 100 m[2][0]
+        assert_eq!(col[0], [0.5 + 40.0 + 700.0, 7.0 + 3.0, 6.0, 0.5]);
+        assert_eq!(col[1], [-1.0 + 40.0 + 700.0, -3.0 + 3.0, -1.0, -1.0]);
+    }
+    // WebGL 1 spells them `varying`
+    let p = compile(
+        "attribute vec4 p;\nvarying mat2 m;\nvoid main() { gl_Position = p; m = mat2(p.x, p.y, 3.0, 4.0); }\n",
+        "precision mediump float;\nvarying mat2 m;\nvoid main() { gl_FragColor = vec4(m[0], m[1]); }\n",
+    );
+    let (c, _) = run_frag(&p, &Default::default(), &[vec![1.0, 2.0, 3.0, 4.0]]);
+    assert_eq!(c[0], [1.0, 2.0, 3.0, 4.0]);
+    // mismatched types name the varying
+    let e = compile_err(
+        "#version 300 es\nin vec4 p;\nout mat2 m;\nvoid main() { gl_Position = p; m = mat2(1.0); }\n",
+        "#version 300 es\nprecision highp float;\nin mat3 m;\nout vec4 c;\nvoid main() { c = vec4(m[0], 1.0); }\n",
+    );
+    assert!(
+        e.ends_with("varying `m` is mat3 here but mat2 in the vertex shader"),
+        "{e}"
+    );
+}

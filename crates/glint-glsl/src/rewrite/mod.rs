@@ -24,6 +24,9 @@
 //! `gl_FrontFacing` and `gl_FragColor`, identifiers starting `glint_`, and
 //! hostile input (see [`crate::limits`]).
 
+mod blocks;
+pub(crate) mod split;
+
 use crate::GlintBuiltin;
 use crate::lex::{Tok, Token, tokenize};
 use crate::limits;
@@ -42,6 +45,8 @@ pub(crate) struct Rewritten {
     pub uniforms: Vec<String>,
     /// Stage outputs (vertex: varyings; fragment: the colour) with locations.
     pub outputs: Vec<(String, u32)>,
+    /// Matrix and array varyings split into parts (see `split`).
+    pub splits: Vec<split::Split>,
 }
 
 /// A refusal at byte `offset` of the user's source.
@@ -132,6 +137,8 @@ pub(crate) fn rewrite(
         builtins: Vec::new(),
         uses_frag_color: false,
         uses_comp_mult: false,
+        splits: Vec::new(),
+        main_wrapped: false,
         varying_locs,
         version_tok: None,
         reserved: Vec::new(),
@@ -161,7 +168,7 @@ pub(crate) fn rewrite(
         inject.push(' ');
     }
     if rw.uses_comp_mult {
-        inject.push_str(&comp_mult_definitions());
+        inject.push_str(&blocks::comp_mult_definitions());
     }
     if !inject.is_empty() {
         let at = match rw.version_tok {
@@ -177,6 +184,20 @@ pub(crate) fn rewrite(
             }),
         }
     }
+    if !rw.splits.is_empty() {
+        if !rw.main_wrapped {
+            return err(0, "declare matrix and array varyings before main()");
+        }
+        let wrapper = rw.main_wrapper();
+        match toks.iter().rev().find(|t| t.kind != Tok::Directive) {
+            Some(t) => rw.edits.push(Edit {
+                start: t.end,
+                end: t.end,
+                text: wrapper,
+            }),
+            None => return err(0, "no main()"),
+        }
+    }
     let (text, map) = apply(src, std::mem::take(&mut rw.edits));
     Ok(Rewritten {
         text,
@@ -185,6 +206,7 @@ pub(crate) fn rewrite(
         samplers: rw.samplers,
         uniforms: rw.uniforms,
         outputs: rw.outputs,
+        splits: rw.splits,
     })
 }
 
@@ -263,6 +285,9 @@ struct Rw<'a> {
     uses_frag_color: bool,
     /// `matrixCompMult` is called (naga's front end lacks it).
     uses_comp_mult: bool,
+    splits: Vec<split::Split>,
+    /// The user's `main` was renamed `glint_main` (there are splits).
+    main_wrapped: bool,
     varying_locs: &'a HashMap<String, u32>,
     version_tok: Option<usize>,
     /// Locations the source gives explicitly.
@@ -428,6 +453,15 @@ impl<'a> Rw<'a> {
                 );
             }
             // a function definition: parameters are in the head, then the body
+            let name = head
+                .windows(2)
+                .find(|w| self.toks[w[0]].kind == Tok::Ident && self.text(w[1]) == "(");
+            if let Some(&[n, _]) = name {
+                if self.text(n) == "main" && !self.splits.is_empty() {
+                    self.replace(n, "glint_main");
+                    self.main_wrapped = true;
+                }
+            }
             let close = self.skip_braces(j)?;
             for k in j + 1..close {
                 self.check_ident(k, false)?;
@@ -591,59 +625,6 @@ impl<'a> Rw<'a> {
         Ok(())
     }
 
-    /// `[layout(…)] uniform Block { members } [instance];` (head: the
-    /// tokens before `{` at `open`): gets a `binding` (naga requires one;
-    /// the layout is std140 either way). Returns the index after `}`.
-    fn uniform_block(&mut self, head: &[usize], open: usize) -> Result<usize, RewriteError> {
-        let at = self.start(head[0]);
-        if self.dialect == Dialect::Es100 {
-            return err(at, "uniform blocks need #version 300 es or later");
-        }
-        let words: Vec<&str> = head.iter().map(|&k| self.text(k)).collect();
-        if let Some(w) = words
-            .iter()
-            .find(|w| matches!(**w, "row_major" | "packed" | "shared" | "std430"))
-        {
-            return err(
-                at,
-                format!("unsupported: `{w}` uniform block layout (std140 is)"),
-            );
-        }
-        let b = self.next_binding;
-        self.next_binding += 1;
-        match words.iter().position(|w| *w == "layout") {
-            Some(l) => {
-                if !words.contains(&"binding") {
-                    let close =
-                        (l..head.len())
-                            .find(|&c| words[c] == ")")
-                            .ok_or_else(|| RewriteError {
-                                offset: at,
-                                message: "unclosed layout(".into(),
-                            })?;
-                    self.insert_before(head[close], format!(", binding = {b}"));
-                }
-            }
-            None => self.insert_before(head[0], format!("layout(binding = {b}) ")),
-        }
-        let close = self.skip_braces(open)?;
-        for k in open + 1..close {
-            self.check_ident(k, false)?;
-        }
-        if self
-            .toks
-            .get(close + 1)
-            .is_some_and(|t| t.kind == Tok::Ident)
-            && self.text(close + 2) == "["
-        {
-            return err(
-                self.start(close + 1),
-                "unsupported: arrays of uniform blocks",
-            );
-        }
-        Ok(close + 1)
-    }
-
     /// For a token inside a call's parentheses: the closing `)` and the
     /// number of top-level commas from `k` to it.
     fn call_end(&self, k: usize) -> Option<(usize, usize)> {
@@ -688,6 +669,13 @@ impl<'a> Rw<'a> {
                 return err(at, "`attribute` in a fragment shader");
             }
             _ => {}
+        }
+        let varying = matches!(
+            (storage, self.stage),
+            ("out" | "varying", Stage::Vertex) | ("in" | "varying", Stage::Fragment)
+        );
+        if varying && self.needs_split(head) {
+            return self.split_varying(head, storage);
         }
         // split the head: [layout(...)] qualifiers type [dims] name [dims] (, name [dims])*
         let mut k = 0;
@@ -918,27 +906,6 @@ impl<'a> Rw<'a> {
             _ => return err(at, format!("`{storage}` here is not supported")),
         })
     }
-}
-
-/// `matrixCompMult` for every float matrix type: column times column
-/// (componentwise), one rounding per component as GLSL defines it.
-fn comp_mult_definitions() -> String {
-    let mut out = String::new();
-    for c in 2..=4 {
-        for r in 2..=4 {
-            let ty = if c == r {
-                format!("mat{c}")
-            } else {
-                format!("mat{c}x{r}")
-            };
-            let cols: Vec<String> = (0..c).map(|i| format!("a[{i}] * b[{i}]")).collect();
-            out.push_str(&format!(
-                "{ty} glint_matrixCompMult({ty} a, {ty} b) {{ return {ty}({}); }} ",
-                cols.join(", ")
-            ));
-        }
-    }
-    out
 }
 
 /// GLSL's texture functions, whose names start like the `texture*` types.
