@@ -33,6 +33,7 @@ pub mod exec;
 mod front;
 mod fused;
 pub mod host;
+mod hostcall;
 mod kernels;
 mod kernelset;
 mod lex;

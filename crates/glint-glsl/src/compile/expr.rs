@@ -143,7 +143,9 @@ fn compile_expr(cx: &mut Cx, fx: &mut Fx, h: Handle<E>) -> Result<Val, ShaderErr
             .ok_or_else(|| cx.fail(span, "unknown local"))?,
         E::Load { pointer } => {
             if let Some(g) = root_global(fx.f, pointer) {
-                cx.used.read_globals.insert(super::global_key(cx.m, g));
+                cx.used
+                    .read_globals
+                    .insert(super::globals::global_key(cx.m, g));
             }
             let p = place(cx, fx, pointer)?;
             Val::Regs(load(cx, &p)?)
