@@ -9,12 +9,18 @@
 //! 3. [`reflect`]: attributes, uniforms, varyings and used features;
 //! 4. `compile`: each entry point becomes one flat program of scalar
 //!    instructions over registers (every user function inlined, literals
-//!    folded, registers allocated);
+//!    folded, variables kept in their values' registers while control flow
+//!    has not diverged, uniform-only instructions hoisted into a prologue
+//!    run once per bind, chains fused, registers allocated; see
+//!    [`Options`]);
 //! 5. [`exec`]: the flat program runs over a batch of [`LANES`] lanes at a
-//!    time, with execution masks for divergent control flow.
+//!    time, with execution masks for divergent control flow, through
+//!    baseline or AVX2 lane loops;
+//! 6. [`vertex`] / [`runner`]: the stages' inputs and outputs (vertex
+//!    results vertex after vertex or one array per component).
 //!
-//! See the crate README for the dialects, what is refused, the built-ins
-//! and the instruction budget.
+//! See the crate README for the dialects, what is refused, the built-ins,
+//! the optimizations and the instruction budget.
 
 // Lane code indexes several per-lane arrays with one lane index; a range
 // loop says that most plainly. Nested `if let` chains read as the GLSL rules.
