@@ -15,16 +15,24 @@
 //! (there is no recursion), so this bounds every run.
 
 use crate::code::{Code, Inst, Reg, as_f32};
-use crate::host::{Host, Lanes, Lod, SampleRequest};
+use crate::host::Host;
+use crate::hostcall;
+use crate::kernelset::KernelSet;
 
 /// Lanes per batch.
 pub const LANES: usize = 64;
 
 /// Why a run stopped early.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq, Eq)]
 pub(crate) enum Trap {
     /// The loop at `code.sites[site]` exceeded the budget.
     Budget { site: u32 },
+    /// The host refused the call at `code.sites[site]`.
+    Host {
+        site: u32,
+        what: &'static str,
+        message: String,
+    },
 }
 
 /// A register file and mask slots for one compiled stage; reused across
@@ -32,6 +40,7 @@ pub(crate) enum Trap {
 pub(crate) struct Machine {
     pub regs: Vec<[u32; LANES]>,
     slots: Vec<u64>,
+    kernels: &'static KernelSet,
 }
 
 /// Per-run settings.
@@ -45,7 +54,7 @@ pub(crate) struct RunEnv<'h> {
 }
 
 impl Machine {
-    pub fn new(code: &Code) -> Machine {
+    pub fn new(code: &Code, wide: bool) -> Machine {
         let mut regs = vec![[0u32; LANES]; code.nregs];
         for &(r, v) in &code.consts {
             regs[r as usize] = [v; LANES];
@@ -53,17 +62,37 @@ impl Machine {
         Machine {
             regs,
             slots: vec![0; code.nslots.max(1)],
+            kernels: crate::kernelset::select(wide),
         }
     }
 
-    /// Runs `code` for the lanes in `entry`; returns the discarded lanes.
+    /// Runs the prologue (hoisted uniform expressions) over all lanes;
+    /// once, after the uniforms are written.
+    pub fn run_prologue(&mut self, code: &Code, env: &mut RunEnv<'_>) -> Result<(), Trap> {
+        self.run_range(code, 0, code.pre_len, u64::MAX, env)
+            .map(|_| ())
+    }
+
+    /// Runs the per-batch program for the lanes in `entry`; returns the
+    /// discarded lanes.
     pub fn run(&mut self, code: &Code, entry: u64, env: &mut RunEnv<'_>) -> Result<u64, Trap> {
+        self.run_range(code, code.pre_len, code.insts.len(), entry, env)
+    }
+
+    fn run_range(
+        &mut self,
+        code: &Code,
+        start: usize,
+        end: usize,
+        entry: u64,
+        env: &mut RunEnv<'_>,
+    ) -> Result<u64, Trap> {
         debug_assert!(self.regs.len() == code.nregs);
-        let insts = &code.insts[..];
+        let insts = &code.insts[..end];
         let mut cur = entry;
         let mut discarded = 0u64;
         let mut executed = 0u64;
-        let mut pc = 0usize;
+        let mut pc = start;
         let slots = &mut self.slots[..];
         while pc < insts.len() {
             let inst = insts[pc];
@@ -72,7 +101,46 @@ impl Machine {
             match inst {
                 Inst::Alu { op, d, a, b, c } => {
                     let (d, a, b, c) = dabc(&mut self.regs, d, a, b, c);
-                    op.run(d, a, b, c);
+                    // SAFETY: the kernel set was selected for this CPU
+                    unsafe { (self.kernels.alu)(op, d, a, b, c) };
+                }
+                Inst::AluN { op, n, args } => {
+                    let e = &code.ext[args as usize..args as usize + 4 * n as usize];
+                    let nregs = self.regs.len();
+                    assert!(e.iter().all(|&r| (r as usize) < nregs));
+                    let p = self.regs.as_mut_ptr();
+                    let mut members = [[p; 4]; 4];
+                    for (m, w) in members.iter_mut().zip(e.chunks_exact(4)) {
+                        // SAFETY: in bounds (asserted)
+                        *m = std::array::from_fn(|i| unsafe { p.add(w[i] as usize) });
+                    }
+                    // SAFETY: the kernel set was selected for this CPU; the
+                    // pointers are in bounds and each member's destination
+                    // differs from its operands (`Code::check`)
+                    unsafe { (self.kernels.alu_n)(op, &members[..n as usize]) };
+                }
+                Inst::Sum { d, args, n, prods } => {
+                    let k = crate::fused::sum_operands(n, prods);
+                    let ops = &code.ext[args as usize..args as usize + k];
+                    let (d, refs) = d_and_operands(&mut self.regs, d, ops);
+                    // SAFETY: the kernel set was selected for this CPU
+                    unsafe { (self.kernels.sum)(n, prods, d, &refs) };
+                }
+                Inst::Normalize { args, n } => {
+                    let (a, k) = (args as usize, n as usize);
+                    let e = &code.ext[a..a + 2 * k];
+                    let nregs = self.regs.len();
+                    assert!(e.iter().all(|&r| (r as usize) < nregs));
+                    let p = self.regs.as_mut_ptr();
+                    // SAFETY: every index is in bounds (asserted); the
+                    // outputs are distinct and alias no input (`Code::check`)
+                    unsafe {
+                        let ins: [&[u32; LANES]; 4] =
+                            std::array::from_fn(|i| &*p.add(e[i.min(k - 1)] as usize));
+                        let outs: [*mut [u32; LANES]; 4] =
+                            std::array::from_fn(|i| p.add(e[k + i.min(k - 1)] as usize));
+                        (self.kernels.normalize)(n, &ins, &outs);
+                    }
                 }
                 Inst::Copy { d, a } => {
                     if d != a {
@@ -173,7 +241,15 @@ impl Machine {
                     discarded |= cur;
                     cur = 0;
                 }
-                Inst::Sample { args } => sample(&mut self.regs, code, args as usize, cur, env),
+                Inst::Sample { args } => {
+                    hostcall::sample(&mut self.regs, code, args as usize, cur, env)
+                }
+                Inst::Fetch { args } => {
+                    hostcall::fetch(&mut self.regs, code, args as usize, cur, env)?
+                }
+                Inst::TexSize { args } => {
+                    hostcall::tex_size(&mut self.regs, code, args as usize, cur, env)?
+                }
                 Inst::Visibility { args, dir } => {
                     let e = &code.ext[args as usize..args as usize + 7];
                     let r = |i: usize| as_f32(&self.regs[e[i] as usize]);
@@ -188,42 +264,10 @@ impl Machine {
                     }
                     self.regs[e[6] as usize] = out.map(f32::to_bits);
                 }
+                Inst::Live { .. } => {}
             }
         }
         Ok(discarded)
-    }
-}
-
-fn sample(regs: &mut [[u32; LANES]], code: &Code, args: usize, cur: u64, env: &mut RunEnv<'_>) {
-    let e = &code.ext[args..args + 12];
-    let mut out = [[0.0f32; LANES]; 4];
-    if cur != 0 {
-        let r = |i: usize| as_f32(&regs[e[i] as usize]);
-        let (u, v) = (r(1), r(2));
-        let derivs = env.quads.then(|| {
-            let f =
-                |x: &Lanes, y: bool| derivative(&x.map(f32::to_bits), y, true).map(f32::from_bits);
-            [f(u, false), f(v, false), f(u, true), f(v, true)]
-        });
-        let d = derivs.as_ref().map(|d| [&d[0], &d[1], &d[2], &d[3]]);
-        let lod = match e[3] {
-            0 => Lod::Implicit(d),
-            1 => Lod::Bias(r(4), d),
-            2 => Lod::Level(r(4)),
-            _ => Lod::Gradient([r(4), r(5), r(6), r(7)]),
-        };
-        let unit = env.units.get(e[0] as usize).copied().unwrap_or(0);
-        let req = SampleRequest {
-            unit,
-            mask: cur,
-            u,
-            v,
-            lod,
-        };
-        env.host.sample_texture(&req, &mut out);
-    }
-    for (ch, o) in out.iter().enumerate() {
-        regs[e[8 + ch] as usize] = o.map(f32::to_bits);
     }
 }
 
@@ -254,7 +298,7 @@ fn store(d: &mut [u32; LANES], a: &[u32; LANES], cur: u64, entry: u64) {
 /// Quad differences as f32 (see the module docs for the lane order).
 /// Fine: each row (x) or column (y) of the quad has its own difference;
 /// coarse: the top row / left column's difference for the whole quad.
-fn derivative(v: &[u32; LANES], y: bool, fine: bool) -> [u32; LANES] {
+pub(crate) fn derivative(v: &[u32; LANES], y: bool, fine: bool) -> [u32; LANES] {
     let f = |l: usize| f32::from_bits(v[l]);
     let mut out = [0u32; LANES];
     for q in (0..LANES).step_by(4) {
@@ -269,6 +313,27 @@ fn derivative(v: &[u32; LANES], y: bool, fine: bool) -> [u32; LANES] {
         }
     }
     out
+}
+
+/// The destination and up to 8 operands of a `Sum` (unused slots repeat
+/// the last operand).
+#[inline(always)]
+fn d_and_operands<'a>(
+    regs: &'a mut [[u32; LANES]],
+    d: Reg,
+    ops: &[Reg],
+) -> (&'a mut [u32; LANES], [&'a [u32; LANES]; 8]) {
+    let n = regs.len();
+    assert!((d as usize) < n && !ops.is_empty() && ops.len() <= 8);
+    assert!(ops.iter().all(|&o| (o as usize) < n && o != d));
+    let p = regs.as_mut_ptr();
+    // SAFETY: every index is in bounds and no operand is `d` (asserted
+    // above; `Code::check` proves it at compile time), so the mutable
+    // reference does not alias the shared ones.
+    unsafe {
+        let refs = std::array::from_fn(|i| &*p.add(ops[i.min(ops.len() - 1)] as usize));
+        (&mut *p.add(d as usize), refs)
+    }
 }
 
 type Quad<'a> = (

@@ -9,12 +9,18 @@
 //! 3. [`reflect`]: attributes, uniforms, varyings and used features;
 //! 4. `compile`: each entry point becomes one flat program of scalar
 //!    instructions over registers (every user function inlined, literals
-//!    folded, registers allocated);
+//!    folded, variables kept in their values' registers while control flow
+//!    has not diverged, uniform-only instructions hoisted into a prologue
+//!    run once per bind, chains fused, registers allocated; see
+//!    [`Options`]);
 //! 5. [`exec`]: the flat program runs over a batch of [`LANES`] lanes at a
-//!    time, with execution masks for divergent control flow.
+//!    time, with execution masks for divergent control flow, through
+//!    baseline or AVX2 lane loops;
+//! 6. [`vertex`] / [`runner`]: the stages' inputs and outputs (vertex
+//!    results vertex after vertex or one array per component).
 //!
-//! See the crate README for the dialects, what is refused, the built-ins
-//! and the instruction budget.
+//! See the crate README for the dialects, what is refused, the built-ins,
+//! the optimizations and the instruction budget.
 
 // Lane code indexes several per-lane arrays with one lane index; a range
 // loop says that most plainly. Nested `if let` chains read as the GLSL rules.
@@ -31,23 +37,34 @@ mod compile;
 pub mod error;
 pub mod exec;
 mod front;
+mod fused;
 pub mod host;
+mod hostcall;
 mod kernels;
+mod kernelset;
 mod lex;
 pub mod limits;
 mod offsets;
+mod options;
 pub mod program;
 pub mod reflect;
 mod rewrite;
+pub mod runner;
 pub mod types;
+pub mod vertex;
 
 pub use bind::{Bound, Value};
 pub use error::{BindError, ShaderError};
 pub use exec::LANES;
-pub use host::{Host, Lod, NoHost, SampleRequest};
-pub use program::{FragmentBatch, FragmentOutput, Program, Runner, VertexOutput};
-pub use reflect::{Attribute, Features, Interpolation, Reflection, Uniform, Varying};
+pub use host::{FetchRequest, Host, HostError, Lod, NoHost, SampleRequest};
+pub use options::Options;
+pub use program::Program;
+pub use reflect::{
+    Attribute, BlockMember, Features, Interpolation, Reflection, Uniform, UniformBlock, Varying,
+};
+pub use runner::{FragmentBatch, FragmentOutput, Runner};
 pub use types::{GlslType, ScalarKind};
+pub use vertex::{AttributeData, VertexOutput, VertexOutputSoa, VertexSoaMut};
 
 /// One shader stage's source: a path (used only in messages) and its text.
 #[derive(Clone, Debug)]

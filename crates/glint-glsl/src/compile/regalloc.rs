@@ -21,7 +21,7 @@ use crate::error::ShaderError;
 use crate::limits;
 
 #[derive(Clone, Copy, PartialEq, Eq)]
-enum Acc {
+pub(super) enum Acc {
     Read,
     Write,
     /// A partial (masked or indexed) write: reads the old value too.
@@ -29,7 +29,12 @@ enum Acc {
 }
 
 /// Visits every register operand of instruction `i`.
-fn operands(inst: &mut Inst, ext: &mut [u32], cands: &mut [Reg], mut f: impl FnMut(&mut Reg, Acc)) {
+pub(super) fn operands(
+    inst: &mut Inst,
+    ext: &mut [u32],
+    cands: &mut [Reg],
+    mut f: impl FnMut(&mut Reg, Acc),
+) {
     use Acc::*;
     match inst {
         Inst::Alu { d, a, b, c, .. } => {
@@ -37,6 +42,34 @@ fn operands(inst: &mut Inst, ext: &mut [u32], cands: &mut [Reg], mut f: impl FnM
             f(b, Read);
             f(c, Read);
             f(d, Write);
+        }
+        Inst::AluN { n, args, .. } => {
+            // every member at this one position: reads first, then writes
+            let m = &mut ext[*args as usize..*args as usize + 4 * *n as usize];
+            for w in m.chunks_exact_mut(4) {
+                for r in &mut w[1..] {
+                    f(r, Read);
+                }
+            }
+            for w in m.chunks_exact_mut(4) {
+                f(&mut w[0], Write);
+            }
+        }
+        Inst::Sum { d, args, n, prods } => {
+            let k = crate::fused::sum_operands(*n, *prods);
+            for r in &mut ext[*args as usize..*args as usize + k] {
+                f(r, Read);
+            }
+            f(d, Write);
+        }
+        Inst::Normalize { args, n } => {
+            let (a, n) = (*args as usize, *n as usize);
+            for r in &mut ext[a..a + n] {
+                f(r, Read);
+            }
+            for r in &mut ext[a + n..a + 2 * n] {
+                f(r, Write);
+            }
         }
         Inst::Copy { d, a } | Inst::Deriv { d, a, .. } => {
             f(a, Read);
@@ -70,6 +103,21 @@ fn operands(inst: &mut Inst, ext: &mut [u32], cands: &mut [Reg], mut f: impl FnM
                 f(&mut e[k], Write);
             }
         }
+        Inst::Fetch { args } => {
+            let e = &mut ext[*args as usize..*args as usize + 8];
+            for r in &mut e[1..4] {
+                f(r, Read);
+            }
+            for r in &mut e[4..8] {
+                f(r, Write);
+            }
+        }
+        Inst::TexSize { args } => {
+            let e = &mut ext[*args as usize..*args as usize + 4];
+            f(&mut e[1], Read);
+            f(&mut e[2], Write);
+            f(&mut e[3], Write);
+        }
         Inst::Visibility { args, .. } => {
             let e = &mut ext[*args as usize..*args as usize + 7];
             for r in &mut e[..6] {
@@ -77,11 +125,16 @@ fn operands(inst: &mut Inst, ext: &mut [u32], cands: &mut [Reg], mut f: impl FnM
             }
             f(&mut e[6], Write);
         }
+        Inst::Live { args, n } => {
+            for r in &mut ext[*args as usize..(*args + *n) as usize] {
+                f(r, Read);
+            }
+        }
         _ => {}
     }
 }
 
-const NOP: Inst = Inst::FuncBegin { slot: u32::MAX };
+pub(super) const NOP: Inst = Inst::FuncBegin { slot: u32::MAX };
 
 pub(crate) fn finish(
     cx: &mut Cx,
@@ -89,11 +142,28 @@ pub(crate) fn finish(
     outputs: &mut [Io],
     uniforms: &mut [UniformSlot],
 ) -> Result<Code, ShaderError> {
-    let mut code = std::mem::take(&mut cx.code);
+    // the prologue first, then the per-batch code (its jumps shifted)
+    let pre_len = cx.pre.len();
+    let mut code = std::mem::take(&mut cx.pre);
+    let shift = |pc: &mut u32| *pc += pre_len as u32;
+    for mut inst in std::mem::take(&mut cx.code) {
+        match &mut inst {
+            Inst::IfBegin { else_pc, .. } => shift(else_pc),
+            Inst::Else { end_pc, .. } => shift(end_pc),
+            Inst::LoopHead { exit_pc, .. } => shift(exit_pc),
+            Inst::LoopBack { head_pc, .. } => shift(head_pc),
+            _ => {}
+        }
+        code.push(inst);
+    }
     let mut ext = std::mem::take(&mut cx.ext);
     let mut cands = std::mem::take(&mut cx.cands);
     let n = cx.nregs as usize;
-    let loops = cx.loops.clone();
+    let loops: Vec<(usize, usize)> = cx
+        .loops
+        .iter()
+        .map(|&(b, e)| (b + pre_len, e + pre_len))
+        .collect();
     // where each register is read and written
     let mut reads: Vec<Vec<u32>> = vec![Vec::new(); n];
     let mut writes: Vec<Vec<u32>> = vec![Vec::new(); n];
@@ -157,6 +227,12 @@ pub(crate) fn finish(
             last[r] = last[r].max(pc as u32);
         });
     }
+    // a prologue value read per batch must survive every batch
+    for r in 0..n {
+        if (first[r] as usize) < pre_len && last[r] as usize >= pre_len {
+            last[r] = code.len() as u32;
+        }
+    }
     let mut changed = true;
     while changed {
         changed = false;
@@ -217,27 +293,46 @@ pub(crate) fn finish(
     for inst in code.iter_mut() {
         operands(inst, &mut ext, &mut cands, |r, _| *r = map(*r));
     }
-    for io in inputs.iter_mut().chain(outputs.iter_mut()) {
+    for io in inputs.iter_mut() {
         io.regs.iter_mut().for_each(|r| *r = map(*r));
     }
     for u in uniforms.iter_mut() {
         u.regs.iter_mut().for_each(|r| *r = map(*r));
     }
     let consts = cx.konst.iter().map(|(&r, &w)| (map(r), w)).collect();
-    // 3. drop the removed copies, remapping jump targets
+    // 3. drop the removed copies and `Live` (whose operands are the
+    // outputs' registers, now renamed and mapped), remapping jump targets
+    let is_dropped = |i: &Inst| matches!(i, Inst::FuncBegin { slot: u32::MAX } | Inst::Live { .. });
     let mut new_pc = Vec::with_capacity(code.len() + 1);
     let mut kept = 0u32;
-    for inst in &code {
+    let mut pre_kept = 0;
+    for (pc, inst) in code.iter().enumerate() {
         new_pc.push(kept);
-        if !matches!(inst, Inst::FuncBegin { slot: u32::MAX }) {
+        if pc == pre_len {
+            pre_kept = kept as usize;
+        }
+        if !is_dropped(inst) {
             kept += 1;
         }
+    }
+    if pre_len == code.len() {
+        pre_kept = kept as usize;
     }
     new_pc.push(kept);
     let fix = |pc: &mut u32| *pc = new_pc[*pc as usize];
     let mut out = Vec::with_capacity(kept as usize);
     for mut inst in code {
         match &mut inst {
+            Inst::Live { args, .. } => {
+                let mut at = *args as usize;
+                for o in outputs.iter_mut() {
+                    for r in o.regs.iter_mut() {
+                        *r = ext[at];
+                        at += 1;
+                    }
+                }
+                continue;
+            }
             Inst::FuncBegin { slot: u32::MAX } => continue,
             Inst::IfBegin { else_pc, .. } => fix(else_pc),
             Inst::Else { end_pc, .. } => fix(end_pc),
@@ -249,6 +344,7 @@ pub(crate) fn finish(
     }
     Ok(Code {
         insts: out,
+        pre_len: pre_kept,
         cands,
         ext,
         nregs: next as usize,

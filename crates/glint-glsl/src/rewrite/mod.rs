@@ -24,6 +24,11 @@
 //! `gl_FrontFacing` and `gl_FragColor`, identifiers starting `glint_`, and
 //! hostile input (see [`crate::limits`]).
 
+mod blocks;
+mod decl;
+mod hostile;
+pub(crate) mod split;
+
 use crate::GlintBuiltin;
 use crate::lex::{Tok, Token, tokenize};
 use crate::limits;
@@ -42,6 +47,8 @@ pub(crate) struct Rewritten {
     pub uniforms: Vec<String>,
     /// Stage outputs (vertex: varyings; fragment: the colour) with locations.
     pub outputs: Vec<(String, u32)>,
+    /// Matrix and array varyings split into parts (see `split`).
+    pub splits: Vec<split::Split>,
 }
 
 /// A refusal at byte `offset` of the user's source.
@@ -116,7 +123,7 @@ pub(crate) fn rewrite(
         offset: b.offset,
         message: format!("invalid character U+{:04X} in GLSL source", b.ch as u32),
     })?;
-    check_hostile(src, &toks)?;
+    hostile::check_hostile(src, &toks)?;
     let mut rw = Rw {
         src,
         toks: &toks,
@@ -131,6 +138,9 @@ pub(crate) fn rewrite(
         outputs: Vec::new(),
         builtins: Vec::new(),
         uses_frag_color: false,
+        uses_comp_mult: false,
+        splits: Vec::new(),
+        main_wrapped: false,
         varying_locs,
         version_tok: None,
         reserved: Vec::new(),
@@ -159,6 +169,9 @@ pub(crate) fn rewrite(
         inject.push_str(b.injected_definition());
         inject.push(' ');
     }
+    if rw.uses_comp_mult {
+        inject.push_str(&blocks::comp_mult_definitions());
+    }
     if !inject.is_empty() {
         let at = match rw.version_tok {
             Some(v) => toks[v].start,
@@ -173,6 +186,20 @@ pub(crate) fn rewrite(
             }),
         }
     }
+    if !rw.splits.is_empty() {
+        if !rw.main_wrapped {
+            return err(0, "declare matrix and array varyings before main()");
+        }
+        let wrapper = rw.main_wrapper();
+        match toks.iter().rev().find(|t| t.kind != Tok::Directive) {
+            Some(t) => rw.edits.push(Edit {
+                start: t.end,
+                end: t.end,
+                text: wrapper,
+            }),
+            None => return err(0, "no main()"),
+        }
+    }
     let (text, map) = apply(src, std::mem::take(&mut rw.edits));
     Ok(Rewritten {
         text,
@@ -181,66 +208,13 @@ pub(crate) fn rewrite(
         samplers: rw.samplers,
         uniforms: rw.uniforms,
         outputs: rw.outputs,
+        splits: rw.splits,
     })
 }
 
 /// The first token outside preprocessor conditionals that is not a directive.
 fn first_code_token(toks: &[Token]) -> Option<&Token> {
     toks.iter().find(|t| t.kind != Tok::Directive)
-}
-
-/// Bounds what would make naga's recursive-descent parser recurse deeply,
-/// and array sizes, before naga sees the text.
-fn check_hostile(src: &str, toks: &[Token]) -> Result<(), RewriteError> {
-    let mut depth = 0usize;
-    let mut unary_run = 0usize;
-    for (i, t) in toks.iter().enumerate() {
-        let s = t.text(src);
-        match s {
-            "(" | "[" | "{" => {
-                depth += 1;
-                if depth > limits::MAX_NESTING {
-                    return err(
-                        t.start,
-                        format!("brackets nested deeper than {}", limits::MAX_NESTING),
-                    );
-                }
-            }
-            ")" | "]" | "}" => depth = depth.saturating_sub(1),
-            _ => {}
-        }
-        if matches!(s, "-" | "+" | "!" | "~" | "++" | "--") {
-            unary_run += 1;
-            if unary_run > limits::MAX_NESTING {
-                return err(
-                    t.start,
-                    format!("more than {} operators in a row", limits::MAX_NESTING),
-                );
-            }
-        } else {
-            unary_run = 0;
-        }
-        if s == "[" && t.kind == Tok::Punct {
-            if let (Some(n), Some(close)) = (toks.get(i + 1), toks.get(i + 2)) {
-                if n.kind == Tok::Number && close.text(src) == "]" {
-                    let digits = n.text(src).trim_end_matches(['u', 'U']);
-                    let big = digits
-                        .parse::<u64>()
-                        .map_or(digits.len() > 6, |v| v > limits::MAX_ARRAY_LEN as u64);
-                    if big {
-                        return err(
-                            n.start,
-                            format!(
-                                "array size {digits} exceeds the limit {}",
-                                limits::MAX_ARRAY_LEN
-                            ),
-                        );
-                    }
-                }
-            }
-        }
-    }
-    Ok(())
 }
 
 struct Rw<'a> {
@@ -257,6 +231,11 @@ struct Rw<'a> {
     outputs: Vec<(String, u32)>,
     builtins: Vec<GlintBuiltin>,
     uses_frag_color: bool,
+    /// `matrixCompMult` is called (naga's front end lacks it).
+    uses_comp_mult: bool,
+    splits: Vec<split::Split>,
+    /// The user's `main` was renamed `glint_main` (there are splits).
+    main_wrapped: bool,
     varying_locs: &'a HashMap<String, u32>,
     version_tok: Option<usize>,
     /// Locations the source gives explicitly.
@@ -406,6 +385,9 @@ impl<'a> Rw<'a> {
             let close = self.skip_braces(j)?;
             return Ok(close + 1);
         }
+        if ends_brace && storage == Some("uniform") {
+            return self.uniform_block(&head, j);
+        }
         if ends_brace {
             if let Some(q) = storage {
                 let what = match q {
@@ -419,6 +401,15 @@ impl<'a> Rw<'a> {
                 );
             }
             // a function definition: parameters are in the head, then the body
+            let name = head
+                .windows(2)
+                .find(|w| self.toks[w[0]].kind == Tok::Ident && self.text(w[1]) == "(");
+            if let Some(&[n, _]) = name {
+                if self.text(n) == "main" && !self.splits.is_empty() {
+                    self.replace(n, "glint_main");
+                    self.main_wrapped = true;
+                }
+            }
             let close = self.skip_braces(j)?;
             for k in j + 1..close {
                 self.check_ident(k, false)?;
@@ -478,7 +469,7 @@ impl<'a> Rw<'a> {
             t.strip_prefix(p).is_some_and(|r| {
                 r.starts_with(|c: char| c.is_ascii_digit() || c.is_ascii_uppercase())
             })
-        });
+        }) && !is_texture_function(t);
         if (opaque || t == "sampler" || t == "atomic_uint") && t != "sampler2D" && t != "texture2D"
         {
             return err(self.start(k), format!("unsupported: {t}"));
@@ -528,6 +519,11 @@ impl<'a> Rw<'a> {
             }
             return Ok(());
         }
+        if t == "matrixCompMult" {
+            self.uses_comp_mult = true;
+            self.replace(k, "glint_matrixCompMult");
+            return Ok(());
+        }
         if let Some(b) = GlintBuiltin::from_name(t) {
             if !self.builtins.contains(&b) {
                 self.builtins.push(b);
@@ -538,7 +534,7 @@ impl<'a> Rw<'a> {
             let name = self.samplers[s].clone();
             let callee = k.checked_sub(2).map(|c| self.text(c)).unwrap_or("");
             let is_first_arg = self.text(k - 1) == "("
-                && callee.starts_with("texture")
+                && (callee.starts_with("texture") || callee.starts_with("texelFetch"))
                 && matches!(self.text(k + 1), "," | ")");
             if !is_first_arg {
                 return err(
@@ -548,7 +544,7 @@ impl<'a> Rw<'a> {
                     ),
                 );
             }
-            let renamed = match callee {
+            let mut renamed = match callee {
                 "texture2D" => Some("texture"),
                 "texture2DLod" | "texture2DLodEXT" => Some("textureLod"),
                 "texture2DProj" => Some("textureProj"),
@@ -556,6 +552,19 @@ impl<'a> Rw<'a> {
                 "texture2DGradEXT" => Some("textureGrad"),
                 _ => None,
             };
+            // a vertex shader has no implicit level of detail: GL samples
+            // level 0, so `texture(t, uv)` there is `textureLod(t, uv, 0.0)`
+            if self.stage == Stage::Vertex {
+                let implicit = match renamed.unwrap_or(callee) {
+                    "texture" => Some("textureLod"),
+                    "textureProj" => Some("textureProjLod"),
+                    _ => None,
+                };
+                if let (Some(lod), Some((close, 1))) = (implicit, self.call_end(k)) {
+                    renamed = Some(lod);
+                    self.insert_before(close, ", 0.0");
+                }
+            }
             if let Some(r) = renamed {
                 self.replace(k - 2, r);
             }
@@ -564,269 +573,30 @@ impl<'a> Rw<'a> {
         Ok(())
     }
 
-    /// A global `uniform`/`in`/`out`/`attribute`/`varying` declaration.
-    fn storage_decl(&mut self, head: &[usize], storage: &str) -> Result<(), RewriteError> {
-        let at = self.start(head[0]);
-        let es100 = self.dialect == Dialect::Es100;
-        match storage {
-            "buffer" => return err(at, "unsupported: shader storage buffer (buffer)"),
-            "shared" => return err(at, "unsupported: shared variables (compute shaders)"),
-            "attribute" | "varying" if !es100 => {
-                return err(
-                    at,
-                    format!(
-                        "`{storage}` is GLSL ES 1.00 only (use in/out with #version {})",
-                        self.dialect.name()
-                    ),
-                );
-            }
-            "in" | "out" if es100 => {
-                return err(
-                    at,
-                    format!(
-                        "`{storage}` needs #version 300 es or later (GLSL ES 1.00 uses attribute/varying)"
-                    ),
-                );
-            }
-            "attribute" if self.stage == Stage::Fragment => {
-                return err(at, "`attribute` in a fragment shader");
-            }
-            _ => {}
-        }
-        // split the head: [layout(...)] qualifiers type [dims] name [dims] (, name [dims])*
-        let mut k = 0;
-        let mut layout: Option<(usize, usize)> = None; // token index range of layout(...)
-        let mut explicit_location = None;
-        let mut quals: Vec<String> = Vec::new();
-        while k < head.len() && QUALIFIERS.contains(&self.text(head[k])) {
-            let word = self.text(head[k]);
-            if word == "layout" {
-                let open = k + 1;
-                let mut close = open;
-                while close < head.len() && self.text(head[close]) != ")" {
-                    close += 1;
-                }
-                let inner: String = (open + 1..close)
-                    .map(|c| self.text(head[c]))
-                    .collect::<Vec<_>>()
-                    .join(" ");
-                if let Some(loc) = inner
-                    .split(',')
-                    .find_map(|p| p.trim().strip_prefix("location"))
-                {
-                    explicit_location = loc
-                        .trim()
-                        .trim_start_matches('=')
-                        .trim()
-                        .parse::<u32>()
-                        .ok();
-                }
-                layout = Some((k, close.min(head.len() - 1)));
-                k = close + 1;
-                continue;
-            }
-            let mapped = match (word, self.stage) {
-                ("attribute", _) => "in",
-                ("varying", Stage::Vertex) => "out",
-                ("varying", Stage::Fragment) => "in",
-                (w, _) => w,
-            };
-            if mapped != word {
-                self.replace(head[k], mapped);
-            }
-            quals.push(mapped.to_string());
-            k += 1;
-        }
-        let Some(&ty_tok) = head.get(k) else {
-            return err(at, "declaration without a type");
-        };
-        let ty = self.text(ty_tok);
-        let is_sampler = ty == "sampler2D";
-        if storage == "uniform" && !is_sampler {
-            // a loose uniform becomes a plain global: no std140 layout
-            // rules, no bindings; the compiler pins it and refuses writes
-            for &t in &head[..k] {
-                if self.text(t) == "uniform"
-                    || layout.is_some_and(|(a, b)| (head[a]..=head[b]).contains(&t))
-                {
-                    self.replace(t, "");
-                }
-            }
-            for &t in &head[k + 1..] {
-                if self.toks[t].kind == Tok::Ident && !is_type_word(self.text(t)) {
-                    let name = self.text(t).to_string();
-                    if !self.uniforms.contains(&name) {
-                        self.uniforms.push(name);
-                    }
-                }
-            }
-            return Ok(());
-        }
-        if is_sampler {
-            if storage != "uniform" {
-                return err(at, "a sampler2D must be a uniform");
-            }
-            self.replace(ty_tok, "texture2D");
-        }
-        if let Some((a, b)) = layout {
-            let keep = explicit_location.is_some()
-                && ((storage == "in" && self.stage == Stage::Vertex)
-                    || (storage == "out" && self.stage == Stage::Fragment));
-            if !keep {
-                for c in a..=b {
-                    self.replace(head[c], "");
-                }
-            }
-        }
-        let mut type_text = ty.to_string();
-        k += 1;
-        while k < head.len() && self.text(head[k]) == "[" {
-            if is_sampler {
-                return err(self.start(head[k]), "unsupported: array of sampler2D");
-            }
-            while k < head.len() && self.text(head[k]) != "]" {
-                type_text.push_str(self.text(head[k]));
-                k += 1;
-            }
-            type_text.push(']');
-            k += 1;
-        }
-        // the declarators, split at depth-0 commas
-        let mut names: Vec<(usize, usize)> = Vec::new(); // (name token, separator token or end)
-        let mut depth = 0;
-        let mut name_tok = None;
-        for (n, &tok) in head.iter().enumerate().skip(k) {
-            match self.text(tok) {
+    /// For a token inside a call's parentheses: the closing `)` and the
+    /// number of top-level commas from `k` to it.
+    fn call_end(&self, k: usize) -> Option<(usize, usize)> {
+        let (mut depth, mut commas) = (0i32, 0);
+        for j in k..self.toks.len() {
+            match self.text(j) {
                 "(" | "[" => depth += 1,
+                ")" | "]" if depth == 0 => return Some((j, commas)),
                 ")" | "]" => depth -= 1,
-                "," if depth == 0 => {
-                    names.push((name_tok.take().unwrap_or(tok), n));
-                    continue;
-                }
+                "," if depth == 0 => commas += 1,
                 _ => {}
             }
-            if name_tok.is_none() && self.toks[tok].kind == Tok::Ident {
-                name_tok = Some(tok);
-            }
-            if depth > 0 && is_sampler {
-                return err(self.start(tok), "unsupported: array of sampler2D");
-            }
         }
-        names.push((name_tok.unwrap_or(head[head.len() - 1]), head.len()));
-        let qual_text = quals.join(" ");
-        for (idx, &(name_tok, sep)) in names.iter().enumerate() {
-            let name = self.text(name_tok).to_string();
-            let lay = self.layout_for(
-                storage,
-                &name,
-                explicit_location.filter(|_| names.len() == 1),
-                at,
-            )?;
-            if idx == 0 {
-                if layout.is_none() || !lay.is_empty() {
-                    self.insert_before(head[0], lay);
-                }
-            } else {
-                let prev = head[names[idx - 1].1];
-                let sampler_tail = if is_sampler {
-                    self.sampler_decl(self.text(names[idx - 1].0))
-                } else {
-                    String::new()
-                };
-                self.replace(
-                    prev,
-                    format!(";{sampler_tail} {lay}{qual_text} {type_text}"),
-                );
-            }
-            if is_sampler {
-                self.samplers.push(name.clone());
-            }
-            if idx == names.len() - 1 && is_sampler {
-                let last = head[head.len() - 1];
-                let tail = self.sampler_decl(&name);
-                // after the `;` that ends the statement
-                self.insert_after(last + 1, tail);
-            }
-            let _ = sep;
-        }
-        Ok(())
-    }
-
-    fn sampler_decl(&mut self, name: &str) -> String {
-        let b = self.next_binding;
-        self.next_binding += 1;
-        format!(" layout(binding = {b}) uniform sampler glint_s_{name};")
-    }
-
-    /// The layout qualifier for one declared name ("" when it keeps the user's).
-    fn layout_for(
-        &mut self,
-        storage: &str,
-        name: &str,
-        explicit: Option<u32>,
-        at: usize,
-    ) -> Result<String, RewriteError> {
-        Ok(match (storage, self.stage) {
-            ("uniform", _) => {
-                let b = self.next_binding;
-                self.next_binding += 1;
-                format!("layout(binding = {b}) ")
-            }
-            ("in" | "attribute", Stage::Vertex) => match explicit {
-                Some(_) => String::new(),
-                None => {
-                    while self.reserved.contains(&self.next_in) {
-                        self.next_in += 1;
-                    }
-                    let l = self.next_in;
-                    self.next_in += 1;
-                    format!("layout(location = {l}) ")
-                }
-            },
-            ("out" | "varying", Stage::Vertex) => {
-                let l = self.next_out;
-                self.next_out += 1;
-                self.outputs.push((name.to_string(), l));
-                format!("layout(location = {l}) ")
-            }
-            ("in" | "varying", Stage::Fragment) => {
-                let l = match self.varying_locs.get(name) {
-                    Some(&l) => l,
-                    None => {
-                        let l =
-                            self.varying_locs.values().max().map_or(0, |m| m + 1) + self.next_in;
-                        self.next_in += 1;
-                        l
-                    }
-                };
-                format!("layout(location = {l}) ")
-            }
-            ("out", Stage::Fragment) => {
-                if !self.outputs.is_empty() || self.uses_frag_color {
-                    return err(at, "unsupported: more than one fragment output");
-                }
-                let l = explicit.unwrap_or(0);
-                if l != 0 {
-                    return err(
-                        at,
-                        "unsupported: a fragment output at a location other than 0",
-                    );
-                }
-                self.outputs.push((name.to_string(), 0));
-                if explicit.is_some() {
-                    String::new()
-                } else {
-                    "layout(location = 0) ".to_string()
-                }
-            }
-            _ => return err(at, format!("`{storage}` here is not supported")),
-        })
+        None
     }
 }
 
-/// Identifiers that can appear after the type in a declarator list
-/// without being declared names (array sizes may be constants: those are
-/// declared elsewhere, so a false "uniform" name is harmless).
-fn is_type_word(w: &str) -> bool {
-    matches!(w, "true" | "false")
+/// GLSL's texture functions, whose names start like the `texture*` types.
+fn is_texture_function(w: &str) -> bool {
+    w.strip_prefix("texture").is_some_and(|r| {
+        [
+            "Size", "Lod", "Grad", "Proj", "Offset", "Gather", "Query", "Samples",
+        ]
+        .iter()
+        .any(|f| r.starts_with(f))
+    }) || w.starts_with("texelFetch")
 }
