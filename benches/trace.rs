@@ -25,10 +25,10 @@ fn shadow_rays(
     dirs: &[Vec3],
     light: Vec3,
 ) -> Vec<(Vec3, Vec3, f32)> {
-    let rays = input.scene.camera.rays(1, 1);
-    let o = rays.origin;
+    let cam = &input.scene.camera;
+    let o = cam.position;
     dirs.iter()
-        .filter_map(|&d| bvh.closest(o, d, rays.near, rays.far).map(|h| (d, h)))
+        .filter_map(|&d| bvh.closest(o, d, cam.near, cam.far).map(|h| (d, h)))
         .map(|(d, h)| {
             let p = o + d * h.t;
             let ng = input.geometry.face_normals[h.tri as usize];
@@ -44,11 +44,8 @@ fn traces(c: &mut Criterion) {
     for input in common::inputs() {
         let bvh = Bvh::build(&input.geometry, BuildQuality::Medium);
         let dirs = primary_directions(&input.scene);
-        let rays = input.scene.camera.rays(
-            input.scene.render.settings().width,
-            input.scene.render.settings().height,
-        );
-        let (o, near, far) = (rays.origin, rays.near, rays.far);
+        let cam = &input.scene.camera;
+        let (o, near, far) = (cam.position, cam.near, cam.far);
         let light = match input.scene.lights[0].kind {
             LightKind::Point { position } => position,
             _ => unreachable!("the benchmark scene has one point light"),

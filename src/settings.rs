@@ -89,7 +89,7 @@ pub enum PixelSamples {
     #[default]
     Centre,
     /// The ray tracer's `spp` samples, at its very positions
-    /// (`raytrace::sample_position`), averaged as it averages them: an
+    /// (`camera::FilmMap::sample`), averaged as it averages them: an
     /// anti-aliased image to compare with the ray tracer's.
     RayTracer,
 }

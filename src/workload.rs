@@ -15,6 +15,7 @@
 //! thread count or a random-number crate: the same arguments give the same
 //! bytes.
 
+use crate::camera::FilmMap;
 use glam::Vec3;
 
 use crate::scene::primitives;
@@ -166,10 +167,13 @@ pub fn bench_scene(data: MeshData, width: u32, height: u32) -> Scene {
 pub fn primary_directions(scene: &Scene) -> Vec<Vec3> {
     let s = scene.render.settings();
     let (w, h) = (s.width, s.height);
-    let rays = scene.camera.rays(w, h);
+    let film = scene.camera.film(w, h);
     (0..h)
         .flat_map(|y| (0..w).map(move |x| (x, y)))
-        .map(|(x, y)| rays.direction(x as f32 + 0.5, y as f32 + 0.5))
+        .map(|(x, y)| {
+            let (sx, sy) = FilmMap::pixel_centre(x, y);
+            film.direction(sx, sy)
+        })
         .collect()
 }
 

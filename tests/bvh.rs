@@ -110,11 +110,12 @@ fn packets_match_plain_and_brute_force_on_camera_rays() {
     for (ci, cam) in cameras.iter().enumerate() {
         let region = Region::full(w, h);
         let plain = raytrace::primary_hits(&bvh, cam, w, h, region, Traversal::Plain);
-        let rays = cam.rays(w, h);
+        let film = cam.film(w, h);
         let mut hits = 0;
         for (i, &p) in plain.iter().enumerate() {
             let (x, y) = ((i as u32 % w) as f32 + 0.5, (i as u32 / w) as f32 + 0.5);
-            let b = Bvh::brute_force(&g, rays.origin, rays.direction(x, y), rays.near, rays.far);
+            let r = film.ray(x, y);
+            let b = Bvh::brute_force(&g, r.origin, r.dir, film.near(), film.far());
             assert!(
                 same(p, b),
                 "camera {ci} pixel {i}: {p:?} vs brute force {b:?}"
@@ -271,11 +272,11 @@ fn the_default_render_uses_packets_and_agrees_with_brute_force_ids() {
     let st = settings(1, false, false);
     let out = glint::render(&s, &st).unwrap();
     let g = Geometry::from_scene(&s);
-    let rays = s.camera.rays(st.width, st.height);
+    let film = s.camera.film(st.width, st.height);
     for y in 0..st.height {
         for x in 0..st.width {
-            let d = rays.direction(x as f32 + 0.5, y as f32 + 0.5);
-            let b = Bvh::brute_force(&g, rays.origin, d, rays.near, rays.far);
+            let r = film.ray(x as f32 + 0.5, y as f32 + 0.5);
+            let b = Bvh::brute_force(&g, r.origin, r.dir, film.near(), film.far());
             assert_eq!(
                 out.image.triangle[out.image.index(x, y)],
                 b.map_or(u32::MAX, |h| h.tri)

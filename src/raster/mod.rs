@@ -54,7 +54,7 @@ use crate::scene::Scene;
 use crate::settings::{AreaSampling, PixelSamples, RenderSettings};
 use crate::shading::{Hit, Lighting, NoShadows, SampleKey, Shader};
 use crate::stats::Rendered;
-use vertex::{Vertices, Viewport, Weights};
+use vertex::{Vertices, Weights};
 
 /// Which of the two rasterizers runs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -138,11 +138,11 @@ pub fn coverage_counts(
     rasterizer: Rasterizer,
 ) -> Vec<u32> {
     let region = Region::full(width, height);
-    let verts = Vertices::transform(geometry, camera, width, height);
-    let vp = Viewport { width, height };
+    let film = camera.film(width, height);
+    let verts = Vertices::transform(geometry, &film);
     match rasterizer {
-        Rasterizer::Reference => reference::coverage(geometry, &verts, vp, region),
-        Rasterizer::Tiled => tiled::coverage(geometry, &verts, vp, region),
+        Rasterizer::Reference => reference::coverage(geometry, &verts, &film, region),
+        Rasterizer::Tiled => tiled::coverage(geometry, &verts, &film, region),
     }
 }
 

@@ -8,12 +8,12 @@ use std::time::Instant;
 
 use super::coverage::for_each_plain;
 use super::setup::{Target, setup_triangle};
-use super::vertex::{Vertices, Viewport, Weights, centre, fixed, weights_at};
+use super::vertex::{Vertices, Weights, centre, fixed, weights_at};
 use super::{shade_into, shader};
+use crate::camera::{FilmMap, SamplePattern};
 use crate::error::Result;
 use crate::film::{Image, PixelSum, Region};
 use crate::geometry::Geometry;
-use crate::raytrace::sample_position;
 use crate::scene::Scene;
 use crate::settings::RenderSettings;
 use crate::stats::{RenderStats, Rendered};
@@ -34,14 +34,18 @@ pub(super) fn render(
 ) -> Result<Rendered> {
     let start = Instant::now();
     let (width, height) = (settings.width, settings.height);
-    let vp = Viewport { width, height };
-    let verts = Vertices::transform(geometry, &scene.camera, width, height);
+    let film = scene.camera.film(width, height);
+    let verts = Vertices::transform(geometry, &film);
     let shader = shader(scene, geometry, settings);
     let build = start.elapsed();
 
     let start = Instant::now();
     let target = Target::new(region, spp);
-    let sample = |i: u32, j: u32, k: u32| sample_position(i, j, k, spp, settings.seed, width);
+    let pattern = SamplePattern::new(spp, settings.seed);
+    let sample = |i: u32, j: u32, k: u32| {
+        let at = film.sample(i, j, k, pattern);
+        (at.sx, at.sy)
+    };
     let rw = region.width() as usize;
     let index = |i: u32, j: u32| (j - region.y0) as usize * rw + (i - region.x0) as usize;
     let mut image = Image::new(width, height, region, settings.background, settings.aovs);
@@ -55,24 +59,31 @@ pub(super) fn render(
         depth.fill(f32::INFINITY);
         vis.fill(None);
         for t in 0..geometry.triangle_count() {
-            setup_triangle(t, geometry, &verts, vp, target, |prim, bounds, corners| {
-                let at = |i, j| {
-                    let (sx, sy) = sample(i, j, s);
-                    fixed(sx, sy)
-                };
-                for_each_plain(&prim, bounds, at, |i, j| {
-                    let z = prim.depth_at_fixed(at(i, j));
-                    let k = index(i, j);
-                    if z < depth[k] {
-                        depth[k] = z;
+            setup_triangle(
+                t,
+                geometry,
+                &verts,
+                &film,
+                target,
+                |prim, bounds, corners| {
+                    let at = |i, j| {
                         let (sx, sy) = sample(i, j, s);
-                        vis[k] = Some(Vis {
-                            tri: prim.tri,
-                            w: weights_at(corners, sx, sy),
-                        });
-                    }
-                });
-            });
+                        fixed(sx, sy)
+                    };
+                    for_each_plain(&prim, bounds, at, |i, j| {
+                        let z = prim.depth_at_fixed(at(i, j));
+                        let k = index(i, j);
+                        if z < depth[k] {
+                            depth[k] = z;
+                            let (sx, sy) = sample(i, j, s);
+                            vis[k] = Some(Vis {
+                                tri: prim.tri,
+                                w: weights_at(corners, sx, sy),
+                            });
+                        }
+                    });
+                },
+            );
         }
         for j in region.y0..region.y1 {
             for i in region.x0..region.x1 {
@@ -124,7 +135,7 @@ pub(super) fn render(
 pub(super) fn coverage(
     geometry: &Geometry,
     verts: &Vertices,
-    vp: Viewport,
+    film: &FilmMap,
     region: Region,
 ) -> Vec<u32> {
     let rw = region.width() as usize;
@@ -134,7 +145,7 @@ pub(super) fn coverage(
             t,
             geometry,
             verts,
-            vp,
+            film,
             Target::new(region, 1),
             |prim, bounds, _| {
                 for_each_plain(&prim, bounds, centre, |i, j| {

@@ -8,7 +8,8 @@
 //! exactly once. The depth plane uses the unsnapped window coordinates.
 
 use super::clip::{self, NOT_FINITE};
-use super::vertex::{Corner, HALF, ONE, Vertices, Viewport, centre, snap, triangle_corners};
+use super::vertex::{Corner, HALF, ONE, Vertices, centre, corner, snap, triangle_corners};
+use crate::camera::FilmMap;
 use crate::film::Region;
 use crate::geometry::Geometry;
 
@@ -292,7 +293,7 @@ pub fn setup_triangle(
     t: usize,
     geometry: &Geometry,
     verts: &Vertices,
-    vp: Viewport,
+    film: &FilmMap,
     target: Target,
     mut emit: impl FnMut(Prim, Bounds, &[Corner; 3]),
 ) {
@@ -319,7 +320,7 @@ pub fn setup_triangle(
     if v.len() < 3 {
         return;
     }
-    let corner = |cv: &clip::ClipVertex| vp.corner(cv.pos, cv.bary);
+    let corner = |cv: &clip::ClipVertex| corner(film, cv.pos, cv.bary);
     let first = corner(&v[0]);
     for k in 1..v.len() - 1 {
         let c = [first, corner(&v[k]), corner(&v[k + 1])];

@@ -24,14 +24,14 @@ use rayon::prelude::*;
 
 use super::coverage::{for_each_direct, for_each_incremental};
 use super::setup::{Bounds, MAX_PRIMS_PER_TRIANGLE, NOT_CLIPPED, Prim, Target, setup_triangle};
-use super::vertex::{Corner, Vertices, Viewport, fixed, triangle_corners, weights, weights_at};
+use super::vertex::{Corner, Vertices, fixed, triangle_corners, weights, weights_at};
 use super::{shade_into, shader};
+use crate::camera::{FilmMap, SamplePattern};
 use crate::error::{Error, Result};
 use crate::film::{Image, PixelSum, Region};
 use crate::geometry::Geometry;
 use crate::limits::MAX_RASTER_TRIANGLES;
 use crate::progress::Progress;
-use crate::raytrace::sample_position;
 use crate::scene::Scene;
 use crate::settings::RenderSettings;
 use crate::stats::{RenderStats, Rendered};
@@ -142,14 +142,14 @@ fn bin_chunk(
     range: std::ops::Range<usize>,
     geometry: &Geometry,
     verts: &Vertices,
-    vp: Viewport,
+    film: &FilmMap,
     grid: Grid,
 ) -> Chunk {
     let mut prims = Vec::with_capacity(range.len() / 2);
     let mut clipped = Vec::new();
     let mut start = vec![0u32; grid.tiles() + 1];
     for t in range {
-        setup_triangle(t, geometry, verts, vp, grid.target, |mut p, b, c| {
+        setup_triangle(t, geometry, verts, film, grid.target, |mut p, b, c| {
             if p.clipped != NOT_CLIPPED {
                 p.clipped = clipped.len() as u32;
                 clipped.push(*c);
@@ -187,7 +187,7 @@ fn bin_chunk(
 }
 
 /// Sets up and bins every triangle, chunks in parallel.
-fn bin(geometry: &Geometry, verts: &Vertices, vp: Viewport, grid: Grid) -> Vec<Chunk> {
+fn bin(geometry: &Geometry, verts: &Vertices, film: &FilmMap, grid: Grid) -> Vec<Chunk> {
     let n = geometry.triangle_count();
     (0..n.div_ceil(CHUNK))
         .into_par_iter()
@@ -196,7 +196,7 @@ fn bin(geometry: &Geometry, verts: &Vertices, vp: Viewport, grid: Grid) -> Vec<C
                 c * CHUNK..((c + 1) * CHUNK).min(n),
                 geometry,
                 verts,
-                vp,
+                film,
                 grid,
             )
         })
@@ -296,11 +296,12 @@ fn render_tiles(
     }
     let start = Instant::now();
     let (width, height) = (settings.width, settings.height);
-    let vp = Viewport { width, height };
-    let verts = Vertices::transform(geometry, &scene.camera, width, height);
+    let film = scene.camera.film(width, height);
+    let pattern = SamplePattern::new(spp, settings.seed);
+    let verts = Vertices::transform(geometry, &film);
     let shader = shader(scene, geometry, settings);
     let grid = Grid::new(Target::new(region, spp), max_tiles);
-    let chunks = bin(geometry, &verts, vp, grid);
+    let chunks = bin(geometry, &verts, &film, grid);
     let build = start.elapsed();
 
     let start = Instant::now();
@@ -311,7 +312,7 @@ fn render_tiles(
     let fragments: u64 = bands
         .into_par_iter()
         .enumerate()
-        .map(|(ty, mut film)| {
+        .map(|(ty, mut band)| {
             let ty = ty as u32;
             let mut depth = vec![0f32; n];
             let mut ids = vec![0u32; n];
@@ -332,7 +333,8 @@ fn render_tiles(
                     } else {
                         for j in tb.j0..tb.j1 {
                             for i in tb.i0..tb.i1 {
-                                let (sx, sy) = sample_position(i, j, s, spp, settings.seed, width);
+                                let fs = film.sample(i, j, s, pattern);
+                                let (sx, sy) = (fs.sx, fs.sy);
                                 window_pos[at(i, j)] = (sx, sy);
                                 fixed_pos[at(i, j)] = fixed(sx, sy);
                             }
@@ -369,7 +371,7 @@ fn render_tiles(
                 }
                 for j in tb.j0..tb.j1 {
                     for i in tb.i0..tb.i1 {
-                        film.write(film_at(i, j), &sums[at(i, j)], spp);
+                        band.write(film_at(i, j), &sums[at(i, j)], spp);
                     }
                 }
             }
@@ -397,11 +399,11 @@ fn render_tiles(
 pub(super) fn coverage(
     geometry: &Geometry,
     verts: &Vertices,
-    vp: Viewport,
+    film: &FilmMap,
     region: Region,
 ) -> Vec<u32> {
     let grid = Grid::new(Target::new(region, 1), MAX_TILES);
-    let chunks = bin(geometry, verts, vp, grid);
+    let chunks = bin(geometry, verts, film, grid);
     let rw = region.width() as usize;
     let mut counts = vec![0u32; region.pixel_count()];
     for ty in 0..grid.rows {

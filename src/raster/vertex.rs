@@ -2,11 +2,13 @@
 //! positions, window coordinates and their snapping to fixed point, and
 //! the perspective-correct barycentrics of a sample.
 //!
-//! Coordinates: window x runs right and window y runs DOWN from the top of
-//! the image, in pixels, so pixel (i, j) covers [i, i+1) × [j, j+1) and is
-//! sampled at its centre (i + 0.5, j + 0.5). This is the camera's
-//! convention: NDC y = 1 - 2(j + 0.5)/H. Window z is NDC z mapped to
-//! [0, 1] (`glDepthRange(0, 1)`).
+//! Coordinates: window x and y are the camera's film positions
+//! ([`FilmMap`]): x right and y DOWN from the top of the image, in pixels,
+//! so pixel (i, j) covers [i, i+1) × [j, j+1) and is sampled at its centre
+//! (i + 0.5, j + 0.5). Window z is NDC z mapped to [0, 1]
+//! (`glDepthRange(0, 1)`). The clip transform and the viewport mapping are
+//! the `FilmMap`'s ([`FilmMap::clip_from_world`],
+//! [`FilmMap::window_from_clip`]).
 //!
 //! Interpolation weights use the unsnapped window coordinates (snapping
 //! would move the weights by up to 1/512 pixel, more than the 1e-4 the
@@ -16,7 +18,7 @@ use glam::{DVec3, DVec4, Mat4, Vec3, Vec4};
 use rayon::prelude::*;
 
 use super::clip;
-use crate::camera::Camera;
+use crate::camera::FilmMap;
 use crate::geometry::Geometry;
 
 /// Sub-pixel bits of the snapped vertex positions.
@@ -29,7 +31,7 @@ pub const HALF: i64 = ONE / 2;
 /// One vertex after the vertex stage.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Vertex {
-    /// Window x, y, z and 1/w ([`Viewport::corner`]); meaningful only when
+    /// Window x, y, z and 1/w ([`corner`]); meaningful only when
     /// `outcode` is 0 (a triangle with any other corner is clipped, which
     /// starts again from the clip-space position).
     pub win: DVec4,
@@ -50,13 +52,12 @@ pub struct Vertices {
 
 impl Vertices {
     /// Runs the vertex stage: geometry is already in world space, so the
-    /// model matrix is folded in and clip = P·V·p; then the viewport
-    /// mapping and snapping of every vertex inside the view volume, done
-    /// once per vertex rather than once per triangle corner.
-    pub fn transform(geometry: &Geometry, camera: &Camera, width: u32, height: u32) -> Self {
-        let view_projection: Mat4 =
-            camera.projection_matrix(width as f32 / height as f32) * camera.view_matrix();
-        let vp = Viewport { width, height };
+    /// model matrix is folded in and clip = P·V·p (`film`'s
+    /// [`FilmMap::clip_from_world`]); then the viewport mapping and
+    /// snapping of every vertex inside the view volume, done once per
+    /// vertex rather than once per triangle corner.
+    pub fn transform(geometry: &Geometry, film: &FilmMap) -> Self {
+        let view_projection: Mat4 = film.clip_from_world();
         let vertices = geometry
             .positions
             .par_iter()
@@ -70,7 +71,7 @@ impl Vertices {
                         outcode,
                     };
                 }
-                let k = vp.corner(c.as_dvec4(), DVec3::ZERO);
+                let k = corner(film, c.as_dvec4(), DVec3::ZERO);
                 Vertex {
                     win: k.win.extend(k.inv_w),
                     fixed: [snap(k.win.x), snap(k.win.y)],
@@ -97,37 +98,12 @@ impl Vertices {
     }
 }
 
-/// The viewport: the whole image's size.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Viewport {
-    /// Image width in pixels.
-    pub width: u32,
-    /// Image height in pixels.
-    pub height: u32,
-}
-
-impl Viewport {
-    /// Window coordinates (x right, y down, z in [0, 1]) of a clip-space
-    /// point with w > 0.
-    #[inline]
-    pub fn window(&self, p: DVec4) -> DVec3 {
-        self.corner(p, DVec3::ZERO).win
-    }
-
-    /// The corner at clip-space point `p` (w > 0) with barycentrics `bary`.
-    #[inline]
-    pub fn corner(&self, p: DVec4, bary: DVec3) -> Corner {
-        let inv = 1.0 / p.w;
-        Corner {
-            win: DVec3::new(
-                (p.x * inv + 1.0) * 0.5 * self.width as f64,
-                (1.0 - p.y * inv) * 0.5 * self.height as f64,
-                p.z * inv * 0.5 + 0.5,
-            ),
-            inv_w: inv,
-            bary,
-        }
-    }
+/// The corner at clip-space point `p` (w > 0) with barycentrics `bary`:
+/// its window position by `film`'s viewport ([`FilmMap::window_from_clip`]).
+#[inline]
+pub fn corner(film: &FilmMap, p: DVec4, bary: DVec3) -> Corner {
+    let (win, inv_w) = film.window_from_clip(p);
+    Corner { win, inv_w, bary }
 }
 
 /// A corner of a (clipped) triangle as interpolation needs it.

@@ -35,23 +35,19 @@ use rayon::prelude::*;
 pub use bvh::{BuildQuality, Bvh, PreTri, RayHitInfo};
 pub use packet::Simd;
 
-use crate::camera::RayGen;
+use crate::camera::{FilmMap, SamplePattern};
 use crate::error::Result;
 use crate::film::{FilmBand, Image, PixelSum, Region};
 use crate::geometry::Geometry;
 use crate::progress::Progress;
-use crate::sampling;
 use crate::scene::Scene;
 use crate::settings::RenderSettings;
 use crate::shading::{Hit, Lighting, NoShadows, Occluder, SampleKey, Shader};
 use crate::stats::{RenderStats, Rendered};
-use packet::{LANES, NO_HIT, Packet, Projection, SIDE, Scratch, prefetch};
+use packet::{CullProjection, LANES, NO_HIT, Packet, SIDE, Scratch, prefetch};
 
 /// Side of the square tiles pixels are traced in.
 pub const TILE: u32 = 16;
-
-/// Dimension of the hash stream for the in-pixel jitter.
-const DIM_PIXEL: u64 = 0;
 
 /// Shadow queries answered by the BVH, counting the rays cast.
 struct BvhShadows<'a> {
@@ -76,17 +72,6 @@ impl Occluder for BvhShadows<'_> {
         };
         tmax > 0.0 && self.bvh.any_hit(o, dir, 0.0, tmax)
     }
-}
-
-/// The film position of sample `s` of pixel (x, y) at `spp` samples.
-#[inline]
-pub fn sample_position(x: u32, y: u32, s: u32, spp: u32, seed: u64, width: u32) -> (f32, f32) {
-    if spp == 1 {
-        return (x as f32 + 0.5, y as f32 + 0.5);
-    }
-    let pixel = y as u64 * width as u64 + x as u64;
-    let (u, v) = sampling::stratified(sampling::strata(spp), s, seed, pixel, DIM_PIXEL);
-    (x as f32 + u, y as f32 + v)
 }
 
 /// How primary rays go through the BVH.
@@ -164,8 +149,12 @@ pub fn render_bvh(
         settings.shading,
         settings.shadows,
     );
-    let rays = scene.camera.rays(settings.width, settings.height);
-    let proj = Projection::new(&scene.camera, settings.width, settings.height);
+    let film = scene.camera.film(settings.width, settings.height);
+    let proj = CullProjection::new(&film);
+    let traversal = match (traversal, proj) {
+        (Traversal::Packets(_), None) => Traversal::Plain,
+        (t, _) => t,
+    };
     let mut image = Image::new(
         settings.width,
         settings.height,
@@ -178,8 +167,9 @@ pub fn render_bvh(
         bvh,
         geometry,
         shader: &shader,
-        rays: &rays,
-        proj: &proj,
+        film: &film,
+        pattern: SamplePattern::new(settings.spp, settings.seed),
+        proj: proj.as_ref(),
         settings,
         region,
         traversal,
@@ -223,8 +213,9 @@ struct Band<'a> {
     bvh: &'a Bvh,
     geometry: &'a Geometry,
     shader: &'a Shader<'a>,
-    rays: &'a RayGen,
-    proj: &'a Projection,
+    film: &'a FilmMap,
+    pattern: SamplePattern,
+    proj: Option<&'a CullProjection>,
     settings: &'a RenderSettings,
     region: Region,
     traversal: Traversal,
@@ -273,7 +264,10 @@ impl Band<'_> {
         };
         match self.traversal {
             Traversal::Plain => self.run_plain(y0, y1, out, &shadows),
-            Traversal::Packets(simd) => self.run_packets(y0, y1, out, &shadows, simd),
+            Traversal::Packets(simd) => match self.proj {
+                Some(proj) => self.run_packets(proj, y0, y1, out, &shadows, simd),
+                None => self.run_plain(y0, y1, out, &shadows),
+            },
         }
         (y1 - y0, shadows.rays.get())
     }
@@ -310,11 +304,14 @@ impl Band<'_> {
                     let pixel = y as u64 * s.width as u64 + x as u64;
                     let mut acc = PixelSum::EMPTY;
                     for k in 0..s.spp {
-                        let (sx, sy) = sample_position(x, y, k, s.spp, s.seed, s.width);
-                        let d = self.rays.direction(sx, sy);
-                        let found =
-                            self.bvh
-                                .closest(self.rays.origin, d, self.rays.near, self.rays.far);
+                        let at = self.film.sample(x, y, k, self.pattern);
+                        let ray = self.film.ray(at.sx, at.sy);
+                        let found = self.bvh.closest(
+                            ray.origin,
+                            ray.dir,
+                            self.film.near(),
+                            self.film.far(),
+                        );
                         self.add_sample(&mut acc, pixel, k, found, shadows);
                     }
                     out.write(i, &acc, s.spp);
@@ -324,7 +321,15 @@ impl Band<'_> {
     }
 
     /// 8×8 packets, one per sample index.
-    fn run_packets(&self, y0: u32, y1: u32, out: &mut FilmBand, shadows: &BvhShadows, simd: Simd) {
+    fn run_packets(
+        &self,
+        proj: &CullProjection,
+        y0: u32,
+        y1: u32,
+        out: &mut FilmBand,
+        shadows: &BvhShadows,
+        simd: Simd,
+    ) {
         let r = self.region;
         let rw = r.width() as usize;
         let s = self.settings;
@@ -340,16 +345,15 @@ impl Band<'_> {
                     packet.reset(tx, ty);
                     for j in 0..h {
                         for i in 0..w {
-                            let (sx, sy) =
-                                sample_position(tx + i, ty + j, k, s.spp, s.seed, s.width);
-                            let d = self.rays.direction(sx, sy);
-                            packet.set_ray((j * side + i) as usize, d, self.rays.far);
+                            let at = self.film.sample(tx + i, ty + j, k, self.pattern);
+                            let d = self.film.direction(at.sx, at.sy);
+                            packet.set_ray((j * side + i) as usize, d, self.film.far());
                         }
                     }
                     packet::trace(
                         self.bvh,
-                        self.proj,
-                        self.rays.near,
+                        proj,
+                        self.film.near(),
                         &mut packet,
                         &mut scratch,
                         simd,
@@ -386,8 +390,12 @@ pub fn primary_hits(
     region: Region,
     traversal: Traversal,
 ) -> Vec<Option<RayHitInfo>> {
-    let rays = camera.rays(width, height);
-    let proj = Projection::new(camera, width, height);
+    let film = camera.film(width, height);
+    let proj = CullProjection::new(&film);
+    let traversal = match (traversal, proj) {
+        (Traversal::Packets(_), None) => Traversal::Plain,
+        (t, _) => t,
+    };
     let rw = region.width() as usize;
     let side = SIDE as u32;
     let bands = region.height().div_ceil(side);
@@ -401,9 +409,10 @@ pub fn primary_hits(
                 Traversal::Plain => {
                     for y in y0..y1 {
                         for x in region.x0..region.x1 {
-                            let d = rays.direction(x as f32 + 0.5, y as f32 + 0.5);
+                            let (sx, sy) = FilmMap::pixel_centre(x, y);
+                            let ray = film.ray(sx, sy);
                             out[(y - y0) as usize * rw + (x - region.x0) as usize] =
-                                bvh.closest(rays.origin, d, rays.near, rays.far);
+                                bvh.closest(ray.origin, ray.dir, film.near(), film.far());
                         }
                     }
                 }
@@ -415,12 +424,18 @@ pub fn primary_hits(
                         packet.reset(tx, y0);
                         for j in 0..y1 - y0 {
                             for i in 0..w {
-                                let d =
-                                    rays.direction((tx + i) as f32 + 0.5, (y0 + j) as f32 + 0.5);
-                                packet.set_ray((j * side + i) as usize, d, rays.far);
+                                let (sx, sy) = FilmMap::pixel_centre(tx + i, y0 + j);
+                                packet.set_ray(
+                                    (j * side + i) as usize,
+                                    film.direction(sx, sy),
+                                    film.far(),
+                                );
                             }
                         }
-                        packet::trace(bvh, &proj, rays.near, &mut packet, &mut scratch, simd);
+                        let proj = proj
+                            .as_ref()
+                            .expect("packets only with a culling projection");
+                        packet::trace(bvh, proj, film.near(), &mut packet, &mut scratch, simd);
                         for j in 0..y1 - y0 {
                             for i in 0..w {
                                 let lane = (j * side + i) as usize;

@@ -197,7 +197,8 @@ pub fn trace_only(scene: &Scene, repeats: u32, done: &dyn Fn()) -> f64 {
     let geometry = Geometry::from_scene(scene);
     let bvh = Bvh::build(&geometry, BuildQuality::default());
     let s = scene.render.settings();
-    let rays = scene.camera.rays(s.width, s.height);
+    let film = scene.camera.film(s.width, s.height);
+    let (o, near, far) = (scene.camera.position, film.near(), film.far());
     let dirs = primary_directions(scene);
     let width = s.width as usize;
     let mut rates = Vec::new();
@@ -207,7 +208,7 @@ pub fn trace_only(scene: &Scene, repeats: u32, done: &dyn Fn()) -> f64 {
             .par_chunks(width)
             .map(|row| {
                 row.iter()
-                    .filter(|&&d| bvh.closest(rays.origin, d, rays.near, rays.far).is_some())
+                    .filter(|&&d| bvh.closest(o, d, near, far).is_some())
                     .count()
             })
             .sum();

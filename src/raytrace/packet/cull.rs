@@ -3,7 +3,7 @@
 //! lane masks and nearest eye depths. Conservative: boxes are padded by a
 //! sixteenth of a pixel and by relative rounding margins.
 
-use super::projection::Projection;
+use super::projection::CullProjection;
 use crate::raytrace::wide::{WIDTH, WideNode};
 
 /// Pixels of an 8×8 packet in columns `c0..=c1` and rows `r0..=r1`
@@ -30,7 +30,7 @@ pub(super) struct ChildCull {
 }
 
 #[inline(always)]
-pub(super) fn project_children(n: &WideNode, pr: &Projection, x0: f32, y0: f32) -> ChildCull {
+pub(super) fn project_children(n: &WideNode, pr: &CullProjection, x0: f32, y0: f32) -> ChildCull {
     let mut out = ChildCull {
         c0: [0; WIDTH],
         c1: [0; WIDTH],

@@ -36,7 +36,7 @@ mod x86;
 use glam::Vec3;
 
 use super::bvh::RayHitInfo;
-pub use projection::Projection;
+pub use projection::CullProjection;
 pub use simd::Simd;
 pub(crate) use traverse::prefetch;
 pub use traverse::trace;

@@ -1,14 +1,14 @@
 //! The camera and film as the packet culling sees them: the camera frame
-//! and the affine map from eye-space slopes to film columns and rows (the
-//! same mapping [`Camera::rays`] inverts).
+//! and the affine map from eye-space slopes to film columns and rows,
+//! derived from the [`FilmMap`] whose rays the packets trace.
 
 use glam::Vec3;
 
-use crate::camera::Camera;
+use crate::camera::{FilmMap, Lens};
 
 /// What the culling needs to know of the camera and film.
 #[derive(Debug, Clone, Copy)]
-pub struct Projection {
+pub struct CullProjection {
     pub(super) origin: Vec3,
     pub(super) right: Vec3,
     pub(super) up: Vec3,
@@ -26,27 +26,29 @@ pub struct Projection {
     pub(super) near_cull: f32,
 }
 
-impl Projection {
-    /// The projection of `camera`'s rays for a `width` × `height` film
-    /// (the same one [`Camera::rays`] makes).
-    pub fn new(camera: &Camera, width: u32, height: u32) -> Projection {
-        let f = camera.frame();
-        let aspect = width as f32 / height as f32;
-        let tan_half = (camera.fov_y.to_radians() * 0.5).tan();
-        let (sx, sy) = (tan_half * aspect, tan_half);
-        Projection {
-            origin: camera.position,
-            right: f.right,
-            up: f.up,
-            forward: f.forward,
-            abs_right: f.right.abs(),
-            abs_up: f.up.abs(),
-            abs_forward: f.forward.abs(),
-            ax: width as f32 / (2.0 * sx),
-            bx: width as f32 * 0.5,
-            ay: height as f32 / (2.0 * sy),
-            by: height as f32 * 0.5,
-            near_cull: camera.near * (1.0 - 1e-3),
+impl CullProjection {
+    /// The culling projection of `film`'s camera rays, or `None` when the
+    /// packet culling cannot serve its lens (rays that share no origin;
+    /// none today, see [`Lens`]): the caller then traces one ray at a time.
+    pub fn new(film: &FilmMap) -> Option<CullProjection> {
+        let origin = film.shared_origin()?;
+        let f = film.frame();
+        let (width, height) = (film.width() as f32, film.height() as f32);
+        match film.lens() {
+            Lens::Perspective { scale_x, scale_y } => Some(CullProjection {
+                origin,
+                right: f.right,
+                up: f.up,
+                forward: f.forward,
+                abs_right: f.right.abs(),
+                abs_up: f.up.abs(),
+                abs_forward: f.forward.abs(),
+                ax: width / (2.0 * scale_x),
+                bx: width * 0.5,
+                ay: height / (2.0 * scale_y),
+                by: height * 0.5,
+                near_cull: film.near() * (1.0 - 1e-3),
+            }),
         }
     }
 }

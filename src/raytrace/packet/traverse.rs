@@ -6,7 +6,7 @@ use super::cull::{project_children, rect_mask};
 use super::lanes::{Lanes, Portable};
 #[cfg(target_arch = "x86_64")]
 use super::x86;
-use super::{Entry, LANES, Packet, Projection, Scratch, Simd};
+use super::{CullProjection, Entry, LANES, Packet, Scratch, Simd};
 use crate::raytrace::bvh::Bvh;
 use crate::raytrace::wide::{EMPTY, WIDTH, WideNode};
 
@@ -14,7 +14,7 @@ use crate::raytrace::wide::{EMPTY, WIDTH, WideNode};
 /// from `proj`'s eye with `t` in `[tmin, packet.t[lane]]`.
 pub fn trace(
     bvh: &Bvh,
-    proj: &Projection,
+    proj: &CullProjection,
     tmin: f32,
     packet: &mut Packet,
     scratch: &mut Scratch,
@@ -45,7 +45,13 @@ pub fn trace(
 /// The CPU must support the enabled features ([`Simd::Avx512`]`.available()`).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,avx512vl,avx512bw,avx512dq,avx2,fma,bmi1,bmi2,lzcnt,popcnt")]
-unsafe fn trace_avx512(bvh: &Bvh, proj: &Projection, tmin: f32, p: &mut Packet, s: &mut Scratch) {
+unsafe fn trace_avx512(
+    bvh: &Bvh,
+    proj: &CullProjection,
+    tmin: f32,
+    p: &mut Packet,
+    s: &mut Scratch,
+) {
     trace_impl::<x86::Avx512>(bvh, proj, tmin, p, s);
 }
 
@@ -55,14 +61,14 @@ unsafe fn trace_avx512(bvh: &Bvh, proj: &Projection, tmin: f32, p: &mut Packet, 
 /// The CPU must support the enabled features ([`Simd::Avx2`]`.available()`).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma,bmi1,bmi2,lzcnt,popcnt")]
-unsafe fn trace_avx2(bvh: &Bvh, proj: &Projection, tmin: f32, p: &mut Packet, s: &mut Scratch) {
+unsafe fn trace_avx2(bvh: &Bvh, proj: &CullProjection, tmin: f32, p: &mut Packet, s: &mut Scratch) {
     trace_impl::<x86::Avx2>(bvh, proj, tmin, p, s);
 }
 
 #[inline(always)]
 fn trace_impl<K: Lanes>(
     bvh: &Bvh,
-    pr: &Projection,
+    pr: &CullProjection,
     tmin: f32,
     p: &mut Packet,
     scratch: &mut Scratch,

@@ -1,16 +1,28 @@
-//! The pinhole camera: the single source of the ray tracer's primary rays
-//! and the rasterizer's view and projection matrices, so that the
-//! pixel-centre and row-order conventions live in one place.
+//! The camera, and the one pixel mapping both backends derive from it.
+//!
+//! [`Camera`] is the scene's camera (position, target, up, field of view,
+//! near, far) with its `gluLookAt` view and `gluPerspective` projection
+//! matrices. [`FilmMap`] (`film_map.rs`) is that camera over a
+//! `width` × `height` film: pixel centres, film position <-> NDC, the
+//! sample positions of every pixel, the ray through a film position and
+//! the clip-space transform. The ray tracer's primary rays, its packet
+//! culling and the rasterizer's vertex stage and viewport are all made
+//! from a `FilmMap`, so the pixel-centre and row-order conventions live in
+//! one place.
 //!
 //! Conventions (docs/conventions.md, "Spaces and camera" and "Pixels and
-//! samples"): right-handed world, +Y up, the
-//! camera looks down its own -Z. Pixel (i, j) is column i from the left and
-//! row j from the top; its centre is (i + 0.5, j + 0.5). A sample at film
-//! position (sx, sy), in pixels, has NDC x = 2·sx/W - 1, y = 1 - 2·sy/H and
-//! the eye-space ray direction (x·tan(fov_y/2)·aspect, y·tan(fov_y/2), -1),
-//! so a hit's ray parameter t equals its eye-space depth -z_eye.
+//! samples"): right-handed world, +Y up, the camera looks down its own -Z.
+//! Pixel (i, j) is column i from the left and row j from the top; its
+//! centre is (i + 0.5, j + 0.5). A sample at film position (sx, sy), in
+//! pixels, has NDC x = 2·sx/W - 1, y = 1 - 2·sy/H and the eye-space ray
+//! direction (x·tan(fov_y/2)·aspect, y·tan(fov_y/2), -1), so a hit's ray
+//! parameter t equals its eye-space depth -z_eye.
+
+mod film_map;
 
 use glam::{Mat4, Vec3, Vec4};
+
+pub use film_map::{FilmMap, FilmSample, Lens, Ray, SamplePattern};
 
 /// A perspective camera as the scene format describes it.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -89,52 +101,10 @@ impl Camera {
         )
     }
 
-    /// Precomputes what primary rays need for a `width` × `height` film.
-    pub fn rays(&self, width: u32, height: u32) -> RayGen {
-        let frame = self.frame();
-        let aspect = width as f32 / height as f32;
-        let tan_half = (self.fov_y.to_radians() * 0.5).tan();
-        RayGen {
-            origin: self.position,
-            frame,
-            scale_x: tan_half * aspect,
-            scale_y: tan_half,
-            inv_w: 1.0 / width as f32,
-            inv_h: 1.0 / height as f32,
-            near: self.near,
-            far: self.far,
-        }
-    }
-}
-
-/// Primary-ray generator for one film size.
-#[derive(Debug, Clone, Copy)]
-pub struct RayGen {
-    /// Ray origin (the eye).
-    pub origin: Vec3,
-    /// Camera frame.
-    pub frame: Frame,
-    scale_x: f32,
-    scale_y: f32,
-    inv_w: f32,
-    inv_h: f32,
-    /// Nearest eye depth that counts as a hit.
-    pub near: f32,
-    /// Farthest eye depth that counts as a hit.
-    pub far: f32,
-}
-
-impl RayGen {
-    /// World-space direction through film position (`sx`, `sy`) in pixels
-    /// (pixel centres at +0.5). Not unit length: its eye-space z is -1, so
-    /// the ray parameter of a hit is its eye depth.
-    #[inline]
-    pub fn direction(&self, sx: f32, sy: f32) -> Vec3 {
-        let x = 2.0 * sx * self.inv_w - 1.0;
-        let y = 1.0 - 2.0 * sy * self.inv_h;
-        let ex = x * self.scale_x;
-        let ey = y * self.scale_y;
-        self.frame.right * ex + self.frame.up * ey + self.frame.forward
+    /// The pixel mapping of a `width` × `height` film seen through this
+    /// camera ([`FilmMap`]).
+    pub fn film(&self, width: u32, height: u32) -> FilmMap {
+        FilmMap::new(self, width, height)
     }
 }
 
@@ -167,43 +137,5 @@ mod tests {
         let glams =
             glam::camera::rh::proj::opengl::perspective(50f32.to_radians(), 1.5, 0.25, 40.0);
         assert!(ours.abs_diff_eq(glams, 1e-6), "{ours:?} vs {glams:?}");
-    }
-
-    #[test]
-    fn centre_ray_looks_at_target_and_t_is_eye_depth() {
-        let cam = Camera::default();
-        let rays = cam.rays(64, 32);
-        let d = rays.direction(32.0, 16.0);
-        assert!((d - Vec3::new(0.0, 0.0, -1.0)).length() < 1e-6);
-        // A point 2 units in front of the eye along any ray has eye depth 2.
-        let d = rays.direction(3.5, 27.5);
-        let p = rays.origin + d * 2.0;
-        let eye = cam.view_matrix().transform_point3(p);
-        assert!((eye.z + 2.0).abs() < 1e-5, "{eye:?}");
-    }
-
-    #[test]
-    fn ray_through_pixel_projects_back_to_its_centre() {
-        let cam = Camera {
-            position: Vec3::new(0.3, 1.0, 5.0),
-            target: Vec3::new(0.0, 0.5, 0.0),
-            fov_y: 60.0,
-            ..Camera::default()
-        };
-        let (w, h) = (40u32, 30u32);
-        let rays = cam.rays(w, h);
-        let vp = cam.projection_matrix(w as f32 / h as f32) * cam.view_matrix();
-        for (i, j) in [(0u32, 0u32), (39, 29), (12, 7)] {
-            let (sx, sy) = (i as f32 + 0.5, j as f32 + 0.5);
-            let p = rays.origin + rays.direction(sx, sy) * 3.0;
-            let clip = vp * p.extend(1.0);
-            let ndc = clip.truncate() / clip.w;
-            let px = (ndc.x + 1.0) * 0.5 * w as f32;
-            let py = (1.0 - ndc.y) * 0.5 * h as f32;
-            assert!(
-                (px - sx).abs() < 1e-3 && (py - sy).abs() < 1e-3,
-                "{px},{py}"
-            );
-        }
     }
 }
