@@ -20,6 +20,7 @@ use glint::film::Region;
 use glint::geometry::Geometry;
 use glint::progress::NoProgress;
 use glint::raytrace::{self, BuildQuality, Bvh, Simd, Traversal};
+use glint::render::{Engine, render_engine};
 
 type Res<T> = Result<T, Box<dyn std::error::Error + Send + Sync>>;
 
@@ -94,9 +95,12 @@ fn main() -> Res<()> {
             let mut last = None;
             for _ in 0..reps.max(1) {
                 let cpu0 = cpu_ns();
-                let out = raytrace::render_bvh(
-                    &bvh, &scene, &geometry, &settings, region, &NoProgress, traversal,
-                )?;
+                let engine = Engine::RayTrace {
+                    bvh: Some(&bvh),
+                    traversal,
+                };
+                let out =
+                    render_engine(&scene, &geometry, &settings, Some(region), &NoProgress, engine)?;
                 best_cpu = best_cpu.min((cpu_ns() - cpu0) as f64 * 1e-6);
                 best = best.min(out.stats.render.as_secs_f64() * 1e3);
                 last = Some(out);

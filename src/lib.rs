@@ -61,6 +61,7 @@ pub mod flip;
 pub mod geometry;
 pub mod image_io;
 pub mod limits;
+pub mod pass;
 pub mod progress;
 pub mod raster;
 pub mod raytrace;
@@ -72,6 +73,7 @@ pub mod shading;
 pub mod stats;
 pub mod texture;
 pub mod tiles;
+pub mod vis;
 pub mod workload;
 
 pub use error::{Error, Result};

@@ -1,17 +1,31 @@
-//! The one `match` that picks a backend, and the checks a scene passes
-//! before either backend sees it.
+//! The dispatcher: the checks a scene passes before either backend sees
+//! it, the pieces both backends share, and the one `match` that runs a
+//! backend.
+//!
+//! [`render_region`] checks the settings, the region and the scene,
+//! prepares the world-space [`Geometry`], and then, for the chosen
+//! [`Engine`]: the backend's build (the BVH, or the rasterizer's vertex
+//! stage and binning) and its [`Plan`] (what it does with the settings);
+//! from the plan the shading pass ([`ShadingPass`]: the [`Shader`] with its
+//! lighting, over the camera's [`FilmMap`](crate::camera::FilmMap) and
+//! sample pattern); the [`Image`]; the backend's fill through a [`Job`];
+//! and the [`Rendered`] with its [`RenderStats`], assembled here once for
+//! both backends.
 
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 use crate::error::{Error, Result};
-use crate::film::Region;
+use crate::film::{Image, Region};
 use crate::geometry::Geometry;
 use crate::limits::{MAX_SCENE_TRIANGLES, PEAK_BYTES_PER_TRIANGLE, available_memory};
+use crate::pass::{Job, Plan, ShadingPass};
 use crate::progress::{NoProgress, Progress};
+use crate::raster::{self, Rasterizer};
+use crate::raytrace::{self, BuildQuality, Bvh, Traversal};
 use crate::scene::Scene;
 use crate::settings::{Backend, RenderSettings};
-use crate::stats::Rendered;
-use crate::{raster, raytrace};
+use crate::shading::{Lighting, Shader};
+use crate::stats::{BackendFigures, RenderStats, Rendered};
 
 /// Renders the whole image of `scene` with `settings`.
 ///
@@ -42,6 +56,69 @@ pub fn render_region(
     region: Option<Region>,
     progress: &dyn Progress,
 ) -> Result<Rendered> {
+    let region = checked_region(settings, region)?;
+    check_scene(scene)?;
+    let start = Instant::now();
+    let geometry = Geometry::from_scene(scene);
+    let prepare = start.elapsed();
+    let engine = Engine::of(settings.backend);
+    let mut out = dispatch(scene, &geometry, settings, region, progress, engine)?;
+    out.stats.prepare = prepare;
+    Ok(out)
+}
+
+/// A backend with its options: what [`Backend`] picks, and what tests and
+/// benchmarks pick beyond it.
+#[derive(Clone, Copy)]
+pub enum Engine<'a> {
+    /// The ray tracer with a traversal, over a BVH already built over the
+    /// geometry (so that benchmarks time renders apart from builds) or
+    /// `None` to build one.
+    RayTrace {
+        /// A BVH built over the same geometry, or `None`.
+        bvh: Option<&'a Bvh>,
+        /// How camera rays go through it.
+        traversal: Traversal,
+    },
+    /// The rasterizer, by one of its two paths.
+    Raster(Rasterizer),
+}
+
+impl Engine<'_> {
+    /// The engine a render with `backend` uses: the default traversal (a
+    /// BVH built per render) or the tiled rasterizer.
+    pub fn of(backend: Backend) -> Self {
+        match backend {
+            Backend::RayTrace => Engine::RayTrace {
+                bvh: None,
+                traversal: Traversal::default(),
+            },
+            Backend::Raster => Engine::Raster(Rasterizer::Tiled),
+        }
+    }
+}
+
+/// Renders `region` (the whole image for `None`) of `scene`, whose
+/// world-space geometry is `geometry` ([`Geometry::from_scene`]), by
+/// `engine` instead of `settings.backend`. The stats' `prepare` is 0 (the
+/// geometry was made by the caller); with a BVH given, `build` is its
+/// build time.
+pub fn render_engine(
+    scene: &Scene,
+    geometry: &Geometry,
+    settings: &RenderSettings,
+    region: Option<Region>,
+    progress: &dyn Progress,
+    engine: Engine,
+) -> Result<Rendered> {
+    let region = checked_region(settings, region)?;
+    check_scene(scene)?;
+    dispatch(scene, geometry, settings, region, progress, engine)
+}
+
+/// The whole image for `None`, once the settings are known good; refuses a
+/// region that is empty or outside the image.
+fn checked_region(settings: &RenderSettings, region: Option<Region>) -> Result<Region> {
     settings.validate()?;
     let region = region.unwrap_or(Region::full(settings.width, settings.height));
     if !region.fits(settings.width, settings.height) {
@@ -50,24 +127,120 @@ pub fn render_region(
             region.x0, region.x1, region.y0, region.y1, settings.width, settings.height
         )));
     }
-    check_scene(scene)?;
-    let start = Instant::now();
-    let geometry = Geometry::from_scene(scene);
-    let prepare = start.elapsed();
-    let mut out = match settings.backend {
-        Backend::RayTrace => raytrace::render(scene, &geometry, settings, region, progress),
-        Backend::Raster => raster::render_with(
-            scene,
-            &geometry,
-            settings,
-            region,
-            progress,
-            settings.raster_samples,
-        ),
-    }?;
-    out.stats.prepare = prepare;
-    out.stats.geometry_bytes = geometry.heap_bytes();
-    Ok(out)
+    Ok(region)
+}
+
+/// The one `match` on the backend: its build and plan, then [`finish`].
+fn dispatch(
+    scene: &Scene,
+    geometry: &Geometry,
+    settings: &RenderSettings,
+    region: Region,
+    progress: &dyn Progress,
+    engine: Engine,
+) -> Result<Rendered> {
+    let film = scene.camera.film(settings.width, settings.height);
+    let shared = Shared {
+        scene,
+        geometry,
+        settings,
+        region,
+        progress,
+    };
+    match engine {
+        Engine::RayTrace { bvh, traversal } => {
+            let built;
+            let bvh = match bvh {
+                Some(bvh) => bvh,
+                None => {
+                    built = Bvh::build(geometry, BuildQuality::default());
+                    &built
+                }
+            };
+            let plan = raytrace::plan(settings);
+            Ok(shared.finish(plan, film, bvh.build_time, |job, image| {
+                raytrace::render(bvh, job, image, traversal)
+            }))
+        }
+        Engine::Raster(rasterizer) => {
+            let plan = raster::plan(settings);
+            let start = Instant::now();
+            let setup = raster::Setup::new(rasterizer, geometry, &film, region, plan.pattern)?;
+            let build = start.elapsed();
+            Ok(shared.finish(plan, film, build, |job, image| setup.render(job, image)))
+        }
+    }
+}
+
+/// What every backend's render shares.
+struct Shared<'a> {
+    scene: &'a Scene,
+    geometry: &'a Geometry,
+    settings: &'a RenderSettings,
+    region: Region,
+    progress: &'a dyn Progress,
+}
+
+impl Shared<'_> {
+    /// Makes the shading pass of `plan` over `film` and the image, has
+    /// `fill` fill it, and assembles the result. `build` is the backend's
+    /// build time; the render time runs from here until the image is in
+    /// memory.
+    fn finish(
+        &self,
+        plan: Plan,
+        film: crate::camera::FilmMap,
+        build: Duration,
+        fill: impl FnOnce(&Job, &mut Image) -> BackendFigures,
+    ) -> Rendered {
+        let (scene, settings, geometry) = (self.scene, self.settings, self.geometry);
+        let start = Instant::now();
+        let lighting = Lighting {
+            lights: &scene.lights,
+            ambient: scene.ambient,
+            eye: scene.camera.position,
+            sampling: plan.area_sampling,
+            seed: settings.seed,
+        };
+        let shader = Shader::new(
+            geometry,
+            &scene.materials,
+            lighting,
+            settings.shading,
+            plan.shadows,
+        );
+        let pass = ShadingPass::new(
+            shader,
+            film,
+            plan.pattern,
+            settings.background,
+            settings.aovs,
+        );
+        let mut image = Image::new(
+            settings.width,
+            settings.height,
+            self.region,
+            settings.background,
+            settings.aovs,
+        );
+        let figures = fill(&Job::new(&pass, self.region, self.progress), &mut image);
+        let render = start.elapsed();
+        Rendered {
+            image,
+            stats: RenderStats {
+                triangles: geometry.triangle_count(),
+                prepare: Duration::ZERO,
+                build,
+                render,
+                camera_rays: figures.camera_rays,
+                fragments: figures.fragments,
+                shadow_rays: figures.shadow_rays,
+                accel_bytes: figures.accel_bytes,
+                geometry_bytes: geometry.heap_bytes(),
+            },
+            warnings: plan.warnings,
+        }
+    }
 }
 
 /// Refuses scenes the backends cannot use: dangling material or vertex

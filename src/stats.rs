@@ -1,6 +1,7 @@
-//! What a render returns: the image, its figures and its warnings. Both
-//! backends fill these; the dispatcher ([`crate::render()`]) adds the
-//! preparation figures.
+//! What a render returns: the image, its figures and its warnings. A
+//! backend reports its own counts ([`BackendFigures`]); the dispatcher
+//! ([`crate::render()`]) times the stages and assembles [`Rendered`], once
+//! for both backends.
 
 use std::time::Duration;
 
@@ -15,7 +16,9 @@ pub struct RenderStats {
     pub prepare: Duration,
     /// BVH build (ray tracer) or vertex stage and binning (rasterizer).
     pub build: Duration,
-    /// Everything after the build until the image is in memory.
+    /// Everything after the build until the image is in memory (the
+    /// shading pass's set-up, e.g. flat and Gouraud's colour caches,
+    /// included).
     pub render: Duration,
     /// Camera (primary) rays traced: the ray tracer's count, 0 for the
     /// rasterizer.
@@ -42,6 +45,19 @@ impl RenderStats {
     pub fn rays_per_second(&self) -> f64 {
         (self.samples_shaded() + self.shadow_rays) as f64 / self.render.as_secs_f64().max(1e-9)
     }
+}
+
+/// What a backend counted while filling its region.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct BackendFigures {
+    /// Camera rays traced (ray tracer).
+    pub camera_rays: u64,
+    /// Fragments shaded (rasterizer).
+    pub fragments: u64,
+    /// Shadow rays traced.
+    pub shadow_rays: u64,
+    /// Heap bytes of what it traversed (BVH, or raster set-up and buffers).
+    pub accel_bytes: usize,
 }
 
 /// A finished render: the image and its figures.

@@ -8,6 +8,7 @@ use glint::geometry::Geometry;
 use glint::primitives::{noisy_icosphere, plane};
 use glint::progress::NoProgress;
 use glint::raytrace::{self, BuildQuality, Bvh, RayHitInfo, Simd, Traversal};
+use glint::render::{Engine, render_engine};
 use glint::sampling;
 use glint::scene::{Light, Material, Mesh, MeshData, Scene};
 use glint::{Mat4, RenderSettings, ShadingModel, Vec3};
@@ -208,7 +209,13 @@ fn render(
         .num_threads(threads)
         .build()
         .unwrap()
-        .install(|| raytrace::render_bvh(bvh, s, g, st, r, &NoProgress, t).unwrap())
+        .install(|| {
+            let engine = Engine::RayTrace {
+                bvh: Some(bvh),
+                traversal: t,
+            };
+            render_engine(s, g, st, Some(r), &NoProgress, engine).unwrap()
+        })
 }
 
 #[test]

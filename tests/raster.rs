@@ -10,11 +10,30 @@ use glint::film::{Image, NO_TRIANGLE, Region};
 use glint::geometry::Geometry;
 use glint::prelude::*;
 use glint::primitives;
+use glint::progress::NoProgress;
 use glint::raster::{self, Rasterizer};
+use glint::render::{Engine, render_engine};
 use glint::sampling::{hash, unit_f32};
 use glint::scene::MeshData;
 
 const BOTH: [Rasterizer; 2] = [Rasterizer::Reference, Rasterizer::Tiled];
+
+/// `region` of `scene` (geometry `g`) by rasterizer `r` with `samples`.
+fn raster_by(
+    r: Rasterizer,
+    scene: &Scene,
+    g: &Geometry,
+    s: &RenderSettings,
+    region: Region,
+    samples: PixelSamples,
+) -> Rendered {
+    let s = RenderSettings {
+        raster_samples: samples,
+        ..s.clone()
+    };
+    let engine = Engine::Raster(r);
+    render_engine(scene, g, &s, Some(region), &NoProgress, engine).unwrap()
+}
 
 /// Camera at z = 1 looking down -z with a 90° field of view: on a
 /// `size` × `size` image, world (x, y, 0) lands on window
@@ -421,8 +440,22 @@ fn tiled_rasterizer_equals_the_reference_bit_for_bit() {
             ..RenderSettings::default()
         };
         let region = Region::full(s.width, s.height);
-        let fast = raster::render(&scene, &g, &s, region, &glint::progress::NoProgress).unwrap();
-        let plain = raster::reference(&scene, &g, &s, region, PixelSamples::Centre).unwrap();
+        let fast = raster_by(
+            Rasterizer::Tiled,
+            &scene,
+            &g,
+            &s,
+            region,
+            PixelSamples::Centre,
+        );
+        let plain = raster_by(
+            Rasterizer::Reference,
+            &scene,
+            &g,
+            &s,
+            region,
+            PixelSamples::Centre,
+        );
         assert_eq!(fast.image, plain.image, "{model}");
         assert_eq!(fast.stats.fragments, plain.stats.fragments);
         assert!(fast.stats.fragments > 10_000);
@@ -436,12 +469,25 @@ fn tiled_rasterizer_equals_the_reference_bit_for_bit() {
         ..RenderSettings::default()
     };
     let region = Region::full(150, 100);
-    let fast = raster::render(&fan, &g, &s, region, &glint::progress::NoProgress).unwrap();
+    let fast = raster_by(
+        Rasterizer::Tiled,
+        &fan,
+        &g,
+        &s,
+        region,
+        PixelSamples::Centre,
+    );
     assert_eq!(
         fast.image,
-        raster::reference(&fan, &g, &s, region, PixelSamples::Centre)
-            .unwrap()
-            .image
+        raster_by(
+            Rasterizer::Reference,
+            &fan,
+            &g,
+            &s,
+            region,
+            PixelSamples::Centre
+        )
+        .image
     );
 }
 
@@ -509,9 +555,15 @@ fn a_region_is_the_same_pixels_as_the_whole_image() {
         let part = glint::render_region(&scene, &s, Some(region), &glint::progress::NoProgress)
             .unwrap()
             .image;
-        let plain = raster::reference(&scene, &g, &s, region, PixelSamples::Centre)
-            .unwrap()
-            .image;
+        let plain = raster_by(
+            Rasterizer::Reference,
+            &scene,
+            &g,
+            &s,
+            region,
+            PixelSamples::Centre,
+        )
+        .image;
         assert_eq!(part, plain, "{region:?}");
         for y in region.y0..region.y1 {
             for x in region.x0..region.x1 {
@@ -631,21 +683,16 @@ fn supersampling_matches_the_reference_and_the_ray_tracer() {
         };
         let region = Region::full(s.width, s.height);
         let ss = PixelSamples::RayTracer;
-        let no = &glint::progress::NoProgress;
-        let fast = raster::render_with(&scene, &g, &s, region, no, ss).unwrap();
+        let fast = raster_by(Rasterizer::Tiled, &scene, &g, &s, region, ss);
         assert!(fast.warnings.is_empty(), "{:?}", fast.warnings);
-        let plain = raster::reference(&scene, &g, &s, region, ss).unwrap();
+        let plain = raster_by(Rasterizer::Reference, &scene, &g, &s, region, ss);
         assert_eq!(fast.image, plain.image, "{model}");
         let pool = |n| {
             rayon::ThreadPoolBuilder::new()
                 .num_threads(n)
                 .build()
                 .unwrap()
-                .install(|| {
-                    raster::render_with(&scene, &g, &s, region, no, ss)
-                        .unwrap()
-                        .image
-                })
+                .install(|| raster_by(Rasterizer::Tiled, &scene, &g, &s, region, ss).image)
         };
         assert_eq!(pool(1), pool(2), "{model}");
         // The same sample positions as the ray tracer: away from edges

@@ -1,12 +1,13 @@
 //! The reference rasterizer backend: the GL pipeline on the CPU.
 //!
 //! 1. **Vertex stage** ([`vertex`]): clip = P·V·p with the
-//!    camera's `gluPerspective` / `gluLookAt` matrices (the geometry is
-//!    already in world space, so the model matrix and the normal matrix
-//!    were applied by [`Geometry`]). Gouraud's per-vertex and flat's
-//!    per-face colours are the shared [`Shader`]'s caches, computed here
-//!    with area lights as the n×n grid of docs/conventions.md ("Lights",
-//!    [`AreaSampling::Grid`]).
+//!    camera's `gluPerspective` / `gluLookAt` matrices, as the camera's
+//!    [`FilmMap`] gives them (the geometry is already in world space, so
+//!    the model matrix and the normal matrix were applied by
+//!    [`Geometry`]). Gouraud's per-vertex and flat's per-face colours are
+//!    the shading pass's caches, lit with area lights as the n×n grid of
+//!    docs/conventions.md ("Lights", [`AreaSampling::Grid`], which
+//!    [`plan`] asks for).
 //! 2. **Clipping** ([`clip`]) in homogeneous clip space against the near,
 //!    far and four side planes (Sutherland–Hodgman); clipped vertices carry
 //!    their barycentrics with respect to the original triangle.
@@ -17,26 +18,28 @@
 //! 4. **Rasterization** ([`coverage`]): every covered pixel centre is
 //!    depth-tested (LESS on a float buffer, window z linear in screen space;
 //!    the first triangle drawn wins a tie) into a visibility buffer.
-//! 5. **Shading**: one pass over the visibility buffer turns each pixel's
-//!    (triangle, perspective-correct barycentrics) into a
-//!    [`crate::shading::Hit`] and calls [`Shader::shade`], the very code the
-//!    ray tracer calls.
+//! 5. **Shading**: each pixel's (triangle, perspective-correct
+//!    barycentrics, depth) becomes a [`SampleHit`](crate::vis::SampleHit)
+//!    ([`vertex::hit_at`]), and batches of them go through the shading
+//!    pass ([`crate::pass`]), the very code the ray tracer's hits go
+//!    through.
 //!
-//! [`render`] is the fast path ([`tiled`]): triangles set up in chunks in
-//! parallel and binned to tiles, tiles rasterized in parallel with
-//! incremental edge functions, shading deferred per tile. [`reference()`] is
-//! the plain path, one triangle after another over one buffer: the oracle
-//! the fast path is tested against. Both give the same bits whatever the
-//! thread count.
+//! [`Rasterizer::Tiled`] is the fast path ([`tiled`]): triangles set up in
+//! chunks in parallel and binned to tiles, tiles rasterized in parallel
+//! with incremental edge functions, shading deferred per tile.
+//! [`Rasterizer::Reference`] is the plain path, one triangle after another
+//! over one buffer: the oracle the fast path is tested against. Both give
+//! the same bits whatever the thread count. [`Setup::new`] is the build
+//! (vertex stage, and binning for the tiled path), [`Setup::render`] the
+//! rest.
 //!
 //! The rasterizer has no shadow rays (`shadows = true` is ignored with a
 //! warning). As a GL program it samples each pixel once, at its centre,
 //! exactly where the ray tracer's primary ray goes at 1 spp; the scene's
 //! `spp` is the ray tracer's and is ignored with a warning. To compare with
-//! an anti-aliased ray-traced image, [`render_with`] and
-//! [`PixelSamples::RayTracer`] draw one pass per ray-tracer sample at its
-//! very position and average them as the ray tracer does (`glint render
-//! --backend both` does this).
+//! an anti-aliased ray-traced image, [`PixelSamples::RayTracer`] draws one
+//! pass per ray-tracer sample at its very position and averages them as
+//! the ray tracer does (`glint render --backend both` does this).
 
 pub mod clip;
 pub mod coverage;
@@ -45,85 +48,90 @@ pub mod setup;
 pub mod tiled;
 pub mod vertex;
 
-use crate::camera::Camera;
-use crate::error::Result;
-use crate::film::{PixelSum, Region};
+use crate::camera::{Camera, FilmMap, SamplePattern};
+use crate::error::{Error, Result};
+use crate::film::{Image, Region};
 use crate::geometry::Geometry;
-use crate::progress::Progress;
-use crate::scene::Scene;
+use crate::limits::MAX_RASTER_TRIANGLES;
+use crate::pass::{Job, Plan};
 use crate::settings::{AreaSampling, PixelSamples, RenderSettings};
-use crate::shading::{Hit, Lighting, NoShadows, SampleKey, Shader};
-use crate::stats::Rendered;
-use vertex::{Vertices, Weights};
+use crate::stats::BackendFigures;
+use vertex::Vertices;
 
 /// Which of the two rasterizers runs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Rasterizer {
-    /// Binned tiles in parallel ([`render`]).
+    /// Binned tiles in parallel ([`tiled`]).
     #[default]
     Tiled,
-    /// The plain oracle ([`reference()`]).
+    /// The plain oracle: one triangle after another, every pixel tested on
+    /// its own, one thread. Slow; the tests' oracle.
     Reference,
 }
 
-/// Renders `region` of `scene` the way a GL pipeline does: the backend
-/// ([`PixelSamples::Centre`], the fast path).
-pub fn render(
-    scene: &Scene,
-    geometry: &Geometry,
-    settings: &RenderSettings,
-    region: Region,
-    progress: &dyn Progress,
-) -> Result<Rendered> {
-    render_with(
-        scene,
-        geometry,
-        settings,
-        region,
-        progress,
-        PixelSamples::Centre,
-    )
+/// How the rasterizer honours `settings`: no shadows, area lights as n×n
+/// grids, each pixel sampled once at its centre or at the ray tracer's
+/// samples ([`RenderSettings::raster_samples`]), with a warning for each
+/// setting it ignores.
+pub fn plan(settings: &RenderSettings) -> Plan {
+    let samples = settings.raster_samples;
+    Plan {
+        shadows: false,
+        area_sampling: AreaSampling::Grid,
+        pattern: SamplePattern::new(samples.count(settings.spp), settings.seed),
+        warnings: warnings(settings, samples),
+    }
 }
 
-/// Renders `region` by the fast path with the given pixel samples.
-pub fn render_with(
-    scene: &Scene,
-    geometry: &Geometry,
-    settings: &RenderSettings,
-    region: Region,
-    progress: &dyn Progress,
-    samples: PixelSamples,
-) -> Result<Rendered> {
-    let mut out = tiled::render(
-        scene,
-        geometry,
-        settings,
-        region,
-        progress,
-        samples.count(settings.spp),
-    )?;
-    out.warnings = warnings(settings, samples);
-    Ok(out)
+/// The rasterizer's build: the vertex stage, and for the tiled path the
+/// set-up and binning of every triangle.
+pub struct Setup {
+    verts: Vertices,
+    /// The tiled path's bins; `None` for the reference path.
+    binned: Option<tiled::Binned>,
 }
 
-/// The same image by the plain path: one triangle after another, every
-/// pixel tested on its own, one thread. Slow; the tests' oracle.
-pub fn reference(
-    scene: &Scene,
-    geometry: &Geometry,
-    settings: &RenderSettings,
-    region: Region,
-    samples: PixelSamples,
-) -> Result<Rendered> {
-    let mut out = reference::render(
-        scene,
-        geometry,
-        settings,
-        region,
-        samples.count(settings.spp),
-    )?;
-    out.warnings = warnings(settings, samples);
-    Ok(out)
+impl Setup {
+    /// Runs the vertex stage of `geometry` through `film` and, for the
+    /// tiled path, bins its triangles for `region` sampled by `pattern`.
+    pub fn new(
+        rasterizer: Rasterizer,
+        geometry: &Geometry,
+        film: &FilmMap,
+        region: Region,
+        pattern: SamplePattern,
+    ) -> Result<Setup> {
+        let tiled = match rasterizer {
+            Rasterizer::Tiled => true,
+            Rasterizer::Reference => false,
+        };
+        if tiled && geometry.triangle_count() > MAX_RASTER_TRIANGLES {
+            return Err(Error::Invalid(format!(
+                "the raster backend draws at most {MAX_RASTER_TRIANGLES} triangles; the scene has {}",
+                geometry.triangle_count()
+            )));
+        }
+        let verts = Vertices::transform(geometry, film);
+        let binned = tiled.then(|| {
+            tiled::Binned::new(
+                geometry,
+                &verts,
+                film,
+                region,
+                pattern.spp,
+                tiled::MAX_TILES,
+            )
+        });
+        Ok(Setup { verts, binned })
+    }
+
+    /// Fills `image` (the job's region, which the set-up was made for).
+    pub fn render(&self, job: &Job, image: &mut Image) -> BackendFigures {
+        match &self.binned {
+            Some(binned) => tiled::render(binned, &self.verts, job, image),
+            None => reference::render(&self.verts, job, image),
+        }
+    }
 }
 
 /// How many times each pixel of a `width` × `height` image is covered by
@@ -146,17 +154,6 @@ pub fn coverage_counts(
     }
 }
 
-/// The lights as the rasterizer sees them: area lights as n×n grids.
-fn lighting(scene: &Scene) -> Lighting<'_> {
-    Lighting {
-        lights: &scene.lights,
-        ambient: scene.ambient,
-        eye: scene.camera.position,
-        sampling: AreaSampling::Grid,
-        seed: 0,
-    }
-}
-
 /// The settings the rasterizer cannot honour, as user-facing warnings.
 pub fn warnings(settings: &RenderSettings, samples: PixelSamples) -> Vec<String> {
     let mut w = Vec::new();
@@ -170,40 +167,4 @@ pub fn warnings(settings: &RenderSettings, samples: PixelSamples) -> Vec<String>
         ));
     }
     w
-}
-
-/// Shades sample `sample` of pixel `pixel` (whole-image number), which
-/// sees triangle `tri` with weights `w`, into `sum`: what the ray tracer
-/// sums, in the same order.
-#[inline]
-#[allow(clippy::too_many_arguments)]
-fn shade_into(
-    sum: &mut PixelSum,
-    shader: &Shader,
-    pixel: u64,
-    sample: u32,
-    spp: u32,
-    tri: u32,
-    w: Weights,
-    aovs: bool,
-) {
-    let hit = Hit {
-        tri,
-        b1: w.b1,
-        b2: w.b2,
-    };
-    let key = SampleKey::pixel(pixel, sample, spp);
-    let (colour, aov) = shader.shade_sample(hit, key, &NoShadows, aovs);
-    sum.add(sample, colour, tri, w.depth, aov);
-}
-
-/// The shader both rasterizers use: the shared caches, area lights as grids.
-fn shader<'a>(scene: &'a Scene, geometry: &'a Geometry, settings: &RenderSettings) -> Shader<'a> {
-    Shader::new(
-        geometry,
-        &scene.materials,
-        lighting(scene),
-        settings.shading,
-        false,
-    )
 }

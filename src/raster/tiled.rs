@@ -18,23 +18,19 @@
 //! The visibility buffer holds `chunk << 16 | prim`: a chunk of [`CHUNK`]
 //! triangles makes at most 7·[`CHUNK`] < 2^16 prims.
 
-use std::time::Instant;
-
 use rayon::prelude::*;
 
 use super::coverage::{for_each_direct, for_each_incremental};
 use super::setup::{Bounds, MAX_PRIMS_PER_TRIANGLE, NOT_CLIPPED, Prim, Target, setup_triangle};
-use super::vertex::{Corner, Vertices, fixed, triangle_corners, weights, weights_at};
-use super::{shade_into, shader};
-use crate::camera::{FilmMap, SamplePattern};
-use crate::error::{Error, Result};
+use super::vertex::{Corner, Vertices, fixed, hit_at, triangle_corners};
+use crate::camera::FilmMap;
 use crate::film::{Image, PixelSum, Region};
 use crate::geometry::Geometry;
 use crate::limits::MAX_RASTER_TRIANGLES;
-use crate::progress::Progress;
-use crate::scene::Scene;
-use crate::settings::RenderSettings;
-use crate::stats::{RenderStats, Rendered};
+use crate::pass::{Batch, Job};
+use crate::shading::NoShadows;
+use crate::stats::BackendFigures;
+use crate::vis::SampleHit;
 
 /// Side of the square tiles, in pixels, for images of up to
 /// [`MAX_TILES`] such tiles; bigger images take tiles of 128 or 256.
@@ -267,45 +263,51 @@ fn clamp(b: Option<Bounds>, t: Bounds) -> Option<Bounds> {
     (c.i0 < c.i1 && c.j0 < c.j1).then_some(c)
 }
 
-pub(super) fn render(
-    scene: &Scene,
-    geometry: &Geometry,
-    settings: &RenderSettings,
-    region: Region,
-    progress: &dyn Progress,
-    spp: u32,
-) -> Result<Rendered> {
-    render_tiles(scene, geometry, settings, region, progress, spp, MAX_TILES)
+/// The set-up and binning of every triangle for a region: the tiled
+/// path's build.
+pub struct Binned {
+    grid: Grid,
+    chunks: Vec<Chunk>,
 }
 
-/// [`render`] with at most `max_tiles` tiles (before they grow).
-fn render_tiles(
-    scene: &Scene,
-    geometry: &Geometry,
-    settings: &RenderSettings,
-    region: Region,
-    progress: &dyn Progress,
-    spp: u32,
-    max_tiles: u32,
-) -> Result<Rendered> {
-    if geometry.triangle_count() > MAX_RASTER_TRIANGLES {
-        return Err(Error::Invalid(format!(
-            "the raster backend draws at most {MAX_RASTER_TRIANGLES} triangles; the scene has {}",
-            geometry.triangle_count()
-        )));
+impl Binned {
+    /// Sets up and bins every triangle of `geometry` (through the vertex
+    /// stage's `verts`) for `region` at `spp` samples per pixel, in at most
+    /// `max_tiles` tiles before they grow.
+    pub fn new(
+        geometry: &Geometry,
+        verts: &Vertices,
+        film: &FilmMap,
+        region: Region,
+        spp: u32,
+        max_tiles: u32,
+    ) -> Self {
+        let grid = Grid::new(Target::new(region, spp), max_tiles);
+        let chunks = bin(geometry, verts, film, grid);
+        Binned { grid, chunks }
     }
-    let start = Instant::now();
-    let (width, height) = (settings.width, settings.height);
-    let film = scene.camera.film(width, height);
-    let pattern = SamplePattern::new(spp, settings.seed);
-    let verts = Vertices::transform(geometry, &film);
-    let shader = shader(scene, geometry, settings);
-    let grid = Grid::new(Target::new(region, spp), max_tiles);
-    let chunks = bin(geometry, &verts, &film, grid);
-    let build = start.elapsed();
 
-    let start = Instant::now();
-    let mut image = Image::new(width, height, region, settings.background, settings.aovs);
+    /// Heap bytes of the bins.
+    pub fn heap_bytes(&self) -> usize {
+        self.chunks.iter().map(Chunk::heap_bytes).sum()
+    }
+}
+
+/// Fills `image` (the job's region, which `binned` was made for): rows of
+/// tiles in parallel; in each tile, per sample index, rasterization into
+/// the tile's visibility buffer, then its pixels' records through the
+/// shading pass a row at a time.
+pub(super) fn render(
+    binned: &Binned,
+    verts: &Vertices,
+    job: &Job,
+    image: &mut Image,
+) -> BackendFigures {
+    let (grid, chunks) = (binned.grid, &binned.chunks[..]);
+    let (region, film, pattern, pass) = (job.region(), job.film(), job.pattern(), job.pass());
+    let geometry = job.geometry();
+    let spp = pattern.spp;
+    let progress = job.progress();
     progress.begin("rasterizing", grid.rows as u64);
     let bands = image.bands(grid.tile);
     let n = (grid.tile * grid.tile) as usize;
@@ -318,7 +320,8 @@ fn render_tiles(
             let mut ids = vec![0u32; n];
             let mut sums = vec![PixelSum::EMPTY; n];
             let mut fixed_pos = vec![(0i64, 0i64); if spp > 1 { n } else { 0 }];
-            let mut window_pos = vec![(0f32, 0f32); if spp > 1 { n } else { 0 }];
+            let mut samples = vec![SampleHit::NONE.at; if spp > 1 { n } else { 0 }];
+            let mut batch = Batch::new();
             let mut fragments = 0u64;
             for tx in 0..grid.cols {
                 let tb = grid.bounds(tx, ty);
@@ -328,45 +331,49 @@ fn render_tiles(
                 };
                 sums.fill(PixelSum::EMPTY);
                 for s in 0..spp {
-                    let samples = if spp == 1 {
+                    let fixed_samples = if spp == 1 {
                         None
                     } else {
                         for j in tb.j0..tb.j1 {
                             for i in tb.i0..tb.i1 {
                                 let fs = film.sample(i, j, s, pattern);
-                                let (sx, sy) = (fs.sx, fs.sy);
-                                window_pos[at(i, j)] = (sx, sy);
-                                fixed_pos[at(i, j)] = fixed(sx, sy);
+                                samples[at(i, j)] = fs;
+                                fixed_pos[at(i, j)] = fixed(fs.sx, fs.sy);
                             }
                         }
                         Some(&fixed_pos[..])
                     };
-                    raster_tile(&chunks, grid, (tx, ty), &mut depth, &mut ids, samples);
+                    raster_tile(chunks, grid, (tx, ty), &mut depth, &mut ids, fixed_samples);
                     for j in tb.j0..tb.j1 {
                         for i in tb.i0..tb.i1 {
-                            let sum = &mut sums[at(i, j)];
-                            let id = ids[at(i, j)];
-                            if id == NO_PRIM {
-                                sum.add_background(settings.background);
-                                continue;
+                            let k = at(i, j);
+                            let fs = if spp == 1 {
+                                film.sample(i, j, 0, pattern)
+                            } else {
+                                samples[k]
+                            };
+                            let id = ids[k];
+                            let hit = if id == NO_PRIM {
+                                SampleHit::miss(fs)
+                            } else {
+                                let chunk = &chunks[(id >> 16) as usize];
+                                let p = &chunk.prims[(id & 0xffff) as usize];
+                                let corners = if p.clipped == NOT_CLIPPED {
+                                    triangle_corners(p.tri as usize, geometry, verts)
+                                } else {
+                                    chunk.clipped[p.clipped as usize]
+                                };
+                                fragments += 1;
+                                hit_at(&corners, p.tri, fs)
+                            };
+                            batch.push(k as u32, hit);
+                            if batch.is_full() {
+                                pass.shade(&mut batch, &NoShadows, &mut sums);
                             }
-                            let chunk = &chunks[(id >> 16) as usize];
-                            let p = &chunk.prims[(id & 0xffff) as usize];
-                            let corners = if p.clipped == NOT_CLIPPED {
-                                triangle_corners(p.tri as usize, geometry, &verts)
-                            } else {
-                                chunk.clipped[p.clipped as usize]
-                            };
-                            let w = if spp == 1 {
-                                weights(&corners, i, j)
-                            } else {
-                                let (sx, sy) = window_pos[at(i, j)];
-                                weights_at(&corners, sx, sy)
-                            };
-                            let pixel = j as u64 * width as u64 + i as u64;
-                            shade_into(sum, &shader, pixel, s, spp, p.tri, w, settings.aovs);
-                            fragments += 1;
                         }
+                    }
+                    if !batch.is_empty() {
+                        pass.shade(&mut batch, &NoShadows, &mut sums);
                     }
                 }
                 for j in tb.j0..tb.j1 {
@@ -380,19 +387,11 @@ fn render_tiles(
         })
         .sum();
     progress.end();
-    let render = start.elapsed();
-    Ok(Rendered {
-        image,
-        stats: RenderStats {
-            triangles: geometry.triangle_count(),
-            build,
-            render,
-            fragments,
-            accel_bytes: verts.heap_bytes() + chunks.iter().map(Chunk::heap_bytes).sum::<usize>(),
-            ..RenderStats::default()
-        },
-        warnings: Vec::new(),
-    })
+    BackendFigures {
+        fragments,
+        accel_bytes: verts.heap_bytes() + binned.heap_bytes(),
+        ..BackendFigures::default()
+    }
 }
 
 /// Coverage count per pixel of `region`, every prim, no depth test.
@@ -428,10 +427,40 @@ pub(super) fn coverage(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::pass::ShadingPass;
     use crate::progress::NoProgress;
     use crate::scene::primitives;
-    use crate::scene::{Light, Material, Mesh};
+    use crate::scene::{Light, Material, Mesh, Scene};
+    use crate::settings::{AreaSampling, ShadingModel};
+    use crate::shading::{Lighting, Shader};
     use glam::Vec3;
+
+    /// `scene` at `w` × `h`, `spp` samples, in at most `max` tiles.
+    fn render_in_tiles(scene: &Scene, w: u32, h: u32, spp: u32, max: u32) -> Image {
+        let g = Geometry::from_scene(scene);
+        let region = Region::full(w, h);
+        let film = scene.camera.film(w, h);
+        let verts = Vertices::transform(&g, &film);
+        let binned = Binned::new(&g, &verts, &film, region, spp, max);
+        let lighting = Lighting {
+            lights: &scene.lights,
+            ambient: scene.ambient,
+            eye: scene.camera.position,
+            sampling: AreaSampling::Grid,
+            seed: 0,
+        };
+        let shader = Shader::new(&g, &scene.materials, lighting, ShadingModel::Phong, false);
+        let pattern = crate::camera::SamplePattern::new(spp, 0);
+        let pass = ShadingPass::new(shader, film, pattern, Vec3::ZERO, false);
+        let mut image = Image::new(w, h, region, Vec3::ZERO, false);
+        render(
+            &binned,
+            &verts,
+            &Job::new(&pass, region, &NoProgress),
+            &mut image,
+        );
+        image
+    }
 
     #[test]
     fn large_tiles_give_the_same_image() {
@@ -443,13 +472,6 @@ mod tests {
         scene
             .lights
             .push(Light::point(Vec3::new(2.0, 3.0, 4.0), Vec3::ONE));
-        let settings = RenderSettings {
-            width: 300,
-            height: 200,
-            spp: 2,
-            ..RenderSettings::default()
-        };
-        let g = Geometry::from_scene(&scene);
         let region = Region::full(300, 200);
         let grid = |max| Grid::new(Target::new(region, 1), max).tile;
         assert_eq!(
@@ -457,11 +479,10 @@ mod tests {
             (64, 128, 256, 256)
         );
         for spp in [1, 2] {
-            let r =
-                |max| render_tiles(&scene, &g, &settings, region, &NoProgress, spp, max).unwrap();
+            let r = |max| render_in_tiles(&scene, 300, 200, spp, max);
             let small = r(MAX_TILES);
-            assert_eq!(small.image, r(6).image);
-            assert_eq!(small.image, r(1).image);
+            assert_eq!(small, r(6));
+            assert_eq!(small, r(1));
         }
     }
 }

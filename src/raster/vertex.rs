@@ -1,6 +1,7 @@
 //! The vertex stage, the viewport mapping and interpolation: clip-space
 //! positions, window coordinates and their snapping to fixed point, and
-//! the perspective-correct barycentrics of a sample.
+//! the perspective-correct barycentrics of a sample ([`hit_at`], which
+//! makes the sample's [`SampleHit`]).
 //!
 //! Coordinates: window x and y are the camera's film positions
 //! ([`FilmMap`]): x right and y DOWN from the top of the image, in pixels,
@@ -18,8 +19,9 @@ use glam::{DVec3, DVec4, Mat4, Vec3, Vec4};
 use rayon::prelude::*;
 
 use super::clip;
-use crate::camera::FilmMap;
+use crate::camera::{FilmMap, FilmSample};
 use crate::geometry::Geometry;
+use crate::vis::SampleHit;
 
 /// Sub-pixel bits of the snapped vertex positions.
 pub const SUBPIXEL: u32 = 8;
@@ -165,32 +167,17 @@ pub fn snap(v: f64) -> i32 {
     ((r + ROUND) - ROUND) as i32
 }
 
-/// What a pixel sees of a prim: the barycentrics of the original
-/// triangle's corners 1 and 2 and the eye depth.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Weights {
-    /// Weight of corner 1.
-    pub b1: f32,
-    /// Weight of corner 2.
-    pub b2: f32,
-    /// Eye-space depth (-z_eye = clip w).
-    pub depth: f32,
-}
-
-/// Perspective-correct barycentrics at the centre of pixel (i, j).
+/// What the sample `at` sees of the (clipped) triangle `tri` with corners
+/// `c`: its record, with the perspective-correct barycentrics of the
+/// original triangle's corners 1 and 2 and the eye depth.
+///
+/// The screen-space weights λ of the (clipped) corners come from the
+/// unsnapped window positions at the sample's film position (not
+/// snapped), are divided by each corner's w and renormalized, then mapped
+/// through the corners' barycentrics of the original triangle.
 #[inline]
-pub fn weights(c: &[Corner; 3], i: u32, j: u32) -> Weights {
-    weights_at(c, i as f32 + 0.5, j as f32 + 0.5)
-}
-
-/// Perspective-correct barycentrics at window position (sx, sy) (not
-/// snapped): the screen-space weights λ of the (clipped) corners from the
-/// unsnapped window positions, divided by each corner's w and
-/// renormalized, then mapped through the corners' barycentrics of the
-/// original triangle.
-#[inline]
-pub fn weights_at(c: &[Corner; 3], sx: f32, sy: f32) -> Weights {
-    let (sx, sy) = (sx as f64, sy as f64);
+pub fn hit_at(c: &[Corner; 3], tri: u32, at: FilmSample) -> SampleHit {
+    let (sx, sy) = (at.sx as f64, at.sy as f64);
     let w =
         |a: &Corner, b: &Corner| (a.win.x - sx) * (b.win.y - sy) - (a.win.y - sy) * (b.win.x - sx);
     // Twice the signed areas of the sub-triangles opposite each corner.
@@ -202,11 +189,7 @@ pub fn weights_at(c: &[Corner; 3], sx: f32, sy: f32) -> Weights {
     let area = l[0] + l[1] + l[2];
     let bary = (c[0].bary * q[0] + c[1].bary * q[1] + c[2].bary * q[2]) / s;
     // Σλ/w = s / area is 1/w at the pixel.
-    Weights {
-        b1: bary.y as f32,
-        b2: bary.z as f32,
-        depth: (area / s) as f32,
-    }
+    SampleHit::on(at, tri, bary.y as f32, bary.z as f32, (area / s) as f32)
 }
 
 #[cfg(test)]
@@ -251,7 +234,15 @@ mod tests {
         // 1/w interpolating linearly: t = (s/2) / ((1-s) + s/2).
         let s = 3.5 / 8.0;
         let t = (s / 2.0) / ((1.0 - s) + s / 2.0);
-        let w = weights(&c, 3, 0);
+        let at = FilmSample {
+            x: 3,
+            y: 0,
+            index: 0,
+            sx: 3.5,
+            sy: 0.5,
+        };
+        let w = hit_at(&c, 7, at);
+        assert_eq!((w.tri, w.at), (7, at));
         assert!((w.b1 as f64 - t).abs() < 1e-7, "{} vs {t}", w.b1);
         assert!(w.b2.abs() < 1e-7);
         let depth = 1.0 / ((1.0 - s) * 1.0 + s * 0.5);

@@ -1,12 +1,13 @@
-//! The ray-tracing backend: one primary ray per sample through an obvhs
-//! BVH, the closest hit shaded by the shared [`Shader`], shadow rays
-//! (any-hit) toward every light when asked.
+//! The ray-tracing backend: one camera ray per sample through an obvhs
+//! BVH, each closest hit handed to the [shading pass](crate::pass) as a
+//! [`SampleHit`], shadow rays (any-hit) toward every light when asked.
 //!
-//! Samples: at 1 spp the pixel centre, exactly where a GL rasterizer
-//! samples; at `spp > 1` stratified points jittered inside the pixel and
-//! averaged with equal weights (a box filter). Every random number is a
-//! hash of (seed, pixel, sample), so the image is the same whatever the
-//! thread count and a region is computed exactly as in the whole image.
+//! Samples are the camera's ([`crate::camera::FilmMap::sample`]): at 1 spp
+//! the pixel centre, exactly where a GL rasterizer samples; at `spp > 1`
+//! stratified points jittered inside the pixel, averaged with equal
+//! weights (a box filter) by the pass. Every random number is a hash of
+//! (seed, pixel, sample), so the image is the same whatever the thread
+//! count and a region is computed exactly as in the whole image.
 //!
 //! Work is split into bands of [`TILE`] rows, which rayon shares out and
 //! which write their rows of the image in place.
@@ -17,37 +18,39 @@
 //! - [`Traversal::Packets`] (the default): each sample index of an 8×8
 //!   block of pixels is one packet of camera rays traced together through
 //!   the 8-wide tree collapsed from the BVH2 ([`packet`], [`wide`]), with
-//!   AVX-512, AVX2 or portable kernels picked at run time.
+//!   AVX-512, AVX2 or portable kernels picked at run time. It needs rays
+//!   that share an origin ([`CullProjection::new`]); a lens without one
+//!   takes the plain traversal.
 //!
-//! Both sum a pixel's samples through the same code in the same order, so
-//! their images are byte-identical. Shadow rays take [`Bvh::any_hit`].
+//! Both hand each pixel's samples to the pass in sample order, so their
+//! images are byte-identical. Shadow rays take [`Bvh::any_hit`].
 
 pub mod bvh;
 pub mod packet;
 pub mod wide;
 
 use std::cell::Cell;
-use std::time::Instant;
 
 use glam::Vec3;
 use rayon::prelude::*;
 
 pub use bvh::{BuildQuality, Bvh, PreTri, RayHitInfo};
-pub use packet::Simd;
+pub use packet::{CullProjection, Simd};
 
-use crate::camera::{FilmMap, SamplePattern};
-use crate::error::Result;
+use crate::camera::{Camera, FilmMap, SamplePattern};
 use crate::film::{FilmBand, Image, PixelSum, Region};
-use crate::geometry::Geometry;
-use crate::progress::Progress;
-use crate::scene::Scene;
+use crate::pass::{BATCH, Batch, Job, Plan};
 use crate::settings::RenderSettings;
-use crate::shading::{Hit, Lighting, NoShadows, Occluder, SampleKey, Shader};
-use crate::stats::{RenderStats, Rendered};
-use packet::{CullProjection, LANES, NO_HIT, Packet, SIDE, Scratch, prefetch};
+use crate::shading::{NoShadows, Occluder};
+use crate::stats::BackendFigures;
+use crate::vis::SampleHit;
+use packet::{LANES, NO_HIT, Packet, SIDE, Scratch, prefetch};
 
 /// Side of the square tiles pixels are traced in.
 pub const TILE: u32 = 16;
+
+// A packet's lanes fill one batch of the shading pass.
+const _: () = assert!(LANES == BATCH);
 
 /// Shadow queries answered by the BVH, counting the rays cast.
 struct BvhShadows<'a> {
@@ -98,85 +101,45 @@ impl Traversal {
             Traversal::Packets(s) => format!("packets-{}", s.name()),
         }
     }
+
+    /// This traversal if `film`'s rays allow it, else the plain one (with
+    /// the culling projection packets need).
+    fn for_film(self, film: &FilmMap) -> (Traversal, Option<CullProjection>) {
+        match (self, CullProjection::new(film)) {
+            (Traversal::Packets(_), None) => (Traversal::Plain, None),
+            (t, proj) => (t, proj),
+        }
+    }
 }
 
-/// Renders `region` of `scene` by ray tracing: builds the BVH, then
-/// [`render_bvh`] with the default traversal.
-pub fn render(
-    scene: &Scene,
-    geometry: &Geometry,
-    settings: &RenderSettings,
-    region: Region,
-    progress: &dyn Progress,
-) -> Result<Rendered> {
-    let bvh = Bvh::build(geometry, BuildQuality::default());
-    render_bvh(
-        &bvh,
-        scene,
-        geometry,
-        settings,
-        region,
-        progress,
-        Traversal::default(),
-    )
+/// How the ray tracer honours `settings`: every sample of `spp`, shadows
+/// when asked, area lights sampled as `area_sampling` resolves with them.
+pub fn plan(settings: &RenderSettings) -> Plan {
+    Plan {
+        shadows: settings.shadows,
+        area_sampling: settings.area_sampling.resolve(settings.shadows),
+        pattern: SamplePattern::new(settings.spp, settings.seed),
+        warnings: Vec::new(),
+    }
 }
 
-/// Renders `region` with a BVH already built over `geometry` (so that
-/// benchmarks can time renders apart from builds). The stats' `build` is
-/// the BVH's build time, `render` everything from here until the image is
-/// in memory.
-pub fn render_bvh(
-    bvh: &Bvh,
-    scene: &Scene,
-    geometry: &Geometry,
-    settings: &RenderSettings,
-    region: Region,
-    progress: &dyn Progress,
-    traversal: Traversal,
-) -> Result<Rendered> {
-    let start = Instant::now();
-    let lighting = Lighting {
-        lights: &scene.lights,
-        ambient: scene.ambient,
-        eye: scene.camera.position,
-        sampling: settings.area_sampling.resolve(settings.shadows),
-        seed: settings.seed,
-    };
-    let shader = Shader::new(
-        geometry,
-        &scene.materials,
-        lighting,
-        settings.shading,
-        settings.shadows,
-    );
-    let film = scene.camera.film(settings.width, settings.height);
-    let proj = CullProjection::new(&film);
-    let traversal = match (traversal, proj) {
-        (Traversal::Packets(_), None) => Traversal::Plain,
-        (t, _) => t,
-    };
-    let mut image = Image::new(
-        settings.width,
-        settings.height,
-        region,
-        settings.background,
-        settings.aovs,
-    );
+/// Fills `image` (the job's region) by tracing `job`'s camera rays through
+/// `bvh` (built over the job's geometry) with `traversal`, every record
+/// through the job's shading pass.
+pub fn render(bvh: &Bvh, job: &Job, image: &mut Image, traversal: Traversal) -> BackendFigures {
+    let region = job.region();
+    let (traversal, proj) = traversal.for_film(job.film());
+    let progress = job.progress();
     progress.begin("ray tracing", region.height() as u64);
     let band = Band {
         bvh,
-        geometry,
-        shader: &shader,
-        film: &film,
-        pattern: SamplePattern::new(settings.spp, settings.seed),
+        job,
         proj: proj.as_ref(),
-        settings,
-        region,
         traversal,
     };
     // Each band writes its rows of the image in place.
-    let views = image.bands(TILE);
-    let shadow_rays: u64 = views
+    let shadow_rays: u64 = image
+        .bands(TILE)
         .into_par_iter()
         .enumerate()
         .map(|(b, mut view)| {
@@ -186,90 +149,53 @@ pub fn render_bvh(
         })
         .sum();
     progress.end();
-    let render = start.elapsed();
-    let primary = region.pixel_count() as u64 * settings.spp as u64;
-    Ok(Rendered {
-        image,
-        stats: RenderStats {
-            triangles: geometry.triangle_count(),
-            build: bvh.build_time,
-            render,
-            camera_rays: primary,
-            shadow_rays,
-            accel_bytes: match traversal {
-                Traversal::Plain => {
-                    bvh.heap_bytes() - bvh.wide.capacity() * size_of::<wide::WideNode>()
-                }
-                Traversal::Packets(_) => bvh.packet_bytes(),
-            },
-            ..RenderStats::default()
+    BackendFigures {
+        camera_rays: region.pixel_count() as u64 * job.pattern().spp as u64,
+        shadow_rays,
+        accel_bytes: match traversal {
+            Traversal::Plain => {
+                bvh.heap_bytes() - bvh.wide.capacity() * size_of::<wide::WideNode>()
+            }
+            Traversal::Packets(_) => bvh.packet_bytes(),
         },
-        warnings: Vec::new(),
-    })
+        fragments: 0,
+    }
 }
 
 /// What every band needs.
 struct Band<'a> {
     bvh: &'a Bvh,
-    geometry: &'a Geometry,
-    shader: &'a Shader<'a>,
-    film: &'a FilmMap,
-    pattern: SamplePattern,
+    job: &'a Job<'a>,
     proj: Option<&'a CullProjection>,
-    settings: &'a RenderSettings,
-    region: Region,
     traversal: Traversal,
 }
 
 impl Band<'_> {
-    /// Adds sample `k` of global pixel `pixel`, which saw `found`. Both
-    /// traversals go through here, so that they sum in the same order.
-    #[inline]
-    fn add_sample(
-        &self,
-        acc: &mut PixelSum,
-        pixel: u64,
-        k: u32,
-        found: Option<RayHitInfo>,
-        shadows: &BvhShadows,
-    ) {
-        let s = self.settings;
-        let Some(h) = found else {
-            acc.add_background(s.background);
-            return;
-        };
-        let key = SampleKey::pixel(pixel, k, s.spp);
-        let hit = Hit {
-            tri: h.tri,
-            b1: h.b1,
-            b2: h.b2,
-        };
-        let (colour, aov) = if s.shadows {
-            self.shader.shade_sample(hit, key, shadows, s.aovs)
-        } else {
-            self.shader.shade_sample(hit, key, &NoShadows, s.aovs)
-        };
-        acc.add(k, colour, h.tri, h.t, aov);
-    }
-
     /// Traces band `b` (rows `y0 + b·TILE ..`) into `out`; returns the
     /// rows done and the shadow rays cast.
     fn run(&self, b: u32, out: &mut FilmBand) -> (u32, u64) {
-        let r = self.region;
+        let r = self.job.region();
         let y0 = r.y0 + b * TILE;
         let y1 = (y0 + TILE).min(r.y1);
+        if !self.job.pass().shadows() {
+            self.run_with(y0, y1, out, &NoShadows);
+            return (y1 - y0, 0);
+        }
         let shadows = BvhShadows {
             bvh: self.bvh,
             rays: Cell::new(0),
         };
-        match self.traversal {
-            Traversal::Plain => self.run_plain(y0, y1, out, &shadows),
-            Traversal::Packets(simd) => match self.proj {
-                Some(proj) => self.run_packets(proj, y0, y1, out, &shadows, simd),
-                None => self.run_plain(y0, y1, out, &shadows),
-            },
-        }
+        self.run_with(y0, y1, out, &shadows);
         (y1 - y0, shadows.rays.get())
+    }
+
+    fn run_with<O: Occluder>(&self, y0: u32, y1: u32, out: &mut FilmBand, occ: &O) {
+        match (self.traversal, self.proj) {
+            (Traversal::Packets(simd), Some(proj)) => {
+                self.run_packets(proj, y0, y1, out, occ, simd)
+            }
+            _ => self.run_plain(y0, y1, out, occ),
+        }
     }
 
     /// Asks for the geometry that shading the hits of `packet` reads, in
@@ -277,7 +203,7 @@ impl Band<'_> {
     /// shading that follows finds it in cache.
     #[inline]
     fn prefetch_shading(&self, packet: &Packet) {
-        let g = self.geometry;
+        let g = self.job.geometry();
         let hits = || (0..LANES).map(|l| packet.tri[l]).filter(|&t| t != NO_HIT);
         for t in hits() {
             prefetch(&g.triangles[t as usize]);
@@ -292,86 +218,94 @@ impl Band<'_> {
         }
     }
 
-    /// One ray at a time, in TILE × TILE tiles.
-    fn run_plain(&self, y0: u32, y1: u32, out: &mut FilmBand, shadows: &BvhShadows) {
-        let r = self.region;
+    /// One ray at a time, in TILE × TILE tiles, a tile's row of pixels at a
+    /// time through the pass.
+    fn run_plain<O: Occluder>(&self, y0: u32, y1: u32, out: &mut FilmBand, occ: &O) {
+        let job = self.job;
+        let (r, film, pattern, pass) = (job.region(), job.film(), job.pattern(), job.pass());
         let rw = r.width() as usize;
-        let s = self.settings;
+        let mut batch = Batch::new();
+        let mut sums = [PixelSum::EMPTY; TILE as usize];
         for tx in (r.x0..r.x1).step_by(TILE as usize) {
+            let x1 = (tx + TILE).min(r.x1);
+            let row = &mut sums[..(x1 - tx) as usize];
             for y in y0..y1 {
-                for x in tx..(tx + TILE).min(r.x1) {
-                    let i = (y - y0) as usize * rw + (x - r.x0) as usize;
-                    let pixel = y as u64 * s.width as u64 + x as u64;
-                    let mut acc = PixelSum::EMPTY;
-                    for k in 0..s.spp {
-                        let at = self.film.sample(x, y, k, self.pattern);
-                        let ray = self.film.ray(at.sx, at.sy);
-                        let found = self.bvh.closest(
-                            ray.origin,
-                            ray.dir,
-                            self.film.near(),
-                            self.film.far(),
-                        );
-                        self.add_sample(&mut acc, pixel, k, found, shadows);
+                row.fill(PixelSum::EMPTY);
+                for x in tx..x1 {
+                    for k in 0..pattern.spp {
+                        let at = film.sample(x, y, k, pattern);
+                        let ray = film.ray(at.sx, at.sy);
+                        let hit =
+                            match self
+                                .bvh
+                                .closest(ray.origin, ray.dir, film.near(), film.far())
+                            {
+                                Some(h) => SampleHit::on(at, h.tri, h.b1, h.b2, h.t),
+                                None => SampleHit::miss(at),
+                            };
+                        batch.push(x - tx, hit);
+                        if batch.is_full() {
+                            pass.shade(&mut batch, occ, row);
+                        }
                     }
-                    out.write(i, &acc, s.spp);
+                }
+                if !batch.is_empty() {
+                    pass.shade(&mut batch, occ, row);
+                }
+                for (x, sum) in (tx..x1).zip(row.iter()) {
+                    let i = (y - y0) as usize * rw + (x - r.x0) as usize;
+                    out.write(i, sum, pattern.spp);
                 }
             }
         }
     }
 
-    /// 8×8 packets, one per sample index.
-    fn run_packets(
+    /// 8×8 packets, one per sample index, each one batch of the pass.
+    fn run_packets<O: Occluder>(
         &self,
         proj: &CullProjection,
         y0: u32,
         y1: u32,
         out: &mut FilmBand,
-        shadows: &BvhShadows,
+        occ: &O,
         simd: Simd,
     ) {
-        let r = self.region;
+        let job = self.job;
+        let (r, film, pattern, pass) = (job.region(), job.film(), job.pattern(), job.pass());
         let rw = r.width() as usize;
-        let s = self.settings;
         let mut packet = Packet::default();
         let mut scratch = Scratch::default();
+        let mut batch = Batch::new();
         let mut acc = [PixelSum::EMPTY; LANES];
         let side = SIDE as u32;
         for tx in (r.x0..r.x1).step_by(SIDE) {
             for ty in (y0..y1).step_by(SIDE) {
                 let (w, h) = ((r.x1 - tx).min(side), (y1 - ty).min(side));
                 acc.fill(PixelSum::EMPTY);
-                for k in 0..s.spp {
+                for k in 0..pattern.spp {
                     packet.reset(tx, ty);
                     for j in 0..h {
                         for i in 0..w {
-                            let at = self.film.sample(tx + i, ty + j, k, self.pattern);
-                            let d = self.film.direction(at.sx, at.sy);
-                            packet.set_ray((j * side + i) as usize, d, self.film.far());
+                            let at = film.sample(tx + i, ty + j, k, pattern);
+                            let lane = j * side + i;
+                            let d = film.direction(at.sx, at.sy);
+                            packet.set_ray(lane as usize, d, film.far());
+                            batch.push(lane, SampleHit::miss(at));
                         }
                     }
-                    packet::trace(
-                        self.bvh,
-                        proj,
-                        self.film.near(),
-                        &mut packet,
-                        &mut scratch,
-                        simd,
-                    );
+                    packet::trace(self.bvh, proj, film.near(), &mut packet, &mut scratch, simd);
                     self.prefetch_shading(&packet);
-                    for j in 0..h {
-                        for i in 0..w {
-                            let lane = (j * side + i) as usize;
-                            let found = packet.hit(lane);
-                            let pixel = (ty + j) as u64 * s.width as u64 + (tx + i) as u64;
-                            self.add_sample(&mut acc[lane], pixel, k, found, shadows);
+                    batch.update(|lane, hit| {
+                        if let Some(h) = packet.hit(lane as usize) {
+                            *hit = SampleHit::on(hit.at, h.tri, h.b1, h.b2, h.t);
                         }
-                    }
+                    });
+                    pass.shade(&mut batch, occ, &mut acc);
                 }
                 for j in 0..h {
                     for i in 0..w {
                         let idx = (ty + j - y0) as usize * rw + (tx + i - r.x0) as usize;
-                        out.write(idx, &acc[(j * side + i) as usize], s.spp);
+                        out.write(idx, &acc[(j * side + i) as usize], pattern.spp);
                     }
                 }
             }
@@ -384,18 +318,14 @@ impl Band<'_> {
 /// give the same answer) and for timing the tracing alone.
 pub fn primary_hits(
     bvh: &Bvh,
-    camera: &crate::camera::Camera,
+    camera: &Camera,
     width: u32,
     height: u32,
     region: Region,
     traversal: Traversal,
 ) -> Vec<Option<RayHitInfo>> {
     let film = camera.film(width, height);
-    let proj = CullProjection::new(&film);
-    let traversal = match (traversal, proj) {
-        (Traversal::Packets(_), None) => Traversal::Plain,
-        (t, _) => t,
-    };
+    let (traversal, proj) = traversal.for_film(&film);
     let rw = region.width() as usize;
     let side = SIDE as u32;
     let bands = region.height().div_ceil(side);

@@ -14,8 +14,9 @@ use glam::Vec3;
 
 use super::phong::direct;
 use crate::sampling;
-use crate::scene::{Light, LightKind, Material};
+use crate::scene::{Light, LightKind};
 use crate::settings::AreaSampling;
+use crate::texture::PhongTerms;
 
 /// Which stream of random numbers a shading point draws from; the key and
 /// the stream together make its area-light points independent of every
@@ -74,7 +75,7 @@ impl Occluder for NoShadows {
 }
 
 /// A surface point to be lit.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SurfacePoint {
     /// World-space position.
     pub p: Vec3,
@@ -84,6 +85,16 @@ pub struct SurfacePoint {
     pub ng: Vec3,
     /// Unit vector toward the eye.
     pub v: Vec3,
+}
+
+impl SurfacePoint {
+    /// True when the geometric normal faces the viewer (`ng·V ≥ 0`): the
+    /// side test of glTF's `doubleSided` (docs/conventions.md, "Texture
+    /// rules").
+    #[inline]
+    pub fn faces_viewer(&self) -> bool {
+        self.ng.dot(self.v) >= 0.0
+    }
 }
 
 /// Number of point samples an area light is split into.
@@ -141,7 +152,7 @@ fn attenuate(light: &Light, d: f32) -> f32 {
 pub fn light_response<O: Occluder>(
     light: &Light,
     li: usize,
-    m: &Material,
+    m: &PhongTerms,
     s: &SurfacePoint,
     mode: AreaSampling,
     seed: u64,
@@ -201,7 +212,7 @@ fn area_points(
 #[inline]
 fn point_response<O: Occluder>(
     light: &Light,
-    m: &Material,
+    m: &PhongTerms,
     s: &SurfacePoint,
     q: Vec3,
     weight: f32,
@@ -258,13 +269,14 @@ pub fn visible_fraction<O: Occluder>(
 mod tests {
     use super::*;
 
-    fn lambert() -> Material {
-        Material {
-            name: "l".into(),
+    fn lambert() -> PhongTerms {
+        PhongTerms {
             ka: Vec3::ZERO,
             kd: Vec3::ONE,
             ks: Vec3::ZERO,
             shininess: 1.0,
+            emission: Vec3::ZERO,
+            alpha: 1.0,
         }
     }
 

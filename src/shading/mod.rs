@@ -1,8 +1,11 @@
-//! The one shading core both backends call.
+//! The one shading core: what the [shading pass](crate::pass) calls for
+//! every record, whichever backend found it.
 //!
-//! A backend only finds what each sample sees, a [`Hit`]: the triangle and
-//! the barycentric weights of its second and third corners. [`Shader`]
-//! turns that into a colour by the chosen [`ShadingModel`]:
+//! A backend only finds what each sample sees, a
+//! [`SampleHit`](crate::vis::SampleHit): the triangle and the barycentric
+//! weights of its second and third corners. [`Shader`] turns that into a
+//! surface ([`Shader::surface`], `surface.rs`) and a colour
+//! ([`Shader::colour`]) by the chosen [`ShadingModel`]:
 //!
 //! - **flat**: the equation once per triangle, at its centroid, with its
 //!   face normal; every sample of the triangle gets that colour.
@@ -18,6 +21,7 @@
 
 pub mod lights;
 pub mod phong;
+pub mod surface;
 
 use glam::Vec3;
 use rayon::prelude::*;
@@ -25,18 +29,22 @@ use rayon::prelude::*;
 use crate::geometry::Geometry;
 use crate::scene::{Light, Material};
 use crate::settings::{AreaSampling, ShadingModel};
+use crate::texture::PhongTerms;
+use crate::vis::SampleHit;
 pub use lights::{NoShadows, Occluder, SampleKey, SurfacePoint};
+pub use surface::{BaryDerivatives, Needs, Surface, plane_barycentrics};
 
-/// What a sample sees: a triangle and the barycentric weights of its
-/// second (`b1`) and third (`b2`) corners.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Hit {
-    /// Global triangle index into [`Geometry::triangles`].
-    pub tri: u32,
-    /// Weight of corner 1.
-    pub b1: f32,
-    /// Weight of corner 2.
-    pub b2: f32,
+/// The Phong terms of a material (no emission, opaque): what the
+/// equation reads of it.
+pub fn material_terms(m: &Material) -> PhongTerms {
+    PhongTerms {
+        ka: m.ka,
+        kd: m.kd,
+        ks: m.ks,
+        shininess: m.shininess,
+        emission: Vec3::ZERO,
+        alpha: 1.0,
+    }
 }
 
 /// The lights and the eye, shared by every evaluation.
@@ -60,7 +68,7 @@ impl Lighting<'_> {
     #[inline]
     pub fn eval<O: Occluder>(
         &self,
-        m: &Material,
+        m: &PhongTerms,
         s: &SurfacePoint,
         key: SampleKey,
         occ: &O,
@@ -87,31 +95,37 @@ enum Cache {
     },
 }
 
-/// Shades hits by one shading model; made once per render.
+/// Shades records by one shading model; made once per render.
 #[derive(Debug, Clone)]
 pub struct Shader<'a> {
     /// The scene geometry.
     pub geometry: &'a Geometry,
-    /// Materials indexed by [`Geometry::materials`].
-    pub materials: &'a [Material],
+    /// The Phong terms of each material, indexed by [`Geometry::materials`].
+    pub terms: Vec<PhongTerms>,
     /// Lights and eye.
     pub lighting: Lighting<'a>,
     /// The shading model.
     pub model: ShadingModel,
+    /// Whether the occluder casts shadows (the caches then keep each
+    /// light's term apart).
+    pub shadows: bool,
     cache: Cache,
 }
 
 impl<'a> Shader<'a> {
     /// Makes a shader, computing the flat or Gouraud colour caches. With
-    /// `split_lights` the caches keep each light's term apart, for
-    /// [`Shader::shade`] with an occluder that casts shadows.
+    /// `shadows` the caches keep each light's term apart, for
+    /// [`Shader::colour`] with an occluder that casts shadows.
     pub fn new(
         geometry: &'a Geometry,
-        materials: &'a [Material],
+        materials: &[Material],
         lighting: Lighting<'a>,
         model: ShadingModel,
-        split_lights: bool,
+        shadows: bool,
     ) -> Self {
+        let terms: Vec<PhongTerms> = materials.iter().map(material_terms).collect();
+        let split_lights = shadows;
+        let materials = &terms[..];
         let cache = match model {
             ShadingModel::Phong => Cache::None,
             ShadingModel::Flat => {
@@ -120,7 +134,11 @@ impl<'a> Shader<'a> {
                     let n = geometry.face_normals[f];
                     let p = (a + b + c) / 3.0;
                     let m = &materials[geometry.materials[f] as usize];
-                    (m, surface(p, n, n, lighting.eye), SampleKey::face(f as u32))
+                    (
+                        m,
+                        surface_point(p, n, n, lighting.eye),
+                        SampleKey::face(f as u32),
+                    )
                 };
                 build_cache(geometry.triangle_count(), &lighting, split_lights, points)
             }
@@ -132,7 +150,7 @@ impl<'a> Shader<'a> {
                     let m = &materials[vertex_material[v] as usize];
                     (
                         m,
-                        surface(p, n, n, lighting.eye),
+                        surface_point(p, n, n, lighting.eye),
                         SampleKey::vertex(v as u32),
                     )
                 };
@@ -141,46 +159,33 @@ impl<'a> Shader<'a> {
         };
         Shader {
             geometry,
-            materials,
+            terms,
             lighting,
             model,
+            shadows,
             cache,
         }
     }
 
-    /// The material of triangle `tri`.
+    /// The colour of record `hit` (a hit) whose surface stage gave `s`.
+    /// `key` seeds the area-light points of Phong evaluations and of
+    /// shadow tests; `occ` answers shadow queries ([`NoShadows`] for none).
+    ///
+    /// Phong evaluates the equation at `s`; flat and Gouraud read the
+    /// cached face colour or blend the cached vertex colours, each light's
+    /// term scaled by its visible fraction at `s` when there are shadows.
     #[inline]
-    pub fn material(&self, tri: u32) -> &Material {
-        &self.materials[self.geometry.materials[tri as usize] as usize]
-    }
-
-    /// World position, unit shading normal and unit geometric normal of a hit.
-    #[inline]
-    pub fn surface_at(&self, hit: Hit) -> (Vec3, Vec3, Vec3) {
-        let g = self.geometry;
-        let t = hit.tri as usize;
-        let p = g.blend(&g.positions, t, hit.b1, hit.b2);
-        let ng = g.face_normals[t];
-        let n = match self.model {
-            ShadingModel::Flat => ng,
-            _ => g.blend(&g.normals, t, hit.b1, hit.b2).normalize_or_zero(),
-        };
-        (p, n, ng)
-    }
-
-    /// The colour of one sample. `key` seeds the area-light points of
-    /// Phong evaluations and of shadow tests; `occ` answers shadow queries
-    /// (pass [`NoShadows`] for none).
-    #[inline]
-    pub fn shade<O: Occluder>(&self, hit: Hit, key: SampleKey, occ: &O) -> Vec3 {
+    pub fn colour<O: Occluder>(
+        &self,
+        hit: &SampleHit,
+        s: &Surface,
+        key: SampleKey,
+        occ: &O,
+    ) -> Vec3 {
         let g = self.geometry;
         let t = hit.tri as usize;
         match self.model {
-            ShadingModel::Phong => {
-                let (p, n, ng) = self.surface_at(hit);
-                let s = surface(p, n, ng, self.lighting.eye);
-                self.lighting.eval(self.material(hit.tri), &s, key, occ)
-            }
+            ShadingModel::Phong => self.lighting.eval(&s.terms, &s.point, key, occ),
             // The cached face or vertex colours: the face's own (flat) or
             // its corners' blended (Gouraud).
             ShadingModel::Flat | ShadingModel::Gouraud => {
@@ -191,8 +196,7 @@ impl<'a> Shader<'a> {
                 match &self.cache {
                     Cache::Total(c) => at(c),
                     Cache::PerLight { ambient, lights } => {
-                        let p = g.blend(&g.positions, t, hit.b1, hit.b2);
-                        let ng = g.face_normals[t];
+                        let (p, ng) = (s.point.p, s.point.ng);
                         let mut c = at(ambient);
                         for (li, per) in lights.iter().enumerate() {
                             c += at(per) * self.visible(li, p, ng, key, occ);
@@ -203,21 +207,6 @@ impl<'a> Shader<'a> {
                 }
             }
         }
-    }
-
-    /// [`Shader::shade`], and with `aovs` the sample's unit shading normal
-    /// and Kd for the AOVs.
-    #[inline]
-    pub fn shade_sample<O: Occluder>(
-        &self,
-        hit: Hit,
-        key: SampleKey,
-        occ: &O,
-        aovs: bool,
-    ) -> (Vec3, Option<(Vec3, Vec3)>) {
-        let colour = self.shade(hit, key, occ);
-        let aov = aovs.then(|| (self.surface_at(hit).1, self.material(hit.tri).kd));
-        (colour, aov)
     }
 
     fn visible<O: Occluder>(&self, li: usize, p: Vec3, ng: Vec3, key: SampleKey, occ: &O) -> f32 {
@@ -234,8 +223,9 @@ impl<'a> Shader<'a> {
     }
 }
 
+/// The surface point at `p` with normals `n`, `ng`, seen from `eye`.
 #[inline]
-fn surface(p: Vec3, n: Vec3, ng: Vec3, eye: Vec3) -> SurfacePoint {
+fn surface_point(p: Vec3, n: Vec3, ng: Vec3, eye: Vec3) -> SurfacePoint {
     SurfacePoint {
         p,
         n,
@@ -257,7 +247,7 @@ fn vertex_materials(g: &Geometry) -> Vec<u32> {
 
 fn build_cache<'m, F>(count: usize, lighting: &Lighting, split: bool, point: F) -> Cache
 where
-    F: Fn(usize) -> (&'m Material, SurfacePoint, SampleKey) + Sync,
+    F: Fn(usize) -> (&'m PhongTerms, SurfacePoint, SampleKey) + Sync,
 {
     if !split {
         let total = (0..count)

@@ -10,11 +10,11 @@
 
 use glam::Vec3;
 
-use crate::scene::Material;
+use crate::texture::PhongTerms;
 
 /// The ambient term Ka·Ia.
 #[inline]
-pub fn ambient(m: &Material, ia: Vec3) -> Vec3 {
+pub fn ambient(m: &PhongTerms, ia: Vec3) -> Vec3 {
     m.ka * ia
 }
 
@@ -27,7 +27,7 @@ pub fn reflect(i: Vec3, n: Vec3) -> Vec3 {
 /// One light's diffuse plus specular term for unit `n`, `l`, `v` and the
 /// light's intensities `id`, `is`.
 #[inline]
-pub fn direct(m: &Material, n: Vec3, l: Vec3, v: Vec3, id: Vec3, is: Vec3) -> Vec3 {
+pub fn direct(m: &PhongTerms, n: Vec3, l: Vec3, v: Vec3, id: Vec3, is: Vec3) -> Vec3 {
     let n_dot_l = n.dot(l);
     let diffuse = m.kd * id * n_dot_l.max(0.0);
     if n_dot_l > 0.0 && m.ks != Vec3::ZERO {
@@ -46,13 +46,14 @@ pub fn direct(m: &Material, n: Vec3, l: Vec3, v: Vec3, id: Vec3, is: Vec3) -> Ve
 mod tests {
     use super::*;
 
-    fn mat() -> Material {
-        Material {
-            name: "t".into(),
+    fn mat() -> PhongTerms {
+        PhongTerms {
             ka: Vec3::new(1.0, 0.3, 0.0),
             kd: Vec3::new(0.5, 0.25, 0.125),
             ks: Vec3::splat(1.0),
             shininess: 10.0,
+            emission: Vec3::ZERO,
+            alpha: 1.0,
         }
     }
 

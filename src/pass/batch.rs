@@ -1,0 +1,104 @@
+//! A batch of records on their way through the shading pass: the records a
+//! backend pushed, the pixel sum each goes to, and each stage's output.
+
+use glam::Vec3;
+
+use crate::shading::Surface;
+use crate::vis::SampleHit;
+
+/// Records per batch: one 8×8 ray packet, or 64 pixels of a raster tile
+/// (GLSL's lane count too).
+pub const BATCH: usize = 64;
+
+/// Up to [`BATCH`] records and the stages' outputs for them. A backend
+/// keeps one per worker: it [`push`](Batch::push)es records with the index
+/// of the pixel sum each belongs to (a packet lane, a tile pixel), and
+/// hands the batch to [`ShadingPass::shade`](super::ShadingPass::shade)
+/// when it [is full](Batch::is_full) or its records are all there. Records
+/// of one pixel must be pushed in sample order (the pass adds them in
+/// order, so sums are bit-for-bit the same however the batches fall).
+#[derive(Debug, Clone)]
+pub struct Batch {
+    len: usize,
+    pub(super) hits: [SampleHit; BATCH],
+    pub(super) slots: [u32; BATCH],
+    /// Stage (a)'s output per record (meaningful for hits only).
+    pub(super) surfaces: [Surface; BATCH],
+    /// Stage (b)'s output per record (meaningful for hits only).
+    pub(super) colours: [Vec3; BATCH],
+}
+
+impl Default for Batch {
+    fn default() -> Self {
+        Batch {
+            len: 0,
+            hits: [SampleHit::NONE; BATCH],
+            slots: [0; BATCH],
+            surfaces: [Surface::ZERO; BATCH],
+            colours: [Vec3::ZERO; BATCH],
+        }
+    }
+}
+
+impl Batch {
+    /// An empty batch.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Adds `hit`, whose sample belongs to pixel sum `slot` of the slice
+    /// the batch will be shaded into. The batch must not be full.
+    #[inline]
+    pub fn push(&mut self, slot: u32, hit: SampleHit) {
+        debug_assert!(self.len < BATCH, "push into a full batch");
+        self.hits[self.len] = hit;
+        self.slots[self.len] = slot;
+        self.len += 1;
+    }
+
+    /// Records held.
+    #[inline]
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    /// True with no records.
+    #[inline]
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// True with [`BATCH`] records.
+    #[inline]
+    pub fn is_full(&self) -> bool {
+        self.len == BATCH
+    }
+
+    /// Drops every record.
+    #[inline]
+    pub fn clear(&mut self) {
+        self.len = 0;
+    }
+
+    /// The records, in the order pushed.
+    #[inline]
+    pub fn hits(&self) -> &[SampleHit] {
+        &self.hits[..self.len]
+    }
+
+    /// The pixel-sum index of each record.
+    #[inline]
+    pub fn slots(&self) -> &[u32] {
+        &self.slots[..self.len]
+    }
+
+    /// Calls `f(slot, record)` on every record, for a backend that pushes
+    /// its samples first and fills in what they see afterwards (a ray
+    /// packet is traced after all its rays are set).
+    #[inline]
+    pub fn update(&mut self, mut f: impl FnMut(u32, &mut SampleHit)) {
+        for (hit, &slot) in self.hits[..self.len].iter_mut().zip(&self.slots) {
+            f(slot, hit);
+        }
+    }
+}

@@ -1,0 +1,157 @@
+//! The one shading pass: batches of visibility records in, film samples
+//! out, through the one [`Shader`], for both backends.
+//!
+//! A backend fills a [`Batch`] with [`SampleHit`]s (the ray tracer: a
+//! packet's lanes for one sample index; the rasterizer: a tile's pixels for
+//! one sample index) and calls [`ShadingPass::shade`], which runs three
+//! stages over the whole batch, each a loop of its own so that later work
+//! can replace one stage:
+//!
+//! - **(a) surface** ([`Shader::surface`]): position, shading normal,
+//!   geometric normal, view direction and the material's Phong terms per
+//!   record, as far as the model and the outputs need them
+//!   ([`Needs`]). Textures sample here (per-texel terms, normal maps, with
+//!   [`BaryDerivatives`](crate::shading::BaryDerivatives) for the LOD). A
+//!   GLSL program replaces (a) and (b): its executor runs the fragment
+//!   shader over the batch's records as lanes and writes the colours.
+//! - **(b) lighting** ([`Shader::colour`]): the illumination equation per
+//!   record (flat and Gouraud: their cached colours), in a scalar loop
+//!   today; a SIMD version evaluates lanes of records at once. Shadow
+//!   queries go to the backend's [`Occluder`], one at a time today: a
+//!   batch's queries toward one light point can be answered as a packet by
+//!   an occluder that takes them together.
+//! - **(c) film**: background for misses, the AOVs' normal and albedo, and
+//!   the sum of each pixel's samples ([`PixelSum`]), in the order the
+//!   records were pushed, so a pixel's samples add up as 0, 1, 2, … and its
+//!   bytes do not depend on how batches fall or which backend made them.
+//!   (BLEND layers, when they come, are composited here: see
+//!   [`crate::vis`].)
+//!
+//! The dispatcher ([`crate::render`]) makes the pass once per render from
+//! the backend's [`Plan`] and gives each backend a [`Job`].
+
+mod batch;
+mod job;
+
+use glam::Vec3;
+
+use crate::camera::{FilmMap, SamplePattern};
+use crate::film::PixelSum;
+use crate::shading::{Needs, Occluder, SampleKey, Shader};
+use crate::vis::SampleHit;
+pub use batch::{BATCH, Batch};
+pub use job::{Job, Plan};
+
+/// Turns batches of records into film samples ([module docs](self)).
+#[derive(Debug, Clone)]
+pub struct ShadingPass<'a> {
+    shader: Shader<'a>,
+    film: FilmMap,
+    pattern: SamplePattern,
+    background: Vec3,
+    aovs: bool,
+    needs: Needs,
+}
+
+impl<'a> ShadingPass<'a> {
+    /// The pass of `shader` over `film` sampled by `pattern`, with
+    /// `background` where nothing is seen and, with `aovs`, the normal and
+    /// albedo AOVs summed.
+    pub fn new(
+        shader: Shader<'a>,
+        film: FilmMap,
+        pattern: SamplePattern,
+        background: Vec3,
+        aovs: bool,
+    ) -> Self {
+        let needs = Needs::of(shader.model, shader.shadows, aovs);
+        ShadingPass {
+            shader,
+            film,
+            pattern,
+            background,
+            aovs,
+            needs,
+        }
+    }
+
+    /// The shading core.
+    pub fn shader(&self) -> &Shader<'a> {
+        &self.shader
+    }
+
+    /// The camera over the whole film.
+    pub fn film(&self) -> &FilmMap {
+        &self.film
+    }
+
+    /// Where each pixel is sampled.
+    pub fn pattern(&self) -> SamplePattern {
+        self.pattern
+    }
+
+    /// True when the lighting asks the occluder about shadows (the backend
+    /// then passes one that casts them).
+    pub fn shadows(&self) -> bool {
+        self.shader.shadows
+    }
+
+    /// Shades every record of `batch` and adds each to `sums[slot]` (the
+    /// slot it was pushed with); shadow queries go to `occ`. Empties the
+    /// batch.
+    #[inline]
+    pub fn shade<O: Occluder>(&self, batch: &mut Batch, occ: &O, sums: &mut [PixelSum]) {
+        self.surface_stage(batch);
+        self.lighting_stage(batch, occ);
+        self.film_stage(batch, sums);
+        batch.clear();
+    }
+
+    /// Stage (a): each hit's surface.
+    #[inline]
+    fn surface_stage(&self, batch: &mut Batch) {
+        let n = batch.len();
+        let (hits, surfaces) = (&batch.hits[..n], &mut batch.surfaces[..n]);
+        for (hit, s) in hits.iter().zip(surfaces) {
+            if hit.is_hit() {
+                self.shader.surface(hit, self.needs, s);
+            }
+        }
+    }
+
+    /// Stage (b): each hit's colour.
+    #[inline]
+    fn lighting_stage<O: Occluder>(&self, batch: &mut Batch, occ: &O) {
+        let n = batch.len();
+        let (hits, surfaces) = (&batch.hits[..n], &batch.surfaces[..n]);
+        for ((hit, s), c) in hits.iter().zip(surfaces).zip(&mut batch.colours[..n]) {
+            if hit.is_hit() {
+                *c = self.shader.colour(hit, s, self.key(hit), occ);
+            }
+        }
+    }
+
+    /// Stage (c): each record into its pixel's sum.
+    #[inline]
+    fn film_stage(&self, batch: &Batch, sums: &mut [PixelSum]) {
+        let n = batch.len();
+        for i in 0..n {
+            let (hit, slot) = (&batch.hits[i], batch.slots[i]);
+            let sum = &mut sums[slot as usize];
+            if !hit.is_hit() {
+                sum.add_background(self.background);
+                continue;
+            }
+            let s = &batch.surfaces[i];
+            let aov = self.aovs.then_some((s.point.n, s.terms.kd));
+            sum.add(hit.at.index, batch.colours[i], hit.tri, hit.depth, aov);
+        }
+    }
+
+    /// The random-number key of a record's sample (its area-light points).
+    #[inline]
+    fn key(&self, hit: &SampleHit) -> SampleKey {
+        let pixel = self.film.pixel_number(hit.at.x, hit.at.y);
+        SampleKey::pixel(pixel, hit.at.index, self.pattern.spp)
+    }
+}

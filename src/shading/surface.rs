@@ -1,0 +1,157 @@
+//! The surface a record sees, rebuilt from the geometry: what the shading
+//! pass's surface stage computes per record, and the derivative hook.
+//!
+//! [`Shader::surface`] turns a [`SampleHit`] into a [`Surface`]: the world
+//! position, the shading and geometric normals, the direction to the eye
+//! and the material's Phong terms at that point. It computes only what the
+//! shading model and the outputs read ([`Needs`]): flat and Gouraud shading
+//! read their cached colours and need no surface unless shadows or AOVs
+//! ask for one. Texturing belongs here (per-texel terms, normal maps), and
+//! [`BaryDerivatives`] gives it the screen-space derivatives a mip LOD needs.
+
+use glam::{Vec2, Vec3};
+
+use super::lights::SurfacePoint;
+use super::{Shader, surface_point};
+use crate::camera::FilmMap;
+use crate::settings::ShadingModel;
+use crate::texture::PhongTerms;
+use crate::vis::SampleHit;
+
+/// What one record's surface stage produced.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Surface {
+    /// Position, normals and view direction.
+    pub point: SurfacePoint,
+    /// The material's terms at the point (today the triangle material's;
+    /// emission 0 and alpha 1 until materials carry them).
+    pub terms: PhongTerms,
+}
+
+impl Surface {
+    /// An all-zero surface, for filling arrays.
+    pub const ZERO: Surface = Surface {
+        point: SurfacePoint {
+            p: Vec3::ZERO,
+            n: Vec3::ZERO,
+            ng: Vec3::ZERO,
+            v: Vec3::ZERO,
+        },
+        terms: PhongTerms {
+            ka: Vec3::ZERO,
+            kd: Vec3::ZERO,
+            ks: Vec3::ZERO,
+            shininess: 1.0,
+            emission: Vec3::ZERO,
+            alpha: 1.0,
+        },
+    };
+}
+
+/// Which parts of a [`Surface`] the rest of the pass reads; the others are
+/// left as they were.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Needs {
+    /// Position `p` and geometric normal `ng` (Phong, or shadow rays).
+    pub point: bool,
+    /// Shading normal `n` (Phong, or the normal AOV).
+    pub normal: bool,
+    /// View direction `v` (Phong).
+    pub view: bool,
+    /// The material terms (Phong, or the albedo AOV).
+    pub terms: bool,
+}
+
+impl Needs {
+    /// What `model` with or without `shadows` and `aovs` reads.
+    pub fn of(model: ShadingModel, shadows: bool, aovs: bool) -> Needs {
+        let phong = model == ShadingModel::Phong;
+        Needs {
+            point: phong || shadows,
+            normal: phong || aovs,
+            view: phong,
+            terms: phong || aovs,
+        }
+    }
+}
+
+impl Shader<'_> {
+    /// The surface record `hit` sees (a hit, not a miss), as far as
+    /// `needs` asks, written over `out`. The shading normal is the face
+    /// normal for flat shading, else the blended vertex normals
+    /// renormalized (docs/conventions.md, "Shading models").
+    #[inline]
+    pub fn surface(&self, hit: &SampleHit, needs: Needs, out: &mut Surface) {
+        let g = self.geometry;
+        let t = hit.tri as usize;
+        let s = &mut out.point;
+        if needs.point {
+            s.p = g.blend(&g.positions, t, hit.b1, hit.b2);
+            s.ng = g.face_normals[t];
+        }
+        if needs.normal {
+            s.n = match self.model {
+                ShadingModel::Flat => g.face_normals[t],
+                _ => g.blend(&g.normals, t, hit.b1, hit.b2).normalize_or_zero(),
+            };
+        }
+        if needs.view {
+            *s = surface_point(s.p, s.n, s.ng, self.lighting.eye);
+        }
+        if needs.terms {
+            out.terms = self.terms[g.materials[t] as usize];
+        }
+    }
+}
+
+/// How a record's barycentrics change per pixel on the film: the hook for
+/// texture LOD (`duv` = the UV blend of these) and GLSL `dFdx`/`dFdy` of
+/// smooth varyings.
+///
+/// Forward differences on the triangle's plane: the barycentrics where the
+/// camera rays through (sx + 1, sy) and (sx, sy + 1) cross the plane of
+/// the record's triangle, minus those at (sx, sy) itself, all from the
+/// [`FilmMap`]. Both backends therefore get the same derivatives for the
+/// same record. (GL's fine `dFdx` differences the two pixels of a 2×2 quad
+/// instead, forward at even columns and backward at odd ones; for values
+/// linear on the film the two agree.)
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BaryDerivatives {
+    /// (∂b1/∂x, ∂b2/∂x) per pixel.
+    pub dx: Vec2,
+    /// (∂b1/∂y, ∂b2/∂y) per pixel (film y runs down).
+    pub dy: Vec2,
+}
+
+impl BaryDerivatives {
+    /// The derivatives at film position (sx, sy) of the triangle with
+    /// world-space `corners` seen through `film`, or `None` where a ray
+    /// runs parallel to its plane.
+    pub fn at(film: &FilmMap, corners: [Vec3; 3], sx: f32, sy: f32) -> Option<Self> {
+        let here = plane_barycentrics(film, corners, sx, sy)?;
+        let right = plane_barycentrics(film, corners, sx + 1.0, sy)?;
+        let down = plane_barycentrics(film, corners, sx, sy + 1.0)?;
+        Some(BaryDerivatives {
+            dx: right - here,
+            dy: down - here,
+        })
+    }
+}
+
+/// The barycentric weights (b1, b2) of the point where the camera ray
+/// through film position (sx, sy) crosses the plane of the triangle with
+/// world-space `corners` (anywhere on the plane, inside the triangle or
+/// not), or `None` when the ray runs parallel to the plane.
+pub fn plane_barycentrics(film: &FilmMap, [a, b, c]: [Vec3; 3], sx: f32, sy: f32) -> Option<Vec2> {
+    let r = film.ray(sx, sy);
+    let (e1, e2) = (b - a, c - a);
+    let p = r.dir.cross(e2);
+    let det = e1.dot(p);
+    if det == 0.0 || !det.is_finite() {
+        return None;
+    }
+    let inv = 1.0 / det;
+    let s = r.origin - a;
+    let q = s.cross(e1);
+    Some(Vec2::new(s.dot(p) * inv, r.dir.dot(q) * inv))
+}
