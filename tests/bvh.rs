@@ -2,6 +2,9 @@
 //! plain one: same triangle, same `t` bits, whatever the kernel, the
 //! thread count or the region.
 
+mod common;
+
+use common::{Agreement, assert_images_close, crop};
 use glint::camera::Camera;
 use glint::film::Region;
 use glint::geometry::Geometry;
@@ -242,10 +245,8 @@ fn images_agree_across_paths_threads_regions_and_spp() {
         for simd in kernels() {
             for threads in [1, 2] {
                 let fast = render(&s, &bvh, &g, &st, full, Traversal::Packets(simd), threads);
-                assert_eq!(
-                    fast.image, plain.image,
-                    "spp {spp} {simd:?} {threads} threads"
-                );
+                let name = format!("bvh/packets-spp{spp}-{}-{threads}threads", simd.name());
+                assert_images_close(&name, &fast.image, &plain.image, Agreement::Identical);
                 assert_eq!(fast.stats.shadow_rays, plain.stats.shadow_rays);
             }
         }
@@ -258,17 +259,9 @@ fn images_agree_across_paths_threads_regions_and_spp() {
         };
         for t in [Traversal::Plain, Traversal::default()] {
             let part = render(&s, &bvh, &g, &st, r, t, 2);
-            for y in r.y0..r.y1 {
-                for x in r.x0..r.x1 {
-                    let (i, j) = (part.image.index(x, y), plain.image.index(x, y));
-                    assert_eq!(part.image.rgb[i], plain.image.rgb[j], "{t:?} ({x}, {y})");
-                    assert_eq!(part.image.triangle[i], plain.image.triangle[j]);
-                    if let (Some(a), Some(b)) = (&part.image.aovs, &plain.image.aovs) {
-                        assert_eq!(a.depth[i].to_bits(), b.depth[j].to_bits());
-                        assert_eq!(a.normal[i], b.normal[j]);
-                    }
-                }
-            }
+            let name = format!("bvh/region-spp{spp}-{}", t.name());
+            let whole = crop(&plain.image, r);
+            assert_images_close(&name, &part.image, &whole, Agreement::Identical);
         }
     }
 }

@@ -7,14 +7,17 @@
 //! stress the pipeline. Area lights: the ray tracer's sampled estimate
 //! converges to the rasterizer's dense grid.
 //!
-//! On a failure the two images and their difference are written under
-//! `out/test-failures/`.
+//! On a failure the two images (the ray tracer's as `actual`, the
+//! rasterizer's as `expected`) and their difference are written under
+//! `out/test-failures/crosscheck/<check>/` (`tests/common`).
+
+mod common;
 
 use std::path::PathBuf;
 
+use common::{Agreement, assert_images_close, write_failure_images};
 use glint::compare::{self, Comparison};
 use glint::film::{Image, NO_TRIANGLE};
-use glint::image_io::{self, AovSet, WriteOptions};
 use glint::prelude::*;
 use glint::primitives;
 use glint::progress::NoProgress;
@@ -32,27 +35,6 @@ const MAX_PIXELS: u64 = 480 * 360;
 
 fn manifest() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
-
-fn write_failure(name: &str, rt: &Image, ra: &Image) -> PathBuf {
-    let dir = manifest().join("out/test-failures");
-    let opts = WriteOptions {
-        aovs: AovSet {
-            triangle: true,
-            ..AovSet::default()
-        },
-        ..WriteOptions::default()
-    };
-    let _ = image_io::write(&dir.join(format!("{name}-raytrace.exr")), rt, &opts);
-    let _ = image_io::write(&dir.join(format!("{name}-raster.exr")), ra, &opts);
-    if let Ok(d) = compare::diff_image(rt, ra, INTERIOR_TOLERANCE) {
-        let _ = image_io::write(
-            &dir.join(format!("{name}-diff.png")),
-            &d,
-            &WriteOptions::default(),
-        );
-    }
-    dir
 }
 
 /// `scene` by the rasterizer, with `s` otherwise.
@@ -92,39 +74,34 @@ fn crosscheck(name: &str, scene: &Scene, base: &RenderSettings) -> Comparison {
         f.differing_off_edge,
         c.max_abs
     );
-    let mut problems = Vec::new();
+    let check = format!("crosscheck/{}-{}", file_name(name), settings.shading);
     if shown == 0 {
-        problems.push("the ray tracer sees no triangle at all".to_string());
-    }
-    if f.interior_max > INTERIOR_TOLERANCE || f.interior_over > 0 {
-        problems.push(format!(
-            "{} interior pixels differ by more than {INTERIOR_TOLERANCE} (max {:.3e} at {:?})",
-            f.interior_over, f.interior_max, f.interior_max_at
-        ));
-    }
-    if c.share_differing().unwrap() >= MAX_DIFFERING_SHARE {
-        problems.push(format!(
-            "{:.3}% of the pixels see different triangles (bound {}%)",
-            c.share_differing().unwrap() * 100.0,
-            MAX_DIFFERING_SHARE * 100.0
-        ));
-    }
-    if f.differing_off_edge > 0 {
-        problems.push(format!(
-            "{} pixels see different triangles away from any edge",
-            f.differing_off_edge
-        ));
-    }
-    if !problems.is_empty() {
-        let dir = write_failure(&format!("{name}-{}", settings.shading), &rt, &ra);
+        let dir = write_failure_images(&check, &rt, &ra, INTERIOR_TOLERANCE);
         panic!(
-            "{name} ({}): {}; images in {}",
+            "{name} ({}): the ray tracer sees no triangle at all; images in {}",
             settings.shading,
-            problems.join("; "),
             dir.display()
         );
     }
+    let rule = Agreement::Interior {
+        tolerance: INTERIOR_TOLERANCE,
+        max_share: MAX_DIFFERING_SHARE,
+    };
+    assert_images_close(&check, &rt, &ra, rule);
     c
+}
+
+/// `name` as a file name: letters, digits, `-` and `_`, the rest as `_`.
+fn file_name(name: &str) -> String {
+    name.chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '-' || c == '_' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect()
 }
 
 fn scene_files() -> Vec<PathBuf> {
@@ -247,7 +224,21 @@ fn area_light_convergence(name: &str, scene: &Scene, base: &RenderSettings) {
         "{name} {}: area light RMSE against the 48×48 grid: {r16:.3e} at 16 samples, {r256:.3e} at 256",
         s.shading
     );
-    assert!(r256 < r16 / 2.0, "{name}: {r16} -> {r256}");
+    if r256 >= r16 / 2.0 {
+        let rt = glint::render(&with_area_samples(scene, 256), &s)
+            .unwrap()
+            .image;
+        let check = format!(
+            "crosscheck/{}-{}-area-convergence",
+            file_name(name),
+            s.shading
+        );
+        let dir = write_failure_images(&check, &rt, &grid, 1e-3);
+        panic!(
+            "{name}: {r16} -> {r256}; the 256-sample image and the grid in {}",
+            dir.display()
+        );
+    }
 }
 
 #[test]
@@ -405,6 +396,7 @@ fn depth_normal_and_albedo_aovs_agree() {
     let edges_ra = compare::edge_mask(&ra.triangle, ra.region);
     let (a, b) = (rt.aovs.as_ref().unwrap(), ra.aovs.as_ref().unwrap());
     let mut checked = 0;
+    let mut problems = Vec::new();
     for k in 0..rt.rgb.len() {
         if edges_rt[k]
             || edges_ra[k]
@@ -415,19 +407,31 @@ fn depth_normal_and_albedo_aovs_agree() {
         }
         checked += 1;
         let rel = (a.depth[k] - b.depth[k]).abs() / a.depth[k];
-        assert!(
-            rel < 1e-5,
-            "pixel {k}: depth {} vs {}",
-            a.depth[k],
-            b.depth[k]
-        );
-        assert!(
-            (a.normal[k] - b.normal[k]).length() < 1e-4,
-            "pixel {k}: normal"
-        );
-        assert_eq!(a.albedo[k], b.albedo[k]);
+        if rel >= 1e-5 {
+            problems.push(format!("pixel {k}: depth {} vs {}", a.depth[k], b.depth[k]));
+        }
+        if (a.normal[k] - b.normal[k]).length() >= 1e-4 {
+            problems.push(format!(
+                "pixel {k}: normal {} vs {}",
+                a.normal[k], b.normal[k]
+            ));
+        }
+        if a.albedo[k] != b.albedo[k] {
+            problems.push(format!(
+                "pixel {k}: albedo {} vs {}",
+                a.albedo[k], b.albedo[k]
+            ));
+        }
     }
-    assert!(checked > 1000, "{checked}");
+    if !problems.is_empty() || checked <= 1000 {
+        let dir = write_failure_images("crosscheck/aovs", &rt, &ra, 1e-4);
+        panic!(
+            "{checked} interior pixels checked; {} problems, first {:?}; images (with AOVs) in {}",
+            problems.len(),
+            problems.first(),
+            dir.display()
+        );
+    }
 }
 
 /// The area light's response at every pixel: the ray tracer's stratified
@@ -463,11 +467,19 @@ fn area_light_estimate_converges_to_the_dense_grid() {
     let grid = raster_image(&scene, &s);
     let mut rmse = Vec::new();
     let counts = [4u32, 16, 64, 256];
+    let mut last = None;
     for &n in &counts {
         scene.lights = vec![area(n)];
         let rt = glint::render(&scene, &s).unwrap().image;
         rmse.push(compare::compare(&rt, &grid, 1e-3, false).unwrap().rmse);
+        last = Some(rt);
     }
+    let write = || {
+        let rt = last.as_ref().unwrap();
+        write_failure_images("crosscheck/area-estimate", rt, &grid, 1e-3)
+            .display()
+            .to_string()
+    };
     let ratios: Vec<f64> = rmse.windows(2).map(|w| w[0] / w[1]).collect();
     let figures: Vec<String> = counts
         .iter()
@@ -484,12 +496,13 @@ fn area_light_estimate_converges_to_the_dense_grid() {
     for (k, r) in ratios.iter().enumerate() {
         assert!(
             (1.6..=5.0).contains(r),
-            "RMSE fell by {r:.2} from {} to {} samples: {rmse:?}",
+            "RMSE fell by {r:.2} from {} to {} samples: {rmse:?}; the 256-sample image and the grid in {}",
             counts[k],
-            counts[k + 1]
+            counts[k + 1],
+            write()
         );
     }
-    assert!(rmse[3] < 2e-3, "{rmse:?}");
+    assert!(rmse[3] < 2e-3, "{rmse:?}; images in {}", write());
 }
 
 #[test]

@@ -2,6 +2,8 @@
 //! loads every image in headless Chromium, and the README's pictures are
 //! what the current code renders.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -103,14 +105,28 @@ fn the_readme_pictures_are_what_the_code_renders() {
         .collect();
     assert!(pictures.len() >= 4, "{pictures:?}");
     for p in pictures {
-        let committed = std::fs::read(manifest().join("docs").join(p))
-            .unwrap_or_else(|e| panic!("docs/{p}: {e}"));
-        let fresh = std::fs::read(out.join("docs").join(p))
+        let (committed_path, fresh_path) =
+            (manifest().join("docs").join(p), out.join("docs").join(p));
+        let committed = std::fs::read(&committed_path).unwrap_or_else(|e| panic!("docs/{p}: {e}"));
+        let fresh = std::fs::read(&fresh_path)
             .unwrap_or_else(|e| panic!("the gallery made no docs/{p}: {e}"));
-        assert!(
-            committed == fresh,
-            "docs/{p} is stale: regenerate with `cargo run --release -- gallery --docs docs`"
-        );
+        if committed != fresh {
+            // The fresh picture as `actual`, the committed one as `expected`.
+            let read = |path: &Path| glint::image_io::read(path).map(|r| r.image);
+            let images = match (read(&fresh_path), read(&committed_path)) {
+                (Ok(a), Ok(b)) => {
+                    let name = format!("gallery/{}", p.trim_end_matches(".png"));
+                    common::write_failure_images(&name, &a, &b, 1.0 / 255.0)
+                        .display()
+                        .to_string()
+                }
+                (a, b) => format!("none ({:?} / {:?})", a.err(), b.err()),
+            };
+            panic!(
+                "docs/{p} is stale: regenerate with `cargo run --release -- gallery --docs docs` \
+                 (images in {images})"
+            );
+        }
     }
 }
 

@@ -19,11 +19,17 @@
 //! lights are also compared with every area light's `samples` raised to
 //! [`AREA_CONVERGED_SAMPLES`].
 //!
+//! A failing check leaves glint's image (`actual`), the oracle's
+//! (`expected`) and their difference under
+//! `out/test-failures/gl_oracle/<case>-<backend>-<model>/` (`tests/common`).
+//!
 //! Without Python + moderngl + an EGL driver the test is skipped with a
 //! message, unless `GLINT_REQUIRE_GL=1` (CI sets it), when that is a
 //! failure. The Python is `$GLINT_GL_PYTHON`, else
 //! `target/gl-oracle-venv/bin/python` when it exists (`.ci/run` makes it),
 //! else `python3`.
+
+mod common;
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -644,6 +650,12 @@ fn run_glint(toml: &Path, backend: &str, model: &str, size: Option<(u32, u32)>, 
     );
 }
 
+/// Where the oracle saves its image of `case` (`tag`: "" or "-converged")
+/// in shading `model`.
+fn oracle_exr(dir: &Path, case: &str, tag: &str, model: &str) -> PathBuf {
+    dir.join(format!("{case}{tag}-oracle-{model}.exr"))
+}
+
 /// (max interior difference, share of differing triangles, interior pixels
 /// on a triangle, judged?) per (backend, model).
 type Row = BTreeMap<(&'static str, &'static str), (f64, f64, u64, bool)>;
@@ -786,10 +798,12 @@ fn glint_matches_an_independent_opengl_implementation() {
                             && jobs[k].converged == converged
                     })
                     .collect();
+                let tag = if converged { "-converged" } else { "" };
                 let mut job = serde_json::json!({
                     "scene": toml,
                     "shading": model,
                     "against": mine.iter().map(|&k| &jobs[k].exr).collect::<Vec<_>>(),
+                    "save": oracle_exr(&dir, &case.name, tag, model),
                 });
                 if let Some((w, h)) = case.size_for(converged) {
                     job["width"] = w.into();
@@ -862,8 +876,21 @@ fn glint_matches_an_independent_opengl_implementation() {
                 ));
             }
             if !pass {
+                let tag = if j.converged { "-converged" } else { "" };
+                let check = format!("gl_oracle/{}{tag}-{}-{}", case.name, j.backend, j.model);
+                let images = match (
+                    glint::image_io::read(&j.exr),
+                    glint::image_io::read(&oracle_exr(&dir, &case.name, tag, j.model)),
+                ) {
+                    (Ok(mine), Ok(gl)) => {
+                        common::write_failure_images(&check, &mine.image, &gl.image, TOLERANCE)
+                            .display()
+                            .to_string()
+                    }
+                    (a, b) => format!("none ({:?} / {:?})", a.err(), b.err()),
+                };
                 failures.push(format!(
-                    "{} --backend {} --shading {}{}: {}\n    {}",
+                    "{} --backend {} --shading {}{}: {}; images in {images}\n    {}",
                     case.name,
                     j.backend,
                     j.model,

@@ -16,6 +16,29 @@ fn render(scene: &Scene, s: &RenderSettings) -> glint::film::Image {
     glint::render(scene, s).expect("render").image
 }
 
+/// `img` with every pixel that shows a triangle replaced by `colour(x, y,
+/// triangle)` and every other pixel by the background (black): the
+/// expected image of a hand-computed answer.
+fn expected_image(
+    img: &glint::film::Image,
+    colour: impl Fn(u32, u32, u32) -> DVec3,
+) -> glint::film::Image {
+    let mut out = img.clone();
+    let r = img.region;
+    for y in r.y0..r.y1 {
+        for x in r.x0..r.x1 {
+            let i = img.index(x, y);
+            let t = img.triangle[i];
+            out.rgb[i] = if t == glint::film::NO_TRIANGLE {
+                Vec3::ZERO
+            } else {
+                colour(x, y, t).as_vec3()
+            };
+        }
+    }
+    out
+}
+
 /// Camera straight above the origin looking down, -Z up on screen.
 fn top_camera(height: f32) -> Camera {
     Camera {
@@ -52,18 +75,14 @@ fn plane_under_directional_light_is_ka_ia_plus_kd_id_n_dot_l_everywhere() {
     let expected = DVec3::new(0.747_213_595_5, 0.224_164_078_6, 0.0);
     for model in ALL {
         let img = render(&scene, &settings(33, 25, model));
-        let mut hits = 0;
-        for (i, &t) in img.triangle.iter().enumerate() {
-            if t != glint::film::NO_TRIANGLE {
-                hits += 1;
-                let diff = max_diff(img.rgb[i], expected);
-                assert!(
-                    diff < 1e-5,
-                    "{model}: pixel {i}: {} vs {expected}",
-                    img.rgb[i]
-                );
-            }
-        }
+        let want = expected_image(&img, |_, _, _| expected);
+        let name = format!("known_answers/plane-directional-{model}");
+        assert_images_close(&name, &img, &want, Agreement::Everywhere(1e-5));
+        let hits = img
+            .triangle
+            .iter()
+            .filter(|&&t| t != glint::film::NO_TRIANGLE)
+            .count();
         assert!(
             hits > 33 * 25 / 2,
             "{model}: the plane fills the lower image"
@@ -150,13 +169,16 @@ fn light_behind_the_surface_leaves_only_ambient_for_every_light_type() {
         scene.lights.push(light.clone());
         for model in ALL {
             let img = render(&scene, &settings(21, 21, model));
-            for (i, c) in img.rgb.iter().enumerate() {
-                assert!(
-                    max_diff(*c, expected) < 1e-6,
-                    "{model}, {:?}: pixel {i} = {c}",
-                    light.kind
-                );
-            }
+            // Every pixel, the plane fills the view.
+            let mut want = img.clone();
+            want.rgb.fill(expected.as_vec3());
+            let kind = match light.kind {
+                glint::scene::LightKind::Directional { .. } => "directional",
+                glint::scene::LightKind::Point { .. } => "point",
+                glint::scene::LightKind::Area { .. } => "area",
+            };
+            let name = format!("known_answers/light-behind-{kind}-{model}");
+            assert_images_close(&name, &img, &want, Agreement::Everywhere(1e-6));
         }
     }
 }
@@ -260,22 +282,24 @@ fn flat_gives_one_colour_per_triangle_equal_to_the_centroid_evaluation() {
     let img = render(&scene, &settings(w, h, ShadingModel::Flat));
     let meshes = ref_meshes(&scene);
     let lights = ref_lights(&scene, 1);
+    let want = expected_image(&img, |x, y, t| {
+        ref_pixel(&scene, &meshes, &lights, w, h, x, y, t, ShadingModel::Flat)
+    });
+    assert_images_close(
+        "known_answers/flat-centroid",
+        &img,
+        &want,
+        Agreement::Everywhere(1e-5),
+    );
     let mut colour_of = std::collections::HashMap::new();
     let mut seen = 0;
-    for y in 0..h {
-        for x in 0..w {
-            let i = img.index(x, y);
-            let t = img.triangle[i];
-            if t == glint::film::NO_TRIANGLE {
-                continue;
-            }
-            seen += 1;
-            let c = img.rgb[i];
-            let first = *colour_of.entry(t).or_insert(c);
-            assert_eq!(first, c, "triangle {t} has two colours");
-            let r = ref_pixel(&scene, &meshes, &lights, w, h, x, y, t, ShadingModel::Flat);
-            assert!(max_diff(c, r) < 1e-5, "({x},{y}) tri {t}: {c} vs {r}");
+    for (&t, &c) in img.triangle.iter().zip(&img.rgb) {
+        if t == glint::film::NO_TRIANGLE {
+            continue;
         }
+        seen += 1;
+        let first = *colour_of.entry(t).or_insert(c);
+        assert_eq!(first, c, "triangle {t} has two colours");
     }
     assert!(
         colour_of.len() > 20 && seen > 500,
@@ -321,24 +345,21 @@ fn whole_images_match_the_f64_reference_in_every_model() {
     let lights = ref_lights(&scene, 1);
     for model in ALL {
         let img = render(&scene, &settings(w, h, model));
-        let mut worst = 0.0f64;
-        let mut hits = 0;
-        for y in 0..h {
-            for x in 0..w {
-                let i = img.index(x, y);
-                let t = img.triangle[i];
-                if t == glint::film::NO_TRIANGLE {
-                    assert_eq!(img.rgb[i], Vec3::ZERO);
-                    continue;
-                }
-                hits += 1;
-                let r = ref_pixel(&scene, &meshes, &lights, w, h, x, y, t, model);
-                worst = worst.max(max_diff(img.rgb[i], r));
-            }
-        }
+        let want = expected_image(&img, |x, y, t| {
+            ref_pixel(&scene, &meshes, &lights, w, h, x, y, t, model)
+        });
+        let name = format!("known_answers/f64-reference-{model}");
+        let c = assert_images_close(&name, &img, &want, Agreement::Everywhere(1e-5));
+        let hits = img
+            .triangle
+            .iter()
+            .filter(|&&t| t != glint::film::NO_TRIANGLE)
+            .count();
         assert!(hits > 500, "{model}: {hits} hits");
-        eprintln!("{model}: worst difference from the f64 reference {worst:e} over {hits} pixels");
-        assert!(worst < 1e-5, "{model}: worst difference {worst:e}");
+        eprintln!(
+            "{model}: worst difference from the f64 reference {:e} over {hits} pixels",
+            c.max_abs
+        );
     }
 }
 

@@ -4,8 +4,10 @@
 //! reference, independence from the thread count and from the region, a
 //! known-answer image, and the warnings for what it cannot do.
 
+mod common;
+
+use common::{Agreement, assert_images_close};
 use glint::PixelSamples;
-use glint::compare;
 use glint::film::{Image, NO_TRIANGLE, Region};
 use glint::geometry::Geometry;
 use glint::prelude::*;
@@ -334,16 +336,13 @@ fn fan(scene: &Scene) {
         )
         .unwrap()
         .image;
-        let c = compare::compare(&rt, &ra, 1e-4, true).unwrap();
-        let f = c.ids.unwrap();
-        println!("fan, {model}: {f:?}");
-        assert!(
-            f.interior_over == 0,
-            "{model}: interior max {:.3e}",
-            f.interior_max
-        );
-        assert_eq!(f.differing_off_edge, 0, "{model}");
-        assert!(c.share_differing().unwrap() < 0.01, "{model}");
+        let rule = Agreement::Interior {
+            tolerance: 1e-4,
+            max_share: 0.01,
+        };
+        let name = format!("raster/fan-vs-raytrace-{model}");
+        let c = assert_images_close(&name, &rt, &ra, rule);
+        println!("fan, {model}: {:?}", c.ids.unwrap());
         // The disc fills the lower part of the view; the sky stays empty.
         let seen = rt.triangle.iter().filter(|&&t| t != NO_TRIANGLE).count();
         assert!(
@@ -456,7 +455,8 @@ fn tiled_rasterizer_equals_the_reference_bit_for_bit() {
             region,
             PixelSamples::Centre,
         );
-        assert_eq!(fast.image, plain.image, "{model}");
+        let name = format!("raster/tiled-vs-reference-{model}");
+        assert_images_close(&name, &fast.image, &plain.image, Agreement::Identical);
         assert_eq!(fast.stats.fragments, plain.stats.fragments);
         assert!(fast.stats.fragments > 10_000);
     }
@@ -477,17 +477,19 @@ fn tiled_rasterizer_equals_the_reference_bit_for_bit() {
         region,
         PixelSamples::Centre,
     );
-    assert_eq!(
-        fast.image,
-        raster_by(
-            Rasterizer::Reference,
-            &fan,
-            &g,
-            &s,
-            region,
-            PixelSamples::Centre
-        )
-        .image
+    let plain = raster_by(
+        Rasterizer::Reference,
+        &fan,
+        &g,
+        &s,
+        region,
+        PixelSamples::Centre,
+    );
+    assert_images_close(
+        "raster/tiled-vs-reference-fan",
+        &fast.image,
+        &plain.image,
+        Agreement::Identical,
     );
 }
 
@@ -514,8 +516,9 @@ fn thread_count_does_not_change_a_bit() {
         let one = render_in_pool(1, &scene, &s);
         let two = render_in_pool(2, &scene, &s);
         let three = render_in_pool(3, &scene, &s);
-        assert_eq!(one, two, "{model}");
-        assert_eq!(one, three, "{model}");
+        let same = Agreement::Identical;
+        assert_images_close(&format!("raster/threads-2-{model}"), &two, &one, same);
+        assert_images_close(&format!("raster/threads-3-{model}"), &three, &one, same);
     }
 }
 
@@ -564,7 +567,9 @@ fn a_region_is_the_same_pixels_as_the_whole_image() {
             PixelSamples::Centre,
         )
         .image;
-        assert_eq!(part, plain, "{region:?}");
+        let r = region;
+        let name = format!("raster/region-{}-{}-{}-{}", r.x0, r.x1, r.y0, r.y1);
+        assert_images_close(&name, &part, &plain, Agreement::Identical);
         for y in region.y0..region.y1 {
             for x in region.x0..region.x1 {
                 let (a, b) = (full.index(x, y), part.index(x, y));
@@ -657,7 +662,12 @@ fn shadows_are_refused_with_a_warning() {
     )
     .unwrap();
     assert!(plain.warnings.is_empty());
-    assert_eq!(out.image, plain.image);
+    assert_images_close(
+        "raster/shadows-ignored",
+        &out.image,
+        &plain.image,
+        Agreement::Identical,
+    );
 }
 
 #[test]
@@ -686,7 +696,8 @@ fn supersampling_matches_the_reference_and_the_ray_tracer() {
         let fast = raster_by(Rasterizer::Tiled, &scene, &g, &s, region, ss);
         assert!(fast.warnings.is_empty(), "{:?}", fast.warnings);
         let plain = raster_by(Rasterizer::Reference, &scene, &g, &s, region, ss);
-        assert_eq!(fast.image, plain.image, "{model}");
+        let name = format!("raster/supersampled-tiled-vs-reference-{model}");
+        assert_images_close(&name, &fast.image, &plain.image, Agreement::Identical);
         let pool = |n| {
             rayon::ThreadPoolBuilder::new()
                 .num_threads(n)
@@ -694,7 +705,8 @@ fn supersampling_matches_the_reference_and_the_ray_tracer() {
                 .unwrap()
                 .install(|| raster_by(Rasterizer::Tiled, &scene, &g, &s, region, ss).image)
         };
-        assert_eq!(pool(1), pool(2), "{model}");
+        let name = format!("raster/supersampled-threads-{model}");
+        assert_images_close(&name, &pool(2), &pool(1), Agreement::Identical);
         // The same sample positions as the ray tracer: away from edges
         // the averaged pixels agree as closely as single samples do.
         let rt = glint::render(
@@ -706,13 +718,17 @@ fn supersampling_matches_the_reference_and_the_ray_tracer() {
         )
         .unwrap()
         .image;
-        let c = compare::compare(&rt, &fast.image, 1e-4, true).unwrap();
-        let f = c.ids.unwrap();
+        let rule = Agreement::Interior {
+            tolerance: 1e-4,
+            max_share: 0.01,
+        };
+        let name = format!("raster/supersampled-vs-raytrace-{model}");
+        let c = assert_images_close(&name, &fast.image, &rt, rule);
         println!(
-            "spp 4, {model}: {f:?}, share over 1e-4 {:.4}%",
+            "spp 4, {model}: {:?}, share over 1e-4 {:.4}%",
+            c.ids.unwrap(),
             c.share_over() * 100.0
         );
-        assert!(f.interior_over == 0, "{model}: {f:?}");
         assert!(c.share_over() < 0.01, "{model}: {}", c.share_over());
         // The backend itself samples pixel centres only, with a warning.
         let backend = glint::render(&scene, &s).unwrap();
@@ -729,7 +745,8 @@ fn supersampling_matches_the_reference_and_the_ray_tracer() {
             },
         )
         .unwrap();
-        assert_eq!(backend.image, one.image);
+        let name = format!("raster/backend-ignores-spp-{model}");
+        assert_images_close(&name, &backend.image, &one.image, Agreement::Identical);
         assert_ne!(one.image.rgb, fast.image.rgb);
     }
 }

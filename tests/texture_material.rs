@@ -3,7 +3,7 @@
 //! comments: a normal map that tilts the normal by a known angle, and the
 //! PBR→Phong terms at known inputs.
 
-mod texture_support;
+mod common;
 
 use glam::Vec3;
 use glint::texture::pbr_to_phong::{
@@ -11,7 +11,7 @@ use glint::texture::pbr_to_phong::{
 };
 use glint::texture::{PbrInputs, pbr_to_phong, perturb_normal};
 
-use texture_support::*;
+use common::texture::*;
 
 #[test]
 fn normal_map_tilts_the_normal_by_a_known_angle() {

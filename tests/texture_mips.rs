@@ -3,14 +3,14 @@
 //! means of decoded values, odd sizes, trilinear at λ = 0.5 and the level
 //! of detail from known derivatives; and lanes against scalar lookups.
 
-mod texture_support;
+mod common;
 
 use glam::{Vec2, Vec4};
 use glint::texture::{
     ColorSpace, Filter, Lookup, MagFilter, Sampler, Texture, Wrap, lod_from_derivatives,
 };
 
-use texture_support::*;
+use common::texture::*;
 
 /// The 4×4 texture of the mip tests: red(i, j) = 10·(i + 4j), bytes 0..150.
 fn mip_texture() -> Texture {

@@ -4,7 +4,7 @@
 //! [0, 1], sRGB decode, bilinear weights, NEAREST at texel boundaries and
 //! KHR_texture_transform.
 
-mod texture_support;
+mod common;
 
 use glam::Vec2;
 use glint::texture::sampler::{bilinear_taps, nearest_tap};
@@ -12,7 +12,7 @@ use glint::texture::{
     ColorSpace, Filter, Lookup, MagFilter, Sampler, Texture, TextureTransform, Wrap,
 };
 
-use texture_support::*;
+use common::texture::*;
 
 #[test]
 fn wrap_modes_outside_the_unit_square() {

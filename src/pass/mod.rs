@@ -155,3 +155,113 @@ impl<'a> ShadingPass<'a> {
         SampleKey::pixel(pixel, hit.at.index, self.pattern.spp)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::Geometry;
+    use crate::scene::{Light, Material, Mesh, Scene, primitives};
+    use crate::settings::{AreaSampling, ShadingModel};
+    use crate::shading::{Lighting, NoShadows, Surface};
+
+    /// Records of pixels (x, y) in 0..4 × 0..4, three samples each; every
+    /// fifth sample a miss.
+    fn records(tris: u32) -> Vec<(u32, SampleHit)> {
+        let film = crate::camera::Camera::default().film(8, 8);
+        let pattern = SamplePattern::new(3, 11);
+        let mut out = Vec::new();
+        for y in 0..4u32 {
+            for x in 0..4u32 {
+                for k in 0..3u32 {
+                    let at = film.sample(x, y, k, pattern);
+                    let n = (y * 4 + x) * 3 + k;
+                    let hit = if n % 5 == 0 {
+                        SampleHit::miss(at)
+                    } else {
+                        let b1 = 0.1 + 0.05 * k as f32;
+                        SampleHit::on(at, (x * 7 + y) % tris, b1, 0.3, 2.0 + x as f32)
+                    };
+                    out.push((y * 4 + x, hit));
+                }
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn sums_are_the_records_in_order_however_batches_fall() {
+        let mut scene = Scene::default();
+        let m = scene.add_material(
+            Material::lecture(Vec3::new(0.8, 0.4, 0.2)).with_specular(Vec3::ONE, 20.0),
+        );
+        scene
+            .meshes
+            .push(Mesh::new("ball", primitives::icosphere(1.0, 1), m));
+        scene.lights = vec![
+            Light::point(Vec3::new(2.0, 3.0, 4.0), Vec3::splat(0.6)),
+            Light::area(
+                Vec3::new(0.0, 3.0, 1.0),
+                Vec3::X,
+                Vec3::Z,
+                9,
+                Vec3::splat(0.4),
+            ),
+        ];
+        scene.ambient = Vec3::splat(0.1);
+        let g = Geometry::from_scene(&scene);
+        let recs = records(g.triangle_count() as u32);
+        let film = scene.camera.film(8, 8);
+        let pattern = SamplePattern::new(3, 11);
+        let background = Vec3::new(0.1, 0.2, 0.3);
+        for model in ShadingModel::ALL {
+            let lighting = Lighting {
+                lights: &scene.lights,
+                ambient: scene.ambient,
+                eye: scene.camera.position,
+                sampling: AreaSampling::Jittered,
+                seed: 11,
+            };
+            let shader = Shader::new(&g, &scene.materials, lighting, model, false);
+            let pass = ShadingPass::new(shader.clone(), film, pattern, background, true);
+            // The oracle: each record shaded on its own, added in order.
+            let mut want = vec![PixelSum::EMPTY; 16];
+            for (slot, hit) in &recs {
+                let sum = &mut want[*slot as usize];
+                if !hit.is_hit() {
+                    sum.add_background(background);
+                    continue;
+                }
+                let mut s = Surface::ZERO;
+                let all = Needs {
+                    point: true,
+                    normal: true,
+                    view: true,
+                    terms: true,
+                };
+                shader.surface(hit, all, &mut s);
+                let key = SampleKey::pixel(film.pixel_number(hit.at.x, hit.at.y), hit.at.index, 3);
+                let c = shader.colour(hit, &s, key, &NoShadows);
+                sum.add(
+                    hit.at.index,
+                    c,
+                    hit.tri,
+                    hit.depth,
+                    Some((s.point.n, s.terms.kd)),
+                );
+            }
+            for per in [1, 5, BATCH] {
+                let mut sums = vec![PixelSum::EMPTY; 16];
+                let mut batch = Batch::new();
+                for (slot, hit) in &recs {
+                    batch.push(*slot, *hit);
+                    if batch.len() == per {
+                        pass.shade(&mut batch, &NoShadows, &mut sums);
+                    }
+                }
+                pass.shade(&mut batch, &NoShadows, &mut sums);
+                assert!(batch.is_empty());
+                assert_eq!(sums, want, "{model}, batches of {per}");
+            }
+        }
+    }
+}

@@ -1,5 +1,4 @@
-//! Helpers shared by the texture known-answer tests.
-#![allow(dead_code)]
+//! Helpers of the texture known-answer tests.
 
 use glint::texture::{ColorSpace, Filter, Lookup, MagFilter, Sampler, Texture, Wrap};
 
