@@ -12,12 +12,25 @@
 //!    plain [`scene::Scene`] data (or a program builds one);
 //! 2. [`geometry::Geometry`] flattens it to world space (normal matrix,
 //!    derived normals, face normals);
-//! 3. a backend finds what each sample sees, a [`shading::Hit`]: the ray
-//!    tracer ([`raytrace`], an obvhs BVH) or the rasterizer ([`raster`]);
-//! 4. the one shading core, [`shading::Shader`], turns the hit into a
-//!    colour by the chosen [`ShadingModel`];
-//! 5. the [`film::Image`] (in a [`Rendered`] with its [`RenderStats`]) is
+//! 3. the camera's [`camera::FilmMap`] is the one pixel mapping: pixel
+//!    centres and sample positions, the ray through a film position, the
+//!    clip transform and viewport;
+//! 4. a backend finds what each sample sees and fills batches of
+//!    [`vis::SampleHit`] records (pixel, sample, film position, triangle,
+//!    barycentrics, eye depth): the ray tracer ([`raytrace`], an obvhs BVH
+//!    traced in 8×8 packets) or the rasterizer ([`raster`], GL's pipeline
+//!    in tiles);
+//! 5. the one shading pass, [`pass::ShadingPass`], turns each batch into
+//!    film samples in three stages (surface, lighting, film) through the
+//!    one shading core, [`shading::Shader`], by the chosen
+//!    [`ShadingModel`];
+//! 6. the [`film::Image`] (in a [`Rendered`] with its [`RenderStats`]) is
 //!    written as PNG or EXR by [`image_io`].
+//!
+//! The dispatcher, [`render()`] ([`mod@render`]), runs these steps: it
+//! checks the scene, builds the geometry, the backend's acceleration
+//! structure and the shading pass, gives the backend a [`pass::Job`] and
+//! assembles the result once for both backends.
 //!
 //! ## Conventions
 //! Every convention (spaces and camera, pixels and samples, the

@@ -103,7 +103,7 @@ pub struct FilmSample {
 }
 
 /// A camera over a `width` × `height` film: the pixel mapping of both
-/// backends ([module docs](self)).
+/// backends ([`crate::camera`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FilmMap {
     camera: Camera,

@@ -27,7 +27,7 @@
 //!   (BLEND layers, when they come, are composited here: see
 //!   [`crate::vis`].)
 //!
-//! The dispatcher ([`crate::render`]) makes the pass once per render from
+//! The dispatcher ([`crate::render()`]) makes the pass once per render from
 //! the backend's [`Plan`] and gives each backend a [`Job`].
 
 mod batch;

@@ -1,8 +1,7 @@
 //! The one shading core: what the [shading pass](crate::pass) calls for
 //! every record, whichever backend found it.
 //!
-//! A backend only finds what each sample sees, a
-//! [`SampleHit`](crate::vis::SampleHit): the triangle and the barycentric
+//! A backend only finds what each sample sees, a [`SampleHit`]: the triangle and the barycentric
 //! weights of its second and third corners. [`Shader`] turns that into a
 //! surface ([`Shader::surface`], `surface.rs`) and a colour
 //! ([`Shader::colour`]) by the chosen [`ShadingModel`]:
