@@ -30,8 +30,8 @@
 //!   `gl_FrontFacing` is the window-space winding instead, which differs
 //!   only under a mirroring model matrix (the sign of
 //!   `((p1 − p0) × (p2 − p0))·V` with world-space corners);
-//! - **`gl_FragCoord`**: (`sx`, `sy`) with y flipped (`height − sy`), the
-//!   record's depth through the projection for z.
+//! - **`gl_FragCoord`**: [`crate::camera::FilmMap::frag_coord`] of (`sx`,
+//!   `sy`, depth): y counted from the bottom, z the window depth.
 //!
 //! **Several surfaces per sample (BLEND).** The ray tracer will composite
 //! the surfaces along a ray front to back. Such a sample is then several

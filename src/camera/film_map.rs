@@ -29,8 +29,9 @@ const DIM_PIXEL: u64 = 0;
 /// from origins on the camera plane, `eye + right·x·half_width +
 /// up·y·half_height`. Adding it means one arm in each `match` on the lens:
 /// [`FilmMap::ray`], [`FilmMap::direction`], [`FilmMap::shared_origin`]
-/// (`None`: the rays share no origin) and [`FilmMap::clip_from_world`]
-/// (`glOrtho`'s matrix), plus the packet culling's
+/// (`None`: the rays share no origin), [`FilmMap::clip_from_world`]
+/// (`glOrtho`'s matrix) and [`FilmMap::frag_coord`] (depth linear in z),
+/// plus the packet culling's
 /// (`raytrace::packet::CullProjection::new`, which may return `None` until
 /// it learns parallel rays: the ray tracer then traces one ray at a time),
 /// and the shading's view vector V (−forward instead of toward the eye).
@@ -245,6 +246,29 @@ impl FilmMap {
         }
     }
 
+    /// GLSL's `gl_FragCoord` of a point seen at film position (sx, sy) at
+    /// eye depth `depth`: window x, window y counted up from the bottom
+    /// edge (`height − sy`), the window depth in [0, 1] and 1/w (w being
+    /// the eye depth), as the viewport and the clip transform give them.
+    pub fn frag_coord(&self, sx: f32, sy: f32, depth: f32) -> [f32; 4] {
+        let z_ndc = match self.lens {
+            Lens::Perspective { .. } => {
+                // Clip z = a·z_eye + b and clip w = −z_eye = depth
+                // (gluPerspective), so NDC z = (b − a·depth) / depth.
+                let (n, f) = (self.camera.near as f64, self.camera.far as f64);
+                let (a, b) = ((f + n) / (n - f), 2.0 * f * n / (n - f));
+                let d = depth as f64;
+                (b - a * d) / d
+            }
+        };
+        [
+            sx,
+            self.height as f32 - sy,
+            (z_ndc * 0.5 + 0.5) as f32,
+            1.0 / depth,
+        ]
+    }
+
     /// The world-space direction of the ray through film position
     /// (sx, sy) ([`Ray::dir`]).
     #[inline]
@@ -319,6 +343,33 @@ mod tests {
             assert!((1.0 / inv_w - 3.0).abs() < 1e-4, "clip w is the eye depth");
             assert!(win.z > 0.0 && win.z < 1.0);
         }
+    }
+
+    #[test]
+    fn frag_coord_is_the_viewport_of_the_clip_transform() {
+        let cam = Camera {
+            position: Vec3::new(0.5, 1.5, 4.0),
+            near: 0.5,
+            far: 20.0,
+            ..Camera::default()
+        };
+        let film = cam.film(64, 48);
+        let clip = film.clip_from_world();
+        for (sx, sy, depth) in [(10.5, 7.5, 0.6), (32.0, 24.0, 3.0), (63.9, 0.1, 19.0)] {
+            let p = film.ray(sx, sy).at(depth);
+            let (win, inv_w) = film.window_from_clip((clip * p.extend(1.0)).as_dvec4());
+            let fc = film.frag_coord(sx, sy, depth);
+            assert!((fc[0] as f64 - win.x).abs() < 1e-3, "{fc:?} {win:?}");
+            assert!(
+                (fc[1] as f64 - (48.0 - win.y)).abs() < 1e-3,
+                "{fc:?} {win:?}"
+            );
+            assert!((fc[2] as f64 - win.z).abs() < 1e-5, "{fc:?} {win:?}");
+            assert!((fc[3] as f64 - inv_w).abs() < 1e-5, "{fc:?} {inv_w}");
+        }
+        // Near and far map to window depths 0 and 1.
+        assert!(film.frag_coord(1.0, 1.0, 0.5)[2].abs() < 1e-6);
+        assert!((film.frag_coord(1.0, 1.0, 20.0)[2] - 1.0).abs() < 1e-6);
     }
 
     #[test]
