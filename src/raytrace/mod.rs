@@ -1,6 +1,7 @@
-//! The ray-tracing backend: one camera ray per sample through an obvhs
-//! BVH, each closest hit handed to the [shading pass](crate::pass) as a
-//! [`SampleHit`], shadow rays (any-hit) toward every light when asked.
+//! The ray-tracing backend: one camera ray per sample through the 8-wide
+//! BVH ([`bvh`], [`wide`]), each closest hit handed to the
+//! [shading pass](crate::pass) as a [`SampleHit`], shadow rays (any-hit)
+//! toward every light when asked.
 //!
 //! Samples are the camera's ([`crate::camera::FilmMap::sample`]): at 1 spp
 //! the pixel centre, exactly where a GL rasterizer samples; at `spp > 1`
@@ -13,20 +14,21 @@
 //! which write their rows of the image in place.
 //!
 //! Two traversals find the same hits (bit for bit; `tests/bvh.rs`):
-//! - [`Traversal::Plain`]: one ray at a time through the obvhs BVH2
+//! - [`Traversal::Plain`]: one ray at a time through the wide tree
 //!   ([`Bvh::closest`]), in [`TILE`]×[`TILE`] tiles;
 //! - [`Traversal::Packets`] (the default): each sample index of an 8×8
 //!   block of pixels is one packet of camera rays traced together through
-//!   the 8-wide tree collapsed from the BVH2 ([`packet`], [`wide`]), with
-//!   AVX-512, AVX2 or portable kernels picked at run time. It needs rays
-//!   that share an origin ([`CullProjection::new`]); a lens without one
-//!   takes the plain traversal.
+//!   the same tree ([`packet`]), with AVX-512, AVX2 or portable kernels
+//!   picked at run time. It needs rays that share an origin
+//!   ([`CullProjection::new`]); a lens without one takes the plain
+//!   traversal.
 //!
 //! Both hand each pixel's samples to the pass in sample order, so their
 //! images are byte-identical. Shadow rays take [`Bvh::any_hit`].
 
 pub mod bvh;
 pub mod packet;
+pub mod tri;
 pub mod wide;
 
 use std::cell::Cell;
@@ -80,7 +82,7 @@ impl Occluder for BvhShadows<'_> {
 /// How primary rays go through the BVH.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Traversal {
-    /// One ray at a time through the obvhs BVH2 ([`Bvh::closest`]).
+    /// One ray at a time through the wide tree ([`Bvh::closest`]).
     Plain,
     /// 8×8 packets through the wide BVH ([`packet`]), by the given kernel.
     Packets(Simd),
@@ -152,12 +154,7 @@ pub fn render(bvh: &Bvh, job: &Job, image: &mut Image, traversal: Traversal) -> 
     BackendFigures {
         camera_rays: region.pixel_count() as u64 * job.pattern().spp as u64,
         shadow_rays,
-        accel_bytes: match traversal {
-            Traversal::Plain => {
-                bvh.heap_bytes() - bvh.wide.capacity() * size_of::<wide::WideNode>()
-            }
-            Traversal::Packets(_) => bvh.packet_bytes(),
-        },
+        accel_bytes: bvh.heap_bytes(),
         fragments: 0,
     }
 }

@@ -1,0 +1,399 @@
+//! The binned SAH split of a range of primitives ([`Prim`], in
+//! `prim.rs`): the bins, the best split of one range, and the
+//! in-place partition that carries it out.
+//!
+//! Centroids are kept doubled (`lo + hi`, no halving) everywhere: the bin
+//! of a primitive is computed by one function (`Binner::bin`) for the
+//! binning and for the partition, so both always agree.
+
+use glam::Vec3A;
+use rayon::prelude::*;
+
+use super::prim::PAR_BIN;
+pub use super::prim::{Aabb, Bounds, Prim};
+
+/// Most bins per axis.
+pub const BINS: usize = 16;
+
+/// Bins per axis for a range of `n` primitives: fewer for short ranges,
+/// where the fixed cost of the bins and their sweep would dominate.
+#[inline]
+fn bins_for(n: usize) -> usize {
+    (4 + n / 20).min(BINS)
+}
+
+/// Ranges at least this long choose their split from every
+/// [`SAMPLE_STRIDE`]-th primitive (at fixed positions, so the choice is
+/// still a pure function of the input): with over 30,000 samples the
+/// plane is as good, for a quarter of the binning. The partition then
+/// moves every primitive.
+const SAMPLE_MIN: usize = 1 << 17;
+/// See [`SAMPLE_MIN`].
+const SAMPLE_STRIDE: usize = 4;
+
+/// Maps doubled centroids to bins for one range.
+#[derive(Debug, Clone, Copy)]
+struct Binner {
+    base: Vec3A,
+    scale: Vec3A,
+    /// Bins per axis in use.
+    nb: usize,
+}
+
+impl Binner {
+    fn new(cen: &Aabb, nb: usize) -> Binner {
+        let ext = cen.hi - cen.lo;
+        let k = nb as f32 * (1.0 - 1e-5);
+        let s = |e: f32| if e > 0.0 && e.is_finite() { k / e } else { 0.0 };
+        Binner {
+            base: cen.lo,
+            scale: Vec3A::new(s(ext.x), s(ext.y), s(ext.z)),
+            nb,
+        }
+    }
+
+    /// The bin of `p` along each axis (NaN and overflow go to the ends).
+    #[inline(always)]
+    fn bin(&self, p: &Prim) -> [usize; 3] {
+        let f = ((p.c2() - self.base) * self.scale)
+            .max(Vec3A::ZERO)
+            .min(Vec3A::splat((self.nb - 1) as f32));
+        #[cfg(target_arch = "x86_64")]
+        {
+            // SSE2 (always there on x86-64): one truncating conversion
+            // of the lanes, already clamped to [0, BINS - 1].
+            use std::arch::x86_64::{__m128i, _mm_cvttps_epi32, _mm_storeu_si128};
+            let mut k = [0i32; 4];
+            // SAFETY: SSE2 is part of x86-64; `k` holds four i32.
+            unsafe { _mm_storeu_si128(k.as_mut_ptr() as *mut __m128i, _mm_cvttps_epi32(f.into())) };
+            [k[0] as usize, k[1] as usize, k[2] as usize]
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        [f.x as usize, f.y as usize, f.z as usize]
+    }
+
+    /// Whether `p` falls in bins `0..=k` along axis `a`: the same
+    /// operations as [`bin`](Self::bin)'s lane `a` (clamped, truncated,
+    /// it is at most `k < nb - 1` exactly when `x < k + 1`, NaN going to
+    /// bin 0), without the conversion.
+    #[inline(always)]
+    fn left_of(&self, p: &Prim, a: usize, k: usize) -> bool {
+        let c = p.lo[a] + p.hi[a];
+        let x = (c - self.base[a]) * self.scale[a];
+        k >= self.nb - 1 || x < (k + 1) as f32 || x.is_nan()
+    }
+}
+
+/// The boxes and counts of the bins of one range.
+#[derive(Clone)]
+struct Bins {
+    boxes: [[Aabb; BINS]; 3],
+    counts: [[u32; BINS]; 3],
+}
+
+impl Bins {
+    fn new() -> Bins {
+        Bins {
+            boxes: [[Aabb::EMPTY; BINS]; 3],
+            counts: [[0; BINS]; 3],
+        }
+    }
+
+    #[inline(always)]
+    fn add(&mut self, binner: &Binner, p: &Prim) {
+        let k = binner.bin(p);
+        let (lo, hi) = (p.lo3(), p.hi3());
+        for (a, &ka) in k.iter().enumerate() {
+            self.boxes[a][ka].grow(lo, hi);
+            self.counts[a][ka] += 1;
+        }
+    }
+
+    /// Bins `prims`. Neighbours in memory are often neighbours in space
+    /// and fall into the same bins, so every other primitive goes to a
+    /// second set of bins, to halve the chains of dependent updates.
+    fn fill(&mut self, binner: &Binner, prims: &[Prim]) {
+        if prims.len() < 256 {
+            for p in prims {
+                self.add(binner, p);
+            }
+            return;
+        }
+        let mut b = Bins::new();
+        let mut c = Bins::new();
+        let mut d = Bins::new();
+        let mut quads = prims.chunks_exact(4);
+        for (i, q) in (&mut quads).enumerate() {
+            prefetch_ahead(prims, 4 * i + 16);
+            prefetch_ahead(prims, 4 * i + 18);
+            self.add(binner, &q[0]);
+            b.add(binner, &q[1]);
+            c.add(binner, &q[2]);
+            d.add(binner, &q[3]);
+        }
+        for p in quads.remainder() {
+            self.add(binner, p);
+        }
+        *self = std::mem::replace(self, Bins::new())
+            .merge(b)
+            .merge(c)
+            .merge(d);
+    }
+
+    fn merge(mut self, o: Bins) -> Bins {
+        for a in 0..3 {
+            for k in 0..BINS {
+                if self.counts[a][k] == 0 && o.counts[a][k] == 0 {
+                    continue;
+                }
+                self.boxes[a][k].join(&o.boxes[a][k]);
+                self.counts[a][k] += o.counts[a][k];
+            }
+        }
+        self
+    }
+
+    /// Every `stride`-th primitive of `prims` (from the first) binned.
+    fn sampled(binner: &Binner, prims: &[Prim], stride: usize) -> Bins {
+        let mut b = Bins::new();
+        if stride == 1 {
+            b.fill(binner, prims);
+        } else {
+            let mut o = Bins::new();
+            let mut it = prims.iter().step_by(stride);
+            while let (Some(p), q) = (it.next(), it.next()) {
+                b.add(binner, p);
+                if let Some(q) = q {
+                    o.add(binner, q);
+                }
+            }
+            b = b.merge(o);
+        }
+        b
+    }
+
+    fn of(binner: &Binner, prims: &[Prim]) -> Bins {
+        let stride = if prims.len() >= SAMPLE_MIN {
+            SAMPLE_STRIDE
+        } else {
+            1
+        };
+        if prims.len() >= PAR_BIN {
+            // Chunks are multiples of the stride: the same samples
+            // whatever the split into tasks.
+            prims
+                .par_chunks(PAR_BIN / 4)
+                .map(|c| Bins::sampled(binner, c, stride))
+                .reduce(Bins::new, Bins::merge)
+        } else {
+            Bins::sampled(binner, prims, stride)
+        }
+    }
+}
+
+/// Asks for `prims[i]`'s cache line (ignored past the end).
+#[inline(always)]
+fn prefetch_ahead(prims: &[Prim], i: usize) {
+    #[cfg(target_arch = "x86_64")]
+    if let Some(p) = prims.get(i) {
+        use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
+        // SAFETY: prefetching has no effect on memory.
+        unsafe { _mm_prefetch::<_MM_HINT_T0>((p as *const Prim).cast()) };
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = (prims, i);
+}
+
+/// Ranges of at most this many primitives are split exactly: every
+/// position in centroid order along each axis is tried.
+pub const SMALL: usize = 16;
+
+/// How a split cuts its range.
+#[derive(Debug, Clone, Copy)]
+enum Cut {
+    /// Left = bins `0..=bin` along `axis`.
+    Binned {
+        axis: usize,
+        bin: usize,
+        binner: Binner,
+    },
+    /// Left = the first `left` of `order` (the range's indices in
+    /// (doubled centroid, id) order along the chosen axis).
+    Sorted { order: [u8; SMALL] },
+}
+
+/// The best split of a range.
+#[derive(Debug, Clone, Copy)]
+pub struct Split {
+    cut: Cut,
+    /// Σ half-area · count over both sides (the SAH numerator; counted
+    /// over the samples for very long ranges).
+    pub cost: f32,
+    /// Primitives on the left (of the samples, for very long ranges).
+    pub left: usize,
+}
+
+/// The cheapest split of `prims` (whose bounds are `b`) by the surface-area
+/// heuristic: exact for at most [`SMALL`] primitives, else over [`BINS`]
+/// bins per axis; `None` for one primitive, or when the centroids of a
+/// long range do not spread over two bins along any axis (coincident or
+/// nearly so). Ties go to the lower axis, then the lower position, so the
+/// choice is a pure function of the input.
+pub fn best_split(prims: &[Prim], b: &Bounds) -> Option<Split> {
+    if prims.len() <= SMALL {
+        return best_split_small(prims);
+    }
+    let nb = bins_for(prims.len());
+    let binner = Binner::new(&b.cen, nb);
+    if binner.scale == Vec3A::ZERO {
+        return None;
+    }
+    let bins = Bins::of(&binner, prims);
+    let mut best: Option<Split> = None;
+    for a in 0..3 {
+        if binner.scale[a] == 0.0 {
+            continue;
+        }
+        // Right sweep: area·count of bins k.. for each k.
+        let mut right_cost = [0.0f32; BINS];
+        let mut acc = Aabb::EMPTY;
+        let mut n = 0u32;
+        for k in (1..nb).rev() {
+            acc.join(&bins.boxes[a][k]);
+            n += bins.counts[a][k];
+            right_cost[k] = acc.half_area() * n as f32;
+        }
+        let mut acc = Aabb::EMPTY;
+        let mut n = 0u32;
+        for k in 0..nb - 1 {
+            acc.join(&bins.boxes[a][k]);
+            n += bins.counts[a][k];
+            if n == 0 || n as usize == prims.len() {
+                continue;
+            }
+            let cost = acc.half_area() * n as f32 + right_cost[k + 1];
+            if best.is_none_or(|s| cost < s.cost) {
+                best = Some(Split {
+                    cut: Cut::Binned {
+                        axis: a,
+                        bin: k,
+                        binner,
+                    },
+                    cost,
+                    left: n as usize,
+                });
+            }
+        }
+    }
+    best
+}
+
+/// The (doubled centroid, id) order along axis `a` as one integer: the
+/// float's bits made monotonic (negatives flipped), then the id.
+#[inline]
+fn order_key(p: &Prim, a: usize) -> u64 {
+    let c = (p.lo[a] + p.hi[a]).to_bits();
+    let mono = if c & 0x8000_0000 != 0 {
+        !c
+    } else {
+        c | 0x8000_0000
+    };
+    ((mono as u64) << 32) | p.id() as u64
+}
+
+/// The exact SAH split of a short range.
+fn best_split_small(prims: &[Prim]) -> Option<Split> {
+    let n = prims.len();
+    if n < 2 {
+        return None;
+    }
+    let mut best: Option<Split> = None;
+    for a in 0..3 {
+        // (key, index) sorted by key: insertion sort, n <= SMALL.
+        let mut order = [(0u64, 0u8); SMALL];
+        for (i, p) in prims.iter().enumerate() {
+            let key = order_key(p, a);
+            let mut j = i;
+            while j > 0 && order[j - 1].0 > key {
+                order[j] = order[j - 1];
+                j -= 1;
+            }
+            order[j] = (key, i as u8);
+        }
+        let mut right_cost = [0.0f32; SMALL];
+        let mut acc = Aabb::EMPTY;
+        for k in (1..n).rev() {
+            let p = &prims[order[k].1 as usize];
+            acc.grow(p.lo3(), p.hi3());
+            right_cost[k] = acc.half_area() * (n - k) as f32;
+        }
+        let mut acc = Aabb::EMPTY;
+        for k in 0..n - 1 {
+            let p = &prims[order[k].1 as usize];
+            acc.grow(p.lo3(), p.hi3());
+            let cost = acc.half_area() * (k + 1) as f32 + right_cost[k + 1];
+            if best.is_none_or(|s| cost < s.cost) {
+                let mut idx = [0u8; SMALL];
+                for (i, o) in order[..n].iter().enumerate() {
+                    idx[i] = o.1;
+                }
+                best = Some(Split {
+                    cut: Cut::Sorted { order: idx },
+                    cost,
+                    left: k + 1,
+                });
+            }
+        }
+    }
+    best
+}
+
+/// Reorders `prims` so that the left side of `split` comes first; returns
+/// the bounds of both sides and the length of the left one (never 0 nor
+/// the whole range: the split's sides are non-empty among the samples).
+pub fn partition(prims: &mut [Prim], split: &Split) -> (Bounds, Bounds, usize) {
+    match split.cut {
+        Cut::Binned { axis, bin, binner } => {
+            let mut left = Bounds::EMPTY;
+            let mut right = Bounds::EMPTY;
+            let (mut i, mut j) = (0, prims.len());
+            while i < j {
+                prefetch_ahead(prims, i + 16);
+                if j >= 16 {
+                    prefetch_ahead(prims, j - 16);
+                }
+                if binner.left_of(&prims[i], axis, bin) {
+                    left.add(&prims[i]);
+                    i += 1;
+                } else {
+                    j -= 1;
+                    prims.swap(i, j);
+                    right.add(&prims[j]);
+                }
+            }
+            debug_assert!(prims.len() >= SAMPLE_MIN || i == split.left);
+            (left, right, i)
+        }
+        Cut::Sorted { order } => {
+            let n = prims.len();
+            let mut sorted = [prims[0]; SMALL];
+            for (i, &o) in order[..n].iter().enumerate() {
+                sorted[i] = prims[o as usize];
+            }
+            prims.copy_from_slice(&sorted[..n]);
+            let (l, r) = prims.split_at(split.left);
+            (Bounds::of(l), Bounds::of(r), split.left)
+        }
+    }
+}
+
+/// The fallback split for coincident centroids: the first and second half
+/// of the range in its present order; returns the bounds of both halves.
+pub fn halves(prims: &[Prim]) -> (Bounds, Bounds) {
+    let (l, r) = prims.split_at(prims.len() / 2);
+    (Bounds::of(l), Bounds::of(r))
+}
+
+#[cfg(test)]
+#[path = "bins_tests.rs"]
+mod tests;
