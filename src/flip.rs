@@ -70,8 +70,9 @@ pub const BYTES_PER_PIXEL: u64 = 82;
 pub enum Encoding {
     /// Through the sRGB curve (linear light, as in an EXR).
     Srgb,
-    /// Straight: floor(clamp(v, 0, 1)·255 + 0.5), the contract's PNG bytes
-    /// (a PNG read back gives its own bytes again).
+    /// Straight: floor(clamp(v, 0, 1)·255 + 0.5), the PNG bytes of
+    /// docs/conventions.md ("Output encoding"; a PNG read back gives its
+    /// own bytes again).
     Plain,
 }
 
