@@ -17,8 +17,8 @@
 //! (heap accounting of the tree, the triangle table and the world
 //! geometry) and at the build's peak (a counting allocator), the
 //! trace-only rates of single rays (`Bvh::closest`) and packets over the
-//! 1024² camera rays, the shaded render (`render_bvh`, 1 spp) and the
-//! shadow rays (`Bvh::any_hit`) from every hit to the point light and to
+//! 1024² camera rays, the shaded render (`render_engine` with the built
+//! BVH, 1 spp) and the shadow rays (`Bvh::any_hit`) from every hit to the point light and to
 //! 16 stratified points of the area light. All builders must give the
 //! same hits (checked). It then writes the ray file (mesh, camera rays,
 //! glint's hits and hit points, lights; tools/embree-bench/README.md),

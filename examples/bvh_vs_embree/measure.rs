@@ -9,6 +9,7 @@ use rayon::prelude::*;
 
 use super::*;
 use glint::raytrace::wide::compact::{CompactTree, QNode};
+use glint::render::{Engine, render_engine};
 
 /// Builds once with `b` and prints the memory figures of this fresh
 /// process: peak RSS (VmHWM) and the heap peak during the build.
@@ -205,15 +206,11 @@ fn measure(s: &Setup, b: &Builder, reference: &mut Option<Reference>) -> Res<Fig
     let mut render_cpu_v = Vec::new();
     for _ in 0..a.reps {
         let c = cpu_ns();
-        let out = raytrace::render_bvh(
-            &bvh,
-            scene,
-            g,
-            st,
-            region,
-            &NoProgress,
-            Traversal::default(),
-        )?;
+        let engine = Engine::RayTrace {
+            bvh: Some(&bvh),
+            traversal: Traversal::default(),
+        };
+        let out = render_engine(scene, g, st, Some(region), &NoProgress, engine)?;
         render_cpu_v.push((cpu_ns() - c) as f64 * 1e-6);
         render.push(out.stats.render.as_secs_f64() * 1e3);
     }
@@ -274,15 +271,15 @@ fn compact(s: &Setup, bvh: &Bvh, r: &Reference, f: &mut Figures) -> Res<()> {
         (c.heap_bytes() + g.heap_bytes()) as f64 / n,
     );
     let st = &s.scene.render.settings();
-    let rays = s.scene.camera.rays(st.width, st.height);
+    let film = s.scene.camera.film(st.width, st.height);
     let w = st.width as usize;
     let (ms, _, hits) = timed(a.reps, || {
         (0..r.hits.len())
             .into_par_iter()
             .with_min_len(4096)
             .map(|i| {
-                let d = rays.direction((i % w) as f32 + 0.5, (i / w) as f32 + 0.5);
-                c.closest(g, rays.origin, d, rays.near, rays.far)
+                let r = film.ray((i % w) as f32 + 0.5, (i / w) as f32 + 0.5);
+                c.closest(g, r.origin, r.dir, film.near(), film.far())
             })
             .collect::<Vec<_>>()
     });
@@ -317,7 +314,7 @@ fn compact(s: &Setup, bvh: &Bvh, r: &Reference, f: &mut Figures) -> Res<()> {
 /// The ray file for tools/embree-bench (format in its README.md).
 fn write_rays(path: &Path, s: &Setup, hits: &[Option<RayHitInfo>], pts: &[HitPoint]) -> Res<()> {
     let st = &s.scene.render.settings();
-    let rays = s.scene.camera.rays(st.width, st.height);
+    let film = s.scene.camera.film(st.width, st.height);
     if let Some(dir) = path.parent() {
         std::fs::create_dir_all(dir)?;
     }
@@ -341,8 +338,8 @@ fn write_rays(path: &Path, s: &Setup, hits: &[Option<RayHitInfo>], pts: &[HitPoi
             pts.len() as u32,
         ],
     )?;
-    let o = rays.origin;
-    f32s(&mut w, &[o.x, o.y, o.z, rays.near, rays.far])?;
+    let o = film.ray(0.5, 0.5).origin;
+    f32s(&mut w, &[o.x, o.y, o.z, film.near(), film.far()])?;
     f32s(&mut w, &s.light.to_array())?;
     let ar = &s.area;
     for v in [ar.center, ar.edge_u, ar.edge_v] {
@@ -359,7 +356,7 @@ fn write_rays(path: &Path, s: &Setup, hits: &[Option<RayHitInfo>], pts: &[HitPoi
     }
     for y in 0..st.height {
         for x in 0..st.width {
-            let d = rays.direction(x as f32 + 0.5, y as f32 + 0.5);
+            let d = film.direction(x as f32 + 0.5, y as f32 + 0.5);
             f32s(&mut w, &d.to_array())?;
         }
     }
