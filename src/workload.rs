@@ -28,17 +28,24 @@ pub enum MeshKind {
     Smooth,
     /// A noise-displaced geodesic sphere.
     Irregular,
+    /// A user's mesh from a file (`glint bench --mesh`), decimated or
+    /// instanced to reach each size.
+    File,
 }
 
 impl MeshKind {
-    /// Both kinds, smooth first.
+    /// Both procedural kinds, smooth first.
     pub const ALL: [MeshKind; 2] = [MeshKind::Smooth, MeshKind::Irregular];
+
+    /// Every kind, in the order of tables and plots.
+    pub const EVERY: [MeshKind; 3] = [MeshKind::Smooth, MeshKind::Irregular, MeshKind::File];
 
     /// The name used in CSV files and tables.
     pub fn name(self) -> &'static str {
         match self {
             MeshKind::Smooth => "smooth",
             MeshKind::Irregular => "irregular",
+            MeshKind::File => "file",
         }
     }
 }
@@ -77,7 +84,9 @@ impl BenchMesh {
     pub fn new(kind: MeshKind, target: usize) -> BenchMesh {
         let (name, data) = match kind {
             MeshKind::Smooth => smooth_sphere(target),
-            MeshKind::Irregular => irregular_sphere(target),
+            // A file's mesh is made by the bench from the file; asked of
+            // the generators, it is the irregular sphere.
+            MeshKind::Irregular | MeshKind::File => irregular_sphere(target),
         };
         BenchMesh { kind, name, data }
     }

@@ -143,7 +143,12 @@ fn quick_sweep_writes_csv_table_and_plots() {
         assert!(svg.contains("<polyline"), "{name} has lines");
     }
 
-    let stdout = String::from_utf8_lossy(&o.stdout);
+    let all_stdout = String::from_utf8_lossy(&o.stdout);
+    // The sweep's table, then the builder comparison's.
+    let (stdout, builder_part) = all_stdout
+        .split_once("BVH builders on every mesh")
+        .expect("the builder comparison follows the sweep's table");
+    assert!(builder_part.contains("| triangles | kind | builder | build ms"));
     assert!(
         stdout.contains("| triangles | kind | RT build ms"),
         "{stdout}"
@@ -156,6 +161,78 @@ fn quick_sweep_writes_csv_table_and_plots() {
     assert_eq!(table_rows, 6, "{stdout}");
     let md = std::fs::read_to_string(out.join("sweep.md")).unwrap();
     assert!(md.contains("Machine: "));
+
+    // The builder comparison: every builder on every mesh of the sweep,
+    // on the same triangle counts as the render rows.
+    let btext = std::fs::read_to_string(out.join("builders.csv")).unwrap();
+    let mut blines = btext.lines();
+    let bheader = csv_fields(blines.next().unwrap());
+    let bcol = |name: &str| bheader.iter().position(|n| n == name).unwrap();
+    let brows: Vec<Vec<String>> = blines.map(csv_fields).collect();
+    let builders = [
+        "binned-sah",
+        "obvhs-fastest",
+        "obvhs-fast",
+        "obvhs-medium",
+        "obvhs-slow",
+    ];
+    assert_eq!(brows.len(), 6 * builders.len(), "{btext}");
+    for r in &brows {
+        assert!(builders.contains(&r[bcol("builder")].as_str()), "{r:?}");
+        let tris: usize = r[bcol("triangles")].parse().unwrap();
+        assert!(
+            rows.iter()
+                .any(|s| s[col("kind")] == r[bcol("kind")]
+                    && s[col("triangles")] == tris.to_string()),
+            "builder row on a mesh the sweep did not render: {r:?}"
+        );
+        for f in [
+            "build_ms",
+            "sah",
+            "nodes",
+            "bytes_per_triangle",
+            "camera_mrays_per_s",
+        ] {
+            let v: f64 = r[bcol(f)].parse().unwrap();
+            assert!(v.is_finite() && v > 0.0, "{f} = {v} in {r:?}");
+        }
+        // An 8-wide tree over n triangles has at least n/8/8 nodes (eight
+        // triangles per leaf slot at most is glint's leaf limit, checked
+        // loosely) and at most n.
+        let nodes: usize = r[bcol("nodes")].parse().unwrap();
+        assert!(nodes >= 1 && nodes <= tris, "{r:?}");
+        // The triangle table alone is 48 bytes per triangle.
+        assert!(r[bcol("bytes_per_triangle")].parse::<f64>().unwrap() >= 48.0);
+    }
+    // glint's own tree's SAH cost, recomputed through the library on the
+    // same mesh, is the figure the file reports.
+    let mesh = glint::workload::BenchMesh::new(glint::workload::MeshKind::Irregular, 1280);
+    let scene = glint::workload::bench_scene(mesh.data, 64, 64);
+    let g = glint::geometry::Geometry::from_scene(&scene);
+    let sah = glint::raytrace::Bvh::build(&g, glint::raytrace::BuildQuality::BinnedSah)
+        .stats()
+        .sah;
+    let reported: f64 = brows
+        .iter()
+        .find(|r| {
+            r[bcol("kind")] == "irregular"
+                && r[bcol("triangles")] == "1280"
+                && r[bcol("builder")] == "binned-sah"
+        })
+        .unwrap()[bcol("sah")]
+    .parse()
+    .unwrap();
+    assert!((reported - sah).abs() < 1e-3, "{reported} vs {sah}");
+    let svg = std::fs::read_to_string(out.join("builders.svg")).unwrap();
+    assert!(
+        svg.contains("obvhs-medium") && svg.contains("<polyline"),
+        "builders.svg"
+    );
+    let stdout_text = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        stdout_text.contains("| triangles | kind | builder | build ms"),
+        "{stdout_text}"
+    );
 
     // The same table and plots again from the CSV, without measuring.
     let again = dir.join("again");
@@ -174,11 +251,57 @@ fn quick_sweep_writes_csv_table_and_plots() {
             .map(str::to_string)
             .collect::<Vec<_>>()
     };
-    assert_eq!(table(&redrawn), table(&stdout));
+    assert_eq!(table(&redrawn), table(stdout));
     assert!(again.join("sweep.svg").is_file() && again.join("render_ms.svg").is_file());
     assert!(
         !again.join("sweep.csv").exists(),
         "--from-csv measures nothing"
+    );
+}
+
+/// `--mesh`: a user's file, decimated below its own count and instanced
+/// above it, in its own folder, with its own rows; builders as asked.
+#[test]
+fn mesh_sweep_decimates_and_instances_a_file() {
+    let dir = temp_dir("mesh");
+    let data = glint::primitives::icosphere(3.0, 4); // 5120 triangles
+    let glb = dir.join("ball.glb");
+    glint::scene::glb::write_glb(&glb, &[glint::scene::glb::GlbMesh::new(&data)]).unwrap();
+    let out = dir.join("bench");
+    let o = glint()
+        .args(["bench", "--quick", "--quiet", "--max-triangles", "12000"])
+        .args(["--builders", "binned-sah,obvhs-fast", "--mesh"])
+        .arg(&glb)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = std::fs::read_to_string(out.join("ball.glb").join("sweep.csv")).unwrap();
+    let rows: Vec<Vec<String>> = text.lines().skip(1).map(csv_fields).collect();
+    // Sizes 1280, 2560, 5120, 10240 (the sweep's up to 12000) and the
+    // file's own 5120, each on both backends.
+    assert_eq!(rows.len(), 4 * 2, "{text}");
+    let tris: Vec<usize> = rows.iter().map(|r| r[2].parse().unwrap()).collect();
+    assert!(rows.iter().all(|r| r[0] == "file"), "{text}");
+    let name_of = |t: usize| {
+        rows.iter()
+            .find(|r| r[2] == t.to_string())
+            .map(|r| r[1].clone())
+    };
+    assert_eq!(name_of(5120).as_deref(), Some("ball.glb as is"));
+    assert_eq!(name_of(10240).as_deref(), Some("ball.glb x2 instanced"));
+    let small: Vec<usize> = tris.iter().copied().filter(|&t| t < 5120).collect();
+    assert!(
+        !small.is_empty() && small.iter().all(|&t| t >= 900),
+        "{tris:?}"
+    );
+    assert!(rows.iter().any(|r| r[1].contains("decimated to")), "{text}");
+    let btext = std::fs::read_to_string(out.join("ball.glb").join("builders.csv")).unwrap();
+    assert_eq!(btext.lines().count(), 1 + 4 * 2, "{btext}");
+    assert!(
+        !btext.contains("obvhs-medium"),
+        "only the builders asked for"
     );
 }
 
@@ -188,6 +311,8 @@ fn bench_refuses_bad_options_in_one_line() {
         &["--max-triangles", "0"][..],
         &["--repeats", "0"],
         &["--width", "0"],
+        &["--builders", "fastest-ever"],
+        &["--mesh", "/nonexistent/x.glb"],
     ] {
         let dir = temp_dir("bad");
         let o = glint()

@@ -2,6 +2,10 @@
 //! files in `--out` (CSV and Markdown by [`report`], SVG by [`plot`]) and
 //! the Markdown table on stdout.
 
+pub mod builders;
+pub mod builders_plot;
+pub mod file_mesh;
+pub mod measure;
 pub mod plot;
 pub mod report;
 pub mod row;
@@ -49,8 +53,18 @@ pub struct BenchArgs {
     pub quiet: bool,
     /// Measure nothing: redraw the plots, sweep.md and the table from the
     /// sweep.csv of an earlier run.
-    #[arg(long, value_name = "CSV", conflicts_with_all = ["max_triangles", "quick", "width", "height", "repeats", "threads"])]
+    #[arg(long, value_name = "CSV", conflicts_with_all = ["max_triangles", "quick", "width", "height", "repeats", "threads", "mesh", "builders"])]
     pub from_csv: Option<PathBuf>,
+    /// Run the sweep on these glTF meshes instead of the procedural
+    /// spheres: each file is decimated below its own triangle count and
+    /// instanced above it to reach the sizes; results go to OUT/<file name>/.
+    #[arg(long, value_name = "FILE.glb", num_args = 1..)]
+    pub mesh: Vec<PathBuf>,
+    /// BVH builders to compare on every mesh, comma-separated: binned-sah
+    /// (glint's own), obvhs-fastest, obvhs-fast, obvhs-medium, obvhs-slow,
+    /// or all.
+    #[arg(long, value_name = "LIST", default_value = "all")]
+    pub builders: String,
 }
 
 /// The sweep's options from the command line.
@@ -125,25 +139,70 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         return redraw(args, csv);
     }
     let options = options_from(args)?;
+    let builders = builders::parse_builders(&args.builders).map_err(Error::Invalid)?;
+    // Every file is loaded (and refused) before anything is measured.
+    let mut sources = Vec::new();
+    if args.mesh.is_empty() {
+        sources.push((args.out.clone(), sweep::MeshSource::Procedural));
+    }
+    for path in &args.mesh {
+        let mesh = file_mesh::FileMesh::load(path)?;
+        sources.push((args.out.join(&mesh.stem), sweep::MeshSource::File(mesh)));
+    }
     set_threads(args.threads)?;
     let reporter = Reporter::for_stderr(args.quiet);
     let machine = report::machine();
-    reporter.say(&format!(
-        "glint bench: sizes {:?} at {}×{}, {} run(s) each, on {machine}",
-        sweep::sweep_sizes(options.max_triangles),
-        options.width,
-        options.height,
-        options.repeats
-    ));
-    let measured = sweep::run_sweep(&options, &reporter, &|line| reporter.say(line));
-    let csv = args.out.join("sweep.csv");
-    let text = report::csv(&measured);
+    for (out, source) in &sources {
+        let sizes: Vec<usize> = source
+            .meshes(options.max_triangles)
+            .iter()
+            .map(|m| m.0)
+            .collect();
+        reporter.say(&format!(
+            "glint bench: {} sizes {:?} at {}×{}, {} run(s) each, builders {}, on {machine}",
+            match source {
+                sweep::MeshSource::Procedural => "procedural spheres,".to_string(),
+                sweep::MeshSource::File(f) =>
+                    format!("{} ({} triangles),", f.stem, f.triangle_count()),
+            },
+            {
+                let mut s = sizes.clone();
+                s.dedup();
+                s
+            },
+            options.width,
+            options.height,
+            options.repeats,
+            builders
+                .iter()
+                .map(|b| b.name())
+                .collect::<Vec<_>>()
+                .join(", ")
+        ));
+        let measured = sweep::run_sweep(&options, source, &builders, &reporter, &|line| {
+            reporter.say(line)
+        });
+        write_outputs(out, &options, &machine, &measured, &reporter)?;
+    }
+    Ok(())
+}
+
+/// Writes a sweep's files into `out` and its tables to stdout.
+fn write_outputs(
+    out: &Path,
+    options: &SweepOptions,
+    machine: &str,
+    measured: &sweep::SweepResult,
+    reporter: &Reporter,
+) -> Result<()> {
+    let csv = out.join("sweep.csv");
+    let text = report::csv(&measured.rows);
     report::write_text(&csv, &text)?;
     // Table and plots from the figures as the CSV holds them (rounded), so
     // that they say exactly what the file says and `--from-csv` redraws
     // the same.
     let rows = report::parse_csv(&text, &csv)?;
-    let plots = plot::write_plots(&args.out, &rows)?;
+    let mut plots = plot::write_plots(out, &rows)?;
     let table = report::markdown_table(&rows);
     let summary = report::scaling_summary(&rows);
     let command = std::env::args().collect::<Vec<_>>().join(" ");
@@ -152,8 +211,27 @@ pub fn run(args: &BenchArgs) -> Result<()> {
          median of {} run(s).\n\nCommand: `{command}`\n\n{table}\n{summary}",
         options.width, options.height, options.repeats
     );
-    report::write_text(&args.out.join("sweep.md"), &md)?;
+    report::write_text(&out.join("sweep.md"), &md)?;
     print!("{md}");
+    if !measured.builders.is_empty() {
+        report::write_text(
+            &out.join("builders.csv"),
+            &builders::csv(&measured.builders),
+        )?;
+        let bmd = format!(
+            "Machine: {machine}\n\nBVH builders on every mesh of the sweep, {}×{} camera rays \
+             and one shadow ray per camera hit toward the light, traced through the single-ray \
+             calls (trace only, all threads); median of {} run(s). SAH cost with C_node = C_tri = 1 \
+             on the final 8-wide tree.\n\nCommand: `{command}`\n\n{}",
+            options.width,
+            options.height,
+            options.repeats,
+            builders::markdown_table(&measured.builders)
+        );
+        report::write_text(&out.join("builders.md"), &bmd)?;
+        print!("\n{bmd}");
+        plots.push(builders_plot::write_builders_plot(out, &measured.builders)?);
+    }
     reporter.say(&format!(
         "glint bench: wrote {} and {} plot(s) ({}); peak RSS of the whole sweep {:.0} MiB \
          (VmHWM only grows, so per-mesh memory is the bytes/triangle column)",

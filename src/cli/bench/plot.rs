@@ -89,9 +89,12 @@ enum LineStyle {
     TraceOnly,
 }
 
-fn series_of(figure: Figure) -> Vec<Series> {
+fn series_of(figure: Figure, rows: &[Row]) -> Vec<Series> {
     let mut out = Vec::new();
-    for kind in MeshKind::ALL {
+    for kind in MeshKind::EVERY {
+        if !rows.iter().any(|r| r.kind == kind) {
+            continue;
+        }
         let (rt, ra): (Value, Value) = match figure {
             Figure::BuildMs => (|m, _| Some(m.build_ms), |m, _| Some(m.build_ms)),
             Figure::Rate => (|m, _| Some(m.msamples_per_s), |m, _| Some(m.msamples_per_s)),
@@ -145,7 +148,7 @@ fn points(rows: &[Row], s: &Series) -> Vec<(f64, f64)> {
 }
 
 /// A log range around `lo..hi` with some room on both sides.
-fn padded(lo: f64, hi: f64) -> std::ops::Range<f64> {
+pub(super) fn padded(lo: f64, hi: f64) -> std::ops::Range<f64> {
     let (lo, hi) = if lo < hi {
         (lo, hi)
     } else {
@@ -158,6 +161,7 @@ fn colour(kind: MeshKind) -> RGBColor {
     match kind {
         MeshKind::Smooth => RGBColor(31, 100, 200),
         MeshKind::Irregular => RGBColor(230, 120, 20),
+        MeshKind::File => RGBColor(40, 150, 70),
     }
 }
 
@@ -169,7 +173,7 @@ fn draw<DB: DrawingBackend>(
 ) -> std::result::Result<(), String> {
     let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
     area.fill(&WHITE).map_err(e)?;
-    let lines: Vec<(Series, Vec<(f64, f64)>)> = series_of(figure)
+    let lines: Vec<(Series, Vec<(f64, f64)>)> = series_of(figure, rows)
         .into_iter()
         .map(|s| {
             let p = points(rows, &s);
@@ -320,7 +324,7 @@ where
 
 /// Labels for a log axis: the 1, 2, 5 × 10^k values inside `range`, or
 /// only the powers of ten when it spans more than 2.5 decades.
-fn one_two_five(range: std::ops::Range<f64>) -> Vec<f64> {
+pub(super) fn one_two_five(range: std::ops::Range<f64>) -> Vec<f64> {
     let mut out = Vec::new();
     let steps: &[f64] = if range.end / range.start > 10f64.powf(2.5) {
         &[1.0]
@@ -341,7 +345,7 @@ fn one_two_five(range: std::ops::Range<f64>) -> Vec<f64> {
 }
 
 /// 1280 -> "1.3k", 4000000 -> "4M".
-fn format_count(v: f64) -> String {
+pub(super) fn format_count(v: f64) -> String {
     if v >= 1e6 {
         format!("{}M", trim(v / 1e6))
     } else if v >= 1e3 {
@@ -351,7 +355,7 @@ fn format_count(v: f64) -> String {
     }
 }
 
-fn format_value(v: f64) -> String {
+pub(super) fn format_value(v: f64) -> String {
     if v >= 1e4 {
         format!("{v:.0e}")
     } else {

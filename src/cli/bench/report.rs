@@ -117,6 +117,7 @@ pub fn parse_csv(text: &str, file: &Path) -> Result<Vec<Row>> {
         let kind = match f[0].as_str() {
             "smooth" => MeshKind::Smooth,
             "irregular" => MeshKind::Irregular,
+            "file" => MeshKind::File,
             k => return Err(at("kind", format!("unknown mesh kind \"{k}\""))),
         };
         let backend: Backend = f[3].parse().map_err(|e: String| at("backend", e))?;
@@ -260,7 +261,7 @@ Bytes/triangle: heap bytes of the BVH and the world-space geometry over the tria
 pub fn scaling_summary(rows: &[Row]) -> String {
     let mut out =
         String::from("Scaling (goal: render time at most 3x from ~10k to ~4M triangles):\n");
-    for kind in MeshKind::ALL {
+    for kind in MeshKind::EVERY {
         let sizes: Vec<usize> = meshes(rows)
             .into_iter()
             .filter(|&(_, k)| k == kind)

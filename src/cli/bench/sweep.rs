@@ -28,8 +28,11 @@ use glint::render::render_region;
 use glint::scene::Scene;
 use glint::settings::{Backend, RenderSettings};
 use glint::stats::RenderStats;
-use glint::workload::{BenchMesh, MeshKind, bench_scene, primary_directions};
+use glint::workload::{BenchMesh, MeshKind, bench_scene};
 
+use super::builders::{BuilderRow, measure_builders};
+use super::file_mesh::{FileMesh, file_sizes};
+pub use super::measure::{CameraRays, median};
 use super::report;
 pub use super::row::{Measured, Row};
 
@@ -86,18 +89,6 @@ pub fn sweep_sizes(max: usize) -> Vec<usize> {
     sizes
 }
 
-/// The median of `v` (the mean of the middle two for an even count).
-pub fn median(v: &mut [f64]) -> f64 {
-    assert!(!v.is_empty(), "median of nothing");
-    v.sort_by(f64::total_cmp);
-    let n = v.len();
-    if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        0.5 * (v[n / 2 - 1] + v[n / 2])
-    }
-}
-
 fn ms(d: Duration) -> f64 {
     d.as_secs_f64() * 1e3
 }
@@ -108,53 +99,114 @@ fn units(triangles: usize, options: &SweepOptions) -> u64 {
     triangles as u64 + options.width as u64 * options.height as u64
 }
 
-/// Runs the sweep over both mesh kinds at every [`sweep_sizes`] size,
-/// reporting each finished run on `progress` and a line per mesh to `log`.
-pub fn run_sweep(options: &SweepOptions, progress: &dyn Progress, log: &dyn Fn(&str)) -> Vec<Row> {
-    let sizes = sweep_sizes(options.max_triangles);
-    let repeats = options.repeats.max(1);
-    // Per mesh: `repeats` renders per backend and `repeats` trace runs.
-    let total: u64 = sizes
-        .iter()
-        .map(|&s| 2 * 3 * repeats as u64 * units(s, options))
-        .sum();
-    progress.begin("bench", total);
-    let mut rows = Vec::new();
-    for &size in &sizes {
-        for kind in MeshKind::ALL {
-            let mesh = BenchMesh::new(kind, size);
-            let tris = mesh.triangles();
-            let step = units(size, options);
-            let scene = bench_scene(mesh.data, options.width, options.height);
-            // Runs done for this mesh; a backend that fails early has its
-            // share of the bar filled at the end.
-            let runs = Cell::new(0u64);
-            let tick = || {
-                runs.set(runs.get() + 1);
-                progress.advance(step);
-            };
-            for backend in [Backend::RayTrace, Backend::Raster] {
-                let mut result = measure_renders(&scene, backend, repeats, &tick);
-                if let (Backend::RayTrace, Ok(m)) = (backend, result.as_mut()) {
-                    m.trace_mrays_per_s = Some(trace_only(&scene, repeats, &tick));
-                }
-                log(&report::log_line(kind, tris, backend, &result));
-                rows.push(Row {
-                    kind,
-                    mesh: mesh.name.clone(),
-                    triangles: tris,
-                    backend,
-                    width: options.width,
-                    height: options.height,
-                    repeats,
-                    result,
-                });
-            }
-            progress.advance((3 * repeats as u64).saturating_sub(runs.get()) * step);
+/// Where the sweep's meshes come from.
+#[derive(Debug, Clone)]
+pub enum MeshSource {
+    /// Both procedural kinds ([`MeshKind::ALL`]) at every [`sweep_sizes`] size.
+    Procedural,
+    /// A user's file, decimated or instanced to each size ([`file_sizes`]).
+    File(FileMesh),
+}
+
+impl MeshSource {
+    /// The meshes of the sweep up to `max` triangles, smallest first.
+    pub fn meshes(&self, max: usize) -> Vec<(usize, MeshKind)> {
+        match self {
+            MeshSource::Procedural => sweep_sizes(max)
+                .into_iter()
+                .flat_map(|s| MeshKind::ALL.map(|k| (s, k)))
+                .collect(),
+            MeshSource::File(f) => file_sizes(&sweep_sizes(max), f.triangle_count())
+                .into_iter()
+                .filter(|&s| s <= max.max(f.triangle_count()))
+                .map(|s| (s, MeshKind::File))
+                .collect(),
         }
     }
+
+    fn make(&self, size: usize, kind: MeshKind) -> BenchMesh {
+        match self {
+            MeshSource::Procedural => BenchMesh::new(kind, size),
+            MeshSource::File(f) => f.at(size),
+        }
+    }
+}
+
+/// What a sweep produced: the render rows of both backends and the
+/// builder comparison.
+#[derive(Debug, Clone, Default)]
+pub struct SweepResult {
+    /// One row per mesh × backend.
+    pub rows: Vec<Row>,
+    /// One row per mesh × builder.
+    pub builders: Vec<BuilderRow>,
+}
+
+/// Runs the sweep over the meshes of `source`, each rendered by both
+/// backends and built by every builder of `builders`, reporting each
+/// finished run on `progress` and a line per mesh to `log`.
+pub fn run_sweep(
+    options: &SweepOptions,
+    source: &MeshSource,
+    builders: &[BuildQuality],
+    progress: &dyn Progress,
+    log: &dyn Fn(&str),
+) -> SweepResult {
+    let meshes = source.meshes(options.max_triangles);
+    let repeats = options.repeats.max(1);
+    // Per mesh: `repeats` renders per backend, `repeats` trace runs, and
+    // per builder `repeats` builds and `repeats` trace runs.
+    let per_mesh = (3 + 2 * builders.len() as u64) * repeats as u64;
+    let total: u64 = meshes
+        .iter()
+        .map(|&(s, _)| per_mesh * units(s, options))
+        .sum();
+    progress.begin("bench", total);
+    let mut out = SweepResult::default();
+    for &(size, kind) in &meshes {
+        let mesh = source.make(size, kind);
+        let tris = mesh.triangles();
+        let step = units(size, options);
+        let scene = bench_scene(mesh.data, options.width, options.height);
+        // Runs done for this mesh; a backend that fails early has its
+        // share of the bar filled at the end.
+        let runs = Cell::new(0u64);
+        let tick = || {
+            runs.set(runs.get() + 1);
+            progress.advance(step);
+        };
+        for backend in [Backend::RayTrace, Backend::Raster] {
+            let mut result = measure_renders(&scene, backend, repeats, &tick);
+            if let (Backend::RayTrace, Ok(m)) = (backend, result.as_mut()) {
+                m.trace_mrays_per_s = Some(trace_only(&scene, repeats, &tick));
+            }
+            log(&report::log_line(kind, tris, backend, &result));
+            out.rows.push(Row {
+                kind,
+                mesh: mesh.name.clone(),
+                triangles: tris,
+                backend,
+                width: options.width,
+                height: options.height,
+                repeats,
+                result,
+            });
+        }
+        for b in measure_builders(&scene, kind, &mesh.name, builders, repeats, &tick) {
+            log(&format!(
+                "{kind} {tris} triangles, {}: build {:.1} ms, SAH {:.2}, camera {:.2} / shadow {:.2} Mrays/s",
+                b.builder.name(),
+                b.build_ms,
+                b.sah,
+                b.camera_mrays_per_s,
+                b.shadow_mrays_per_s
+            ));
+            out.builders.push(b);
+        }
+        progress.advance(per_mesh.saturating_sub(runs.get()) * step);
+    }
     progress.end();
-    rows
+    out
 }
 
 /// Renders `scene` `repeats` times with `backend` and keeps the medians;
@@ -196,24 +248,18 @@ pub fn measure_renders(
 pub fn trace_only(scene: &Scene, repeats: u32, done: &dyn Fn()) -> f64 {
     let geometry = Geometry::from_scene(scene);
     let bvh = Bvh::build(&geometry, BuildQuality::default());
-    let s = scene.render.settings();
-    let rays = scene.camera.rays(s.width, s.height);
-    let dirs = primary_directions(scene);
-    let width = s.width as usize;
+    let rays = CameraRays::of(scene);
     let mut rates = Vec::new();
     for _ in 0..repeats.max(1) {
         let start = Instant::now();
-        let hits: usize = dirs
-            .par_chunks(width)
-            .map(|row| {
-                row.iter()
-                    .filter(|&&d| bvh.closest(rays.origin, d, rays.near, rays.far).is_some())
-                    .count()
-            })
-            .sum();
+        let hits: usize = rays
+            .directions
+            .par_iter()
+            .filter(|&&d| bvh.closest(rays.origin, d, rays.near, rays.far).is_some())
+            .count();
         let secs = start.elapsed().as_secs_f64().max(1e-12);
         std::hint::black_box(hits);
-        rates.push(dirs.len() as f64 / secs / 1e6);
+        rates.push(rays.directions.len() as f64 / secs / 1e6);
         done();
     }
     median(&mut rates)
