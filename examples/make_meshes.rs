@@ -73,6 +73,7 @@ fn tube(curve: impl Fn(f32) -> Vec3, along: u32, around: u32, radius: f32) -> Me
         positions,
         normals: Some(vertex_normals),
         triangles,
+        ..MeshData::default()
     }
 }
 

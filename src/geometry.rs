@@ -33,19 +33,7 @@ pub struct Geometry {
 /// Derives vertex normals as docs/conventions.md says: the normalized sum of
 /// the unnormalized cross products of the faces that share each vertex.
 pub fn area_weighted_normals(data: &MeshData) -> Vec<Vec3> {
-    let mut sum = vec![Vec3::ZERO; data.positions.len()];
-    for &[a, b, c] in &data.triangles {
-        let (pa, pb, pc) = (
-            data.positions[a as usize],
-            data.positions[b as usize],
-            data.positions[c as usize],
-        );
-        let n = (pb - pa).cross(pc - pa);
-        sum[a as usize] += n;
-        sum[b as usize] += n;
-        sum[c as usize] += n;
-    }
-    sum.into_iter().map(Vec3::normalize_or_zero).collect()
+    data.derived_normals()
 }
 
 impl Geometry {
@@ -180,6 +168,7 @@ mod tests {
             positions: vec![Vec3::ZERO, Vec3::X, Vec3::Y],
             normals: None,
             triangles: vec![[0, 1, 2]],
+            ..MeshData::default()
         }
     }
 
@@ -196,6 +185,7 @@ mod tests {
             ],
             normals: None,
             triangles: vec![[0, 1, 2], [0, 3, 4]],
+            ..MeshData::default()
         };
         let n = area_weighted_normals(&data);
         // Big face cross = (0,0,4), small = (1,0,0): sum (1,0,4) normalized.
@@ -227,6 +217,7 @@ mod tests {
             positions: vec![Vec3::ZERO, Vec3::Y, Vec3::new(1.0, 0.0, 1.0)],
             normals: None,
             triangles: vec![[0, 2, 1]],
+            ..MeshData::default()
         };
         let mut scene = Scene::default();
         let m = scene.add_material(Material::default());

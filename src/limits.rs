@@ -44,6 +44,16 @@ pub const MAX_MODEL_BYTES: u64 = 1 << 31;
 /// which costs memory without costing file size.
 pub const MAX_UNBACKED_COUNT: u64 = 1 << 22;
 
+/// Most bytes a scene's decoded textures may take: 8 GiB of texels and
+/// mip chains (`scene::texture_table`), lowered to the memory available
+/// when a scene is loaded.
+pub const MAX_TEXTURE_BYTES: u64 = 1 << 33;
+
+/// Largest image file a texture is read from: 1 GiB (the largest image
+/// glint decodes, 16384² RGBA16, is 2 GiB of texels; its files are
+/// compressed).
+pub const MAX_TEXTURE_FILE_BYTES: u64 = 1 << 30;
+
 /// Memory a render may use: `MemAvailable` of /proc/meminfo, lowered to
 /// the cgroup's remaining limit where one is set, and to the environment
 /// variable `GLINT_MAX_MEMORY` (bytes, or with a K, M or G suffix) where

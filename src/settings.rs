@@ -81,6 +81,21 @@ impl AreaSampling {
     }
 }
 
+/// How textures are filtered (scene key `texture_filter`;
+/// docs/conventions.md, "Texture rules"). The same two modes as
+/// `texture::Filter`, kept here so that this module stays a leaf; the
+/// scene module converts ([`crate::scene::texture_filter`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, ValueEnum)]
+pub enum TextureFilter {
+    /// Trilinear over a mip chain, the level of detail from the UV
+    /// footprint: the default for stills.
+    #[default]
+    Mipmapped,
+    /// Level 0 only, bilinear (or NEAREST where a sampler asks): the
+    /// cross-check mode.
+    Bilinear,
+}
+
 /// Where the rasterizer samples each pixel.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum PixelSamples {
@@ -144,6 +159,7 @@ macro_rules! named {
 named!(Backend, "backend");
 named!(ShadingModel, "shading model");
 named!(AreaSampling, "area sampling");
+named!(TextureFilter, "texture filter");
 
 /// How to render. [`RenderSettings::from_layers`] makes one from the
 /// built-in defaults, a scene's `[render]` table and the command line.
@@ -169,6 +185,8 @@ pub struct RenderSettings {
     pub aovs: bool,
     /// How the ray tracer splits area lights into points.
     pub area_sampling: AreaSampling,
+    /// How textures are filtered.
+    pub texture_filter: TextureFilter,
     /// Where the rasterizer samples each pixel: once at its centre (as GL
     /// does, the default) or at the ray tracer's `spp` sample positions
     /// (to compare anti-aliased images like for like).
@@ -189,6 +207,7 @@ impl Default for RenderSettings {
             backend: Backend::RayTrace,
             aovs: false,
             area_sampling: AreaSampling::Auto,
+            texture_filter: TextureFilter::Mipmapped,
             raster_samples: PixelSamples::Centre,
         }
     }
@@ -215,6 +234,8 @@ pub struct SceneRender {
     pub seed: Option<u64>,
     /// `area_sampling`.
     pub area_sampling: Option<AreaSampling>,
+    /// `texture_filter`.
+    pub texture_filter: Option<TextureFilter>,
 }
 
 impl SceneRender {
@@ -248,6 +269,10 @@ impl RenderSettings {
                 .area_sampling
                 .or(s.area_sampling)
                 .unwrap_or(d.area_sampling),
+            texture_filter: c
+                .texture_filter
+                .or(s.texture_filter)
+                .unwrap_or(d.texture_filter),
             ..d
         }
     }

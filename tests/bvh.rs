@@ -143,6 +143,7 @@ fn ties_go_to_the_lower_triangle_id() {
         ],
         normals: None,
         triangles: vec![[0, 1, 2]],
+        ..MeshData::default()
     };
     let mut s = Scene::default();
     let m = s.add_material(Material::default());

@@ -84,6 +84,7 @@ fn grid_mesh(
         positions,
         normals: None,
         triangles,
+        ..MeshData::default()
     }
 }
 
@@ -252,6 +253,7 @@ fn disc(segments: u32) -> MeshData {
         positions,
         normals: None,
         triangles,
+        ..MeshData::default()
     }
 }
 

@@ -137,6 +137,7 @@ pub fn settings_from(scene: &Scene, args: &JobArgs, aovs: AovSet) -> Result<Rend
         },
         seed: args.seed,
         area_sampling: args.area_sampling,
+        texture_filter: None,
     };
     let mut s = RenderSettings::from_layers(&scene.render, &command_line);
     if let Some(b) = args.backend.and_then(BackendChoice::backend) {

@@ -19,18 +19,38 @@
 
 pub mod glb;
 pub mod gltf;
+pub mod material_inputs;
+pub mod material_terms;
 pub mod primitives;
+pub mod tangent_frames;
+pub mod texture_table;
 pub mod toml;
+pub mod vertex_attributes;
 
 use std::path::Path;
 
-use glam::{Mat4, Vec3};
+use glam::{Mat4, Vec2, Vec3, Vec4};
 
 use crate::camera::Camera;
 use crate::error::{Error, Result};
-use crate::settings::SceneRender;
+use crate::settings::{SceneRender, TextureFilter};
+
+pub use material_inputs::{
+    AlphaMode, AttributeNeeds, GltfInputs, MaterialInputs, PhongOverrides, Slot, SpecularInputs, TextureId,
+    TextureRef, TomlInputs,
+};
+pub use material_terms::{SurfaceTerms, VertexTerms};
+pub use texture_table::SceneTexture;
 
 /// Phong material: the lecture's reflectivities Ka, Kd, Ks and shininess s.
+///
+/// These are a material's *constant* terms: all there is for a TOML
+/// material without textures (and for programs), and for a glTF material
+/// its terms with every texture and vertex colour at 1 (textures.md's
+/// mapping of the factors, `extras` applied). What a material reads per
+/// texel or vertex is its [`MaterialInputs`] ([`Scene::inputs`]); the
+/// shading stage evaluates both together with
+/// [`MaterialInputs::terms`] (see [`material_inputs`] for the design).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Material {
     /// Name used in messages (the scene file's table name, or the glTF name).
@@ -163,6 +183,10 @@ impl Light {
 pub type MaterialId = usize;
 
 /// Object-space triangle data, as a loader or a generator produces it.
+///
+/// Every per-vertex attribute has one value per position. Texture
+/// coordinates follow glTF: (0, 0) is the top-left corner of an image, v
+/// runs down.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct MeshData {
     /// Vertex positions.
@@ -172,6 +196,18 @@ pub struct MeshData {
     pub normals: Option<Vec<Vec3>>,
     /// Counter-clockwise triangles, indices into `positions`.
     pub triangles: Vec<[u32; 3]>,
+    /// Texture coordinate sets: `uvs[n]` is TEXCOORD_n. The glTF loader
+    /// fills the sets 0 up to the highest one the mesh's material reads
+    /// (none for an untextured material); the built-in primitives have
+    /// set 0.
+    pub uvs: Vec<Vec<Vec2>>,
+    /// COLOR_0 as linear RGBA (an RGB accessor gets alpha 1), where the
+    /// mesh's material reads it (glTF materials only).
+    pub colors: Option<Vec<Vec4>>,
+    /// Model-space tangents: xyz and the handedness w = ±1 (glTF's TANGENT:
+    /// bitangent = cross(N, T)·w), where the mesh's material has a normal
+    /// map: the file's TANGENT, or MikkTSpace ([`tangent_frames`]).
+    pub tangents: Option<Vec<Vec4>>,
 }
 
 impl MeshData {
@@ -229,8 +265,16 @@ pub struct Scene {
     pub ambient: Vec3,
     /// All light sources.
     pub lights: Vec<Light>,
-    /// Materials, referenced by index from meshes.
+    /// Materials, referenced by index from meshes: their constant terms.
     pub materials: Vec<Material>,
+    /// What each material reads per texel or vertex, by the same index
+    /// as `materials`. Shorter than `materials` where the rest are
+    /// [`MaterialInputs::Constant`] (so a program that pushes plain
+    /// materials need not touch it); read it through [`Scene::inputs`].
+    pub material_inputs: Vec<MaterialInputs>,
+    /// The decoded images the materials' [`TextureRef`]s name, each
+    /// decoded once however many materials or colour spaces use it.
+    pub textures: Vec<SceneTexture>,
     /// All meshes.
     pub meshes: Vec<Mesh>,
     /// What the scene shows, for the gallery (the scene file's `[gallery]`).
@@ -261,6 +305,8 @@ impl Default for Scene {
             ambient: Vec3::ZERO,
             lights: Vec::new(),
             materials: Vec::new(),
+            material_inputs: Vec::new(),
+            textures: Vec::new(),
             meshes: Vec::new(),
         }
     }
@@ -271,6 +317,44 @@ impl Scene {
     pub fn add_material(&mut self, material: Material) -> MaterialId {
         self.materials.push(material);
         self.materials.len() - 1
+    }
+
+    /// Adds a material with what it reads per texel or vertex, and returns
+    /// its id.
+    pub fn add_material_with(&mut self, material: Material, inputs: MaterialInputs) -> MaterialId {
+        let id = self.add_material(material);
+        if !matches!(inputs, MaterialInputs::Constant) {
+            self.material_inputs
+                .resize_with(id, || MaterialInputs::Constant);
+            self.material_inputs.push(inputs);
+        }
+        id
+    }
+
+    /// What material `id` reads per texel or vertex
+    /// ([`MaterialInputs::Constant`] where `material_inputs` says nothing).
+    pub fn inputs(&self, id: MaterialId) -> &MaterialInputs {
+        self.material_inputs
+            .get(id)
+            .unwrap_or(&MaterialInputs::Constant)
+    }
+
+    /// Bytes the scene's textures hold when rendered with `filter`: every
+    /// image's texels, plus with [`TextureFilter::Mipmapped`] one mip chain
+    /// per colour space it is read in (built or not). For the memory
+    /// check before a render.
+    pub fn texture_bytes(&self, filter: TextureFilter) -> u64 {
+        self.textures.iter().map(|t| t.bytes(filter)).sum()
+    }
+
+    /// Builds now the mip chains a render with `filter` samples (none for
+    /// [`TextureFilter::Bilinear`]), so that no render thread waits for one.
+    pub fn build_mips(&self, filter: TextureFilter) {
+        if filter == TextureFilter::Mipmapped {
+            for t in &self.textures {
+                t.build_mips();
+            }
+        }
     }
 
     /// Total number of triangles over all meshes.

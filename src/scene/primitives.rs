@@ -1,6 +1,29 @@
 //! Built-in meshes, so that scenes need no binary files: every one is
 //! centred on the origin, counter-clockwise from outside, with analytic
-//! unit normals.
+//! unit normals and texture coordinates (TEXCOORD_0, glTF's convention:
+//! (0, 0) is the image's top-left corner, v runs down). Each maps the
+//! image upright and unmirrored as seen from outside:
+//!
+//! - **sphere**: u = φ/2π along the longitude φ (0 at +z, turning toward
+//!   +x), v = θ/π from the north pole (+y, v = 0) down. The seam column
+//!   (u = 1) and each pole's vertex per segment (u at the middle of the
+//!   segment) are extra copies.
+//! - **icosphere**: the same spherical mapping, u = atan2(x, z)/2π in
+//!   [0, 1), v = acos(y)/π. A triangle that straddles the seam (its
+//!   corners' u spread over more than 1/2) gets copies of its corners
+//!   with u < 1/2 at u + 1, and a corner on a pole (x = z = 0) a copy at
+//!   the mean u of the triangle's other two corners.
+//! - **plane**: u = x/size + 1/2, v = z/size + 1/2: seen from above, the
+//!   image's top toward −z.
+//! - **cube**: each face shows the whole image, [0, 1]². Side faces seen
+//!   from outside with +y up; the top face seen from above with its top
+//!   toward −z, the bottom face seen from below with its top toward +z.
+//! - **torus**: u = i/segments around the ring (0 at +x, turning toward
+//!   −z), v = 1 − j/sides around the tube (the outer equator at v = 0 and
+//!   1, v falling over the top): the seam row and column are extra copies.
+//!
+//! Seam copies are appended after the original vertices and the triangles
+//! keep their order, corners and winding.
 //!
 //! | scene key `primitive` | function | size keys |
 //! |---|---|---|
@@ -13,7 +36,7 @@
 use std::collections::HashMap;
 use std::f32::consts::{PI, TAU};
 
-use glam::Vec3;
+use glam::{Vec2, Vec3};
 
 use crate::scene::MeshData;
 
@@ -23,6 +46,7 @@ use crate::scene::MeshData;
 pub fn uv_sphere(radius: f32, segments: u32, rings: u32) -> MeshData {
     let (seg, rings) = (segments.max(3), rings.max(2));
     let mut positions = vec![Vec3::Y];
+    let mut uvs = vec![Vec2::new(0.5 / seg as f32, 0.0)];
     for i in 1..rings {
         let theta = PI * i as f32 / rings as f32;
         for j in 0..seg {
@@ -32,14 +56,36 @@ pub fn uv_sphere(radius: f32, segments: u32, rings: u32) -> MeshData {
                 theta.cos(),
                 theta.sin() * phi.cos(),
             ));
+            uvs.push(Vec2::new(j as f32 / seg as f32, i as f32 / rings as f32));
         }
     }
     positions.push(Vec3::NEG_Y);
+    uvs.push(Vec2::new(0.5 / seg as f32, 1.0));
     let bottom = positions.len() as u32 - 1;
-    let ring = |i: u32, j: u32| 1 + (i - 1) * seg + j % seg;
+    // Seam copies (u = 1) of each ring's first vertex, then a copy of each
+    // pole per segment after the first.
+    let seam = positions.len() as u32;
+    for i in 1..rings {
+        let k = (1 + (i - 1) * seg) as usize;
+        positions.push(positions[k]);
+        uvs.push(Vec2::new(1.0, i as f32 / rings as f32));
+    }
+    let poles = positions.len() as u32;
+    for (pole, v) in [(0u32, 0.0f32), (bottom, 1.0)] {
+        for j in 1..seg {
+            positions.push(positions[pole as usize]);
+            uvs.push(Vec2::new((j as f32 + 0.5) / seg as f32, v));
+        }
+    }
+    let ring = |i: u32, j: u32| match j {
+        j if j == seg => seam + i - 1,
+        j => 1 + (i - 1) * seg + j,
+    };
+    let top = |j: u32| if j == 0 { 0 } else { poles + j - 1 };
+    let low = |j: u32| if j == 0 { bottom } else { poles + seg - 1 + j - 1 };
     let mut triangles = Vec::new();
     for j in 0..seg {
-        triangles.push([0, ring(1, j), ring(1, j + 1)]);
+        triangles.push([top(j), ring(1, j), ring(1, j + 1)]);
     }
     for i in 1..rings - 1 {
         for j in 0..seg {
@@ -50,9 +96,11 @@ pub fn uv_sphere(radius: f32, segments: u32, rings: u32) -> MeshData {
         }
     }
     for j in 0..seg {
-        triangles.push([bottom, ring(rings - 1, j + 1), ring(rings - 1, j)]);
+        triangles.push([low(j), ring(rings - 1, j + 1), ring(rings - 1, j)]);
     }
-    scaled_unit_sphere(positions, triangles, radius)
+    let mut m = scaled_unit_sphere(positions, triangles, radius);
+    m.uvs = vec![uvs];
+    m
 }
 
 fn scaled_unit_sphere(unit: Vec<Vec3>, triangles: Vec<[u32; 3]>, radius: f32) -> MeshData {
@@ -60,12 +108,23 @@ fn scaled_unit_sphere(unit: Vec<Vec3>, triangles: Vec<[u32; 3]>, radius: f32) ->
         positions: unit.iter().map(|&p| p * radius).collect(),
         normals: Some(unit),
         triangles,
+        ..MeshData::default()
     }
 }
 
 /// An icosahedron subdivided `subdivisions` times (each step splits every
 /// triangle in four), projected onto the sphere: 20·4^n triangles.
 pub fn icosphere(radius: f32, subdivisions: u32) -> MeshData {
+    let (mut positions, mut triangles) = unit_icosphere(subdivisions);
+    let uvs = spherical_uvs(&mut positions, &mut triangles);
+    let mut m = scaled_unit_sphere(positions, triangles, radius);
+    m.uvs = vec![uvs];
+    m
+}
+
+/// The icosphere's unit vertices and triangles, each vertex shared by all
+/// its triangles (no seam copies).
+fn unit_icosphere(subdivisions: u32) -> (Vec<Vec3>, Vec<[u32; 3]>) {
     let t = (1.0 + 5f32.sqrt()) / 2.0;
     let mut positions: Vec<Vec3> = [
         (-1.0, t, 0.0),
@@ -124,7 +183,60 @@ pub fn icosphere(radius: f32, subdivisions: u32) -> MeshData {
         }
         triangles = next;
     }
-    scaled_unit_sphere(positions, triangles, radius)
+    (positions, triangles)
+}
+
+/// The spherical mapping of a unit vector: u = atan2(x, z)/2π in [0, 1),
+/// v = acos(y)/π.
+fn spherical_uv(p: Vec3) -> Vec2 {
+    let u = (p.x.atan2(p.z) / TAU).rem_euclid(1.0);
+    let u = if u >= 1.0 { 0.0 } else { u };
+    Vec2::new(u, p.y.clamp(-1.0, 1.0).acos() / PI)
+}
+
+/// The icosphere's coordinates (see the module docs): the spherical
+/// mapping per vertex, then for each triangle across the seam copies of
+/// its corners with u < 1/2 at u + 1, and for each corner on a pole a copy
+/// at the mean u of the other two. Copies are appended to `unit` (shared
+/// between triangles where they are equal) and `triangles` re-pointed.
+fn spherical_uvs(unit: &mut Vec<Vec3>, triangles: &mut [[u32; 3]]) -> Vec<Vec2> {
+    let mut uvs: Vec<Vec2> = unit.iter().map(|&p| spherical_uv(p)).collect();
+    let is_pole = |p: Vec3| p.x == 0.0 && p.z == 0.0;
+    let mut copies: HashMap<(u32, u32), u32> = HashMap::new();
+    let mut copy = |v: u32, u: f32, unit: &mut Vec<Vec3>, uvs: &mut Vec<Vec2>| -> u32 {
+        *copies.entry((v, u.to_bits())).or_insert_with(|| {
+            unit.push(unit[v as usize]);
+            uvs.push(Vec2::new(u, uvs[v as usize].y));
+            unit.len() as u32 - 1
+        })
+    };
+    for tri in triangles.iter_mut() {
+        let poles = tri.map(|v| is_pole(unit[v as usize]));
+        let us: Vec<f32> = (0..3)
+            .filter(|&k| !poles[k])
+            .map(|k| uvs[tri[k] as usize].x)
+            .collect();
+        let (lo, hi) = us
+            .iter()
+            .fold((f32::MAX, f32::MIN), |(l, h), &u| (l.min(u), h.max(u)));
+        if hi - lo > 0.5 {
+            for k in (0..3).filter(|&k| !poles[k]) {
+                let u = uvs[tri[k] as usize].x;
+                if u < 0.5 {
+                    tri[k] = copy(tri[k], u + 1.0, unit, &mut uvs);
+                }
+            }
+        }
+        for k in (0..3).filter(|&k| poles[k]) {
+            let others: Vec<f32> = (0..3)
+                .filter(|&o| o != k && !poles[o])
+                .map(|o| uvs[tri[o] as usize].x)
+                .collect();
+            let u = others.iter().sum::<f32>() / others.len().max(1) as f32;
+            tri[k] = copy(tri[k], u, unit, &mut uvs);
+        }
+    }
+    uvs
 }
 
 /// A square of side `size` in the XZ plane facing +Y, split into
@@ -132,11 +244,13 @@ pub fn icosphere(radius: f32, subdivisions: u32) -> MeshData {
 pub fn plane(size: f32, subdivisions: u32) -> MeshData {
     let n = subdivisions.max(1);
     let mut positions = Vec::new();
+    let mut uvs = Vec::new();
     for i in 0..=n {
         for j in 0..=n {
             let x = size * (j as f32 / n as f32 - 0.5);
             let z = size * (i as f32 / n as f32 - 0.5);
             positions.push(Vec3::new(x, 0.0, z));
+            uvs.push(Vec2::new(j as f32 / n as f32, i as f32 / n as f32));
         }
     }
     let at = |i: u32, j: u32| i * (n + 1) + j;
@@ -152,6 +266,8 @@ pub fn plane(size: f32, subdivisions: u32) -> MeshData {
         normals: Some(vec![Vec3::Y; positions.len()]),
         positions,
         triangles,
+        uvs: vec![uvs],
+        ..MeshData::default()
     }
 }
 
@@ -161,6 +277,7 @@ pub fn cube(size: f32) -> MeshData {
     let h = size * 0.5;
     let mut positions = Vec::new();
     let mut normals = Vec::new();
+    let mut uvs = Vec::new();
     let mut triangles = Vec::new();
     for axis in 0..3 {
         for sign in [1.0f32, -1.0] {
@@ -172,9 +289,12 @@ pub fn cube(size: f32) -> MeshData {
             let mut v = Vec3::ZERO;
             v[(axis + 2) % 3] = sign;
             let base = positions.len() as u32;
+            let (right, down) = cube_face_axes(n);
             for (a, b) in [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)] {
-                positions.push((n + u * a + v * b) * h);
+                let unit = n + u * a + v * b;
+                positions.push(unit * h);
                 normals.push(n);
+                uvs.push((Vec2::new(unit.dot(right), unit.dot(down)) + 1.0) * 0.5);
             }
             triangles.push([base, base + 1, base + 2]);
             triangles.push([base, base + 2, base + 3]);
@@ -184,6 +304,21 @@ pub fn cube(size: f32) -> MeshData {
         positions,
         normals: Some(normals),
         triangles,
+        uvs: vec![uvs],
+        ..MeshData::default()
+    }
+}
+
+/// The directions of a cube face's image: u toward `right`, v toward
+/// `down` (so `right × down = −n`: unmirrored from outside).
+fn cube_face_axes(n: Vec3) -> (Vec3, Vec3) {
+    match (n.x, n.y, n.z) {
+        (x, _, _) if x > 0.0 => (Vec3::NEG_Z, Vec3::NEG_Y),
+        (x, _, _) if x < 0.0 => (Vec3::Z, Vec3::NEG_Y),
+        (_, y, _) if y > 0.0 => (Vec3::X, Vec3::Z),
+        (_, y, _) if y < 0.0 => (Vec3::X, Vec3::NEG_Z),
+        (_, _, z) if z > 0.0 => (Vec3::X, Vec3::NEG_Y),
+        _ => (Vec3::NEG_X, Vec3::NEG_Y),
     }
 }
 
@@ -193,6 +328,8 @@ pub fn torus(radius: f32, tube_radius: f32, segments: u32, sides: u32) -> MeshDa
     let (seg, sides) = (segments.max(3), sides.max(3));
     let mut positions = Vec::new();
     let mut normals = Vec::new();
+    let mut uvs = Vec::new();
+    let uv = |i: u32, j: u32| Vec2::new(i as f32 / seg as f32, 1.0 - j as f32 / sides as f32);
     for i in 0..seg {
         let u = TAU * i as f32 / seg as f32;
         let centre = Vec3::new(u.cos(), 0.0, -u.sin());
@@ -201,9 +338,29 @@ pub fn torus(radius: f32, tube_radius: f32, segments: u32, sides: u32) -> MeshDa
             let n = centre * v.cos() + Vec3::Y * v.sin();
             positions.push(centre * radius + n * tube_radius);
             normals.push(n);
+            uvs.push(uv(i, j));
         }
     }
-    let at = |i: u32, j: u32| (i % seg) * sides + j % sides;
+    // Seam copies: the ring i = segments (of i = 0), then the column
+    // j = sides (of j = 0) for i = 0..=segments.
+    let ring_seam = positions.len() as u32;
+    for j in 0..sides {
+        positions.push(positions[j as usize]);
+        normals.push(normals[j as usize]);
+        uvs.push(uv(seg, j));
+    }
+    let tube_seam = positions.len() as u32;
+    for i in 0..=seg {
+        let k = ((i % seg) * sides) as usize;
+        positions.push(positions[k]);
+        normals.push(normals[k]);
+        uvs.push(uv(i, sides));
+    }
+    let at = |i: u32, j: u32| match (i, j) {
+        (i, j) if j == sides => tube_seam + i,
+        (i, j) if i == seg => ring_seam + j,
+        (i, j) => i * sides + j,
+    };
     let mut triangles = Vec::new();
     for i in 0..seg {
         for j in 0..sides {
@@ -216,13 +373,14 @@ pub fn torus(radius: f32, tube_radius: f32, segments: u32, sides: u32) -> MeshDa
         positions,
         normals: Some(normals),
         triangles,
+        uvs: vec![uvs],
+        ..MeshData::default()
     }
 }
 
 /// The 12 corners and 20 counter-clockwise faces of the unit icosahedron.
 fn icosahedron() -> (Vec<Vec3>, Vec<[u32; 3]>) {
-    let base = icosphere(1.0, 0);
-    (base.positions, base.triangles)
+    unit_icosphere(0)
 }
 
 /// A geodesic sphere with every icosahedron face split into
@@ -314,6 +472,7 @@ pub fn noisy_icosphere(radius: f32, frequency: u32, amplitude: f32, seed: u64) -
         positions,
         normals: None,
         triangles,
+        ..MeshData::default()
     }
 }
 

@@ -12,8 +12,10 @@ use super::Cx;
 use super::uri::{self, Reach, Source};
 use crate::error::{Error, Result};
 
-/// Extensions a model may require: glint either implements them or they
-/// only concern what glint ignores (textures, emission, variants).
+/// Extensions a model may require: glint implements them, or they only
+/// concern what glint ignores (variants), or the textures that need them
+/// are refused one by one where they have no plain source (KTX2, AVIF,
+/// DDS images).
 const USABLE_REQUIRED: &[&str] = &[
     "KHR_draco_mesh_compression",
     "EXT_meshopt_compression",
@@ -245,13 +247,28 @@ fn validate(cx: &Cx, root: &json::Root) -> Result<()> {
         .into_iter()
         .map(|a| format!("accessors[{a}].bufferView"))
         .collect();
+    // A texture may take its image from an extension (EXT_texture_webp,
+    // KHR_texture_basisu, ...) instead of `source`; the loader refuses it
+    // where it is used and has no image glint decodes.
+    let from_extension: Vec<String> = root
+        .textures
+        .iter()
+        .enumerate()
+        .filter(|(_, t)| {
+            t.extensions
+                .as_ref()
+                .is_some_and(|e| e.others.values().any(|v| v.get("source").is_some()))
+        })
+        .map(|(i, _)| format!("textures[{i}].source"))
+        .collect();
     let mut problems = Vec::new();
     root.validate(root, json::Path::new, &mut |path, error| {
         let path = path();
         let tolerated = error == Invalid::Missing
             && (path.as_str().ends_with("[\"POSITION\"].min")
                 || path.as_str().ends_with("[\"POSITION\"].max")
-                || from_stream.iter().any(|p| p == path.as_str()));
+                || from_stream.iter().any(|p| p == path.as_str())
+                || from_extension.iter().any(|p| p == path.as_str()));
         if !tolerated {
             problems.push((path, error));
         }
@@ -368,7 +385,7 @@ pub(super) fn load_buffer<'a>(
 }
 
 /// A data: URI can be megabytes long; messages show its start.
-fn shorten(uri: &str) -> String {
+pub(super) fn shorten(uri: &str) -> String {
     match uri.char_indices().nth(60) {
         Some((at, _)) if uri.starts_with("data:") => format!("{}...", &uri[..at]),
         _ => uri.to_string(),
@@ -377,7 +394,7 @@ fn shorten(uri: &str) -> String {
 
 /// A relative name inside the folder may still reach out through a
 /// symbolic link: compare the canonical paths.
-fn check_no_symlink_escape(cx: &Cx, item: &str, uri: &str, dir: &Path, path: &Path) -> Result<()> {
+pub(super) fn check_no_symlink_escape(cx: &Cx, item: &str, uri: &str, dir: &Path, path: &Path) -> Result<()> {
     let (Ok(dir), Ok(target)) = (dir.canonicalize(), path.canonicalize()) else {
         return Ok(()); // Reading reports the missing file.
     };

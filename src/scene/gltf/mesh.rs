@@ -2,7 +2,9 @@
 //! primitive mode turned into a triangle list. A primitive with
 //! KHR_draco_mesh_compression takes its mapped attributes and its
 //! triangles from the decoded stream ([`super::draco`]), the rest from its
-//! accessors.
+//! accessors. Beyond POSITION and NORMAL, the attributes its material
+//! reads ([`AttributeNeeds`]) are read: TEXCOORD_0 up to the highest set a
+//! texture uses, COLOR_0 (glTF materials), TANGENT (normal maps).
 
 use gltf::json;
 use gltf::json::mesh::{Mode, Semantic};
@@ -11,21 +13,63 @@ use gltf::json::validation::Checked;
 use super::Cx;
 use super::accessor::{self, Buffers};
 use super::draco;
-use super::quantization::Attribute;
+use super::quantization::{self, Attribute};
 use crate::error::Result;
-use crate::scene::MeshData;
+use crate::scene::tangent_frames::{TangentSource, ensure_tangents};
+use crate::scene::{AttributeNeeds, MeshData};
 
-/// The accessors a primitive reads from buffers (for loading only the
-/// buffers needed): not those its Draco stream supplies.
-pub(super) fn accessors_of(p: &json::mesh::Primitive) -> Vec<usize> {
+/// The semantics a primitive reads for a material with `needs`.
+fn semantics(needs: AttributeNeeds) -> Vec<Semantic> {
+    let mut s = vec![Semantic::Positions, Semantic::Normals];
+    s.extend((0..needs.uv_sets).map(Semantic::TexCoords));
+    if needs.colors {
+        s.push(Semantic::Colors(0));
+    }
+    if needs.tangents {
+        s.push(Semantic::Tangents);
+    }
+    s
+}
+
+/// The accessors a primitive reads from buffers for a material with
+/// `needs` (for loading only the buffers needed): not those its Draco
+/// stream supplies.
+pub(super) fn accessors_of(p: &json::mesh::Primitive, needs: AttributeNeeds) -> Vec<usize> {
     let from_stream = draco::stream_accessors(p);
-    let mut out: Vec<usize> = [Semantic::Positions, Semantic::Normals]
+    let mut out: Vec<usize> = semantics(needs)
         .into_iter()
         .filter_map(|s| p.attributes.get(&Checked::Valid(s)).map(|a| a.value()))
         .collect();
     out.extend(p.indices.map(|i| i.value()));
     out.retain(|a| !from_stream.contains(a));
     out
+}
+
+/// The TEXCOORD sets 0..`needs.uv_sets` the primitive lacks: the first
+/// one missing, if any.
+pub(super) fn missing_set(p: &json::mesh::Primitive, needs: AttributeNeeds) -> Option<u32> {
+    (0..needs.uv_sets).find(|&n| !p.attributes.contains_key(&Checked::Valid(Semantic::TexCoords(n))))
+}
+
+/// The TEXCOORD sets the primitive has, for messages (`TEXCOORD_0, TEXCOORD_1`).
+pub(super) fn sets_of(p: &json::mesh::Primitive) -> String {
+    let mut sets: Vec<u32> = p
+        .attributes
+        .keys()
+        .filter_map(|k| match k {
+            Checked::Valid(Semantic::TexCoords(n)) => Some(*n),
+            _ => None,
+        })
+        .collect();
+    sets.sort_unstable();
+    match sets.is_empty() {
+        true => "no TEXCOORD set".to_string(),
+        false => sets
+            .iter()
+            .map(|n| format!("TEXCOORD_{n}"))
+            .collect::<Vec<_>>()
+            .join(", "),
+    }
 }
 
 /// Every accessor a primitive names for glint (for messages).
@@ -91,6 +135,7 @@ pub(super) fn decode(
     m: usize,
     p: usize,
     mode: Mode,
+    needs: AttributeNeeds,
 ) -> Result<MeshData> {
     let item = primitive_item(root, m, p);
     let prim = &root.meshes[m].primitives[p];
@@ -138,7 +183,13 @@ pub(super) fn decode(
         }
         None => None,
     };
-    let vertices = positions.len();
+    let mut data = MeshData {
+        positions,
+        normals,
+        ..MeshData::default()
+    };
+    read_extra_attributes(cx, root, buffers, prim, &item, stream.as_ref(), needs, &mut data)?;
+    let vertices = data.positions.len();
     if vertices > u32::MAX as usize {
         return Err(cx.err(
             item,
@@ -149,15 +200,12 @@ pub(super) fn decode(
         // Draco streams hold triangle lists, whatever the mode says.
         (Some(s), _) => {
             debug_assert_eq!(s.points, vertices);
-            return Ok(MeshData {
-                positions,
-                normals,
-                triangles: s
-                    .indices
-                    .chunks_exact(3)
-                    .map(|t| [t[0], t[1], t[2]])
-                    .collect(),
-            });
+            data.triangles = s
+                .indices
+                .chunks_exact(3)
+                .map(|t| [t[0], t[1], t[2]])
+                .collect();
+            return Ok(data);
         }
         (None, Some(ia)) => {
             let ia = ia.value();
@@ -178,12 +226,92 @@ pub(super) fn decode(
         }
         (None, None) => (0..vertices as u32).collect(),
     };
-    let triangles = assemble(cx, &item, mode, &indices);
-    Ok(MeshData {
-        positions,
-        normals,
-        triangles,
-    })
+    data.triangles = assemble(cx, &item, mode, &indices);
+    Ok(data)
+}
+
+/// [`decode`], then MikkTSpace tangents where the material has a normal
+/// map and the primitive no TANGENT ([`crate::scene::tangent_frames`]),
+/// with a warning where corners have degenerate texture coordinates.
+#[allow(clippy::too_many_arguments)]
+pub(super) fn decode_with_tangents(
+    cx: &mut Cx,
+    root: &json::Root,
+    buffers: &Buffers,
+    m: usize,
+    p: usize,
+    mode: Mode,
+    needs: AttributeNeeds,
+) -> Result<MeshData> {
+    let mut data = decode(cx, root, buffers, m, p, mode, needs)?;
+    if needs.tangents {
+        let item = primitive_item(root, m, p);
+        match ensure_tangents(&mut data).map_err(|e| cx.err(&item, e))? {
+            TangentSource::Generated {
+                fallback_corners, ..
+            } if fallback_corners > 0 => cx.warn(
+                &item,
+                format!(
+                    "{fallback_corners} triangle corners have degenerate texture coordinates: their MikkTSpace tangents are a fallback"
+                ),
+            ),
+            _ => {}
+        }
+    }
+    Ok(data)
+}
+
+/// TEXCOORD_n, COLOR_0 and TANGENT as `needs` asks, from the Draco stream
+/// where it maps them, else from their accessors; each must have one
+/// value per position. A set `needs` asks for is present (checked before
+/// decoding: [`missing_set`]); COLOR_0 and TANGENT may be absent.
+#[allow(clippy::too_many_arguments)]
+fn read_extra_attributes(
+    cx: &mut Cx,
+    root: &json::Root,
+    buffers: &Buffers,
+    prim: &json::mesh::Primitive,
+    item: &str,
+    stream: Option<&draco::DracoPrimitive>,
+    needs: AttributeNeeds,
+    data: &mut MeshData,
+) -> Result<()> {
+    let n = data.positions.len();
+    let channel = |semantic: Semantic, attribute: Attribute| -> Result<Option<quantization::Channel>> {
+        let Some(a) = prim.attributes.get(&Checked::Valid(semantic.clone())).map(|a| a.value()) else {
+            return Ok(None);
+        };
+        let name = semantic.to_string();
+        let c = match stream.and_then(|s| s.channels.get(&name)) {
+            Some(c) => c.clone(),
+            None => accessor::read_channel(cx, root, buffers, a, attribute, &name)?,
+        };
+        if c.len() != n {
+            return Err(cx.err(
+                item,
+                format!(
+                    "{name} (accessors[{a}]) has {} elements but POSITION has {n}",
+                    c.len()
+                ),
+            ));
+        }
+        Ok(Some(c))
+    };
+    for set in 0..needs.uv_sets {
+        let uvs = channel(Semantic::TexCoords(set), Attribute::TexCoord)?
+            .map(|c| c.vec2s().into_iter().map(glam::Vec2::from).collect())
+            .unwrap_or_default();
+        data.uvs.push(uvs);
+    }
+    if needs.colors {
+        data.colors = channel(Semantic::Colors(0), Attribute::Color)?
+            .map(|c| c.vec4s().into_iter().map(glam::Vec4::from).collect());
+    }
+    if needs.tangents {
+        data.tangents = channel(Semantic::Tangents, Attribute::Tangent)?
+            .map(|c| c.vec4s().into_iter().map(glam::Vec4::from).collect());
+    }
+    Ok(())
 }
 
 /// The triangle list of `mode` over `v` (the glTF spec's definitions):

@@ -87,6 +87,7 @@ mod mesh;
 mod meshopt;
 mod nodes;
 mod quantization;
+mod textures;
 mod uri;
 mod view;
 
@@ -96,10 +97,11 @@ use std::path::Path;
 
 use glam::{Mat3, Mat4, Vec3};
 
-use super::{Light, Material, Mesh, MeshData, Scene};
+use super::texture_table::{TextureTable, default_budget};
+use super::{AttributeNeeds, Light, Material, MaterialInputs, Mesh, MeshData, Scene, SceneTexture};
 use crate::camera::Camera;
 use crate::error::{Error, Result};
-use crate::limits::{MAX_MODEL_BYTES, MAX_SCENE_TRIANGLES};
+use crate::limits::{MAX_MODEL_BYTES, MAX_SCENE_TRIANGLES, MAX_TEXTURE_BYTES};
 
 pub use draco::MAX_BYTES_PER_POINT as MAX_DRACO_BYTES_PER_POINT;
 pub use material::{MAX_SHININESS, roughness_from_shininess, shininess_from_roughness};
@@ -139,9 +141,16 @@ pub struct GltfMesh {
 pub struct GltfModel {
     /// Every triangle primitive of the default scene.
     pub meshes: Vec<GltfMesh>,
-    /// The model's materials mapped to Phong terms, then one default
+    /// The model's materials' constant Phong terms, then one default
     /// material for primitives without one.
     pub materials: Vec<Material>,
+    /// What each material reads per texel or vertex, by the same index
+    /// ([`MaterialInputs::Constant`] for the default material and for
+    /// materials no reached primitive uses, whose textures are not loaded).
+    pub material_inputs: Vec<MaterialInputs>,
+    /// The decoded images the inputs' references name (empty when the
+    /// model was loaded into a scene's table).
+    pub textures: Vec<SceneTexture>,
     /// The first camera of the default scene, placed by its node, with its
     /// aspect ratio if the file gives one.
     pub camera: Option<(Camera, Option<f32>)>,
@@ -172,15 +181,45 @@ impl Cx<'_> {
     }
 }
 
-/// Loads the glTF file at `path`.
+/// Loads the glTF file at `path`, its textures under the default budget
+/// ([`crate::limits::MAX_TEXTURE_BYTES`], lowered to the memory
+/// available).
 pub fn load(path: &Path, options: &GltfOptions) -> Result<GltfModel> {
     let bytes = super::read_input_file(path, MAX_MODEL_BYTES, "glTF file")?;
     load_bytes(&bytes, path, options)
 }
 
 /// Loads a glTF model held in memory; `path` names it in messages and
-/// anchors its relative buffer URIs.
+/// anchors its relative buffer and image URIs.
 pub fn load_bytes(bytes: &[u8], path: &Path, options: &GltfOptions) -> Result<GltfModel> {
+    let mut table = TextureTable::new(default_budget(MAX_TEXTURE_BYTES));
+    let mut model = load_into(bytes, path, options, &mut table, None)?;
+    model.textures = table.into_textures();
+    Ok(model)
+}
+
+/// Loads the glTF file at `path` into a scene being built: its images go
+/// into `table` (the returned model's `textures` stays empty; its
+/// materials' references index `table`). With `material_override`, the
+/// scene's material replaces the model's own: their textures are not
+/// loaded, and the primitives are read for what the override reads.
+pub(in crate::scene) fn load_with(
+    path: &Path,
+    options: &GltfOptions,
+    table: &mut TextureTable,
+    material_override: Option<&MaterialInputs>,
+) -> Result<GltfModel> {
+    let bytes = super::read_input_file(path, MAX_MODEL_BYTES, "glTF file")?;
+    load_into(&bytes, path, options, table, material_override)
+}
+
+fn load_into(
+    bytes: &[u8],
+    path: &Path,
+    options: &GltfOptions,
+    table: &mut TextureTable,
+    material_override: Option<&MaterialInputs>,
+) -> Result<GltfModel> {
     let mut cx = Cx {
         file: path,
         warnings: Vec::new(),
@@ -189,12 +228,29 @@ pub fn load_bytes(bytes: &[u8], path: &Path, options: &GltfOptions) -> Result<Gl
     let root = parsed.doc.as_json();
     let placed = nodes::reached(&mut cx, root)?;
 
+    // Every material's inputs, their texture references holding glTF
+    // texture indices until the images are decoded.
+    let mut materials = Vec::new();
+    let mut inputs = Vec::new();
+    for i in 0..root.materials.len() {
+        let (m, g) = material::read(&mut cx, &parsed.doc, i)?;
+        materials.push(m);
+        inputs.push(MaterialInputs::Gltf(Box::new(g)));
+    }
+    let needs_of = |prim: &gltf::json::mesh::Primitive| match (material_override, prim.material) {
+        (Some(o), _) => o.attribute_needs(),
+        (None, Some(m)) => inputs[m.value()].attribute_needs(),
+        (None, None) => AttributeNeeds::default(),
+    };
+
     // The mesh instances, and the primitives to decode: each once, however
     // often it is instanced (the last instance takes the decoded data).
     let mut instances = Vec::new();
     let mut modes = HashMap::new();
+    let mut needs_by_prim: HashMap<(usize, usize), AttributeNeeds> = HashMap::new();
     let mut uses: HashMap<(usize, usize), usize> = HashMap::new();
     let mut views = BTreeSet::new();
+    let mut used_materials = BTreeSet::new();
     let (mut total_tris, mut total_verts) = (0u64, 0u64);
     for p in &placed {
         let Some(m) = root.nodes[p.node].mesh.map(|m| m.value()) else {
@@ -215,7 +271,13 @@ pub fn load_bytes(bytes: &[u8], path: &Path, options: &GltfOptions) -> Result<Gl
             }
             let mode = mesh::triangle_mode(&mut cx, root, m, i);
             if mode.is_some() {
-                for a in mesh::accessors_of(prim) {
+                let needs = needs_of(prim);
+                needs_by_prim.insert((m, i), needs);
+                check_sets(&cx, root, m, i, needs, material_override.is_some())?;
+                if material_override.is_none() {
+                    used_materials.extend(prim.material.map(|m| m.value()));
+                }
+                for a in mesh::accessors_of(prim, needs) {
                     views_of(root, a, &mut views);
                 }
                 let item = mesh::primitive_item(root, m, i);
@@ -253,6 +315,16 @@ pub fn load_bytes(bytes: &[u8], path: &Path, options: &GltfOptions) -> Result<Gl
                     "instancing meshes[{m}] here brings the model over glint's limit of {MAX_SCENE_TRIANGLES} triangles or vertices"
                 ),
             ));
+        }
+    }
+    // The images the used materials show, and the bufferViews they sit in.
+    let mut plan = textures::Plan::default();
+    let mut fallbacks = BTreeSet::new();
+    for &m in &used_materials {
+        for (slot, r) in inputs[m].textures() {
+            let image = textures::source_of(&cx, root, r.texture, &mut fallbacks)?;
+            plan.add(r.texture, image, slot.color_space());
+            views.extend(textures::image_view(root, image));
         }
     }
     // The buffers the needed views read: a compressed view reads its
@@ -297,11 +369,24 @@ pub fn load_bytes(bytes: &[u8], path: &Path, options: &GltfOptions) -> Result<Gl
         buffers.decoded.insert(*v, decoded);
     }
 
-    let mut ignored = material::Ignored::default();
-    let mut materials = Vec::new();
-    for m in parsed.doc.materials() {
-        materials.push(material::phong(&mut cx, &m, &mut ignored)?);
+    // Decode the images; the used materials' references now index `table`,
+    // the unused materials keep their constant terms only.
+    let ids = textures::decode_images(
+        &mut cx,
+        root,
+        &buffers,
+        &plan,
+        table,
+        options.allow_outside_files,
+    )?;
+    for (m, input) in inputs.iter_mut().enumerate() {
+        if used_materials.contains(&m) {
+            input.map_textures(|t| ids[&t]);
+        } else {
+            *input = MaterialInputs::Constant;
+        }
     }
+    warn_ignored(&mut cx, root, &used_materials, &fallbacks);
     let mut default_material = None;
 
     let mut decoded: HashMap<(usize, usize), MeshData> = HashMap::new();
@@ -314,13 +399,15 @@ pub fn load_bytes(bytes: &[u8], path: &Path, options: &GltfOptions) -> Result<Gl
             };
             let left = uses.get_mut(&(m, i)).expect("counted above");
             *left -= 1;
+            let needs = needs_by_prim[&(m, i)];
+            let decode = |cx: &mut Cx| mesh::decode_with_tangents(cx, root, &buffers, m, i, mode, needs);
             let data = match (decoded.remove(&(m, i)), *left) {
                 (Some(d), 0) => d,
-                (None, 0) => mesh::decode(&mut cx, root, &buffers, m, i, mode)?,
+                (None, 0) => decode(&mut cx)?,
                 (known, _) => {
                     let d = match known {
                         Some(d) => d,
-                        None => mesh::decode(&mut cx, root, &buffers, m, i, mode)?,
+                        None => decode(&mut cx)?,
                     };
                     decoded.insert((m, i), d.clone());
                     d
@@ -330,6 +417,7 @@ pub fn load_bytes(bytes: &[u8], path: &Path, options: &GltfOptions) -> Result<Gl
                 Some(mat) => mat.value(),
                 None => *default_material.get_or_insert_with(|| {
                     materials.push(Material::default());
+                    inputs.push(MaterialInputs::Constant);
                     materials.len() - 1
                 }),
             };
@@ -349,14 +437,45 @@ pub fn load_bytes(bytes: &[u8], path: &Path, options: &GltfOptions) -> Result<Gl
     let sphere = view::bounding_sphere(meshes.iter().map(|m| (&m.data.positions[..], m.transform)));
     let camera = view::camera(&mut cx, &parsed.doc, &placed, sphere)?;
     let lights = view::lights(&mut cx, &parsed.doc, &placed);
-    warn_ignored(&mut cx, root, &ignored);
     Ok(GltfModel {
         meshes,
         materials,
+        material_inputs: inputs,
+        textures: Vec::new(),
         camera,
         lights,
         warnings: cx.warnings,
     })
+}
+
+/// Refuses a primitive that lacks a TEXCOORD set its material reads.
+fn check_sets(
+    cx: &Cx,
+    root: &gltf::json::Root,
+    m: usize,
+    i: usize,
+    needs: AttributeNeeds,
+    overridden: bool,
+) -> Result<()> {
+    let prim = &root.meshes[m].primitives[i];
+    let Some(set) = mesh::missing_set(prim, needs) else {
+        return Ok(());
+    };
+    let who = match (overridden, prim.material) {
+        (false, Some(mat)) => format!("its material (materials[{}])", mat.value()),
+        _ => "the scene's material for it".to_string(),
+    };
+    let why = match needs.tangents && set == 0 {
+        true => " (its normal map needs it for MikkTSpace tangents, or a TANGENT attribute)",
+        false => "",
+    };
+    Err(cx.err(
+        mesh::primitive_item(root, m, i),
+        format!(
+            "{who} reads TEXCOORD_{set}{why}, but the primitive has {}",
+            mesh::sets_of(prim)
+        ),
+    ))
 }
 
 /// Adds the bufferViews accessor `a` reads (its own and its sparse ones).
@@ -371,23 +490,23 @@ fn views_of(root: &gltf::json::Root, a: usize, views: &mut BTreeSet<usize>) {
     }
 }
 
-fn warn_ignored(cx: &mut Cx, root: &gltf::json::Root, ignored: &material::Ignored) {
-    if ignored.textures || !root.textures.is_empty() {
-        cx.warn(
-            "",
-            "textures are ignored: glint uses the materials' constant factors",
-        );
+fn warn_ignored(
+    cx: &mut Cx,
+    root: &gltf::json::Root,
+    used_materials: &BTreeSet<usize>,
+    fallbacks: &BTreeSet<&'static str>,
+) {
+    let mut extensions = BTreeSet::new();
+    for &m in used_materials {
+        extensions.extend(material::ignored_extensions(root, m));
     }
-    if ignored.emission {
-        cx.warn(
-            "",
-            "emissive factors are ignored: the Phong model has no emission",
-        );
+    for ext in extensions {
+        cx.warn("", format!("{ext} is ignored: materials keep their base terms"));
     }
-    if ignored.transparency {
+    for ext in fallbacks {
         cx.warn(
             "",
-            "transparency (alpha) is ignored: every surface is opaque",
+            format!("{ext} images are not decoded: the textures' plain source images are used"),
         );
     }
     if !root.skins.is_empty() {
@@ -445,6 +564,8 @@ pub fn load_scene(path: &Path, options: &GltfOptions) -> Result<super::Loaded> {
         ambient: Vec3::splat(DEFAULT_AMBIENT),
         lights,
         materials: model.materials,
+        material_inputs: model.material_inputs,
+        textures: model.textures,
         meshes: model
             .meshes
             .into_iter()

@@ -174,15 +174,7 @@ impl Channel {
     }
 }
 
-// For the texture work (TEXCOORD_n, COLOR_n, TANGENT), which reads them
-// from plain and Draco channels alike; the `expect` goes once it does.
-#[cfg_attr(
-    not(test),
-    expect(
-        dead_code,
-        reason = "read by the texture work: TEXCOORD_n, COLOR_n, TANGENT"
-    )
-)]
+// TEXCOORD_n, COLOR_n and TANGENT, from plain and Draco channels alike.
 impl Channel {
     /// Number of vertices.
     pub fn len(&self) -> usize {
