@@ -317,6 +317,11 @@ fn writer_round_trip_is_exact() {
     assert!(model.warnings.is_empty(), "{:?}", model.warnings);
     assert_eq!(model.meshes.len(), 2);
     let (a, b) = (&model.meshes[0], &model.meshes[1]);
+    // The loader reads only the attributes a material uses: an untextured
+    // material, no TEXCOORD sets.
+    let (mut ball, mut bare) = (ball, bare);
+    ball.uvs.clear();
+    bare.uvs.clear();
     assert_eq!(a.data, ball);
     assert_eq!(a.name, "ball/0");
     assert_eq!(a.transform, Mat4::IDENTITY);
@@ -709,12 +714,10 @@ fn pbr_materials_map_to_phong_by_the_documented_rule() {
     let p = m.vec3s(&TRI);
     m.json["materials"] = json!([
         {"name": "rusty", "pbrMetallicRoughness": {"baseColorFactor": [0.8, 0.4, 0.2, 1.0], "metallicFactor": 0.25, "roughnessFactor": 0.5}},
-        {"pbrMetallicRoughness": {"metallicFactor": 0.0, "roughnessFactor": 1.0, "baseColorTexture": {"index": 0}},
+        {"pbrMetallicRoughness": {"metallicFactor": 0.0, "roughnessFactor": 1.0},
          "extensions": {"KHR_materials_specular": {"specularFactor": 0.5, "specularColorFactor": [1.0, 0.5, 0.0]}}},
         {"extras": {"kd": [0.1, 0.2, 0.3], "shininess": 7.0, "other tool": true}},
     ]);
-    m.json["textures"] = json!([{"source": 0}]);
-    m.json["images"] = json!([{"uri": "never-read.png"}]);
     for mat in [Some(0), Some(1), Some(2), None] {
         let mut prim = json!({"attributes": {"POSITION": p}});
         if let Some(i) = mat {
@@ -733,7 +736,8 @@ fn pbr_materials_map_to_phong_by_the_documented_rule() {
     // Kd = c·(1 − m); Ks = 0.04·(1 − m) + c·m; r = 0.5 → s = 30.
     assert_eq!(mats[0].name, "rusty");
     assert!(close(mats[0].kd, c * 0.75));
-    assert_eq!(mats[0].ka, mats[0].kd);
+    // Ka = c·ao (textures.md: a metal keeps its colour under ambient).
+    assert!(close(mats[0].ka, c));
     assert!(close(mats[0].ks, Vec3::splat(0.04 * 0.75) + c * 0.25));
     assert_eq!(mats[0].shininess, 30.0);
     // White base, dielectric; specular: min(0.04·colour, 1)·0.5; r = 1 → s = 1.
@@ -741,20 +745,29 @@ fn pbr_materials_map_to_phong_by_the_documented_rule() {
     assert!(close(mats[1].kd, Vec3::ONE));
     assert!(close(mats[1].ks, Vec3::new(0.02, 0.01, 0.0)));
     assert_eq!(mats[1].shininess, 1.0);
-    // Extras: kd and shininess exact, Ka follows Kd, Ks from the mapping
-    // (default factors: metallic 1 → Ks = base colour = 1, Kd = 0).
+    // Extras: kd and shininess exact, Ka and Ks from the mapping (default
+    // factors: metallic 1 → Ka = c = 1, Ks = base colour = 1, Kd = 0).
     assert_eq!(mats[2].kd, Vec3::new(0.1, 0.2, 0.3));
-    assert_eq!(mats[2].ka, Vec3::new(0.1, 0.2, 0.3));
+    assert_eq!(mats[2].ka, Vec3::ONE);
     assert_eq!(mats[2].ks, Vec3::ONE);
     assert_eq!(mats[2].shininess, 7.0);
     assert_eq!(*mats[3], Material::default());
     assert_eq!(model.materials.len(), 4);
-    let textures = model
-        .warnings
-        .iter()
-        .filter(|w| w.contains("textures"))
-        .count();
-    assert_eq!(textures, 1, "{:?}", model.warnings);
+    assert!(model.warnings.is_empty(), "{:?}", model.warnings);
+}
+
+#[test]
+fn a_texture_on_a_primitive_without_its_texcoord_set_is_refused() {
+    let mut m = Model::new();
+    let p = m.vec3s(&TRI);
+    m.json["materials"] = json!([
+        {"pbrMetallicRoughness": {"baseColorTexture": {"index": 0, "texCoord": 1}}},
+    ]);
+    m.json["textures"] = json!([{"source": 0}]);
+    m.json["images"] = json!([{"uri": "never-read.png"}]);
+    m.primitive(json!({"attributes": {"POSITION": p}, "material": 0}));
+    let message = refusal("no_texcoord", "m.glb", &m.glb());
+    assert_names(&message, &["m.glb", "meshes[0].primitives[0]", "TEXCOORD"]);
 }
 
 #[test]

@@ -158,6 +158,28 @@ pub fn glb_bytes(meshes: &[GlbMesh]) -> Vec<u8> {
                 accessors.push(json!({"bufferView": nv, "componentType": FLOAT, "count": normals.len(), "type": "VEC3"}));
                 attributes["NORMAL"] = json!(accessors.len() - 1);
             }
+            for (set, uvs) in data.uvs.iter().enumerate() {
+                let bytes: Vec<u8> = uvs
+                    .iter()
+                    .flat_map(|t| t.to_array())
+                    .flat_map(f32::to_le_bytes)
+                    .collect();
+                let tv = view(&mut bin, &bytes, ARRAY_BUFFER, &mut views);
+                accessors.push(json!({"bufferView": tv, "componentType": FLOAT, "count": uvs.len(), "type": "VEC2"}));
+                attributes[format!("TEXCOORD_{set}")] = json!(accessors.len() - 1);
+            }
+            for (name, values) in [("COLOR_0", &data.colors), ("TANGENT", &data.tangents)] {
+                if let Some(values) = values {
+                    let bytes: Vec<u8> = values
+                        .iter()
+                        .flat_map(|t| t.to_array())
+                        .flat_map(f32::to_le_bytes)
+                        .collect();
+                    let v = view(&mut bin, &bytes, ARRAY_BUFFER, &mut views);
+                    accessors.push(json!({"bufferView": v, "componentType": FLOAT, "count": values.len(), "type": "VEC4"}));
+                    attributes[name] = json!(accessors.len() - 1);
+                }
+            }
             let indices: Vec<u8> = data
                 .triangles
                 .iter()

@@ -116,9 +116,11 @@ impl Slot {
     pub fn color_space(self) -> ColorSpace {
         match self {
             Slot::BaseColor | Slot::Emissive | Slot::SpecularColor | Slot::Kd => ColorSpace::Srgb,
-            Slot::MetallicRoughness | Slot::Occlusion | Slot::Normal | Slot::Specular | Slot::Ks => {
-                ColorSpace::Linear
-            }
+            Slot::MetallicRoughness
+            | Slot::Occlusion
+            | Slot::Normal
+            | Slot::Specular
+            | Slot::Ks => ColorSpace::Linear,
         }
     }
 }

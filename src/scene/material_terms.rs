@@ -30,8 +30,8 @@
 
 use glam::{Vec3, Vec4};
 
-use super::material_inputs::{GltfInputs, MaterialInputs, Slot, TextureRef, TomlInputs};
 use super::Material;
+use super::material_inputs::{GltfInputs, MaterialInputs, Slot, TextureRef, TomlInputs};
 use crate::texture::pbr_to_phong::{
     DEFAULT_F0, f0_from_ior, metallic_roughness, occlusion, specular_reflectance,
 };
@@ -150,7 +150,11 @@ impl GltfInputs {
 }
 
 impl TomlInputs {
-    fn phong(&self, m: &Material, sample: &mut impl FnMut(Slot, &TextureRef) -> Vec4) -> PhongTerms {
+    fn phong(
+        &self,
+        m: &Material,
+        sample: &mut impl FnMut(Slot, &TextureRef) -> Vec4,
+    ) -> PhongTerms {
         let kd = texel(sample, Slot::Kd, &self.kd_texture);
         let ks = texel(sample, Slot::Ks, &self.ks_texture);
         let e = texel(sample, Slot::Emissive, &self.emissive_texture);

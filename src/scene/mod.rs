@@ -21,6 +21,7 @@ pub mod glb;
 pub mod gltf;
 pub mod material_inputs;
 pub mod material_terms;
+mod primitive_uvs;
 pub mod primitives;
 pub mod tangent_frames;
 pub mod texture_table;
@@ -36,8 +37,8 @@ use crate::error::{Error, Result};
 use crate::settings::{SceneRender, TextureFilter};
 
 pub use material_inputs::{
-    AlphaMode, AttributeNeeds, GltfInputs, MaterialInputs, PhongOverrides, Slot, SpecularInputs, TextureId,
-    TextureRef, TomlInputs,
+    AlphaMode, AttributeNeeds, GltfInputs, MaterialInputs, PhongOverrides, Slot, SpecularInputs,
+    TextureId, TextureRef, TomlInputs,
 };
 pub use material_terms::{SurfaceTerms, VertexTerms};
 pub use texture_table::SceneTexture;
@@ -451,7 +452,9 @@ pub fn load(path: &Path, options: toml::LoadOptions) -> Result<Loaded> {
         .map(str::to_ascii_lowercase);
     match ext.as_deref() {
         Some("toml") => toml::load(path, options),
-        Some("glb") | Some("gltf") => gltf::load_scene(path, &options.gltf),
+        Some("glb") | Some("gltf") => {
+            gltf::load_scene_with_budget(path, &options.gltf, options.max_texture_bytes)
+        }
         _ => {
             if path.is_dir() {
                 return Err(Error::Invalid(format!(

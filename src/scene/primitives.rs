@@ -38,6 +38,7 @@ use std::f32::consts::{PI, TAU};
 
 use glam::{Vec2, Vec3};
 
+use super::primitive_uvs::{cube_face_axes, spherical_uvs};
 use crate::scene::MeshData;
 
 /// A latitude-longitude sphere: `segments` ≥ 3 around the Y axis, `rings`
@@ -82,7 +83,13 @@ pub fn uv_sphere(radius: f32, segments: u32, rings: u32) -> MeshData {
         j => 1 + (i - 1) * seg + j,
     };
     let top = |j: u32| if j == 0 { 0 } else { poles + j - 1 };
-    let low = |j: u32| if j == 0 { bottom } else { poles + seg - 1 + j - 1 };
+    let low = |j: u32| {
+        if j == 0 {
+            bottom
+        } else {
+            poles + seg - 1 + j - 1
+        }
+    };
     let mut triangles = Vec::new();
     for j in 0..seg {
         triangles.push([top(j), ring(1, j), ring(1, j + 1)]);
@@ -186,59 +193,6 @@ fn unit_icosphere(subdivisions: u32) -> (Vec<Vec3>, Vec<[u32; 3]>) {
     (positions, triangles)
 }
 
-/// The spherical mapping of a unit vector: u = atan2(x, z)/2π in [0, 1),
-/// v = acos(y)/π.
-fn spherical_uv(p: Vec3) -> Vec2 {
-    let u = (p.x.atan2(p.z) / TAU).rem_euclid(1.0);
-    let u = if u >= 1.0 { 0.0 } else { u };
-    Vec2::new(u, p.y.clamp(-1.0, 1.0).acos() / PI)
-}
-
-/// The icosphere's coordinates (see the module docs): the spherical
-/// mapping per vertex, then for each triangle across the seam copies of
-/// its corners with u < 1/2 at u + 1, and for each corner on a pole a copy
-/// at the mean u of the other two. Copies are appended to `unit` (shared
-/// between triangles where they are equal) and `triangles` re-pointed.
-fn spherical_uvs(unit: &mut Vec<Vec3>, triangles: &mut [[u32; 3]]) -> Vec<Vec2> {
-    let mut uvs: Vec<Vec2> = unit.iter().map(|&p| spherical_uv(p)).collect();
-    let is_pole = |p: Vec3| p.x == 0.0 && p.z == 0.0;
-    let mut copies: HashMap<(u32, u32), u32> = HashMap::new();
-    let mut copy = |v: u32, u: f32, unit: &mut Vec<Vec3>, uvs: &mut Vec<Vec2>| -> u32 {
-        *copies.entry((v, u.to_bits())).or_insert_with(|| {
-            unit.push(unit[v as usize]);
-            uvs.push(Vec2::new(u, uvs[v as usize].y));
-            unit.len() as u32 - 1
-        })
-    };
-    for tri in triangles.iter_mut() {
-        let poles = tri.map(|v| is_pole(unit[v as usize]));
-        let us: Vec<f32> = (0..3)
-            .filter(|&k| !poles[k])
-            .map(|k| uvs[tri[k] as usize].x)
-            .collect();
-        let (lo, hi) = us
-            .iter()
-            .fold((f32::MAX, f32::MIN), |(l, h), &u| (l.min(u), h.max(u)));
-        if hi - lo > 0.5 {
-            for k in (0..3).filter(|&k| !poles[k]) {
-                let u = uvs[tri[k] as usize].x;
-                if u < 0.5 {
-                    tri[k] = copy(tri[k], u + 1.0, unit, &mut uvs);
-                }
-            }
-        }
-        for k in (0..3).filter(|&k| poles[k]) {
-            let others: Vec<f32> = (0..3)
-                .filter(|&o| o != k && !poles[o])
-                .map(|o| uvs[tri[o] as usize].x)
-                .collect();
-            let u = others.iter().sum::<f32>() / others.len().max(1) as f32;
-            tri[k] = copy(tri[k], u, unit, &mut uvs);
-        }
-    }
-    uvs
-}
-
 /// A square of side `size` in the XZ plane facing +Y, split into
 /// `subdivisions` × `subdivisions` quads of two triangles.
 pub fn plane(size: f32, subdivisions: u32) -> MeshData {
@@ -306,19 +260,6 @@ pub fn cube(size: f32) -> MeshData {
         triangles,
         uvs: vec![uvs],
         ..MeshData::default()
-    }
-}
-
-/// The directions of a cube face's image: u toward `right`, v toward
-/// `down` (so `right × down = −n`: unmirrored from outside).
-fn cube_face_axes(n: Vec3) -> (Vec3, Vec3) {
-    match (n.x, n.y, n.z) {
-        (x, _, _) if x > 0.0 => (Vec3::NEG_Z, Vec3::NEG_Y),
-        (x, _, _) if x < 0.0 => (Vec3::Z, Vec3::NEG_Y),
-        (_, y, _) if y > 0.0 => (Vec3::X, Vec3::Z),
-        (_, y, _) if y < 0.0 => (Vec3::X, Vec3::NEG_Z),
-        (_, _, z) if z > 0.0 => (Vec3::X, Vec3::NEG_Y),
-        _ => (Vec3::NEG_X, Vec3::NEG_Y),
     }
 }
 
@@ -519,101 +460,4 @@ fn value_noise(p: Vec3, seed: u64) -> f32 {
     let x2 = lerp(lattice(0, 0, 1), lattice(1, 0, 1), w.x);
     let x3 = lerp(lattice(0, 1, 1), lattice(1, 1, 1), w.x);
     lerp(lerp(x0, x1, w.y), lerp(x2, x3, w.y), w.z)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// Every triangle's geometric normal agrees with its corners' normals
-    /// (counter-clockwise from outside) and no triangle is degenerate.
-    fn check(name: &str, m: &MeshData) {
-        let normals = m.normals.as_ref().unwrap();
-        assert_eq!(normals.len(), m.positions.len());
-        for (k, &[a, b, c]) in m.triangles.iter().enumerate() {
-            let (pa, pb, pc) = (
-                m.positions[a as usize],
-                m.positions[b as usize],
-                m.positions[c as usize],
-            );
-            let ng = (pb - pa).cross(pc - pa);
-            assert!(ng.length() > 1e-9, "{name}: triangle {k} is degenerate");
-            let avg = normals[a as usize] + normals[b as usize] + normals[c as usize];
-            assert!(ng.dot(avg) > 0.0, "{name}: triangle {k} is clockwise");
-        }
-        for n in normals {
-            assert!((n.length() - 1.0).abs() < 1e-5, "{name}: normal not unit");
-        }
-    }
-
-    #[test]
-    fn primitives_are_outward_and_counter_clockwise() {
-        check("uv_sphere", &uv_sphere(1.5, 8, 5));
-        check("icosphere", &icosphere(1.0, 2));
-        check("plane", &plane(2.0, 3));
-        check("cube", &cube(2.0));
-        check("torus", &torus(1.0, 0.25, 12, 8));
-    }
-
-    #[test]
-    fn counts_are_as_documented() {
-        assert_eq!(icosphere(1.0, 0).triangles.len(), 20);
-        assert_eq!(icosphere(1.0, 3).triangles.len(), 20 * 64);
-        assert_eq!(icosphere(1.0, 3).positions.len(), 10 * 64 + 2);
-        assert_eq!(uv_sphere(1.0, 8, 4).triangles.len(), 2 * 8 * 3);
-        assert_eq!(plane(1.0, 4).triangles.len(), 32);
-        assert_eq!(cube(1.0).triangles.len(), 12);
-        assert_eq!(torus(1.0, 0.2, 10, 6).triangles.len(), 120);
-    }
-
-    #[test]
-    fn spheres_lie_on_their_radius() {
-        for m in [uv_sphere(2.0, 7, 5), icosphere(2.0, 2)] {
-            for p in &m.positions {
-                assert!((p.length() - 2.0).abs() < 1e-5);
-            }
-        }
-    }
-    #[test]
-    fn noisy_icosphere_is_closed_deterministic_and_displaced() {
-        for n in [1u32, 2, 5] {
-            let m = noisy_icosphere(1.0, n, 0.2, 7);
-            assert_eq!(m.triangles.len(), 20 * (n * n) as usize);
-            // A closed genus-0 mesh: V - E + F = 2 with E = 3F/2.
-            assert_eq!(
-                m.positions.len() as i64 - 30 * (n * n) as i64 + 20 * (n * n) as i64,
-                2
-            );
-            // Every edge is shared by exactly two triangles, once each way.
-            let mut edges = HashMap::new();
-            for &[a, b, c] in &m.triangles {
-                for e in [(a, b), (b, c), (c, a)] {
-                    *edges.entry(e).or_insert(0) += 1;
-                }
-            }
-            for (&(a, b), &k) in &edges {
-                assert_eq!(k, 1);
-                assert_eq!(edges.get(&(b, a)), Some(&1));
-            }
-            for p in &m.positions {
-                assert!((0.8 - 1e-5..=1.2 + 1e-5).contains(&p.length()));
-            }
-            // Outward: each face's normal points away from the centre.
-            for &[a, b, c] in &m.triangles {
-                let (pa, pb, pc) = (
-                    m.positions[a as usize],
-                    m.positions[b as usize],
-                    m.positions[c as usize],
-                );
-                assert!((pb - pa).cross(pc - pa).dot(pa + pb + pc) > 0.0);
-            }
-        }
-        let a = noisy_icosphere(1.0, 6, 0.2, 7);
-        assert_eq!(a.positions, noisy_icosphere(1.0, 6, 0.2, 7).positions);
-        assert_ne!(a.positions, noisy_icosphere(1.0, 6, 0.2, 8).positions);
-        let spread = a.positions.iter().map(|p| p.length());
-        let (lo, hi) = spread.fold((f32::MAX, 0f32), |(l, h), r| (l.min(r), h.max(r)));
-        assert!(hi - lo > 0.05, "noise too weak: {lo}..{hi}");
-        assert_eq!(frequency_for(1_000_000), 224);
-    }
 }

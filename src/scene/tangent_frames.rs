@@ -38,7 +38,11 @@ pub fn ensure_tangents(mesh: &mut MeshData) -> Result<TangentSource, String> {
     if mesh.tangents.is_some() {
         return Ok(TangentSource::Given);
     }
-    let Some(uvs) = mesh.uvs.first().filter(|u| !u.is_empty() || mesh.positions.is_empty()) else {
+    let Some(uvs) = mesh
+        .uvs
+        .first()
+        .filter(|u| !u.is_empty() || mesh.positions.is_empty())
+    else {
         return Err(
             "has a normal map but neither TANGENT nor TEXCOORD_0, so no tangents can be computed"
                 .into(),
@@ -90,7 +94,10 @@ mod tests {
             }
         );
         for t in m.tangents.as_ref().unwrap() {
-            assert!((*t - Vec4::new(1.0, 0.0, 0.0, -1.0)).abs().max_element() < 1e-5, "{t}");
+            assert!(
+                (*t - Vec4::new(1.0, 0.0, 0.0, -1.0)).abs().max_element() < 1e-5,
+                "{t}"
+            );
         }
         // The derived normals were stored.
         assert_eq!(m.normals.as_ref().unwrap()[0], Vec3::Z);
@@ -103,7 +110,14 @@ mod tests {
         // (a mirror), so the shared vertices need two tangents each.
         let p = |x: f32, y: f32| Vec3::new(x, y, 0.0);
         let mut m = MeshData {
-            positions: vec![p(0., 0.), p(1., 0.), p(1., 1.), p(0., 1.), p(2., 0.), p(2., 1.)],
+            positions: vec![
+                p(0., 0.),
+                p(1., 0.),
+                p(1., 1.),
+                p(0., 1.),
+                p(2., 0.),
+                p(2., 1.),
+            ],
             normals: Some(vec![Vec3::Z; 6]),
             triangles: vec![[0, 1, 2], [0, 2, 3], [1, 4, 5], [1, 5, 2]],
             uvs: vec![vec![
@@ -117,7 +131,8 @@ mod tests {
             colors: Some((0..6).map(|k| Vec4::splat(k as f32)).collect()),
             ..MeshData::default()
         };
-        let TangentSource::Generated { added_vertices, .. } = ensure_tangents(&mut m).unwrap() else {
+        let TangentSource::Generated { added_vertices, .. } = ensure_tangents(&mut m).unwrap()
+        else {
             panic!("generated");
         };
         assert_eq!(added_vertices, 2, "vertices 1 and 2 split");
@@ -132,8 +147,18 @@ mod tests {
                 assert!((t[v as usize].x - want).abs() < 1e-5, "triangle {k}");
                 let original = [[0, 1, 2], [0, 2, 3], [1, 4, 5], [1, 5, 2]][k];
                 let pos = m.positions[v as usize];
-                assert!(original.iter().any(|&o| [p(0., 0.), p(1., 0.), p(1., 1.), p(0., 1.), p(2., 0.), p(2., 1.)][o] == pos));
-                assert_eq!(colours[v as usize].x, original[tri.iter().position(|&x| x == v).unwrap()] as f32);
+                assert!(original.iter().any(|&o| [
+                    p(0., 0.),
+                    p(1., 0.),
+                    p(1., 1.),
+                    p(0., 1.),
+                    p(2., 0.),
+                    p(2., 1.)
+                ][o] == pos));
+                assert_eq!(
+                    colours[v as usize].x,
+                    original[tri.iter().position(|&x| x == v).unwrap()] as f32
+                );
             }
         }
     }

@@ -59,9 +59,8 @@ impl PartialEq for SceneTexture {
         let (a, b) = (&self.texture, &other.texture);
         let same_texels = || {
             (0..a.height()).all(|j| {
-                (0..a.width()).all(|i| {
-                    a.texel(i, j, ColorSpace::Linear) == b.texel(i, j, ColorSpace::Linear)
-                })
+                (0..a.width())
+                    .all(|i| a.texel(i, j, ColorSpace::Linear) == b.texel(i, j, ColorSpace::Linear))
             })
         };
         (self.srgb, self.linear, self.format) == (other.srgb, other.linear, other.format)
@@ -195,15 +194,14 @@ impl TextureTable {
         let limits = DecodeLimits {
             max_bytes: self.budget.saturating_sub(self.used),
         };
-        let decoded = decode_image(bytes.as_ref(), name, mime_type, &limits).map_err(|e| {
-            match e.kind {
+        let decoded =
+            decode_image(bytes.as_ref(), name, mime_type, &limits).map_err(|e| match e.kind {
                 crate::texture::TextureErrorKind::OverBudget { .. } => format!(
                     "{} (the scene's textures may hold {} bytes; {} are taken)",
                     e.kind, self.budget, self.used
                 ),
                 kind => kind.to_string(),
-            }
-        })?;
+            })?;
         let entry = SceneTexture {
             texture: Arc::new(decoded.texture),
             srgb: false,
@@ -302,17 +300,25 @@ mod tests {
     fn the_budget_is_checked_before_decoding_and_for_chains() {
         let mut t = TextureTable::new(100);
         let e = t
-            .get_or_decode(ImageKey::File("b".into()), "b.png", None, ColorSpace::Srgb, || {
-                Ok::<_, String>(png(8, 8))
-            })
+            .get_or_decode(
+                ImageKey::File("b".into()),
+                "b.png",
+                None,
+                ColorSpace::Srgb,
+                || Ok::<_, String>(png(8, 8)),
+            )
             .err()
             .unwrap();
         assert!(e.contains("over the budget of 100 bytes"), "{e}");
         // 64 bytes of texels fit, their 80-byte chain does not.
         let e = t
-            .get_or_decode(ImageKey::File("c".into()), "c.png", None, ColorSpace::Srgb, || {
-                Ok::<_, String>(png(4, 4))
-            })
+            .get_or_decode(
+                ImageKey::File("c".into()),
+                "c.png",
+                None,
+                ColorSpace::Srgb,
+                || Ok::<_, String>(png(4, 4)),
+            )
             .err()
             .unwrap();
         assert!(e.contains("144 bytes, over the budget of 100"), "{e}");

@@ -44,7 +44,11 @@ impl MeshData {
                     .enumerate()
                     .find_map(|(k, s)| bad(format!("TEXCOORD_{k}"), s.len()))
             })
-            .or_else(|| self.colors.as_ref().and_then(|c| bad("COLOR_0".into(), c.len())))
+            .or_else(|| {
+                self.colors
+                    .as_ref()
+                    .and_then(|c| bad("COLOR_0".into(), c.len()))
+            })
             .or_else(|| {
                 self.tangents
                     .as_ref()
@@ -100,7 +104,11 @@ mod tests {
             positions: vec![Vec3::ZERO, Vec3::X, Vec3::Y],
             normals: Some(vec![Vec3::Z; 3]),
             triangles: vec![[0, 1, 2]],
-            uvs: vec![vec![Vec2::new(0.0, 0.0), Vec2::new(1.0, 0.0), Vec2::new(0.0, 1.0)]],
+            uvs: vec![vec![
+                Vec2::new(0.0, 0.0),
+                Vec2::new(1.0, 0.0),
+                Vec2::new(0.0, 1.0),
+            ]],
             colors: Some(vec![Vec4::ONE, Vec4::ZERO, Vec4::splat(0.5)]),
             tangents: None,
         };

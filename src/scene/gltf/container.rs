@@ -394,7 +394,13 @@ pub(super) fn shorten(uri: &str) -> String {
 
 /// A relative name inside the folder may still reach out through a
 /// symbolic link: compare the canonical paths.
-pub(super) fn check_no_symlink_escape(cx: &Cx, item: &str, uri: &str, dir: &Path, path: &Path) -> Result<()> {
+pub(super) fn check_no_symlink_escape(
+    cx: &Cx,
+    item: &str,
+    uri: &str,
+    dir: &Path,
+    path: &Path,
+) -> Result<()> {
     let (Ok(dir), Ok(target)) = (dir.canonicalize(), path.canonicalize()) else {
         return Ok(()); // Reading reports the missing file.
     };

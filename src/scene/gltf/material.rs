@@ -11,10 +11,10 @@ use serde_json::Value;
 use super::Cx;
 use super::textures::{self, InfoRef};
 use crate::error::Result;
+use crate::scene::Material;
 use crate::scene::material_inputs::{
     AlphaMode, GltfInputs, PhongOverrides, Slot, SpecularInputs, TextureRef,
 };
-use crate::scene::Material;
 
 /// Largest shininess the roughness mapping gives (roughness 0).
 pub const MAX_SHININESS: f32 = 1000.0;
@@ -50,7 +50,11 @@ pub fn roughness_from_shininess(shininess: f32) -> f32 {
 /// `materials[index]` read: its inputs, with every [`TextureRef::texture`]
 /// holding the glTF *texture* index (re-pointed at the scene's table once
 /// the images are decoded), and its constant Phong terms.
-pub(super) fn read(cx: &mut Cx, doc: &gltf::Document, index: usize) -> Result<(Material, GltfInputs)> {
+pub(super) fn read(
+    cx: &mut Cx,
+    doc: &gltf::Document,
+    index: usize,
+) -> Result<(Material, GltfInputs)> {
     let root = doc.as_json();
     let m = doc
         .materials()
@@ -68,7 +72,11 @@ pub(super) fn read(cx: &mut Cx, doc: &gltf::Document, index: usize) -> Result<(M
         base_color_factor: colour.extend(base[3].clamp(0.0, 1.0)),
         metallic_factor: pbr.metallic_factor().clamp(0.0, 1.0),
         roughness_factor: pbr.roughness_factor().clamp(0.0, 1.0),
-        emissive_factor: unit(cx, &format!("{item}.emissiveFactor"), Vec3::from(m.emissive_factor())),
+        emissive_factor: unit(
+            cx,
+            &format!("{item}.emissiveFactor"),
+            Vec3::from(m.emissive_factor()),
+        ),
         emissive_strength: emissive_strength(cx, &item, &m)?,
         ior: m.ior().unwrap_or(1.5),
         specular: m.specular().map(|s| SpecularInputs {
@@ -153,7 +161,10 @@ fn emissive_strength(cx: &Cx, item: &str, m: &gltf::Material) -> Result<f32> {
         None => Ok(1.0),
         Some(v) => match v.as_f64().map(|f| f as f32) {
             Some(s) if s.is_finite() && s >= 0.0 => Ok(s),
-            _ => Err(cx.err(at, format!("expected a finite number of at least 0, found {v}"))),
+            _ => Err(cx.err(
+                at,
+                format!("expected a finite number of at least 0, found {v}"),
+            )),
         },
     }
 }

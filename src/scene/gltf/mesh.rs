@@ -48,7 +48,40 @@ pub(super) fn accessors_of(p: &json::mesh::Primitive, needs: AttributeNeeds) -> 
 /// The TEXCOORD sets 0..`needs.uv_sets` the primitive lacks: the first
 /// one missing, if any.
 pub(super) fn missing_set(p: &json::mesh::Primitive, needs: AttributeNeeds) -> Option<u32> {
-    (0..needs.uv_sets).find(|&n| !p.attributes.contains_key(&Checked::Valid(Semantic::TexCoords(n))))
+    (0..needs.uv_sets).find(|&n| {
+        !p.attributes
+            .contains_key(&Checked::Valid(Semantic::TexCoords(n)))
+    })
+}
+
+/// Refuses a primitive that lacks a TEXCOORD set its material reads.
+pub(super) fn check_sets(
+    cx: &Cx,
+    root: &json::Root,
+    m: usize,
+    i: usize,
+    needs: AttributeNeeds,
+    overridden: bool,
+) -> Result<()> {
+    let prim = &root.meshes[m].primitives[i];
+    let Some(set) = missing_set(prim, needs) else {
+        return Ok(());
+    };
+    let who = match (overridden, prim.material) {
+        (false, Some(mat)) => format!("its material (materials[{}])", mat.value()),
+        _ => "the scene's material for it".to_string(),
+    };
+    let why = match needs.tangents && set == 0 {
+        true => " (its normal map needs it for MikkTSpace tangents, or a TANGENT attribute)",
+        false => "",
+    };
+    Err(cx.err(
+        primitive_item(root, m, i),
+        format!(
+            "{who} reads TEXCOORD_{set}{why}, but the primitive has {}",
+            sets_of(prim)
+        ),
+    ))
 }
 
 /// The TEXCOORD sets the primitive has, for messages (`TEXCOORD_0, TEXCOORD_1`).
@@ -188,7 +221,16 @@ pub(super) fn decode(
         normals,
         ..MeshData::default()
     };
-    read_extra_attributes(cx, root, buffers, prim, &item, stream.as_ref(), needs, &mut data)?;
+    read_extra_attributes(
+        cx,
+        root,
+        buffers,
+        prim,
+        &item,
+        stream.as_ref(),
+        needs,
+        &mut data,
+    )?;
     let vertices = data.positions.len();
     if vertices > u32::MAX as usize {
         return Err(cx.err(
@@ -277,26 +319,31 @@ fn read_extra_attributes(
     data: &mut MeshData,
 ) -> Result<()> {
     let n = data.positions.len();
-    let channel = |semantic: Semantic, attribute: Attribute| -> Result<Option<quantization::Channel>> {
-        let Some(a) = prim.attributes.get(&Checked::Valid(semantic.clone())).map(|a| a.value()) else {
-            return Ok(None);
+    let channel =
+        |semantic: Semantic, attribute: Attribute| -> Result<Option<quantization::Channel>> {
+            let Some(a) = prim
+                .attributes
+                .get(&Checked::Valid(semantic.clone()))
+                .map(|a| a.value())
+            else {
+                return Ok(None);
+            };
+            let name = semantic.to_string();
+            let c = match stream.and_then(|s| s.channels.get(&name)) {
+                Some(c) => c.clone(),
+                None => accessor::read_channel(cx, root, buffers, a, attribute, &name)?,
+            };
+            if c.len() != n {
+                return Err(cx.err(
+                    item,
+                    format!(
+                        "{name} (accessors[{a}]) has {} elements but POSITION has {n}",
+                        c.len()
+                    ),
+                ));
+            }
+            Ok(Some(c))
         };
-        let name = semantic.to_string();
-        let c = match stream.and_then(|s| s.channels.get(&name)) {
-            Some(c) => c.clone(),
-            None => accessor::read_channel(cx, root, buffers, a, attribute, &name)?,
-        };
-        if c.len() != n {
-            return Err(cx.err(
-                item,
-                format!(
-                    "{name} (accessors[{a}]) has {} elements but POSITION has {n}",
-                    c.len()
-                ),
-            ));
-        }
-        Ok(Some(c))
-    };
     for set in 0..needs.uv_sets {
         let uvs = channel(Semantic::TexCoords(set), Attribute::TexCoord)?
             .map(|c| c.vec2s().into_iter().map(glam::Vec2::from).collect())

@@ -82,6 +82,7 @@
 mod accessor;
 mod container;
 mod draco;
+mod ignored;
 mod material;
 mod mesh;
 mod meshopt;
@@ -90,15 +91,16 @@ mod quantization;
 mod textures;
 mod uri;
 mod view;
+mod whole_scene;
 
 use std::collections::{BTreeSet, HashMap};
 use std::fmt::Display;
 use std::path::Path;
 
-use glam::{Mat3, Mat4, Vec3};
+use glam::{Mat3, Mat4};
 
 use super::texture_table::{TextureTable, default_budget};
-use super::{AttributeNeeds, Light, Material, MaterialInputs, Mesh, MeshData, Scene, SceneTexture};
+use super::{AttributeNeeds, Light, Material, MaterialInputs, MeshData, SceneTexture};
 use crate::camera::Camera;
 use crate::error::{Error, Result};
 use crate::limits::{MAX_MODEL_BYTES, MAX_SCENE_TRIANGLES, MAX_TEXTURE_BYTES};
@@ -110,6 +112,7 @@ pub use view::{
     DEFAULT_LIGHT, FAR_PER_NEAR, FRAMING_DIRECTION, FRAMING_FOV_Y, FRAMING_MARGIN, default_light,
     framing_camera,
 };
+pub use whole_scene::{load_scene, load_scene_with_budget};
 
 /// Ambient intensity of a scene made from a model alone.
 pub const DEFAULT_AMBIENT: f32 = 0.2;
@@ -273,7 +276,7 @@ fn load_into(
             if mode.is_some() {
                 let needs = needs_of(prim);
                 needs_by_prim.insert((m, i), needs);
-                check_sets(&cx, root, m, i, needs, material_override.is_some())?;
+                mesh::check_sets(&cx, root, m, i, needs, material_override.is_some())?;
                 if material_override.is_none() {
                     used_materials.extend(prim.material.map(|m| m.value()));
                 }
@@ -386,7 +389,7 @@ fn load_into(
             *input = MaterialInputs::Constant;
         }
     }
-    warn_ignored(&mut cx, root, &used_materials, &fallbacks);
+    ignored::warn(&mut cx, root, &used_materials, &fallbacks);
     let mut default_material = None;
 
     let mut decoded: HashMap<(usize, usize), MeshData> = HashMap::new();
@@ -400,7 +403,8 @@ fn load_into(
             let left = uses.get_mut(&(m, i)).expect("counted above");
             *left -= 1;
             let needs = needs_by_prim[&(m, i)];
-            let decode = |cx: &mut Cx| mesh::decode_with_tangents(cx, root, &buffers, m, i, mode, needs);
+            let decode =
+                |cx: &mut Cx| mesh::decode_with_tangents(cx, root, &buffers, m, i, mode, needs);
             let data = match (decoded.remove(&(m, i)), *left) {
                 (Some(d), 0) => d,
                 (None, 0) => decode(&mut cx)?,
@@ -448,36 +452,6 @@ fn load_into(
     })
 }
 
-/// Refuses a primitive that lacks a TEXCOORD set its material reads.
-fn check_sets(
-    cx: &Cx,
-    root: &gltf::json::Root,
-    m: usize,
-    i: usize,
-    needs: AttributeNeeds,
-    overridden: bool,
-) -> Result<()> {
-    let prim = &root.meshes[m].primitives[i];
-    let Some(set) = mesh::missing_set(prim, needs) else {
-        return Ok(());
-    };
-    let who = match (overridden, prim.material) {
-        (false, Some(mat)) => format!("its material (materials[{}])", mat.value()),
-        _ => "the scene's material for it".to_string(),
-    };
-    let why = match needs.tangents && set == 0 {
-        true => " (its normal map needs it for MikkTSpace tangents, or a TANGENT attribute)",
-        false => "",
-    };
-    Err(cx.err(
-        mesh::primitive_item(root, m, i),
-        format!(
-            "{who} reads TEXCOORD_{set}{why}, but the primitive has {}",
-            mesh::sets_of(prim)
-        ),
-    ))
-}
-
 /// Adds the bufferViews accessor `a` reads (its own and its sparse ones).
 fn views_of(root: &gltf::json::Root, a: usize, views: &mut BTreeSet<usize>) {
     let acc = &root.accessors[a];
@@ -488,95 +462,4 @@ fn views_of(root: &gltf::json::Root, a: usize, views: &mut BTreeSet<usize>) {
         views.insert(s.indices.buffer_view.value());
         views.insert(s.values.buffer_view.value());
     }
-}
-
-fn warn_ignored(
-    cx: &mut Cx,
-    root: &gltf::json::Root,
-    used_materials: &BTreeSet<usize>,
-    fallbacks: &BTreeSet<&'static str>,
-) {
-    let mut extensions = BTreeSet::new();
-    for &m in used_materials {
-        extensions.extend(material::ignored_extensions(root, m));
-    }
-    for ext in extensions {
-        cx.warn("", format!("{ext} is ignored: materials keep their base terms"));
-    }
-    for ext in fallbacks {
-        cx.warn(
-            "",
-            format!("{ext} images are not decoded: the textures' plain source images are used"),
-        );
-    }
-    if !root.skins.is_empty() {
-        cx.warn(
-            "",
-            "skins are ignored: skinned meshes are drawn unposed, placed by their nodes",
-        );
-    }
-    if root
-        .meshes
-        .iter()
-        .any(|m| m.primitives.iter().any(|p| p.targets.is_some()))
-    {
-        cx.warn(
-            "",
-            "morph targets are ignored: meshes are drawn with their base shape",
-        );
-    }
-    if !root.animations.is_empty() {
-        cx.warn(
-            "",
-            "animations are ignored: the model is drawn as its nodes place it",
-        );
-    }
-}
-
-/// A whole scene from a glTF file: its meshes and materials, its camera
-/// (or one framing its bounds), its KHR_lights_punctual lights (or a
-/// default light), ambient 0.2 (see the module docs).
-pub fn load_scene(path: &Path, options: &GltfOptions) -> Result<super::Loaded> {
-    let model = load(path, options)?;
-    let mut warnings = model.warnings;
-    if model.meshes.is_empty() {
-        warnings.push(format!(
-            "{}: the model holds no triangles: only the background will be rendered",
-            path.display()
-        ));
-    }
-    let sphere = view::bounding_sphere(
-        model
-            .meshes
-            .iter()
-            .map(|m| (&m.data.positions[..], m.transform)),
-    );
-    let camera = match model.camera {
-        Some((camera, _aspect)) => camera,
-        None => framing_camera(sphere),
-    };
-    let lights = match model.lights.is_empty() {
-        true => vec![default_light(&camera)],
-        false => model.lights,
-    };
-    let scene = Scene {
-        camera,
-        ambient: Vec3::splat(DEFAULT_AMBIENT),
-        lights,
-        materials: model.materials,
-        material_inputs: model.material_inputs,
-        textures: model.textures,
-        meshes: model
-            .meshes
-            .into_iter()
-            .map(|m| Mesh {
-                name: m.name,
-                data: m.data,
-                transform: m.transform,
-                material: m.material,
-            })
-            .collect(),
-        ..Scene::default()
-    };
-    Ok(super::Loaded { scene, warnings })
 }

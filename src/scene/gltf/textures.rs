@@ -66,17 +66,27 @@ pub(super) fn infos(root: &json::Root, m: usize) -> Vec<InfoRef<'_>> {
     }
     let pbr = &mat.pbr_metallic_roughness;
     let mut plain = vec![
-        info(Slot::BaseColor, at("pbrMetallicRoughness.baseColorTexture"), &pbr.base_color_texture),
-        info(Slot::MetallicRoughness, at("pbrMetallicRoughness.metallicRoughnessTexture"),
+        info(
+            Slot::BaseColor,
+            at("pbrMetallicRoughness.baseColorTexture"),
+            &pbr.base_color_texture,
+        ),
+        info(
+            Slot::MetallicRoughness,
+            at("pbrMetallicRoughness.metallicRoughnessTexture"),
             &pbr.metallic_roughness_texture,
         ),
         info(Slot::Emissive, at("emissiveTexture"), &mat.emissive_texture),
     ];
     if let Some(s) = mat.extensions.as_ref().and_then(|e| e.specular.as_ref()) {
-        plain.push(info(Slot::Specular, at("extensions.KHR_materials_specular.specularTexture"),
+        plain.push(info(
+            Slot::Specular,
+            at("extensions.KHR_materials_specular.specularTexture"),
             &s.specular_texture,
         ));
-        plain.push(info(Slot::SpecularColor, at("extensions.KHR_materials_specular.specularColorTexture"),
+        plain.push(info(
+            Slot::SpecularColor,
+            at("extensions.KHR_materials_specular.specularColorTexture"),
             &s.specular_color_texture,
         ));
     }
@@ -362,8 +372,8 @@ fn image_bytes<'b>(
         (Some(u), None) => {
             let dir = cx.file.parent().unwrap_or(Path::new("."));
             let shown = container::shorten(u);
-            let (source, reach) = uri::resolve(u, dir)
-                .map_err(|m| cx.err(&item, format!("URI \"{shown}\": {m}")))?;
+            let (source, reach) =
+                uri::resolve(u, dir).map_err(|m| cx.err(&item, format!("URI \"{shown}\": {m}")))?;
             if let (Reach::Outside(why), false) = (&reach, allow_outside) {
                 return Err(cx.err(
                     &item,

@@ -1,15 +1,17 @@
 //! The whole scene from the root table: each section read in turn, then
 //! the objects with their materials, built-in primitives and glTF meshes.
 
-use std::path::{Path, PathBuf};
-
 use glam::Vec3;
 
 use super::objects::{TRANSFORM_KEYS, read_primitive, read_transform};
-use super::reader::Tbl;
+use super::reader::{Tbl, resolve};
 use super::sections::{read_camera, read_gallery, read_light, read_material, read_render};
+use super::textured::read_textures;
 use crate::error::Result;
 use crate::scene::gltf;
+use crate::scene::primitive_uvs::without_uvs;
+use crate::scene::tangent_frames::ensure_tangents;
+use crate::scene::texture_table::{TextureTable, default_budget};
 use crate::scene::{Material, Mesh, Scene};
 
 pub(super) fn read_scene(root: &Tbl) -> Result<Scene> {
@@ -39,11 +41,14 @@ pub(super) fn read_scene(root: &Tbl) -> Result<Scene> {
     for t in root.tables("lights")? {
         scene.lights.push(read_light(&t)?);
     }
+    let mut textures = TextureTable::new(default_budget(root.cx.options.max_texture_bytes));
     let mut names: Vec<String> = Vec::new();
     if let Some(mats) = root.sub("materials")? {
         for (name, _) in mats.table.iter() {
             let t = mats.sub(name)?.expect("iterated keys are present");
-            scene.materials.push(read_material(&t, name)?);
+            let mut material = read_material(&t, name)?;
+            let inputs = read_textures(&t, &mut material, t.get("ks").is_some(), &mut textures)?;
+            scene.add_material_with(material, inputs);
             names.push(name.to_string());
         }
     }
@@ -80,11 +85,17 @@ pub(super) fn read_scene(root: &Tbl) -> Result<Scene> {
                 ));
             }
             (None, Some(kind)) => {
-                let data = read_primitive(&t, kind)?;
+                let mut data = read_primitive(&t, kind)?;
                 let transform = read_transform(&t)?;
                 let material = material.unwrap_or_else(|| {
                     *default_material.get_or_insert_with(|| scene.add_material(Material::default()))
                 });
+                let needs = scene.inputs(material).attribute_needs();
+                if needs.tangents {
+                    ensure_tangents(&mut data).map_err(|e| t.err("primitive", e))?;
+                } else if needs.uv_sets == 0 {
+                    data = without_uvs(data);
+                }
                 scene.meshes.push(Mesh {
                     name: label.unwrap_or_else(|| t.name.clone()),
                     data,
@@ -98,8 +109,14 @@ pub(super) fn read_scene(root: &Tbl) -> Result<Scene> {
                 t.only(&allowed)?;
                 let transform = read_transform(&t)?;
                 let path = resolve(root.cx.file, file);
-                let model = gltf::load(&path, &root.cx.options.gltf)
-                    .map_err(|e| t.err("mesh", e.to_string()))?;
+                let scene_material = material.map(|i| scene.inputs(i).clone());
+                let model = gltf::load_with(
+                    &path,
+                    &root.cx.options.gltf,
+                    &mut textures,
+                    scene_material.as_ref(),
+                )
+                .map_err(|e| t.err("mesh", e.to_string()))?;
                 for w in &model.warnings {
                     root.cx.warnings.borrow_mut().push(w.clone());
                 }
@@ -108,7 +125,9 @@ pub(super) fn read_scene(root: &Tbl) -> Result<Scene> {
                 }
                 let base = scene.materials.len();
                 if material.is_none() {
-                    scene.materials.extend(model.materials.iter().cloned());
+                    for (m, inputs) in model.materials.iter().zip(&model.material_inputs) {
+                        scene.add_material_with(m.clone(), inputs.clone());
+                    }
                 }
                 for m in model.meshes {
                     let mat = match material {
@@ -128,6 +147,7 @@ pub(super) fn read_scene(root: &Tbl) -> Result<Scene> {
             }
         }
     }
+    scene.textures = textures.into_textures();
     if scene.meshes.is_empty() {
         root.cx.warnings.borrow_mut().push(format!(
             "{}: the scene has no objects: only the background will be rendered",
@@ -141,16 +161,4 @@ pub(super) fn read_scene(root: &Tbl) -> Result<Scene> {
         ));
     }
     Ok(scene)
-}
-
-fn resolve(scene_file: &Path, relative: &str) -> PathBuf {
-    let p = Path::new(relative);
-    if p.is_absolute() {
-        p.to_path_buf()
-    } else {
-        scene_file
-            .parent()
-            .unwrap_or_else(|| Path::new("."))
-            .join(p)
-    }
 }

@@ -7,13 +7,15 @@
 //!
 //! Files: `reader` (a typed reader of one table whose errors name the
 //! file, line and key), `sections` (`[render]`, `[gallery]`, `[camera]`,
-//! `[[lights]]`, `[materials]`), `objects` (primitives and transforms)
-//! and `assemble` (the whole scene, glTF meshes included).
+//! `[[lights]]`, `[materials]`), `textured` (a material's texture keys),
+//! `objects` (primitives and transforms) and `assemble` (the whole scene,
+//! glTF meshes included).
 
 mod assemble;
 mod objects;
 mod reader;
 mod sections;
+mod textured;
 
 use std::cell::RefCell;
 use std::path::Path;
@@ -21,7 +23,7 @@ use std::path::Path;
 use toml_edit::ImDocument;
 
 use crate::error::{Error, Result};
-use crate::limits::{MAX_SCENE_BYTES, MAX_SCENE_TRIANGLES};
+use crate::limits::{MAX_SCENE_BYTES, MAX_SCENE_TRIANGLES, MAX_TEXTURE_BYTES};
 use crate::scene::Loaded;
 use crate::scene::gltf::GltfOptions;
 use assemble::read_scene;
@@ -35,6 +37,10 @@ pub struct LoadOptions {
     /// Most triangles a built-in primitive may have (checked before it is
     /// generated); [`MAX_SCENE_TRIANGLES`] by default.
     pub max_primitive_triangles: usize,
+    /// Most bytes the scene's decoded textures may take (texels and mip
+    /// chains, `scene::texture_table`), lowered to the memory available;
+    /// [`MAX_TEXTURE_BYTES`] by default.
+    pub max_texture_bytes: u64,
 }
 
 impl Default for LoadOptions {
@@ -42,6 +48,7 @@ impl Default for LoadOptions {
         LoadOptions {
             gltf: GltfOptions::default(),
             max_primitive_triangles: MAX_SCENE_TRIANGLES,
+            max_texture_bytes: MAX_TEXTURE_BYTES,
         }
     }
 }

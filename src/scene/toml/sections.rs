@@ -8,10 +8,11 @@ use crate::camera::Camera;
 use crate::error::Result;
 use crate::limits::{MAX_LIGHT_SAMPLES, MAX_PIXELS, MAX_SIDE, MAX_SPP};
 use crate::scene::{Light, LightKind, Material, SceneInfo};
-use crate::settings::{AreaSampling, RenderSettings, SceneRender, ShadingModel};
+use crate::settings::{AreaSampling, RenderSettings, SceneRender, ShadingModel, TextureFilter};
 
 const RENDER_KEYS: &[&str] = &[
     "area_sampling",
+    "texture_filter",
     "width",
     "height",
     "shading",
@@ -49,6 +50,12 @@ pub(super) fn read_render(t: &Tbl) -> Result<SceneRender> {
         s.area_sampling = Some(
             name.parse::<AreaSampling>()
                 .map_err(|e| t.err("area_sampling", e))?,
+        );
+    }
+    if let Some(name) = t.string("texture_filter")? {
+        s.texture_filter = Some(
+            name.parse::<TextureFilter>()
+                .map_err(|e| t.err("texture_filter", e))?,
         );
     }
     if let Some(item) = t.get("seed") {
@@ -227,8 +234,16 @@ pub(super) fn read_light(t: &Tbl) -> Result<Light> {
     })
 }
 
+/// A material's constant terms; the texture keys are
+/// [`super::textured::read_textures`]'s.
 pub(super) fn read_material(t: &Tbl, name: &str) -> Result<Material> {
-    t.only(&["ka", "kd", "ks", "shininess"])?;
+    t.only(
+        &[
+            &["ka", "kd", "ks", "shininess"],
+            super::textured::TEXTURE_KEYS,
+        ]
+        .concat(),
+    )?;
     let d = Material::default();
     let kd = t.coefficient("kd")?.unwrap_or(d.kd);
     Ok(Material {
