@@ -36,6 +36,28 @@ pub(crate) enum Inst {
         b: Reg,
         c: Reg,
     },
+    /// `n` (2..=4) `Alu`s of one operation, in order: member `k` is
+    /// `ext[args + 4k..args + 4k + 4]` = `[d, a, b, c]`.
+    AluN {
+        op: Alu,
+        n: u8,
+        args: u32,
+    },
+    /// `d = t0 + t1 + … + t(n−1)` left to right, term `i` a product of
+    /// two operands when bit `i` of `prods` is set, else one operand; the
+    /// operands at `ext[args..]` in term order (see [`crate::fused`]).
+    Sum {
+        d: Reg,
+        args: u32,
+        n: u8,
+        prods: u8,
+    },
+    /// `normalize` of `n` components: inputs `ext[args..args + n]`,
+    /// outputs `ext[args + n..args + 2n]`.
+    Normalize {
+        args: u32,
+        n: u8,
+    },
     /// `d = a` in every lane.
     Copy {
         d: Reg,
@@ -119,10 +141,24 @@ pub(crate) enum Inst {
     Sample {
         args: u32,
     },
+    /// `texelFetch`; operands at `ext[args..]` (see `compile/texture.rs`).
+    Fetch {
+        args: u32,
+    },
+    /// `textureSize`; operands at `ext[args..]`.
+    TexSize {
+        args: u32,
+    },
     /// A glint visibility built-in; operands at `ext[args..]`.
     Visibility {
         args: u32,
         dir: bool,
+    },
+    /// Compile time only: the stage outputs `ext[args..args + n]` are read
+    /// at the end (removed by register allocation).
+    Live {
+        args: u32,
+        n: u32,
     },
 }
 
@@ -136,7 +172,10 @@ pub(crate) struct Site {
 /// One compiled stage's flat program.
 #[derive(Clone, Debug, Default)]
 pub(crate) struct Code {
+    /// The prologue (`insts[..pre_len]`, run once per bind: the hoisted
+    /// uniform-only instructions), then the program run per batch.
     pub insts: Vec<Inst>,
+    pub pre_len: usize,
     pub cands: Vec<Reg>,
     pub ext: Vec<u32>,
     pub nregs: usize,
@@ -199,12 +238,65 @@ impl Code {
                         return Err(format!("instruction {pc}: bad dynamic access"));
                     }
                 }
+                Inst::AluN { n, args, .. } => {
+                    let m = self
+                        .ext
+                        .get(args as usize..args as usize + 4 * n as usize)
+                        .filter(|_| (2..=4).contains(&n))
+                        .ok_or("alu group operands out of range")?;
+                    for w in m.chunks_exact(4) {
+                        w.iter().copied().try_for_each(ok)?;
+                        if w[1..].contains(&w[0]) {
+                            return Err(format!(
+                                "instruction {pc}: destination aliases an operand"
+                            ));
+                        }
+                    }
+                }
+                Inst::Sum { d, args, n, prods } => {
+                    if !crate::fused::sum_shape_ok(n, prods) {
+                        return Err(format!("instruction {pc}: bad sum shape"));
+                    }
+                    let k = crate::fused::sum_operands(n, prods);
+                    let ops = self
+                        .ext
+                        .get(args as usize..args as usize + k)
+                        .ok_or("sum operands out of range")?;
+                    ok(d)?;
+                    ops.iter().copied().try_for_each(ok)?;
+                    if ops.contains(&d) {
+                        return Err(format!("instruction {pc}: destination aliases an operand"));
+                    }
+                }
+                Inst::Normalize { args, n } => {
+                    if !(2..=4).contains(&n) {
+                        return Err(format!("instruction {pc}: bad normalize size"));
+                    }
+                    let n = n as usize;
+                    let r = self
+                        .ext
+                        .get(args as usize..args as usize + 2 * n)
+                        .ok_or("normalize operands out of range")?;
+                    r.iter().copied().try_for_each(ok)?;
+                    let (ins, outs) = r.split_at(n);
+                    for (i, o) in outs.iter().enumerate() {
+                        if ins.contains(o) || outs[..i].contains(o) {
+                            return Err(format!("instruction {pc}: normalize outputs alias"));
+                        }
+                    }
+                }
                 Inst::IfBegin { cond, .. } | Inst::BreakIf { cond, .. } => ok(cond)?,
                 _ => {}
             }
         }
         Ok(())
     }
+}
+
+/// Lanes of f32 viewed as register words.
+pub(crate) fn as_u32(r: &[f32; LANES]) -> &[u32; LANES] {
+    // SAFETY: same size and alignment, and every bit pattern is a valid u32.
+    unsafe { &*(r as *const [f32; LANES] as *const [u32; LANES]) }
 }
 
 /// Registers for `LANES` lanes: words, viewed as f32 where needed.

@@ -142,12 +142,10 @@ fn compile_expr(cx: &mut Cx, fx: &mut Fx, h: Handle<E>) -> Result<Val, ShaderErr
             .cloned()
             .ok_or_else(|| cx.fail(span, "unknown local"))?,
         E::Load { pointer } => {
-            if let E::GlobalVariable(g) = fx.f.expressions[pointer] {
-                let name = cx.m.global_variables[g].name.clone().unwrap_or_default();
-                cx.used.read_globals.insert(name);
-            } else if let Some(g) = root_global(fx.f, pointer) {
-                let name = cx.m.global_variables[g].name.clone().unwrap_or_default();
-                cx.used.read_globals.insert(name);
+            if let Some(g) = root_global(fx.f, pointer) {
+                cx.used
+                    .read_globals
+                    .insert(super::globals::global_key(cx.m, g));
             }
             let p = place(cx, fx, pointer)?;
             Val::Regs(load(cx, &p)?)
@@ -250,11 +248,9 @@ fn compile_expr(cx: &mut Cx, fx: &mut Fx, h: Handle<E>) -> Result<Val, ShaderErr
         E::CallResult(_) => {
             return Err(cx.fail(span, "internal error: call result before its call"));
         }
-        E::ImageSample { .. } => Val::Regs(super::stmt::sample(cx, fx, h)?),
-        E::ImageLoad { .. } => return Err(cx.fail(span, "unsupported: texelFetch")),
-        E::ImageQuery { .. } => {
-            return Err(cx.fail(span, "unsupported: textureSize / image queries"));
-        }
+        E::ImageSample { .. } => Val::Regs(super::texture::sample(cx, fx, h)?),
+        E::ImageLoad { .. } => Val::Regs(super::texture::fetch(cx, fx, h)?),
+        E::ImageQuery { .. } => Val::Regs(super::texture::size(cx, fx, h)?),
         E::ArrayLength(_) => return Err(cx.fail(span, "unsupported: runtime array length")),
         other => return Err(cx.fail(span, format!("unsupported: {}", expr_name(&other)))),
     })
@@ -353,7 +349,8 @@ fn access_dynamic(
     })
 }
 
-/// Reads a place into fresh registers.
+/// Reads a place: the registers of its current value (a copy where the
+/// variable may change later, see `vars`).
 pub(crate) fn load(cx: &mut Cx, p: &Place) -> Result<Vec<Reg>, ShaderError> {
     let mut out = Vec::with_capacity(p.len as usize);
     for c in 0..p.len {
@@ -364,15 +361,21 @@ pub(crate) fn load(cx: &mut Cx, p: &Place) -> Result<Vec<Reg>, ShaderError> {
             }
             Some(idx) => {
                 let start = cx.cands.len() as u32;
-                cx.cands
-                    .extend(p.offsets.iter().map(|o| p.root[(o + c) as usize]));
+                let cands: Vec<Reg> = p.offsets.iter().map(|o| p.root[(o + c) as usize]).collect();
+                for &r in &cands {
+                    cx.materialize(r)?;
+                }
+                let mut ins = cands.clone();
+                ins.push(idx);
+                cx.cands.extend(cands);
                 let d = cx.reg()?;
-                cx.emit(Inst::DynLoad {
+                let inst = Inst::DynLoad {
                     d,
                     idx,
                     start,
                     n: p.offsets.len() as u32,
-                })?;
+                };
+                cx.emit_value(inst, &ins, &[d])?;
                 out.push(d);
             }
         }
@@ -385,16 +388,14 @@ pub(crate) fn store(cx: &mut Cx, p: &Place, vals: &[Reg]) -> Result<(), ShaderEr
     for c in 0..p.len {
         let src = vals[c as usize];
         match p.idx {
-            None => {
-                cx.emit(Inst::Store {
-                    d: p.root[(p.offsets[0] + c) as usize],
-                    a: src,
-                })?;
-            }
+            None => cx.write_var(p.root[(p.offsets[0] + c) as usize], src)?,
             Some(idx) => {
                 let start = cx.cands.len() as u32;
-                cx.cands
-                    .extend(p.offsets.iter().map(|o| p.root[(o + c) as usize]));
+                let cands: Vec<Reg> = p.offsets.iter().map(|o| p.root[(o + c) as usize]).collect();
+                for &r in &cands {
+                    cx.materialize(r)?;
+                }
+                cx.cands.extend(cands);
                 cx.emit(Inst::DynStore {
                     src,
                     idx,

@@ -4,10 +4,10 @@
 
 use super::expr::{self, Fx, regs, value};
 use super::{Construct, Cx, Place, Val, type_size};
-use crate::code::{Inst, Reg, Site};
+use crate::GlintBuiltin;
+use crate::code::{Inst, Site};
 use crate::error::ShaderError;
 use crate::kernels::Alu;
-use crate::{GlintBuiltin, Stage};
 use naga::{Block, Expression as E, Handle, Span, Statement as S};
 use std::collections::HashMap;
 
@@ -21,14 +21,21 @@ pub(crate) fn inline_function(
 ) -> Result<Option<Val>, ShaderError> {
     // slot: lanes at entry (restored at the end); slot + 1: not yet returned
     let slot = cx.open(2)?;
-    cx.emit(Inst::FuncBegin { slot })?;
+    let begin = cx.emit(Inst::FuncBegin { slot })?;
+    let exits = cx.exits;
+    let caller = cx.frame();
     let result = match &f.result {
-        Some(r) => Some(cx.regs(type_size(cx.m, &cx.m.types[r.ty].inner))?),
+        Some(r) => {
+            let regs = cx.regs(type_size(cx.m, &cx.m.types[r.ty].inner))?;
+            cx.set_home(&regs, caller);
+            Some(regs)
+        }
         None => None,
     };
     cx.constructs.push(Construct::Func {
         slot,
         result: result.clone(),
+        diverged: false,
     });
     let mut fx = Fx {
         f,
@@ -50,19 +57,36 @@ pub(crate) fn inline_function(
             ));
         }
         let vars = cx.regs(n)?;
+        cx.set_home(&vars, caller + 1);
         let init = match lv.init {
             Some(e) => regs(cx, &mut fx, e)?,
             None => vec![cx.konst(0); n],
         };
         for (&d, &a) in vars.iter().zip(&init) {
-            cx.emit(Inst::Copy { d, a })?;
+            if cx.opts.promote_variables {
+                cx.write_var(d, a)?;
+            } else {
+                cx.emit(Inst::Copy { d, a })?;
+            }
         }
         fx.locals.insert(h, Val::Place(Place::whole(vars)));
     }
     block(cx, &mut fx, &f.body, true)?;
-    cx.emit(Inst::FuncEnd { slot })?;
+    if cx.exits == exits && cx.opts.promote_variables {
+        // no lane leaves early: the mask at the end is the mask at the start
+        cx.code[begin] = super::regalloc::NOP;
+    } else {
+        cx.emit(Inst::FuncEnd { slot })?;
+    }
     cx.constructs.pop();
     cx.depth -= 2;
+    cx.end_frame(caller + 1);
+    // a rebound result is read from its value's registers
+    let result = result.map(|r| {
+        r.iter()
+            .map(|h| cx.vals.remove(h).unwrap_or(*h))
+            .collect::<Vec<_>>()
+    });
     Ok(result.map(Val::Regs))
 }
 
@@ -101,6 +125,7 @@ fn statement(
             if let Some(&k) = cx.konst.get(&c) {
                 return block(cx, fx, if k != 0 { accept } else { reject }, tail);
             }
+            cx.materialize_all()?;
             let slot = cx.open(2)?;
             cx.constructs.push(Construct::If);
             let begin = cx.emit(Inst::IfBegin {
@@ -133,6 +158,7 @@ fn statement(
             continuing,
             break_if,
         } => {
+            cx.materialize_all()?;
             let slot = cx.open(3)?;
             cx.constructs.push(Construct::Loop { slot });
             let begin = cx.emit(Inst::LoopBegin { slot })?;
@@ -191,14 +217,14 @@ fn statement(
                 .iter()
                 .rev()
                 .find_map(|c| match c {
-                    Construct::Func { slot, result } => Some((*slot, result.clone())),
+                    Construct::Func { slot, result, .. } => Some((*slot, result.clone())),
                     _ => None,
                 })
                 .ok_or_else(|| cx.fail(span, "return outside a function"))?;
             if let (Some(v), Some(res)) = (v, result) {
                 let vals = regs(cx, fx, *v)?;
                 for (&d, &a) in res.iter().zip(&vals) {
-                    cx.emit(Inst::Store { d, a })?;
+                    cx.write_var(d, a)?;
                 }
             }
             let at_function_level = matches!(cx.constructs.last(), Some(Construct::Func { .. }));
@@ -207,6 +233,7 @@ fn statement(
                     from: slot + 1,
                     to: cx.top(),
                 })?;
+                cx.mark_diverged();
             }
             return Ok(true);
         }
@@ -251,6 +278,7 @@ fn switch(
     cases: &[naga::SwitchCase],
 ) -> Result<(), ShaderError> {
     let sel = regs(cx, fx, selector)?[0];
+    cx.materialize_all()?;
     let slot = cx.open(3)?;
     cx.constructs.push(Construct::Switch { slot });
     cx.emit(Inst::LoopBegin { slot })?;
@@ -363,66 +391,6 @@ fn call(
         fx.memo[res.index()] = r;
     }
     Ok(())
-}
-
-/// `texture*()`: a host call returning rgba.
-pub(crate) fn sample(cx: &mut Cx, fx: &mut Fx, h: Handle<E>) -> Result<Vec<Reg>, ShaderError> {
-    let span = fx.span(h);
-    let E::ImageSample {
-        image,
-        gather,
-        coordinate,
-        array_index,
-        offset,
-        level,
-        depth_ref,
-        ..
-    } = fx.f.expressions[h].clone()
-    else {
-        unreachable!("sample() on a non-sample expression")
-    };
-    let refuse = |cx: &Cx, what: &str| Err(cx.fail(span, format!("unsupported: {what}")));
-    if gather.is_some() {
-        return refuse(cx, "textureGather");
-    }
-    if array_index.is_some() {
-        return refuse(cx, "array textures");
-    }
-    if offset.is_some() {
-        return refuse(cx, "texture offsets");
-    }
-    if depth_ref.is_some() {
-        return refuse(cx, "shadow samplers");
-    }
-    let unit = match value(cx, fx, image)? {
-        Val::Image(i) => i,
-        _ => return refuse(cx, "this texture expression"),
-    };
-    cx.used.texture = true;
-    let sampler_name = cx.samplers[unit as usize].clone();
-    cx.used.read_globals.insert(sampler_name);
-    let uv = regs(cx, fx, coordinate)?;
-    let zero = cx.kf(0.0);
-    let (kind, extra) = match level {
-        naga::SampleLevel::Auto if cx.stage == Stage::Vertex => (2, vec![zero]),
-        naga::SampleLevel::Auto => (0, vec![]),
-        naga::SampleLevel::Zero => (2, vec![zero]),
-        naga::SampleLevel::Bias(b) => (1, regs(cx, fx, b)?),
-        naga::SampleLevel::Exact(l) => (2, regs(cx, fx, l)?),
-        naga::SampleLevel::Gradient { x, y } => {
-            let (gx, gy) = (regs(cx, fx, x)?, regs(cx, fx, y)?);
-            (3, vec![gx[0], gx[1], gy[0], gy[1]])
-        }
-    };
-    let out = cx.regs(4)?;
-    let args = cx.ext.len() as u32;
-    cx.ext.extend([unit, uv[0], uv[1], kind]);
-    for i in 0..4 {
-        cx.ext.push(*extra.get(i).unwrap_or(&uv[0]));
-    }
-    cx.ext.extend(&out);
-    cx.emit(Inst::Sample { args })?;
-    Ok(out)
 }
 
 /// GLSL uniforms are read-only (the rewrite made them plain globals).
