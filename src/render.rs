@@ -24,7 +24,7 @@ use crate::raster::{self, Rasterizer};
 use crate::raytrace::{self, BuildQuality, Bvh, Traversal};
 use crate::scene::Scene;
 use crate::settings::{Backend, RenderSettings};
-use crate::shading::{Lighting, Shader};
+use crate::shading::{Lighting, Shader, Texturing};
 use crate::stats::{BackendFigures, RenderStats, Rendered};
 
 /// Renders the whole image of `scene` with `settings`.
@@ -208,7 +208,9 @@ impl Shared<'_> {
             lighting,
             settings.shading,
             plan.shadows,
-        );
+        )
+        .with_texturing(Texturing::new(scene, film, settings.texture_filter));
+        scene.build_mips(settings.texture_filter);
         let pass = ShadingPass::new(
             shader,
             film,

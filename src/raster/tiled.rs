@@ -211,6 +211,7 @@ fn raster_tile(
     depth: &mut [f32],
     ids: &mut [u32],
     samples: Option<&[(i64, i64)]>,
+    keep: Option<&Keep>,
 ) {
     let tb = grid.bounds(tx, ty);
     let t = (ty * grid.cols + tx) as usize;
@@ -228,7 +229,7 @@ fn raster_tile(
                 None => for_each_incremental(p, b, |i, j| {
                     let k = at(i, j);
                     let z = p.depth_at(i, j);
-                    if z < depth[k] {
+                    if z < depth[k] && keep.is_none_or(|f| f(chunk, p, i, j, k)) {
                         depth[k] = z;
                         ids[k] = id;
                     }
@@ -240,7 +241,7 @@ fn raster_tile(
                     |i, j| {
                         let k = at(i, j);
                         let z = p.depth_at_fixed(pos[k]);
-                        if z < depth[k] {
+                        if z < depth[k] && keep.is_none_or(|f| f(chunk, p, i, j, k)) {
                             depth[k] = z;
                             ids[k] = id;
                         }
@@ -248,6 +249,21 @@ fn raster_tile(
                 ),
             }
         }
+    }
+}
+
+/// The fragment test before the depth write: false discards the fragment
+/// of prim `p` (of `chunk`) at pixel (i, j), tile-local index k (alpha
+/// MASK, textures.md).
+type Keep<'a> = dyn Fn(&Chunk, &Prim, u32, u32, usize) -> bool + 'a;
+
+/// The corners of prim `p` of `chunk` (clipped or not).
+#[inline]
+fn prim_corners(chunk: &Chunk, p: &Prim, geometry: &Geometry, verts: &Vertices) -> [Corner; 3] {
+    if p.clipped == NOT_CLIPPED {
+        triangle_corners(p.tri as usize, geometry, verts)
+    } else {
+        chunk.clipped[p.clipped as usize]
     }
 }
 
@@ -306,6 +322,11 @@ pub(super) fn render(
     let (grid, chunks) = (binned.grid, &binned.chunks[..]);
     let (region, film, pattern, pass) = (job.region(), job.film(), job.pattern(), job.pass());
     let geometry = job.geometry();
+    let cut_outs = pass
+        .shader()
+        .texturing
+        .as_ref()
+        .filter(|t| t.has_cut_outs());
     let spp = pattern.spp;
     let progress = job.progress();
     progress.begin("rasterizing", grid.rows as u64);
@@ -343,7 +364,28 @@ pub(super) fn render(
                         }
                         Some(&fixed_pos[..])
                     };
-                    raster_tile(chunks, grid, (tx, ty), &mut depth, &mut ids, fixed_samples);
+                    let samples = &samples;
+                    let keep = |chunk: &Chunk, p: &Prim, i: u32, j: u32, k: usize| {
+                        let Some(tx) = cut_outs else { return true };
+                        let fs = if spp == 1 {
+                            film.sample(i, j, 0, pattern)
+                        } else {
+                            samples[k]
+                        };
+                        let corners = prim_corners(chunk, p, geometry, verts);
+                        let h = hit_at(&corners, p.tri, fs);
+                        !tx.cut_out(geometry, p.tri as usize, h.b1, h.b2, Some(&h.at))
+                    };
+                    let keep = cut_outs.map(|_| &keep as &Keep);
+                    raster_tile(
+                        chunks,
+                        grid,
+                        (tx, ty),
+                        &mut depth,
+                        &mut ids,
+                        fixed_samples,
+                        keep,
+                    );
                     for j in tb.j0..tb.j1 {
                         for i in tb.i0..tb.i1 {
                             let k = at(i, j);
@@ -358,11 +400,7 @@ pub(super) fn render(
                             } else {
                                 let chunk = &chunks[(id >> 16) as usize];
                                 let p = &chunk.prims[(id & 0xffff) as usize];
-                                let corners = if p.clipped == NOT_CLIPPED {
-                                    triangle_corners(p.tri as usize, geometry, verts)
-                                } else {
-                                    chunk.clipped[p.clipped as usize]
-                                };
+                                let corners = prim_corners(chunk, p, geometry, verts);
                                 fragments += 1;
                                 hit_at(&corners, p.tri, fs)
                             };

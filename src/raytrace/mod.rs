@@ -41,9 +41,10 @@ pub use packet::{CullProjection, Simd};
 
 use crate::camera::{Camera, FilmMap, SamplePattern};
 use crate::film::{FilmBand, Image, PixelSum, Region};
+use crate::geometry::Geometry;
 use crate::pass::{BATCH, Batch, Job, Plan};
 use crate::settings::RenderSettings;
-use crate::shading::{NoShadows, Occluder};
+use crate::shading::{NoShadows, Occluder, Texturing};
 use crate::stats::BackendFigures;
 use crate::vis::SampleHit;
 use packet::{LANES, NO_HIT, Packet, SIDE, Scratch, prefetch};
@@ -54,10 +55,13 @@ pub const TILE: u32 = 16;
 // A packet's lanes fill one batch of the shading pass.
 const _: () = assert!(LANES == BATCH);
 
-/// Shadow queries answered by the BVH, counting the rays cast.
+/// Shadow queries answered by the BVH, counting the rays cast. With
+/// `cut_outs`, a point a material cuts out (alpha MASK) does not block:
+/// the ray continues past it.
 struct BvhShadows<'a> {
     bvh: &'a Bvh,
     rays: Cell<u64>,
+    cut_outs: Option<(&'a Texturing<'a>, &'a Geometry)>,
 }
 
 impl Occluder for BvhShadows<'_> {
@@ -75,8 +79,60 @@ impl Occluder for BvhShadows<'_> {
         } else {
             f32::MAX
         };
-        tmax > 0.0 && self.bvh.any_hit(o, dir, 0.0, tmax)
+        if tmax <= 0.0 {
+            return false;
+        }
+        let Some((tx, g)) = self.cut_outs else {
+            return self.bvh.any_hit(o, dir, 0.0, tmax);
+        };
+        let mut tmin = 0.0;
+        for _ in 0..MAX_CUT_OUTS {
+            match self.bvh.closest(o, dir, tmin, tmax) {
+                None => return false,
+                Some(h) if tx.cut_out(g, h.tri as usize, h.b1, h.b2, None) => tmin = next_up(h.t),
+                Some(_) => return true,
+            }
+        }
+        true
     }
+}
+
+/// Cut-out surfaces a ray passes before it is taken as stopped (a bound
+/// on the work per ray, far above any real asset's layers of foliage).
+const MAX_CUT_OUTS: usize = 256;
+
+/// The next float above `t` (t ≥ 0): where a ray continues past a hit at t.
+#[inline]
+fn next_up(t: f32) -> f32 {
+    f32::from_bits(t.max(0.0).to_bits() + 1)
+}
+
+/// `hit` (of the camera ray through its film position), or, where its
+/// material cuts the point out, the first point behind it that is not cut
+/// out (or a miss): the ray continues (textures.md, "Alpha, sides").
+#[inline]
+fn see_through(bvh: &Bvh, job: &Job, mut hit: SampleHit) -> SampleHit {
+    let Some(tx) = job
+        .pass()
+        .shader()
+        .texturing
+        .as_ref()
+        .filter(|t| t.has_cut_outs())
+    else {
+        return hit;
+    };
+    let (g, film) = (job.geometry(), job.film());
+    let ray = film.ray(hit.at.sx, hit.at.sy);
+    for _ in 0..MAX_CUT_OUTS {
+        if !hit.is_hit() || !tx.cut_out(g, hit.tri as usize, hit.b1, hit.b2, Some(&hit.at)) {
+            return hit;
+        }
+        hit = match bvh.closest(ray.origin, ray.dir, next_up(hit.depth), film.far()) {
+            Some(h) => SampleHit::on(hit.at, h.tri, h.b1, h.b2, h.t),
+            None => SampleHit::miss(hit.at),
+        };
+    }
+    SampleHit::miss(hit.at)
 }
 
 /// How primary rays go through the BVH.
@@ -178,9 +234,13 @@ impl Band<'_> {
             self.run_with(y0, y1, out, &NoShadows);
             return (y1 - y0, 0);
         }
+        let cut_outs = self.job.pass().shader().texturing.as_ref();
         let shadows = BvhShadows {
             bvh: self.bvh,
             rays: Cell::new(0),
+            cut_outs: cut_outs
+                .filter(|t| t.has_cut_outs())
+                .map(|t| (t, self.job.geometry())),
         };
         self.run_with(y0, y1, out, &shadows);
         (y1 - y0, shadows.rays.get())
@@ -240,7 +300,7 @@ impl Band<'_> {
                                 Some(h) => SampleHit::on(at, h.tri, h.b1, h.b2, h.t),
                                 None => SampleHit::miss(at),
                             };
-                        batch.push(x - tx, hit);
+                        batch.push(x - tx, see_through(self.bvh, job, hit));
                         if batch.is_full() {
                             pass.shade(&mut batch, occ, row);
                         }
@@ -296,6 +356,7 @@ impl Band<'_> {
                         if let Some(h) = packet.hit(lane as usize) {
                             *hit = SampleHit::on(hit.at, h.tri, h.b1, h.b2, h.t);
                         }
+                        *hit = see_through(self.bvh, job, *hit);
                     });
                     pass.shade(&mut batch, occ, &mut acc);
                 }

@@ -21,6 +21,7 @@
 pub mod lights;
 pub mod phong;
 pub mod surface;
+pub mod texturing;
 
 use glam::Vec3;
 use rayon::prelude::*;
@@ -32,6 +33,7 @@ use crate::texture::PhongTerms;
 use crate::vis::SampleHit;
 pub use lights::{NoShadows, Occluder, SampleKey, SurfacePoint};
 pub use surface::{BaryDerivatives, Needs, Surface, plane_barycentrics};
+pub use texturing::Texturing;
 
 /// The Phong terms of a material (no emission, opaque): what the
 /// equation reads of it.
@@ -108,6 +110,9 @@ pub struct Shader<'a> {
     /// Whether the occluder casts shadows (the caches then keep each
     /// light's term apart).
     pub shadows: bool,
+    /// Per-texel materials, where some material has more than constant
+    /// terms ([`Shader::with_texturing`]).
+    pub texturing: Option<Texturing<'a>>,
     cache: Cache,
 }
 
@@ -162,8 +167,15 @@ impl<'a> Shader<'a> {
             lighting,
             model,
             shadows,
+            texturing: None,
             cache,
         }
+    }
+
+    /// This shader with per-texel materials (`None`: as it was).
+    pub fn with_texturing(mut self, texturing: Option<Texturing<'a>>) -> Self {
+        self.texturing = texturing;
+        self
     }
 
     /// The colour of record `hit` (a hit) whose surface stage gave `s`.
@@ -181,6 +193,15 @@ impl<'a> Shader<'a> {
         key: SampleKey,
         occ: &O,
     ) -> Vec3 {
+        let c = self.lit(hit, s, key, occ);
+        match &self.texturing {
+            Some(_) => c + s.terms.emission,
+            None => c,
+        }
+    }
+
+    #[inline]
+    fn lit<O: Occluder>(&self, hit: &SampleHit, s: &Surface, key: SampleKey, occ: &O) -> Vec3 {
         let g = self.geometry;
         let t = hit.tri as usize;
         match self.model {

@@ -101,6 +101,10 @@ impl Shader<'_> {
         if needs.terms {
             out.terms = self.terms[g.materials[t] as usize];
         }
+        if let Some(tx) = &self.texturing {
+            let phong = self.model == ShadingModel::Phong;
+            tx.apply(g, hit, phong, self.lighting.eye, out);
+        }
     }
 }
 
