@@ -670,3 +670,22 @@ fn render_both_and_compare_on_the_command_line() {
     assert_eq!(o.status.code(), Some(2), "{err}");
     assert!(err.contains("differ in size"), "{err}");
 }
+
+/// Textured scenes in the cross-check mode (textures.md: `bilinear`,
+/// level 0), every shading model: the scene's own filter is checked by the
+/// test above.
+#[test]
+fn textured_scenes_agree_in_bilinear_mode() {
+    let path = manifest().join("scenes/textured.toml");
+    let loaded = glint::scene::load(&path, LoadOptions::default()).unwrap();
+    let scene = &loaded.scene;
+    assert!(!scene.textures.is_empty());
+    for model in ShadingModel::ALL {
+        let settings = RenderSettings {
+            shading: model,
+            texture_filter: glint::settings::TextureFilter::Bilinear,
+            ..shrink(scene.render.settings())
+        };
+        crosscheck("textured (bilinear)", scene, &settings);
+    }
+}
