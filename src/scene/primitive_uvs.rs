@@ -107,33 +107,3 @@ pub(crate) fn without_uvs(mut m: MeshData) -> MeshData {
     m.uvs.clear();
     m
 }
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::scene::primitives::{icosphere, torus, uv_sphere};
-
-    #[test]
-    fn without_uvs_welds_the_copies_and_keeps_every_triangle_in_place() {
-        for m in [
-            icosphere(1.0, 2),
-            uv_sphere(1.0, 8, 5),
-            torus(1.0, 0.3, 6, 4),
-        ] {
-            let w = without_uvs(m.clone());
-            let distinct: std::collections::HashSet<_> = m
-                .positions
-                .iter()
-                .map(|p| p.to_array().map(f32::to_bits))
-                .collect();
-            assert_eq!(w.positions.len(), distinct.len());
-            assert_eq!(w.positions[..], m.positions[..w.positions.len()]);
-            assert!(w.uvs.is_empty());
-            for (a, b) in w.triangles.iter().zip(&m.triangles) {
-                for k in 0..3 {
-                    assert_eq!(w.positions[a[k] as usize], m.positions[b[k] as usize]);
-                }
-            }
-        }
-    }
-}

@@ -461,3 +461,33 @@ fn value_noise(p: Vec3, seed: u64) -> f32 {
     let x3 = lerp(lattice(0, 1, 1), lattice(1, 1, 1), w.x);
     lerp(lerp(x0, x1, w.y), lerp(x2, x3, w.y), w.z)
 }
+
+#[cfg(test)]
+mod uv_tests {
+    use super::super::primitive_uvs::without_uvs;
+    use super::*;
+
+    #[test]
+    fn without_uvs_welds_the_copies_and_keeps_every_triangle_in_place() {
+        for m in [
+            icosphere(1.0, 2),
+            uv_sphere(1.0, 8, 5),
+            torus(1.0, 0.3, 6, 4),
+        ] {
+            let w = without_uvs(m.clone());
+            let distinct: std::collections::HashSet<_> = m
+                .positions
+                .iter()
+                .map(|p| p.to_array().map(f32::to_bits))
+                .collect();
+            assert_eq!(w.positions.len(), distinct.len());
+            assert_eq!(w.positions[..], m.positions[..w.positions.len()]);
+            assert!(w.uvs.is_empty());
+            for (a, b) in w.triangles.iter().zip(&m.triangles) {
+                for k in 0..3 {
+                    assert_eq!(w.positions[a[k] as usize], m.positions[b[k] as usize]);
+                }
+            }
+        }
+    }
+}
