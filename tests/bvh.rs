@@ -362,6 +362,7 @@ fn copies(mesh: MeshData, copies: usize) -> Geometry {
         positions: Vec::new(),
         normals: None,
         triangles: Vec::new(),
+        ..MeshData::default()
     };
     for c in 0..copies as u32 {
         all.positions.extend_from_slice(&mesh.positions);
@@ -386,6 +387,7 @@ fn coincident_triangles_build_in_n_log_n() {
         ],
         normals: None,
         triangles: vec![[0, 1, 2]],
+        ..MeshData::default()
     };
     let cube = glint::primitives::cube(1.0);
     for (name, g) in [

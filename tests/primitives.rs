@@ -194,7 +194,7 @@ fn icosphere_uvs_are_spherical_with_seam_and_pole_copies() {
         if p.x != 0.0 || p.z != 0.0 {
             let u = p.x.atan2(p.z) / std::f32::consts::TAU;
             let d = (uv.x - u).rem_euclid(1.0);
-            assert!(d < 1e-5 || d > 1.0 - 1e-5, "{p}: u {} vs {u}", uv.x);
+            assert!(!(1e-5..=1.0 - 1e-5).contains(&d), "{p}: u {} vs {u}", uv.x);
         }
     }
     // Subdivision 1 puts a vertex on each pole (the midpoint of two

@@ -20,6 +20,7 @@ fn one_triangle(corners: [Vec3; 3]) -> Scene {
         positions: corners.to_vec(),
         normals: None,
         triangles: vec![[0, 1, 2]],
+        ..MeshData::default()
     };
     scene.meshes.push(Mesh::new("tri", data, m));
     scene

@@ -57,11 +57,11 @@ pub(super) struct InfoRef<'a> {
 pub(super) fn infos(root: &json::Root, m: usize) -> Vec<InfoRef<'_>> {
     let mat = &root.materials[m];
     let at = |path: &str| format!("materials[{m}].{path}");
-    fn info<'r>(
+    fn info(
         slot: Slot,
         item: String,
-        i: &'r Option<json::texture::Info>,
-    ) -> Option<(Slot, String, &'r json::texture::Info)> {
+        i: &Option<json::texture::Info>,
+    ) -> Option<(Slot, String, &json::texture::Info)> {
         i.as_ref().map(|i| (slot, item, i))
     }
     let pbr = &mat.pbr_metallic_roughness;
