@@ -105,6 +105,7 @@ fn grid_mesh(
         positions,
         normals: None,
         triangles,
+        ..MeshData::default()
     }
 }
 
@@ -273,6 +274,7 @@ fn disc(segments: u32) -> MeshData {
         positions,
         normals: None,
         triangles,
+        ..MeshData::default()
     }
 }
 

@@ -211,6 +211,7 @@ fn raster_tile(
     depth: &mut [f32],
     ids: &mut [u32],
     samples: Option<&[(i64, i64)]>,
+    keep: Option<&Keep>,
 ) {
     let tb = grid.bounds(tx, ty);
     let t = (ty * grid.cols + tx) as usize;
@@ -228,7 +229,7 @@ fn raster_tile(
                 None => for_each_incremental(p, b, |i, j| {
                     let k = at(i, j);
                     let z = p.depth_at(i, j);
-                    if z < depth[k] {
+                    if z < depth[k] && keep.is_none_or(|f| f(chunk, p, i, j, k)) {
                         depth[k] = z;
                         ids[k] = id;
                     }
@@ -240,7 +241,7 @@ fn raster_tile(
                     |i, j| {
                         let k = at(i, j);
                         let z = p.depth_at_fixed(pos[k]);
-                        if z < depth[k] {
+                        if z < depth[k] && keep.is_none_or(|f| f(chunk, p, i, j, k)) {
                             depth[k] = z;
                             ids[k] = id;
                         }
@@ -248,6 +249,21 @@ fn raster_tile(
                 ),
             }
         }
+    }
+}
+
+/// The fragment test before the depth write: false discards the fragment
+/// of prim `p` (of `chunk`) at pixel (i, j), tile-local index k (alpha
+/// MASK, textures.md).
+type Keep<'a> = dyn Fn(&Chunk, &Prim, u32, u32, usize) -> bool + 'a;
+
+/// The corners of prim `p` of `chunk` (clipped or not).
+#[inline]
+fn prim_corners(chunk: &Chunk, p: &Prim, geometry: &Geometry, verts: &Vertices) -> [Corner; 3] {
+    if p.clipped == NOT_CLIPPED {
+        triangle_corners(p.tri as usize, geometry, verts)
+    } else {
+        chunk.clipped[p.clipped as usize]
     }
 }
 
@@ -306,6 +322,11 @@ pub(super) fn render(
     let (grid, chunks) = (binned.grid, &binned.chunks[..]);
     let (region, film, pattern, pass) = (job.region(), job.film(), job.pattern(), job.pass());
     let geometry = job.geometry();
+    let cut_outs = pass
+        .shader()
+        .texturing
+        .as_ref()
+        .filter(|t| t.has_cut_outs());
     let spp = pattern.spp;
     let progress = job.progress();
     progress.begin("rasterizing", grid.rows as u64);
@@ -343,7 +364,28 @@ pub(super) fn render(
                         }
                         Some(&fixed_pos[..])
                     };
-                    raster_tile(chunks, grid, (tx, ty), &mut depth, &mut ids, fixed_samples);
+                    let samples = &samples;
+                    let keep = |chunk: &Chunk, p: &Prim, i: u32, j: u32, k: usize| {
+                        let Some(tx) = cut_outs else { return true };
+                        let fs = if spp == 1 {
+                            film.sample(i, j, 0, pattern)
+                        } else {
+                            samples[k]
+                        };
+                        let corners = prim_corners(chunk, p, geometry, verts);
+                        let h = hit_at(&corners, p.tri, fs);
+                        !tx.cut_out(geometry, p.tri as usize, h.b1, h.b2, Some(&h.at))
+                    };
+                    let keep = cut_outs.map(|_| &keep as &Keep);
+                    raster_tile(
+                        chunks,
+                        grid,
+                        (tx, ty),
+                        &mut depth,
+                        &mut ids,
+                        fixed_samples,
+                        keep,
+                    );
                     for j in tb.j0..tb.j1 {
                         for i in tb.i0..tb.i1 {
                             let k = at(i, j);
@@ -358,11 +400,7 @@ pub(super) fn render(
                             } else {
                                 let chunk = &chunks[(id >> 16) as usize];
                                 let p = &chunk.prims[(id & 0xffff) as usize];
-                                let corners = if p.clipped == NOT_CLIPPED {
-                                    triangle_corners(p.tri as usize, geometry, verts)
-                                } else {
-                                    chunk.clipped[p.clipped as usize]
-                                };
+                                let corners = prim_corners(chunk, p, geometry, verts);
                                 fragments += 1;
                                 hit_at(&corners, p.tri, fs)
                             };
@@ -425,64 +463,5 @@ pub(super) fn coverage(
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::pass::ShadingPass;
-    use crate::progress::NoProgress;
-    use crate::scene::primitives;
-    use crate::scene::{Light, Material, Mesh, Scene};
-    use crate::settings::{AreaSampling, ShadingModel};
-    use crate::shading::{Lighting, Shader};
-    use glam::Vec3;
-
-    /// `scene` at `w` × `h`, `spp` samples, in at most `max` tiles.
-    fn render_in_tiles(scene: &Scene, w: u32, h: u32, spp: u32, max: u32) -> Image {
-        let g = Geometry::from_scene(scene);
-        let region = Region::full(w, h);
-        let film = scene.camera.film(w, h);
-        let verts = Vertices::transform(&g, &film);
-        let binned = Binned::new(&g, &verts, &film, region, spp, max);
-        let lighting = Lighting {
-            lights: &scene.lights,
-            ambient: scene.ambient,
-            eye: scene.camera.position,
-            sampling: AreaSampling::Grid,
-            seed: 0,
-        };
-        let shader = Shader::new(&g, &scene.materials, lighting, ShadingModel::Phong, false);
-        let pattern = crate::camera::SamplePattern::new(spp, 0);
-        let pass = ShadingPass::new(shader, film, pattern, Vec3::ZERO, false);
-        let mut image = Image::new(w, h, region, Vec3::ZERO, false);
-        render(
-            &binned,
-            &verts,
-            &Job::new(&pass, region, &NoProgress),
-            &mut image,
-        );
-        image
-    }
-
-    #[test]
-    fn large_tiles_give_the_same_image() {
-        let mut scene = Scene::default();
-        let m = scene.add_material(Material::lecture(Vec3::new(0.8, 0.5, 0.2)));
-        scene
-            .meshes
-            .push(Mesh::new("ball", primitives::icosphere(1.2, 3), m));
-        scene
-            .lights
-            .push(Light::point(Vec3::new(2.0, 3.0, 4.0), Vec3::ONE));
-        let region = Region::full(300, 200);
-        let grid = |max| Grid::new(Target::new(region, 1), max).tile;
-        assert_eq!(
-            (grid(MAX_TILES), grid(6), grid(2), grid(1)),
-            (64, 128, 256, 256)
-        );
-        for spp in [1, 2] {
-            let r = |max| render_in_tiles(&scene, 300, 200, spp, max);
-            let small = r(MAX_TILES);
-            assert_eq!(small, r(6));
-            assert_eq!(small, r(1));
-        }
-    }
-}
+#[path = "tiled_tests.rs"]
+mod tests;

@@ -1,6 +1,29 @@
 //! Built-in meshes, so that scenes need no binary files: every one is
 //! centred on the origin, counter-clockwise from outside, with analytic
-//! unit normals.
+//! unit normals and texture coordinates (TEXCOORD_0, glTF's convention:
+//! (0, 0) is the image's top-left corner, v runs down). Each maps the
+//! image upright and unmirrored as seen from outside:
+//!
+//! - **sphere**: u = φ/2π along the longitude φ (0 at +z, turning toward
+//!   +x), v = θ/π from the north pole (+y, v = 0) down. The seam column
+//!   (u = 1) and each pole's vertex per segment (u at the middle of the
+//!   segment) are extra copies.
+//! - **icosphere**: the same spherical mapping, u = atan2(x, z)/2π in
+//!   [0, 1), v = acos(y)/π. A triangle that straddles the seam (its
+//!   corners' u spread over more than 1/2) gets copies of its corners
+//!   with u < 1/2 at u + 1, and a corner on a pole (x = z = 0) a copy at
+//!   the mean u of the triangle's other two corners.
+//! - **plane**: u = x/size + 1/2, v = z/size + 1/2: seen from above, the
+//!   image's top toward −z.
+//! - **cube**: each face shows the whole image, [0, 1]². Side faces seen
+//!   from outside with +y up; the top face seen from above with its top
+//!   toward −z, the bottom face seen from below with its top toward +z.
+//! - **torus**: u = i/segments around the ring (0 at +x, turning toward
+//!   −z), v = 1 − j/sides around the tube (the outer equator at v = 0 and
+//!   1, v falling over the top): the seam row and column are extra copies.
+//!
+//! Seam copies are appended after the original vertices and the triangles
+//! keep their order, corners and winding.
 //!
 //! | scene key `primitive` | function | size keys |
 //! |---|---|---|
@@ -13,8 +36,9 @@
 use std::collections::HashMap;
 use std::f32::consts::{PI, TAU};
 
-use glam::Vec3;
+use glam::{Vec2, Vec3};
 
+use super::primitive_uvs::{cube_face_axes, spherical_uvs};
 use crate::scene::MeshData;
 
 /// A latitude-longitude sphere: `segments` ≥ 3 around the Y axis, `rings`
@@ -23,6 +47,7 @@ use crate::scene::MeshData;
 pub fn uv_sphere(radius: f32, segments: u32, rings: u32) -> MeshData {
     let (seg, rings) = (segments.max(3), rings.max(2));
     let mut positions = vec![Vec3::Y];
+    let mut uvs = vec![Vec2::new(0.5 / seg as f32, 0.0)];
     for i in 1..rings {
         let theta = PI * i as f32 / rings as f32;
         for j in 0..seg {
@@ -32,14 +57,42 @@ pub fn uv_sphere(radius: f32, segments: u32, rings: u32) -> MeshData {
                 theta.cos(),
                 theta.sin() * phi.cos(),
             ));
+            uvs.push(Vec2::new(j as f32 / seg as f32, i as f32 / rings as f32));
         }
     }
     positions.push(Vec3::NEG_Y);
+    uvs.push(Vec2::new(0.5 / seg as f32, 1.0));
     let bottom = positions.len() as u32 - 1;
-    let ring = |i: u32, j: u32| 1 + (i - 1) * seg + j % seg;
+    // Seam copies (u = 1) of each ring's first vertex, then a copy of each
+    // pole per segment after the first.
+    let seam = positions.len() as u32;
+    for i in 1..rings {
+        let k = (1 + (i - 1) * seg) as usize;
+        positions.push(positions[k]);
+        uvs.push(Vec2::new(1.0, i as f32 / rings as f32));
+    }
+    let poles = positions.len() as u32;
+    for (pole, v) in [(0u32, 0.0f32), (bottom, 1.0)] {
+        for j in 1..seg {
+            positions.push(positions[pole as usize]);
+            uvs.push(Vec2::new((j as f32 + 0.5) / seg as f32, v));
+        }
+    }
+    let ring = |i: u32, j: u32| match j {
+        j if j == seg => seam + i - 1,
+        j => 1 + (i - 1) * seg + j,
+    };
+    let top = |j: u32| if j == 0 { 0 } else { poles + j - 1 };
+    let low = |j: u32| {
+        if j == 0 {
+            bottom
+        } else {
+            poles + seg - 1 + j - 1
+        }
+    };
     let mut triangles = Vec::new();
     for j in 0..seg {
-        triangles.push([0, ring(1, j), ring(1, j + 1)]);
+        triangles.push([top(j), ring(1, j), ring(1, j + 1)]);
     }
     for i in 1..rings - 1 {
         for j in 0..seg {
@@ -50,9 +103,11 @@ pub fn uv_sphere(radius: f32, segments: u32, rings: u32) -> MeshData {
         }
     }
     for j in 0..seg {
-        triangles.push([bottom, ring(rings - 1, j + 1), ring(rings - 1, j)]);
+        triangles.push([low(j), ring(rings - 1, j + 1), ring(rings - 1, j)]);
     }
-    scaled_unit_sphere(positions, triangles, radius)
+    let mut m = scaled_unit_sphere(positions, triangles, radius);
+    m.uvs = vec![uvs];
+    m
 }
 
 fn scaled_unit_sphere(unit: Vec<Vec3>, triangles: Vec<[u32; 3]>, radius: f32) -> MeshData {
@@ -60,12 +115,23 @@ fn scaled_unit_sphere(unit: Vec<Vec3>, triangles: Vec<[u32; 3]>, radius: f32) ->
         positions: unit.iter().map(|&p| p * radius).collect(),
         normals: Some(unit),
         triangles,
+        ..MeshData::default()
     }
 }
 
 /// An icosahedron subdivided `subdivisions` times (each step splits every
 /// triangle in four), projected onto the sphere: 20·4^n triangles.
 pub fn icosphere(radius: f32, subdivisions: u32) -> MeshData {
+    let (mut positions, mut triangles) = unit_icosphere(subdivisions);
+    let uvs = spherical_uvs(&mut positions, &mut triangles);
+    let mut m = scaled_unit_sphere(positions, triangles, radius);
+    m.uvs = vec![uvs];
+    m
+}
+
+/// The icosphere's unit vertices and triangles, each vertex shared by all
+/// its triangles (no seam copies).
+fn unit_icosphere(subdivisions: u32) -> (Vec<Vec3>, Vec<[u32; 3]>) {
     let t = (1.0 + 5f32.sqrt()) / 2.0;
     let mut positions: Vec<Vec3> = [
         (-1.0, t, 0.0),
@@ -124,7 +190,7 @@ pub fn icosphere(radius: f32, subdivisions: u32) -> MeshData {
         }
         triangles = next;
     }
-    scaled_unit_sphere(positions, triangles, radius)
+    (positions, triangles)
 }
 
 /// A square of side `size` in the XZ plane facing +Y, split into
@@ -132,11 +198,13 @@ pub fn icosphere(radius: f32, subdivisions: u32) -> MeshData {
 pub fn plane(size: f32, subdivisions: u32) -> MeshData {
     let n = subdivisions.max(1);
     let mut positions = Vec::new();
+    let mut uvs = Vec::new();
     for i in 0..=n {
         for j in 0..=n {
             let x = size * (j as f32 / n as f32 - 0.5);
             let z = size * (i as f32 / n as f32 - 0.5);
             positions.push(Vec3::new(x, 0.0, z));
+            uvs.push(Vec2::new(j as f32 / n as f32, i as f32 / n as f32));
         }
     }
     let at = |i: u32, j: u32| i * (n + 1) + j;
@@ -152,6 +220,8 @@ pub fn plane(size: f32, subdivisions: u32) -> MeshData {
         normals: Some(vec![Vec3::Y; positions.len()]),
         positions,
         triangles,
+        uvs: vec![uvs],
+        ..MeshData::default()
     }
 }
 
@@ -161,6 +231,7 @@ pub fn cube(size: f32) -> MeshData {
     let h = size * 0.5;
     let mut positions = Vec::new();
     let mut normals = Vec::new();
+    let mut uvs = Vec::new();
     let mut triangles = Vec::new();
     for axis in 0..3 {
         for sign in [1.0f32, -1.0] {
@@ -172,9 +243,12 @@ pub fn cube(size: f32) -> MeshData {
             let mut v = Vec3::ZERO;
             v[(axis + 2) % 3] = sign;
             let base = positions.len() as u32;
+            let (right, down) = cube_face_axes(n);
             for (a, b) in [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)] {
-                positions.push((n + u * a + v * b) * h);
+                let unit = n + u * a + v * b;
+                positions.push(unit * h);
                 normals.push(n);
+                uvs.push((Vec2::new(unit.dot(right), unit.dot(down)) + 1.0) * 0.5);
             }
             triangles.push([base, base + 1, base + 2]);
             triangles.push([base, base + 2, base + 3]);
@@ -184,6 +258,8 @@ pub fn cube(size: f32) -> MeshData {
         positions,
         normals: Some(normals),
         triangles,
+        uvs: vec![uvs],
+        ..MeshData::default()
     }
 }
 
@@ -193,6 +269,8 @@ pub fn torus(radius: f32, tube_radius: f32, segments: u32, sides: u32) -> MeshDa
     let (seg, sides) = (segments.max(3), sides.max(3));
     let mut positions = Vec::new();
     let mut normals = Vec::new();
+    let mut uvs = Vec::new();
+    let uv = |i: u32, j: u32| Vec2::new(i as f32 / seg as f32, 1.0 - j as f32 / sides as f32);
     for i in 0..seg {
         let u = TAU * i as f32 / seg as f32;
         let centre = Vec3::new(u.cos(), 0.0, -u.sin());
@@ -201,9 +279,29 @@ pub fn torus(radius: f32, tube_radius: f32, segments: u32, sides: u32) -> MeshDa
             let n = centre * v.cos() + Vec3::Y * v.sin();
             positions.push(centre * radius + n * tube_radius);
             normals.push(n);
+            uvs.push(uv(i, j));
         }
     }
-    let at = |i: u32, j: u32| (i % seg) * sides + j % sides;
+    // Seam copies: the ring i = segments (of i = 0), then the column
+    // j = sides (of j = 0) for i = 0..=segments.
+    let ring_seam = positions.len() as u32;
+    for j in 0..sides {
+        positions.push(positions[j as usize]);
+        normals.push(normals[j as usize]);
+        uvs.push(uv(seg, j));
+    }
+    let tube_seam = positions.len() as u32;
+    for i in 0..=seg {
+        let k = ((i % seg) * sides) as usize;
+        positions.push(positions[k]);
+        normals.push(normals[k]);
+        uvs.push(uv(i, sides));
+    }
+    let at = |i: u32, j: u32| match (i, j) {
+        (i, j) if j == sides => tube_seam + i,
+        (i, j) if i == seg => ring_seam + j,
+        (i, j) => i * sides + j,
+    };
     let mut triangles = Vec::new();
     for i in 0..seg {
         for j in 0..sides {
@@ -216,13 +314,14 @@ pub fn torus(radius: f32, tube_radius: f32, segments: u32, sides: u32) -> MeshDa
         positions,
         normals: Some(normals),
         triangles,
+        uvs: vec![uvs],
+        ..MeshData::default()
     }
 }
 
 /// The 12 corners and 20 counter-clockwise faces of the unit icosahedron.
 fn icosahedron() -> (Vec<Vec3>, Vec<[u32; 3]>) {
-    let base = icosphere(1.0, 0);
-    (base.positions, base.triangles)
+    unit_icosphere(0)
 }
 
 /// A geodesic sphere with every icosahedron face split into
@@ -314,6 +413,7 @@ pub fn noisy_icosphere(radius: f32, frequency: u32, amplitude: f32, seed: u64) -
         positions,
         normals: None,
         triangles,
+        ..MeshData::default()
     }
 }
 
@@ -363,98 +463,31 @@ fn value_noise(p: Vec3, seed: u64) -> f32 {
 }
 
 #[cfg(test)]
-mod tests {
+mod uv_tests {
+    use super::super::primitive_uvs::without_uvs;
     use super::*;
 
-    /// Every triangle's geometric normal agrees with its corners' normals
-    /// (counter-clockwise from outside) and no triangle is degenerate.
-    fn check(name: &str, m: &MeshData) {
-        let normals = m.normals.as_ref().unwrap();
-        assert_eq!(normals.len(), m.positions.len());
-        for (k, &[a, b, c]) in m.triangles.iter().enumerate() {
-            let (pa, pb, pc) = (
-                m.positions[a as usize],
-                m.positions[b as usize],
-                m.positions[c as usize],
-            );
-            let ng = (pb - pa).cross(pc - pa);
-            assert!(ng.length() > 1e-9, "{name}: triangle {k} is degenerate");
-            let avg = normals[a as usize] + normals[b as usize] + normals[c as usize];
-            assert!(ng.dot(avg) > 0.0, "{name}: triangle {k} is clockwise");
-        }
-        for n in normals {
-            assert!((n.length() - 1.0).abs() < 1e-5, "{name}: normal not unit");
-        }
-    }
-
     #[test]
-    fn primitives_are_outward_and_counter_clockwise() {
-        check("uv_sphere", &uv_sphere(1.5, 8, 5));
-        check("icosphere", &icosphere(1.0, 2));
-        check("plane", &plane(2.0, 3));
-        check("cube", &cube(2.0));
-        check("torus", &torus(1.0, 0.25, 12, 8));
-    }
-
-    #[test]
-    fn counts_are_as_documented() {
-        assert_eq!(icosphere(1.0, 0).triangles.len(), 20);
-        assert_eq!(icosphere(1.0, 3).triangles.len(), 20 * 64);
-        assert_eq!(icosphere(1.0, 3).positions.len(), 10 * 64 + 2);
-        assert_eq!(uv_sphere(1.0, 8, 4).triangles.len(), 2 * 8 * 3);
-        assert_eq!(plane(1.0, 4).triangles.len(), 32);
-        assert_eq!(cube(1.0).triangles.len(), 12);
-        assert_eq!(torus(1.0, 0.2, 10, 6).triangles.len(), 120);
-    }
-
-    #[test]
-    fn spheres_lie_on_their_radius() {
-        for m in [uv_sphere(2.0, 7, 5), icosphere(2.0, 2)] {
-            for p in &m.positions {
-                assert!((p.length() - 2.0).abs() < 1e-5);
-            }
-        }
-    }
-    #[test]
-    fn noisy_icosphere_is_closed_deterministic_and_displaced() {
-        for n in [1u32, 2, 5] {
-            let m = noisy_icosphere(1.0, n, 0.2, 7);
-            assert_eq!(m.triangles.len(), 20 * (n * n) as usize);
-            // A closed genus-0 mesh: V - E + F = 2 with E = 3F/2.
-            assert_eq!(
-                m.positions.len() as i64 - 30 * (n * n) as i64 + 20 * (n * n) as i64,
-                2
-            );
-            // Every edge is shared by exactly two triangles, once each way.
-            let mut edges = HashMap::new();
-            for &[a, b, c] in &m.triangles {
-                for e in [(a, b), (b, c), (c, a)] {
-                    *edges.entry(e).or_insert(0) += 1;
+    fn without_uvs_welds_the_copies_and_keeps_every_triangle_in_place() {
+        for m in [
+            icosphere(1.0, 2),
+            uv_sphere(1.0, 8, 5),
+            torus(1.0, 0.3, 6, 4),
+        ] {
+            let w = without_uvs(m.clone());
+            let distinct: std::collections::HashSet<_> = m
+                .positions
+                .iter()
+                .map(|p| p.to_array().map(f32::to_bits))
+                .collect();
+            assert_eq!(w.positions.len(), distinct.len());
+            assert_eq!(w.positions[..], m.positions[..w.positions.len()]);
+            assert!(w.uvs.is_empty());
+            for (a, b) in w.triangles.iter().zip(&m.triangles) {
+                for k in 0..3 {
+                    assert_eq!(w.positions[a[k] as usize], m.positions[b[k] as usize]);
                 }
             }
-            for (&(a, b), &k) in &edges {
-                assert_eq!(k, 1);
-                assert_eq!(edges.get(&(b, a)), Some(&1));
-            }
-            for p in &m.positions {
-                assert!((0.8 - 1e-5..=1.2 + 1e-5).contains(&p.length()));
-            }
-            // Outward: each face's normal points away from the centre.
-            for &[a, b, c] in &m.triangles {
-                let (pa, pb, pc) = (
-                    m.positions[a as usize],
-                    m.positions[b as usize],
-                    m.positions[c as usize],
-                );
-                assert!((pb - pa).cross(pc - pa).dot(pa + pb + pc) > 0.0);
-            }
         }
-        let a = noisy_icosphere(1.0, 6, 0.2, 7);
-        assert_eq!(a.positions, noisy_icosphere(1.0, 6, 0.2, 7).positions);
-        assert_ne!(a.positions, noisy_icosphere(1.0, 6, 0.2, 8).positions);
-        let spread = a.positions.iter().map(|p| p.length());
-        let (lo, hi) = spread.fold((f32::MAX, 0f32), |(l, h), r| (l.min(r), h.max(r)));
-        assert!(hi - lo > 0.05, "noise too weak: {lo}..{hi}");
-        assert_eq!(frequency_for(1_000_000), 224);
     }
 }

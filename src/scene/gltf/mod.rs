@@ -82,24 +82,28 @@
 mod accessor;
 mod container;
 mod draco;
+mod ignored;
 mod material;
 mod mesh;
 mod meshopt;
 mod nodes;
 mod quantization;
+mod textures;
 mod uri;
 mod view;
+mod whole_scene;
 
 use std::collections::{BTreeSet, HashMap};
 use std::fmt::Display;
 use std::path::Path;
 
-use glam::{Mat3, Mat4, Vec3};
+use glam::{Mat3, Mat4};
 
-use super::{Light, Material, Mesh, MeshData, Scene};
+use super::texture_table::{TextureTable, default_budget};
+use super::{AttributeNeeds, Light, Material, MaterialInputs, MeshData, SceneTexture};
 use crate::camera::Camera;
 use crate::error::{Error, Result};
-use crate::limits::{MAX_MODEL_BYTES, MAX_SCENE_TRIANGLES};
+use crate::limits::{MAX_MODEL_BYTES, MAX_SCENE_TRIANGLES, MAX_TEXTURE_BYTES};
 
 pub use draco::MAX_BYTES_PER_POINT as MAX_DRACO_BYTES_PER_POINT;
 pub use material::{MAX_SHININESS, roughness_from_shininess, shininess_from_roughness};
@@ -108,6 +112,7 @@ pub use view::{
     DEFAULT_LIGHT, FAR_PER_NEAR, FRAMING_DIRECTION, FRAMING_FOV_Y, FRAMING_MARGIN, default_light,
     framing_camera,
 };
+pub use whole_scene::{load_scene, load_scene_with_budget};
 
 /// Ambient intensity of a scene made from a model alone.
 pub const DEFAULT_AMBIENT: f32 = 0.2;
@@ -139,9 +144,16 @@ pub struct GltfMesh {
 pub struct GltfModel {
     /// Every triangle primitive of the default scene.
     pub meshes: Vec<GltfMesh>,
-    /// The model's materials mapped to Phong terms, then one default
+    /// The model's materials' constant Phong terms, then one default
     /// material for primitives without one.
     pub materials: Vec<Material>,
+    /// What each material reads per texel or vertex, by the same index
+    /// ([`MaterialInputs::Constant`] for the default material and for
+    /// materials no reached primitive uses, whose textures are not loaded).
+    pub material_inputs: Vec<MaterialInputs>,
+    /// The decoded images the inputs' references name (empty when the
+    /// model was loaded into a scene's table).
+    pub textures: Vec<SceneTexture>,
     /// The first camera of the default scene, placed by its node, with its
     /// aspect ratio if the file gives one.
     pub camera: Option<(Camera, Option<f32>)>,
@@ -172,15 +184,45 @@ impl Cx<'_> {
     }
 }
 
-/// Loads the glTF file at `path`.
+/// Loads the glTF file at `path`, its textures under the default budget
+/// ([`crate::limits::MAX_TEXTURE_BYTES`], lowered to the memory
+/// available).
 pub fn load(path: &Path, options: &GltfOptions) -> Result<GltfModel> {
     let bytes = super::read_input_file(path, MAX_MODEL_BYTES, "glTF file")?;
     load_bytes(&bytes, path, options)
 }
 
 /// Loads a glTF model held in memory; `path` names it in messages and
-/// anchors its relative buffer URIs.
+/// anchors its relative buffer and image URIs.
 pub fn load_bytes(bytes: &[u8], path: &Path, options: &GltfOptions) -> Result<GltfModel> {
+    let mut table = TextureTable::new(default_budget(MAX_TEXTURE_BYTES));
+    let mut model = load_into(bytes, path, options, &mut table, None)?;
+    model.textures = table.into_textures();
+    Ok(model)
+}
+
+/// Loads the glTF file at `path` into a scene being built: its images go
+/// into `table` (the returned model's `textures` stays empty; its
+/// materials' references index `table`). With `material_override`, the
+/// scene's material replaces the model's own: their textures are not
+/// loaded, and the primitives are read for what the override reads.
+pub(in crate::scene) fn load_with(
+    path: &Path,
+    options: &GltfOptions,
+    table: &mut TextureTable,
+    material_override: Option<&MaterialInputs>,
+) -> Result<GltfModel> {
+    let bytes = super::read_input_file(path, MAX_MODEL_BYTES, "glTF file")?;
+    load_into(&bytes, path, options, table, material_override)
+}
+
+fn load_into(
+    bytes: &[u8],
+    path: &Path,
+    options: &GltfOptions,
+    table: &mut TextureTable,
+    material_override: Option<&MaterialInputs>,
+) -> Result<GltfModel> {
     let mut cx = Cx {
         file: path,
         warnings: Vec::new(),
@@ -189,12 +231,29 @@ pub fn load_bytes(bytes: &[u8], path: &Path, options: &GltfOptions) -> Result<Gl
     let root = parsed.doc.as_json();
     let placed = nodes::reached(&mut cx, root)?;
 
+    // Every material's inputs, their texture references holding glTF
+    // texture indices until the images are decoded.
+    let mut materials = Vec::new();
+    let mut inputs = Vec::new();
+    for i in 0..root.materials.len() {
+        let (m, g) = material::read(&mut cx, &parsed.doc, i)?;
+        materials.push(m);
+        inputs.push(MaterialInputs::Gltf(Box::new(g)));
+    }
+    let needs_of = |prim: &gltf::json::mesh::Primitive| match (material_override, prim.material) {
+        (Some(o), _) => o.attribute_needs(),
+        (None, Some(m)) => inputs[m.value()].attribute_needs(),
+        (None, None) => AttributeNeeds::default(),
+    };
+
     // The mesh instances, and the primitives to decode: each once, however
     // often it is instanced (the last instance takes the decoded data).
     let mut instances = Vec::new();
     let mut modes = HashMap::new();
+    let mut needs_by_prim: HashMap<(usize, usize), AttributeNeeds> = HashMap::new();
     let mut uses: HashMap<(usize, usize), usize> = HashMap::new();
     let mut views = BTreeSet::new();
+    let mut used_materials = BTreeSet::new();
     let (mut total_tris, mut total_verts) = (0u64, 0u64);
     for p in &placed {
         let Some(m) = root.nodes[p.node].mesh.map(|m| m.value()) else {
@@ -215,7 +274,13 @@ pub fn load_bytes(bytes: &[u8], path: &Path, options: &GltfOptions) -> Result<Gl
             }
             let mode = mesh::triangle_mode(&mut cx, root, m, i);
             if mode.is_some() {
-                for a in mesh::accessors_of(prim) {
+                let needs = needs_of(prim);
+                needs_by_prim.insert((m, i), needs);
+                mesh::check_sets(&cx, root, m, i, needs, material_override.is_some())?;
+                if material_override.is_none() {
+                    used_materials.extend(prim.material.map(|m| m.value()));
+                }
+                for a in mesh::accessors_of(prim, needs) {
                     views_of(root, a, &mut views);
                 }
                 let item = mesh::primitive_item(root, m, i);
@@ -253,6 +318,16 @@ pub fn load_bytes(bytes: &[u8], path: &Path, options: &GltfOptions) -> Result<Gl
                     "instancing meshes[{m}] here brings the model over glint's limit of {MAX_SCENE_TRIANGLES} triangles or vertices"
                 ),
             ));
+        }
+    }
+    // The images the used materials show, and the bufferViews they sit in.
+    let mut plan = textures::Plan::default();
+    let mut fallbacks = BTreeSet::new();
+    for &m in &used_materials {
+        for (slot, r) in inputs[m].textures() {
+            let image = textures::source_of(&cx, root, r.texture, &mut fallbacks)?;
+            plan.add(r.texture, image, slot.color_space());
+            views.extend(textures::image_view(root, image));
         }
     }
     // The buffers the needed views read: a compressed view reads its
@@ -297,11 +372,24 @@ pub fn load_bytes(bytes: &[u8], path: &Path, options: &GltfOptions) -> Result<Gl
         buffers.decoded.insert(*v, decoded);
     }
 
-    let mut ignored = material::Ignored::default();
-    let mut materials = Vec::new();
-    for m in parsed.doc.materials() {
-        materials.push(material::phong(&mut cx, &m, &mut ignored)?);
+    // Decode the images; the used materials' references now index `table`,
+    // the unused materials keep their constant terms only.
+    let ids = textures::decode_images(
+        &mut cx,
+        root,
+        &buffers,
+        &plan,
+        table,
+        options.allow_outside_files,
+    )?;
+    for (m, input) in inputs.iter_mut().enumerate() {
+        if used_materials.contains(&m) {
+            input.map_textures(|t| ids[&t]);
+        } else {
+            *input = MaterialInputs::Constant;
+        }
     }
+    ignored::warn(&mut cx, root, &used_materials, &fallbacks);
     let mut default_material = None;
 
     let mut decoded: HashMap<(usize, usize), MeshData> = HashMap::new();
@@ -314,13 +402,16 @@ pub fn load_bytes(bytes: &[u8], path: &Path, options: &GltfOptions) -> Result<Gl
             };
             let left = uses.get_mut(&(m, i)).expect("counted above");
             *left -= 1;
+            let needs = needs_by_prim[&(m, i)];
+            let decode =
+                |cx: &mut Cx| mesh::decode_with_tangents(cx, root, &buffers, m, i, mode, needs);
             let data = match (decoded.remove(&(m, i)), *left) {
                 (Some(d), 0) => d,
-                (None, 0) => mesh::decode(&mut cx, root, &buffers, m, i, mode)?,
+                (None, 0) => decode(&mut cx)?,
                 (known, _) => {
                     let d = match known {
                         Some(d) => d,
-                        None => mesh::decode(&mut cx, root, &buffers, m, i, mode)?,
+                        None => decode(&mut cx)?,
                     };
                     decoded.insert((m, i), d.clone());
                     d
@@ -330,6 +421,7 @@ pub fn load_bytes(bytes: &[u8], path: &Path, options: &GltfOptions) -> Result<Gl
                 Some(mat) => mat.value(),
                 None => *default_material.get_or_insert_with(|| {
                     materials.push(Material::default());
+                    inputs.push(MaterialInputs::Constant);
                     materials.len() - 1
                 }),
             };
@@ -349,10 +441,11 @@ pub fn load_bytes(bytes: &[u8], path: &Path, options: &GltfOptions) -> Result<Gl
     let sphere = view::bounding_sphere(meshes.iter().map(|m| (&m.data.positions[..], m.transform)));
     let camera = view::camera(&mut cx, &parsed.doc, &placed, sphere)?;
     let lights = view::lights(&mut cx, &parsed.doc, &placed);
-    warn_ignored(&mut cx, root, &ignored);
     Ok(GltfModel {
         meshes,
         materials,
+        material_inputs: inputs,
+        textures: Vec::new(),
         camera,
         lights,
         warnings: cx.warnings,
@@ -369,93 +462,4 @@ fn views_of(root: &gltf::json::Root, a: usize, views: &mut BTreeSet<usize>) {
         views.insert(s.indices.buffer_view.value());
         views.insert(s.values.buffer_view.value());
     }
-}
-
-fn warn_ignored(cx: &mut Cx, root: &gltf::json::Root, ignored: &material::Ignored) {
-    if ignored.textures || !root.textures.is_empty() {
-        cx.warn(
-            "",
-            "textures are ignored: glint uses the materials' constant factors",
-        );
-    }
-    if ignored.emission {
-        cx.warn(
-            "",
-            "emissive factors are ignored: the Phong model has no emission",
-        );
-    }
-    if ignored.transparency {
-        cx.warn(
-            "",
-            "transparency (alpha) is ignored: every surface is opaque",
-        );
-    }
-    if !root.skins.is_empty() {
-        cx.warn(
-            "",
-            "skins are ignored: skinned meshes are drawn unposed, placed by their nodes",
-        );
-    }
-    if root
-        .meshes
-        .iter()
-        .any(|m| m.primitives.iter().any(|p| p.targets.is_some()))
-    {
-        cx.warn(
-            "",
-            "morph targets are ignored: meshes are drawn with their base shape",
-        );
-    }
-    if !root.animations.is_empty() {
-        cx.warn(
-            "",
-            "animations are ignored: the model is drawn as its nodes place it",
-        );
-    }
-}
-
-/// A whole scene from a glTF file: its meshes and materials, its camera
-/// (or one framing its bounds), its KHR_lights_punctual lights (or a
-/// default light), ambient 0.2 (see the module docs).
-pub fn load_scene(path: &Path, options: &GltfOptions) -> Result<super::Loaded> {
-    let model = load(path, options)?;
-    let mut warnings = model.warnings;
-    if model.meshes.is_empty() {
-        warnings.push(format!(
-            "{}: the model holds no triangles: only the background will be rendered",
-            path.display()
-        ));
-    }
-    let sphere = view::bounding_sphere(
-        model
-            .meshes
-            .iter()
-            .map(|m| (&m.data.positions[..], m.transform)),
-    );
-    let camera = match model.camera {
-        Some((camera, _aspect)) => camera,
-        None => framing_camera(sphere),
-    };
-    let lights = match model.lights.is_empty() {
-        true => vec![default_light(&camera)],
-        false => model.lights,
-    };
-    let scene = Scene {
-        camera,
-        ambient: Vec3::splat(DEFAULT_AMBIENT),
-        lights,
-        materials: model.materials,
-        meshes: model
-            .meshes
-            .into_iter()
-            .map(|m| Mesh {
-                name: m.name,
-                data: m.data,
-                transform: m.transform,
-                material: m.material,
-            })
-            .collect(),
-        ..Scene::default()
-    };
-    Ok(super::Loaded { scene, warnings })
 }
