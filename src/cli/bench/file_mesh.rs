@@ -134,6 +134,7 @@ impl FileMesh {
             positions: self.positions.clone(),
             normals: None,
             triangles,
+            ..MeshData::default()
         }
     }
 
@@ -183,6 +184,7 @@ impl FileMesh {
             positions,
             normals: None,
             triangles,
+            ..MeshData::default()
         }
     }
 }
