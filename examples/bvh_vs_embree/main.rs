@@ -44,6 +44,7 @@ use glint::film::Region;
 use glint::geometry::Geometry;
 use glint::progress::NoProgress;
 use glint::raytrace::wide::build::Options;
+use glint::raytrace::wide::occlude::ShadowPacket;
 use glint::raytrace::{self, BuildQuality, Bvh, RayHitInfo, Traversal};
 use glint::sampling;
 use glint::scene::{LightKind, Scene, toml::LoadOptions};
@@ -354,6 +355,49 @@ fn shadow_sets(pts: &[HitPoint], light: Vec3, area: &AreaLight, seed: u64) -> [V
         }
     }
     [point, rays]
+}
+
+/// The same two ray sets as packets, the way the renderer groups them:
+/// the hits of each 8×8 pixel block toward one light point (the point
+/// light, then each of the area light's points in turn).
+fn packet_sets(
+    pts: &[HitPoint],
+    width: u32,
+    light: Vec3,
+    area: &AreaLight,
+    seed: u64,
+) -> [Vec<ShadowPacket>; 2] {
+    let blocks_x = width.div_ceil(8);
+    let mut blocks: BTreeMap<u32, Vec<&HitPoint>> = BTreeMap::new();
+    for h in pts {
+        let (x, y) = (h.pixel % width, h.pixel / width);
+        blocks.entry(y / 8 * blocks_x + x / 8).or_default().push(h);
+    }
+    let corner = area.center - 0.5 * area.edge_u - 0.5 * area.edge_v;
+    let count = area.samples.max(1);
+    let dim = (1u64 << 32) + area.index as u64;
+    let pack = |hs: &[&HitPoint], q: &dyn Fn(&HitPoint) -> Vec3| {
+        let mut p = ShadowPacket::default();
+        for (lane, h) in hs.iter().enumerate() {
+            if let Some(r) = shadow_ray(h.p, h.ng, q(h)) {
+                p.set(lane, r.o, r.d, r.tmax);
+            }
+        }
+        p
+    };
+    let mut point = Vec::new();
+    let mut area_packets = Vec::new();
+    for hs in blocks.values() {
+        point.push(pack(hs, &|_| light));
+        for j in 0..count {
+            area_packets.push(pack(hs, &|h| {
+                let (u, v) =
+                    sampling::stratified(sampling::strata(count), j, seed, h.pixel as u64, dim);
+                corner + area.edge_u * u + area.edge_v * v
+            }));
+        }
+    }
+    [point, area_packets]
 }
 
 fn median(mut v: Vec<f64>) -> f64 {

@@ -9,6 +9,7 @@ use rayon::prelude::*;
 
 use super::*;
 use glint::raytrace::wide::compact::{CompactTree, QNode};
+use glint::raytrace::wide::occlude::OccludeScratch;
 
 /// Builds once with `b` and prints the memory figures of this fresh
 /// process: peak RSS (VmHWM) and the heap peak during the build.
@@ -95,6 +96,19 @@ fn occluded(bvh: &Bvh, rays: &[ShadowRay]) -> usize {
         .sum()
 }
 
+/// Shadow rays occluded, packets through `bvh.occluded_packet`, in
+/// parallel.
+fn occluded_packets(bvh: &Bvh, packets: &[ShadowPacket]) -> usize {
+    packets
+        .par_chunks(64)
+        .map_init(OccludeScratch::default, |scratch, c| {
+            c.iter()
+                .map(|p| bvh.occluded_packet(p, 0.0, scratch).count_ones() as usize)
+                .sum::<usize>()
+        })
+        .sum()
+}
+
 /// The shared inputs of every builder's measurements.
 pub struct Setup<'a> {
     a: &'a Args,
@@ -108,6 +122,8 @@ pub struct Setup<'a> {
 pub struct Reference {
     hits: Vec<Option<RayHitInfo>>,
     pub shadows: [Vec<ShadowRay>; 2],
+    /// The same rays in packets ([`packet_sets`]).
+    pub packets: [Vec<ShadowPacket>; 2],
 }
 
 fn measure(s: &Setup, b: &Builder, reference: &mut Option<Reference>) -> Res<Figures> {
@@ -232,10 +248,12 @@ fn measure(s: &Setup, b: &Builder, reference: &mut Option<Reference>) -> Res<Fig
         None => {
             let pts = hit_points(g, &plain);
             let shadows = shadow_sets(&pts, s.light, &s.area, st.seed);
+            let packets = packet_sets(&pts, w, s.light, &s.area, st.seed);
             write_rays(&a.rays, s, &plain, &pts)?;
             reference.insert(Reference {
                 hits: plain,
                 shadows,
+                packets,
             })
         }
     };
@@ -248,6 +266,21 @@ fn measure(s: &Setup, b: &Builder, reference: &mut Option<Reference>) -> Res<Fig
         f.insert(
             format!("shadow_{name}_mrays"),
             set.len() as f64 / (ms * 1e3),
+        );
+    }
+    for (name, set) in ["point", "area"].iter().zip(&r.packets) {
+        let rays: u32 = set.iter().map(|p| p.active.count_ones()).sum();
+        let (ms, cpu, occ) = timed(a.reps, || occluded_packets(&bvh, set));
+        if occ as f64 != f[&format!("shadow_{name}_occluded")]
+            || rays as f64 != f[&format!("shadow_{name}_rays")]
+        {
+            return Err(format!("packets occlude {occ} of {rays} {name}-light rays").into());
+        }
+        f.insert(format!("shadow_packet_{name}_cpu_ms"), cpu);
+        f.insert(format!("shadow_packet_{name}_ms"), ms);
+        f.insert(
+            format!("shadow_packet_{name}_mrays"),
+            rays as f64 / (ms * 1e3),
         );
     }
     compact(s, &bvh, r, &mut f)?;

@@ -117,6 +117,18 @@ fn rows() -> Vec<Row> {
             false,
         ),
         r(
+            "shadow packets, point light, Mrays/s",
+            "shadow_packet_point_mrays",
+            Some(|e, _| num(e, "occluded1_point_mrays")),
+            false,
+        ),
+        r(
+            "shadow packets, area light 16, Mrays/s",
+            "shadow_packet_area_mrays",
+            Some(|e, _| num(e, "occluded1_area_mrays")),
+            false,
+        ),
+        r(
             "  point-light rays occluded",
             "shadow_point_occluded",
             Some(|e, _| num(e, "occluded1_point_occluded")),

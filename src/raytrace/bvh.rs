@@ -214,6 +214,18 @@ impl Bvh {
         wide::ray::any_hit(&self.wide, &self.tris, o, d, tmin, tmax)
     }
 
+    /// The lanes of the shadow-ray packet `p` that meet a triangle with
+    /// `tmin <= t <= tmax[lane]`: per lane exactly [`Bvh::any_hit`]'s
+    /// answer ([`wide::occlude`]).
+    pub fn occluded_packet(
+        &self,
+        p: &wide::occlude::ShadowPacket,
+        tmin: f32,
+        scratch: &mut wide::occlude::OccludeScratch,
+    ) -> u64 {
+        wide::occlude::occluded(&self.wide, &self.tris, p, tmin, scratch)
+    }
+
     /// The wide tree's SAH cost and shape.
     pub fn stats(&self) -> wide::cost::TreeStats {
         wide::cost::stats(&self.wide)

@@ -12,6 +12,7 @@
 //!   fewer, wider inner nodes.
 //!
 //! [`ray`] traces single rays through it (closest hit and any hit),
+//! [`occlude`] packets of shadow rays (any hit per lane),
 //! [`cost`] measures it (SAH cost, node and leaf counts, bytes);
 //! [`compact`] is its 80-byte-node, 4-byte-triangle form.
 
@@ -19,6 +20,7 @@ pub mod bins;
 pub mod build;
 pub mod compact;
 pub mod cost;
+pub mod occlude;
 pub mod prim;
 pub mod ray;
 

@@ -280,7 +280,7 @@ fn any_hit_impl<S: Source>(src: &S, o: Vec3, d: Vec3, tmin: f32, tmax: f32) -> b
 }
 
 #[cfg(target_arch = "x86_64")]
-fn has_avx2() -> bool {
+pub(crate) fn has_avx2() -> bool {
     is_x86_feature_detected!("avx2") && is_x86_feature_detected!("fma")
 }
 
