@@ -1,12 +1,15 @@
 //! The vertex stage, the viewport mapping and interpolation: clip-space
 //! positions, window coordinates and their snapping to fixed point, and
-//! the perspective-correct barycentrics of a sample.
+//! the perspective-correct barycentrics of a sample ([`hit_at`], which
+//! makes the sample's [`SampleHit`]).
 //!
-//! Coordinates: window x runs right and window y runs DOWN from the top of
-//! the image, in pixels, so pixel (i, j) covers [i, i+1) × [j, j+1) and is
-//! sampled at its centre (i + 0.5, j + 0.5). This is the camera's
-//! convention: NDC y = 1 - 2(j + 0.5)/H. Window z is NDC z mapped to
-//! [0, 1] (`glDepthRange(0, 1)`).
+//! Coordinates: window x and y are the camera's film positions
+//! ([`FilmMap`]): x right and y DOWN from the top of the image, in pixels,
+//! so pixel (i, j) covers [i, i+1) × [j, j+1) and is sampled at its centre
+//! (i + 0.5, j + 0.5). Window z is NDC z mapped to [0, 1]
+//! (`glDepthRange(0, 1)`). The clip transform and the viewport mapping are
+//! the `FilmMap`'s ([`FilmMap::clip_from_world`],
+//! [`FilmMap::window_from_clip`]).
 //!
 //! Interpolation weights use the unsnapped window coordinates (snapping
 //! would move the weights by up to 1/512 pixel, more than the 1e-4 the
@@ -16,8 +19,9 @@ use glam::{DVec3, DVec4, Mat4, Vec3, Vec4};
 use rayon::prelude::*;
 
 use super::clip;
-use crate::camera::Camera;
+use crate::camera::{FilmMap, FilmSample};
 use crate::geometry::Geometry;
+use crate::vis::SampleHit;
 
 /// Sub-pixel bits of the snapped vertex positions.
 pub const SUBPIXEL: u32 = 8;
@@ -29,7 +33,7 @@ pub const HALF: i64 = ONE / 2;
 /// One vertex after the vertex stage.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Vertex {
-    /// Window x, y, z and 1/w ([`Viewport::corner`]); meaningful only when
+    /// Window x, y, z and 1/w ([`corner`]); meaningful only when
     /// `outcode` is 0 (a triangle with any other corner is clipped, which
     /// starts again from the clip-space position).
     pub win: DVec4,
@@ -50,13 +54,12 @@ pub struct Vertices {
 
 impl Vertices {
     /// Runs the vertex stage: geometry is already in world space, so the
-    /// model matrix is folded in and clip = P·V·p; then the viewport
-    /// mapping and snapping of every vertex inside the view volume, done
-    /// once per vertex rather than once per triangle corner.
-    pub fn transform(geometry: &Geometry, camera: &Camera, width: u32, height: u32) -> Self {
-        let view_projection: Mat4 =
-            camera.projection_matrix(width as f32 / height as f32) * camera.view_matrix();
-        let vp = Viewport { width, height };
+    /// model matrix is folded in and clip = P·V·p (`film`'s
+    /// [`FilmMap::clip_from_world`]); then the viewport mapping and
+    /// snapping of every vertex inside the view volume, done once per
+    /// vertex rather than once per triangle corner.
+    pub fn transform(geometry: &Geometry, film: &FilmMap) -> Self {
+        let view_projection: Mat4 = film.clip_from_world();
         let vertices = geometry
             .positions
             .par_iter()
@@ -70,7 +73,7 @@ impl Vertices {
                         outcode,
                     };
                 }
-                let k = vp.corner(c.as_dvec4(), DVec3::ZERO);
+                let k = corner(film, c.as_dvec4(), DVec3::ZERO);
                 Vertex {
                     win: k.win.extend(k.inv_w),
                     fixed: [snap(k.win.x), snap(k.win.y)],
@@ -97,37 +100,12 @@ impl Vertices {
     }
 }
 
-/// The viewport: the whole image's size.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Viewport {
-    /// Image width in pixels.
-    pub width: u32,
-    /// Image height in pixels.
-    pub height: u32,
-}
-
-impl Viewport {
-    /// Window coordinates (x right, y down, z in [0, 1]) of a clip-space
-    /// point with w > 0.
-    #[inline]
-    pub fn window(&self, p: DVec4) -> DVec3 {
-        self.corner(p, DVec3::ZERO).win
-    }
-
-    /// The corner at clip-space point `p` (w > 0) with barycentrics `bary`.
-    #[inline]
-    pub fn corner(&self, p: DVec4, bary: DVec3) -> Corner {
-        let inv = 1.0 / p.w;
-        Corner {
-            win: DVec3::new(
-                (p.x * inv + 1.0) * 0.5 * self.width as f64,
-                (1.0 - p.y * inv) * 0.5 * self.height as f64,
-                p.z * inv * 0.5 + 0.5,
-            ),
-            inv_w: inv,
-            bary,
-        }
-    }
+/// The corner at clip-space point `p` (w > 0) with barycentrics `bary`:
+/// its window position by `film`'s viewport ([`FilmMap::window_from_clip`]).
+#[inline]
+pub fn corner(film: &FilmMap, p: DVec4, bary: DVec3) -> Corner {
+    let (win, inv_w) = film.window_from_clip(p);
+    Corner { win, inv_w, bary }
 }
 
 /// A corner of a (clipped) triangle as interpolation needs it.
@@ -189,32 +167,17 @@ pub fn snap(v: f64) -> i32 {
     ((r + ROUND) - ROUND) as i32
 }
 
-/// What a pixel sees of a prim: the barycentrics of the original
-/// triangle's corners 1 and 2 and the eye depth.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Weights {
-    /// Weight of corner 1.
-    pub b1: f32,
-    /// Weight of corner 2.
-    pub b2: f32,
-    /// Eye-space depth (-z_eye = clip w).
-    pub depth: f32,
-}
-
-/// Perspective-correct barycentrics at the centre of pixel (i, j).
+/// What the sample `at` sees of the (clipped) triangle `tri` with corners
+/// `c`: its record, with the perspective-correct barycentrics of the
+/// original triangle's corners 1 and 2 and the eye depth.
+///
+/// The screen-space weights λ of the (clipped) corners come from the
+/// unsnapped window positions at the sample's film position (not
+/// snapped), are divided by each corner's w and renormalized, then mapped
+/// through the corners' barycentrics of the original triangle.
 #[inline]
-pub fn weights(c: &[Corner; 3], i: u32, j: u32) -> Weights {
-    weights_at(c, i as f32 + 0.5, j as f32 + 0.5)
-}
-
-/// Perspective-correct barycentrics at window position (sx, sy) (not
-/// snapped): the screen-space weights λ of the (clipped) corners from the
-/// unsnapped window positions, divided by each corner's w and
-/// renormalized, then mapped through the corners' barycentrics of the
-/// original triangle.
-#[inline]
-pub fn weights_at(c: &[Corner; 3], sx: f32, sy: f32) -> Weights {
-    let (sx, sy) = (sx as f64, sy as f64);
+pub fn hit_at(c: &[Corner; 3], tri: u32, at: FilmSample) -> SampleHit {
+    let (sx, sy) = (at.sx as f64, at.sy as f64);
     let w =
         |a: &Corner, b: &Corner| (a.win.x - sx) * (b.win.y - sy) - (a.win.y - sy) * (b.win.x - sx);
     // Twice the signed areas of the sub-triangles opposite each corner.
@@ -226,11 +189,7 @@ pub fn weights_at(c: &[Corner; 3], sx: f32, sy: f32) -> Weights {
     let area = l[0] + l[1] + l[2];
     let bary = (c[0].bary * q[0] + c[1].bary * q[1] + c[2].bary * q[2]) / s;
     // Σλ/w = s / area is 1/w at the pixel.
-    Weights {
-        b1: bary.y as f32,
-        b2: bary.z as f32,
-        depth: (area / s) as f32,
-    }
+    SampleHit::on(at, tri, bary.y as f32, bary.z as f32, (area / s) as f32)
 }
 
 #[cfg(test)]
@@ -275,7 +234,15 @@ mod tests {
         // 1/w interpolating linearly: t = (s/2) / ((1-s) + s/2).
         let s = 3.5 / 8.0;
         let t = (s / 2.0) / ((1.0 - s) + s / 2.0);
-        let w = weights(&c, 3, 0);
+        let at = FilmSample {
+            x: 3,
+            y: 0,
+            index: 0,
+            sx: 3.5,
+            sy: 0.5,
+        };
+        let w = hit_at(&c, 7, at);
+        assert_eq!((w.tri, w.at), (7, at));
         assert!((w.b1 as f64 - t).abs() < 1e-7, "{} vs {t}", w.b1);
         assert!(w.b2.abs() < 1e-7);
         let depth = 1.0 / ((1.0 - s) * 1.0 + s * 0.5);
