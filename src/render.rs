@@ -237,6 +237,7 @@ impl Shared<'_> {
                 shadow_rays: figures.shadow_rays,
                 accel_bytes: figures.accel_bytes,
                 geometry_bytes: geometry.heap_bytes(),
+                split: figures.split,
             },
             warnings: plan.warnings,
         }

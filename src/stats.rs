@@ -31,6 +31,8 @@ pub struct RenderStats {
     pub accel_bytes: usize,
     /// Heap bytes of the world-space geometry.
     pub geometry_bytes: usize,
+    /// Where the ray tracer's workers spent their time.
+    pub split: TimeSplit,
 }
 
 impl RenderStats {
@@ -58,6 +60,48 @@ pub struct BackendFigures {
     pub shadow_rays: u64,
     /// Heap bytes of what it traversed (BVH, or raster set-up and buffers).
     pub accel_bytes: usize,
+    /// Where its workers spent their time (ray tracer; zero otherwise).
+    pub split: TimeSplit,
+}
+
+/// Where the ray tracer's workers spent their time, each summed over the
+/// worker threads: tracing camera rays, tracing shadow rays, and all of
+/// it (the rest is shading and film).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct TimeSplit {
+    /// Tracing camera rays.
+    pub camera_rays: Duration,
+    /// Tracing shadow rays.
+    pub shadow_rays: Duration,
+    /// Everything the workers did.
+    pub work: Duration,
+}
+
+impl TimeSplit {
+    /// Both splits' times added.
+    pub fn plus(self, o: TimeSplit) -> TimeSplit {
+        TimeSplit {
+            camera_rays: self.camera_rays + o.camera_rays,
+            shadow_rays: self.shadow_rays + o.shadow_rays,
+            work: self.work + o.work,
+        }
+    }
+
+    /// The split scaled to `wall` (the render's wall time): camera rays,
+    /// shadow rays and the rest (shading and film) in ms, summing to
+    /// `wall`'s share spent in the workers. None without figures.
+    pub fn wall_ms(&self, wall: Duration) -> Option<[f64; 3]> {
+        let work = self.work.as_secs_f64();
+        if work <= 0.0 {
+            return None;
+        }
+        let k = wall.as_secs_f64() * 1e3 / work;
+        let (c, s) = (
+            self.camera_rays.as_secs_f64(),
+            self.shadow_rays.as_secs_f64(),
+        );
+        Some([c * k, s * k, (work - c - s).max(0.0) * k])
+    }
 }
 
 /// A finished render: the image and its figures.

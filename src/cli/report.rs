@@ -55,7 +55,7 @@ impl Stats<'_> {
     /// counts camera rays or raster fragments, and `mrays_per_s`).
     pub fn to_json(&self) -> Value {
         let (settings, s) = (self.settings, &self.rendered.stats);
-        json!({
+        let mut v = json!({
             "triangles": s.triangles,
             "width": settings.width,
             "height": settings.height,
@@ -72,7 +72,25 @@ impl Stats<'_> {
             "accel_bytes": s.accel_bytes,
             "geometry_bytes": s.geometry_bytes,
             "peak_rss_mb": self.peak_rss_mb,
-        })
+        });
+        // The render's time split into tracing camera rays, tracing
+        // shadow rays and shading (with film), as shares of render_ms.
+        if let (Some([c, sh, rest]), Some(o)) = (s.split.wall_ms(s.render), v.as_object_mut()) {
+            o.insert("camera_rays_ms".into(), json!(c));
+            o.insert("shadow_rays_ms".into(), json!(sh));
+            o.insert("shading_ms".into(), json!(rest));
+            if s.shadow_rays > 0 && sh > 0.0 {
+                o.insert(
+                    "shadow_mrays_per_s".into(),
+                    json!(s.shadow_rays as f64 / (sh * 1e3)),
+                );
+            }
+            o.insert(
+                "camera_mrays_per_s".into(),
+                json!(s.camera_rays as f64 / (c * 1e3).max(1e-9)),
+            );
+        }
+        v
     }
 }
 

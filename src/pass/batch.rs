@@ -3,7 +3,7 @@
 
 use glam::Vec3;
 
-use crate::shading::Surface;
+use crate::shading::{ShadowQuery, Surface};
 use crate::vis::SampleHit;
 
 /// Records per batch: one 8×8 ray packet, or 64 pixels of a raster tile
@@ -26,6 +26,11 @@ pub struct Batch {
     pub(super) surfaces: [Surface; BATCH],
     /// Stage (b)'s output per record (meaningful for hits only).
     pub(super) colours: [Vec3; BATCH],
+    /// Stage (b)'s shadow queries, query `k` of record `r` at
+    /// `k·BATCH + r` (when the occluder batches them).
+    pub(super) queries: Vec<ShadowQuery>,
+    /// Their answers: bit `r` of entry `k`.
+    pub(super) answers: Vec<u64>,
 }
 
 impl Default for Batch {
@@ -36,6 +41,8 @@ impl Default for Batch {
             slots: [0; BATCH],
             surfaces: [Surface::ZERO; BATCH],
             colours: [Vec3::ZERO; BATCH],
+            queries: Vec::new(),
+            answers: Vec::new(),
         }
     }
 }

@@ -37,7 +37,7 @@ use glam::Vec3;
 
 use crate::camera::{FilmMap, SamplePattern};
 use crate::film::PixelSum;
-use crate::shading::{Needs, Occluder, SampleKey, Shader};
+use crate::shading::{Needs, Occluder, Replay, SampleKey, Shader, ShadowQuery};
 use crate::vis::SampleHit;
 pub use batch::{BATCH, Batch};
 pub use job::{Job, Plan};
@@ -119,14 +119,64 @@ impl<'a> ShadingPass<'a> {
         }
     }
 
-    /// Stage (b): each hit's colour.
+    /// Stage (b): each hit's colour. With shadows and an occluder that
+    /// [batches](Occluder::batches), the batch's shadow queries are
+    /// collected first and answered together, one packet per light point
+    /// (query index), then each record is shaded with its answers
+    /// replayed ([`Replay`]): the same queries, the same answers, the same
+    /// colours as asking one at a time.
     #[inline]
     fn lighting_stage<O: Occluder>(&self, batch: &mut Batch, occ: &O) {
+        if self.shader.shadows && occ.batches() {
+            return self.lighting_batched(batch, occ);
+        }
         let n = batch.len();
         let (hits, surfaces) = (&batch.hits[..n], &batch.surfaces[..n]);
         for ((hit, s), c) in hits.iter().zip(surfaces).zip(&mut batch.colours[..n]) {
             if hit.is_hit() {
                 *c = self.shader.colour(hit, s, self.key(hit), occ);
+            }
+        }
+    }
+
+    /// [`Self::lighting_stage`] with the shadow queries answered together.
+    fn lighting_batched<O: Occluder>(&self, batch: &mut Batch, occ: &O) {
+        let n = batch.len();
+        let per = self.shader.shadow_query_count();
+        let Batch {
+            hits,
+            surfaces,
+            colours,
+            queries,
+            answers,
+            ..
+        } = batch;
+        queries.clear();
+        queries.resize(per * BATCH, ShadowQuery::NONE);
+        let mut lanes = 0u64;
+        for (r, (hit, s)) in hits[..n].iter().zip(&surfaces[..n]).enumerate() {
+            if hit.is_hit() {
+                lanes |= 1 << r;
+                self.shader
+                    .shadow_queries(&s.point, self.key(hit), |k, q| queries[k * BATCH + r] = q);
+            }
+        }
+        answers.clear();
+        answers.extend(
+            queries
+                .chunks_exact(BATCH)
+                .map(|qs| occ.occluded_all(&qs[..n], lanes)),
+        );
+        for (r, ((hit, s), c)) in hits[..n]
+            .iter()
+            .zip(&surfaces[..n])
+            .zip(&mut colours[..n])
+            .enumerate()
+        {
+            if hit.is_hit() {
+                let replay = Replay::new(answers, r as u32);
+                *c = self.shader.colour(hit, s, self.key(hit), &replay);
+                debug_assert_eq!(replay.asked(), per, "the shading asked other queries");
             }
         }
     }

@@ -24,16 +24,17 @@
 //!   traversal.
 //!
 //! Both hand each pixel's samples to the pass in sample order, so their
-//! images are byte-identical. Shadow rays take [`Bvh::any_hit`].
+//! images are byte-identical. Shadow rays ([`shadows`]) go through the
+//! same tree, a batch's rays toward one light point as one packet.
 
 pub mod bvh;
 pub mod packet;
+mod shadows;
 pub mod tri;
 pub mod wide;
 
-use std::cell::Cell;
+use std::time::{Duration, Instant};
 
-use glam::Vec3;
 use rayon::prelude::*;
 
 pub use bvh::{BuildQuality, Bvh, PreTri, RayHitInfo};
@@ -44,40 +45,16 @@ use crate::film::{FilmBand, Image, PixelSum, Region};
 use crate::pass::{BATCH, Batch, Job, Plan};
 use crate::settings::RenderSettings;
 use crate::shading::{NoShadows, Occluder};
-use crate::stats::BackendFigures;
+use crate::stats::{BackendFigures, TimeSplit};
 use crate::vis::SampleHit;
 use packet::{LANES, NO_HIT, Packet, SIDE, Scratch, prefetch};
+use shadows::BvhShadows;
 
 /// Side of the square tiles pixels are traced in.
 pub const TILE: u32 = 16;
 
 // A packet's lanes fill one batch of the shading pass.
 const _: () = assert!(LANES == BATCH);
-
-/// Shadow queries answered by the BVH, counting the rays cast.
-struct BvhShadows<'a> {
-    bvh: &'a Bvh,
-    rays: Cell<u64>,
-}
-
-impl Occluder for BvhShadows<'_> {
-    #[inline]
-    fn occluded(&self, p: Vec3, ng: Vec3, dir: Vec3, max_t: f32) -> bool {
-        self.rays.set(self.rays.get() + 1);
-        // Leave the surface on the light's side, by an offset that grows
-        // with the magnitude of the coordinates.
-        let scale = 1.0 + p.abs().max_element();
-        let eps = 1e-4 * scale;
-        let side = if ng.dot(dir) >= 0.0 { 1.0 } else { -1.0 };
-        let o = p + ng * (eps * side);
-        let tmax = if max_t.is_finite() {
-            max_t - 2.0 * eps
-        } else {
-            f32::MAX
-        };
-        tmax > 0.0 && self.bvh.any_hit(o, dir, 0.0, tmax)
-    }
-}
 
 /// How primary rays go through the BVH.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -140,22 +117,26 @@ pub fn render(bvh: &Bvh, job: &Job, image: &mut Image, traversal: Traversal) -> 
         traversal,
     };
     // Each band writes its rows of the image in place.
-    let shadow_rays: u64 = image
+    let (shadow_rays, split) = image
         .bands(TILE)
         .into_par_iter()
         .enumerate()
         .map(|(b, mut view)| {
-            let (rows, shadow_rays) = band.run(b as u32, &mut view);
+            let (rows, shadow_rays, split) = band.run(b as u32, &mut view);
             progress.advance(rows as u64);
-            shadow_rays
+            (shadow_rays, split)
         })
-        .sum();
+        .reduce(
+            || (0, TimeSplit::default()),
+            |a, b| (a.0 + b.0, a.1.plus(b.1)),
+        );
     progress.end();
     BackendFigures {
         camera_rays: region.pixel_count() as u64 * job.pattern().spp as u64,
         shadow_rays,
         accel_bytes: bvh.heap_bytes(),
         fragments: 0,
+        split,
     }
 }
 
@@ -169,24 +150,34 @@ struct Band<'a> {
 
 impl Band<'_> {
     /// Traces band `b` (rows `y0 + b·TILE ..`) into `out`; returns the
-    /// rows done and the shadow rays cast.
-    fn run(&self, b: u32, out: &mut FilmBand) -> (u32, u64) {
+    /// rows done, the shadow rays cast and where the time went.
+    fn run(&self, b: u32, out: &mut FilmBand) -> (u32, u64, TimeSplit) {
+        let start = Instant::now();
         let r = self.job.region();
         let y0 = r.y0 + b * TILE;
         let y1 = (y0 + TILE).min(r.y1);
         if !self.job.pass().shadows() {
-            self.run_with(y0, y1, out, &NoShadows);
-            return (y1 - y0, 0);
+            let camera_rays = self.run_with(y0, y1, out, &NoShadows);
+            let split = TimeSplit {
+                camera_rays,
+                shadow_rays: Duration::ZERO,
+                work: start.elapsed(),
+            };
+            return (y1 - y0, 0, split);
         }
-        let shadows = BvhShadows {
-            bvh: self.bvh,
-            rays: Cell::new(0),
+        let shadows = BvhShadows::new(self.bvh);
+        let camera_rays = self.run_with(y0, y1, out, &shadows);
+        let (rays, shadow_rays) = shadows.figures();
+        let split = TimeSplit {
+            camera_rays,
+            shadow_rays,
+            work: start.elapsed(),
         };
-        self.run_with(y0, y1, out, &shadows);
-        (y1 - y0, shadows.rays.get())
+        (y1 - y0, rays, split)
     }
 
-    fn run_with<O: Occluder>(&self, y0: u32, y1: u32, out: &mut FilmBand, occ: &O) {
+    /// Returns the time spent tracing camera rays.
+    fn run_with<O: Occluder>(&self, y0: u32, y1: u32, out: &mut FilmBand, occ: &O) -> Duration {
         match (self.traversal, self.proj) {
             (Traversal::Packets(simd), Some(proj)) => {
                 self.run_packets(proj, y0, y1, out, occ, simd)
@@ -217,7 +208,8 @@ impl Band<'_> {
 
     /// One ray at a time, in TILE × TILE tiles, a tile's row of pixels at a
     /// time through the pass.
-    fn run_plain<O: Occluder>(&self, y0: u32, y1: u32, out: &mut FilmBand, occ: &O) {
+    fn run_plain<O: Occluder>(&self, y0: u32, y1: u32, out: &mut FilmBand, occ: &O) -> Duration {
+        let mut traced = Duration::ZERO;
         let job = self.job;
         let (r, film, pattern, pass) = (job.region(), job.film(), job.pattern(), job.pass());
         let rw = r.width() as usize;
@@ -232,14 +224,15 @@ impl Band<'_> {
                     for k in 0..pattern.spp {
                         let at = film.sample(x, y, k, pattern);
                         let ray = film.ray(at.sx, at.sy);
-                        let hit =
-                            match self
-                                .bvh
-                                .closest(ray.origin, ray.dir, film.near(), film.far())
-                            {
-                                Some(h) => SampleHit::on(at, h.tri, h.b1, h.b2, h.t),
-                                None => SampleHit::miss(at),
-                            };
+                        let t0 = Instant::now();
+                        let found = self
+                            .bvh
+                            .closest(ray.origin, ray.dir, film.near(), film.far());
+                        traced += t0.elapsed();
+                        let hit = match found {
+                            Some(h) => SampleHit::on(at, h.tri, h.b1, h.b2, h.t),
+                            None => SampleHit::miss(at),
+                        };
                         batch.push(x - tx, hit);
                         if batch.is_full() {
                             pass.shade(&mut batch, occ, row);
@@ -255,6 +248,7 @@ impl Band<'_> {
                 }
             }
         }
+        traced
     }
 
     /// 8×8 packets, one per sample index, each one batch of the pass.
@@ -266,7 +260,8 @@ impl Band<'_> {
         out: &mut FilmBand,
         occ: &O,
         simd: Simd,
-    ) {
+    ) -> Duration {
+        let mut traced = Duration::ZERO;
         let job = self.job;
         let (r, film, pattern, pass) = (job.region(), job.film(), job.pattern(), job.pass());
         let rw = r.width() as usize;
@@ -290,7 +285,9 @@ impl Band<'_> {
                             batch.push(lane, SampleHit::miss(at));
                         }
                     }
+                    let t0 = Instant::now();
                     packet::trace(self.bvh, proj, film.near(), &mut packet, &mut scratch, simd);
+                    traced += t0.elapsed();
                     self.prefetch_shading(&packet);
                     batch.update(|lane, hit| {
                         if let Some(h) = packet.hit(lane as usize) {
@@ -307,6 +304,7 @@ impl Band<'_> {
                 }
             }
         }
+        traced
     }
 }
 

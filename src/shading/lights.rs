@@ -12,6 +12,9 @@
 
 use glam::Vec3;
 
+#[cfg(test)]
+use super::occluder::NoShadows;
+use super::occluder::{Occluder, ShadowQuery};
 use super::phong::direct;
 use crate::sampling;
 use crate::scene::{Light, LightKind};
@@ -54,23 +57,56 @@ impl SampleKey {
     }
 }
 
-/// Answers shadow queries: is the segment from a surface point toward a
-/// light blocked?
-pub trait Occluder {
-    /// True when something lies between `p` (on a surface with geometric
-    /// normal `ng`) and `p + dir·max_t`. A directional light passes
-    /// `max_t = ∞`.
-    fn occluded(&self, p: Vec3, ng: Vec3, dir: Vec3, max_t: f32) -> bool;
+/// The unit direction and distance from `p` to `q`: the one computation
+/// of both the shading and the shadow queries, so they agree bit for bit.
+#[inline(always)]
+fn toward(p: Vec3, q: Vec3) -> (Vec3, f32) {
+    let to = q - p;
+    let d = to.length();
+    (to / d, d)
 }
 
-/// No shadows: nothing is ever occluded.
-#[derive(Debug, Clone, Copy, Default)]
-pub struct NoShadows;
+/// Shadow queries light `li` makes at a point: 1 for a point or
+/// directional light, its point count for an area light.
+pub fn shadow_query_count(light: &Light, mode: AreaSampling) -> usize {
+    match light.kind {
+        LightKind::Area { samples, .. } => area_sample_count(samples, mode) as usize,
+        _ => 1,
+    }
+}
 
-impl Occluder for NoShadows {
-    #[inline(always)]
-    fn occluded(&self, _: Vec3, _: Vec3, _: Vec3, _: f32) -> bool {
-        false
+/// The shadow queries of light `li` at `p` (geometric normal `ng`) for
+/// `key`, to `out` in the order [`light_response`] and
+/// [`visible_fraction`] ask them, with the same arguments.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+pub fn shadow_queries(
+    light: &Light,
+    li: usize,
+    p: Vec3,
+    ng: Vec3,
+    mode: AreaSampling,
+    seed: u64,
+    key: SampleKey,
+    out: &mut impl FnMut(ShadowQuery),
+) {
+    let query = |q: Vec3| {
+        let (dir, max_t) = toward(p, q);
+        ShadowQuery { p, ng, dir, max_t }
+    };
+    match light.kind {
+        LightKind::Directional { direction } => out(ShadowQuery {
+            p,
+            ng,
+            dir: direction,
+            max_t: f32::INFINITY,
+        }),
+        LightKind::Point { position } => out(query(position)),
+        LightKind::Area { .. } => {
+            for q in area_points(light, li, mode, seed, key) {
+                out(query(q));
+            }
+        }
     }
 }
 
@@ -218,9 +254,7 @@ fn point_response<O: Occluder>(
     weight: f32,
     occ: &O,
 ) -> Vec3 {
-    let to = q - s.p;
-    let d = to.length();
-    let l = to / d;
+    let (l, d) = toward(s.p, q);
     if occ.occluded(s.p, s.ng, l, d) {
         return Vec3::ZERO;
     }
@@ -248,9 +282,8 @@ pub fn visible_fraction<O: Occluder>(
     occ: &O,
 ) -> f32 {
     let reach = |q: Vec3| {
-        let to = q - p;
-        let d = to.length();
-        !occ.occluded(p, ng, to / d, d)
+        let (l, d) = toward(p, q);
+        !occ.occluded(p, ng, l, d)
     };
     match light.kind {
         LightKind::Directional { direction } => {

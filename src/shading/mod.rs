@@ -19,6 +19,7 @@
 //! scale it by the light's visible fraction at the sample.
 
 pub mod lights;
+pub mod occluder;
 pub mod phong;
 pub mod surface;
 
@@ -30,7 +31,8 @@ use crate::scene::{Light, Material};
 use crate::settings::{AreaSampling, ShadingModel};
 use crate::texture::PhongTerms;
 use crate::vis::SampleHit;
-pub use lights::{NoShadows, Occluder, SampleKey, SurfacePoint};
+pub use lights::{SampleKey, SurfacePoint};
+pub use occluder::{NoShadows, Occluder, Replay, ShadowQuery};
 pub use surface::{BaryDerivatives, Needs, Surface, plane_barycentrics};
 
 /// The Phong terms of a material (no emission, opaque): what the
@@ -205,6 +207,38 @@ impl<'a> Shader<'a> {
                     Cache::None => unreachable!("flat and Gouraud shading always have a cache"),
                 }
             }
+        }
+    }
+
+    /// Shadow queries [`Shader::colour`] asks per hit when it casts
+    /// shadows: the same for every hit of a render.
+    pub fn shadow_query_count(&self) -> usize {
+        let mode = self.lighting.sampling;
+        self.lighting
+            .lights
+            .iter()
+            .map(|l| lights::shadow_query_count(l, mode))
+            .sum()
+    }
+
+    /// The shadow queries [`Shader::colour`] asks at the surface point `s`
+    /// for `key`, to `out` as (index, query), in the order and with the
+    /// arguments it asks them (every model asks each light's in turn).
+    #[inline]
+    pub fn shadow_queries(
+        &self,
+        s: &SurfacePoint,
+        key: SampleKey,
+        mut out: impl FnMut(usize, ShadowQuery),
+    ) {
+        let l = &self.lighting;
+        let mut k = 0;
+        for (li, light) in l.lights.iter().enumerate() {
+            let mut put = |q| {
+                out(k, q);
+                k += 1;
+            };
+            lights::shadow_queries(light, li, s.p, s.ng, l.sampling, l.seed, key, &mut put);
         }
     }
 

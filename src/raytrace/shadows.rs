@@ -1,0 +1,93 @@
+//! The ray tracer's [`Occluder`]: shadow queries answered by the BVH, one
+//! at a time ([`Bvh::any_hit`]) or a batch's queries toward one light
+//! point together as a packet ([`Bvh::occluded_packet`]); both give the
+//! same answers, bit for bit ([`wide::occlude`](super::wide::occlude)).
+//! It counts the rays and the time spent tracing them.
+
+use std::cell::{Cell, RefCell};
+use std::time::{Duration, Instant};
+
+use glam::Vec3;
+
+use super::bvh::Bvh;
+use super::wide::occlude::{OccludeScratch, ShadowPacket};
+use crate::shading::{Occluder, ShadowQuery};
+
+/// Shadow queries answered by the BVH, counting the rays cast and the
+/// time spent on them.
+pub(super) struct BvhShadows<'a> {
+    bvh: &'a Bvh,
+    rays: Cell<u64>,
+    time: Cell<Duration>,
+    work: RefCell<(Box<ShadowPacket>, OccludeScratch)>,
+}
+
+impl<'a> BvhShadows<'a> {
+    pub(super) fn new(bvh: &'a Bvh) -> Self {
+        BvhShadows {
+            bvh,
+            rays: Cell::new(0),
+            time: Cell::new(Duration::ZERO),
+            work: RefCell::new((Box::default(), OccludeScratch::default())),
+        }
+    }
+
+    /// Rays cast so far and the time spent tracing them.
+    pub(super) fn figures(&self) -> (u64, Duration) {
+        (self.rays.get(), self.time.get())
+    }
+}
+
+/// The ray of a query: it leaves the surface on the light's side, by an
+/// offset that grows with the magnitude of the coordinates, and stops
+/// short of the light point by as much. None when nothing is left of it.
+#[inline]
+fn offset_ray(p: Vec3, ng: Vec3, dir: Vec3, max_t: f32) -> Option<(Vec3, f32)> {
+    let scale = 1.0 + p.abs().max_element();
+    let eps = 1e-4 * scale;
+    let side = if ng.dot(dir) >= 0.0 { 1.0 } else { -1.0 };
+    let o = p + ng * (eps * side);
+    let tmax = if max_t.is_finite() {
+        max_t - 2.0 * eps
+    } else {
+        f32::MAX
+    };
+    (tmax > 0.0).then_some((o, tmax))
+}
+
+impl Occluder for BvhShadows<'_> {
+    #[inline]
+    fn occluded(&self, p: Vec3, ng: Vec3, dir: Vec3, max_t: f32) -> bool {
+        self.rays.set(self.rays.get() + 1);
+        let start = Instant::now();
+        let hit = offset_ray(p, ng, dir, max_t)
+            .is_some_and(|(o, tmax)| self.bvh.any_hit(o, dir, 0.0, tmax));
+        self.time.set(self.time.get() + start.elapsed());
+        hit
+    }
+
+    fn batches(&self) -> bool {
+        true
+    }
+
+    fn occluded_all(&self, qs: &[ShadowQuery], lanes: u64) -> u64 {
+        let start = Instant::now();
+        let mut work = self.work.borrow_mut();
+        let (packet, scratch) = &mut *work;
+        packet.clear();
+        let mut asked = 0;
+        for (i, q) in qs.iter().enumerate().take(64) {
+            if lanes >> i & 1 == 0 {
+                continue;
+            }
+            asked += 1;
+            if let Some((o, tmax)) = offset_ray(q.p, q.ng, q.dir, q.max_t) {
+                packet.set(i, o, q.dir, tmax);
+            }
+        }
+        let hit = self.bvh.occluded_packet(packet, 0.0, scratch);
+        self.rays.set(self.rays.get() + asked);
+        self.time.set(self.time.get() + start.elapsed());
+        hit
+    }
+}
