@@ -19,7 +19,7 @@
 use glam::Vec3;
 
 use super::ray::{self, RayConsts, slabs};
-use super::{WIDTH, WideNode};
+use super::{EMPTY, WIDTH, WideNode};
 use crate::raytrace::tri::PreTri;
 
 /// Rays in a packet.
@@ -111,6 +111,8 @@ struct Entry {
 pub struct OccludeScratch {
     stack: Vec<Entry>,
     consts: [RayConsts; LANES],
+    /// 1 / direction of each lane, per axis (as [`RayConsts`] has it).
+    inv: [[f32; LANES]; 3],
 }
 
 impl Default for OccludeScratch {
@@ -118,6 +120,7 @@ impl Default for OccludeScratch {
         OccludeScratch {
             stack: Vec::with_capacity(256),
             consts: [RayConsts::new(Vec3::ZERO, Vec3::ONE); LANES],
+            inv: [[0.0; LANES]; 3],
         }
     }
 }
@@ -140,7 +143,7 @@ pub fn occluded(
         // SAFETY: the CPU has AVX2 and FMA.
         return unsafe { occluded_avx2(nodes, tris, p, tmin, scratch) };
     }
-    occluded_impl(nodes, tris, p, tmin, scratch)
+    occluded_impl::<false>(nodes, tris, p, tmin, scratch)
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -152,23 +155,31 @@ unsafe fn occluded_avx2(
     tmin: f32,
     scratch: &mut OccludeScratch,
 ) -> u64 {
-    occluded_impl(nodes, tris, p, tmin, scratch)
+    occluded_impl::<true>(nodes, tris, p, tmin, scratch)
 }
 
+/// The traversal; `AVX2` picks [`children_avx2`] (lanes in SIMD) over
+/// the per-lane [`slabs`] for the node test (the same answers).
 #[inline(always)]
-fn occluded_impl(
+fn occluded_impl<const AVX2: bool>(
     nodes: &[WideNode],
     tris: &[PreTri],
     p: &ShadowPacket,
     tmin: f32,
     scratch: &mut OccludeScratch,
 ) -> u64 {
-    let OccludeScratch { stack, consts } = scratch;
+    let OccludeScratch { stack, consts, inv } = scratch;
     let mut lanes = p.active;
     while lanes != 0 {
         let l = lanes.trailing_zeros() as usize;
         lanes &= lanes - 1;
-        consts[l] = RayConsts::new(p.origin(l), p.dir(l));
+        if AVX2 {
+            inv[0][l] = 1.0 / p.dx[l];
+            inv[1][l] = 1.0 / p.dy[l];
+            inv[2][l] = 1.0 / p.dz[l];
+        } else {
+            consts[l] = RayConsts::new(p.origin(l), p.dir(l));
+        }
     }
     let mut hit = 0u64;
     stack.clear();
@@ -202,6 +213,13 @@ fn occluded_impl(
             continue;
         }
         let n = &nodes[e.node as usize];
+        #[cfg(target_arch = "x86_64")]
+        if AVX2 {
+            // SAFETY: only instantiated from `occluded_avx2`.
+            let child = unsafe { children_avx2(n, p, inv, m, tmin) };
+            push_children(stack, n, &child);
+            continue;
+        }
         let mut child = [0u64; WIDTH];
         let mut lanes = m;
         while lanes != 0 {
@@ -214,17 +232,90 @@ fn occluded_impl(
                 child[i] |= 1 << l;
             }
         }
-        for i in 0..WIDTH {
-            if child[i] != 0 {
-                stack.push(Entry {
-                    node: n.child[i],
-                    count: n.count[i],
-                    mask: child[i],
-                });
+        push_children(stack, n, &child);
+    }
+    hit
+}
+
+/// Pushes each child of `n` that some lane enters, with those lanes.
+#[inline(always)]
+fn push_children(stack: &mut Vec<Entry>, n: &WideNode, child: &[u64; WIDTH]) {
+    for i in 0..WIDTH {
+        if child[i] != 0 {
+            stack.push(Entry {
+                node: n.child[i],
+                count: n.count[i],
+                mask: child[i],
+            });
+        }
+    }
+}
+
+/// The lanes of `m` that enter each child of `n`, eight lanes at a time:
+/// per lane exactly [`slabs`]' arithmetic (the near plane picked by the
+/// sign of 1/d, subtract, multiply, `max`/`min` as `a > b ? a : b` and
+/// `a < b ? a : b`, which is what `vmaxps`/`vminps` compute), so the
+/// same lanes as the single-ray test.
+///
+/// # Safety
+/// The CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[inline]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn children_avx2(
+    n: &WideNode,
+    p: &ShadowPacket,
+    inv: &[[f32; LANES]; 3],
+    m: u64,
+    tmin: f32,
+) -> [u64; WIDTH] {
+    use std::arch::x86_64::*;
+    let mut out = [0u64; WIDTH];
+    // SAFETY: every load reads 8 floats at `l0 <= LANES - 8`.
+    unsafe {
+        let zero = _mm256_setzero_ps();
+        let tminv = _mm256_set1_ps(tmin);
+        let robust = _mm256_set1_ps(ray::ROBUST);
+        for c in 0..LANES / CHUNK {
+            let l0 = c * CHUNK;
+            let bits = ((m >> l0) & 0xFF) as u32;
+            if bits == 0 {
+                continue;
+            }
+            let ox = _mm256_loadu_ps(p.ox.as_ptr().add(l0));
+            let oy = _mm256_loadu_ps(p.oy.as_ptr().add(l0));
+            let oz = _mm256_loadu_ps(p.oz.as_ptr().add(l0));
+            let ix = _mm256_loadu_ps(inv[0].as_ptr().add(l0));
+            let iy = _mm256_loadu_ps(inv[1].as_ptr().add(l0));
+            let iz = _mm256_loadu_ps(inv[2].as_ptr().add(l0));
+            let tmax = _mm256_loadu_ps(p.tmax.as_ptr().add(l0));
+            let negx = _mm256_cmp_ps::<_CMP_LT_OQ>(ix, zero);
+            let negy = _mm256_cmp_ps::<_CMP_LT_OQ>(iy, zero);
+            let negz = _mm256_cmp_ps::<_CMP_LT_OQ>(iz, zero);
+            for i in 0..WIDTH {
+                if n.child[i] == EMPTY {
+                    continue;
+                }
+                let (lx, hx) = (_mm256_set1_ps(n.min_x[i]), _mm256_set1_ps(n.max_x[i]));
+                let (ly, hy) = (_mm256_set1_ps(n.min_y[i]), _mm256_set1_ps(n.max_y[i]));
+                let (lz, hz) = (_mm256_set1_ps(n.min_z[i]), _mm256_set1_ps(n.max_z[i]));
+                let tnx = _mm256_mul_ps(_mm256_sub_ps(_mm256_blendv_ps(lx, hx, negx), ox), ix);
+                let tny = _mm256_mul_ps(_mm256_sub_ps(_mm256_blendv_ps(ly, hy, negy), oy), iy);
+                let tnz = _mm256_mul_ps(_mm256_sub_ps(_mm256_blendv_ps(lz, hz, negz), oz), iz);
+                let tfx = _mm256_mul_ps(_mm256_sub_ps(_mm256_blendv_ps(hx, lx, negx), ox), ix);
+                let tfy = _mm256_mul_ps(_mm256_sub_ps(_mm256_blendv_ps(hy, ly, negy), oy), iy);
+                let tfz = _mm256_mul_ps(_mm256_sub_ps(_mm256_blendv_ps(hz, lz, negz), oz), iz);
+                let t0 = _mm256_max_ps(_mm256_max_ps(tnx, tny), _mm256_max_ps(tnz, tminv));
+                let t1 = _mm256_mul_ps(
+                    _mm256_min_ps(_mm256_min_ps(tfx, tfy), _mm256_min_ps(tfz, tmax)),
+                    robust,
+                );
+                let enter = _mm256_movemask_ps(_mm256_cmp_ps::<_CMP_LE_OQ>(t0, t1)) as u32;
+                out[i] |= ((enter & bits) as u64) << l0;
             }
         }
     }
-    hit
+    out
 }
 
 /// The lanes `l0 .. l0 + 8` set in `bits` (bit 0 is lane `l0`) whose ray
@@ -278,6 +369,60 @@ mod tests {
     fn rnd(k: &mut u64) -> f32 {
         *k += 1;
         (mix64(*k) >> 40) as f32 / (1u64 << 24) as f32
+    }
+
+    #[test]
+    fn simd_and_per_lane_node_tests_agree() {
+        // A small grid of boxes as one node's children, probed by random
+        // packets: the AVX2 node test against the per-lane slabs.
+        #[cfg(target_arch = "x86_64")]
+        if ray::has_avx2() {
+            let mut k = 3u64;
+            let mut n = WideNode::empty();
+            for i in 0..WIDTH - 1 {
+                let c = Vec3::new(rnd(&mut k), rnd(&mut k), rnd(&mut k)) * 2.0 - Vec3::ONE;
+                let h = Vec3::splat(0.05 + rnd(&mut k) * 0.4);
+                (n.min_x[i], n.min_y[i], n.min_z[i]) = (c.x - h.x, c.y - h.y, c.z - h.z);
+                (n.max_x[i], n.max_y[i], n.max_z[i]) = (c.x + h.x, c.y + h.y, c.z + h.z);
+                n.child[i] = i as u32;
+            }
+            let mut total = 0;
+            for _ in 0..300 {
+                let mut p = ShadowPacket::default();
+                let mut inv = [[0.0f32; LANES]; 3];
+                for l in 0..LANES {
+                    let o =
+                        Vec3::new(rnd(&mut k), rnd(&mut k), rnd(&mut k)) * 4.0 - Vec3::splat(2.0);
+                    // Some directions with zero components (1/d infinite).
+                    let mut d = Vec3::new(rnd(&mut k), rnd(&mut k), rnd(&mut k)) - Vec3::splat(0.5);
+                    if l % 5 == 0 {
+                        d.x = 0.0;
+                    }
+                    if l % 7 == 0 {
+                        d.y = -0.0;
+                    }
+                    p.set(l, o, d.normalize(), rnd(&mut k) * 5.0);
+                    (inv[0][l], inv[1][l], inv[2][l]) =
+                        (1.0 / p.dx[l], 1.0 / p.dy[l], 1.0 / p.dz[l]);
+                }
+                let m = mix64(k) | 1;
+                // SAFETY: checked above.
+                let got = unsafe { children_avx2(&n, &p, &inv, m, 0.0) };
+                let mut want = [0u64; WIDTH];
+                for l in 0..LANES {
+                    if m >> l & 1 == 1 {
+                        let (_, cm) =
+                            slabs(&n, &RayConsts::new(p.origin(l), p.dir(l)), 0.0, p.tmax[l]);
+                        for (i, w) in want.iter_mut().enumerate() {
+                            *w |= ((cm >> i & 1) as u64) << l;
+                        }
+                    }
+                }
+                assert_eq!(got, want);
+                total += got.iter().map(|g| g.count_ones()).sum::<u32>();
+            }
+            assert!(total > 1000, "{total}");
+        }
     }
 
     #[test]

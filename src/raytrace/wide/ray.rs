@@ -61,7 +61,8 @@ impl Source for Plain<'_> {
 
 /// Widening of the far distance: 1 + 2γ₃ (γₙ = nε / (1 - nε)), the
 /// rounding bound of the slab test's subtract-multiply-compare.
-const ROBUST: f32 = 1.0 + 2.0 * (3.0 * f32::EPSILON * 0.5) / (1.0 - 3.0 * f32::EPSILON * 0.5);
+pub(crate) const ROBUST: f32 =
+    1.0 + 2.0 * (3.0 * f32::EPSILON * 0.5) / (1.0 - 3.0 * f32::EPSILON * 0.5);
 
 /// Stack entries kept on the stack before spilling to the heap (a tree of
 /// binary depth 36 never spills).
