@@ -37,6 +37,7 @@ use glam::Vec3;
 
 use crate::camera::{FilmMap, SamplePattern};
 use crate::film::PixelSum;
+use crate::settings::ShadingModel;
 use crate::shading::{Needs, Occluder, Replay, SampleKey, Shader, ShadowQuery};
 use crate::vis::SampleHit;
 pub use batch::{BATCH, Batch};
@@ -173,7 +174,20 @@ impl<'a> ShadingPass<'a> {
             .zip(&mut colours[..n])
             .enumerate()
         {
-            if hit.is_hit() {
+            if !hit.is_hit() {
+                continue;
+            }
+            if self.shader.model == ShadingModel::Phong {
+                // The queries' directions and distances are the lighting's
+                // own: no light point computed twice.
+                let mut k = 0;
+                let next = || {
+                    let q = (queries[k * BATCH + r], answers[k] >> r & 1 == 1);
+                    k += 1;
+                    q
+                };
+                *c = self.shader.lighting.eval_answered(&s.terms, &s.point, next);
+            } else {
                 let replay = Replay::new(answers, r as u32);
                 *c = self.shader.colour(hit, s, self.key(hit), &replay);
                 debug_assert_eq!(replay.asked(), per, "the shading asked other queries");

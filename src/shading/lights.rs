@@ -215,6 +215,45 @@ pub fn light_response<O: Occluder>(
     }
 }
 
+/// [`light_response`] with its shadow queries already made and answered:
+/// `next` gives each query [`shadow_queries`] makes (in that order) and
+/// whether it is occluded. The directions and distances are the queries'
+/// own (computed as [`light_response`] computes them), so the result is
+/// the same bits, without computing the light points again.
+#[inline]
+pub fn light_response_answered(
+    light: &Light,
+    m: &PhongTerms,
+    s: &SurfacePoint,
+    mode: AreaSampling,
+    next: &mut impl FnMut() -> (ShadowQuery, bool),
+) -> Vec3 {
+    match light.kind {
+        LightKind::Directional { direction } => {
+            if next().1 {
+                return Vec3::ZERO;
+            }
+            direct(m, s.n, direction, s.v, light.diffuse, light.specular)
+        }
+        LightKind::Point { .. } => match next() {
+            (_, true) => Vec3::ZERO,
+            (q, false) => point_term(light, m, s, q.dir, q.max_t, 1.0),
+        },
+        LightKind::Area { samples, .. } => {
+            let count = area_sample_count(samples, mode);
+            let w = 1.0 / count as f32;
+            let mut sum = Vec3::ZERO;
+            for _ in 0..count {
+                sum += match next() {
+                    (_, true) => Vec3::ZERO,
+                    (q, false) => point_term(light, m, s, q.dir, q.max_t, w),
+                };
+            }
+            sum
+        }
+    }
+}
+
 /// The points an area light is split into for the shading point `key`
 /// (none for other lights).
 #[inline]
@@ -258,6 +297,20 @@ fn point_response<O: Occluder>(
     if occ.occluded(s.p, s.ng, l, d) {
         return Vec3::ZERO;
     }
+    point_term(light, m, s, l, d, weight)
+}
+
+/// A light point's diffuse plus specular term at `s`, toward unit `l` at
+/// distance `d`, carrying `weight` of the light.
+#[inline]
+fn point_term(
+    light: &Light,
+    m: &PhongTerms,
+    s: &SurfacePoint,
+    l: Vec3,
+    d: f32,
+    weight: f32,
+) -> Vec3 {
     let k = weight * attenuate(light, d);
     if k == 1.0 {
         direct(m, s.n, l, s.v, light.diffuse, light.specular)

@@ -65,6 +65,23 @@ pub struct Lighting<'a> {
 }
 
 impl Lighting<'_> {
+    /// [`Lighting::eval`] with the shadow queries made and answered
+    /// ahead: `next` gives each of them in order
+    /// ([`lights::light_response_answered`]); the same bits.
+    #[inline]
+    pub fn eval_answered(
+        &self,
+        m: &PhongTerms,
+        s: &SurfacePoint,
+        mut next: impl FnMut() -> (ShadowQuery, bool),
+    ) -> Vec3 {
+        let mut c = phong::ambient(m, self.ambient);
+        for light in self.lights {
+            c += lights::light_response_answered(light, m, s, self.sampling, &mut next);
+        }
+        c
+    }
+
     /// The whole equation at one surface point: Ka·Ia plus every light.
     #[inline]
     pub fn eval<O: Occluder>(
