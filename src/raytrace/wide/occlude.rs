@@ -16,10 +16,13 @@
 //! against every triangle in `tests`). A lane leaves the packet when it
 //! is found occluded; the walk stops when no lane is open.
 
+#[cfg(target_arch = "x86_64")]
+mod x86;
+
 use glam::Vec3;
 
 use super::ray::{self, RayConsts, slabs};
-use super::{EMPTY, WIDTH, WideNode};
+use super::{WIDTH, WideNode};
 use crate::raytrace::tri::PreTri;
 
 /// Rays in a packet.
@@ -139,11 +142,39 @@ pub fn occluded(
         return 0;
     }
     #[cfg(target_arch = "x86_64")]
-    if ray::has_avx2() {
-        // SAFETY: the CPU has AVX2 and FMA.
-        return unsafe { occluded_avx2(nodes, tris, p, tmin, scratch) };
+    {
+        if has_avx512() {
+            // SAFETY: the CPU has AVX-512 F, AVX2 and FMA.
+            return unsafe { occluded_avx512(nodes, tris, p, tmin, scratch) };
+        }
+        if ray::has_avx2() {
+            // SAFETY: the CPU has AVX2 and FMA.
+            return unsafe { occluded_avx2(nodes, tris, p, tmin, scratch) };
+        }
     }
-    occluded_impl::<false>(nodes, tris, p, tmin, scratch)
+    occluded_impl::<PORTABLE>(nodes, tris, p, tmin, scratch)
+}
+
+/// Which node test the traversal runs.
+const PORTABLE: u8 = 0;
+const AVX2: u8 = 1;
+const AVX512: u8 = 2;
+
+#[cfg(target_arch = "x86_64")]
+fn has_avx512() -> bool {
+    ray::has_avx2() && is_x86_feature_detected!("avx512f")
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx2,fma,bmi1,bmi2,lzcnt,popcnt")]
+unsafe fn occluded_avx512(
+    nodes: &[WideNode],
+    tris: &[PreTri],
+    p: &ShadowPacket,
+    tmin: f32,
+    scratch: &mut OccludeScratch,
+) -> u64 {
+    occluded_impl::<AVX512>(nodes, tris, p, tmin, scratch)
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -155,13 +186,14 @@ unsafe fn occluded_avx2(
     tmin: f32,
     scratch: &mut OccludeScratch,
 ) -> u64 {
-    occluded_impl::<true>(nodes, tris, p, tmin, scratch)
+    occluded_impl::<AVX2>(nodes, tris, p, tmin, scratch)
 }
 
-/// The traversal; `AVX2` picks [`children_avx2`] (lanes in SIMD) over
-/// the per-lane [`slabs`] for the node test (the same answers).
+/// The traversal; `KIND` picks the node test: lanes in SIMD
+/// (`x86::children_avx2`, `x86::children_avx512`) or the per-lane
+/// [`slabs`] (the same answers).
 #[inline(always)]
-fn occluded_impl<const AVX2: bool>(
+fn occluded_impl<const KIND: u8>(
     nodes: &[WideNode],
     tris: &[PreTri],
     p: &ShadowPacket,
@@ -173,7 +205,7 @@ fn occluded_impl<const AVX2: bool>(
     while lanes != 0 {
         let l = lanes.trailing_zeros() as usize;
         lanes &= lanes - 1;
-        if AVX2 {
+        if KIND != PORTABLE {
             inv[0][l] = 1.0 / p.dx[l];
             inv[1][l] = 1.0 / p.dy[l];
             inv[2][l] = 1.0 / p.dz[l];
@@ -214,9 +246,16 @@ fn occluded_impl<const AVX2: bool>(
         }
         let n = &nodes[e.node as usize];
         #[cfg(target_arch = "x86_64")]
-        if AVX2 {
-            // SAFETY: only instantiated from `occluded_avx2`.
-            let child = unsafe { children_avx2(n, p, inv, m, tmin) };
+        if KIND != PORTABLE {
+            // SAFETY: only instantiated from `occluded_avx2` and
+            // `occluded_avx512`, on CPUs with those features.
+            let child = unsafe {
+                if KIND == AVX512 {
+                    x86::children_avx512(n, p, inv, m, tmin)
+                } else {
+                    x86::children_avx2(n, p, inv, m, tmin)
+                }
+            };
             push_children(stack, n, &child);
             continue;
         }
@@ -249,73 +288,6 @@ fn push_children(stack: &mut Vec<Entry>, n: &WideNode, child: &[u64; WIDTH]) {
             });
         }
     }
-}
-
-/// The lanes of `m` that enter each child of `n`, eight lanes at a time:
-/// per lane exactly [`slabs`]' arithmetic (the near plane picked by the
-/// sign of 1/d, subtract, multiply, `max`/`min` as `a > b ? a : b` and
-/// `a < b ? a : b`, which is what `vmaxps`/`vminps` compute), so the
-/// same lanes as the single-ray test.
-///
-/// # Safety
-/// The CPU must support AVX2.
-#[cfg(target_arch = "x86_64")]
-#[inline]
-#[target_feature(enable = "avx2,fma")]
-unsafe fn children_avx2(
-    n: &WideNode,
-    p: &ShadowPacket,
-    inv: &[[f32; LANES]; 3],
-    m: u64,
-    tmin: f32,
-) -> [u64; WIDTH] {
-    use std::arch::x86_64::*;
-    let mut out = [0u64; WIDTH];
-    // SAFETY: every load reads 8 floats at `l0 <= LANES - 8`.
-    unsafe {
-        let zero = _mm256_setzero_ps();
-        let tminv = _mm256_set1_ps(tmin);
-        let robust = _mm256_set1_ps(ray::ROBUST);
-        for c in 0..LANES / CHUNK {
-            let l0 = c * CHUNK;
-            let bits = ((m >> l0) & 0xFF) as u32;
-            if bits == 0 {
-                continue;
-            }
-            let ox = _mm256_loadu_ps(p.ox.as_ptr().add(l0));
-            let oy = _mm256_loadu_ps(p.oy.as_ptr().add(l0));
-            let oz = _mm256_loadu_ps(p.oz.as_ptr().add(l0));
-            let ix = _mm256_loadu_ps(inv[0].as_ptr().add(l0));
-            let iy = _mm256_loadu_ps(inv[1].as_ptr().add(l0));
-            let iz = _mm256_loadu_ps(inv[2].as_ptr().add(l0));
-            let tmax = _mm256_loadu_ps(p.tmax.as_ptr().add(l0));
-            let negx = _mm256_cmp_ps::<_CMP_LT_OQ>(ix, zero);
-            let negy = _mm256_cmp_ps::<_CMP_LT_OQ>(iy, zero);
-            let negz = _mm256_cmp_ps::<_CMP_LT_OQ>(iz, zero);
-            for i in 0..WIDTH {
-                if n.child[i] == EMPTY {
-                    continue;
-                }
-                let (lx, hx) = (_mm256_set1_ps(n.min_x[i]), _mm256_set1_ps(n.max_x[i]));
-                let (ly, hy) = (_mm256_set1_ps(n.min_y[i]), _mm256_set1_ps(n.max_y[i]));
-                let (lz, hz) = (_mm256_set1_ps(n.min_z[i]), _mm256_set1_ps(n.max_z[i]));
-                let tnx = _mm256_mul_ps(_mm256_sub_ps(_mm256_blendv_ps(lx, hx, negx), ox), ix);
-                let tny = _mm256_mul_ps(_mm256_sub_ps(_mm256_blendv_ps(ly, hy, negy), oy), iy);
-                let tnz = _mm256_mul_ps(_mm256_sub_ps(_mm256_blendv_ps(lz, hz, negz), oz), iz);
-                let tfx = _mm256_mul_ps(_mm256_sub_ps(_mm256_blendv_ps(hx, lx, negx), ox), ix);
-                let tfy = _mm256_mul_ps(_mm256_sub_ps(_mm256_blendv_ps(hy, ly, negy), oy), iy);
-                let tfz = _mm256_mul_ps(_mm256_sub_ps(_mm256_blendv_ps(hz, lz, negz), oz), iz);
-                let t0 = _mm256_max_ps(_mm256_max_ps(tnx, tny), _mm256_max_ps(tnz, tminv));
-                let t1 = _mm256_mul_ps(
-                    _mm256_min_ps(_mm256_min_ps(tfx, tfy), _mm256_min_ps(tfz, tmax)),
-                    robust,
-                );
-                let enter = _mm256_movemask_ps(_mm256_cmp_ps::<_CMP_LE_OQ>(t0, t1)) as u32;
-                out[i] |= ((enter & bits) as u64) << l0;
-            }
-        }
-    }
-    out
 }
 
 /// The lanes `l0 .. l0 + 8` set in `bits` (bit 0 is lane `l0`) whose ray
@@ -407,7 +379,12 @@ mod tests {
                 }
                 let m = mix64(k) | 1;
                 // SAFETY: checked above.
-                let got = unsafe { children_avx2(&n, &p, &inv, m, 0.0) };
+                let got = unsafe { x86::children_avx2(&n, &p, &inv, m, 0.0) };
+                if has_avx512() {
+                    // SAFETY: checked.
+                    let wide = unsafe { x86::children_avx512(&n, &p, &inv, m, 0.0) };
+                    assert_eq!(wide, got);
+                }
                 let mut want = [0u64; WIDTH];
                 for l in 0..LANES {
                     if m >> l & 1 == 1 {
