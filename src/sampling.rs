@@ -17,9 +17,21 @@ pub fn mix64(mut z: u64) -> u64 {
 /// Hashes a tuple of integers to 64 well-mixed bits.
 #[inline]
 pub fn hash(seed: u64, key: u64, index: u64, dim: u64) -> u64 {
-    let mut h = mix64(seed ^ 0x9e37_79b9_7f4a_7c15);
-    h = mix64(h ^ key);
-    h = mix64(h ^ index.wrapping_mul(0x2545_f491_4f6c_dd1d));
+    hash_from(hash_prefix(seed, key), index, dim)
+}
+
+/// The part of [`hash`] that depends on `seed` and `key` only, for
+/// hashing many indices of one key: `hash(seed, key, i, d) ==
+/// hash_from(hash_prefix(seed, key), i, d)`.
+#[inline]
+pub fn hash_prefix(seed: u64, key: u64) -> u64 {
+    mix64(mix64(seed ^ 0x9e37_79b9_7f4a_7c15) ^ key)
+}
+
+/// [`hash`] from its [`hash_prefix`].
+#[inline]
+pub fn hash_from(prefix: u64, index: u64, dim: u64) -> u64 {
+    let h = mix64(prefix ^ index.wrapping_mul(0x2545_f491_4f6c_dd1d));
     mix64(h ^ dim.wrapping_mul(0x5851_f42d_4c95_7f2d))
 }
 
@@ -32,7 +44,12 @@ pub fn unit_f32(h: u64) -> f32 {
 /// Two independent uniform floats in [0, 1).
 #[inline]
 pub fn unit2(seed: u64, key: u64, index: u64, dim: u64) -> (f32, f32) {
-    let h = hash(seed, key, index, dim);
+    unit2_of(hash(seed, key, index, dim))
+}
+
+/// The two floats of [`unit2`] from its hash.
+#[inline]
+fn unit2_of(h: u64) -> (f32, f32) {
     (
         unit_f32(h),
         (h as u32 >> 8) as f32 * (1.0 / (1u32 << 24) as f32),
@@ -56,8 +73,14 @@ pub fn strata(n: u32) -> (u32, u32) {
 /// (`seed`, `key`, `k`, `dim`).
 #[inline]
 pub fn stratified(n: (u32, u32), k: u32, seed: u64, key: u64, dim: u64) -> (f32, f32) {
+    stratified_from(n, k, hash_prefix(seed, key), dim)
+}
+
+/// [`stratified`] from the [`hash_prefix`] of (`seed`, `key`).
+#[inline]
+pub fn stratified_from(n: (u32, u32), k: u32, prefix: u64, dim: u64) -> (f32, f32) {
     let (nx, ny) = n;
-    let (jx, jy) = unit2(seed, key, k as u64, dim);
+    let (jx, jy) = unit2_of(hash_from(prefix, k as u64, dim));
     let cx = (k % nx) as f32;
     let cy = (k / nx) as f32;
     // min keeps a jitter of 1 - 2^-24 from rounding up to the next cell.
@@ -70,6 +93,21 @@ pub fn stratified(n: (u32, u32), k: u32, seed: u64, key: u64, dim: u64) -> (f32,
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn hash_prefix_splits_hash() {
+        for (seed, key, i, d) in [(0, 0, 0, 0), (7, 123, 5, 1 << 32), (u64::MAX, 9, 77, 3)] {
+            let p = hash_prefix(seed, key);
+            assert_eq!(hash(seed, key, i, d), hash_from(p, i, d));
+            assert_eq!(
+                stratified((4, 4), i as u32 % 16, seed, key, d),
+                stratified_from((4, 4), i as u32 % 16, p, d)
+            );
+        }
+        // The mixing is seed-, key-, index- and dim-dependent.
+        assert_ne!(hash(1, 2, 3, 4), hash(1, 2, 3, 5));
+        assert_ne!(hash(1, 2, 3, 4), hash(1, 3, 3, 4));
+    }
 
     #[test]
     fn strata_factorise() {

@@ -145,33 +145,6 @@ pub fn area_sample_count(samples: u32, mode: AreaSampling) -> u32 {
     }
 }
 
-/// The `j`-th of `count` sample positions in [0, 1)² on light `li`'s
-/// rectangle.
-#[inline]
-fn area_uv(
-    mode: AreaSampling,
-    seed: u64,
-    count: u32,
-    j: u32,
-    li: usize,
-    key: SampleKey,
-) -> (f32, f32) {
-    match mode {
-        AreaSampling::Grid | AreaSampling::Auto => {
-            let n = (count as f64).sqrt() as u32;
-            let inv = 1.0 / n as f32;
-            (((j % n) as f32 + 0.5) * inv, ((j / n) as f32 + 0.5) * inv)
-        }
-        AreaSampling::Jittered => sampling::stratified(
-            sampling::strata(count),
-            j,
-            seed,
-            key.key,
-            key.stream + li as u64,
-        ),
-    }
-}
-
 #[inline]
 fn attenuate(light: &Light, d: f32) -> f32 {
     match light.attenuation {
@@ -278,8 +251,23 @@ fn area_points(
         ),
         _ => (Vec3::ZERO, Vec3::ZERO, Vec3::ZERO, 0),
     };
+    // Per light and shading point, hoisted out of the loop over points:
+    // the grid side, the strata and the hash of (seed, key).
+    let grid = (count as f64).sqrt() as u32;
+    let inv = 1.0 / grid as f32;
+    let strata = sampling::strata(count);
+    let prefix = sampling::hash_prefix(seed, key.key);
+    let dim = key.stream + li as u64;
     (0..count).map(move |j| {
-        let (u, v) = area_uv(mode, seed, count, j, li, key);
+        // The `j`-th of `count` positions in [0, 1)²: the grid's cell
+        // centres, or stratified jittered points.
+        let (u, v) = match mode {
+            AreaSampling::Grid | AreaSampling::Auto => (
+                ((j % grid) as f32 + 0.5) * inv,
+                ((j / grid) as f32 + 0.5) * inv,
+            ),
+            AreaSampling::Jittered => sampling::stratified_from(strata, j, prefix, dim),
+        };
         corner + edge_u * u + edge_v * v
     })
 }
