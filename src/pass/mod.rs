@@ -17,9 +17,10 @@
 //! - **(b) lighting** ([`Shader::colour`]): the illumination equation per
 //!   record (flat and Gouraud: their cached colours), in a scalar loop
 //!   today; a SIMD version evaluates lanes of records at once. Shadow
-//!   queries go to the backend's [`Occluder`], one at a time today: a
-//!   batch's queries toward one light point can be answered as a packet by
-//!   an occluder that takes them together.
+//!   queries go to the backend's [`Occluder`]; one that
+//!   [batches](Occluder::batches) (the ray tracer's) gets the batch's
+//!   queries toward each light point together, as one packet, before the
+//!   records are shaded with the answers.
 //! - **(c) film**: background for misses, the AOVs' normal and albedo, and
 //!   the sum of each pixel's samples ([`PixelSum`]), in the order the
 //!   records were pushed, so a pixel's samples add up as 0, 1, 2, … and its
