@@ -17,9 +17,10 @@
 //! - **(b) lighting** ([`Shader::colour`]): the illumination equation per
 //!   record (flat and Gouraud: their cached colours), in a scalar loop
 //!   today; a SIMD version evaluates lanes of records at once. Shadow
-//!   queries go to the backend's [`Occluder`], one at a time today: a
-//!   batch's queries toward one light point can be answered as a packet by
-//!   an occluder that takes them together.
+//!   queries go to the backend's [`Occluder`]; one that
+//!   [batches](Occluder::batches) (the ray tracer's) gets the batch's
+//!   queries toward each light point together, as one packet, before the
+//!   records are shaded with the answers.
 //! - **(c) film**: background for misses, the AOVs' normal and albedo, and
 //!   the sum of each pixel's samples ([`PixelSum`]), in the order the
 //!   records were pushed, so a pixel's samples add up as 0, 1, 2, … and its
@@ -37,7 +38,8 @@ use glam::Vec3;
 
 use crate::camera::{FilmMap, SamplePattern};
 use crate::film::PixelSum;
-use crate::shading::{Needs, Occluder, SampleKey, Shader};
+use crate::settings::ShadingModel;
+use crate::shading::{Needs, Occluder, Replay, SampleKey, Shader, ShadowQuery};
 use crate::vis::SampleHit;
 pub use batch::{BATCH, Batch};
 pub use job::{Job, Plan};
@@ -119,14 +121,77 @@ impl<'a> ShadingPass<'a> {
         }
     }
 
-    /// Stage (b): each hit's colour.
+    /// Stage (b): each hit's colour. With shadows and an occluder that
+    /// [batches](Occluder::batches), the batch's shadow queries are
+    /// collected first and answered together, one packet per light point
+    /// (query index), then each record is shaded with its answers
+    /// replayed ([`Replay`]): the same queries, the same answers, the same
+    /// colours as asking one at a time.
     #[inline]
     fn lighting_stage<O: Occluder>(&self, batch: &mut Batch, occ: &O) {
+        if self.shader.shadows && occ.batches() {
+            return self.lighting_batched(batch, occ);
+        }
         let n = batch.len();
         let (hits, surfaces) = (&batch.hits[..n], &batch.surfaces[..n]);
         for ((hit, s), c) in hits.iter().zip(surfaces).zip(&mut batch.colours[..n]) {
             if hit.is_hit() {
                 *c = self.shader.colour(hit, s, self.key(hit), occ);
+            }
+        }
+    }
+
+    /// [`Self::lighting_stage`] with the shadow queries answered together.
+    fn lighting_batched<O: Occluder>(&self, batch: &mut Batch, occ: &O) {
+        let n = batch.len();
+        let per = self.shader.shadow_query_count();
+        let Batch {
+            hits,
+            surfaces,
+            colours,
+            queries,
+            answers,
+            ..
+        } = batch;
+        queries.clear();
+        queries.resize(per * BATCH, ShadowQuery::NONE);
+        let mut lanes = 0u64;
+        for (r, (hit, s)) in hits[..n].iter().zip(&surfaces[..n]).enumerate() {
+            if hit.is_hit() {
+                lanes |= 1 << r;
+                self.shader
+                    .shadow_queries(&s.point, self.key(hit), |k, q| queries[k * BATCH + r] = q);
+            }
+        }
+        answers.clear();
+        answers.extend(
+            queries
+                .chunks_exact(BATCH)
+                .map(|qs| occ.occluded_all(&qs[..n], lanes)),
+        );
+        for (r, ((hit, s), c)) in hits[..n]
+            .iter()
+            .zip(&surfaces[..n])
+            .zip(&mut colours[..n])
+            .enumerate()
+        {
+            if !hit.is_hit() {
+                continue;
+            }
+            if self.shader.model == ShadingModel::Phong {
+                // The queries' directions and distances are the lighting's
+                // own: no light point computed twice.
+                let mut k = 0;
+                let next = || {
+                    let q = (queries[k * BATCH + r], answers[k] >> r & 1 == 1);
+                    k += 1;
+                    q
+                };
+                *c = self.shader.lighting.eval_answered(&s.terms, &s.point, next);
+            } else {
+                let replay = Replay::new(answers, r as u32);
+                *c = self.shader.colour(hit, s, self.key(hit), &replay);
+                debug_assert_eq!(replay.asked(), per, "the shading asked other queries");
             }
         }
     }

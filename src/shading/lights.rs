@@ -12,6 +12,9 @@
 
 use glam::Vec3;
 
+#[cfg(test)]
+use super::occluder::NoShadows;
+use super::occluder::{Occluder, ShadowQuery};
 use super::phong::direct;
 use crate::sampling;
 use crate::scene::{Light, LightKind};
@@ -54,23 +57,56 @@ impl SampleKey {
     }
 }
 
-/// Answers shadow queries: is the segment from a surface point toward a
-/// light blocked?
-pub trait Occluder {
-    /// True when something lies between `p` (on a surface with geometric
-    /// normal `ng`) and `p + dir·max_t`. A directional light passes
-    /// `max_t = ∞`.
-    fn occluded(&self, p: Vec3, ng: Vec3, dir: Vec3, max_t: f32) -> bool;
+/// The unit direction and distance from `p` to `q`: the one computation
+/// of both the shading and the shadow queries, so they agree bit for bit.
+#[inline(always)]
+fn toward(p: Vec3, q: Vec3) -> (Vec3, f32) {
+    let to = q - p;
+    let d = to.length();
+    (to / d, d)
 }
 
-/// No shadows: nothing is ever occluded.
-#[derive(Debug, Clone, Copy, Default)]
-pub struct NoShadows;
+/// Shadow queries light `li` makes at a point: 1 for a point or
+/// directional light, its point count for an area light.
+pub fn shadow_query_count(light: &Light, mode: AreaSampling) -> usize {
+    match light.kind {
+        LightKind::Area { samples, .. } => area_sample_count(samples, mode) as usize,
+        _ => 1,
+    }
+}
 
-impl Occluder for NoShadows {
-    #[inline(always)]
-    fn occluded(&self, _: Vec3, _: Vec3, _: Vec3, _: f32) -> bool {
-        false
+/// The shadow queries of light `li` at `p` (geometric normal `ng`) for
+/// `key`, to `out` in the order [`light_response`] and
+/// [`visible_fraction`] ask them, with the same arguments.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+pub fn shadow_queries(
+    light: &Light,
+    li: usize,
+    p: Vec3,
+    ng: Vec3,
+    mode: AreaSampling,
+    seed: u64,
+    key: SampleKey,
+    out: &mut impl FnMut(ShadowQuery),
+) {
+    let query = |q: Vec3| {
+        let (dir, max_t) = toward(p, q);
+        ShadowQuery { p, ng, dir, max_t }
+    };
+    match light.kind {
+        LightKind::Directional { direction } => out(ShadowQuery {
+            p,
+            ng,
+            dir: direction,
+            max_t: f32::INFINITY,
+        }),
+        LightKind::Point { position } => out(query(position)),
+        LightKind::Area { .. } => {
+            for q in area_points(light, li, mode, seed, key) {
+                out(query(q));
+            }
+        }
     }
 }
 
@@ -106,33 +142,6 @@ pub fn area_sample_count(samples: u32, mode: AreaSampling) -> u32 {
             n * n
         }
         AreaSampling::Jittered => samples.max(1),
-    }
-}
-
-/// The `j`-th of `count` sample positions in [0, 1)² on light `li`'s
-/// rectangle.
-#[inline]
-fn area_uv(
-    mode: AreaSampling,
-    seed: u64,
-    count: u32,
-    j: u32,
-    li: usize,
-    key: SampleKey,
-) -> (f32, f32) {
-    match mode {
-        AreaSampling::Grid | AreaSampling::Auto => {
-            let n = (count as f64).sqrt() as u32;
-            let inv = 1.0 / n as f32;
-            (((j % n) as f32 + 0.5) * inv, ((j / n) as f32 + 0.5) * inv)
-        }
-        AreaSampling::Jittered => sampling::stratified(
-            sampling::strata(count),
-            j,
-            seed,
-            key.key,
-            key.stream + li as u64,
-        ),
     }
 }
 
@@ -179,6 +188,45 @@ pub fn light_response<O: Occluder>(
     }
 }
 
+/// [`light_response`] with its shadow queries already made and answered:
+/// `next` gives each query [`shadow_queries`] makes (in that order) and
+/// whether it is occluded. The directions and distances are the queries'
+/// own (computed as [`light_response`] computes them), so the result is
+/// the same bits, without computing the light points again.
+#[inline]
+pub fn light_response_answered(
+    light: &Light,
+    m: &PhongTerms,
+    s: &SurfacePoint,
+    mode: AreaSampling,
+    next: &mut impl FnMut() -> (ShadowQuery, bool),
+) -> Vec3 {
+    match light.kind {
+        LightKind::Directional { direction } => {
+            if next().1 {
+                return Vec3::ZERO;
+            }
+            direct(m, s.n, direction, s.v, light.diffuse, light.specular)
+        }
+        LightKind::Point { .. } => match next() {
+            (_, true) => Vec3::ZERO,
+            (q, false) => point_term(light, m, s, q.dir, q.max_t, 1.0),
+        },
+        LightKind::Area { samples, .. } => {
+            let count = area_sample_count(samples, mode);
+            let w = 1.0 / count as f32;
+            let mut sum = Vec3::ZERO;
+            for _ in 0..count {
+                sum += match next() {
+                    (_, true) => Vec3::ZERO,
+                    (q, false) => point_term(light, m, s, q.dir, q.max_t, w),
+                };
+            }
+            sum
+        }
+    }
+}
+
 /// The points an area light is split into for the shading point `key`
 /// (none for other lights).
 #[inline]
@@ -203,8 +251,23 @@ fn area_points(
         ),
         _ => (Vec3::ZERO, Vec3::ZERO, Vec3::ZERO, 0),
     };
+    // Per light and shading point, hoisted out of the loop over points:
+    // the grid side, the strata and the hash of (seed, key).
+    let grid = (count as f64).sqrt() as u32;
+    let inv = 1.0 / grid as f32;
+    let strata = sampling::strata(count);
+    let prefix = sampling::hash_prefix(seed, key.key);
+    let dim = key.stream + li as u64;
     (0..count).map(move |j| {
-        let (u, v) = area_uv(mode, seed, count, j, li, key);
+        // The `j`-th of `count` positions in [0, 1)²: the grid's cell
+        // centres, or stratified jittered points.
+        let (u, v) = match mode {
+            AreaSampling::Grid | AreaSampling::Auto => (
+                ((j % grid) as f32 + 0.5) * inv,
+                ((j / grid) as f32 + 0.5) * inv,
+            ),
+            AreaSampling::Jittered => sampling::stratified_from(strata, j, prefix, dim),
+        };
         corner + edge_u * u + edge_v * v
     })
 }
@@ -218,12 +281,24 @@ fn point_response<O: Occluder>(
     weight: f32,
     occ: &O,
 ) -> Vec3 {
-    let to = q - s.p;
-    let d = to.length();
-    let l = to / d;
+    let (l, d) = toward(s.p, q);
     if occ.occluded(s.p, s.ng, l, d) {
         return Vec3::ZERO;
     }
+    point_term(light, m, s, l, d, weight)
+}
+
+/// A light point's diffuse plus specular term at `s`, toward unit `l` at
+/// distance `d`, carrying `weight` of the light.
+#[inline]
+fn point_term(
+    light: &Light,
+    m: &PhongTerms,
+    s: &SurfacePoint,
+    l: Vec3,
+    d: f32,
+    weight: f32,
+) -> Vec3 {
     let k = weight * attenuate(light, d);
     if k == 1.0 {
         direct(m, s.n, l, s.v, light.diffuse, light.specular)
@@ -248,9 +323,8 @@ pub fn visible_fraction<O: Occluder>(
     occ: &O,
 ) -> f32 {
     let reach = |q: Vec3| {
-        let to = q - p;
-        let d = to.length();
-        !occ.occluded(p, ng, to / d, d)
+        let (l, d) = toward(p, q);
+        !occ.occluded(p, ng, l, d)
     };
     match light.kind {
         LightKind::Directional { direction } => {
