@@ -198,7 +198,7 @@ impl Shared<'_> {
         let lighting = Lighting {
             lights: &scene.lights,
             ambient: scene.ambient,
-            eye: scene.camera.position,
+            viewer: scene.camera.viewer(),
             sampling: plan.area_sampling,
             seed: settings.seed,
         };

@@ -792,7 +792,9 @@ fn camera_and_lights_are_placed_by_their_nodes() {
         json!({"children": [lamp], "translation": [1.0, 0.0, 0.0]}),
     );
     let spot = m.push("nodes", json!({"extensions": {"KHR_lights_punctual": {"light": 2}}, "translation": [0.0, 0.0, -2.0]}));
-    for n in [ortho, cam, second, sun, holder, spot] {
+    // The perspective camera is reached first; the orthographic one is a
+    // second camera (ignored, with a warning).
+    for n in [cam, ortho, second, sun, holder, spot] {
         m.root(n);
     }
     let d = dir("camera_lights");
@@ -814,16 +816,8 @@ fn camera_and_lights_are_placed_by_their_nodes() {
         camera.far
     );
     let w = model.warnings.join("\n");
-    assert_names(
-        &w,
-        &[
-            "cameras[0]",
-            "orthographic",
-            "cameras[2]",
-            "lights[2]",
-            "spot",
-        ],
-    );
+    assert_names(&w, &["cameras[0]", "second camera", "cameras[2]"]);
+    assert!(!w.contains("spot light") && !w.contains("cone"), "{w}");
 
     assert_eq!(model.lights.len(), 3);
     let l = &model.lights;
@@ -842,12 +836,111 @@ fn camera_and_lights_are_placed_by_their_nodes() {
     );
     assert_eq!(l[1].diffuse, Vec3::new(4.0, 2.0, 1.0));
     assert_eq!(l[1].attenuation, Some([0.0, 0.0, 1.0]));
-    assert_eq!(
-        l[2].kind,
-        LightKind::Point {
-            position: Vec3::new(0.0, 0.0, -2.0)
+    // The spot shines down its node's −Z; innerConeAngle defaults to 0.
+    match l[2].kind {
+        LightKind::Spot {
+            position,
+            axis,
+            cos_inner,
+            cos_outer,
+        } => {
+            assert!(close(position, Vec3::new(0.0, 0.0, -2.0)), "{position}");
+            assert!(close(axis, Vec3::NEG_Z), "{axis}");
+            assert_eq!(cos_inner, 1.0);
+            assert!((cos_outer - 0.5f32.cos()).abs() < 1e-7);
         }
+        ref k => panic!("{k:?}"),
+    }
+    assert_eq!(l[2].attenuation, Some([0.0, 0.0, 1.0]));
+}
+
+#[test]
+fn orthographic_cameras_and_spot_cones_are_read_and_checked() {
+    let build = |camera: serde_json::Value, spot: serde_json::Value| {
+        let mut m = Model::new();
+        let p = m.vec3s(&[[-1.0, -1.0, 0.0], [1.0, -1.0, 0.0], [1.0, 1.0, 0.0]]);
+        m.json["extensionsUsed"] = json!(["KHR_lights_punctual"]);
+        m.json["extensions"] = json!({"KHR_lights_punctual": {"lights": [
+            {"type": "spot", "intensity": 2.0, "spot": spot},
+        ]}});
+        m.json["cameras"] = json!([camera]);
+        m.primitive(json!({"attributes": {"POSITION": p}}));
+        // At (0, 0, 5), looking down −Z; the spot at (0, 3, 0) turned
+        // −90° about +X, so that its −Z points down (−Y).
+        let s = std::f32::consts::FRAC_1_SQRT_2;
+        let cam = m.push(
+            "nodes",
+            json!({"camera": 0, "translation": [0.0, 0.0, 5.0]}),
+        );
+        let lamp = m.push(
+            "nodes",
+            json!({"extensions": {"KHR_lights_punctual": {"light": 0}},
+                   "translation": [0.0, 3.0, 0.0], "rotation": [-s, 0.0, 0.0, s]}),
+        );
+        m.root(cam);
+        m.root(lamp);
+        m
+    };
+    let d = dir("ortho_spot");
+    let ortho = json!({"type": "orthographic",
+        "orthographic": {"xmag": 1.5, "ymag": 1.0, "znear": 0.0, "zfar": 10.0}});
+    let model = load(&write(
+        &d,
+        "o.glb",
+        &build(
+            ortho.clone(),
+            json!({"innerConeAngle": 0.25, "outerConeAngle": 0.5}),
+        )
+        .glb(),
+    ));
+    let (camera, aspect) = model.camera.unwrap();
+    // ortho_height = 2·ymag; aspect xmag/ymag; znear 0 becomes 1e-6·zfar.
+    assert_eq!(
+        camera.projection,
+        glint::camera::Projection::Orthographic { height: 2.0 }
     );
+    assert_eq!(aspect, Some(1.5));
+    assert!(close(camera.position, Vec3::new(0.0, 0.0, 5.0)));
+    assert!(close(camera.target, Vec3::new(0.0, 0.0, 4.0)));
+    assert!((camera.near - 1e-5).abs() < 1e-9 && camera.far == 10.0);
+    assert_names(&model.warnings.join("\n"), &["cameras[0]", "znear"]);
+    match model.lights[0].kind {
+        LightKind::Spot {
+            axis,
+            cos_inner,
+            cos_outer,
+            ..
+        } => {
+            assert!(close(axis, Vec3::NEG_Y), "{axis}");
+            assert!((cos_inner - 0.25f32.cos()).abs() < 1e-7);
+            assert!((cos_outer - 0.5f32.cos()).abs() < 1e-7);
+        }
+        ref k => panic!("{k:?}"),
+    }
+    // Cone angles out of KHR_lights_punctual's range are errors naming
+    // the light and the angle.
+    for (spot, key) in [
+        (json!({"outerConeAngle": 2.0}), "outerConeAngle"),
+        (
+            json!({"innerConeAngle": 0.6, "outerConeAngle": 0.5}),
+            "innerConeAngle",
+        ),
+    ] {
+        let e = refusal(
+            "ortho_spot_bad",
+            "bad.glb",
+            &build(ortho.clone(), spot).glb(),
+        );
+        assert_names(&e, &["bad.glb", "KHR_lights_punctual.lights[0]", key]);
+    }
+    let bad_cam = json!({"type": "orthographic",
+        "orthographic": {"xmag": 1.0, "ymag": 1.0, "znear": 2.0, "zfar": 1.0}});
+    let e = refusal(
+        "ortho_spot_badcam",
+        "badcam.glb",
+        &build(bad_cam, json!({"outerConeAngle": 0.5})).glb(),
+    );
+    assert_names(&e, &["badcam.glb", "cameras[0]", "zfar"]);
 }
 
 #[test]

@@ -159,6 +159,8 @@ fn light_behind_the_surface_leaves_only_ambient_for_every_light_type() {
             16,
             Vec3::ONE,
         ),
+        // Shining up at the plane from below, its whole view in the cone.
+        Light::spot(Vec3::new(0.0, -2.0, 0.0), Vec3::ZERO, 80.0, 89.0, Vec3::ONE),
     ];
     // Ka·Ia = (0.6·0.25, 0.5·0.5, 0.4·1.0).
     let expected = DVec3::new(0.15, 0.25, 0.4);
@@ -176,6 +178,7 @@ fn light_behind_the_surface_leaves_only_ambient_for_every_light_type() {
                 glint::scene::LightKind::Directional { .. } => "directional",
                 glint::scene::LightKind::Point { .. } => "point",
                 glint::scene::LightKind::Area { .. } => "area",
+                glint::scene::LightKind::Spot { .. } => "spot",
             };
             let name = format!("known_answers/light-behind-{kind}-{model}");
             assert_images_close(&name, &img, &want, Agreement::Everywhere(1e-6));

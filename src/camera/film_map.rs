@@ -14,27 +14,20 @@
 
 use glam::{DVec3, DVec4, Mat4, Vec3};
 
-use super::{Camera, Frame};
+use super::{Camera, Frame, Projection};
 use crate::sampling;
 
 /// Dimension of the hash stream for the in-pixel jitter.
 const DIM_PIXEL: u64 = 0;
 
-/// How NDC positions become rays: the camera's projection.
-///
-/// One variant today. An orthographic camera (scene-format.md, "Added
-/// keys": `projection = "orthographic"`, `ortho_height`) is one more:
-/// `Orthographic { half_width, half_height }`, whose rays all run along
-/// `forward` (eye-space direction (0, 0, −1), so `t` stays the eye depth)
-/// from origins on the camera plane, `eye + right·x·half_width +
-/// up·y·half_height`. Adding it means one arm in each `match` on the lens:
-/// [`FilmMap::ray`], [`FilmMap::direction`], [`FilmMap::shared_origin`]
-/// (`None`: the rays share no origin), [`FilmMap::clip_from_world`]
-/// (`glOrtho`'s matrix) and [`FilmMap::frag_coord`] (depth linear in z),
-/// plus the packet culling's
-/// (`raytrace::packet::CullProjection::new`, which may return `None` until
-/// it learns parallel rays: the ray tracer then traces one ray at a time),
-/// and the shading's view vector V (−forward instead of toward the eye).
+/// How NDC positions become rays: the camera's projection
+/// ([`super::Projection`]). Each `match` on it is one place where the two
+/// projections differ: [`FilmMap::ray`], [`FilmMap::direction`],
+/// [`FilmMap::shared_origin`], [`FilmMap::clip_from_world`],
+/// [`FilmMap::frag_coord`] and the packet culling's
+/// (`raytrace::packet::CullProjection::new`, which serves perspective
+/// rays only: the ray tracer traces parallel rays one at a time). The
+/// shading's V is the camera's [`super::Viewer`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Lens {
     /// Rays from the eye. The eye-space direction through NDC (x, y) is
@@ -45,6 +38,15 @@ pub enum Lens {
         scale_x: f32,
         /// tan(fov_y/2).
         scale_y: f32,
+    },
+    /// Parallel rays: the ray through NDC (x, y) starts at eye-space
+    /// (x·half_width, y·half_height, 0), on the camera's plane, and runs
+    /// along eye-space (0, 0, −1), so `t` is still the eye depth.
+    Orthographic {
+        /// ortho_height·aspect/2.
+        half_width: f32,
+        /// ortho_height/2.
+        half_height: f32,
     },
 }
 
@@ -120,7 +122,19 @@ impl FilmMap {
     /// `camera` over a `width` × `height` film (both at least 1).
     pub fn new(camera: &Camera, width: u32, height: u32) -> FilmMap {
         let aspect = width as f32 / height as f32;
-        let tan_half = (camera.fov_y.to_radians() * 0.5).tan();
+        let lens = match camera.projection {
+            Projection::Perspective => {
+                let tan_half = (camera.fov_y.to_radians() * 0.5).tan();
+                Lens::Perspective {
+                    scale_x: tan_half * aspect,
+                    scale_y: tan_half,
+                }
+            }
+            Projection::Orthographic { height } => Lens::Orthographic {
+                half_width: 0.5 * height * aspect,
+                half_height: 0.5 * height,
+            },
+        };
         FilmMap {
             camera: *camera,
             width,
@@ -128,10 +142,7 @@ impl FilmMap {
             inv_w: 1.0 / width as f32,
             inv_h: 1.0 / height as f32,
             frame: camera.frame(),
-            lens: Lens::Perspective {
-                scale_x: tan_half * aspect,
-                scale_y: tan_half,
-            },
+            lens,
         }
     }
 
@@ -236,37 +247,53 @@ impl FilmMap {
     }
 
     /// World to clip space: the projection (OpenGL depth range [−1, 1])
-    /// times the view matrix. Its clip w is the eye depth.
+    /// times the view matrix ([`Camera::projection_matrix`]).
+    /// Its clip w is the eye depth under perspective and 1 under an
+    /// orthographic lens (`glOrtho`).
     pub fn clip_from_world(&self) -> Mat4 {
-        match self.lens {
-            Lens::Perspective { .. } => {
-                let aspect = self.width as f32 / self.height as f32;
-                self.camera.projection_matrix(aspect) * self.camera.view_matrix()
-            }
-        }
+        let aspect = self.width as f32 / self.height as f32;
+        self.camera.projection_matrix(aspect) * self.camera.view_matrix()
     }
 
     /// GLSL's `gl_FragCoord` of a point seen at film position (sx, sy) at
     /// eye depth `depth`: window x, window y counted up from the bottom
     /// edge (`height − sy`), the window depth in [0, 1] and 1/w (w being
-    /// the eye depth), as the viewport and the clip transform give them.
+    /// the eye depth under perspective, 1 under `glOrtho`), as the
+    /// viewport and the clip transform give them.
     pub fn frag_coord(&self, sx: f32, sy: f32, depth: f32) -> [f32; 4] {
-        let z_ndc = match self.lens {
+        let (n, f) = (self.camera.near as f64, self.camera.far as f64);
+        let d = depth as f64;
+        let (z_ndc, inv_w) = match self.lens {
             Lens::Perspective { .. } => {
                 // Clip z = a·z_eye + b and clip w = −z_eye = depth
                 // (gluPerspective), so NDC z = (b − a·depth) / depth.
-                let (n, f) = (self.camera.near as f64, self.camera.far as f64);
                 let (a, b) = ((f + n) / (n - f), 2.0 * f * n / (n - f));
-                let d = depth as f64;
-                (b - a * d) / d
+                ((b - a * d) / d, 1.0 / depth)
             }
+            // glOrtho: NDC z = (2·depth − (f + n)) / (f − n), w = 1.
+            Lens::Orthographic { .. } => ((2.0 * d - (f + n)) / (f - n), 1.0),
         };
         [
             sx,
             self.height as f32 - sy,
             (z_ndc * 0.5 + 0.5) as f32,
-            1.0 / depth,
+            inv_w,
         ]
+    }
+
+    /// The eye depth of a fragment from its window depth `z_window` (in
+    /// [0, 1]) and its clip w: w itself under perspective (clip w is
+    /// −z_eye), near + z_window·(far − near) under `glOrtho` (whose w is 1
+    /// and whose window depth is linear in the eye depth).
+    #[inline]
+    pub fn eye_depth(&self, z_window: f64, w: f64) -> f64 {
+        match self.lens {
+            Lens::Perspective { .. } => w,
+            Lens::Orthographic { .. } => {
+                let (n, f) = (self.camera.near as f64, self.camera.far as f64);
+                n + z_window * (f - n)
+            }
+        }
     }
 
     /// The world-space direction of the ray through film position
@@ -280,6 +307,7 @@ impl FilmMap {
                 let ey = y * scale_y;
                 self.frame.right * ex + self.frame.up * ey + self.frame.forward
             }
+            Lens::Orthographic { .. } => self.frame.forward,
         }
     }
 
@@ -291,6 +319,18 @@ impl FilmMap {
                 origin: self.camera.position,
                 dir: self.direction(sx, sy),
             },
+            Lens::Orthographic {
+                half_width,
+                half_height,
+            } => {
+                let (x, y) = self.ndc(sx, sy);
+                Ray {
+                    origin: self.camera.position
+                        + self.frame.right * (x * half_width)
+                        + self.frame.up * (y * half_height),
+                    dir: self.frame.forward,
+                }
+            }
         }
     }
 
@@ -300,6 +340,7 @@ impl FilmMap {
     pub fn shared_origin(&self) -> Option<Vec3> {
         match self.lens {
             Lens::Perspective { .. } => Some(self.camera.position),
+            Lens::Orthographic { .. } => None,
         }
     }
 }

@@ -217,7 +217,7 @@ mod tests {
             let lighting = Lighting {
                 lights: &scene.lights,
                 ambient: scene.ambient,
-                eye: scene.camera.position,
+                viewer: scene.camera.viewer(),
                 sampling: AreaSampling::Jittered,
                 seed: 11,
             };

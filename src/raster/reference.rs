@@ -47,7 +47,7 @@ pub(super) fn render(verts: &Vertices, job: &Job, image: &mut Image) -> BackendF
                     let k = index(i, j);
                     if z < depth[k] {
                         depth[k] = z;
-                        vis[k] = hit_at(corners, prim.tri, vis[k].at);
+                        vis[k] = hit_at(film, corners, prim.tri, vis[k].at);
                     }
                 });
             });

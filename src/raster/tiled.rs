@@ -364,7 +364,7 @@ pub(super) fn render(
                                     chunk.clipped[p.clipped as usize]
                                 };
                                 fragments += 1;
-                                hit_at(&corners, p.tri, fs)
+                                hit_at(film, &corners, p.tri, fs)
                             };
                             batch.push(k as u32, hit);
                             if batch.is_full() {
@@ -445,7 +445,7 @@ mod tests {
         let lighting = Lighting {
             lights: &scene.lights,
             ambient: scene.ambient,
-            eye: scene.camera.position,
+            viewer: scene.camera.viewer(),
             sampling: AreaSampling::Grid,
             seed: 0,
         };

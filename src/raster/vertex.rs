@@ -19,7 +19,7 @@ use glam::{DVec3, DVec4, Mat4, Vec3, Vec4};
 use rayon::prelude::*;
 
 use super::clip;
-use crate::camera::{FilmMap, FilmSample};
+use crate::camera::{FilmMap, FilmSample, Lens};
 use crate::geometry::Geometry;
 use crate::vis::SampleHit;
 
@@ -168,15 +168,19 @@ pub fn snap(v: f64) -> i32 {
 }
 
 /// What the sample `at` sees of the (clipped) triangle `tri` with corners
-/// `c`: its record, with the perspective-correct barycentrics of the
-/// original triangle's corners 1 and 2 and the eye depth.
+/// `c` through `film`: its record, with the perspective-correct
+/// barycentrics of the original triangle's corners 1 and 2 and the eye
+/// depth.
 ///
 /// The screen-space weights λ of the (clipped) corners come from the
 /// unsnapped window positions at the sample's film position (not
 /// snapped), are divided by each corner's w and renormalized, then mapped
-/// through the corners' barycentrics of the original triangle.
+/// through the corners' barycentrics of the original triangle. The eye
+/// depth is the interpolated clip w under perspective, and from the
+/// screen-linear window depth under an orthographic lens (whose w is 1:
+/// [`FilmMap::eye_depth`]).
 #[inline]
-pub fn hit_at(c: &[Corner; 3], tri: u32, at: FilmSample) -> SampleHit {
+pub fn hit_at(film: &FilmMap, c: &[Corner; 3], tri: u32, at: FilmSample) -> SampleHit {
     let (sx, sy) = (at.sx as f64, at.sy as f64);
     let w =
         |a: &Corner, b: &Corner| (a.win.x - sx) * (b.win.y - sy) - (a.win.y - sy) * (b.win.x - sx);
@@ -189,7 +193,14 @@ pub fn hit_at(c: &[Corner; 3], tri: u32, at: FilmSample) -> SampleHit {
     let area = l[0] + l[1] + l[2];
     let bary = (c[0].bary * q[0] + c[1].bary * q[1] + c[2].bary * q[2]) / s;
     // Σλ/w = s / area is 1/w at the pixel.
-    SampleHit::on(at, tri, bary.y as f32, bary.z as f32, (area / s) as f32)
+    let depth = match film.lens() {
+        Lens::Perspective { .. } => area / s,
+        Lens::Orthographic { .. } => {
+            let z = (l[0] * c[0].win.z + l[1] * c[1].win.z + l[2] * c[2].win.z) / area;
+            film.eye_depth(z, area / s)
+        }
+    };
+    SampleHit::on(at, tri, bary.y as f32, bary.z as f32, depth as f32)
 }
 
 #[cfg(test)]
@@ -241,7 +252,8 @@ mod tests {
             sx: 3.5,
             sy: 0.5,
         };
-        let w = hit_at(&c, 7, at);
+        let film = crate::camera::Camera::default().film(16, 16);
+        let w = hit_at(&film, &c, 7, at);
         assert_eq!((w.tri, w.at), (7, at));
         assert!((w.b1 as f64 - t).abs() < 1e-7, "{} vs {t}", w.b1);
         assert!(w.b2.abs() < 1e-7);

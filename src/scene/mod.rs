@@ -104,6 +104,22 @@ pub enum LightKind {
         /// of point lights with n = ceil(sqrt(samples)).
         samples: u32,
     },
+    /// KHR_lights_punctual's spot light: a point source at `position`
+    /// whose light fills a cone around `axis`. Full intensity within the
+    /// inner cone, none outside the outer cone, and between them the factor
+    /// t², t = clamp((cos θ − cos outer) / max(0.001, cos inner − cos outer),
+    /// 0, 1), θ the angle between `axis` and the ray from the light to the
+    /// point (docs/conventions.md, "Lights").
+    Spot {
+        /// World-space position.
+        position: Vec3,
+        /// Unit vector along the cone's axis, from the light outward.
+        axis: Vec3,
+        /// Cosine of the inner cone's half-angle.
+        cos_inner: f32,
+        /// Cosine of the outer cone's half-angle (≤ `cos_inner`).
+        cos_outer: f32,
+    },
 }
 
 /// A light source with the lecture's diffuse and specular intensities.
@@ -115,8 +131,8 @@ pub struct Light {
     pub diffuse: Vec3,
     /// Is: specular intensity per channel.
     pub specular: Vec3,
-    /// Optional distance attenuation 1 / (c + l·d + q·d²) for point and
-    /// area lights; `None` (the lecture's choice) means no attenuation.
+    /// Optional distance attenuation 1 / (c + l·d + q·d²) for point, spot
+    /// and area lights; `None` (the lecture's choice) means no attenuation.
     pub attenuation: Option<[f32; 3]>,
 }
 
@@ -151,6 +167,29 @@ impl Light {
                 edge_u,
                 edge_v,
                 samples,
+            },
+            diffuse: intensity,
+            specular: intensity,
+            attenuation: None,
+        }
+    }
+
+    /// A spot light at `position` shining toward `target`, with inner and
+    /// outer cone half-angles in degrees (0 ≤ inner ≤ outer ≤ 90, outer >
+    /// 0; not checked here), Id = Is = `intensity`, no attenuation.
+    pub fn spot(
+        position: Vec3,
+        target: Vec3,
+        inner_deg: f32,
+        outer_deg: f32,
+        intensity: Vec3,
+    ) -> Self {
+        Light {
+            kind: LightKind::Spot {
+                position,
+                axis: (target - position).normalize(),
+                cos_inner: inner_deg.to_radians().cos(),
+                cos_outer: outer_deg.to_radians().cos(),
             },
             diffuse: intensity,
             specular: intensity,

@@ -1,6 +1,8 @@
 //! Each light's contribution at a surface point: the directions L the
-//! equation needs, the area light's point samples, attenuation and, for the
-//! ray tracer, shadow visibility.
+//! equation needs, the area light's point samples, the spot light's cone
+//! factor ([`spot_factor`]), attenuation and, for the ray tracer, shadow
+//! visibility. A spot light is a point light whose Id and Is are scaled by
+//! its cone factor at the point; its shadows are a point light's.
 //!
 //! The area light's response is the mean of the point-light response over
 //! points on its rectangle (docs/conventions.md, "Lights"): each of `k` points
@@ -136,6 +138,19 @@ fn area_uv(
     }
 }
 
+/// KHR_lights_punctual's cone factor of a spot light with unit `axis`
+/// and cone cosines `cos_inner` ≥ `cos_outer`, for the point at
+/// `from_light` (any length, non-zero) from the light: t² with
+/// t = clamp((cos θ − cos outer) / max(0.001, cos inner − cos outer), 0, 1)
+/// and cos θ = axis · normalize(`from_light`). 1 inside the inner cone, 0
+/// outside the outer one.
+#[inline]
+pub fn spot_factor(axis: Vec3, cos_inner: f32, cos_outer: f32, from_light: Vec3) -> f32 {
+    let cos_theta = axis.dot(from_light.normalize_or_zero());
+    let t = ((cos_theta - cos_outer) / (cos_inner - cos_outer).max(0.001)).clamp(0.0, 1.0);
+    t * t
+}
+
 #[inline]
 fn attenuate(light: &Light, d: f32) -> f32 {
     match light.attenuation {
@@ -167,6 +182,20 @@ pub fn light_response<O: Occluder>(
             direct(m, s.n, direction, s.v, light.diffuse, light.specular)
         }
         LightKind::Point { position } => point_response(light, m, s, position, 1.0, occ),
+        LightKind::Spot {
+            position,
+            axis,
+            cos_inner,
+            cos_outer,
+        } => {
+            // The cone's factor first: outside the outer cone there is no
+            // light, so no shadow ray either.
+            let f = spot_factor(axis, cos_inner, cos_outer, s.p - position);
+            if f == 0.0 {
+                return Vec3::ZERO;
+            }
+            point_response(light, m, s, position, f, occ)
+        }
         LightKind::Area { .. } => {
             let points = area_points(light, li, mode, seed, key);
             let w = 1.0 / points.len() as f32;
@@ -256,7 +285,9 @@ pub fn visible_fraction<O: Occluder>(
         LightKind::Directional { direction } => {
             (!occ.occluded(p, ng, direction, f32::INFINITY)) as u32 as f32
         }
-        LightKind::Point { position } => reach(position) as u32 as f32,
+        LightKind::Point { position } | LightKind::Spot { position, .. } => {
+            reach(position) as u32 as f32
+        }
         LightKind::Area { .. } => {
             let points = area_points(light, li, mode, seed, key);
             let count = points.len();

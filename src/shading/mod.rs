@@ -25,6 +25,7 @@ pub mod surface;
 use glam::Vec3;
 use rayon::prelude::*;
 
+use crate::camera::Viewer;
 use crate::geometry::Geometry;
 use crate::scene::{Light, Material};
 use crate::settings::{AreaSampling, ShadingModel};
@@ -53,8 +54,9 @@ pub struct Lighting<'a> {
     pub lights: &'a [Light],
     /// Ia.
     pub ambient: Vec3,
-    /// The camera position (V points from the surface to here).
-    pub eye: Vec3,
+    /// Where V points: the camera's eye, or its view axis under an
+    /// orthographic camera ([`Camera::viewer`](crate::camera::Camera::viewer)).
+    pub viewer: Viewer,
     /// How area lights are split into points: `Grid` or `Jittered`
     /// ([`AreaSampling::resolve`]d; `Auto` reads as `Grid`).
     pub sampling: AreaSampling,
@@ -135,7 +137,7 @@ impl<'a> Shader<'a> {
                     let m = &materials[geometry.materials[f] as usize];
                     (
                         m,
-                        surface_point(p, n, n, lighting.eye),
+                        surface_point(p, n, n, lighting.viewer),
                         SampleKey::face(f as u32),
                     )
                 };
@@ -149,7 +151,7 @@ impl<'a> Shader<'a> {
                     let m = &materials[vertex_material[v] as usize];
                     (
                         m,
-                        surface_point(p, n, n, lighting.eye),
+                        surface_point(p, n, n, lighting.viewer),
                         SampleKey::vertex(v as u32),
                     )
                 };
@@ -222,14 +224,14 @@ impl<'a> Shader<'a> {
     }
 }
 
-/// The surface point at `p` with normals `n`, `ng`, seen from `eye`.
+/// The surface point at `p` with normals `n`, `ng`, seen by `viewer`.
 #[inline]
-fn surface_point(p: Vec3, n: Vec3, ng: Vec3, eye: Vec3) -> SurfacePoint {
+fn surface_point(p: Vec3, n: Vec3, ng: Vec3, viewer: Viewer) -> SurfacePoint {
     SurfacePoint {
         p,
         n,
         ng,
-        v: (eye - p).normalize_or_zero(),
+        v: viewer.toward(p),
     }
 }
 

@@ -96,7 +96,7 @@ impl Shader<'_> {
             };
         }
         if needs.view {
-            *s = surface_point(s.p, s.n, s.ng, self.lighting.eye);
+            *s = surface_point(s.p, s.n, s.ng, self.lighting.viewer);
         }
         if needs.terms {
             out.terms = self.terms[g.materials[t] as usize];

@@ -4,6 +4,7 @@
 //! the renderer, and small scene builders.
 
 use glam::{DMat3, DVec3, Vec3};
+use glint::camera::Projection;
 use glint::prelude::*;
 use glint::scene::LightKind;
 
@@ -76,17 +77,54 @@ pub fn ref_meshes(scene: &Scene) -> Vec<RefMesh> {
 }
 
 /// The eye-space ray of the contract for film position (sx, sy), in world
-/// space: (x·tan(fov/2)·aspect, y·tan(fov/2), -1) through the camera frame.
+/// space: from the eye along (x·tan(fov/2)·aspect, y·tan(fov/2), -1)
+/// through the camera frame; or, for an orthographic camera
+/// (scene-format.md), from eye + right·x·h·aspect/2 + up·y·h/2 along the
+/// view direction (h = ortho_height).
 pub fn ref_ray(cam: &Camera, w: u32, h: u32, sx: f64, sy: f64) -> (DVec3, DVec3) {
     let f = (d(cam.target) - d(cam.position)).normalize();
     let r = f.cross(d(cam.up)).normalize();
     let u = r.cross(f);
     let x = 2.0 * sx / w as f64 - 1.0;
     let y = 1.0 - 2.0 * sy / h as f64;
-    let t = (cam.fov_y as f64).to_radians() * 0.5;
     let aspect = w as f64 / h as f64;
-    let dir = r * (x * t.tan() * aspect) + u * (y * t.tan()) + f;
-    (d(cam.position), dir)
+    match cam.projection {
+        Projection::Perspective => {
+            let t = (cam.fov_y as f64).to_radians() * 0.5;
+            let dir = r * (x * t.tan() * aspect) + u * (y * t.tan()) + f;
+            (d(cam.position), dir)
+        }
+        Projection::Orthographic { height } => {
+            let half = height as f64 * 0.5;
+            let o = d(cam.position) + r * (x * half * aspect) + u * (y * half);
+            (o, f)
+        }
+    }
+}
+
+/// Where V points in the reference: the eye, or (orthographic camera)
+/// normalize(position − target) everywhere.
+#[derive(Clone, Copy)]
+pub enum RefView {
+    Eye(DVec3),
+    Along(DVec3),
+}
+
+impl RefView {
+    pub fn of(cam: &Camera) -> RefView {
+        match cam.projection {
+            Projection::Perspective => RefView::Eye(d(cam.position)),
+            Projection::Orthographic { .. } => {
+                RefView::Along((d(cam.position) - d(cam.target)).normalize())
+            }
+        }
+    }
+    fn at(self, p: DVec3) -> DVec3 {
+        match self {
+            RefView::Eye(e) => (e - p).normalize(),
+            RefView::Along(v) => v,
+        }
+    }
 }
 
 /// Barycentrics (b1, b2) and t of the ray's crossing of the plane of a
@@ -104,6 +142,16 @@ pub fn ref_bary(o: DVec3, dir: DVec3, [a, b, c]: [DVec3; 3]) -> (f64, f64, f64) 
 pub enum RefLight {
     Directional(DVec3, DVec3, DVec3),
     Points(Vec<DVec3>, DVec3, DVec3),
+    /// Position, axis, cos inner, cos outer, Id, Is.
+    Spot(DVec3, DVec3, f64, f64, DVec3, DVec3),
+}
+
+/// KHR_lights_punctual's cone factor (scene-format.md) in f64: t², t =
+/// clamp((cos θ − cos outer) / max(0.001, cos inner − cos outer), 0, 1).
+pub fn ref_spot_factor(axis: DVec3, cos_inner: f64, cos_outer: f64, from_light: DVec3) -> f64 {
+    let c = axis.normalize().dot(from_light.normalize());
+    let t = ((c - cos_outer) / (cos_inner - cos_outer).max(0.001)).clamp(0.0, 1.0);
+    t * t
 }
 
 pub fn ref_lights(scene: &Scene, grid: usize) -> Vec<RefLight> {
@@ -117,6 +165,19 @@ pub fn ref_lights(scene: &Scene, grid: usize) -> Vec<RefLight> {
             LightKind::Point { position } => {
                 RefLight::Points(vec![d(position)], d(l.diffuse), d(l.specular))
             }
+            LightKind::Spot {
+                position,
+                axis,
+                cos_inner,
+                cos_outer,
+            } => RefLight::Spot(
+                d(position),
+                d(axis),
+                cos_inner as f64,
+                cos_outer as f64,
+                d(l.diffuse),
+                d(l.specular),
+            ),
             LightKind::Area {
                 center,
                 edge_u,
@@ -144,10 +205,10 @@ pub fn ref_phong(
     lights: &[RefLight],
     p: DVec3,
     n: DVec3,
-    eye: DVec3,
+    view: RefView,
 ) -> DVec3 {
     let (ka, kd, ks, s) = (d(m.ka), d(m.kd), d(m.ks), m.shininess as f64);
-    let v = (eye - p).normalize();
+    let v = view.at(p);
     let one = |l: DVec3, id: DVec3, is: DVec3| {
         let nl = n.dot(l);
         let mut c = kd * id * nl.max(0.0);
@@ -166,6 +227,10 @@ pub fn ref_phong(
                 for &q in pts {
                     c += one((q - p).normalize(), *id / k, *is / k);
                 }
+            }
+            RefLight::Spot(q, axis, ci, co, id, is) => {
+                let f = ref_spot_factor(*axis, *ci, *co, p - *q);
+                c += one((*q - p).normalize(), *id * f, *is * f);
             }
         }
     }
@@ -204,7 +269,7 @@ pub fn ref_pixel(
         mesh.positions[b as usize],
         mesh.positions[c as usize],
     ];
-    let eye = d(scene.camera.position);
+    let eye = RefView::of(&scene.camera);
     let ia = d(scene.ambient);
     let m = &mesh.material;
     match model {

@@ -28,8 +28,8 @@ pub struct CullProjection {
 
 impl CullProjection {
     /// The culling projection of `film`'s camera rays, or `None` when the
-    /// packet culling cannot serve its lens (rays that share no origin;
-    /// none today, see [`Lens`]): the caller then traces one ray at a time.
+    /// packet culling cannot serve its lens (rays that share no origin:
+    /// [`Lens::Orthographic`]): the caller then traces one ray at a time.
     pub fn new(film: &FilmMap) -> Option<CullProjection> {
         let origin = film.shared_origin()?;
         let f = film.frame();
@@ -49,6 +49,9 @@ impl CullProjection {
                 by: height * 0.5,
                 near_cull: film.near() * (1.0 - 1e-3),
             }),
+            // Parallel rays share no origin: `shared_origin` has already
+            // said `None`.
+            Lens::Orthographic { .. } => None,
         }
     }
 }

@@ -38,14 +38,16 @@
 //! (Kd = Ka = 0.8, Ks = 0, s = 32), appended after the model's materials.
 //!
 //! # Cameras and lights
-//! The first perspective camera reached (depth first, in node order) is
-//! placed by its node: eye at the node's origin, looking down its −Z, up its
-//! +Y; fov_y = yfov in degrees, near = znear, far = zfar or, when zfar is
-//! absent (infinite), max(1000·znear, 2·(distance from the eye to the
-//! centre of the model's bounding sphere + its radius); the sphere is
-//! centred on the world bounding box, its radius that of the farthest
-//! vertex). Orthographic
-//! cameras are ignored with a warning.
+//! The first camera reached (depth first, in node order) is placed by its
+//! node: eye at the node's origin, looking down its −Z, up its +Y. A
+//! perspective camera has fov_y = yfov in degrees, near = znear, far = zfar
+//! or, when zfar is absent (infinite), max(1000·znear, 2·(distance from
+//! the eye to the centre of the model's bounding sphere + its radius); the
+//! sphere is centred on the world bounding box, its radius that of the
+//! farthest vertex). An orthographic camera has ortho_height = 2·ymag,
+//! near = znear (0 becomes 1e-6·zfar, with a warning), far = zfar; the
+//! image keeps the render's width and height (xmag/ymag is only the
+//! camera's preferred aspect, like a perspective camera's aspectRatio).
 //!
 //! KHR_lights_punctual lights are placed by their nodes, with Id = Is =
 //! color·intensity: a directional light shines down its node's −Z (so the
@@ -53,8 +55,10 @@
 //! no attenuation (the intensity in lux becomes the intensity as is); a
 //! point light sits at its node's origin, its intensity in candela falling
 //! off with the inverse square of the distance (attenuation [0, 0, 1]); a
-//! spot light becomes such a point light (its cone ignored, with a
-//! warning); `range` is ignored (with a warning).
+//! spot light is such a point light shining down its node's −Z, scaled by
+//! the extension's cone falloff (innerConeAngle, outerConeAngle; out of
+//! 0 ≤ inner ≤ outer ≤ π/2, outer > 0 is an error); `range` is ignored
+//! (with a warning).
 //!
 //! # A model as a whole scene ([`load_scene`])
 //! The model's meshes and materials; its camera, or else one framing the
@@ -348,7 +352,7 @@ pub fn load_bytes(bytes: &[u8], path: &Path, options: &GltfOptions) -> Result<Gl
 
     let sphere = view::bounding_sphere(meshes.iter().map(|m| (&m.data.positions[..], m.transform)));
     let camera = view::camera(&mut cx, &parsed.doc, &placed, sphere)?;
-    let lights = view::lights(&mut cx, &parsed.doc, &placed);
+    let lights = view::lights(&mut cx, &parsed.doc, &placed)?;
     warn_ignored(&mut cx, root, &ignored);
     Ok(GltfModel {
         meshes,

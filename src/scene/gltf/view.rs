@@ -7,7 +7,7 @@ use gltf::khr_lights_punctual::Kind;
 
 use super::Cx;
 use super::nodes::Placed;
-use crate::camera::Camera;
+use crate::camera::{Camera, Projection as CameraProjection};
 use crate::error::Result;
 use crate::scene::{Light, LightKind};
 
@@ -57,8 +57,10 @@ pub(super) fn bounding_sphere<'a>(
     Some((centre, r2.sqrt()))
 }
 
-/// The first perspective camera reached, placed by its node: eye at the
-/// node's origin, looking down its −Z with its +Y up.
+/// The first camera reached (perspective or orthographic), placed by its
+/// node: eye at the node's origin, looking down its −Z with its +Y up. An
+/// orthographic camera's `ymag` (half the view's height) gives
+/// ortho_height = 2·ymag, and xmag/ymag its aspect ratio.
 pub(super) fn camera(
     cx: &mut Cx,
     doc: &gltf::Document,
@@ -72,16 +74,6 @@ pub(super) fn camera(
             continue;
         };
         let item = format!("cameras[{}]", cam.index());
-        let persp = match cam.projection() {
-            Projection::Perspective(persp) => persp,
-            Projection::Orthographic(_) => {
-                cx.warn(
-                    &item,
-                    "an orthographic camera is ignored: glint has perspective cameras only",
-                );
-                continue;
-            }
-        };
         if found.is_some() {
             cx.warn(
                 &item,
@@ -91,20 +83,6 @@ pub(super) fn camera(
                 ),
             );
             continue;
-        }
-        let yfov = persp.yfov();
-        if !(yfov > 0.0 && yfov < std::f32::consts::PI) {
-            return Err(cx.err(
-                format!("{item}.perspective.yfov"),
-                format!("{yfov} rad is not in (0, π)"),
-            ));
-        }
-        let near = persp.znear();
-        if !(near > 0.0 && near.is_finite()) {
-            return Err(cx.err(
-                format!("{item}.perspective.znear"),
-                format!("{near} must be greater than 0"),
-            ));
         }
         let position = p.world.transform_point3(Vec3::ZERO);
         let forward = p.world.transform_vector3(Vec3::NEG_Z).normalize_or_zero();
@@ -116,39 +94,120 @@ pub(super) fn camera(
             );
             continue;
         }
-        let far = match persp.zfar() {
-            Some(f) if f.is_finite() => {
-                if f <= near {
-                    return Err(cx.err(
-                        format!("{item}.perspective.zfar"),
-                        format!("{f} must be greater than znear {near}"),
-                    ));
-                }
-                f
-            }
-            _ => {
-                let reach = sphere.map_or(0.0, |(c, r)| 2.0 * ((c - position).length() + r));
-                reach.max(FAR_PER_NEAR * near)
-            }
+        let lens = match cam.projection() {
+            Projection::Perspective(persp) => perspective(cx, &item, &persp, position, sphere)?,
+            Projection::Orthographic(ortho) => orthographic(cx, &item, &ortho)?,
         };
-        let aspect = persp.aspect_ratio().filter(|a| *a > 0.0 && a.is_finite());
         let camera = Camera {
             position,
             target: position + forward,
             up,
-            fov_y: yfov.to_degrees(),
-            near,
-            far,
+            fov_y: lens.fov_y,
+            near: lens.near,
+            far: lens.far,
+            projection: lens.projection,
         };
-        found = Some((camera, aspect));
+        found = Some((camera, lens.aspect));
     }
     Ok(found)
 }
 
+/// What a glTF camera's projection object gives.
+struct GltfLens {
+    fov_y: f32,
+    near: f32,
+    far: f32,
+    projection: CameraProjection,
+    aspect: Option<f32>,
+}
+
+fn perspective(
+    cx: &mut Cx,
+    item: &str,
+    persp: &gltf::camera::Perspective,
+    position: Vec3,
+    sphere: Option<(Vec3, f32)>,
+) -> Result<GltfLens> {
+    let yfov = persp.yfov();
+    if !(yfov > 0.0 && yfov < std::f32::consts::PI) {
+        return Err(cx.err(
+            format!("{item}.perspective.yfov"),
+            format!("{yfov} rad is not in (0, π)"),
+        ));
+    }
+    let near = persp.znear();
+    if !(near > 0.0 && near.is_finite()) {
+        return Err(cx.err(
+            format!("{item}.perspective.znear"),
+            format!("{near} must be greater than 0"),
+        ));
+    }
+    let far = match persp.zfar() {
+        Some(f) if f.is_finite() => {
+            if f <= near {
+                return Err(cx.err(
+                    format!("{item}.perspective.zfar"),
+                    format!("{f} must be greater than znear {near}"),
+                ));
+            }
+            f
+        }
+        _ => {
+            let reach = sphere.map_or(0.0, |(c, r)| 2.0 * ((c - position).length() + r));
+            reach.max(FAR_PER_NEAR * near)
+        }
+    };
+    Ok(GltfLens {
+        fov_y: yfov.to_degrees(),
+        near,
+        far,
+        projection: CameraProjection::Perspective,
+        aspect: persp.aspect_ratio().filter(|a| *a > 0.0 && a.is_finite()),
+    })
+}
+
+/// glTF's orthographic camera: `xmag`, `ymag` half the view's width and
+/// height, `znear` ≥ 0, `zfar` > `znear`. glint's near plane must be
+/// positive (as the ray tracer's nearest hit), so `znear` = 0 becomes
+/// 1e-6·zfar, with a warning.
+fn orthographic(cx: &mut Cx, item: &str, ortho: &gltf::camera::Orthographic) -> Result<GltfLens> {
+    let (xmag, ymag) = (ortho.xmag(), ortho.ymag());
+    if !(ymag > 0.0 && ymag.is_finite()) {
+        return Err(cx.err(
+            format!("{item}.orthographic.ymag"),
+            format!("{ymag} must be greater than 0"),
+        ));
+    }
+    let (mut near, far) = (ortho.znear(), ortho.zfar());
+    if !(far.is_finite() && far > 0.0 && near.is_finite() && near >= 0.0 && far > near) {
+        return Err(cx.err(
+            format!("{item}.orthographic.zfar"),
+            format!("znear {near} and zfar {far} must satisfy 0 <= znear < zfar"),
+        ));
+    }
+    if near == 0.0 {
+        near = 1e-6 * far;
+        cx.warn(
+            item,
+            format!("orthographic.znear 0 is taken as {near} (glint's near plane is positive)"),
+        );
+    }
+    let aspect = (xmag / ymag).abs();
+    Ok(GltfLens {
+        fov_y: Camera::default().fov_y,
+        near,
+        far,
+        projection: CameraProjection::Orthographic { height: 2.0 * ymag },
+        aspect: (aspect > 0.0 && aspect.is_finite()).then_some(aspect),
+    })
+}
+
 /// KHR_lights_punctual lights placed by their nodes. Intensities:
 /// Id = Is = colour·intensity; point and spot lights fall off with the
-/// inverse square of the distance (attenuation [0, 0, 1]).
-pub(super) fn lights(cx: &mut Cx, doc: &gltf::Document, placed: &[Placed]) -> Vec<Light> {
+/// inverse square of the distance (attenuation [0, 0, 1]); a spot light
+/// shines down its node's −Z with the extension's cone falloff. A cone
+/// angle out of the extension's range is an error naming the light.
+pub(super) fn lights(cx: &mut Cx, doc: &gltf::Document, placed: &[Placed]) -> Result<Vec<Light>> {
     let nodes: Vec<_> = doc.nodes().collect();
     let mut out = Vec::new();
     let mut range_warned = false;
@@ -180,12 +239,39 @@ pub(super) fn lights(cx: &mut Cx, doc: &gltf::Document, placed: &[Placed]) -> Ve
                 LightKind::Directional { direction: toward }
             }
             Kind::Point => LightKind::Point { position },
-            Kind::Spot { .. } => {
-                cx.warn(
-                    &item,
-                    "a spot light is drawn as a point light: its cone is ignored",
-                );
-                LightKind::Point { position }
+            Kind::Spot {
+                inner_cone_angle,
+                outer_cone_angle,
+            } => {
+                // KHR_lights_punctual: the spot shines down the node's −Z;
+                // 0 ≤ innerConeAngle < outerConeAngle ≤ π/2 (radians).
+                let axis = p.world.transform_vector3(Vec3::NEG_Z).normalize_or_zero();
+                if axis == Vec3::ZERO {
+                    cx.warn(
+                        &item,
+                        format!("ignored: the transform of nodes[{}] is degenerate", p.node),
+                    );
+                    continue;
+                }
+                let (inner, outer) = (inner_cone_angle, outer_cone_angle);
+                if !(outer > 0.0 && outer <= std::f32::consts::FRAC_PI_2) {
+                    return Err(cx.err(
+                        format!("{item}.spot.outerConeAngle"),
+                        format!("{outer} rad is not in (0, π/2]"),
+                    ));
+                }
+                if !(0.0..=outer).contains(&inner) {
+                    return Err(cx.err(
+                        format!("{item}.spot.innerConeAngle"),
+                        format!("{inner} rad is not in [0, outerConeAngle = {outer}]"),
+                    ));
+                }
+                LightKind::Spot {
+                    position,
+                    axis,
+                    cos_inner: inner.cos(),
+                    cos_outer: outer.cos(),
+                }
             }
         };
         let attenuation = match kind {
@@ -199,7 +285,7 @@ pub(super) fn lights(cx: &mut Cx, doc: &gltf::Document, placed: &[Placed]) -> Ve
             attenuation,
         });
     }
-    out
+    Ok(out)
 }
 
 /// A camera that frames the bounding sphere (centre `c`, radius `r`; an
@@ -220,6 +306,7 @@ pub fn framing_camera(sphere: Option<(Vec3, f32)>) -> Camera {
         fov_y: FRAMING_FOV_Y,
         near: 0.5 * (distance - radius),
         far: 2.0 * (distance + radius),
+        projection: CameraProjection::Perspective,
     }
 }
 

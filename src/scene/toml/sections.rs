@@ -4,7 +4,7 @@
 use glam::Vec3;
 
 use super::reader::{Tbl, describe};
-use crate::camera::Camera;
+use crate::camera::{Camera, Projection};
 use crate::error::Result;
 use crate::limits::{MAX_LIGHT_SAMPLES, MAX_PIXELS, MAX_SIDE, MAX_SPP};
 use crate::scene::{Light, LightKind, Material, SceneInfo};
@@ -98,7 +98,16 @@ pub(super) fn read_gallery(t: &Tbl) -> Result<SceneInfo> {
 }
 
 pub(super) fn read_camera(t: &Tbl) -> Result<Camera> {
-    t.only(&["position", "target", "up", "fov_y", "near", "far"])?;
+    t.only(&[
+        "position",
+        "target",
+        "up",
+        "fov_y",
+        "near",
+        "far",
+        "projection",
+        "ortho_height",
+    ])?;
     let d = Camera::default();
     let cam = Camera {
         position: t.vec3("position")?.unwrap_or(d.position),
@@ -107,6 +116,7 @@ pub(super) fn read_camera(t: &Tbl) -> Result<Camera> {
         fov_y: t.number("fov_y")?.unwrap_or(d.fov_y),
         near: t.number("near")?.unwrap_or(d.near),
         far: t.number("far")?.unwrap_or(d.far),
+        projection: read_projection(t)?,
     };
     let view = cam.target - cam.position;
     if view.length_squared() == 0.0 || !view.length_squared().is_normal() {
@@ -148,9 +158,46 @@ pub(super) fn read_camera(t: &Tbl) -> Result<Camera> {
     Ok(cam)
 }
 
+/// `projection` ("perspective", the default, or "orthographic") and
+/// `ortho_height`, required with "orthographic" and only then, > 0
+/// (scene-format.md, "Added keys"). `fov_y` beside "orthographic" is
+/// ignored with a warning.
+fn read_projection(t: &Tbl) -> Result<Projection> {
+    let height = t.positive("ortho_height")?;
+    match t.string("projection")?.unwrap_or("perspective") {
+        "perspective" => match height {
+            None => Ok(Projection::Perspective),
+            Some(_) => Err(t.err(
+                "ortho_height",
+                "is only for projection = \"orthographic\" (this camera is perspective)",
+            )),
+        },
+        "orthographic" => {
+            let height = height.ok_or_else(|| {
+                t.err(
+                    "projection",
+                    "\"orthographic\" needs ortho_height (the view's full height in world units)",
+                )
+            })?;
+            if t.get("fov_y").is_some() {
+                t.warn("fov_y", "is ignored: the camera is orthographic");
+            }
+            Ok(Projection::Orthographic { height })
+        }
+        other => Err(t.err(
+            "projection",
+            format!(
+                "unknown projection \"{other}\" (expected \"perspective\" or \"orthographic\")"
+            ),
+        )),
+    }
+}
+
 pub(super) fn read_light(t: &Tbl) -> Result<Light> {
     let Some(kind) = t.string("type")? else {
-        return Err(t.table_err("a light needs a type: \"directional\", \"point\" or \"area\""));
+        return Err(
+            t.table_err("a light needs a type: \"directional\", \"point\", \"spot\" or \"area\"")
+        );
     };
     let common = ["type", "diffuse", "specular"];
     let kind = match kind {
@@ -167,6 +214,22 @@ pub(super) fn read_light(t: &Tbl) -> Result<Light> {
                 .vec3("position")?
                 .ok_or_else(|| t.table_err("a point light needs a position"))?;
             LightKind::Point { position }
+        }
+        "spot" => {
+            t.only(
+                &[
+                    &common[..],
+                    &[
+                        "position",
+                        "target",
+                        "inner_cone_deg",
+                        "outer_cone_deg",
+                        "attenuation",
+                    ],
+                ]
+                .concat(),
+            )?;
+            read_spot(t)?
         }
         "area" => {
             t.only(
@@ -203,7 +266,7 @@ pub(super) fn read_light(t: &Tbl) -> Result<Light> {
         other => {
             return Err(t.err(
                 "type",
-                format!("unknown light type \"{other}\" (expected \"directional\", \"point\" or \"area\")"),
+                format!("unknown light type \"{other}\" (expected \"directional\", \"point\", \"spot\" or \"area\")"),
             ));
         }
     };
@@ -224,6 +287,52 @@ pub(super) fn read_light(t: &Tbl) -> Result<Light> {
         diffuse,
         specular,
         attenuation,
+    })
+}
+
+/// A spot light's geometry (scene-format.md, "Added keys"): `position`,
+/// `target` (not equal), `inner_cone_deg` and `outer_cone_deg`, both
+/// required, 0 ≤ inner ≤ outer ≤ 90 and outer > 0.
+fn read_spot(t: &Tbl) -> Result<LightKind> {
+    let need = |k: &str| {
+        t.vec3(k)?
+            .ok_or_else(|| t.table_err(format!("a spot light needs {k}")))
+    };
+    let position = need("position")?;
+    let target = need("target")?;
+    let axis = target - position;
+    if !axis.length_squared().is_normal() {
+        return Err(t.err(
+            "target",
+            "equals the spot light's position: the cone has no axis",
+        ));
+    }
+    let angle = |k: &str| {
+        t.number(k)?.ok_or_else(|| {
+            t.table_err(format!(
+                "a spot light needs {k} (degrees, the cone's half-angle)"
+            ))
+        })
+    };
+    let inner = angle("inner_cone_deg")?;
+    let outer = angle("outer_cone_deg")?;
+    if !(outer > 0.0 && outer <= 90.0) {
+        return Err(t.err(
+            "outer_cone_deg",
+            format!("must lie in (0, 90] degrees, found {outer}"),
+        ));
+    }
+    if !(0.0..=outer).contains(&inner) {
+        return Err(t.err(
+            "inner_cone_deg",
+            format!("must lie in [0, outer_cone_deg = {outer}] degrees, found {inner}"),
+        ));
+    }
+    Ok(LightKind::Spot {
+        position,
+        axis: axis.normalize(),
+        cos_inner: inner.to_radians().cos(),
+        cos_outer: outer.to_radians().cos(),
     })
 }
 
