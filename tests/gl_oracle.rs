@@ -6,7 +6,9 @@
 //! their meshes as .glb files made by glint's GLB writer from the built-in
 //! primitives; the lecture's scenes in `scenes/` are converted the same way
 //! (each `primitive` object becomes a .glb, the `[gallery]` table, which
-//! does not change pixels, is left out). Every scene is rendered by the
+//! does not change pixels, is left out). The oracle's own spot-light and
+//! orthographic-camera cases come from its generator
+//! (`tools/gl-oracle/make_cases.py`, [`ORACLE_CASES`]). Every scene is rendered by the
 //! `glint` binary with both backends in every shading model at 1 spp
 //! without shadows (`-o x.exr --aov triangle`) and compared by the oracle
 //! the contract's way: interior pixels (3×3 neighbourhood on one triangle
@@ -390,7 +392,16 @@ const SPEC_TABLES: &[(&str, &[&str])] = &[
     ),
     (
         "camera",
-        &["position", "target", "up", "fov_y", "near", "far"],
+        &[
+            "position",
+            "target",
+            "up",
+            "fov_y",
+            "near",
+            "far",
+            "projection",
+            "ortho_height",
+        ],
     ),
     ("ambient", &["intensity"]),
 ];
@@ -401,6 +412,9 @@ const SPEC_LIGHT: &[&str] = &[
     "center",
     "edge_u",
     "edge_v",
+    "target",
+    "inner_cone_deg",
+    "outer_cone_deg",
     "diffuse",
     "specular",
     "samples",
@@ -559,6 +573,52 @@ fn convert_scene(src: &Path, dir: &Path, stem: &str) -> Result<(PathBuf, usize),
     Ok((path, largest))
 }
 
+/// The oracle's own cases that glint renders with the built-in shading
+/// models: written by `tools/gl-oracle/make_cases.py` (listed in its
+/// `cases.json`), not here, so that the scene as well as its rendering is
+/// the oracle's.
+const ORACLE_CASES: [&str; 2] = ["spot-light", "ortho-camera"];
+
+/// Runs the oracle's case generator into `dir/oracle-cases` and returns
+/// [`ORACLE_CASES`] as (name, scene file). Their `[render]` table's
+/// `texture_filter = "bilinear"` (which the oracle wants of textured
+/// scenes; these have no textures) is dropped from the scene for both
+/// sides.
+fn oracle_cases(py: &Path, dir: &Path) -> Vec<(String, PathBuf)> {
+    let out_dir = dir.join("oracle-cases");
+    let out = Command::new(py)
+        .arg(manifest_dir().join("tools/gl-oracle/make_cases.py"))
+        .arg(&out_dir)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "make_cases.py failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let manifest: Value =
+        serde_json::from_slice(&std::fs::read(out_dir.join("cases.json")).unwrap()).unwrap();
+    let listed = manifest["cases"].as_array().unwrap();
+    ORACLE_CASES
+        .iter()
+        .map(|&name| {
+            let case = listed
+                .iter()
+                .find(|c| c["name"] == name)
+                .unwrap_or_else(|| panic!("cases.json has no case {name}"));
+            assert_eq!(case["rule"], "contract", "{name}");
+            let toml = out_dir.join(case["scene"].as_str().unwrap());
+            let text = std::fs::read_to_string(&toml).unwrap();
+            let kept: Vec<&str> = text
+                .lines()
+                .filter(|l| !l.trim_start().starts_with("texture_filter"))
+                .collect();
+            std::fs::write(&toml, kept.join("\n") + "\n").unwrap();
+            (format!("oracle-{name}"), toml)
+        })
+        .collect()
+}
+
 /// `toml` with every area light's `samples` set to `n`, or `None` when it
 /// has no area light.
 fn with_area_samples(toml: &Path, n: u32) -> Option<PathBuf> {
@@ -704,6 +764,14 @@ fn glint_matches_an_independent_opengl_implementation() {
             toml,
             size: None,
             converged,
+        });
+    }
+    for (name, toml) in oracle_cases(&py, &dir) {
+        cases.push(Case {
+            name,
+            toml,
+            size: None,
+            converged: None,
         });
     }
     let mut lecture: Vec<PathBuf> = std::fs::read_dir(manifest_dir().join("scenes"))

@@ -1,8 +1,9 @@
 //! The camera, and the one pixel mapping both backends derive from it.
 //!
 //! [`Camera`] is the scene's camera (position, target, up, field of view,
-//! near, far) with its `gluLookAt` view and `gluPerspective` projection
-//! matrices. [`FilmMap`] (`film_map.rs`) is that camera over a
+//! near, far, [`Projection`]) with its `gluLookAt` view matrix and its
+//! `gluPerspective` or `glOrtho` projection matrix, and the [`Viewer`]
+//! the shading's V points to. [`FilmMap`] (`film_map.rs`) is that camera over a
 //! `width` × `height` film: pixel centres, film position <-> NDC, the
 //! sample positions of every pixel, the ray through a film position and
 //! the clip-space transform. The ray tracer's primary rays, its packet
@@ -16,7 +17,10 @@
 //! centre is (i + 0.5, j + 0.5). A sample at film position (sx, sy), in
 //! pixels, has NDC x = 2·sx/W - 1, y = 1 - 2·sy/H and the eye-space ray
 //! direction (x·tan(fov_y/2)·aspect, y·tan(fov_y/2), -1), so a hit's ray
-//! parameter t equals its eye-space depth -z_eye.
+//! parameter t equals its eye-space depth -z_eye. An orthographic camera's
+//! rays start on the camera plane at eye + right·x·w/2 + up·y·h/2 (h =
+//! ortho_height, w = h·aspect) and all run along the view direction, so t
+//! is the eye depth there too.
 
 mod film_map;
 
