@@ -100,8 +100,8 @@ const REFUSED: &[(&str, &str, &[&str])] = &[
     ),
     (
         "bad light type",
-        "[[lights]]\ntype = \"spot\"\n",
-        &["bad.toml:2:", "lights[0].type", "\"spot\""],
+        "[[lights]]\ntype = \"laser\"\n",
+        &["bad.toml:2:", "lights[0].type", "\"laser\""],
     ),
     (
         "bad primitive",

@@ -91,7 +91,7 @@ fn derivatives_match_the_ray_tracer_and_the_rasterizer() {
             sx,
             sy,
         };
-        let r = hit_at(&raster_corners, 0, at);
+        let r = hit_at(&film, &raster_corners, 0, at);
         glam::Vec2::new(r.b1, r.b2)
     };
     let mut checked = 0;

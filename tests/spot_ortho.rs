@@ -41,7 +41,11 @@ fn spot_factor_on_the_axis_inside_between_and_outside_the_cones() {
     // By hand: t = (cos 25° − cos 30°) / (cos 20° − cos 30°)
     //            = (0.906307787 − 0.866025404) / (0.939692621 − 0.866025404)
     //            = 0.040282383 / 0.073667217 = 0.546815597; t² = 0.299007297.
-    assert!((at(25.0) - 0.299_007_297).abs() < 2e-6, "{}", at(25.0));
+    assert!(
+        (at(25.0) as f64 - 0.299_007_297).abs() < 2e-6,
+        "{}",
+        at(25.0)
+    );
     assert_eq!(at(30.5), 0.0, "just outside the outer cone");
     assert_eq!(at(60.0), 0.0, "outside the outer cone");
     assert_eq!(at(180.0), 0.0, "behind the light");

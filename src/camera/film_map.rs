@@ -414,6 +414,39 @@ mod tests {
     }
 
     #[test]
+    fn orthographic_rays_project_back_and_frag_coord_is_the_viewport() {
+        let cam = Camera {
+            position: Vec3::new(0.3, 1.0, 5.0),
+            target: Vec3::new(0.0, 0.5, 0.0),
+            near: 0.5,
+            far: 20.0,
+            projection: Projection::Orthographic { height: 3.0 },
+            ..Camera::default()
+        };
+        let film = cam.film(40, 30);
+        let clip = film.clip_from_world();
+        for (sx, sy, depth) in [(0.5, 0.5, 0.6), (39.5, 29.5, 19.0), (12.5, 7.5, 3.0)] {
+            let p = film.ray(sx, sy).at(depth);
+            let eye = cam.view_matrix().transform_point3(p);
+            assert!((eye.z + depth).abs() < 1e-4, "t is the eye depth: {eye}");
+            let (win, inv_w) = film.window_from_clip((clip * p.extend(1.0)).as_dvec4());
+            assert!(
+                (win.x - sx as f64).abs() < 1e-3 && (win.y - sy as f64).abs() < 1e-3,
+                "{win:?} vs {sx},{sy}"
+            );
+            assert!((inv_w - 1.0).abs() < 1e-6, "glOrtho's w is 1");
+            let fc = film.frag_coord(sx, sy, depth);
+            assert!(
+                (fc[2] as f64 - win.z).abs() < 1e-5 && fc[3] == 1.0,
+                "{fc:?} {win:?}"
+            );
+            assert!((film.eye_depth(win.z, 1.0) - depth as f64).abs() < 1e-4);
+        }
+        assert_eq!(film.direction(3.0, 4.0), film.frame().forward);
+        assert_eq!(film.shared_origin(), None);
+    }
+
+    #[test]
     fn ndc_and_film_positions_are_inverse() {
         let film = Camera::default().film(200, 100);
         assert_eq!(film.ndc(0.0, 0.0), (-1.0, 1.0));
