@@ -402,7 +402,7 @@ pub(super) fn render(
                                 let p = &chunk.prims[(id & 0xffff) as usize];
                                 let corners = prim_corners(chunk, p, geometry, verts);
                                 fragments += 1;
-                                hit_at(&corners, p.tri, fs)
+                                hit_at(film, &corners, p.tri, fs)
                             };
                             batch.push(k as u32, hit);
                             if batch.is_full() {
