@@ -307,56 +307,76 @@ pub struct Loaded {
 
 /// Reads an input file whole, refusing before reading what cannot be a
 /// scene or model: a folder, a device or pipe, an empty file, or a file
-/// larger than `max_bytes`.
+/// larger than `max_bytes` ([`crate::input::open`]); a `.glb` whose
+/// 12-byte header is not a GLB header of the file's very length, and a
+/// `.gltf` that does not start with a JSON object, are refused after
+/// reading only their first bytes.
 pub fn read_input_file(path: &Path, max_bytes: u64, what: &str) -> Result<Vec<u8>> {
-    use std::io::Read;
-    let meta = std::fs::metadata(path)
+    let opened = crate::input::open(path, max_bytes, what)?;
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase);
+    let head = crate::input::head(&opened, 64)
         .map_err(|e| Error::io(path, format!("cannot read the {what}"), e))?;
-    if meta.is_dir() {
-        return Err(Error::input(
-            path,
-            None,
-            "",
-            format!("is a folder, not a {what}"),
-        ));
+    match ext.as_deref() {
+        Some("glb") => check_glb_head(path, &head, opened.len)?,
+        Some("gltf") if !head.starts_with(b"glTF") => {
+            let body = head.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(&head);
+            let first = body.iter().find(|b| !b.is_ascii_whitespace());
+            if first.is_some_and(|&b| b != b'{') {
+                return Err(Error::input(
+                    path,
+                    None,
+                    "",
+                    "not a glTF file: expected a GLB (starting with \"glTF\") or a JSON object",
+                ));
+            }
+        }
+        _ => {}
     }
-    if !meta.is_file() {
-        return Err(Error::input(
-            path,
-            None,
-            "",
-            format!("is not a regular file (a device or pipe?), not a {what}"),
-        ));
-    }
-    if meta.len() == 0 {
-        return Err(Error::input(path, None, "", format!("the {what} is empty")));
-    }
-    if meta.len() > max_bytes {
-        return Err(Error::input(
-            path,
-            None,
+    crate::input::read_all(path, opened, max_bytes, what)
+}
+
+/// The GLB header (magic, version 2, total length) against the file's
+/// length, before the file is read.
+fn check_glb_head(path: &Path, head: &[u8], len: u64) -> Result<()> {
+    let bad = |item: &str, m: String| Err(Error::input(path, None, item, m));
+    if !head.starts_with(&b"glTF"[..head.len().min(4)]) {
+        return bad(
             "",
             format!(
-                "the {what} is {} bytes, over the limit of {max_bytes} bytes",
-                meta.len()
+                "not a GLB file: the magic is \"{}\" instead of \"glTF\"",
+                head[..head.len().min(4)].escape_ascii()
             ),
-        ));
+        );
     }
-    let file = std::fs::File::open(path)
-        .map_err(|e| Error::io(path, format!("cannot read the {what}"), e))?;
-    let mut bytes = Vec::with_capacity(meta.len() as usize);
-    file.take(max_bytes + 1)
-        .read_to_end(&mut bytes)
-        .map_err(|e| Error::io(path, format!("cannot read the {what}"), e))?;
-    if bytes.len() as u64 > max_bytes {
-        return Err(Error::input(
-            path,
-            None,
-            "",
-            format!("the {what} grew past the limit of {max_bytes} bytes while being read"),
-        ));
+    if head.len() < 12 {
+        return bad(
+            "GLB header",
+            format!(
+                "truncated: the 12-byte header is cut off (the file has {} bytes)",
+                head.len()
+            ),
+        );
     }
-    Ok(bytes)
+    let le = |at: usize| u32::from_le_bytes([head[at], head[at + 1], head[at + 2], head[at + 3]]);
+    let version = le(4);
+    if version != 2 {
+        return bad(
+            "GLB header",
+            format!("GLB version {version} is not supported (glTF 2.0 files have version 2)"),
+        );
+    }
+    let declared = le(8) as u64;
+    if declared != len {
+        let why = if declared > len { "truncated: " } else { "" };
+        return bad(
+            "GLB header",
+            format!("{why}the header declares {declared} bytes but the file has {len}"),
+        );
+    }
+    Ok(())
 }
 
 /// Loads a scene file (.toml) or a glTF model (.glb, .gltf) as a scene.

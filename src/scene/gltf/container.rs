@@ -11,6 +11,7 @@ use gltf::json::validation::{Error as Invalid, Validate};
 use super::Cx;
 use super::uri::{self, Reach, Source};
 use crate::error::{Error, Result};
+use crate::limits::{MAX_MODEL_BYTES, check_memory};
 
 /// Extensions a model may require: glint either implements them or they
 /// only concern what glint ignores (textures, emission, variants).
@@ -49,8 +50,19 @@ pub(super) fn parse<'a>(cx: &mut Cx, bytes: &'a [u8]) -> Result<Parsed<'a>> {
     } else {
         (bytes, None, false)
     };
-    let first = json_bytes.iter().find(|b| !b.is_ascii_whitespace());
     let item = if is_glb { "JSON chunk" } else { "" };
+    // glTF forbids a byte-order mark, but editors add one: read past it.
+    let json_bytes = match json_bytes.strip_prefix(b"\xEF\xBB\xBF") {
+        Some(rest) => {
+            cx.warn(
+                item,
+                "the JSON starts with a UTF-8 byte-order mark, which glTF forbids: read past it",
+            );
+            rest
+        }
+        None => json_bytes,
+    };
+    let first = json_bytes.iter().find(|b| !b.is_ascii_whitespace());
     if first != Some(&b'{') {
         return Err(cx.err(
             item,
@@ -305,6 +317,12 @@ pub(super) fn load_buffer<'a>(
     let buffer = &parsed.doc.as_json().buffers[index];
     let item = format!("buffers[{index}]");
     let declared = buffer.byte_length.0;
+    if declared > MAX_MODEL_BYTES {
+        return Err(cx.err(
+            item,
+            format!("byteLength {declared} is over glint's limit of {MAX_MODEL_BYTES} bytes for a model"),
+        ));
+    }
     let Some(uri) = &buffer.uri else {
         return match (parsed.is_glb, index, parsed.bin) {
             (true, 0, Some(bin)) => {
@@ -387,8 +405,9 @@ fn check_no_symlink_escape(cx: &Cx, item: &str, uri: &str, dir: &Path, path: &Pa
     ))
 }
 
-/// Reads at most `declared` bytes (more are never needed), after checking
-/// the file's size.
+/// Reads at most `declared` bytes (more are never needed) of a regular
+/// file ([`crate::input::open`]: never a FIFO or device), after checking
+/// the file's size and the memory available.
 fn read_file(cx: &Cx, item: &str, uri: &str, path: &Path, declared: u64) -> Result<Vec<u8>> {
     let io = |e| {
         Error::io(
@@ -400,17 +419,51 @@ fn read_file(cx: &Cx, item: &str, uri: &str, path: &Path, declared: u64) -> Resu
             e,
         )
     };
-    let file = std::fs::File::open(path).map_err(io)?;
-    let size = file.metadata().map_err(io)?.len();
+    let opened = crate::input::open(path, u64::MAX, "buffer file").map_err(|e| match e {
+        Error::Input { message, .. } => cx.err(item, format!("URI \"{uri}\": {message}")),
+        other => other,
+    });
+    let opened = match opened {
+        Err(Error::Io { source, .. }) => return Err(io(source)),
+        other => other?,
+    };
+    let size = opened.len;
     if declared > size {
         return Err(cx.err(
             item,
             format!("byteLength {declared} is larger than the file \"{uri}\" ({size} bytes)"),
         ));
     }
-    let mut data = Vec::with_capacity(declared as usize);
-    file.take(declared).read_to_end(&mut data).map_err(io)?;
+    check_memory(declared, &format!("reading {declared} bytes of \"{uri}\""))
+        .map_err(|m| cx.err(item, m))?;
+    let mut data = Vec::new();
+    data.try_reserve_exact(declared as usize)
+        .map_err(|_| cx.err(item, format!("cannot hold {declared} bytes of \"{uri}\" in memory")))?;
+    opened.file.take(declared).read_to_end(&mut data).map_err(io)?;
     Ok(data)
+}
+
+/// The buffers a model reads from files total at most [`MAX_MODEL_BYTES`]
+/// (as a .glb's own buffer does), checked by their declared lengths
+/// before any is read. `needed[i]` says whether buffer `i` is read.
+pub(super) fn check_buffer_total(cx: &Cx, parsed: &Parsed, needed: &[bool]) -> Result<()> {
+    let buffers = &parsed.doc.as_json().buffers;
+    let mut total = 0u64;
+    for (i, b) in buffers.iter().enumerate() {
+        let external = b.uri.as_deref().is_some_and(|u| !u.starts_with("data:"));
+        if needed.get(i) == Some(&true) && external {
+            total = total.saturating_add(b.byte_length.0);
+            if total > MAX_MODEL_BYTES {
+                return Err(cx.err(
+                    format!("buffers[{i}]"),
+                    format!(
+                        "the buffer files of the model declare {total} bytes up to here, over glint's limit of {MAX_MODEL_BYTES} bytes"
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(())
 }
 
 #[cfg(test)]
