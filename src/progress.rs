@@ -2,12 +2,14 @@
 //!
 //! The library reports through the [`Progress`] trait; [`Reporter`] is the
 //! command line's: an indicatif bar with elapsed time and ETA when stderr
-//! is a terminal, plain periodic lines when it is not (logs, CI), nothing
-//! when quiet.
+//! is a terminal, a plain line every 5 s when it is not (logs, CI: printed
+//! by a ticker thread, so a long step of the work does not silence it),
+//! nothing when quiet.
 
 use std::io::{IsTerminal, Write};
-use std::sync::Mutex;
 use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::{Arc, Mutex, mpsc};
+use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -43,20 +45,57 @@ pub enum Mode {
     Lines,
 }
 
-struct Lines {
-    label: String,
-    started: Instant,
-    last: Instant,
-}
-
-/// The command line's progress reporter on stderr.
-pub struct Reporter {
+/// What the reporter and its ticker thread share.
+struct Shared {
     mode: Mode,
     bar: Mutex<Option<ProgressBar>>,
-    lines: Mutex<Option<Lines>>,
+    label: Mutex<String>,
+    started: Mutex<Instant>,
     done: AtomicU64,
     total: AtomicU64,
     interval: Duration,
+    /// The first failed write to stderr.
+    failed: Mutex<Option<String>>,
+}
+
+impl Shared {
+    /// Writes one line to stderr; a failure is remembered, not raised
+    /// (progress comes from worker threads).
+    fn line(&self, msg: &str) {
+        let mut err = std::io::stderr().lock();
+        if let Err(e) = writeln!(err, "{msg}").and_then(|_| err.flush())
+            && let Ok(mut f) = self.failed.lock()
+        {
+            f.get_or_insert_with(|| format!("cannot write to standard error: {e}"));
+        }
+    }
+
+    fn progress_line(&self) {
+        let done = self.done.load(Ordering::Relaxed);
+        let total = self.total.load(Ordering::Relaxed).max(1);
+        let elapsed = self.started.lock().map_or(0.0, |s| s.elapsed().as_secs_f64());
+        let frac = (done as f64 / total as f64).min(1.0);
+        let eta = if frac > 0.0 {
+            format!("{:.1} s", elapsed * (1.0 - frac) / frac)
+        } else {
+            "unknown".to_string()
+        };
+        let label = self.label.lock().map(|l| l.clone()).unwrap_or_default();
+        self.line(&format!(
+            "{label}: {:.0}% ({done}/{total}), {elapsed:.1} s elapsed, ETA {eta}",
+            frac * 100.0
+        ));
+    }
+}
+
+/// The command line's progress reporter on stderr. In [`Mode::Lines`] a
+/// ticker thread prints the state every interval (5 s; the environment
+/// variable `GLINT_PROGRESS_INTERVAL` in seconds changes it) while work
+/// runs, however coarse the work's own steps are. A failed write to stderr
+/// is remembered ([`Reporter::write_error`]) for the command to report.
+pub struct Reporter {
+    shared: Arc<Shared>,
+    ticker: Mutex<Option<(mpsc::Sender<()>, JoinHandle<()>)>>,
 }
 
 impl Reporter {
@@ -74,38 +113,70 @@ impl Reporter {
 
     /// A reporter in a given mode.
     pub fn new(mode: Mode) -> Self {
+        let interval = std::env::var("GLINT_PROGRESS_INTERVAL")
+            .ok()
+            .and_then(|v| v.parse::<f64>().ok())
+            .filter(|s| s.is_finite() && *s > 0.0)
+            .map_or(Duration::from_secs(5), Duration::from_secs_f64);
         Reporter {
-            mode,
-            bar: Mutex::new(None),
-            lines: Mutex::new(None),
-            done: AtomicU64::new(0),
-            total: AtomicU64::new(0),
-            interval: Duration::from_secs(5),
+            shared: Arc::new(Shared {
+                mode,
+                bar: Mutex::new(None),
+                label: Mutex::new(String::new()),
+                started: Mutex::new(Instant::now()),
+                done: AtomicU64::new(0),
+                total: AtomicU64::new(0),
+                interval,
+                failed: Mutex::new(None),
+            }),
+            ticker: Mutex::new(None),
         }
     }
 
     /// The reporter's mode.
     pub fn mode(&self) -> Mode {
-        self.mode
+        self.shared.mode
     }
 
     /// Prints a message on stderr without tearing the bar (unless quiet).
     pub fn say(&self, msg: &str) {
-        if self.mode == Mode::Quiet {
+        if self.shared.mode == Mode::Quiet {
             return;
         }
-        match self.bar.lock().unwrap().as_ref() {
+        match self.shared.bar.lock().unwrap().as_ref() {
             Some(bar) => bar.println(msg),
-            None => eprintln!("{msg}"),
+            None => self.shared.line(msg),
         }
+    }
+
+    /// The first write to stderr that failed, if any.
+    pub fn write_error(&self) -> Option<String> {
+        self.shared.failed.lock().ok().and_then(|f| f.clone())
+    }
+
+    fn stop_ticker(&self) {
+        if let Some((stop, handle)) = self.ticker.lock().unwrap().take() {
+            drop(stop);
+            let _ = handle.join();
+        }
+    }
+}
+
+impl Drop for Reporter {
+    fn drop(&mut self) {
+        self.stop_ticker();
     }
 }
 
 impl Progress for Reporter {
     fn begin(&self, label: &str, total: u64) {
-        self.done.store(0, Ordering::Relaxed);
-        self.total.store(total, Ordering::Relaxed);
-        match self.mode {
+        self.stop_ticker();
+        let sh = &self.shared;
+        sh.done.store(0, Ordering::Relaxed);
+        sh.total.store(total, Ordering::Relaxed);
+        *sh.label.lock().unwrap() = label.to_string();
+        *sh.started.lock().unwrap() = Instant::now();
+        match sh.mode {
             Mode::Quiet => {}
             Mode::Bar => {
                 let bar = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::stderr());
@@ -117,59 +188,40 @@ impl Progress for Reporter {
                     .progress_chars("=> "),
                 );
                 bar.set_message(label.to_string());
-                *self.bar.lock().unwrap() = Some(bar);
+                *sh.bar.lock().unwrap() = Some(bar);
             }
             Mode::Lines => {
-                let now = Instant::now();
-                *self.lines.lock().unwrap() = Some(Lines {
-                    label: label.to_string(),
-                    started: now,
-                    last: now,
-                });
+                let (stop, wait) = mpsc::channel::<()>();
+                let shared = Arc::clone(sh);
+                let handle = std::thread::Builder::new()
+                    .name("glint-progress".into())
+                    .spawn(move || {
+                        while let Err(mpsc::RecvTimeoutError::Timeout) =
+                            wait.recv_timeout(shared.interval)
+                        {
+                            shared.progress_line();
+                        }
+                    });
+                if let Ok(handle) = handle {
+                    *self.ticker.lock().unwrap() = Some((stop, handle));
+                }
             }
         }
     }
 
     fn advance(&self, n: u64) {
-        let done = self.done.fetch_add(n, Ordering::Relaxed) + n;
-        match self.mode {
-            Mode::Quiet => {}
-            Mode::Bar => {
-                if let Some(bar) = self.bar.lock().unwrap().as_ref() {
-                    bar.set_position(done);
-                }
-            }
-            Mode::Lines => {
-                let mut guard = self.lines.lock().unwrap();
-                if let Some(l) = guard.as_mut() {
-                    let now = Instant::now();
-                    if now.duration_since(l.last) >= self.interval {
-                        l.last = now;
-                        let total = self.total.load(Ordering::Relaxed).max(1);
-                        let elapsed = now.duration_since(l.started).as_secs_f64();
-                        let frac = done as f64 / total as f64;
-                        let eta = if frac > 0.0 {
-                            elapsed * (1.0 - frac) / frac
-                        } else {
-                            0.0
-                        };
-                        let mut err = std::io::stderr().lock();
-                        let _ = writeln!(
-                            err,
-                            "{}: {:.0}% ({done}/{total}), {elapsed:.1} s elapsed, ETA {eta:.1} s",
-                            l.label,
-                            frac * 100.0
-                        );
-                    }
-                }
-            }
+        let done = self.shared.done.fetch_add(n, Ordering::Relaxed) + n;
+        if self.shared.mode == Mode::Bar
+            && let Some(bar) = self.shared.bar.lock().unwrap().as_ref()
+        {
+            bar.set_position(done);
         }
     }
 
     fn end(&self) {
-        if let Some(bar) = self.bar.lock().unwrap().take() {
+        self.stop_ticker();
+        if let Some(bar) = self.shared.bar.lock().unwrap().take() {
             bar.finish_and_clear();
         }
-        self.lines.lock().unwrap().take();
     }
 }

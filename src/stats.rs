@@ -32,15 +32,16 @@ pub struct RenderStats {
 
 impl RenderStats {
     /// Samples that found what they see: camera rays (ray tracer) or
-    /// fragments (rasterizer). The `--stats` field `primary_rays`.
+    /// fragments (rasterizer).
     pub fn samples_shaded(&self) -> u64 {
         self.camera_rays + self.fragments
     }
 
-    /// [`RenderStats::samples_shaded`] plus shadow rays, per second of
-    /// render time (the `--stats` field `mrays_per_s`, in millions).
+    /// Rays (camera rays plus shadow rays; the rasterizer has none) per
+    /// second of render time: the `--stats` field `mrays_per_s`, in
+    /// millions (README, "Throughput").
     pub fn rays_per_second(&self) -> f64 {
-        (self.samples_shaded() + self.shadow_rays) as f64 / self.render.as_secs_f64().max(1e-9)
+        (self.camera_rays + self.shadow_rays) as f64 / self.render.as_secs_f64().max(1e-9)
     }
 }
 

@@ -6,13 +6,18 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use glint::compare::{self, BothResult, MAX_SHARE, TOLERANCE};
-use glint::image_io::{self, WriteOptions};
+use glint::image_io::{self, AovSet, WriteOptions};
 use glint::scene::LightKind;
 use glint::{Backend, Result};
 
-use super::job::{Job, refuse_overwriting};
+use super::Outcome;
+use super::job::Job;
+use super::out;
 use super::render::RenderArgs;
-use super::report::{Stats, comparison_json, peak_rss_mb, print_verdict, summary};
+use super::report::{
+    Stats, check_reporter, comparison_json, non_finite_warning, peak_rss_mb, print_verdict,
+    show_warnings, summary,
+};
 
 /// `out/x.exr` + `raster` -> `out/x-raster.exr`.
 fn with_suffix(path: &Path, suffix: &str, ext: Option<&str>) -> PathBuf {
@@ -29,10 +34,11 @@ fn with_suffix(path: &Path, suffix: &str, ext: Option<&str>) -> PathBuf {
 
 /// `glint render SCENE --backend both`: renders with the ray tracer and
 /// the rasterizer, writes `<out>-raytrace.<ext>`, `<out>-raster.<ext>` and
-/// `<out>-diff.png`, and prints the comparison. At spp > 1 the rasterizer
-/// takes the ray tracer's samples (not its usual one per pixel), so that
-/// anti-aliased images compare like for like.
-pub fn run(args: &RenderArgs) -> Result<()> {
+/// `<out>-diff.png`, and prints the comparison; [`Outcome::Different`]
+/// (exit status 3) when it fails. At spp > 1 the rasterizer takes the ray
+/// tracer's samples (not its usual one per pixel), so that anti-aliased
+/// images compare like for like.
+pub fn run(args: &RenderArgs) -> Result<Outcome> {
     let start = Instant::now();
     let job = Job::prepare(&args.job)?;
     let Job {
@@ -48,10 +54,16 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         with_suffix(output, &Backend::Raster.to_string(), None),
     ];
     let diff_path = with_suffix(output, "diff", Some("png"));
-    for out in outputs.iter().chain([&diff_path]) {
-        refuse_overwriting(args.scene(), out)?;
-    }
+    let mut reserved = job.reserve(
+        &[
+            (outputs[0].clone(), *aovs),
+            (outputs[1].clone(), *aovs),
+            (diff_path.clone(), AovSet::default()),
+        ],
+        2,
+    )?;
     let both = compare::render_both(&job.scene, base, *region, reporter, TOLERANCE)?;
+    check_reporter(reporter)?;
     let BothResult {
         raytrace_settings,
         raytrace,
@@ -60,25 +72,29 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         comparison: c,
     } = &both;
     let mut stats = serde_json::Map::new();
+    let mut reserved_images = reserved.drain(..2).collect::<Vec<_>>().into_iter();
     for ((settings, r), out) in [(raytrace_settings, raytrace), (raster_settings, raster)]
         .into_iter()
         .zip(&outputs)
     {
-        for w in &r.warnings {
-            reporter.say(&format!("glint: warning: {w}"));
-        }
+        let mut warnings = r.warnings.clone();
+        warnings.extend(non_finite_warning(r, &out.display().to_string()));
+        show_warnings(reporter, &warnings)?;
         let write = WriteOptions {
             srgb: args.srgb,
             aovs: *aovs,
             metadata: job.metadata(settings, args.scene(), r),
         };
-        image_io::write(out, &r.image, &write)?;
+        let file = reserved_images.next().expect("reserved above");
+        image_io::write_to(file, &r.image, &write)?;
         let backend = settings.backend;
         if !args.job.quiet {
-            eprintln!(
-                "{}",
-                summary(&format!("{} ({backend})", args.scene().display()), r, out)
-            );
+            out::err_line(&summary(
+                &format!("{} ({backend})", args.scene().display()),
+                settings,
+                r,
+                out,
+            ))?;
         }
         let figures = Stats {
             settings,
@@ -89,24 +105,25 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         stats.insert(backend.to_string(), figures.to_json());
     }
     let (rt, ra) = (&raytrace.image, &raster.image);
-    image_io::write(
-        &diff_path,
+    image_io::write_to(
+        reserved.remove(0),
         &compare::diff_image(rt, ra, TOLERANCE)?,
         &WriteOptions::default(),
     )?;
-    if !args.job.quiet {
-        println!(
+    let quiet = args.job.quiet;
+    if !quiet {
+        out::line(&format!(
             "glint compare: {} vs {} ({} pixels)",
             outputs[0].display(),
             outputs[1].display(),
             c.pixels
-        );
-        print!("{}", c.report());
-        println!("  diff image  {}", diff_path.display());
+        ))?;
+        out::text(&c.report())?;
+        out::line(&format!("  diff image  {}", diff_path.display()))?;
         if base.shadows {
-            println!(
-                "  note        the rasterizer casts no shadows: shadowed pixels differ (compare with --no-shadows)"
-            );
+            out::line(
+                "  note        the rasterizer casts no shadows: shadowed pixels differ (compare with --no-shadows)",
+            )?;
         }
         let area = job
             .scene
@@ -114,15 +131,19 @@ pub fn run(args: &RenderArgs) -> Result<()> {
             .iter()
             .any(|l| matches!(l.kind, LightKind::Area { .. }));
         if area {
-            println!(
-                "  note        area lights: the ray tracer samples them, the rasterizer takes the grid; they agree only as samples grow"
-            );
+            out::line(
+                "  note        area lights: the ray tracer samples them, the rasterizer takes the grid; they agree only as samples grow",
+            )?;
         }
-        print_verdict(c, MAX_SHARE);
     }
+    let pass = print_verdict(c, MAX_SHARE, quiet)?;
     if args.stats {
         stats.insert("comparison".into(), comparison_json(c));
-        println!("{}", serde_json::Value::Object(stats));
+        out::line(&serde_json::Value::Object(stats).to_string())?;
     }
-    Ok(())
+    Ok(if pass {
+        Outcome::Done
+    } else {
+        Outcome::Different
+    })
 }

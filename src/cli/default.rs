@@ -10,7 +10,8 @@ use glint::render::render_region;
 use glint::scene::toml::{self, LoadOptions};
 use glint::{RenderSettings, Result, ShadingModel};
 
-use super::report::summary;
+use super::out;
+use super::report::{check_reporter, summary};
 
 /// The scene `glint` renders with no arguments.
 const DEFAULT_SCENE: &str = include_str!("../../scenes/shading-models.toml");
@@ -28,21 +29,26 @@ pub fn run() -> Result<()> {
             ..loaded.scene.render.settings()
         };
         let r = render_region(&loaded.scene, &settings, None, &reporter)?;
+        check_reporter(&reporter)?;
         let out = PathBuf::from("out").join(format!("default-{model}.png"));
         image_io::write(&out, &r.image, &WriteOptions::default())?;
-        eprintln!("{}", summary(&format!("default scene, {model}"), &r, &out));
+        out::err_line(&summary(
+            &format!("default scene, {model}"),
+            &settings,
+            &r,
+            &out,
+        ))?;
         panels.push(r.image);
     }
     let strip = side_by_side(&panels);
     let out = PathBuf::from("out/default.png");
     image_io::write(&out, &strip, &WriteOptions::default())?;
-    println!(
+    out::line(&format!(
         "wrote {} (flat | gouraud | phong, {}×{} each)",
         out.display(),
         panels[0].width,
         panels[0].height
-    );
-    Ok(())
+    ))
 }
 
 /// Places whole images of equal height next to each other.

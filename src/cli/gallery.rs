@@ -1,7 +1,9 @@
-//! `glint gallery`: every scene of `scenes/`, in each of its listed shading
-//! models, by both backends, with the ray-vs-raster difference, on one
+//! `glint gallery`: every gallery scene (those built into the binary, or
+//! every .toml of `--scenes DIR`), in each of its listed shading models,
+//! by both backends, with the ray-vs-raster difference, on one
 //! self-contained HTML page (no server, no network).
 
+use std::collections::HashSet;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -13,11 +15,13 @@ use glint::compare::{self, Comparison, TOLERANCE};
 use glint::film::Image;
 use glint::image_io::{self, WriteOptions};
 use glint::progress::{NoProgress, Progress, Reporter};
-use glint::scene::{self, LightKind, Scene, toml::LoadOptions};
-use glint::{Error, Result, ShadingModel};
+use glint::scene::{self, LightKind, Loaded, Scene, toml::LoadOptions};
+use glint::{Error, Result, ShadingModel, input};
 
 use super::default::side_by_side;
 use super::job::set_threads;
+use super::report::check_reporter;
+use super::{out, scenes};
 
 /// Options of `glint gallery`.
 #[derive(Args, Debug, Clone)]
@@ -25,9 +29,11 @@ pub struct GalleryArgs {
     /// Folder for index.html and the images.
     #[arg(long, default_value = "out/gallery")]
     pub out: PathBuf,
-    /// Folder of the scenes to show (every .toml in it).
-    #[arg(long, default_value = "scenes")]
-    pub scenes: PathBuf,
+    /// Folder of the scenes to show (every .toml in it). Default: the
+    /// scenes built into glint (the repository's scenes/ with its meshes),
+    /// so that the gallery works from any folder.
+    #[arg(long, value_name = "DIR")]
+    pub scenes: Option<PathBuf>,
     /// Also write the ray-traced models side by side as `<DIR>/<scene>.png`
     /// for each scene marked `readme = true` (the README's pictures:
     /// `--docs docs`).
@@ -80,22 +86,44 @@ fn models_of(scene: &Scene) -> Vec<ShadingModel> {
     }
 }
 
+/// The scenes to show: those of `--scenes DIR`, or the built-in ones.
+fn load_scenes(args: &GalleryArgs) -> Result<Vec<(PathBuf, Loaded)>> {
+    let mut loaded = Vec::new();
+    match &args.scenes {
+        Some(dir) => {
+            for path in scene_files(dir)? {
+                let l = scene::load(&path, LoadOptions::default())?;
+                loaded.push((path, l));
+            }
+        }
+        None => {
+            let options = LoadOptions {
+                embedded: scenes::FILES,
+                ..LoadOptions::default()
+            };
+            for (path, text) in scenes::scenes() {
+                let l = scene::toml::parse(text, &path, options.clone())?;
+                scene::check_values(&path, &l.scene)?;
+                loaded.push((path, l));
+            }
+        }
+    }
+    Ok(loaded)
+}
+
 /// `glint gallery`
 pub fn run(args: &GalleryArgs) -> Result<()> {
     let start = Instant::now();
     set_threads(args.threads)?;
     let reporter = Reporter::for_stderr(args.quiet);
-    let mut loaded = Vec::new();
-    for path in scene_files(&args.scenes)? {
-        let l = scene::load(&path, LoadOptions::default())?;
-        loaded.push((path, l));
-    }
+    let loaded = load_scenes(args)?;
     let total: usize = loaded.iter().map(|(_, l)| models_of(&l.scene).len()).sum();
     reporter.begin("gallery", total as u64);
     let mut entries = Vec::new();
     for (path, l) in loaded {
         let stem = path.file_stem().unwrap().to_string_lossy().into_owned();
         let mut warnings = l.warnings.clone();
+        let mut seen: HashSet<String> = warnings.iter().cloned().collect();
         let mut shots = Vec::new();
         for model in models_of(&l.scene) {
             let settings = glint::RenderSettings {
@@ -105,17 +133,15 @@ pub fn run(args: &GalleryArgs) -> Result<()> {
             let both = compare::render_both(&l.scene, &settings, None, &NoProgress, TOLERANCE)?;
             let (ray, raster, comparison) = (both.raytrace, both.raster, both.comparison);
             for w in raster.warnings.iter().chain(&ray.warnings) {
-                if !warnings.contains(w) {
+                if seen.insert(w.clone()) {
                     warnings.push(w.clone());
                 }
             }
             let base = args.out.join(format!("{stem}-{model}"));
             let write = |suffix: &str, img: &Image| {
-                image_io::write(
-                    &PathBuf::from(format!("{}-{suffix}.png", base.display())),
-                    img,
-                    &WriteOptions::default(),
-                )
+                let path = PathBuf::from(format!("{}-{suffix}.png", base.display()));
+                input::refuse_overwriting(&path)?;
+                image_io::write(&path, img, &WriteOptions::default())
             };
             write("raytrace", &ray.image)?;
             write("raster", &raster.image)?;
@@ -133,11 +159,9 @@ pub fn run(args: &GalleryArgs) -> Result<()> {
         }
         if let Some(docs) = args.docs.as_ref().filter(|_| l.scene.info.readme) {
             let images: Vec<Image> = shots.iter().map(|s| s.ray.image.clone()).collect();
-            image_io::write(
-                &docs.join(format!("{stem}.png")),
-                &side_by_side(&images),
-                &WriteOptions::default(),
-            )?;
+            let path = docs.join(format!("{stem}.png"));
+            input::refuse_overwriting(&path)?;
+            image_io::write(&path, &side_by_side(&images), &WriteOptions::default())?;
         }
         entries.push(Entry {
             file: path.display().to_string(),
@@ -148,6 +172,7 @@ pub fn run(args: &GalleryArgs) -> Result<()> {
         });
     }
     reporter.end();
+    check_reporter(&reporter)?;
     let html = page(&entries, start.elapsed().as_secs_f64());
     let index = args.out.join("index.html");
     image_io::write_atomically(&index, |w| {
@@ -156,13 +181,12 @@ pub fn run(args: &GalleryArgs) -> Result<()> {
             .map_err(|e| format!("cannot write: {e}"))
     })?;
     let images: usize = entries.iter().map(|e| e.shots.len() * 3).sum();
-    eprintln!(
+    out::err_line(&format!(
         "glint: gallery of {} scenes, {images} images in {:.1} s -> {}",
         entries.len(),
         start.elapsed().as_secs_f64(),
         index.display()
-    );
-    Ok(())
+    ))
 }
 
 fn esc(s: &str) -> String {

@@ -1,18 +1,27 @@
 //! A render asked for on the command line, shared by `glint render` and
 //! `glint render --backend both`: the flags that pick the scene, the
 //! settings, the region and the output ([`JobArgs`]), and the [`Job`] they
-//! make (the scene loaded, the settings layered, the output checked).
+//! make: the scene loaded (with `--set` values), the settings layered, and
+//! everything that can be checked checked before the render starts
+//! ([`Job::reserve`]): the outputs are not inputs, their folders can take
+//! them, the memory suffices, the cost is within the limit.
 
 use std::path::{Path, PathBuf};
 
 use clap::{Args, ValueEnum};
 
 use glint::film::Region;
-use glint::image_io::{self, AovSet};
+use glint::image_io::{self, AovSet, WriteOptions};
+use glint::limits::{
+    self, COST_PER_SECOND_PER_THREAD, MAX_RENDER_COST, MAX_SIDE, MAX_SPP, max_threads,
+};
+use glint::output::OutputFile;
 use glint::progress::Reporter;
-use glint::scene::{self, Scene, toml::LoadOptions};
+use glint::scene::{self, LightKind, Scene, toml::LoadOptions, toml::Override};
 use glint::settings::{AreaSampling, Backend, SceneRender, ShadingModel};
-use glint::{Error, RenderSettings, Rendered, Result, tiles};
+use glint::{Error, RenderSettings, Rendered, Result, input, tiles};
+
+use super::report::show_warnings;
 
 /// `--backend`: one of the two backends, or both of them compared.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -101,13 +110,31 @@ pub struct JobArgs {
     /// floor((I+1)·H/N), for array jobs (--tile $SLURM_ARRAY_TASK_ID/N).
     #[arg(long, value_name = "I/N")]
     pub tile: Option<String>,
+    /// Set a scene value, as the scene file would (repeatable):
+    /// --set render.spp=64, --set camera.fov_y=30,
+    /// --set 'lights[0].diffuse=[1,0,0]'. The value is TOML (a bare word
+    /// is a string). File < --set < the dedicated flags (--spp, ...).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+    /// Start a render whose estimated cost is over the limit (pixels × spp
+    /// × (1 + light samples), doubled with shadows, over 2^40).
+    #[arg(long)]
+    pub force: bool,
 }
 
-/// Sets the global thread count once.
+/// Sets the global thread count once: 1 ..= [`max_threads`].
 pub fn set_threads(threads: Option<usize>) -> Result<()> {
     if let Some(n) = threads {
         if n == 0 {
             return Err(Error::Invalid("--threads must be at least 1".into()));
+        }
+        let max = max_threads();
+        if n > max {
+            return Err(Error::Invalid(format!(
+                "--threads {n} is over the limit of {max} on this machine ({} per core, at most {})",
+                limits::THREADS_PER_CORE,
+                limits::MAX_THREADS
+            )));
         }
         rayon::ThreadPoolBuilder::new()
             .num_threads(n)
@@ -122,6 +149,16 @@ pub fn set_threads(threads: Option<usize>) -> Result<()> {
 /// backend (the ray tracer for `both`) and AOVs, which only the command
 /// line sets.
 pub fn settings_from(scene: &Scene, args: &JobArgs, aovs: AovSet) -> Result<RenderSettings> {
+    // The flags' limits are the scene file's, with the same words.
+    let range = |flag: &str, v: Option<u32>, max: u32| match v {
+        Some(v) if v == 0 || v > max => Err(Error::Invalid(format!(
+            "{flag} {v} is out of range: it must be in 1..={max}"
+        ))),
+        _ => Ok(()),
+    };
+    range("--width", args.width, MAX_SIDE)?;
+    range("--height", args.height, MAX_SIDE)?;
+    range("--spp", args.spp, MAX_SPP)?;
     let command_line = SceneRender {
         width: args.width,
         height: args.height,
@@ -145,25 +182,6 @@ pub fn settings_from(scene: &Scene, args: &JobArgs, aovs: AovSet) -> Result<Rend
     s.aovs = aovs.needs_aovs();
     s.validate()?;
     Ok(s)
-}
-
-/// True when `a` and `b` name the same existing file.
-pub fn same_file(a: &Path, b: &Path) -> bool {
-    match (a.canonicalize(), b.canonicalize()) {
-        (Ok(x), Ok(y)) => x == y,
-        _ => false,
-    }
-}
-
-/// Refuses an output file that is the scene file itself.
-pub fn refuse_overwriting(scene: &Path, output: &Path) -> Result<()> {
-    if same_file(scene, output) {
-        return Err(Error::Invalid(format!(
-            "{}: the output would overwrite the input scene",
-            output.display()
-        )));
-    }
-    Ok(())
 }
 
 /// `out/<scene>.png`, `out/<scene>.region.exr` or
@@ -245,12 +263,14 @@ pub struct Job {
     pub tile: Option<TileIndex>,
     /// The output file.
     pub output: PathBuf,
+    /// `--force`.
+    pub force: bool,
 }
 
 impl Job {
-    /// Reads `args`: threads, AOVs, the scene (printing its warnings), the
-    /// settings, the region and the output file, refusing an output that
-    /// is the input.
+    /// Reads `args`: threads, AOVs, the output's format (AOVs need an
+    /// EXR), the `--set` values, the scene (printing its warnings), the
+    /// settings, the region and the output file.
     pub fn prepare(args: &JobArgs) -> Result<Job> {
         set_threads(args.threads)?;
         let aovs = match &args.aov {
@@ -258,20 +278,24 @@ impl Job {
             None => AovSet::default(),
         };
         let reporter = Reporter::for_stderr(args.quiet);
+        if let Some(o) = &args.output {
+            image_io::check_output(
+                o,
+                &WriteOptions {
+                    aovs,
+                    ..WriteOptions::default()
+                },
+            )?;
+        }
         let options = LoadOptions {
             gltf: scene::gltf::GltfOptions {
                 allow_outside_files: args.allow_outside_files,
             },
+            overrides: Override::parse_all(&args.set).map_err(Error::Invalid)?,
             ..LoadOptions::default()
         };
-        if let Some(o) = &args.output {
-            image_io::Format::of(o)?;
-            refuse_overwriting(&args.scene, o)?;
-        }
         let loaded = scene::load(&args.scene, options)?;
-        for w in &loaded.warnings {
-            reporter.say(&format!("glint: warning: {w}"));
-        }
+        show_warnings(&reporter, &loaded.warnings)?;
         let settings = settings_from(&loaded.scene, args, aovs)?;
         let (region, tile) = region_from(args, &settings)?;
         let output = args
@@ -286,7 +310,86 @@ impl Job {
             region,
             tile,
             output,
+            force: args.force,
         })
+    }
+
+    /// The region rendered: `--pixel-bounds` and the like, or the whole image.
+    pub fn region(&self) -> Region {
+        self.region
+            .unwrap_or(Region::full(self.settings.width, self.settings.height))
+    }
+
+    /// Everything that can be checked before rendering, for `renders`
+    /// renders (2 for `both`) written to `outputs` (each checked as an
+    /// output for these AOVs): no output is an input (the scene, a model,
+    /// a buffer: through any link), the memory suffices, the cost is
+    /// within [`MAX_RENDER_COST`] (or `--force`; an estimate is printed
+    /// when it will take over a minute); then the outputs' temporary files
+    /// are made, so a folder that cannot take them fails now.
+    pub fn reserve(&self, outputs: &[(PathBuf, AovSet)], renders: u64) -> Result<Vec<OutputFile>> {
+        for (o, aovs) in outputs {
+            image_io::check_output(
+                o,
+                &WriteOptions {
+                    aovs: *aovs,
+                    ..WriteOptions::default()
+                },
+            )?;
+            input::refuse_overwriting(o)?;
+        }
+        let s = &self.settings;
+        let pixels = self.region().pixel_count() as u64;
+        let tris = self.scene.triangle_count() as u64;
+        let film = limits::render_bytes(0, pixels, s.aovs);
+        let mut need = limits::render_bytes(tris, pixels, s.aovs)
+            + film * (renders - 1)
+            + if renders > 1 { 26 * pixels } else { 0 };
+        for (o, aovs) in outputs {
+            let exr = image_io::Format::of(o)? == image_io::Format::Exr;
+            need += pixels * limits::output_bytes_per_pixel(exr, aovs.needs_aovs(), aovs.triangle);
+        }
+        limits::check_memory(need, &format!("the render ({tris} triangles, {pixels} pixels)"))
+            .map_err(Error::Invalid)?;
+        self.check_cost(renders)?;
+        outputs.iter().map(|(o, _)| OutputFile::create(o)).collect()
+    }
+
+    /// Refuses a render over [`MAX_RENDER_COST`] unless `--force`, and
+    /// prints an estimate before one that will take over a minute.
+    fn check_cost(&self, renders: u64) -> Result<()> {
+        let s = &self.settings;
+        let light_samples: u64 = self
+            .scene
+            .lights
+            .iter()
+            .map(|l| match l.kind {
+                LightKind::Area { samples, .. } => {
+                    let n = (samples as f64).sqrt().ceil() as u64;
+                    (n * n).max(samples as u64)
+                }
+                _ => 1,
+            })
+            .sum();
+        let pixels = self.region().pixel_count() as u64;
+        let cost = limits::render_cost(pixels, s.spp as u64, light_samples, s.shadows)
+            .saturating_mul(renders);
+        let threads = rayon::current_num_threads().max(1);
+        let seconds = cost as f64 / (COST_PER_SECOND_PER_THREAD * threads as f64);
+        let when = show_duration(seconds);
+        if cost > MAX_RENDER_COST && !self.force {
+            return Err(Error::Invalid(format!(
+                "the render would cost {cost} light samples (pixels {pixels} × spp {} × (1 + {light_samples} light samples){}), about {when} on {threads} threads: over the limit of 2^40 = {MAX_RENDER_COST}; give --force to start it anyway",
+                s.spp,
+                if s.shadows { " × 2 for shadows" } else { "" }
+            )));
+        }
+        if seconds > 60.0 {
+            self.reporter.say(&format!(
+                "glint: estimate: {cost} light samples, about {when} on {threads} threads"
+            ));
+        }
+        Ok(())
     }
 
     /// The header settings of an image this job rendered.
@@ -301,5 +404,20 @@ impl Job {
             meta.push(("tile".into(), format!("{i}/{n}")));
         }
         meta
+    }
+}
+
+/// `42 s`, `3.5 min`, `2.1 h`, `12 days`, `3.0e4 years`.
+pub fn show_duration(seconds: f64) -> String {
+    if seconds < 90.0 {
+        format!("{seconds:.0} s")
+    } else if seconds < 5400.0 {
+        format!("{:.1} min", seconds / 60.0)
+    } else if seconds < 3.0 * 86400.0 {
+        format!("{:.1} h", seconds / 3600.0)
+    } else if seconds < 365.0 * 86400.0 {
+        format!("{:.0} days", seconds / 86400.0)
+    } else {
+        format!("{:.1e} years", seconds / (365.25 * 86400.0))
     }
 }

@@ -11,7 +11,10 @@ use glint::image_io::{self, WriteOptions};
 use glint::render::render_region;
 
 use super::job::{Job, JobArgs};
-use super::report::{Stats, peak_rss_mb, summary};
+use super::out;
+use super::report::{
+    Stats, check_reporter, non_finite_warning, peak_rss_mb, show_warnings, summary,
+};
 
 /// Options of `glint render`; command-line values override the scene's
 /// `[render]` table.
@@ -35,7 +38,8 @@ impl RenderArgs {
     }
 }
 
-/// `glint render SCENE ...` with one backend.
+/// `glint render SCENE ...` with one backend: everything checkable
+/// checked and the output reserved ([`Job::reserve`]) before the render.
 pub fn run(args: &RenderArgs) -> Result<()> {
     let start = Instant::now();
     let job = Job::prepare(&args.job)?;
@@ -47,22 +51,26 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         output,
         ..
     } = &job;
+    let mut reserved = job.reserve(&[(output.clone(), *aovs)], 1)?;
     let rendered = render_region(&job.scene, settings, *region, reporter)?;
-    for w in &rendered.warnings {
-        reporter.say(&format!("glint: warning: {w}"));
-    }
+    check_reporter(reporter)?;
+    let mut warnings = rendered.warnings.clone();
+    warnings.extend(non_finite_warning(&rendered, &output.display().to_string()));
+    show_warnings(reporter, &warnings)?;
     let write = WriteOptions {
         srgb: args.srgb,
         aovs: *aovs,
         metadata: job.metadata(settings, args.scene(), &rendered),
     };
-    image_io::write(output, &rendered.image, &write)?;
+    image_io::write_to(reserved.remove(0), &rendered.image, &write)?;
     let total_ms = start.elapsed().as_secs_f64() * 1e3;
     if !args.job.quiet {
-        eprintln!(
-            "{}",
-            summary(&args.scene().display().to_string(), &rendered, output)
-        );
+        out::err_line(&summary(
+            &args.scene().display().to_string(),
+            settings,
+            &rendered,
+            output,
+        ))?;
     }
     if args.stats {
         let stats = Stats {
@@ -71,7 +79,7 @@ pub fn run(args: &RenderArgs) -> Result<()> {
             total_ms,
             peak_rss_mb: peak_rss_mb(),
         };
-        println!("{}", stats.to_json());
+        out::line(&stats.to_json().to_string())?;
     }
     Ok(())
 }

@@ -95,7 +95,9 @@ pub fn options_from(args: &BenchArgs) -> Result<SweepOptions> {
 
 /// `glint bench --from-csv FILE`: the table, sweep.md and plots again.
 fn redraw(args: &BenchArgs, csv: &Path) -> Result<()> {
-    let text = std::fs::read_to_string(csv).map_err(|e| Error::io(csv, "cannot read", e))?;
+    let bytes = glint::input::read_file(csv, 64 << 20, "CSV file")?;
+    let text = String::from_utf8(bytes)
+        .map_err(|_| Error::input(csv, None, "", "not a text file (invalid UTF-8)"))?;
     let rows = report::parse_csv(&text, csv)?;
     if rows.is_empty() {
         return Err(Error::input(csv, None, "rows", "the sweep has no rows"));
@@ -108,13 +110,13 @@ fn redraw(args: &BenchArgs, csv: &Path) -> Result<()> {
         report::scaling_summary(&rows)
     );
     report::write_text(&args.out.join("sweep.md"), &md)?;
-    print!("{md}");
+    super::out::text(&md)?;
     if !args.quiet {
-        eprintln!(
+        super::out::err_line(&format!(
             "glint bench: redrew {} plot(s) in {}",
             plots.len(),
             args.out.display()
-        );
+        ))?;
     }
     Ok(())
 }
@@ -153,7 +155,7 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         options.width, options.height, options.repeats
     );
     report::write_text(&args.out.join("sweep.md"), &md)?;
-    print!("{md}");
+    super::out::text(&md)?;
     reporter.say(&format!(
         "glint bench: wrote {} and {} plot(s) ({}); peak RSS of the whole sweep {:.0} MiB \
          (VmHWM only grows, so per-mesh memory is the bytes/triangle column)",
@@ -166,5 +168,5 @@ pub fn run(args: &BenchArgs) -> Result<()> {
             .join(", "),
         peak_rss_mb()
     ));
-    Ok(())
+    super::report::check_reporter(&reporter)
 }

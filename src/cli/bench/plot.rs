@@ -24,8 +24,9 @@ use super::row::{Measured, Row};
 pub enum Figure {
     /// BVH build (ray tracer) and set-up (rasterizer) time.
     BuildMs,
-    /// Primary rays (ray tracer) or pixel samples (rasterizer) per second
-    /// of render time, and the ray tracer's trace-only rate.
+    /// Samples per second of render time (the ray tracer's camera rays,
+    /// the rasterizer's pixel samples), and the ray tracer's trace-only
+    /// rate.
     Rate,
     /// Render time after the build.
     RenderMs,
@@ -55,7 +56,7 @@ impl Figure {
     fn title(self) -> &'static str {
         match self {
             Figure::BuildMs => "BVH build / raster set-up",
-            Figure::Rate => "primary rays (pixel samples) per second",
+            Figure::Rate => "samples per second (ray tracer: camera rays; rasterizer: pixel samples)",
             Figure::RenderMs => "render time after the build",
             Figure::BytesPerTriangle => "memory per triangle",
         }

@@ -249,9 +249,11 @@ pub fn markdown_table(rows: &[Row]) -> String {
 /// What the table's columns mean, printed under it.
 const COLUMNS: &str = "\nRT = ray tracer. Build: the ray tracer's BVH build (with whatever \
 tables its traversal needs); set-up: the rasterizer's vertex stage and binning. Render: everything \
-after the build until the image is in memory (rays, shading, film). RT Mrays/s: primary \
-rays of the whole render per second (width·height / render time, shading included). \
-Trace-only: the single-ray `Bvh::closest` on the same rays, all threads, no shading. \
+after the build until the image is in memory (rays, shading, film). RT Mrays/s: rays \
+(here camera rays only: the sweep casts no shadow rays) of the whole render per second \
+(width·height / render time, shading included). Trace-only: the single-ray `Bvh::closest` \
+on the same camera rays, all threads, no shading. The rasterizer has no rays; its rate is \
+`msamples_per_s` in sweep.csv (pixel samples per second). \
 Bytes/triangle: heap bytes of the BVH and the world-space geometry over the triangles.\n";
 
 /// How render time grows from the mesh nearest to 10,000 triangles to the

@@ -11,8 +11,9 @@ pub struct Measured {
     pub build_ms: f64,
     /// Everything after the build until the image is in memory, ms.
     pub render_ms: f64,
-    /// Primary rays (ray tracer) or pixel samples (rasterizer) per second
-    /// of render time, in millions: width·height·spp / render time.
+    /// Samples per second of render time, in millions: width·height·spp /
+    /// render time (the ray tracer's camera rays, the rasterizer's pixel
+    /// samples; README, "Throughput").
     pub msamples_per_s: f64,
     /// Ray tracer only: closest-hit rays per second, in millions, of the
     /// single-ray [`Bvh::closest`] on the same camera rays (trace only, no

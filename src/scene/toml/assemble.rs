@@ -1,14 +1,16 @@
 //! The whole scene from the root table: each section read in turn, then
 //! the objects with their materials, built-in primitives and glTF meshes.
 
+use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
 use glam::Vec3;
 
-use super::objects::{TRANSFORM_KEYS, read_primitive, read_transform};
+use super::objects::{Primitive, TRANSFORM_KEYS, read_primitive, read_transform};
 use super::reader::Tbl;
 use super::sections::{read_camera, read_gallery, read_light, read_material, read_render};
 use crate::error::Result;
+use crate::limits::{MAX_LIGHTS, MAX_MESHES, MAX_OBJECTS, PEAK_BYTES_PER_TRIANGLE, available_memory};
 use crate::scene::gltf;
 use crate::scene::{Material, Mesh, Scene};
 
@@ -36,27 +38,52 @@ pub(super) fn read_scene(root: &Tbl) -> Result<Scene> {
         t.only(&["intensity"])?;
         scene.ambient = t.intensity("intensity")?.unwrap_or(Vec3::ZERO);
     }
-    for t in root.tables("lights")? {
+    let lights = root.tables("lights")?;
+    if lights.len() > MAX_LIGHTS {
+        return Err(root.err(
+            "lights",
+            format!(
+                "the scene has {} lights, over the limit of {MAX_LIGHTS}",
+                lights.len()
+            ),
+        ));
+    }
+    for t in lights {
         scene.lights.push(read_light(&t)?);
     }
-    let mut names: Vec<String> = Vec::new();
+    let mut names: HashMap<String, usize> = HashMap::new();
+    let mut listed: Vec<String> = Vec::new();
     if let Some(mats) = root.sub("materials")? {
         for (name, _) in mats.table.iter() {
             let t = mats.sub(name)?.expect("iterated keys are present");
+            names.insert(name.to_string(), scene.materials.len());
             scene.materials.push(read_material(&t, name)?);
-            names.push(name.to_string());
+            listed.push(name.to_string());
         }
     }
-    let mut default_material = None;
-    for t in root.tables("objects")? {
+    let tables = root.tables("objects")?;
+    if tables.len() > MAX_OBJECTS {
+        return Err(root.err(
+            "objects",
+            format!(
+                "the scene has {} objects, over the limit of {MAX_OBJECTS}",
+                tables.len()
+            ),
+        ));
+    }
+    // Pass 1: every object read, every primitive's triangles counted
+    // (none generated) against the scene's budget.
+    let limit = root.cx.options.max_primitive_triangles as u64;
+    let mut objects = Vec::with_capacity(tables.len());
+    for t in &tables {
         let material = match t.string("material")? {
-            Some(name) => match names.iter().position(|n| n == name) {
-                Some(i) => Some(i),
+            Some(name) => match names.get(name) {
+                Some(&i) => Some(i),
                 None => {
-                    let known = if names.is_empty() {
+                    let known = if listed.is_empty() {
                         "no materials are defined".to_string()
                     } else {
-                        format!("defined: {}", names.join(", "))
+                        format!("defined: {}", listed.join(", "))
                     };
                     return Err(t.err(
                         "material",
@@ -67,7 +94,7 @@ pub(super) fn read_scene(root: &Tbl) -> Result<Scene> {
             None => None,
         };
         let label = t.string("name")?.map(str::to_string);
-        match (t.string("mesh")?, t.string("primitive")?) {
+        let shape = match (t.string("mesh")?, t.string("primitive")?) {
             (Some(_), Some(_)) => {
                 return Err(t.err(
                     "primitive",
@@ -80,32 +107,90 @@ pub(super) fn read_scene(root: &Tbl) -> Result<Scene> {
                 ));
             }
             (None, Some(kind)) => {
-                let data = read_primitive(&t, kind)?;
-                let transform = read_transform(&t)?;
-                let material = material.unwrap_or_else(|| {
-                    *default_material.get_or_insert_with(|| scene.add_material(Material::default()))
-                });
-                scene.meshes.push(Mesh {
-                    name: label.unwrap_or_else(|| t.name.clone()),
-                    data,
-                    transform,
-                    material,
-                });
+                let primitive = read_primitive(t, kind)?;
+                let (tris, key) = primitive.triangles();
+                let total = root.cx.triangles.get() + tris;
+                if total > limit {
+                    let what = if total == tris {
+                        format!("would make {tris} triangles")
+                    } else {
+                        format!("would bring the scene's primitives to {total} triangles")
+                    };
+                    return Err(t.err(key, format!("{what}, over the limit of {limit}")));
+                }
+                root.cx.triangles.set(total);
+                Shape::Primitive(primitive)
             }
             (Some(file), None) => {
                 let mut allowed = vec!["mesh", "material", "name"];
                 allowed.extend_from_slice(TRANSFORM_KEYS);
                 t.only(&allowed)?;
-                let transform = read_transform(&t)?;
-                let path = resolve(root.cx.file, file);
-                let model = gltf::load(&path, &root.cx.options.gltf)
-                    .map_err(|e| t.err("mesh", e.to_string()))?;
-                for w in &model.warnings {
-                    root.cx.warnings.borrow_mut().push(w.clone());
-                }
-                if model.meshes.is_empty() {
-                    t.warn("mesh", format!("{} holds no triangles", path.display()));
-                }
+                Shape::Mesh(resolve(root.cx.file, file))
+            }
+        };
+        let transform = read_transform(t)?;
+        objects.push((material, label, shape, transform));
+    }
+    check_memory_for(root, root.cx.triangles.get())?;
+    // Pass 2: the glTF models, each within what the budget has left.
+    let mut models = Vec::new();
+    for (t, (_, _, shape, _)) in tables.iter().zip(&objects) {
+        let Shape::Mesh(path) = shape else {
+            models.push(None);
+            continue;
+        };
+        let options = &root.cx.options.gltf;
+        let model = match crate::scene::embedded_file(root.cx.options.embedded, path) {
+            Some(bytes) => gltf::load_bytes(bytes, path, options),
+            None => gltf::load(path, options),
+        }
+        .map_err(|e| t.err("mesh", e.to_string()))?;
+        let tris: u64 = model.meshes.iter().map(|m| m.data.triangle_count() as u64).sum();
+        let total = root.cx.triangles.get() + tris;
+        if total > limit {
+            return Err(t.err(
+                "mesh",
+                format!(
+                    "{}: its {tris} triangles bring the scene to {total}, over the limit of {limit}",
+                    path.display()
+                ),
+            ));
+        }
+        root.cx.triangles.set(total);
+        check_memory_for(root, total)?;
+        for w in &model.warnings {
+            root.cx.warnings.borrow_mut().push(w.clone());
+        }
+        if model.meshes.is_empty() {
+            t.warn("mesh", format!("{} holds no triangles", path.display()));
+        }
+        models.push(Some(model));
+        let meshes: usize = models.iter().flatten().map(|m| m.meshes.len()).sum();
+        if meshes > MAX_MESHES {
+            return Err(t.err(
+                "mesh",
+                format!("the scene's glTF models hold {meshes} meshes, over the limit of {MAX_MESHES}"),
+            ));
+        }
+    }
+    // Pass 3: the meshes, in the objects' order.
+    let mut default_material = None;
+    for ((t, (material, label, shape, transform)), model) in
+        tables.iter().zip(objects).zip(models)
+    {
+        match (shape, model) {
+            (Shape::Primitive(primitive), _) => {
+                let material = material.unwrap_or_else(|| {
+                    *default_material.get_or_insert_with(|| scene.add_material(Material::default()))
+                });
+                scene.meshes.push(Mesh {
+                    name: label.unwrap_or_else(|| t.name.clone()),
+                    data: primitive.generate(),
+                    transform,
+                    material,
+                });
+            }
+            (Shape::Mesh(_), Some(model)) => {
                 let base = scene.materials.len();
                 if material.is_none() {
                     scene.materials.extend(model.materials.iter().cloned());
@@ -126,6 +211,7 @@ pub(super) fn read_scene(root: &Tbl) -> Result<Scene> {
                     });
                 }
             }
+            (Shape::Mesh(_), None) => unreachable!("every mesh was loaded"),
         }
     }
     if scene.meshes.is_empty() {
@@ -153,4 +239,29 @@ fn resolve(scene_file: &Path, relative: &str) -> PathBuf {
             .unwrap_or_else(|| Path::new("."))
             .join(p)
     }
+}
+
+/// What an object is made of.
+enum Shape {
+    Primitive(Primitive),
+    Mesh(PathBuf),
+}
+
+/// Refuses a scene whose triangles alone would not fit the memory
+/// available, before they are made.
+fn check_memory_for(root: &Tbl, triangles: u64) -> Result<()> {
+    let need = triangles.saturating_mul(PEAK_BYTES_PER_TRIANGLE);
+    if let Some(free) = available_memory().filter(|&free| need > free) {
+        let gib = |b: u64| b as f64 / (1u64 << 30) as f64;
+        return Err(root.err(
+            "objects",
+            format!(
+                "the scene has {triangles} triangles: rendering them needs about {:.1} GiB at peak \
+                 ({PEAK_BYTES_PER_TRIANGLE} bytes per triangle), but only {:.1} GiB of memory is available",
+                gib(need),
+                gib(free)
+            ),
+        ));
+    }
+    Ok(())
 }

@@ -6,17 +6,21 @@
 //! relative to the scene file.
 //!
 //! Files: `reader` (a typed reader of one table whose errors name the
-//! file, line and key), `sections` (`[render]`, `[gallery]`, `[camera]`,
+//! file, line and key), `overrides` (`--set key.path=value`, read in place
+//! of the file's value), `sections` (`[render]`, `[gallery]`, `[camera]`,
 //! `[[lights]]`, `[materials]`), `objects` (primitives and transforms)
-//! and `assemble` (the whole scene, glTF meshes included).
+//! and `assemble` (the whole scene, glTF meshes included, with the
+//! scene-wide budgets: objects, lights, triangles in total).
 
 mod assemble;
 mod objects;
+mod overrides;
 mod reader;
 mod sections;
 
-use std::cell::RefCell;
 use std::path::Path;
+
+use std::cell::{Cell, OnceCell, RefCell};
 
 use toml_edit::ImDocument;
 
@@ -25,16 +29,23 @@ use crate::limits::{MAX_SCENE_BYTES, MAX_SCENE_TRIANGLES};
 use crate::scene::Loaded;
 use crate::scene::gltf::GltfOptions;
 use assemble::read_scene;
+pub use overrides::Override;
 use reader::{Cx, Tbl, line_of};
 
 /// Options of scene loading.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone)]
 pub struct LoadOptions {
     /// Let glTF models read buffers outside their own folder.
     pub gltf: GltfOptions,
-    /// Most triangles a built-in primitive may have (checked before it is
-    /// generated); [`MAX_SCENE_TRIANGLES`] by default.
+    /// Most triangles the scene may have in all, its built-in primitives
+    /// and glTF models together (counted before any is generated);
+    /// [`MAX_SCENE_TRIANGLES`] by default.
     pub max_primitive_triangles: usize,
+    /// `--set` values, read in place of the file's.
+    pub overrides: Vec<Override>,
+    /// Files built into the program: a mesh path under
+    /// [`crate::scene::EMBEDDED_ROOT`] is read from here.
+    pub embedded: crate::scene::EmbeddedFiles,
 }
 
 impl Default for LoadOptions {
@@ -42,6 +53,8 @@ impl Default for LoadOptions {
         LoadOptions {
             gltf: GltfOptions::default(),
             max_primitive_triangles: MAX_SCENE_TRIANGLES,
+            overrides: Vec::new(),
+            embedded: &[],
         }
     }
 }
@@ -80,7 +93,10 @@ pub fn parse(text: &str, path: &Path, options: LoadOptions) -> Result<Loaded> {
         file: path,
         text,
         warnings: RefCell::new(Vec::new()),
-        options,
+        options: &options,
+        line_starts: OnceCell::new(),
+        empty: toml_edit::Table::new(),
+        triangles: Cell::new(0),
     };
     let root = Tbl {
         cx: &cx,
@@ -89,8 +105,39 @@ pub fn parse(text: &str, path: &Path, options: LoadOptions) -> Result<Loaded> {
         span: None,
     };
     let scene = read_scene(&root)?;
+    cx.check_overrides_used()?;
     Ok(Loaded {
         scene,
         warnings: cx.warnings.into_inner(),
     })
+}
+
+/// A `[render]` table made of `--set render.*` values alone (for a glTF
+/// model, which has none), read by the same reader.
+pub fn render_from_overrides(overrides: &[Override]) -> Result<crate::settings::SceneRender> {
+    let options = LoadOptions {
+        overrides: overrides.to_vec(),
+        ..LoadOptions::default()
+    };
+    let cx = Cx {
+        file: Path::new("--set"),
+        text: "",
+        warnings: RefCell::new(Vec::new()),
+        options: &options,
+        line_starts: OnceCell::new(),
+        empty: toml_edit::Table::new(),
+        triangles: Cell::new(0),
+    };
+    let root = Tbl {
+        cx: &cx,
+        name: String::new(),
+        table: &cx.empty,
+        span: None,
+    };
+    let render = match root.sub("render")? {
+        Some(t) => sections::read_render(&t)?,
+        None => crate::settings::SceneRender::default(),
+    };
+    cx.check_overrides_used()?;
+    Ok(render)
 }

@@ -13,10 +13,10 @@ pub(super) const TRANSFORM_KEYS: &[&str] =
     &["translation", "rotation_axis", "rotation_degrees", "scale"];
 
 pub(super) fn read_transform(t: &Tbl) -> Result<Mat4> {
-    let translation = t.vec3("translation")?.unwrap_or(Vec3::ZERO);
+    let translation = t.position("translation")?.unwrap_or(Vec3::ZERO);
     let axis = t.direction("rotation_axis")?.unwrap_or(Vec3::Y);
     let degrees = t.number("rotation_degrees")?.unwrap_or(0.0);
-    let scale = t.vec3("scale")?.unwrap_or(Vec3::ONE);
+    let scale = t.position("scale")?.unwrap_or(Vec3::ONE);
     if scale.x * scale.y * scale.z == 0.0 {
         return Err(t.err(
             "scale",
@@ -39,7 +39,52 @@ const PRIMITIVES: &[(&str, &[&str])] = &[
     ("torus", &["radius", "tube_radius", "segments", "sides"]),
 ];
 
-pub(super) fn read_primitive(t: &Tbl, name: &str) -> Result<MeshData> {
+/// A built-in primitive read from its object, not generated yet: its
+/// triangle count is known first, so that the scene's total is checked
+/// before any triangle is made.
+#[derive(Debug, Clone, Copy)]
+pub(super) enum Primitive {
+    Sphere { radius: f32, segments: u32, rings: u32 },
+    Icosphere { radius: f32, subdivisions: u32 },
+    Plane { size: f32, subdivisions: u32 },
+    Cube { size: f32 },
+    Torus { radius: f32, tube: f32, segments: u32, sides: u32 },
+}
+
+impl Primitive {
+    /// Triangles it will have, and the key that sets the count.
+    pub(super) fn triangles(&self) -> (u64, &'static str) {
+        match *self {
+            Primitive::Sphere { segments, rings, .. } => {
+                (2 * segments as u64 * (rings as u64 - 1), "rings")
+            }
+            Primitive::Icosphere { subdivisions, .. } => (20 * 4u64.pow(subdivisions), "subdivisions"),
+            Primitive::Plane { subdivisions, .. } => {
+                (2 * subdivisions as u64 * subdivisions as u64, "subdivisions")
+            }
+            Primitive::Cube { .. } => (12, "size"),
+            Primitive::Torus { segments, sides, .. } => (2 * segments as u64 * sides as u64, "sides"),
+        }
+    }
+
+    /// Makes the triangles.
+    pub(super) fn generate(&self) -> MeshData {
+        match *self {
+            Primitive::Sphere { radius, segments, rings } => {
+                primitives::uv_sphere(radius, segments, rings)
+            }
+            Primitive::Icosphere { radius, subdivisions } => primitives::icosphere(radius, subdivisions),
+            Primitive::Plane { size, subdivisions } => primitives::plane(size, subdivisions),
+            Primitive::Cube { size } => primitives::cube(size),
+            Primitive::Torus { radius, tube, segments, sides } => {
+                primitives::torus(radius, tube, segments, sides)
+            }
+        }
+    }
+}
+
+/// Reads a `primitive = "..."` object's keys (nothing is generated).
+pub(super) fn read_primitive(t: &Tbl, name: &str) -> Result<Primitive> {
     let Some((_, keys)) = PRIMITIVES.iter().find(|(n, _)| *n == name) else {
         let names: Vec<_> = PRIMITIVES.iter().map(|(n, _)| format!("\"{n}\"")).collect();
         return Err(t.err(
@@ -59,42 +104,27 @@ pub(super) fn read_primitive(t: &Tbl, name: &str) -> Result<MeshData> {
     let count = |k: &str, default: u32, max: u32| -> Result<u32> {
         Ok(t.integer(k, 0..max as i64 + 1)?.unwrap_or(default))
     };
-    // Count the triangles before generating any, against the budget.
-    let budget = |key: &str, tris: u64| -> Result<()> {
-        let limit = t.cx.options.max_primitive_triangles;
-        if tris > limit as u64 {
-            return Err(t.err(
-                key,
-                format!("would make {tris} triangles, over the limit of {limit}"),
-            ));
-        }
-        Ok(())
-    };
     Ok(match name {
-        "sphere" => {
-            let segments = count("segments", 32, 1 << 16)?.max(3);
-            let rings = count("rings", 16, 1 << 16)?.max(2);
-            budget("rings", 2 * segments as u64 * (rings as u64 - 1))?;
-            primitives::uv_sphere(radius, segments, rings)
-        }
-        "icosphere" => {
-            let n = count("subdivisions", 3, 12)?;
-            budget("subdivisions", 20 * 4u64.pow(n))?;
-            primitives::icosphere(radius, n)
-        }
-        "plane" => {
-            let n = count("subdivisions", 1, 1 << 16)?.max(1);
-            budget("subdivisions", 2 * n as u64 * n as u64)?;
-            primitives::plane(size, n)
-        }
-        "cube" => primitives::cube(size),
-        "torus" => {
-            let tube = t.positive("tube_radius")?.unwrap_or(0.25);
-            let segments = count("segments", 48, 1 << 16)?.max(3);
-            let sides = count("sides", 24, 1 << 16)?.max(3);
-            budget("sides", 2 * segments as u64 * sides as u64)?;
-            primitives::torus(radius, tube, segments, sides)
-        }
+        "sphere" => Primitive::Sphere {
+            radius,
+            segments: count("segments", 32, 1 << 16)?.max(3),
+            rings: count("rings", 16, 1 << 16)?.max(2),
+        },
+        "icosphere" => Primitive::Icosphere {
+            radius,
+            subdivisions: count("subdivisions", 3, 12)?,
+        },
+        "plane" => Primitive::Plane {
+            size,
+            subdivisions: count("subdivisions", 1, 1 << 16)?.max(1),
+        },
+        "cube" => Primitive::Cube { size },
+        "torus" => Primitive::Torus {
+            radius,
+            tube: t.positive("tube_radius")?.unwrap_or(0.25),
+            segments: count("segments", 48, 1 << 16)?.max(3),
+            sides: count("sides", 24, 1 << 16)?.max(3),
+        },
         _ => unreachable!("checked above"),
     })
 }

@@ -3,10 +3,12 @@
 
 use glam::Vec3;
 
-use super::reader::{Tbl, describe};
+use super::reader::{Tbl, describe, normalize_f64};
 use crate::camera::Camera;
 use crate::error::Result;
-use crate::limits::{MAX_LIGHT_SAMPLES, MAX_PIXELS, MAX_SIDE, MAX_SPP};
+use crate::limits::{
+    MAX_INTENSITY, MAX_LIGHT_SAMPLES, MAX_PIXELS, MAX_SIDE, MAX_SPP, peak_intensity,
+};
 use crate::scene::{Light, LightKind, Material, SceneInfo};
 use crate::settings::{AreaSampling, RenderSettings, SceneRender, ShadingModel};
 
@@ -43,7 +45,7 @@ pub(super) fn read_render(t: &Tbl) -> Result<SceneRender> {
         );
     }
     s.spp = t.integer("spp", 1..MAX_SPP as i64 + 1)?;
-    s.background = t.vec3("background")?;
+    s.background = t.intensity("background")?;
     s.shadows = t.boolean("shadows")?;
     if let Some(name) = t.string("area_sampling")? {
         s.area_sampling = Some(
@@ -101,21 +103,29 @@ pub(super) fn read_camera(t: &Tbl) -> Result<Camera> {
     t.only(&["position", "target", "up", "fov_y", "near", "far"])?;
     let d = Camera::default();
     let cam = Camera {
-        position: t.vec3("position")?.unwrap_or(d.position),
-        target: t.vec3("target")?.unwrap_or(d.target),
+        position: t.position("position")?.unwrap_or(d.position),
+        target: t.position("target")?.unwrap_or(d.target),
         up: t.direction("up")?.unwrap_or(d.up),
         fov_y: t.number("fov_y")?.unwrap_or(d.fov_y),
         near: t.number("near")?.unwrap_or(d.near),
         far: t.number("far")?.unwrap_or(d.far),
     };
-    let view = cam.target - cam.position;
-    if view.length_squared() == 0.0 || !view.length_squared().is_normal() {
+    // In f64: a view direction too long or too short for f32's squares is
+    // still a direction.
+    let (p, q) = (cam.position.as_dvec3(), cam.target.as_dvec3());
+    let Some(view) = normalize_f64((q - p).to_array()) else {
         return Err(t.err(
             "target",
             "equals the camera position: there is no view direction",
         ));
+    };
+    if (cam.position - cam.target).length_squared() == 0.0 {
+        return Err(t.err(
+            "target",
+            "is too close to the camera position for 32-bit floats to tell them apart",
+        ));
     }
-    if view.normalize().cross(cam.up).length() < 1e-6 {
+    if view.cross(cam.up).length() < 1e-6 {
         return Err(t.err(
             "up",
             "is parallel to the view direction (target - position)",
@@ -164,7 +174,7 @@ pub(super) fn read_light(t: &Tbl) -> Result<Light> {
         "point" => {
             t.only(&[&common[..], &["position", "attenuation"]].concat())?;
             let position = t
-                .vec3("position")?
+                .position("position")?
                 .ok_or_else(|| t.table_err("a point light needs a position"))?;
             LightKind::Point { position }
         }
@@ -177,14 +187,17 @@ pub(super) fn read_light(t: &Tbl) -> Result<Light> {
                 .concat(),
             )?;
             let need = |k: &str| {
-                t.vec3(k)?
+                t.position(k)?
                     .ok_or_else(|| t.table_err(format!("an area light needs {k}")))
             };
             let center = need("center")?;
             let edge_u = need("edge_u")?;
             let edge_v = need("edge_v")?;
-            let area = edge_u.cross(edge_v).length();
-            if !area.is_normal() {
+            // In f64, relative to the edges' lengths: parallel or zero edges
+            // have no area, whatever their scale.
+            let (u, v) = (edge_u.as_dvec3(), edge_v.as_dvec3());
+            let area = u.cross(v).length();
+            if !(area > 1e-12 * u.length() * v.length()) || !edge_u.cross(edge_v).length().is_normal() {
                 return Err(t.err(
                     "edge_v",
                     "the rectangle has zero area: edge_u and edge_v must be non-zero and not parallel",
@@ -219,6 +232,19 @@ pub(super) fn read_light(t: &Tbl) -> Result<Light> {
         Some(a) => Some(a.to_array()),
         None => None,
     };
+    // The brightest the light gets: its intensity over the constant term.
+    let peak = diffuse.abs().max(specular.abs()).max_element();
+    let c = attenuation.map(|a| a[0]);
+    if peak_intensity(peak, c) > MAX_INTENSITY {
+        return Err(t.err(
+            "attenuation",
+            format!(
+                "the constant term {} makes the light {:e} times as bright as its intensity {peak}: over the limit of {MAX_INTENSITY:e} (the image would overflow)",
+                c.unwrap_or(1.0),
+                1.0 / c.unwrap_or(1.0)
+            ),
+        ));
+    }
     Ok(Light {
         kind,
         diffuse,
