@@ -590,7 +590,7 @@ fn render_both_and_compare_on_the_command_line() {
     assert_eq!(o.status.code(), Some(0), "{text}");
     assert!(text.contains("interior") && text.contains("PASS"), "{text}");
     assert!(d2.is_file());
-    // A different image (Gouraud vs Phong): exit 1 with the reason.
+    // A different image (Gouraud vs Phong): exit 3 with the reason.
     let gouraud = dir.join("g.exr");
     let o = glint(&[
         "render",
@@ -616,16 +616,16 @@ fn render_both_and_compare_on_the_command_line() {
         "1e-4",
     ]);
     let text = String::from_utf8_lossy(&o.stdout);
-    assert_eq!(o.status.code(), Some(1), "{text}");
+    assert_eq!(o.status.code(), Some(3), "{text}");
     assert!(
         text.contains("FAIL") && text.contains("interior pixels are over the tolerance"),
         "{text}"
     );
-    // Errors: exit 2 and a one-line message naming the culprit.
+    // Errors: exit 1 and a one-line message naming the culprit.
     let missing = dir.join("missing.exr");
     let o = glint(&["compare", rt.to_str().unwrap(), missing.to_str().unwrap()]);
     let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert_eq!(o.status.code(), Some(1), "{err}");
     assert!(
         err.contains("missing.exr") && err.lines().count() == 1,
         "{err}"
@@ -637,7 +637,7 @@ fn render_both_and_compare_on_the_command_line() {
         "--max-share",
         "5",
     ]);
-    assert_eq!(o.status.code(), Some(2));
+    assert_eq!(o.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&o.stderr).contains("--max-share"));
     let small = dir.join("small.png");
     let o = glint(&[
@@ -654,6 +654,6 @@ fn render_both_and_compare_on_the_command_line() {
     assert!(o.status.success());
     let o = glint(&["compare", small.to_str().unwrap(), diff.to_str().unwrap()]);
     let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert_eq!(o.status.code(), Some(1), "{err}");
     assert!(err.contains("differ in size"), "{err}");
 }

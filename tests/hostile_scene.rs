@@ -305,8 +305,8 @@ fn bad_command_lines_are_refused() {
     let text =
         "[[objects]]\nprimitive = \"cube\"\n[[lights]]\ntype = \"point\"\nposition = [0, 0, 5]\n";
     let cases: &[(&str, &[&str], &[&str])] = &[
-        ("width 0", &["--width", "0"], &["empty", "at least 1"]),
-        ("spp 0", &["--spp", "0"], &["spp = 0"]),
+        ("width 0", &["--width", "0"], &["--width 0", "out of range", "1..=65536"]),
+        ("spp 0", &["--spp", "0"], &["--spp 0", "out of range"]),
         ("threads 0", &["--threads", "0"], &["--threads"]),
         ("bad aov", &["--aov", "depth,motion"], &["\"motion\""]),
         ("tile index", &["--tile", "3/3"], &["--tile 3/3"]),

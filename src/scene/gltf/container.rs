@@ -317,12 +317,6 @@ pub(super) fn load_buffer<'a>(
     let buffer = &parsed.doc.as_json().buffers[index];
     let item = format!("buffers[{index}]");
     let declared = buffer.byte_length.0;
-    if declared > MAX_MODEL_BYTES {
-        return Err(cx.err(
-            item,
-            format!("byteLength {declared} is over glint's limit of {MAX_MODEL_BYTES} bytes for a model"),
-        ));
-    }
     let Some(uri) = &buffer.uri else {
         return match (parsed.is_glb, index, parsed.bin) {
             (true, 0, Some(bin)) => {
@@ -432,6 +426,14 @@ fn read_file(cx: &Cx, item: &str, uri: &str, path: &Path, declared: u64) -> Resu
         return Err(cx.err(
             item,
             format!("byteLength {declared} is larger than the file \"{uri}\" ({size} bytes)"),
+        ));
+    }
+    if declared > MAX_MODEL_BYTES {
+        return Err(cx.err(
+            item,
+            format!(
+                "byteLength {declared} of \"{uri}\" is over glint's limit of {MAX_MODEL_BYTES} bytes for a model"
+            ),
         ));
     }
     check_memory(declared, &format!("reading {declared} bytes of \"{uri}\""))
