@@ -190,9 +190,30 @@ pub fn input_at(output: &Path) -> Option<FileId> {
     {
         return Some(f.clone());
     }
-    let canonical = canonical_output(output)?;
-    list.into_iter()
-        .find(|f| f.canonical.as_deref() == Some(canonical.as_path()))
+    // The canonical path it would have, or (through folders that do not
+    // exist yet: `sub/../t.exr`) its lexical absolute path.
+    let lexical = std::env::current_dir().ok().map(|cwd| lexical_path(&cwd.join(output)));
+    let canonical = canonical_output(output);
+    list.into_iter().find(|f| {
+        let c = f.canonical.as_deref();
+        c.is_some() && (c == canonical.as_deref() || c == lexical.as_deref())
+    })
+}
+
+/// `path` with `.` and `x/..` taken out, without asking the file system.
+pub fn lexical_path(path: &Path) -> PathBuf {
+    use std::path::Component;
+    let mut out: Vec<Component> = Vec::new();
+    for c in path.components() {
+        match c {
+            Component::CurDir => {}
+            Component::ParentDir if matches!(out.last(), Some(Component::Normal(_))) => {
+                out.pop();
+            }
+            other => out.push(other),
+        }
+    }
+    out.iter().collect()
 }
 
 /// The canonical path `output` would have: its existing folder made

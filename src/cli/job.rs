@@ -325,8 +325,8 @@ impl Job {
     /// output for these AOVs): no output is an input (the scene, a model,
     /// a buffer: through any link), the memory suffices, the cost is
     /// within [`MAX_RENDER_COST`] (or `--force`; an estimate is printed
-    /// when it will take over a minute); then the outputs' temporary files
-    /// are made, so a folder that cannot take them fails now.
+    /// when it will take over a minute); the outputs' temporary files are
+    /// made first, so a folder that cannot take them fails now.
     pub fn reserve(&self, outputs: &[(PathBuf, AovSet)], renders: u64) -> Result<Vec<OutputFile>> {
         for (o, aovs) in outputs {
             image_io::check_output(
@@ -338,6 +338,10 @@ impl Job {
             )?;
             input::refuse_overwriting(o)?;
         }
+        let reserved = outputs
+            .iter()
+            .map(|(o, _)| OutputFile::create(o))
+            .collect::<Result<Vec<_>>>()?;
         let s = &self.settings;
         let pixels = self.region().pixel_count() as u64;
         let tris = self.scene.triangle_count() as u64;
@@ -352,7 +356,7 @@ impl Job {
         limits::check_memory(need, &format!("the render ({tris} triangles, {pixels} pixels)"))
             .map_err(Error::Invalid)?;
         self.check_cost(renders)?;
-        outputs.iter().map(|(o, _)| OutputFile::create(o)).collect()
+        Ok(reserved)
     }
 
     /// Refuses a render over [`MAX_RENDER_COST`] unless `--force`, and

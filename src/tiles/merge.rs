@@ -58,22 +58,8 @@ fn shared_settings(m: &[(String, String)]) -> Vec<(String, String)> {
         .collect()
 }
 
-/// `a/./b/../c` as `a/c` (lexically, `..` kept where it cannot go up).
 fn lexical(p: &str) -> PathBuf {
-    use std::path::Component;
-    let mut out: Vec<Component> = Vec::new();
-    for c in Path::new(p).components() {
-        match c {
-            Component::CurDir => {}
-            Component::ParentDir
-                if matches!(out.last(), Some(Component::Normal(_))) =>
-            {
-                out.pop();
-            }
-            other => out.push(other),
-        }
-    }
-    out.iter().collect()
+    crate::input::lexical_path(Path::new(p))
 }
 
 /// True when two recorded scene paths name the same scene: the same text,
