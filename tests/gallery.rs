@@ -22,8 +22,12 @@ fn gallery() -> PathBuf {
     ONCE.get_or_init(|| {
         let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join("gallery");
         let _ = std::fs::remove_dir_all(&out);
+        // From an empty folder: the scenes and meshes are the binary's own.
+        let empty = Path::new(env!("CARGO_TARGET_TMPDIR")).join("gallery-cwd");
+        let _ = std::fs::remove_dir_all(&empty);
+        std::fs::create_dir_all(&empty).unwrap();
         let o = Command::new(env!("CARGO_BIN_EXE_glint"))
-            .current_dir(manifest())
+            .current_dir(&empty)
             .args(["gallery", "--quiet", "--out"])
             .arg(&out)
             .arg("--docs")
@@ -47,6 +51,10 @@ fn every_scene_is_on_the_page_with_all_its_images() {
         .map(|p| p.file_stem().unwrap().to_string_lossy().into_owned())
         .collect();
     assert!(scenes.len() >= 12, "{scenes:?}");
+    assert!(
+        html.contains("&lt;built-in&gt;/still.toml"),
+        "the built-in scenes, run from an empty folder"
+    );
     for s in &scenes {
         assert!(
             html.contains(&format!("<section id=\"{s}\">")),

@@ -367,15 +367,20 @@ impl<'a> Tbl<'a> {
         self.vec3_within(key, MAX_COORDINATE, "coordinates")
     }
 
-    /// A direction: non-zero; normalized (in f64, so that any finite
-    /// length works).
+    /// A direction: non-zero; normalized in f32 (as ever, so images stay
+    /// the same bits), or in f64 where f32's square of the length would
+    /// overflow or underflow: any finite non-zero vector is a direction.
     pub(super) fn direction(&self, key: &str) -> Result<Option<Vec3>> {
-        match self.vec3_f64(key)? {
-            Some(v) => match normalize_f64(v) {
-                Some(n) => Ok(Some(n)),
-                None => Err(self.err(key, "must be a non-zero vector")),
-            },
-            None => Ok(None),
+        let Some(v) = self.vec3_f64(key)? else {
+            return Ok(None);
+        };
+        let f = Vec3::new(v[0] as f32, v[1] as f32, v[2] as f32);
+        if f.is_finite() && f.length_squared().is_normal() {
+            return Ok(Some(f.normalize()));
+        }
+        match normalize_f64(v) {
+            Some(n) => Ok(Some(n)),
+            None => Err(self.err(key, "must be a non-zero vector")),
         }
     }
 
