@@ -45,6 +45,9 @@ t=(--threads 2 --quiet)
 small=(--width 128 --height 96)
 aovs=(--aov depth,normal,albedo,triangle)
 g() { "$bin" "$@"; }
+# `--backend both` exits 3 when the comparison fails (shadows, area lights):
+# that is its answer, not an error.
+gb() { "$bin" "$@" || [ $? -eq 3 ]; }
 
 # 1. Every scene in every model, both backends, PNG and EXR with all AOVs,
 #    at a small size (the scene's own spp, shadows and lights).
@@ -66,9 +69,9 @@ g render scenes/coloured-lights.toml "${t[@]}" --srgb -o out/native-coloured-lig
 g render scenes/light-area.toml "${t[@]}" --width 240 --height 160 "${aovs[@]}" -o out/native-light-area.exr
 
 # 3. --backend both (writes -raytrace, -raster and -diff; stdout is the report).
-g render scenes/gouraud-star.toml "${t[@]}" --width 160 --height 160 --backend both -o out/both-star.png > out/both-star.stdout
-g render scenes/light-area.toml "${t[@]}" "${small[@]}" --backend both "${aovs[@]}" -o out/both-area.exr > out/both-area.stdout
-g render scenes/shading-models.toml "${t[@]}" "${small[@]}" --spp 4 --backend both -o out/both-models-spp4.png > out/both-models-spp4.stdout
+gb render scenes/gouraud-star.toml "${t[@]}" --width 160 --height 160 --backend both -o out/both-star.png > out/both-star.stdout
+gb render scenes/light-area.toml "${t[@]}" "${small[@]}" --backend both "${aovs[@]}" -o out/both-area.exr > out/both-area.stdout
+gb render scenes/shading-models.toml "${t[@]}" "${small[@]}" --spp 4 --backend both -o out/both-models-spp4.png > out/both-models-spp4.stdout
 
 # 4. Four tiles of one render, merged to EXR and PNG; a pixel-bounds and a
 #    crop-window region.
@@ -112,7 +115,7 @@ g render scenes/meshes/knot.glb "${t[@]}" --width 96 --height 96 --spp 4 --shado
 
 # 8. The --stats field names (the values are times and memory).
 g render scenes/terms.toml "${t[@]}" "${small[@]}" --stats -o out/stats.png > out/stats.json
-g render scenes/terms.toml "${t[@]}" "${small[@]}" --stats --backend both -o out/stats-both.png > out/stats-both.json
+gb render scenes/terms.toml "${t[@]}" "${small[@]}" --stats --backend both -o out/stats-both.png > out/stats-both.json
 for j in out/stats.json out/stats-both.json; do
     python3 -c '
 import json, sys
