@@ -192,7 +192,9 @@ pub fn input_at(output: &Path) -> Option<FileId> {
     }
     // The canonical path it would have, or (through folders that do not
     // exist yet: `sub/../t.exr`) its lexical absolute path.
-    let lexical = std::env::current_dir().ok().map(|cwd| lexical_path(&cwd.join(output)));
+    let lexical = std::env::current_dir()
+        .ok()
+        .map(|cwd| lexical_path(&cwd.join(output)));
     let canonical = canonical_output(output);
     list.into_iter().find(|f| {
         let c = f.canonical.as_deref();

@@ -81,9 +81,7 @@ impl OutputFile {
         let name = path
             .file_name()
             .map(|n| n.to_string_lossy().into_owned())
-            .ok_or_else(|| {
-                Error::Invalid(format!("{}: names no file to write", path.display()))
-            })?;
+            .ok_or_else(|| Error::Invalid(format!("{}: names no file to write", path.display())))?;
         if path.is_dir() {
             return Err(Error::Invalid(format!(
                 "{}: is a folder, not an image file name",

@@ -73,7 +73,10 @@ impl Shared {
     fn progress_line(&self) {
         let done = self.done.load(Ordering::Relaxed);
         let total = self.total.load(Ordering::Relaxed).max(1);
-        let elapsed = self.started.lock().map_or(0.0, |s| s.elapsed().as_secs_f64());
+        let elapsed = self
+            .started
+            .lock()
+            .map_or(0.0, |s| s.elapsed().as_secs_f64());
         let frac = (done as f64 / total as f64).min(1.0);
         let eta = if frac > 0.0 {
             format!("{:.1} s", elapsed * (1.0 - frac) / frac)

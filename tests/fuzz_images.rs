@@ -15,10 +15,10 @@ use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
+use glint::Vec3;
 use glint::film::{Aovs, Image, Region};
 use glint::image_io::{self, AovSet, WriteOptions};
 use glint::tiles::{self, TileHeader};
-use glint::Vec3;
 
 struct Rng(u64);
 
@@ -66,17 +66,36 @@ fn seeds() -> (Vec<(String, Vec<u8>)>, Vec<PathBuf>) {
         ("scene".to_string(), "s.toml".to_string()),
         ("spp".to_string(), "1".to_string()),
     ];
-    let all = AovSet { depth: true, normal: true, albedo: true, triangle: true };
+    let all = AovSet {
+        depth: true,
+        normal: true,
+        albedo: true,
+        triangle: true,
+    };
     let mut files = Vec::new();
     let mut good = Vec::new();
     for (k, (y0, y1)) in [(0u32, 3u32), (3, 6), (6, 9)].into_iter().enumerate() {
-        let r = Region { x0: 0, x1: 12, y0, y1 };
+        let r = Region {
+            x0: 0,
+            x1: 12,
+            y0,
+            y1,
+        };
         for ext in ["exr", "png"] {
             let p = d.join(format!("seed-tile{k}.{ext}"));
             let aovs = if ext == "exr" { all } else { AovSet::default() };
             let mut m = meta.clone();
             m.push(("tile".into(), format!("{k}/3")));
-            image_io::write(&p, &image(12, 9, r, ext == "exr"), &WriteOptions { srgb: false, aovs, metadata: m }).unwrap();
+            image_io::write(
+                &p,
+                &image(12, 9, r, ext == "exr"),
+                &WriteOptions {
+                    srgb: false,
+                    aovs,
+                    metadata: m,
+                },
+            )
+            .unwrap();
             if ext == "exr" && k > 0 {
                 good.push(p.clone());
             }
@@ -85,18 +104,40 @@ fn seeds() -> (Vec<(String, Vec<u8>)>, Vec<PathBuf>) {
     }
     for ext in ["exr", "png"] {
         let p = d.join(format!("seed-whole.{ext}"));
-        image_io::write(&p, &image(7, 5, Region::full(7, 5), false), &WriteOptions::default()).unwrap();
+        image_io::write(
+            &p,
+            &image(7, 5, Region::full(7, 5), false),
+            &WriteOptions::default(),
+        )
+        .unwrap();
         files.push(p);
     }
     let seeds = files
         .iter()
-        .map(|p| (p.file_name().unwrap().to_string_lossy().into_owned(), std::fs::read(p).unwrap()))
+        .map(|p| {
+            (
+                p.file_name().unwrap().to_string_lossy().into_owned(),
+                std::fs::read(p).unwrap(),
+            )
+        })
         .collect();
     (seeds, good)
 }
 
 fn mutate(rng: &mut Rng, input: &[u8], other: &[u8]) -> Vec<u8> {
-    const WORDS: &[u32] = &[0, 1, 2, 0x7fff_ffff, 0x8000_0000, 0xffff_ffff, 65535, 65536, 65537, 1 << 28, 16384];
+    const WORDS: &[u32] = &[
+        0,
+        1,
+        2,
+        0x7fff_ffff,
+        0x8000_0000,
+        0xffff_ffff,
+        65535,
+        65536,
+        65537,
+        1 << 28,
+        16384,
+    ];
     let mut v = input.to_vec();
     for _ in 0..1 + rng.below(4) {
         if v.is_empty() {
@@ -111,7 +152,11 @@ fn mutate(rng: &mut Rng, input: &[u8], other: &[u8]) -> Vec<u8> {
                 // A boundary value over a 32-bit word, big or little endian
                 // (EXR is little endian, PNG big endian).
                 let w = WORDS[rng.below(WORDS.len())];
-                let bytes = if rng.below(2) == 0 { w.to_le_bytes() } else { w.to_be_bytes() };
+                let bytes = if rng.below(2) == 0 {
+                    w.to_le_bytes()
+                } else {
+                    w.to_be_bytes()
+                };
                 let i = rng.below(v.len().saturating_sub(3).max(1));
                 for (k, b) in bytes.iter().enumerate() {
                     if let Some(x) = v.get_mut(i + k) {
@@ -141,15 +186,26 @@ fn exercise(path: &Path, good: &[PathBuf]) -> bool {
     let Ok(header) = image_io::read_header(path) else {
         return false;
     };
-    let mut headers = vec![TileHeader { path: path.to_path_buf(), header }];
+    let mut headers = vec![TileHeader {
+        path: path.to_path_buf(),
+        header,
+    }];
     for g in good {
-        headers.push(TileHeader { path: g.clone(), header: image_io::read_header(g).unwrap() });
+        headers.push(TileHeader {
+            path: g.clone(),
+            header: image_io::read_header(g).unwrap(),
+        });
     }
     let _ = tiles::plan(&headers);
     let Ok(read) = image_io::read(path) else {
         return false;
     };
-    let same = image(read.image.width, read.image.height, read.image.region, false);
+    let same = image(
+        read.image.width,
+        read.image.height,
+        read.image.region,
+        false,
+    );
     let _ = glint::compare::compare(&read.image, &same, 1e-3, true);
     let _ = glint::compare::diff_image(&read.image, &same, 1e-3);
     true
@@ -165,7 +221,11 @@ fn run(budget: Duration, max_inputs: usize, seed: u64) -> (usize, usize) {
         let (name, base) = &seeds[rng.below(seeds.len())];
         let other = &seeds[rng.below(seeds.len())].1;
         let bytes = mutate(&mut rng, base, other);
-        let ext = Path::new(name).extension().unwrap().to_string_lossy().into_owned();
+        let ext = Path::new(name)
+            .extension()
+            .unwrap()
+            .to_string_lossy()
+            .into_owned();
         let path = d.join(format!("input.{ext}"));
         std::fs::write(&path, &bytes).unwrap();
         inputs += 1;
@@ -175,7 +235,10 @@ fn run(budget: Duration, max_inputs: usize, seed: u64) -> (usize, usize) {
             Err(_) => {
                 let keep = d.join(format!("crash-{seed}-{inputs}.{ext}"));
                 std::fs::write(&keep, &bytes).unwrap();
-                panic!("reading panicked on input {inputs} (seed {seed}), kept as {}", keep.display());
+                panic!(
+                    "reading panicked on input {inputs} (seed {seed}), kept as {}",
+                    keep.display()
+                );
             }
         }
     }
@@ -194,7 +257,10 @@ fn merge_and_compare_inputs_survive_mutation() {
     limit_memory();
     let (inputs, read) = run(Duration::from_secs(15), 20_000, 7);
     eprintln!("fuzz: {inputs} EXR and PNG inputs, {read} read");
-    assert!(inputs >= 500, "the bounded run is too short ({inputs} inputs)");
+    assert!(
+        inputs >= 500,
+        "the bounded run is too short ({inputs} inputs)"
+    );
     assert!(read > 20, "mutations keep some images readable ({read})");
 }
 
@@ -203,8 +269,14 @@ fn merge_and_compare_inputs_survive_mutation() {
 #[ignore]
 fn images_long_fuzz() {
     limit_memory();
-    let secs = std::env::var("GLINT_FUZZ_SECONDS").ok().and_then(|s| s.parse().ok()).unwrap_or(120);
-    let seed = std::env::var("GLINT_FUZZ_SEED").ok().and_then(|s| s.parse().ok()).unwrap_or(11);
+    let secs = std::env::var("GLINT_FUZZ_SECONDS")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(120);
+    let seed = std::env::var("GLINT_FUZZ_SEED")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(11);
     let (inputs, read) = run(Duration::from_secs(secs), usize::MAX, seed);
     eprintln!("fuzz: {inputs} inputs, {read} read");
 }

@@ -112,7 +112,11 @@ pub fn run(args: &CompareArgs) -> Result<Outcome> {
     let need = ha.read_bytes()
         + hb.read_bytes()
         + pixels * (10 + 16 * outputs.len() as u64)
-        + if use_flip { pixels * flip::BYTES_PER_PIXEL } else { 0 };
+        + if use_flip {
+            pixels * flip::BYTES_PER_PIXEL
+        } else {
+            0
+        };
     check_memory(need, "comparing the images").map_err(Error::Invalid)?;
     for o in &outputs {
         input::refuse_overwriting(o)?;

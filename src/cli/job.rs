@@ -353,8 +353,11 @@ impl Job {
             let exr = image_io::Format::of(o)? == image_io::Format::Exr;
             need += pixels * limits::output_bytes_per_pixel(exr, aovs.needs_aovs(), aovs.triangle);
         }
-        limits::check_memory(need, &format!("the render ({tris} triangles, {pixels} pixels)"))
-            .map_err(Error::Invalid)?;
+        limits::check_memory(
+            need,
+            &format!("the render ({tris} triangles, {pixels} pixels)"),
+        )
+        .map_err(Error::Invalid)?;
         self.check_cost(renders)?;
         Ok(reserved)
     }

@@ -67,7 +67,11 @@ pub fn run(args: &MergeArgs) -> Result<()> {
         plan.channels
     };
     let pixels = plan.width as u64 * plan.height as u64;
-    let largest = headers.iter().map(|t| t.header.read_bytes()).max().unwrap_or(0);
+    let largest = headers
+        .iter()
+        .map(|t| t.header.read_bytes())
+        .max()
+        .unwrap_or(0);
     let need = pixels * limits::film_bytes_per_pixel(plan.channels.needs_aovs())
         + largest
         + pixels
@@ -76,8 +80,11 @@ pub fn run(args: &MergeArgs) -> Result<()> {
                 channels.needs_aovs(),
                 channels.triangle,
             );
-    check_memory(need, &format!("merging into a {}×{} image", plan.width, plan.height))
-        .map_err(Error::Invalid)?;
+    check_memory(
+        need,
+        &format!("merging into a {}×{} image", plan.width, plan.height),
+    )
+    .map_err(Error::Invalid)?;
     let mut metadata = plan.settings.clone();
     metadata.retain(|(k, _)| k != "srgb");
     let options = WriteOptions {

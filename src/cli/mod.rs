@@ -55,6 +55,9 @@ impl Outcome {
 mod tests {
     #[test]
     fn usage_errors_are_clap_s_exit_status() {
-        assert_eq!(super::EXIT_USAGE as i32, clap::error::Error::new(clap::error::ErrorKind::UnknownArgument).exit_code());
+        assert_eq!(
+            super::EXIT_USAGE as i32,
+            clap::error::Error::new(clap::error::ErrorKind::UnknownArgument).exit_code()
+        );
     }
 }

@@ -138,7 +138,12 @@ pub(super) fn header(path: &Path, file: &File) -> Result<Header> {
         } else {
             format!("data window of layer {k}")
         };
-        check_size(path, &what, h.layer_size.x() as u64, h.layer_size.y() as u64)?;
+        check_size(
+            path,
+            &what,
+            h.layer_size.x() as u64,
+            h.layer_size.y() as u64,
+        )?;
         if h.channels.list.len() > MAX_CHANNELS {
             return Err(bad(
                 path,
@@ -177,10 +182,7 @@ pub(super) fn header(path: &Path, file: &File) -> Result<Header> {
         y1: (y0 as u64 + size.y() as u64).min(u32::MAX as u64) as u32,
     };
     if x0 > u32::MAX as i64 || y0 > u32::MAX as i64 || !region.fits(w, h) {
-        return Err(bad(
-            path,
-            "the data window lies outside the display window",
-        ));
+        return Err(bad(path, "the data window lies outside the display window"));
     }
     let names: Vec<String> = first
         .channels

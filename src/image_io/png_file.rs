@@ -108,9 +108,12 @@ pub(super) fn header(path: &Path, file: &File) -> Result<Header> {
     let Some(chunk) = info.utf8_text.iter().find(|c| c.keyword == REGION_KEYWORD) else {
         return Ok(out);
     };
-    let text = chunk
-        .get_text()
-        .map_err(|e| bad(path, format!("the {REGION_KEYWORD} chunk is unreadable: {e}")))?;
+    let text = chunk.get_text().map_err(|e| {
+        bad(
+            path,
+            format!("the {REGION_KEYWORD} chunk is unreadable: {e}"),
+        )
+    })?;
     let all = parse_settings(&text);
     let get = |k: &str| -> Result<u32> {
         let v = all.iter().find(|(key, _)| key == k).map(|(_, v)| v);
@@ -128,7 +131,12 @@ pub(super) fn header(path: &Path, file: &File) -> Result<Header> {
         y1: get("y1")?,
     };
     let (width, height) = (get("width")?, get("height")?);
-    check_size(path, "whole image its region chunk names", width as u64, height as u64)?;
+    check_size(
+        path,
+        "whole image its region chunk names",
+        width as u64,
+        height as u64,
+    )?;
     if !region.fits(width, height) || (region.width(), region.height()) != (w, h) {
         return Err(bad(
             path,

@@ -445,7 +445,10 @@ pub fn check_values(path: &Path, scene: &Scene) -> Result<()> {
     if too_big(scene.ambient, MAX_INTENSITY) {
         return bad(
             "ambient".into(),
-            format!("{} is too large: intensities are limited to ±{MAX_INTENSITY:e}", scene.ambient),
+            format!(
+                "{} is too large: intensities are limited to ±{MAX_INTENSITY:e}",
+                scene.ambient
+            ),
         );
     }
     for m in &scene.materials {
@@ -453,7 +456,9 @@ pub fn check_values(path: &Path, scene: &Scene) -> Result<()> {
             if too_big(v, MAX_COEFFICIENT) {
                 return bad(
                     format!("material \"{}\"", m.name),
-                    format!("{name} {v} is too large: reflectivities are limited to ±{MAX_COEFFICIENT:e}"),
+                    format!(
+                        "{name} {v} is too large: reflectivities are limited to ±{MAX_COEFFICIENT:e}"
+                    ),
                 );
             }
         }
@@ -477,7 +482,11 @@ fn load_unchecked(path: &Path, options: toml::LoadOptions) -> Result<Loaded> {
     match ext.as_deref() {
         Some("toml") => toml::load(path, options),
         Some("glb") | Some("gltf") => {
-            if let Some(o) = options.overrides.iter().find(|o| !o.path.starts_with("render.")) {
+            if let Some(o) = options
+                .overrides
+                .iter()
+                .find(|o| !o.path.starts_with("render."))
+            {
                 return Err(Error::input(
                     Path::new(&o.source),
                     None,

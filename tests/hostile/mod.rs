@@ -5,6 +5,7 @@
 #![allow(dead_code)]
 
 pub mod cases;
+pub mod degenerate;
 pub mod round1;
 
 use std::ffi::OsString;
@@ -110,7 +111,12 @@ pub struct Case {
 
 impl Case {
     /// A case of `class`.
-    pub fn new(class: u8, name: &str, expect: Expect, setup: impl Fn(&Path) -> Setup + 'static) -> Case {
+    pub fn new(
+        class: u8,
+        name: &str,
+        expect: Expect,
+        setup: impl Fn(&Path) -> Setup + 'static,
+    ) -> Case {
         Case {
             name: name.to_string(),
             class,
@@ -251,14 +257,24 @@ pub fn run(dir: &Path, setup: &Setup, address_space: Option<u64>, time: Duration
 
 /// The harness's rule for any case: no hang, no signal, no abort, no
 /// panic (exit 101, "internal error"), no input changed. `Err` says which.
-pub fn check_harness(name: &str, ran: &Ran, before: &[(PathBuf, Option<u64>)]) -> Result<(), String> {
+pub fn check_harness(
+    name: &str,
+    ran: &Ran,
+    before: &[(PathBuf, Option<u64>)],
+) -> Result<(), String> {
     if ran.timed_out {
         return Err(format!("{name}: hung (killed after {:?})", ran.elapsed));
     }
     if let Some(sig) = ran.signal {
-        return Err(format!("{name}: killed by signal {sig} (abort?); stderr: {}", ran.stderr));
+        return Err(format!(
+            "{name}: killed by signal {sig} (abort?); stderr: {}",
+            ran.stderr
+        ));
     }
-    if ran.code == Some(101) || ran.stderr.contains("internal error") || ran.stderr.contains("panicked") {
+    if ran.code == Some(101)
+        || ran.stderr.contains("internal error")
+        || ran.stderr.contains("panicked")
+    {
         return Err(format!("{name}: panicked: {}", ran.stderr));
     }
     for (p, h) in before {
@@ -282,7 +298,10 @@ pub fn check_expect(name: &str, setup: &Setup, expect: Expect, ran: &Ran) -> Res
     match expect {
         Expect::Refused(msg) => {
             if ran.code != Some(1) {
-                return Err(format!("{name}: exit {:?}, not 1: {}", ran.code, ran.stderr));
+                return Err(format!(
+                    "{name}: exit {:?}, not 1: {}",
+                    ran.code, ran.stderr
+                ));
             }
             if setup.io != Io::StderrFull && ran.stderr.trim_end().lines().count() != 1 {
                 return Err(format!("{name}: not one line: {}", ran.stderr));
@@ -302,7 +321,10 @@ pub fn check_expect(name: &str, setup: &Setup, expect: Expect, ran: &Ran) -> Res
         }
         Expect::Exit(code, msg) => {
             if ran.code != Some(code) {
-                return Err(format!("{name}: exit {:?}, not {code}: {}", ran.code, ran.stderr));
+                return Err(format!(
+                    "{name}: exit {:?}, not {code}: {}",
+                    ran.code, ran.stderr
+                ));
             }
             has(msg)
         }
@@ -315,12 +337,7 @@ pub fn run_case(group: &str, case: &Case, limited: bool) -> Result<Ran, String> 
     let setup = (case.setup)(&dir);
     let before: Vec<(PathBuf, Option<u64>)> =
         setup.inputs.iter().map(|p| (p.clone(), hash(p))).collect();
-    let ran = run(
-        &dir,
-        &setup,
-        limited.then_some(ADDRESS_SPACE),
-        TIME_LIMIT,
-    );
+    let ran = run(&dir, &setup, limited.then_some(ADDRESS_SPACE), TIME_LIMIT);
     check_harness(&case.name, &ran, &before)?;
     check_expect(&case.name, &setup, case.expect, &ran)?;
     Ok(ran)
@@ -339,7 +356,12 @@ pub fn run_class(group: &str, class: Option<u8>) {
         }
     }
     assert!(count > 0, "no cases in class {class:?}");
-    assert!(failures.is_empty(), "{} of {count} cases failed:\n{}", failures.len(), failures.join("\n"));
+    assert!(
+        failures.is_empty(),
+        "{} of {count} cases failed:\n{}",
+        failures.len(),
+        failures.join("\n")
+    );
 }
 
 /// Writes `bytes` at `dir/name`, returning the path.

@@ -183,19 +183,23 @@ pub const REFUSED: &[(&str, &str, &[&str])] = &[
     ),
 ];
 
-
 /// The first round's scene files as harness cases (class 0): each must be
 /// refused with exit status 1.
 pub fn all() -> Vec<Case> {
     REFUSED
         .iter()
         .map(|&(name, text, _)| {
-            Case::new(0, &format!("round 1: {name}"), Expect::Refused(&[]), move |dir| {
-                write(dir, "bad.toml", text);
-                Setup::new(&["render", "bad.toml", "-o", "out.png"])
-                    .inputs(dir, &["bad.toml"])
-                    .outputs(dir, &["out.png"])
-            })
+            Case::new(
+                0,
+                &format!("round 1: {name}"),
+                Expect::Refused(&[]),
+                move |dir| {
+                    write(dir, "bad.toml", text);
+                    Setup::new(&["render", "bad.toml", "-o", "out.png"])
+                        .inputs(dir, &["bad.toml"])
+                        .outputs(dir, &["out.png"])
+                },
+            )
         })
         .collect()
 }

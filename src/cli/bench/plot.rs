@@ -56,7 +56,9 @@ impl Figure {
     fn title(self) -> &'static str {
         match self {
             Figure::BuildMs => "BVH build / raster set-up",
-            Figure::Rate => "samples per second (ray tracer: camera rays; rasterizer: pixel samples)",
+            Figure::Rate => {
+                "samples per second (ray tracer: camera rays; rasterizer: pixel samples)"
+            }
             Figure::RenderMs => "render time after the build",
             Figure::BytesPerTriangle => "memory per triangle",
         }

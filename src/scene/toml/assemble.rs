@@ -10,7 +10,9 @@ use super::objects::{Primitive, TRANSFORM_KEYS, read_primitive, read_transform};
 use super::reader::Tbl;
 use super::sections::{read_camera, read_gallery, read_light, read_material, read_render};
 use crate::error::Result;
-use crate::limits::{MAX_LIGHTS, MAX_MESHES, MAX_OBJECTS, PEAK_BYTES_PER_TRIANGLE, available_memory};
+use crate::limits::{
+    MAX_LIGHTS, MAX_MESHES, MAX_OBJECTS, PEAK_BYTES_PER_TRIANGLE, available_memory,
+};
 use crate::scene::gltf;
 use crate::scene::{Material, Mesh, Scene};
 
@@ -145,7 +147,11 @@ pub(super) fn read_scene(root: &Tbl) -> Result<Scene> {
             None => gltf::load(path, options),
         }
         .map_err(|e| t.err("mesh", e.to_string()))?;
-        let tris: u64 = model.meshes.iter().map(|m| m.data.triangle_count() as u64).sum();
+        let tris: u64 = model
+            .meshes
+            .iter()
+            .map(|m| m.data.triangle_count() as u64)
+            .sum();
         let total = root.cx.triangles.get() + tris;
         if total > limit {
             return Err(t.err(
@@ -169,14 +175,15 @@ pub(super) fn read_scene(root: &Tbl) -> Result<Scene> {
         if meshes > MAX_MESHES {
             return Err(t.err(
                 "mesh",
-                format!("the scene's glTF models hold {meshes} meshes, over the limit of {MAX_MESHES}"),
+                format!(
+                    "the scene's glTF models hold {meshes} meshes, over the limit of {MAX_MESHES}"
+                ),
             ));
         }
     }
     // Pass 3: the meshes, in the objects' order.
     let mut default_material = None;
-    for ((t, (material, label, shape, transform)), model) in
-        tables.iter().zip(objects).zip(models)
+    for ((t, (material, label, shape, transform)), model) in tables.iter().zip(objects).zip(models)
     {
         match (shape, model) {
             (Shape::Primitive(primitive), _) => {

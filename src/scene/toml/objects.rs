@@ -44,41 +44,71 @@ const PRIMITIVES: &[(&str, &[&str])] = &[
 /// before any triangle is made.
 #[derive(Debug, Clone, Copy)]
 pub(super) enum Primitive {
-    Sphere { radius: f32, segments: u32, rings: u32 },
-    Icosphere { radius: f32, subdivisions: u32 },
-    Plane { size: f32, subdivisions: u32 },
-    Cube { size: f32 },
-    Torus { radius: f32, tube: f32, segments: u32, sides: u32 },
+    Sphere {
+        radius: f32,
+        segments: u32,
+        rings: u32,
+    },
+    Icosphere {
+        radius: f32,
+        subdivisions: u32,
+    },
+    Plane {
+        size: f32,
+        subdivisions: u32,
+    },
+    Cube {
+        size: f32,
+    },
+    Torus {
+        radius: f32,
+        tube: f32,
+        segments: u32,
+        sides: u32,
+    },
 }
 
 impl Primitive {
     /// Triangles it will have, and the key that sets the count.
     pub(super) fn triangles(&self) -> (u64, &'static str) {
         match *self {
-            Primitive::Sphere { segments, rings, .. } => {
-                (2 * segments as u64 * (rings as u64 - 1), "rings")
+            Primitive::Sphere {
+                segments, rings, ..
+            } => (2 * segments as u64 * (rings as u64 - 1), "rings"),
+            Primitive::Icosphere { subdivisions, .. } => {
+                (20 * 4u64.pow(subdivisions), "subdivisions")
             }
-            Primitive::Icosphere { subdivisions, .. } => (20 * 4u64.pow(subdivisions), "subdivisions"),
-            Primitive::Plane { subdivisions, .. } => {
-                (2 * subdivisions as u64 * subdivisions as u64, "subdivisions")
-            }
+            Primitive::Plane { subdivisions, .. } => (
+                2 * subdivisions as u64 * subdivisions as u64,
+                "subdivisions",
+            ),
             Primitive::Cube { .. } => (12, "size"),
-            Primitive::Torus { segments, sides, .. } => (2 * segments as u64 * sides as u64, "sides"),
+            Primitive::Torus {
+                segments, sides, ..
+            } => (2 * segments as u64 * sides as u64, "sides"),
         }
     }
 
     /// Makes the triangles.
     pub(super) fn generate(&self) -> MeshData {
         match *self {
-            Primitive::Sphere { radius, segments, rings } => {
-                primitives::uv_sphere(radius, segments, rings)
-            }
-            Primitive::Icosphere { radius, subdivisions } => primitives::icosphere(radius, subdivisions),
+            Primitive::Sphere {
+                radius,
+                segments,
+                rings,
+            } => primitives::uv_sphere(radius, segments, rings),
+            Primitive::Icosphere {
+                radius,
+                subdivisions,
+            } => primitives::icosphere(radius, subdivisions),
             Primitive::Plane { size, subdivisions } => primitives::plane(size, subdivisions),
             Primitive::Cube { size } => primitives::cube(size),
-            Primitive::Torus { radius, tube, segments, sides } => {
-                primitives::torus(radius, tube, segments, sides)
-            }
+            Primitive::Torus {
+                radius,
+                tube,
+                segments,
+                sides,
+            } => primitives::torus(radius, tube, segments, sides),
         }
     }
 }

@@ -65,7 +65,12 @@ impl Cx<'_> {
 
     /// The `--set` value for the dotted `path`, marked as read.
     pub(super) fn override_at(&self, path: &str) -> Option<&Override> {
-        let o = self.options.overrides.iter().rev().find(|o| o.path == path)?;
+        let o = self
+            .options
+            .overrides
+            .iter()
+            .rev()
+            .find(|o| o.path == path)?;
         o.used.set(true);
         Some(o)
     }

@@ -197,7 +197,9 @@ pub(super) fn read_light(t: &Tbl) -> Result<Light> {
             // have no area, whatever their scale.
             let (u, v) = (edge_u.as_dvec3(), edge_v.as_dvec3());
             let area = u.cross(v).length();
-            if !(area > 1e-12 * u.length() * v.length()) || !edge_u.cross(edge_v).length().is_normal() {
+            if !(area > 1e-12 * u.length() * v.length())
+                || !edge_u.cross(edge_v).length().is_normal()
+            {
                 return Err(t.err(
                     "edge_v",
                     "the rectangle has zero area: edge_u and edge_v must be non-zero and not parallel",
