@@ -31,7 +31,7 @@ fn gltf_with_buffer(uri: &str, byte_length: u64) -> String {
 }
 
 /// A .gltf whose positions and indices are in two external buffers
-/// (`a.bin`, `b.bin`, never written) of `byte_length` each.
+/// (`a.bin`, `b.bin`) of `byte_length` each.
 fn two_buffers_gltf(byte_length: u64) -> String {
     format!(
         r#"{{"asset":{{"version":"2.0"}},"scene":0,"scenes":[{{"nodes":[0]}}],"nodes":[{{"mesh":0}}],
@@ -250,6 +250,12 @@ fn class2() -> Vec<Case> {
             "two external buffers of 1.5 GiB each",
             Expect::Refused(&["buffers[1]", "declare", "over glint's limit"]),
             |d| {
+                for f in ["a.bin", "b.bin"] {
+                    std::fs::File::create(d.join(f))
+                        .unwrap()
+                        .set_len(3 << 29)
+                        .unwrap();
+                }
                 write(d, "m.gltf", two_buffers_gltf(3 << 29));
                 Setup::new(&["render", "m.gltf", "-o", "out.png"]).outputs(d, &["out.png"])
             },
