@@ -57,7 +57,7 @@ mod tests {
     fn usage_errors_are_clap_s_exit_status() {
         assert_eq!(
             super::EXIT_USAGE as i32,
-            clap::error::Error::new(clap::error::ErrorKind::UnknownArgument).exit_code()
+            clap::Error::new(clap::error::ErrorKind::UnknownArgument).exit_code()
         );
     }
 }
