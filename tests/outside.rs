@@ -405,7 +405,12 @@ fn stats_use_one_throughput_vocabulary() {
         line.contains("camera rays +") && line.contains("shadow rays") && line.contains("Mrays/s"),
         "{line}"
     );
-    let (ra, line) = run("raster");
+    let (ra, stderr) = run("raster");
+    // The summary line, not the warnings (which may say "no shadow rays").
+    let line = stderr
+        .lines()
+        .find(|l| l.contains(" triangles, build "))
+        .unwrap_or_else(|| panic!("no summary line: {stderr}"));
     assert!(ra["mrays_per_s"].is_null(), "the rasterizer has no rays");
     assert_eq!(ra["camera_rays"].as_u64(), Some(0));
     assert!(ra["fragments"].as_u64().unwrap() > 0);

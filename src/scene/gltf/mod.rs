@@ -80,6 +80,7 @@
 //! ceilings taken from its accessors.
 
 mod accessor;
+mod buffer_total;
 mod container;
 mod draco;
 mod material;
@@ -174,7 +175,7 @@ impl Cx<'_> {
 
 /// Loads the glTF file at `path`.
 pub fn load(path: &Path, options: &GltfOptions) -> Result<GltfModel> {
-    let bytes = super::read_input_file(path, MAX_MODEL_BYTES, "glTF file")?;
+    let bytes = super::read::read_input_file(path, MAX_MODEL_BYTES, "glTF file")?;
     load_bytes(&bytes, path, options)
 }
 
@@ -268,7 +269,7 @@ pub fn load_bytes(bytes: &[u8], path: &Path, options: &GltfOptions) -> Result<Gl
             None => needed[root.buffer_views[v].buffer.value()] = true,
         }
     }
-    container::check_buffer_total(&cx, &parsed, &needed)?;
+    buffer_total::check(&cx, &parsed, &needed)?;
     let mut buffers = accessor::Buffers {
         data: Vec::new(),
         decoded: HashMap::new(),

@@ -61,7 +61,7 @@ impl Default for LoadOptions {
 
 /// Reads and parses the scene file at `path`.
 pub fn load(path: &Path, options: LoadOptions) -> Result<Loaded> {
-    let bytes = crate::scene::read_input_file(path, MAX_SCENE_BYTES, "scene file")?;
+    let bytes = crate::scene::read::read_input_file(path, MAX_SCENE_BYTES, "scene file")?;
     let text = String::from_utf8(bytes).map_err(|e| {
         Error::input(
             path,
