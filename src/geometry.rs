@@ -36,6 +36,21 @@ pub fn area_weighted_normals(data: &MeshData) -> Vec<Vec3> {
     data.derived_normals()
 }
 
+/// Meshes with fewer elements than this are prepared on the calling
+/// thread: handing each small mesh to the thread pool costs more than the
+/// work (65,536 cubes spent seconds waiting on the pool, issue 15).
+const PARALLEL_MIN: usize = 1 << 12;
+
+/// Appends `f` of each element of `src` to `out`, in order: in parallel
+/// for long slices, on this thread for short ones (the same values).
+fn extend_mapped<T: Sync, U: Send>(out: &mut Vec<U>, src: &[T], f: impl Fn(&T) -> U + Sync + Send) {
+    if src.len() >= PARALLEL_MIN {
+        out.par_extend(src.par_iter().map(f));
+    } else {
+        out.extend(src.iter().map(f));
+    }
+}
+
 impl Geometry {
     /// Prepares the world-space geometry of every mesh of `scene`.
     pub fn from_scene(scene: &Scene) -> Geometry {
@@ -61,30 +76,23 @@ impl Geometry {
                     &derived
                 }
             };
-            g.positions.par_extend(
-                data.positions
-                    .par_iter()
-                    .map(|&p| model.transform_point3(p)),
-            );
-            g.normals.par_extend(
-                object_normals
-                    .par_iter()
-                    .map(|&n| (normal_matrix * n).normalize_or_zero()),
-            );
-            g.triangles.par_extend(
-                data.triangles
-                    .par_iter()
-                    .map(|&[a, b, c]| [a + base, b + base, c + base]),
-            );
-            g.face_normals
-                .par_extend(data.triangles.par_iter().map(|&[a, b, c]| {
-                    let (pa, pb, pc) = (
-                        data.positions[a as usize],
-                        data.positions[b as usize],
-                        data.positions[c as usize],
-                    );
-                    (normal_matrix * (pb - pa).cross(pc - pa)).normalize_or_zero()
-                }));
+            extend_mapped(&mut g.positions, &data.positions, |&p| {
+                model.transform_point3(p)
+            });
+            extend_mapped(&mut g.normals, object_normals, |&n| {
+                (normal_matrix * n).normalize_or_zero()
+            });
+            extend_mapped(&mut g.triangles, &data.triangles, |&[a, b, c]| {
+                [a + base, b + base, c + base]
+            });
+            extend_mapped(&mut g.face_normals, &data.triangles, |&[a, b, c]| {
+                let (pa, pb, pc) = (
+                    data.positions[a as usize],
+                    data.positions[b as usize],
+                    data.positions[c as usize],
+                );
+                (normal_matrix * (pb - pa).cross(pc - pa)).normalize_or_zero()
+            });
             g.materials.extend(std::iter::repeat_n(
                 mesh.material as u32,
                 data.triangles.len(),

@@ -109,7 +109,9 @@ pub fn options_from(args: &BenchArgs) -> Result<SweepOptions> {
 
 /// `glint bench --from-csv FILE`: the table, sweep.md and plots again.
 fn redraw(args: &BenchArgs, csv: &Path) -> Result<()> {
-    let text = std::fs::read_to_string(csv).map_err(|e| Error::io(csv, "cannot read", e))?;
+    let bytes = glint::input::read_file(csv, 64 << 20, "CSV file")?;
+    let text = String::from_utf8(bytes)
+        .map_err(|_| Error::input(csv, None, "", "not a text file (invalid UTF-8)"))?;
     let rows = report::parse_csv(&text, csv)?;
     if rows.is_empty() {
         return Err(Error::input(csv, None, "rows", "the sweep has no rows"));
@@ -122,13 +124,13 @@ fn redraw(args: &BenchArgs, csv: &Path) -> Result<()> {
         report::scaling_summary(&rows)
     );
     report::write_text(&args.out.join("sweep.md"), &md)?;
-    print!("{md}");
+    super::out::text(&md)?;
     if !args.quiet {
-        eprintln!(
+        super::out::err_line(&format!(
             "glint bench: redrew {} plot(s) in {}",
             plots.len(),
             args.out.display()
-        );
+        ))?;
     }
     Ok(())
 }
@@ -212,7 +214,7 @@ fn write_outputs(
         options.width, options.height, options.repeats
     );
     report::write_text(&out.join("sweep.md"), &md)?;
-    print!("{md}");
+    super::out::text(&md)?;
     if !measured.builders.is_empty() {
         report::write_text(
             &out.join("builders.csv"),
@@ -229,7 +231,7 @@ fn write_outputs(
             builders::markdown_table(&measured.builders)
         );
         report::write_text(&out.join("builders.md"), &bmd)?;
-        print!("\n{bmd}");
+        super::out::text(&format!("\n{bmd}"))?;
         plots.push(builders_plot::write_builders_plot(out, &measured.builders)?);
     }
     reporter.say(&format!(
@@ -244,5 +246,5 @@ fn write_outputs(
             .join(", "),
         peak_rss_mb()
     ));
-    Ok(())
+    super::report::check_reporter(&reporter)
 }

@@ -80,6 +80,7 @@
 //! ceilings taken from its accessors.
 
 mod accessor;
+mod buffer_total;
 mod container;
 mod draco;
 mod ignored;
@@ -188,7 +189,7 @@ impl Cx<'_> {
 /// ([`crate::limits::MAX_TEXTURE_BYTES`], lowered to the memory
 /// available).
 pub fn load(path: &Path, options: &GltfOptions) -> Result<GltfModel> {
-    let bytes = super::read_input_file(path, MAX_MODEL_BYTES, "glTF file")?;
+    let bytes = super::read::read_input_file(path, MAX_MODEL_BYTES, "glTF file")?;
     load_bytes(&bytes, path, options)
 }
 
@@ -212,8 +213,20 @@ pub(in crate::scene) fn load_with(
     table: &mut TextureTable,
     material_override: Option<&MaterialInputs>,
 ) -> Result<GltfModel> {
-    let bytes = super::read_input_file(path, MAX_MODEL_BYTES, "glTF file")?;
+    let bytes = super::read::read_input_file(path, MAX_MODEL_BYTES, "glTF file")?;
     load_into(&bytes, path, options, table, material_override)
+}
+
+/// [`load_with`] for a model held in memory (an embedded file); `path`
+/// names it in messages and anchors its relative URIs.
+pub(in crate::scene) fn load_bytes_with(
+    bytes: &[u8],
+    path: &Path,
+    options: &GltfOptions,
+    table: &mut TextureTable,
+    material_override: Option<&MaterialInputs>,
+) -> Result<GltfModel> {
+    load_into(bytes, path, options, table, material_override)
 }
 
 fn load_into(
@@ -343,6 +356,7 @@ fn load_into(
             None => needed[root.buffer_views[v].buffer.value()] = true,
         }
     }
+    buffer_total::check(&cx, &parsed, &needed)?;
     let mut buffers = accessor::Buffers {
         data: Vec::new(),
         decoded: HashMap::new(),
