@@ -25,6 +25,7 @@ mod primitive_uvs;
 pub mod primitives;
 pub mod tangent_frames;
 pub mod texture_table;
+pub mod read;
 pub mod toml;
 pub mod vertex_attributes;
 
@@ -34,6 +35,7 @@ use glam::{Mat4, Vec2, Vec3, Vec4};
 
 use crate::camera::Camera;
 use crate::error::{Error, Result};
+use crate::limits::{MAX_COEFFICIENT, MAX_INTENSITY, MAX_LIGHTS, MAX_MESHES, peak_intensity};
 use crate::settings::{SceneRender, TextureFilter};
 
 pub use material_inputs::{
@@ -419,6 +421,26 @@ impl Scene {
     }
 }
 
+/// The pseudo folder of files built into a program
+/// ([`toml::LoadOptions::embedded`]): a scene there is named
+/// `<built-in>/still.toml` and its meshes are looked up among the
+/// embedded files.
+pub const EMBEDDED_ROOT: &str = "<built-in>";
+
+/// Files built into a program: (path relative to [`EMBEDDED_ROOT`], bytes).
+pub type EmbeddedFiles = &'static [(&'static str, &'static [u8])];
+
+/// The bytes of the embedded file `path` names (`<built-in>/meshes/x.glb`).
+pub fn embedded_file(files: EmbeddedFiles, path: &Path) -> Option<&'static [u8]> {
+    let rel = path.strip_prefix(EMBEDDED_ROOT).ok()?;
+    let rel: Vec<String> = rel
+        .components()
+        .map(|c| c.as_os_str().to_string_lossy().into_owned())
+        .collect();
+    let rel = rel.join("/");
+    files.iter().find(|(n, _)| *n == rel).map(|(_, b)| *b)
+}
+
 /// A loaded scene and the warnings its loading raised (each naming its
 /// file, line and key).
 #[derive(Debug, Clone)]
@@ -429,62 +451,81 @@ pub struct Loaded {
     pub warnings: Vec<String>,
 }
 
-/// Reads an input file whole, refusing before reading what cannot be a
-/// scene or model: a folder, a device or pipe, an empty file, or a file
-/// larger than `max_bytes`.
-pub fn read_input_file(path: &Path, max_bytes: u64, what: &str) -> Result<Vec<u8>> {
-    use std::io::Read;
-    let meta = std::fs::metadata(path)
-        .map_err(|e| Error::io(path, format!("cannot read the {what}"), e))?;
-    if meta.is_dir() {
-        return Err(Error::input(
-            path,
-            None,
-            "",
-            format!("is a folder, not a {what}"),
-        ));
-    }
-    if !meta.is_file() {
-        return Err(Error::input(
-            path,
-            None,
-            "",
-            format!("is not a regular file (a device or pipe?), not a {what}"),
-        ));
-    }
-    if meta.len() == 0 {
-        return Err(Error::input(path, None, "", format!("the {what} is empty")));
-    }
-    if meta.len() > max_bytes {
-        return Err(Error::input(
-            path,
-            None,
-            "",
+/// Refuses a loaded scene over the scene-wide limits, whatever file it
+/// came from: more than [`MAX_MESHES`] meshes or [`MAX_LIGHTS`] lights,
+/// intensities or reflectivities that would overflow the image (a glTF
+/// light's color × intensity included; a TOML file's values are checked,
+/// with their lines, as they are read).
+pub fn check_values(path: &Path, scene: &Scene) -> Result<()> {
+    let bad = |item: String, m: String| Err(Error::input(path, None, item, m));
+    if scene.meshes.len() > MAX_MESHES {
+        return bad(
+            String::new(),
             format!(
-                "the {what} is {} bytes, over the limit of {max_bytes} bytes",
-                meta.len()
+                "the scene has {} meshes, over the limit of {MAX_MESHES}",
+                scene.meshes.len()
             ),
-        ));
+        );
     }
-    let file = std::fs::File::open(path)
-        .map_err(|e| Error::io(path, format!("cannot read the {what}"), e))?;
-    let mut bytes = Vec::with_capacity(meta.len() as usize);
-    file.take(max_bytes + 1)
-        .read_to_end(&mut bytes)
-        .map_err(|e| Error::io(path, format!("cannot read the {what}"), e))?;
-    if bytes.len() as u64 > max_bytes {
-        return Err(Error::input(
-            path,
-            None,
-            "",
-            format!("the {what} grew past the limit of {max_bytes} bytes while being read"),
-        ));
+    if scene.lights.len() > MAX_LIGHTS {
+        return bad(
+            String::new(),
+            format!(
+                "the scene has {} lights, over the limit of {MAX_LIGHTS}",
+                scene.lights.len()
+            ),
+        );
     }
-    Ok(bytes)
+    let too_big = |v: Vec3, max: f32| !v.is_finite() || v.abs().max_element() > max;
+    for (k, l) in scene.lights.iter().enumerate() {
+        let peak = l.diffuse.abs().max(l.specular.abs()).max_element();
+        let c = l.attenuation.map(|a| a[0]);
+        if too_big(l.diffuse, MAX_INTENSITY)
+            || too_big(l.specular, MAX_INTENSITY)
+            || !(peak_intensity(peak, c) <= MAX_INTENSITY)
+        {
+            return bad(
+                format!("light {k}"),
+                format!(
+                    "intensity {peak:e} (with attenuation, at its peak {:e}) is too large: intensities are limited to ±{MAX_INTENSITY:e} (larger ones overflow the image)",
+                    peak_intensity(peak, c)
+                ),
+            );
+        }
+    }
+    if too_big(scene.ambient, MAX_INTENSITY) {
+        return bad(
+            "ambient".into(),
+            format!(
+                "{} is too large: intensities are limited to ±{MAX_INTENSITY:e}",
+                scene.ambient
+            ),
+        );
+    }
+    for m in &scene.materials {
+        for (name, v) in [("ka", m.ka), ("kd", m.kd), ("ks", m.ks)] {
+            if too_big(v, MAX_COEFFICIENT) {
+                return bad(
+                    format!("material \"{}\"", m.name),
+                    format!(
+                        "{name} {v} is too large: reflectivities are limited to ±{MAX_COEFFICIENT:e}"
+                    ),
+                );
+            }
+        }
+    }
+    Ok(())
 }
 
-/// Loads a scene file (.toml) or a glTF model (.glb, .gltf) as a scene.
+/// Loads a scene file (.toml) or a glTF model (.glb, .gltf) as a scene,
+/// checked against the scene-wide limits ([`check_values`]).
 pub fn load(path: &Path, options: toml::LoadOptions) -> Result<Loaded> {
+    let loaded = load_unchecked(path, options)?;
+    check_values(path, &loaded.scene)?;
+    Ok(loaded)
+}
+
+fn load_unchecked(path: &Path, options: toml::LoadOptions) -> Result<Loaded> {
     let ext = path
         .extension()
         .and_then(|e| e.to_str())
@@ -492,7 +533,24 @@ pub fn load(path: &Path, options: toml::LoadOptions) -> Result<Loaded> {
     match ext.as_deref() {
         Some("toml") => toml::load(path, options),
         Some("glb") | Some("gltf") => {
-            gltf::load_scene_with_budget(path, &options.gltf, options.max_texture_bytes)
+            if let Some(o) = options
+                .overrides
+                .iter()
+                .find(|o| !o.path.starts_with("render."))
+            {
+                return Err(Error::input(
+                    Path::new(&o.source),
+                    None,
+                    o.path.clone(),
+                    "a glTF model takes only render.* values from --set (its camera, lights and materials are the file's)",
+                ));
+            }
+            let mut loaded =
+                gltf::load_scene_with_budget(path, &options.gltf, options.max_texture_bytes)?;
+            if !options.overrides.is_empty() {
+                loaded.scene.render = toml::render_from_overrides(&options.overrides)?;
+            }
+            Ok(loaded)
         }
         _ => {
             if path.is_dir() {

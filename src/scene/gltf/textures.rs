@@ -388,7 +388,7 @@ fn image_bytes<'b>(
                     if !allow_outside {
                         container::check_no_symlink_escape(cx, &item, &shown, dir, &path)?;
                     }
-                    crate::scene::read_input_file(&path, MAX_TEXTURE_FILE_BYTES, "image file")
+                    crate::scene::read::read_input_file(&path, MAX_TEXTURE_FILE_BYTES, "image file")
                         .map(Cow::Owned)
                         .map_err(|e| cx.err(&item, format!("URI \"{shown}\": {e}")))
                 }
