@@ -20,6 +20,7 @@
 pub mod glb;
 pub mod gltf;
 pub mod primitives;
+pub mod program;
 pub mod toml;
 
 use std::path::Path;
@@ -235,6 +236,9 @@ pub struct Scene {
     pub meshes: Vec<Mesh>,
     /// What the scene shows, for the gallery (the scene file's `[gallery]`).
     pub info: SceneInfo,
+    /// The scene's own GLSL program (`[shader]`), replacing the shading
+    /// model in both backends.
+    pub program: Option<program::ShaderProgram>,
 }
 
 /// A scene's description for the gallery; rendering ignores it.
@@ -262,6 +266,7 @@ impl Default for Scene {
             lights: Vec::new(),
             materials: Vec::new(),
             meshes: Vec::new(),
+            program: None,
         }
     }
 }

@@ -7,6 +7,7 @@ use glam::Vec3;
 
 use super::objects::{TRANSFORM_KEYS, read_primitive, read_transform};
 use super::reader::Tbl;
+use super::shader::read_shader;
 use super::sections::{read_camera, read_gallery, read_light, read_material, read_render};
 use crate::error::Result;
 use crate::scene::gltf;
@@ -21,6 +22,7 @@ pub(super) fn read_scene(root: &Tbl) -> Result<Scene> {
         "materials",
         "objects",
         "gallery",
+        "shader",
     ])?;
     let mut scene = Scene::default();
     if let Some(t) = root.sub("render")? {
@@ -38,6 +40,9 @@ pub(super) fn read_scene(root: &Tbl) -> Result<Scene> {
     }
     for t in root.tables("lights")? {
         scene.lights.push(read_light(&t)?);
+    }
+    if let Some(t) = root.sub("shader")? {
+        scene.program = Some(read_shader(&t, scene.lights.len())?);
     }
     let mut names: Vec<String> = Vec::new();
     if let Some(mats) = root.sub("materials")? {
@@ -143,7 +148,7 @@ pub(super) fn read_scene(root: &Tbl) -> Result<Scene> {
     Ok(scene)
 }
 
-fn resolve(scene_file: &Path, relative: &str) -> PathBuf {
+pub(super) fn resolve(scene_file: &Path, relative: &str) -> PathBuf {
     let p = Path::new(relative);
     if p.is_absolute() {
         p.to_path_buf()

@@ -14,6 +14,7 @@ mod assemble;
 mod objects;
 mod reader;
 mod sections;
+mod shader;
 
 use std::cell::RefCell;
 use std::path::Path;

@@ -1,0 +1,203 @@
+//! The shader backend: a scene's own GLSL program ([`crate::scene::program`])
+//! run by both backends through the one shading pass.
+//!
+//! [`UserShader::new`] compiles the program (glint-glsl: naga front end,
+//! glint's batched executor), binds each draw's uniforms (one draw per
+//! mesh: its model matrix and material differ, [`quantities`]) and runs the
+//! vertex shader once per vertex of the geometry ([`vertex`]): clip-space
+//! `gl_Position` and the varyings per vertex, in the geometry's vertex
+//! order. The shading pass then hands it its batches of records
+//! ([`UserShader::shade`], `fragment.rs`): the varyings interpolated at
+//! each record's barycentrics, the fragment shader run over the batch as
+//! lanes, its colour the record's.
+//!
+//! Interpolation (`fragment.rs`): `smooth` takes the record's
+//! perspective-correct barycentrics as they are; `noperspective` turns
+//! them into screen-space weights with the vertices' own clip w
+//! (`s_k = (b_k / w_k) / Σ b_j / w_j`); `flat` takes the provoking vertex,
+//! the triangle's last, as GL does. `gl_FragCoord` is the record's
+//! ([`crate::camera::FilmMap::frag_coord`]); `gl_FrontFacing` is the
+//! world-space winding seen from the eye (`((p1 − p0) × (p2 − p0))·(eye −
+//! p0) > 0`), which is GL's window-space winding.
+//!
+//! `discard`: the record's sample looks further, past the discarded point
+//! ([`crate::shading::Occluder::beyond`]: the ray tracer continues the
+//! ray; the rasterizer takes the next fragment behind it), and the program
+//! runs again on what is found there, up to [`MAX_LAYERS`] times.
+//!
+//! What each backend refuses ([`UserShader::refuse`]): glint's beyond-GL
+//! built-ins (`glint_visibility`, `glint_visibility_dir`) need the ray
+//! tracer; `dFdx`/`dFdy`/`fwidth` are refused by both backends for now
+//! (the record pass has no 2×2 quads yet).
+
+mod fragment;
+pub mod quantities;
+mod vertex;
+
+use std::collections::HashMap;
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use glint_glsl::{Bound, Interpolation, Program, VertexOutputSoa};
+
+use crate::error::{Error, Result};
+use crate::geometry::Geometry;
+use crate::scene::Scene;
+use crate::scene::program::{ShaderProgram, UniformSource};
+use crate::settings::Backend;
+use quantities::DrawContext;
+
+/// Most `discard`s one sample may pass through before it is taken as
+/// seeing the background.
+pub const MAX_LAYERS: usize = 64;
+
+/// One draw: a mesh, its bound uniforms and its triangles in the geometry.
+struct Draw {
+    bound: Bound,
+    /// First triangle (global index) of the mesh.
+    first_tri: u32,
+}
+
+/// A scene's program, compiled, bound per draw, its vertex stage done.
+pub struct UserShader {
+    program: Program,
+    draws: Vec<Draw>,
+    /// Per vertex of the geometry: `gl_Position` and the varyings.
+    vertices: VertexOutputSoa,
+    /// The interpolation of each varying component.
+    interpolation: Vec<Interpolation>,
+    /// The first run-time error (a loop over budget, a host refusal).
+    error: Mutex<Option<String>>,
+    failed: AtomicBool,
+    /// Warnings of binding (unused names, short light arrays).
+    pub warnings: Vec<String>,
+}
+
+impl std::fmt::Debug for UserShader {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("UserShader")
+            .field("draws", &self.draws.len())
+            .field("vertices", &self.vertices.len())
+            .finish()
+    }
+}
+
+impl UserShader {
+    /// Compiles `spec`, binds every mesh of `scene` (whose world-space
+    /// geometry is `geometry`) for a `width` × `height` film and runs the
+    /// vertex stage.
+    pub fn new(
+        spec: &ShaderProgram,
+        scene: &Scene,
+        geometry: &Geometry,
+        width: u32,
+        height: u32,
+    ) -> Result<UserShader> {
+        let program = spec.compile().map_err(Error::Invalid)?;
+        let mut warnings = Vec::new();
+        spec.check(&program, scene.lights.len()).map_err(|p| {
+            Error::Invalid(format!("[shader] {}: {}", p.key, p.message))
+        })?;
+        let refl = program.reflection();
+        let mut draws = Vec::with_capacity(scene.meshes.len());
+        let mut first_tri = 0u32;
+        for mesh in &scene.meshes {
+            let material = &scene.materials[mesh.material];
+            let cx = DrawContext::new(
+                mesh,
+                material,
+                &scene.camera,
+                &scene.lights,
+                scene.ambient,
+                (width, height),
+            );
+            let mut values = HashMap::new();
+            for u in &refl.uniforms {
+                let Some(src) = spec.uniform(&u.name) else {
+                    continue;
+                };
+                let value = match src {
+                    UniformSource::Quantity(q) => {
+                        let (v, w) = cx.value(*q, &u.ty);
+                        if let Some(w) = w.filter(|_| draws.is_empty()) {
+                            warnings.push(format!("[shader] uniforms.{}: {w}", u.name));
+                        }
+                        v
+                    }
+                    UniformSource::Literal(l) => l
+                        .to_value(&u.ty)
+                        .map_err(|m| Error::Invalid(format!("[shader] uniforms.{}: {m}", u.name)))?,
+                };
+                values.insert(u.name.clone(), value);
+            }
+            let bound = program
+                .bind(&values)
+                .map_err(|e| Error::Invalid(format!("[shader] {e}")))?;
+            draws.push(Draw { bound, first_tri });
+            first_tri += mesh.data.triangles.len() as u32;
+        }
+        debug_assert_eq!(first_tri as usize, geometry.triangle_count());
+        let vertices = vertex::run(&program, spec, scene, &draws, geometry.positions.len())?;
+        let mut interpolation = vec![Interpolation::Smooth; refl.varying_components];
+        for v in &refl.varyings {
+            for i in &mut interpolation[v.offset..v.offset + v.ty.components()] {
+                *i = v.interpolation;
+            }
+        }
+        Ok(UserShader {
+            program,
+            draws,
+            vertices,
+            interpolation,
+            error: Mutex::new(None),
+            failed: AtomicBool::new(false),
+            warnings,
+        })
+    }
+
+    /// Refuses what `backend` cannot run, naming it.
+    pub fn refuse(&self, backend: Backend) -> Result<()> {
+        let f = &self.program.reflection().features;
+        if f.derivatives {
+            return Err(Error::Invalid(
+                "[shader]: the program uses dFdx/dFdy/fwidth, which glint's shader backend \
+                 does not provide yet (in either backend)"
+                    .into(),
+            ));
+        }
+        if backend == Backend::Raster {
+            if let Some(b) = f.glint_builtins.first() {
+                return Err(Error::Invalid(format!(
+                    "[shader]: the program calls {}, a glint built-in only the ray tracer \
+                     provides: render it with --backend raytrace",
+                    b.name()
+                )));
+            }
+        }
+        Ok(())
+    }
+
+    /// The program's `gl_Position` of geometry vertex `v`.
+    pub fn clip_position(&self, v: usize) -> [f32; 4] {
+        std::array::from_fn(|i| self.vertices.position[i][v])
+    }
+
+    /// The first run-time error of the fragment stage, if any (the render
+    /// then fails as a whole).
+    pub fn error(&self) -> Option<String> {
+        self.error.lock().ok().and_then(|e| e.clone())
+    }
+
+    fn fail(&self, message: String) {
+        if let Ok(mut e) = self.error.lock() {
+            e.get_or_insert(message);
+        }
+        self.failed.store(true, Ordering::Relaxed);
+    }
+
+    /// The draw that triangle `tri` belongs to.
+    #[inline]
+    fn draw_of(&self, tri: u32) -> usize {
+        self.draws.partition_point(|d| d.first_tri <= tri) - 1
+    }
+}

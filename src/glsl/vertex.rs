@@ -1,0 +1,113 @@
+//! The vertex stage of a scene's program: every vertex of every mesh, its
+//! attributes in model space, once, into one array per output component
+//! in the geometry's vertex order.
+//!
+//! Attributes: `position` and `normal` (the mesh's normals, or the
+//! area-weighted ones, normalized) have 3 components, `color` 4 (COLOR_0 is
+//! not kept by glint's meshes, so it is GL's default (1, 1, 1, 1)); an
+//! attribute with more components than its source gets GL's defaults
+//! (0, 0, 0, 1) for the rest (a vec4 fed from a position has w = 1), one
+//! with fewer takes the first components.
+
+use rayon::prelude::*;
+
+use glint_glsl::{AttributeData, NoHost, Program, VertexOutputSoa, VertexSoaMut};
+
+use super::Draw;
+use crate::error::{Error, Result};
+use crate::geometry::area_weighted_normals;
+use crate::scene::program::{AttributeSource, ShaderProgram};
+use crate::scene::{Mesh, Scene};
+
+/// Vertices per piece of work (one runner each).
+const CHUNK: usize = 1 << 14;
+
+/// The component arrays of one attribute of `mesh`, `k` components.
+fn attribute(mesh: &Mesh, src: AttributeSource, k: usize) -> Vec<Vec<f32>> {
+    let n = mesh.data.positions.len();
+    let default = |c: usize| if c == 3 { 1.0 } else { 0.0 };
+    let from3 = |v: &[glam::Vec3]| -> Vec<Vec<f32>> {
+        (0..k)
+            .map(|c| match c {
+                0..3 => v.iter().map(|p| p[c]).collect(),
+                _ => vec![default(c); n],
+            })
+            .collect()
+    };
+    match src {
+        AttributeSource::Position => from3(&mesh.data.positions),
+        AttributeSource::Normal => match &mesh.data.normals {
+            Some(ns) => {
+                let unit: Vec<glam::Vec3> = ns.iter().map(|v| v.normalize_or_zero()).collect();
+                from3(&unit)
+            }
+            None => from3(&area_weighted_normals(&mesh.data)),
+        },
+        AttributeSource::Color => (0..k).map(|_| vec![1.0; n]).collect(),
+        // refused by ShaderProgram::check before a render
+        AttributeSource::Uv0 | AttributeSource::Uv1 | AttributeSource::Tangent => {
+            (0..k).map(|c| vec![default(c); n]).collect()
+        }
+    }
+}
+
+/// Runs the vertex shader over every vertex (`vertices` in all).
+pub(super) fn run(
+    program: &Program,
+    spec: &ShaderProgram,
+    scene: &Scene,
+    draws: &[Draw],
+    vertices: usize,
+) -> Result<VertexOutputSoa> {
+    let refl = program.reflection();
+    let mut out = VertexOutputSoa::new(refl.varying_components, vertices);
+    let mut rest: VertexSoaMut = out.as_mut();
+    // (draw, first vertex in the mesh, output slice)
+    let mut pieces = Vec::new();
+    for (d, mesh) in scene.meshes.iter().enumerate() {
+        let n = mesh.data.positions.len();
+        let mut done = 0;
+        while done < n {
+            let len = CHUNK.min(n - done);
+            let (piece, tail) = rest.split_at(len);
+            rest = tail;
+            pieces.push((d, done, piece));
+            done += len;
+        }
+    }
+    // The attribute arrays of every mesh, made once.
+    let streams: Vec<Vec<Option<Vec<Vec<f32>>>>> = scene
+        .meshes
+        .iter()
+        .map(|mesh| {
+            refl.attributes
+                .iter()
+                .map(|a| {
+                    let src = spec.attribute(&a.name).filter(|_| a.active)?;
+                    Some(attribute(mesh, src, a.ty.components()))
+                })
+                .collect()
+        })
+        .collect();
+    pieces
+        .into_par_iter()
+        .try_for_each(|(d, first, piece)| {
+            let comps: Vec<Vec<&[f32]>> = streams[d]
+                .iter()
+                .map(|s| s.iter().flatten().map(|c| &c[..]).collect())
+                .collect();
+            let data: Vec<AttributeData> = streams[d]
+                .iter()
+                .zip(&comps)
+                .map(|(s, c)| match s {
+                    Some(_) => AttributeData::Planar(c),
+                    None => AttributeData::Unused,
+                })
+                .collect();
+            program
+                .vertex_runner(&draws[d].bound)
+                .run_vertex_soa(&data, first, piece, &mut NoHost)
+                .map_err(|e| Error::Invalid(e.to_string()))
+        })?;
+    Ok(out)
+}
