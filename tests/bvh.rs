@@ -3,6 +3,9 @@
 //! kernel, the thread count or the region; glint's builder on degenerate
 //! input (bounded work) and across thread counts (the same tree).
 
+mod common;
+
+use common::{Agreement, assert_images_close, crop};
 use glint::camera::Camera;
 use glint::film::Region;
 use glint::geometry::Geometry;
@@ -10,6 +13,7 @@ use glint::primitives::{noisy_icosphere, plane};
 use glint::progress::NoProgress;
 use glint::raytrace::wide::compact::CompactTree;
 use glint::raytrace::{self, BuildQuality, Bvh, RayHitInfo, Simd, Traversal};
+use glint::render::{Engine, render_engine};
 use glint::sampling;
 use glint::scene::{Light, Material, Mesh, MeshData, Scene};
 use glint::{Mat4, RenderSettings, ShadingModel, Vec3};
@@ -137,11 +141,12 @@ fn camera_rays_agree(g: &Geometry, q: BuildQuality) {
     for (ci, cam) in cameras.iter().enumerate() {
         let region = Region::full(w, h);
         let plain = raytrace::primary_hits(&bvh, cam, w, h, region, Traversal::Plain);
-        let rays = cam.rays(w, h);
+        let film = cam.film(w, h);
         let mut hits = 0;
         for (i, &p) in plain.iter().enumerate() {
             let (x, y) = ((i as u32 % w) as f32 + 0.5, (i as u32 / w) as f32 + 0.5);
-            let b = Bvh::brute_force(g, rays.origin, rays.direction(x, y), rays.near, rays.far);
+            let r = film.ray(x, y);
+            let b = Bvh::brute_force(g, r.origin, r.dir, film.near(), film.far());
             assert!(
                 same(p, b),
                 "{q:?} camera {ci} pixel {i}: {p:?} vs brute force {b:?}"
@@ -241,7 +246,13 @@ fn render(
         .num_threads(threads)
         .build()
         .unwrap()
-        .install(|| raytrace::render_bvh(bvh, s, g, st, r, &NoProgress, t).unwrap())
+        .install(|| {
+            let engine = Engine::RayTrace {
+                bvh: Some(bvh),
+                traversal: t,
+            };
+            render_engine(s, g, st, Some(r), &NoProgress, engine).unwrap()
+        })
 }
 
 #[test]
@@ -268,10 +279,8 @@ fn images_agree_across_paths_threads_regions_and_spp() {
         for simd in kernels() {
             for threads in [1, 2] {
                 let fast = render(&s, &bvh, &g, &st, full, Traversal::Packets(simd), threads);
-                assert_eq!(
-                    fast.image, plain.image,
-                    "spp {spp} {simd:?} {threads} threads"
-                );
+                let name = format!("bvh/packets-spp{spp}-{}-{threads}threads", simd.name());
+                assert_images_close(&name, &fast.image, &plain.image, Agreement::Identical);
                 assert_eq!(fast.stats.shadow_rays, plain.stats.shadow_rays);
             }
         }
@@ -284,17 +293,9 @@ fn images_agree_across_paths_threads_regions_and_spp() {
         };
         for t in [Traversal::Plain, Traversal::default()] {
             let part = render(&s, &bvh, &g, &st, r, t, 2);
-            for y in r.y0..r.y1 {
-                for x in r.x0..r.x1 {
-                    let (i, j) = (part.image.index(x, y), plain.image.index(x, y));
-                    assert_eq!(part.image.rgb[i], plain.image.rgb[j], "{t:?} ({x}, {y})");
-                    assert_eq!(part.image.triangle[i], plain.image.triangle[j]);
-                    if let (Some(a), Some(b)) = (&part.image.aovs, &plain.image.aovs) {
-                        assert_eq!(a.depth[i].to_bits(), b.depth[j].to_bits());
-                        assert_eq!(a.normal[i], b.normal[j]);
-                    }
-                }
-            }
+            let name = format!("bvh/region-spp{spp}-{}", t.name());
+            let whole = crop(&plain.image, r);
+            assert_images_close(&name, &part.image, &whole, Agreement::Identical);
         }
     }
 }
@@ -305,11 +306,11 @@ fn the_default_render_uses_packets_and_agrees_with_brute_force_ids() {
     let st = settings(1, false, false);
     let out = glint::render(&s, &st).unwrap();
     let g = Geometry::from_scene(&s);
-    let rays = s.camera.rays(st.width, st.height);
+    let film = s.camera.film(st.width, st.height);
     for y in 0..st.height {
         for x in 0..st.width {
-            let d = rays.direction(x as f32 + 0.5, y as f32 + 0.5);
-            let b = Bvh::brute_force(&g, rays.origin, d, rays.near, rays.far);
+            let r = film.ray(x as f32 + 0.5, y as f32 + 0.5);
+            let b = Bvh::brute_force(&g, r.origin, r.dir, film.near(), film.far());
             assert_eq!(
                 out.image.triangle[out.image.index(x, y)],
                 b.map_or(u32::MAX, |h| h.tri)
