@@ -72,6 +72,7 @@ pub mod error;
 pub mod film;
 pub mod flip;
 pub mod geometry;
+pub mod glsl;
 pub mod image_io;
 pub mod limits;
 pub mod pass;

@@ -17,13 +17,14 @@ use std::time::{Duration, Instant};
 use crate::error::{Error, Result};
 use crate::film::{Image, Region};
 use crate::geometry::Geometry;
+use crate::glsl::UserShader;
 use crate::limits::{MAX_SCENE_TRIANGLES, PEAK_BYTES_PER_TRIANGLE, available_memory};
 use crate::pass::{Job, Plan, ShadingPass};
 use crate::progress::{NoProgress, Progress};
 use crate::raster::{self, Rasterizer};
 use crate::raytrace::{self, BuildQuality, Bvh, Traversal};
 use crate::scene::Scene;
-use crate::settings::{Backend, RenderSettings};
+use crate::settings::{Backend, RenderSettings, ShadingModel};
 use crate::shading::{Lighting, Shader};
 use crate::stats::{BackendFigures, RenderStats, Rendered};
 
@@ -140,12 +141,24 @@ fn dispatch(
     engine: Engine,
 ) -> Result<Rendered> {
     let film = scene.camera.film(settings.width, settings.height);
+    let program = match &scene.program {
+        Some(spec) => {
+            let user = UserShader::new(spec, scene, geometry, settings.width, settings.height)?;
+            user.refuse(match engine {
+                Engine::RayTrace { .. } => Backend::RayTrace,
+                Engine::Raster(_) => Backend::Raster,
+            })?;
+            Some(user)
+        }
+        None => None,
+    };
     let shared = Shared {
         scene,
         geometry,
         settings,
         region,
         progress,
+        program: program.as_ref(),
     };
     match engine {
         Engine::RayTrace { bvh, traversal } => {
@@ -158,16 +171,18 @@ fn dispatch(
                 }
             };
             let plan = raytrace::plan(settings);
-            Ok(shared.finish(plan, film, bvh.build_time, |job, image| {
+            shared.finish(plan, film, bvh.build_time, |job, image| {
                 raytrace::render(bvh, job, image, traversal)
-            }))
+            })
         }
         Engine::Raster(rasterizer) => {
             let plan = raster::plan(settings);
             let start = Instant::now();
-            let setup = raster::Setup::new(rasterizer, geometry, &film, region, plan.pattern)?;
+            let clip = program.as_ref().map(UserShader::clip_positions);
+            let setup =
+                raster::Setup::with_clip(rasterizer, geometry, &film, region, plan.pattern, clip)?;
             let build = start.elapsed();
-            Ok(shared.finish(plan, film, build, |job, image| setup.render(job, image)))
+            shared.finish(plan, film, build, |job, image| setup.render(job, image))
         }
     }
 }
@@ -179,6 +194,8 @@ struct Shared<'a> {
     settings: &'a RenderSettings,
     region: Region,
     progress: &'a dyn Progress,
+    /// The scene's own program, compiled and through its vertex stage.
+    program: Option<&'a UserShader>,
 }
 
 impl Shared<'_> {
@@ -192,7 +209,7 @@ impl Shared<'_> {
         film: crate::camera::FilmMap,
         build: Duration,
         fill: impl FnOnce(&Job, &mut Image) -> BackendFigures,
-    ) -> Rendered {
+    ) -> Result<Rendered> {
         let (scene, settings, geometry) = (self.scene, self.settings, self.geometry);
         let start = Instant::now();
         let lighting = Lighting {
@@ -202,20 +219,20 @@ impl Shared<'_> {
             sampling: plan.area_sampling,
             seed: settings.seed,
         };
-        let shader = Shader::new(
-            geometry,
-            &scene.materials,
-            lighting,
-            settings.shading,
-            plan.shadows,
-        );
+        // A program replaces the shading model (no flat/Gouraud caches).
+        let model = match self.program {
+            Some(_) => ShadingModel::Phong,
+            None => settings.shading,
+        };
+        let shader = Shader::new(geometry, &scene.materials, lighting, model, plan.shadows);
         let pass = ShadingPass::new(
             shader,
             film,
             plan.pattern,
             settings.background,
             settings.aovs,
-        );
+        )
+        .with_program(self.program);
         let mut image = Image::new(
             settings.width,
             settings.height,
@@ -225,7 +242,14 @@ impl Shared<'_> {
         );
         let figures = fill(&Job::new(&pass, self.region, self.progress), &mut image);
         let render = start.elapsed();
-        Rendered {
+        let mut warnings = plan.warnings;
+        if let Some(program) = self.program {
+            if let Some(e) = program.error() {
+                return Err(Error::Invalid(e));
+            }
+            warnings.extend(program.warnings.iter().cloned());
+        }
+        Ok(Rendered {
             image,
             stats: RenderStats {
                 triangles: geometry.triangle_count(),
@@ -238,8 +262,8 @@ impl Shared<'_> {
                 accel_bytes: figures.accel_bytes,
                 geometry_bytes: geometry.heap_bytes(),
             },
-            warnings: plan.warnings,
-        }
+            warnings,
+        })
     }
 }
 

@@ -95,9 +95,8 @@ impl UserShader {
     ) -> Result<UserShader> {
         let program = spec.compile().map_err(Error::Invalid)?;
         let mut warnings = Vec::new();
-        spec.check(&program, scene.lights.len()).map_err(|p| {
-            Error::Invalid(format!("[shader] {}: {}", p.key, p.message))
-        })?;
+        spec.check(&program, scene.lights.len())
+            .map_err(|p| Error::Invalid(format!("[shader] {}: {}", p.key, p.message)))?;
         let refl = program.reflection();
         let mut draws = Vec::with_capacity(scene.meshes.len());
         let mut first_tri = 0u32;
@@ -124,9 +123,9 @@ impl UserShader {
                         }
                         v
                     }
-                    UniformSource::Literal(l) => l
-                        .to_value(&u.ty)
-                        .map_err(|m| Error::Invalid(format!("[shader] uniforms.{}: {m}", u.name)))?,
+                    UniformSource::Literal(l) => l.to_value(&u.ty).map_err(|m| {
+                        Error::Invalid(format!("[shader] uniforms.{}: {m}", u.name))
+                    })?,
                 };
                 values.insert(u.name.clone(), value);
             }
@@ -175,6 +174,19 @@ impl UserShader {
             }
         }
         Ok(())
+    }
+
+    /// Whether the program calls glint's beyond-GL built-ins.
+    pub fn uses_builtins(&self) -> bool {
+        !self.program.reflection().features.glint_builtins.is_empty()
+    }
+
+    /// Every vertex's `gl_Position`, for the rasterizer.
+    pub fn clip_positions(&self) -> Vec<glam::Vec4> {
+        let p = &self.vertices.position;
+        (0..self.vertices.len())
+            .map(|v| glam::Vec4::new(p[0][v], p[1][v], p[2][v], p[3][v]))
+            .collect()
     }
 
     /// The program's `gl_Position` of geometry vertex `v`.

@@ -109,13 +109,13 @@ impl<'a> DrawContext<'a> {
             LightQuantity::PositionEye => {
                 v3(pos.map_or(DVec3::ZERO, |p| self.view.transform_point3(p)))
             }
-            LightQuantity::PositionModel => v3(pos.map_or(DVec3::ZERO, |p| {
-                self.model.inverse().transform_point3(p)
-            })),
+            LightQuantity::PositionModel => {
+                v3(pos.map_or(DVec3::ZERO, |p| self.model.inverse().transform_point3(p)))
+            }
             LightQuantity::Direction => v3(dir.unwrap_or(DVec3::ZERO)),
-            LightQuantity::DirectionEye => v3(dir.map_or(DVec3::ZERO, |d| {
-                self.view.transform_vector3(d).normalize()
-            })),
+            LightQuantity::DirectionEye => {
+                v3(dir.map_or(DVec3::ZERO, |d| self.view.transform_vector3(d).normalize()))
+            }
             LightQuantity::Diffuse => v3(l.diffuse.as_dvec3()),
             LightQuantity::Specular => v3(l.specular.as_dvec3()),
             LightQuantity::Type => Value::Int(Self::light_type(l)),
@@ -232,7 +232,14 @@ mod tests {
         let mat = Material::default();
         let mesh = Mesh::new("m", Default::default(), 0)
             .with_transform(glam::Mat4::from_translation(glam::Vec3::new(1.0, 0.0, 0.0)));
-        let cx = DrawContext::new(&mesh, &mat, &Camera::default(), &lights, glam::Vec3::ZERO, (4, 2));
+        let cx = DrawContext::new(
+            &mesh,
+            &mat,
+            &Camera::default(),
+            &lights,
+            glam::Vec3::ZERO,
+            (4, 2),
+        );
         let vec3 = GlslType::Vector(glint_glsl::ScalarKind::Float, 3);
         let get = |q| cx.value(q, &vec3).0;
         // model space: the translation undone

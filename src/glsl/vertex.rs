@@ -89,25 +89,23 @@ pub(super) fn run(
                 .collect()
         })
         .collect();
-    pieces
-        .into_par_iter()
-        .try_for_each(|(d, first, piece)| {
-            let comps: Vec<Vec<&[f32]>> = streams[d]
-                .iter()
-                .map(|s| s.iter().flatten().map(|c| &c[..]).collect())
-                .collect();
-            let data: Vec<AttributeData> = streams[d]
-                .iter()
-                .zip(&comps)
-                .map(|(s, c)| match s {
-                    Some(_) => AttributeData::Planar(c),
-                    None => AttributeData::Unused,
-                })
-                .collect();
-            program
-                .vertex_runner(&draws[d].bound)
-                .run_vertex_soa(&data, first, piece, &mut NoHost)
-                .map_err(|e| Error::Invalid(e.to_string()))
-        })?;
+    pieces.into_par_iter().try_for_each(|(d, first, piece)| {
+        let comps: Vec<Vec<&[f32]>> = streams[d]
+            .iter()
+            .map(|s| s.iter().flatten().map(|c| &c[..]).collect())
+            .collect();
+        let data: Vec<AttributeData> = streams[d]
+            .iter()
+            .zip(&comps)
+            .map(|(s, c)| match s {
+                Some(_) => AttributeData::Planar(c),
+                None => AttributeData::Unused,
+            })
+            .collect();
+        program
+            .vertex_runner(&draws[d].bound)
+            .run_vertex_soa(&data, first, piece, &mut NoHost)
+            .map_err(|e| Error::Invalid(e.to_string()))
+    })?;
     Ok(out)
 }

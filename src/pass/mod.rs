@@ -37,7 +37,8 @@ use glam::Vec3;
 
 use crate::camera::{FilmMap, SamplePattern};
 use crate::film::PixelSum;
-use crate::shading::{Needs, Occluder, SampleKey, Shader};
+use crate::glsl::UserShader;
+use crate::shading::{Needs, Occluder, SampleKey, Shader, Surface};
 use crate::vis::SampleHit;
 pub use batch::{BATCH, Batch};
 pub use job::{Job, Plan};
@@ -51,6 +52,7 @@ pub struct ShadingPass<'a> {
     background: Vec3,
     aovs: bool,
     needs: Needs,
+    program: Option<&'a UserShader>,
 }
 
 impl<'a> ShadingPass<'a> {
@@ -72,7 +74,21 @@ impl<'a> ShadingPass<'a> {
             background,
             aovs,
             needs,
+            program: None,
         }
+    }
+
+    /// The pass with a scene's own program in place of stages (a) and (b)
+    /// ([`crate::glsl`]).
+    #[must_use]
+    pub fn with_program(mut self, program: Option<&'a UserShader>) -> Self {
+        self.program = program;
+        self
+    }
+
+    /// The scene's own program, if it has one.
+    pub fn program(&self) -> Option<&'a UserShader> {
+        self.program
     }
 
     /// The shading core.
@@ -101,6 +117,22 @@ impl<'a> ShadingPass<'a> {
     /// batch.
     #[inline]
     pub fn shade<O: Occluder>(&self, batch: &mut Batch, occ: &O, sums: &mut [PixelSum]) {
+        if let Some(program) = self.program {
+            let n = batch.len();
+            program.shade(
+                &self.film,
+                self.shader.geometry,
+                &mut batch.hits[..n],
+                &mut batch.colours[..n],
+                occ,
+            );
+            if self.aovs {
+                batch.surfaces[..n].fill(Surface::ZERO);
+            }
+            self.film_stage(batch, sums);
+            batch.clear();
+            return;
+        }
         self.surface_stage(batch);
         self.lighting_stage(batch, occ);
         self.film_stage(batch, sums);

@@ -101,6 +101,19 @@ impl Setup {
         region: Region,
         pattern: SamplePattern,
     ) -> Result<Setup> {
+        Self::with_clip(rasterizer, geometry, film, region, pattern, None)
+    }
+
+    /// [`Setup::new`] with a scene program's `gl_Position` per vertex
+    /// (`clip`) in place of the camera's P·V·p.
+    pub fn with_clip(
+        rasterizer: Rasterizer,
+        geometry: &Geometry,
+        film: &FilmMap,
+        region: Region,
+        pattern: SamplePattern,
+        clip: Option<Vec<glam::Vec4>>,
+    ) -> Result<Setup> {
         let tiled = match rasterizer {
             Rasterizer::Tiled => true,
             Rasterizer::Reference => false,
@@ -111,7 +124,10 @@ impl Setup {
                 geometry.triangle_count()
             )));
         }
-        let verts = Vertices::transform(geometry, film);
+        let verts = match clip {
+            Some(clip) => Vertices::from_program(clip, film),
+            None => Vertices::transform(geometry, film),
+        };
         let binned = tiled.then(|| {
             tiled::Binned::new(
                 geometry,

@@ -314,7 +314,11 @@ pub fn setup_triangle(
     if any & NOT_FINITE != 0 || o0 & o1 & o2 != 0 {
         return;
     }
-    let pos = idx.map(|i| verts.clip(geometry.positions[i as usize]).as_dvec4());
+    let pos = idx.map(|i| {
+        verts
+            .clip_of(i as usize, geometry.positions[i as usize])
+            .as_dvec4()
+    });
     let poly = clip::clip_triangle(pos, any);
     let v = poly.vertices();
     if v.len() < 3 {

@@ -18,6 +18,8 @@
 //! The visibility buffer holds `chunk << 16 | prim`: a chunk of [`CHUNK`]
 //! triangles makes at most 7·[`CHUNK`] < 2^16 prims.
 
+mod peel;
+
 use rayon::prelude::*;
 
 use super::coverage::{for_each_direct, for_each_incremental};
@@ -330,6 +332,18 @@ pub(super) fn render(
                     (j - tb.j0) as usize * region.width() as usize + (i - region.x0) as usize
                 };
                 sums.fill(PixelSum::EMPTY);
+                let peel = peel::Peel {
+                    chunks,
+                    grid,
+                    tile: (ty * grid.cols + tx) as usize,
+                    geometry,
+                    verts,
+                };
+                // A program's discarded fragments look behind (peel.rs).
+                let shade = |batch: &mut Batch, sums: &mut [PixelSum]| match pass.program() {
+                    Some(_) => pass.shade(batch, &peel, sums),
+                    None => pass.shade(batch, &NoShadows, sums),
+                };
                 for s in 0..spp {
                     let fixed_samples = if spp == 1 {
                         None
@@ -368,12 +382,12 @@ pub(super) fn render(
                             };
                             batch.push(k as u32, hit);
                             if batch.is_full() {
-                                pass.shade(&mut batch, &NoShadows, &mut sums);
+                                shade(&mut batch, &mut sums);
                             }
                         }
                     }
                     if !batch.is_empty() {
-                        pass.shade(&mut batch, &NoShadows, &mut sums);
+                        shade(&mut batch, &mut sums);
                     }
                 }
                 for j in tb.j0..tb.j1 {

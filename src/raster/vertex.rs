@@ -50,6 +50,8 @@ pub struct Vertices {
     pub view_projection: Mat4,
     /// Every vertex of the geometry, transformed.
     pub vertices: Vec<Vertex>,
+    /// A scene program's `gl_Position` per vertex, when it has one.
+    pub program_clip: Option<Vec<Vec4>>,
 }
 
 impl Vertices {
@@ -63,27 +65,34 @@ impl Vertices {
         let vertices = geometry
             .positions
             .par_iter()
-            .map(|p| {
-                let c = view_projection * p.extend(1.0);
-                let outcode = clip::outcode(c);
-                if outcode != 0 {
-                    return Vertex {
-                        win: DVec4::ZERO,
-                        fixed: [0, 0],
-                        outcode,
-                    };
-                }
-                let k = corner(film, c.as_dvec4(), DVec3::ZERO);
-                Vertex {
-                    win: k.win.extend(k.inv_w),
-                    fixed: [snap(k.win.x), snap(k.win.y)],
-                    outcode,
-                }
-            })
+            .map(|p| vertex(film, view_projection * p.extend(1.0)))
             .collect();
         Vertices {
             view_projection,
             vertices,
+            program_clip: None,
+        }
+    }
+
+    /// The vertex stage of a scene's own program: its `gl_Position` per
+    /// vertex (`clip`, one per geometry vertex) instead of P·V·p, then the
+    /// same viewport mapping and snapping.
+    pub fn from_program(clip: Vec<Vec4>, film: &FilmMap) -> Self {
+        let vertices = clip.par_iter().map(|&c| vertex(film, c)).collect();
+        Vertices {
+            view_projection: film.clip_from_world(),
+            vertices,
+            program_clip: Some(clip),
+        }
+    }
+
+    /// The clip-space position of geometry vertex `v` (at world position
+    /// `p`): the program's `gl_Position`, or P·V·p.
+    #[inline]
+    pub fn clip_of(&self, v: usize, p: Vec3) -> Vec4 {
+        match &self.program_clip {
+            Some(c) => c[v],
+            None => self.clip(p),
         }
     }
 
@@ -97,6 +106,27 @@ impl Vertices {
     /// Heap bytes.
     pub fn heap_bytes(&self) -> usize {
         self.vertices.capacity() * std::mem::size_of::<Vertex>()
+            + self.program_clip.as_ref().map_or(0, |c| c.capacity() * 16)
+    }
+}
+
+/// One vertex at clip-space position `c`: its outcode and, inside the
+/// view volume, its window position, snapped.
+#[inline]
+fn vertex(film: &FilmMap, c: Vec4) -> Vertex {
+    let outcode = clip::outcode(c);
+    if outcode != 0 {
+        return Vertex {
+            win: DVec4::ZERO,
+            fixed: [0, 0],
+            outcode,
+        };
+    }
+    let k = corner(film, c.as_dvec4(), DVec3::ZERO);
+    Vertex {
+        win: k.win.extend(k.inv_w),
+        fixed: [snap(k.win.x), snap(k.win.y)],
+        outcode,
     }
 }
 

@@ -58,11 +58,18 @@ const _: () = assert!(LANES == BATCH);
 struct BvhShadows<'a> {
     bvh: &'a Bvh,
     rays: Cell<u64>,
+    /// Whether shadow queries are answered (else nothing is occluded).
+    cast: bool,
+    /// The camera, for continuing a ray past a scene program's `discard`.
+    film: &'a FilmMap,
 }
 
 impl Occluder for BvhShadows<'_> {
     #[inline]
     fn occluded(&self, p: Vec3, ng: Vec3, dir: Vec3, max_t: f32) -> bool {
+        if !self.cast {
+            return false;
+        }
         self.rays.set(self.rays.get() + 1);
         // Leave the surface on the light's side, by an offset that grows
         // with the magnitude of the coordinates.
@@ -76,6 +83,17 @@ impl Occluder for BvhShadows<'_> {
             f32::MAX
         };
         tmax > 0.0 && self.bvh.any_hit(o, dir, 0.0, tmax)
+    }
+
+    /// The camera ray of `hit`'s sample, continued from just past it (by
+    /// 1e-5 of its depth, at least 1e-5).
+    fn beyond(&self, hit: &SampleHit) -> SampleHit {
+        let ray = self.film.ray(hit.at.sx, hit.at.sy);
+        let tmin = hit.depth + 1e-5 * hit.depth.max(1.0);
+        match self.bvh.closest(ray.origin, ray.dir, tmin, self.film.far()) {
+            Some(h) => SampleHit::on(hit.at, h.tri, h.b1, h.b2, h.t),
+            None => SampleHit::miss(hit.at),
+        }
     }
 }
 
@@ -174,13 +192,18 @@ impl Band<'_> {
         let r = self.job.region();
         let y0 = r.y0 + b * TILE;
         let y1 = (y0 + TILE).min(r.y1);
-        if !self.job.pass().shadows() {
+        let pass = self.job.pass();
+        if !pass.shadows() && pass.program().is_none() {
             self.run_with(y0, y1, out, &NoShadows);
             return (y1 - y0, 0);
         }
+        // A scene program's glint_visibility is always answered.
+        let builtins = pass.program().is_some_and(|p| p.uses_builtins());
         let shadows = BvhShadows {
             bvh: self.bvh,
             rays: Cell::new(0),
+            cast: pass.shadows() || builtins,
+            film: self.job.film(),
         };
         self.run_with(y0, y1, out, &shadows);
         (y1 - y0, shadows.rays.get())

@@ -140,9 +140,15 @@ const NAMED: [(Quantity, &str); 26] = [
     (Quantity::NumLights, "num_lights"),
     (Quantity::ViewportSize, "viewport_size"),
     (Quantity::Lights(LightArray::Positions), "light_positions"),
-    (Quantity::Lights(LightArray::PositionsEye), "light_positions_eye"),
+    (
+        Quantity::Lights(LightArray::PositionsEye),
+        "light_positions_eye",
+    ),
     (Quantity::Lights(LightArray::Directions), "light_directions"),
-    (Quantity::Lights(LightArray::DirectionsEye), "light_directions_eye"),
+    (
+        Quantity::Lights(LightArray::DirectionsEye),
+        "light_directions_eye",
+    ),
     (Quantity::Lights(LightArray::Diffuse), "light_diffuse"),
     (Quantity::Lights(LightArray::Specular), "light_specular"),
     (Quantity::Lights(LightArray::Types), "light_types"),
@@ -253,7 +259,10 @@ impl Literal {
         let items = |n: usize| -> Result<&[Literal], String> {
             match self {
                 Literal::Array(a) if a.len() == n => Ok(a),
-                _ => Err(format!("expected {ty} ({n} items), got {}", self.describe())),
+                _ => Err(format!(
+                    "expected {ty} ({n} items), got {}",
+                    self.describe()
+                )),
             }
         };
         let scalar = |k: ScalarKind, l: &Literal| -> Result<Value, String> {
@@ -375,7 +384,10 @@ impl ShaderProgram {
 
     /// The uniform binding named `name`.
     pub fn uniform(&self, name: &str) -> Option<&UniformSource> {
-        self.uniforms.iter().find(|(n, _)| n == name).map(|(_, s)| s)
+        self.uniforms
+            .iter()
+            .find(|(n, _)| n == name)
+            .map(|(_, s)| s)
     }
 
     /// The attribute binding named `name`.
@@ -416,16 +428,25 @@ impl ShaderProgram {
                     if !ok {
                         return Err(problem(
                             key,
-                            format!("attribute `{}` is a {}: only float and vecN attributes are fed", a.name, a.ty),
+                            format!(
+                                "attribute `{}` is a {}: only float and vecN attributes are fed",
+                                a.name, a.ty
+                            ),
                         ));
                     }
                     if let (true, Some(why)) = (a.active, src.unavailable()) {
-                        return Err(problem(key, format!("`{}` cannot be fed: {why}", src.name())));
+                        return Err(problem(
+                            key,
+                            format!("`{}` cannot be fed: {why}", src.name()),
+                        ));
                     }
                     if !a.active {
                         warnings.push(problem(
                             key,
-                            format!("attribute `{}` is bound but not used by the program", a.name),
+                            format!(
+                                "attribute `{}` is bound but not used by the program",
+                                a.name
+                            ),
                         ));
                     }
                 }
@@ -462,14 +483,19 @@ impl ShaderProgram {
                                 };
                                 return Err(problem(
                                     key,
-                                    format!("uniform `{}` is a {}, but the quantity is a {has}", u.name, u.ty),
+                                    format!(
+                                        "uniform `{}` is a {}, but the quantity is a {has}",
+                                        u.name, u.ty
+                                    ),
                                 ));
                             }
                             if let Quantity::Light(n, _) = q {
                                 if *n >= lights {
                                     return Err(problem(
                                         key,
-                                        format!("light {n} does not exist: the scene has {lights} lights"),
+                                        format!(
+                                            "light {n} does not exist: the scene has {lights} lights"
+                                        ),
                                     ));
                                 }
                             }
@@ -528,7 +554,13 @@ mod tests {
             Quantity::from_name("light12_type"),
             Some(Quantity::Light(12, LightQuantity::Type))
         );
-        for bad in ["light_position", "light01_diffuse", "lightx_diffuse", "light0", "modelview"] {
+        for bad in [
+            "light_position",
+            "light01_diffuse",
+            "lightx_diffuse",
+            "light0",
+            "modelview",
+        ] {
             assert_eq!(Quantity::from_name(bad), None, "{bad}");
         }
     }
@@ -552,7 +584,11 @@ mod tests {
             Ok(Value::Mat(vec![vec![1.0, 2.0], vec![3.0, 4.0]]))
         );
         assert!(f(1.0).to_value(&v3).is_err());
-        assert!(Literal::Bool(true).to_value(&GlslType::Scalar(ScalarKind::Float)).is_err());
+        assert!(
+            Literal::Bool(true)
+                .to_value(&GlslType::Scalar(ScalarKind::Float))
+                .is_err()
+        );
         assert_eq!(
             Literal::Int(3).to_value(&GlslType::Scalar(ScalarKind::Float)),
             Ok(Value::Float(3.0))

@@ -17,6 +17,7 @@ use crate::sampling;
 use crate::scene::{Light, LightKind};
 use crate::settings::AreaSampling;
 use crate::texture::PhongTerms;
+use crate::vis::SampleHit;
 
 /// Which stream of random numbers a shading point draws from; the key and
 /// the stream together make its area-light points independent of every
@@ -61,6 +62,14 @@ pub trait Occluder {
     /// normal `ng`) and `p + dir·max_t`. A directional light passes
     /// `max_t = ∞`.
     fn occluded(&self, p: Vec3, ng: Vec3, dir: Vec3, max_t: f32) -> bool;
+
+    /// What the sample of `hit` sees beyond it, for a scene program's
+    /// `discard` ([`crate::glsl`]): the ray tracer continues the ray, the
+    /// rasterizer takes the next fragment behind. By default, nothing
+    /// (the background).
+    fn beyond(&self, hit: &SampleHit) -> SampleHit {
+        SampleHit::miss(hit.at)
+    }
 }
 
 /// No shadows: nothing is ever occluded.

@@ -7,8 +7,8 @@ use glam::Vec3;
 
 use super::objects::{TRANSFORM_KEYS, read_primitive, read_transform};
 use super::reader::Tbl;
-use super::shader::read_shader;
 use super::sections::{read_camera, read_gallery, read_light, read_material, read_render};
+use super::shader::read_shader;
 use crate::error::Result;
 use crate::scene::gltf;
 use crate::scene::{Material, Mesh, Scene};

@@ -83,13 +83,14 @@ pub(super) fn read_shader(t: &Tbl, lights: usize) -> Result<ShaderProgram> {
                         ));
                     }
                 },
-                Some(v) => UniformSource::Literal(
-                    literal(v).map_err(|m| u.err(name, m))?,
-                ),
+                Some(v) => UniformSource::Literal(literal(v).map_err(|m| u.err(name, m))?),
                 None => {
                     return Err(u.err(
                         name,
-                        format!("expected a quantity name or a literal, found {}", describe(item)),
+                        format!(
+                            "expected a quantity name or a literal, found {}",
+                            describe(item)
+                        ),
                     ));
                 }
             };
@@ -103,7 +104,9 @@ pub(super) fn read_shader(t: &Tbl, lights: usize) -> Result<ShaderProgram> {
         uniforms,
     };
     let compiled = program.compile().map_err(Error::Invalid)?;
-    let warnings = program.check(&compiled, lights).map_err(|p| key_err(t, &p.key, p.message))?;
+    let warnings = program
+        .check(&compiled, lights)
+        .map_err(|p| key_err(t, &p.key, p.message))?;
     for w in warnings {
         key_warn(t, &w.key, w.message);
     }
@@ -145,7 +148,11 @@ fn literal(v: &Value) -> std::result::Result<Literal, String> {
             if a.len() > glint_glsl::limits::MAX_VARIABLE_COMPONENTS {
                 return Err(format!("an array of {} items is too long", a.len()));
             }
-            Literal::Array(a.iter().map(literal).collect::<std::result::Result<_, _>>()?)
+            Literal::Array(
+                a.iter()
+                    .map(literal)
+                    .collect::<std::result::Result<_, _>>()?,
+            )
         }
         other => {
             return Err(format!(
