@@ -134,9 +134,10 @@ impl UserShader {
             let t = h.tri as usize;
             let idx = geometry.triangles[t].map(|v| v as usize);
             let smooth = [1.0 - h.b1 - h.b2, h.b1, h.b2];
-            let inv: [f32; 3] = std::array::from_fn(|k| smooth[k] / pos[3][idx[k]]);
-            let sum = inv[0] + inv[1] + inv[2];
-            let linear = [inv[0] / sum, inv[1] / sum, inv[2] / sum];
+            // perspective-correct b_k = (s_k / w_k) / Σ s_j / w_j, so s_k ∝ b_k·w_k
+            let bw: [f32; 3] = std::array::from_fn(|k| smooth[k] * pos[3][idx[k]]);
+            let sum = bw[0] + bw[1] + bw[2];
+            let linear = [bw[0] / sum, bw[1] / sum, bw[2] / sum];
             for (c, out) in varyings.iter_mut().enumerate() {
                 let v = &self.vertices.varyings[c];
                 out[l] = match self.interpolation[c] {

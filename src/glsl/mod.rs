@@ -14,7 +14,7 @@
 //! Interpolation (`fragment.rs`): `smooth` takes the record's
 //! perspective-correct barycentrics as they are; `noperspective` turns
 //! them into screen-space weights with the vertices' own clip w
-//! (`s_k = (b_k / w_k) / Σ b_j / w_j`); `flat` takes the provoking vertex,
+//! (`s_k = b_k·w_k / Σ b_j·w_j`, the inverse of GL's perspective correction); `flat` takes the provoking vertex,
 //! the triangle's last, as GL does. `gl_FragCoord` is the record's
 //! ([`crate::camera::FilmMap::frag_coord`]); `gl_FrontFacing` is the
 //! world-space winding seen from the eye (`((p1 − p0) × (p2 − p0))·(eye −

@@ -103,52 +103,56 @@ fn parse_and_validate(text: &str, stage: naga::ShaderStage, es: bool) -> NagaRes
                 ),
                 None => (None, "parse error".to_string()),
             })?;
-    let info = Validator::new(ValidationFlags::all(), Capabilities::default())
-        .validate(&module)
-        .map_err(|e| {
-            let mut msg = e.as_inner().to_string();
-            let mut src = std::error::Error::source(e.as_inner());
-            while let Some(s) = src {
-                msg = s.to_string();
-                src = s.source();
+    let info = Validator::new(
+        ValidationFlags::all(),
+        // `noperspective` varyings
+        Capabilities::default() | Capabilities::LINEAR_INTERPOLATION,
+    )
+    .validate(&module)
+    .map_err(|e| {
+        let mut msg = e.as_inner().to_string();
+        let mut src = std::error::Error::source(e.as_inner());
+        while let Some(s) = src {
+            msg = s.to_string();
+            src = s.source();
+        }
+        // the most specific span: the shortest one, or the expression the
+        // message names (`[N]`) in the function that failed
+        let mut offset = e
+            .spans()
+            .filter_map(|(span, _)| span.to_range())
+            .min_by_key(|r| r.len())
+            .map(|r| r.start);
+        let func = match e.as_inner() {
+            naga::valid::ValidationError::Function { handle, .. } => {
+                Some(&module.functions[*handle])
             }
-            // the most specific span: the shortest one, or the expression the
-            // message names (`[N]`) in the function that failed
-            let mut offset = e
-                .spans()
-                .filter_map(|(span, _)| span.to_range())
-                .min_by_key(|r| r.len())
-                .map(|r| r.start);
-            let func = match e.as_inner() {
-                naga::valid::ValidationError::Function { handle, .. } => {
-                    Some(&module.functions[*handle])
-                }
-                naga::valid::ValidationError::EntryPoint { .. } => {
-                    module.entry_points.first().map(|ep| &ep.function)
-                }
-                _ => None,
-            };
-            if let (Some(f), Some(idx)) = (func, first_handle(&msg)) {
-                let span = f
-                    .expressions
-                    .iter()
-                    .find(|(h, _)| h.index() == idx)
-                    .map(|(h, _)| f.expressions.get_span(h));
-                if let Some(r) = span.and_then(|s| s.to_range()) {
-                    offset = Some(r.start);
-                }
+            naga::valid::ValidationError::EntryPoint { .. } => {
+                module.entry_points.first().map(|ep| &ep.function)
             }
-            if msg.contains("of kind \"naga::ir::Function\" depends on") {
-                let name = first_handle(&msg)
-                    .and_then(|i| module.functions.iter().nth(i))
-                    .and_then(|(_, f)| f.name.clone());
-                msg = format!(
-                    "unsupported: recursion (`{}` calls itself)",
-                    name.unwrap_or_default()
-                );
+            _ => None,
+        };
+        if let (Some(f), Some(idx)) = (func, first_handle(&msg)) {
+            let span = f
+                .expressions
+                .iter()
+                .find(|(h, _)| h.index() == idx)
+                .map(|(h, _)| f.expressions.get_span(h));
+            if let Some(r) = span.and_then(|s| s.to_range()) {
+                offset = Some(r.start);
             }
-            (offset, one_line(&friendly(&msg)))
-        })?;
+        }
+        if msg.contains("of kind \"naga::ir::Function\" depends on") {
+            let name = first_handle(&msg)
+                .and_then(|i| module.functions.iter().nth(i))
+                .and_then(|(_, f)| f.name.clone());
+            msg = format!(
+                "unsupported: recursion (`{}` calls itself)",
+                name.unwrap_or_default()
+            );
+        }
+        (offset, one_line(&friendly(&msg)))
+    })?;
     Ok((module, info))
 }
 
