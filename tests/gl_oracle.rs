@@ -43,6 +43,9 @@ use glint::scene::{Material, MeshData};
 use serde_json::Value;
 use toml_edit::{DocumentMut, Item};
 
+#[path = "gl_oracle/shaders.rs"]
+mod shaders;
+
 const TOLERANCE: f64 = 1e-3;
 const MAX_DIFFERING: f64 = 0.01;
 /// Area-light samples for the ray tracer's converged comparison (a 32×32
