@@ -164,14 +164,12 @@ impl UserShader {
                     .into(),
             ));
         }
-        if backend == Backend::Raster {
-            if let Some(b) = f.glint_builtins.first() {
-                return Err(Error::Invalid(format!(
-                    "[shader]: the program calls {}, a glint built-in only the ray tracer \
-                     provides: render it with --backend raytrace",
-                    b.name()
-                )));
-            }
+        if let (Backend::Raster, Some(b)) = (backend, f.glint_builtins.first()) {
+            return Err(Error::Invalid(format!(
+                "[shader]: the program calls {}, a glint built-in only the ray tracer \
+                 provides: render it with --backend raytrace",
+                b.name()
+            )));
         }
         Ok(())
     }

@@ -30,7 +30,6 @@ use crate::film::{Image, PixelSum, Region};
 use crate::geometry::Geometry;
 use crate::limits::MAX_RASTER_TRIANGLES;
 use crate::pass::{Batch, Job};
-use crate::shading::NoShadows;
 use crate::stats::BackendFigures;
 use crate::vis::SampleHit;
 
@@ -332,17 +331,13 @@ pub(super) fn render(
                     (j - tb.j0) as usize * region.width() as usize + (i - region.x0) as usize
                 };
                 sums.fill(PixelSum::EMPTY);
+                let tile = (ty * grid.cols + tx) as usize;
                 let peel = peel::Peel {
                     chunks,
                     grid,
-                    tile: (ty * grid.cols + tx) as usize,
+                    tile,
                     geometry,
                     verts,
-                };
-                // A program's discarded fragments look behind (peel.rs).
-                let shade = |batch: &mut Batch, sums: &mut [PixelSum]| match pass.program() {
-                    Some(_) => pass.shade(batch, &peel, sums),
-                    None => pass.shade(batch, &NoShadows, sums),
                 };
                 for s in 0..spp {
                     let fixed_samples = if spp == 1 {
@@ -382,12 +377,12 @@ pub(super) fn render(
                             };
                             batch.push(k as u32, hit);
                             if batch.is_full() {
-                                shade(&mut batch, &mut sums);
+                                peel.shade(pass, &mut batch, &mut sums);
                             }
                         }
                     }
                     if !batch.is_empty() {
-                        shade(&mut batch, &mut sums);
+                        peel.shade(pass, &mut batch, &mut sums);
                     }
                 }
                 for j in tb.j0..tb.j1 {

@@ -7,9 +7,11 @@
 use glam::Vec3;
 
 use super::{Chunk, Grid, NOT_CLIPPED};
+use crate::film::PixelSum;
 use crate::geometry::Geometry;
+use crate::pass::{Batch, ShadingPass};
 use crate::raster::vertex::{Vertices, fixed, hit_at, triangle_corners};
-use crate::shading::Occluder;
+use crate::shading::{NoShadows, Occluder};
 use crate::vis::SampleHit;
 
 /// The prims of one tile, for peeling (no shadows: nothing is occluded).
@@ -20,6 +22,18 @@ pub(super) struct Peel<'a> {
     pub(super) tile: usize,
     pub(super) geometry: &'a Geometry,
     pub(super) verts: &'a Vertices,
+}
+
+impl Peel<'_> {
+    /// Shades `batch` through `pass`: a program's discarded fragments look
+    /// behind; without a program nothing can be discarded.
+    #[inline]
+    pub(super) fn shade(&self, pass: &ShadingPass, batch: &mut Batch, sums: &mut [PixelSum]) {
+        match pass.program() {
+            Some(_) => pass.shade(batch, self, sums),
+            None => pass.shade(batch, &NoShadows, sums),
+        }
+    }
 }
 
 impl Occluder for Peel<'_> {

@@ -1,12 +1,10 @@
 //! The whole scene from the root table: each section read in turn, then
 //! the objects with their materials, built-in primitives and glTF meshes.
 
-use std::path::{Path, PathBuf};
-
 use glam::Vec3;
 
 use super::objects::{TRANSFORM_KEYS, read_primitive, read_transform};
-use super::reader::Tbl;
+use super::reader::{Tbl, resolve};
 use super::sections::{read_camera, read_gallery, read_light, read_material, read_render};
 use super::shader::read_shader;
 use crate::error::Result;
@@ -146,16 +144,4 @@ pub(super) fn read_scene(root: &Tbl) -> Result<Scene> {
         ));
     }
     Ok(scene)
-}
-
-pub(super) fn resolve(scene_file: &Path, relative: &str) -> PathBuf {
-    let p = Path::new(relative);
-    if p.is_absolute() {
-        p.to_path_buf()
-    } else {
-        scene_file
-            .parent()
-            .unwrap_or_else(|| Path::new("."))
-            .join(p)
-    }
 }

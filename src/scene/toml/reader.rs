@@ -4,7 +4,7 @@
 
 use std::cell::RefCell;
 use std::ops::Range;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use glam::Vec3;
 use toml_edit::{Item, Key, TableLike, Value};
@@ -314,5 +314,18 @@ impl<'a> Tbl<'a> {
                 ),
             )),
         }
+    }
+}
+
+/// `relative` (a path in the scene file) against the scene file's folder.
+pub(super) fn resolve(scene_file: &Path, relative: &str) -> PathBuf {
+    let p = Path::new(relative);
+    if p.is_absolute() {
+        p.to_path_buf()
+    } else {
+        scene_file
+            .parent()
+            .unwrap_or_else(|| Path::new("."))
+            .join(p)
     }
 }

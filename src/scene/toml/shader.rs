@@ -3,8 +3,7 @@
 
 use toml_edit::{Item, Value};
 
-use super::assemble::resolve;
-use super::reader::{Tbl, describe};
+use super::reader::{Tbl, describe, resolve};
 use crate::error::{Error, Result};
 use crate::scene::program::{
     AttributeSource, Literal, Quantity, ShaderFile, ShaderProgram, UniformSource,

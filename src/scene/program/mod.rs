@@ -1,0 +1,256 @@
+//! A scene's own GLSL program (the `[shader]` table of
+//! docs/conventions.md, "Scene-supplied programs"): plain data, the
+//! quantity names glint supplies, and the check of the bindings against
+//! what the program declares.
+//!
+//! The loader ([`crate::scene::toml`]) reads the table into a
+//! [`ShaderProgram`] and calls [`ShaderProgram::check`] before anything is
+//! rendered: every active attribute and uniform must be bound (an error
+//! naming it), a quantity or literal must fit the uniform's type, and a
+//! binding the program does not read is a warning. The backends
+//! ([`crate::glsl`]) compile it again and compute the quantities per draw.
+
+mod literal;
+mod quantity;
+
+use glint_glsl::{GlslType, Program, ScalarKind, Source};
+
+pub use literal::Literal;
+pub use quantity::{LightArray, LightQuantity, Quantity};
+
+/// A shader stage's file: its path (for messages) and its text.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ShaderFile {
+    /// The path as messages name it.
+    pub path: String,
+    /// The GLSL source.
+    pub text: String,
+}
+
+/// Where a vertex attribute's values come from (model space).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum AttributeSource {
+    /// The mesh's positions (3 components).
+    Position,
+    /// The mesh's normals, or the area-weighted ones normalized (3).
+    Normal,
+    /// TEXCOORD_0 (2).
+    Uv0,
+    /// TEXCOORD_1 (2).
+    Uv1,
+    /// TANGENT (4).
+    Tangent,
+    /// COLOR_0, default (1, 1, 1, 1) (4).
+    Color,
+}
+
+impl AttributeSource {
+    /// Every source, with its scene-file name.
+    pub const ALL: [(AttributeSource, &'static str); 6] = [
+        (AttributeSource::Position, "position"),
+        (AttributeSource::Normal, "normal"),
+        (AttributeSource::Uv0, "uv0"),
+        (AttributeSource::Uv1, "uv1"),
+        (AttributeSource::Tangent, "tangent"),
+        (AttributeSource::Color, "color"),
+    ];
+
+    /// The source called `name` in a scene file.
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.iter().find(|(_, n)| *n == name).map(|(s, _)| *s)
+    }
+
+    /// Its scene-file name.
+    pub fn name(self) -> &'static str {
+        Self::ALL.iter().find(|(s, _)| *s == self).unwrap().1
+    }
+
+    /// Why glint's meshes cannot feed it today, if they cannot.
+    pub fn unavailable(self) -> Option<&'static str> {
+        match self {
+            AttributeSource::Position | AttributeSource::Normal | AttributeSource::Color => None,
+            AttributeSource::Uv0 | AttributeSource::Uv1 | AttributeSource::Tangent => Some(
+                "glint's meshes carry no texture coordinates or tangents yet (only position, normal and color)",
+            ),
+        }
+    }
+}
+
+/// What a uniform is bound to.
+#[derive(Debug, Clone, PartialEq)]
+pub enum UniformSource {
+    Quantity(Quantity),
+    Literal(Literal),
+}
+
+/// A scene's own vertex + fragment program and its bindings.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ShaderProgram {
+    pub vertex: ShaderFile,
+    pub fragment: ShaderFile,
+    /// Attribute name → source, in file order.
+    pub attributes: Vec<(String, AttributeSource)>,
+    /// Uniform name → source, in file order.
+    pub uniforms: Vec<(String, UniformSource)>,
+}
+
+/// A binding problem found by [`ShaderProgram::check`]: the `[shader]`
+/// key it concerns (`attributes.aPos`, `uniforms.Ka`, or `vertex` for the
+/// program itself) and what is wrong.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BindingProblem {
+    pub key: String,
+    pub message: String,
+}
+
+impl ShaderProgram {
+    /// Compiles both stages (an error is `file:line:col: message`).
+    pub fn compile(&self) -> Result<Program, String> {
+        let src = |f: &ShaderFile| Source::new(f.path.clone(), f.text.clone());
+        Program::compile(src(&self.vertex), src(&self.fragment)).map_err(|e| e.to_string())
+    }
+
+    /// The uniform binding named `name`.
+    pub fn uniform(&self, name: &str) -> Option<&UniformSource> {
+        self.uniforms
+            .iter()
+            .find(|(n, _)| n == name)
+            .map(|(_, s)| s)
+    }
+
+    /// The attribute binding named `name`.
+    pub fn attribute(&self, name: &str) -> Option<AttributeSource> {
+        self.attributes
+            .iter()
+            .find(|(n, _)| n == name)
+            .map(|(_, s)| *s)
+    }
+
+    /// Checks the bindings against `program` (this one, compiled) for a
+    /// scene with `lights` lights: `Err` with the first problem, else the
+    /// warnings (keys bound to nothing the program reads).
+    pub fn check(
+        &self,
+        program: &Program,
+        lights: usize,
+    ) -> Result<Vec<BindingProblem>, BindingProblem> {
+        let refl = program.reflection();
+        let problem = |key: String, message: String| BindingProblem { key, message };
+        let mut warnings = Vec::new();
+        for a in &refl.attributes {
+            let key = format!("attributes.{}", a.name);
+            match self.attribute(&a.name) {
+                None if a.active => {
+                    return Err(problem(
+                        key,
+                        format!(
+                            "attribute `{}` ({}) is not bound: add `{} = \"position\"` (or normal, uv0, uv1, tangent, color)",
+                            a.name, a.ty, a.name
+                        ),
+                    ));
+                }
+                None => {}
+                Some(src) => {
+                    let ok = matches!(&a.ty, GlslType::Scalar(ScalarKind::Float))
+                        || matches!(&a.ty, GlslType::Vector(ScalarKind::Float, _));
+                    if !ok {
+                        return Err(problem(
+                            key,
+                            format!(
+                                "attribute `{}` is a {}: only float and vecN attributes are fed",
+                                a.name, a.ty
+                            ),
+                        ));
+                    }
+                    if let (true, Some(why)) = (a.active, src.unavailable()) {
+                        return Err(problem(
+                            key,
+                            format!("`{}` cannot be fed: {why}", src.name()),
+                        ));
+                    }
+                    if !a.active {
+                        warnings.push(problem(
+                            key,
+                            format!(
+                                "attribute `{}` is bound but not used by the program",
+                                a.name
+                            ),
+                        ));
+                    }
+                }
+            }
+        }
+        for (name, _) in &self.attributes {
+            if !refl.attributes.iter().any(|a| &a.name == name) {
+                warnings.push(problem(
+                    format!("attributes.{name}"),
+                    format!("the program declares no attribute `{name}`"),
+                ));
+            }
+        }
+        for u in &refl.uniforms {
+            let key = format!("uniforms.{}", u.name);
+            match self.uniform(&u.name) {
+                None if u.active => {
+                    return Err(problem(
+                        key,
+                        format!(
+                            "uniform `{}` ({}) is not bound: give a quantity name or a literal",
+                            u.name, u.ty
+                        ),
+                    ));
+                }
+                None => {}
+                Some(src) => {
+                    match src {
+                        UniformSource::Quantity(q) => {
+                            if !q.fits(&u.ty) {
+                                let has = match q.glsl_type() {
+                                    Some(t) => t.to_string(),
+                                    None => format!("an array of {}", Quantity::element_of(*q)),
+                                };
+                                return Err(problem(
+                                    key,
+                                    format!(
+                                        "uniform `{}` is a {}, but the quantity is a {has}",
+                                        u.name, u.ty
+                                    ),
+                                ));
+                            }
+                            if let Quantity::Light(n, _) = q
+                                && *n >= lights
+                            {
+                                return Err(problem(
+                                    key,
+                                    format!(
+                                        "light {n} does not exist: the scene has {lights} lights"
+                                    ),
+                                ));
+                            }
+                        }
+                        UniformSource::Literal(l) => {
+                            l.to_value(&u.ty).map_err(|m| {
+                                problem(key.clone(), format!("uniform `{}`: {m}", u.name))
+                            })?;
+                        }
+                    }
+                    if !u.active {
+                        warnings.push(problem(
+                            key,
+                            format!("uniform `{}` is bound but not used by the program", u.name),
+                        ));
+                    }
+                }
+            }
+        }
+        for (name, _) in &self.uniforms {
+            if refl.uniform(name).is_none() {
+                warnings.push(problem(
+                    format!("uniforms.{name}"),
+                    format!("the program declares no uniform `{name}`"),
+                ));
+            }
+        }
+        Ok(warnings)
+    }
+}
