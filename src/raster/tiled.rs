@@ -18,6 +18,8 @@
 //! The visibility buffer holds `chunk << 16 | prim`: a chunk of [`CHUNK`]
 //! triangles makes at most 7·[`CHUNK`] < 2^16 prims.
 
+mod peel;
+
 use rayon::prelude::*;
 
 use super::coverage::{for_each_direct, for_each_incremental};
@@ -28,7 +30,6 @@ use crate::film::{Image, PixelSum, Region};
 use crate::geometry::Geometry;
 use crate::limits::MAX_RASTER_TRIANGLES;
 use crate::pass::{Batch, Job};
-use crate::shading::NoShadows;
 use crate::stats::BackendFigures;
 use crate::vis::SampleHit;
 
@@ -351,6 +352,14 @@ pub(super) fn render(
                     (j - tb.j0) as usize * region.width() as usize + (i - region.x0) as usize
                 };
                 sums.fill(PixelSum::EMPTY);
+                let tile = (ty * grid.cols + tx) as usize;
+                let peel = peel::Peel {
+                    chunks,
+                    grid,
+                    tile,
+                    geometry,
+                    verts,
+                };
                 for s in 0..spp {
                     let fixed_samples = if spp == 1 {
                         None
@@ -406,12 +415,12 @@ pub(super) fn render(
                             };
                             batch.push(k as u32, hit);
                             if batch.is_full() {
-                                pass.shade(&mut batch, &NoShadows, &mut sums);
+                                peel.shade(pass, &mut batch, &mut sums);
                             }
                         }
                     }
                     if !batch.is_empty() {
-                        pass.shade(&mut batch, &NoShadows, &mut sums);
+                        peel.shade(pass, &mut batch, &mut sums);
                     }
                 }
                 for j in tb.j0..tb.j1 {

@@ -158,7 +158,8 @@ impl Band<'_> {
         let r = self.job.region();
         let y0 = r.y0 + b * TILE;
         let y1 = (y0 + TILE).min(r.y1);
-        if !self.job.pass().shadows() {
+        let pass = self.job.pass();
+        if !pass.shadows() && pass.program().is_none() {
             let camera_rays = self.run_with(y0, y1, out, &NoShadows);
             let split = TimeSplit {
                 camera_rays,
@@ -167,12 +168,16 @@ impl Band<'_> {
             };
             return (y1 - y0, 0, split);
         }
-        let cut_outs = self.job.pass().shader().texturing.as_ref();
+        // A scene program's glint_visibility is always answered.
+        let builtins = pass.program().is_some_and(|p| p.uses_builtins());
+        let cut_outs = pass.shader().texturing.as_ref();
         let shadows = BvhShadows::new(
             self.bvh,
             cut_outs
                 .filter(|t| t.has_cut_outs())
                 .map(|t| (t, self.job.geometry())),
+            pass.shadows() || builtins,
+            self.job.film(),
         );
         let camera_rays = self.run_with(y0, y1, out, &shadows);
         let (rays, shadow_rays) = shadows.figures();

@@ -14,8 +14,10 @@ use glam::Vec3;
 use super::bvh::Bvh;
 use super::cut_outs::blocked_past_cut_outs;
 use super::wide::occlude::{OccludeScratch, ShadowPacket};
+use crate::camera::FilmMap;
 use crate::geometry::Geometry;
 use crate::shading::{Occluder, ShadowQuery, Texturing};
+use crate::vis::SampleHit;
 
 /// Shadow queries answered by the BVH, counting the rays cast and the
 /// time spent on them.
@@ -25,14 +27,27 @@ pub(super) struct BvhShadows<'a> {
     time: Cell<Duration>,
     work: RefCell<(Box<ShadowPacket>, OccludeScratch)>,
     cut_outs: Option<(&'a Texturing<'a>, &'a Geometry)>,
+    /// Whether shadow queries are answered (else nothing is occluded).
+    cast: bool,
+    /// The camera, for continuing a ray past a scene program's `discard`.
+    film: &'a FilmMap,
 }
 
 impl<'a> BvhShadows<'a> {
     /// With `cut_outs`, a point a material cuts out does not block: the
     /// ray continues past it.
-    pub(super) fn new(bvh: &'a Bvh, cut_outs: Option<(&'a Texturing<'a>, &'a Geometry)>) -> Self {
+    /// Without `cast`, nothing is occluded (a scene program that only
+    /// needs [`Occluder::beyond`]).
+    pub(super) fn new(
+        bvh: &'a Bvh,
+        cut_outs: Option<(&'a Texturing<'a>, &'a Geometry)>,
+        cast: bool,
+        film: &'a FilmMap,
+    ) -> Self {
         BvhShadows {
             cut_outs,
+            cast,
+            film,
             bvh,
             rays: Cell::new(0),
             time: Cell::new(Duration::ZERO),
@@ -66,6 +81,9 @@ fn offset_ray(p: Vec3, ng: Vec3, dir: Vec3, max_t: f32) -> Option<(Vec3, f32)> {
 impl Occluder for BvhShadows<'_> {
     #[inline]
     fn occluded(&self, p: Vec3, ng: Vec3, dir: Vec3, max_t: f32) -> bool {
+        if !self.cast {
+            return false;
+        }
         self.rays.set(self.rays.get() + 1);
         let start = Instant::now();
         let hit = offset_ray(p, ng, dir, max_t).is_some_and(|(o, tmax)| match self.cut_outs {
@@ -77,7 +95,18 @@ impl Occluder for BvhShadows<'_> {
     }
 
     fn batches(&self) -> bool {
-        self.cut_outs.is_none()
+        self.cast && self.cut_outs.is_none()
+    }
+
+    /// The camera ray of `hit`'s sample, continued from just past it (by
+    /// 1e-5 of its depth, at least 1e-5).
+    fn beyond(&self, hit: &SampleHit) -> SampleHit {
+        let ray = self.film.ray(hit.at.sx, hit.at.sy);
+        let tmin = hit.depth + 1e-5 * hit.depth.max(1.0);
+        match self.bvh.closest(ray.origin, ray.dir, tmin, self.film.far()) {
+            Some(h) => SampleHit::on(hit.at, h.tri, h.b1, h.b2, h.t),
+            None => SampleHit::miss(hit.at),
+        }
     }
 
     fn occluded_all(&self, qs: &[ShadowQuery], lanes: u64) -> u64 {

@@ -26,6 +26,7 @@ pub mod primitives;
 pub mod tangent_frames;
 pub mod texture_table;
 pub mod read;
+pub mod program;
 pub mod toml;
 pub mod vertex_attributes;
 
@@ -321,6 +322,9 @@ pub struct Scene {
     pub meshes: Vec<Mesh>,
     /// What the scene shows, for the gallery (the scene file's `[gallery]`).
     pub info: SceneInfo,
+    /// The scene's own GLSL program (`[shader]`), replacing the shading
+    /// model in both backends.
+    pub program: Option<program::ShaderProgram>,
 }
 
 /// A scene's description for the gallery; rendering ignores it.
@@ -350,6 +354,7 @@ impl Default for Scene {
             material_inputs: Vec::new(),
             textures: Vec::new(),
             meshes: Vec::new(),
+            program: None,
         }
     }
 }

@@ -6,6 +6,8 @@
 
 use glam::Vec3;
 
+use crate::vis::SampleHit;
+
 /// Answers shadow queries: is the segment from a surface point toward a
 /// light blocked?
 pub trait Occluder {
@@ -13,6 +15,14 @@ pub trait Occluder {
     /// normal `ng`) and `p + dir·max_t`. A directional light passes
     /// `max_t = ∞`.
     fn occluded(&self, p: Vec3, ng: Vec3, dir: Vec3, max_t: f32) -> bool;
+
+    /// What the sample of `hit` sees beyond it, for a scene program's
+    /// `discard` ([`crate::glsl`]): the ray tracer continues the ray, the
+    /// rasterizer takes the next fragment behind. By default, nothing
+    /// (the background).
+    fn beyond(&self, hit: &SampleHit) -> SampleHit {
+        SampleHit::miss(hit.at)
+    }
 
     /// True when this occluder answers many queries together faster than
     /// one at a time: the shading pass then asks [`Occluder::occluded_all`].

@@ -10,6 +10,7 @@ use super::objects::{Primitive, TRANSFORM_KEYS, read_primitive, read_transform};
 use super::reader::{Tbl, resolve};
 use super::sections::{read_camera, read_gallery, read_light, read_material, read_render};
 use super::textured::read_textures;
+use super::shader::read_shader;
 use crate::error::Result;
 use crate::limits::{
     MAX_LIGHTS, MAX_MESHES, MAX_OBJECTS, PEAK_BYTES_PER_TRIANGLE, available_memory,
@@ -29,6 +30,7 @@ pub(super) fn read_scene(root: &Tbl) -> Result<Scene> {
         "materials",
         "objects",
         "gallery",
+        "shader",
     ])?;
     let mut scene = Scene::default();
     if let Some(t) = root.sub("render")? {
@@ -56,6 +58,9 @@ pub(super) fn read_scene(root: &Tbl) -> Result<Scene> {
     }
     for t in lights {
         scene.lights.push(read_light(&t)?);
+    }
+    if let Some(t) = root.sub("shader")? {
+        scene.program = Some(read_shader(&t, scene.lights.len())?);
     }
     let mut textures = TextureTable::new(default_budget(root.cx.options.max_texture_bytes));
     let mut names: HashMap<String, usize> = HashMap::new();

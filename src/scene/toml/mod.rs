@@ -18,6 +18,7 @@ mod objects;
 mod overrides;
 mod reader;
 mod sections;
+mod shader;
 mod textured;
 
 use std::path::Path;
