@@ -208,6 +208,7 @@ fn both_backends_cover_exactly_the_pixels_of_a_known_rectangle_orthographically(
         ],
         normals: None,
         triangles: vec![[0, 1, 2], [0, 2, 3]],
+        ..MeshData::default()
     };
     scene.meshes.push(Mesh::new("rect", rect, m));
     scene.ambient = Vec3::ONE;

@@ -5,7 +5,7 @@
 use glam::{DMat3, DMat4, DVec3, DVec4};
 use glint_glsl::{GlslType, Value};
 
-use crate::camera::Camera;
+use crate::camera::{Camera, Projection};
 use crate::scene::program::{LightArray, LightQuantity, Quantity};
 use crate::scene::{Light, LightKind, Material, Mesh};
 
@@ -42,9 +42,20 @@ pub fn view_f64(c: &Camera) -> DMat4 {
 
 /// `gluPerspective` in f64 (as [`Camera::projection_matrix`]).
 pub fn projection_f64(c: &Camera, aspect: f64) -> DMat4 {
-    let f = 1.0 / ((c.fov_y as f64).to_radians() * 0.5).tan();
     let (n, fa) = (c.near as f64, c.far as f64);
     let r = 1.0 / (n - fa);
+    if let Projection::Orthographic { height } = c.projection {
+        // glOrtho(-w/2, w/2, -h/2, h/2, near, far)
+        let h = height as f64;
+        let w = h * aspect;
+        return DMat4::from_cols(
+            DVec4::new(2.0 / w, 0.0, 0.0, 0.0),
+            DVec4::new(0.0, 2.0 / h, 0.0, 0.0),
+            DVec4::new(0.0, 0.0, 2.0 * r, 0.0),
+            DVec4::new(0.0, 0.0, (fa + n) * r, 1.0),
+        );
+    }
+    let f = 1.0 / ((c.fov_y as f64).to_radians() * 0.5).tan();
     DMat4::from_cols(
         DVec4::new(f / aspect, 0.0, 0.0, 0.0),
         DVec4::new(0.0, f, 0.0, 0.0),
@@ -78,7 +89,9 @@ impl<'a> DrawContext<'a> {
 
     fn light_position(l: &Light) -> Option<DVec3> {
         match &l.kind {
-            LightKind::Point { position } => Some(position.as_dvec3()),
+            LightKind::Point { position } | LightKind::Spot { position, .. } => {
+                Some(position.as_dvec3())
+            }
             LightKind::Area { center, .. } => Some(center.as_dvec3()),
             LightKind::Directional { .. } => None,
         }
@@ -96,6 +109,7 @@ impl<'a> DrawContext<'a> {
             LightKind::Directional { .. } => 0,
             LightKind::Point { .. } => 1,
             LightKind::Area { .. } => 2,
+            LightKind::Spot { .. } => 3,
         }
     }
 

@@ -359,6 +359,7 @@ pub(super) fn render(
                     tile,
                     geometry,
                     verts,
+                    film,
                 };
                 for s in 0..spp {
                     let fixed_samples = if spp == 1 {
@@ -382,7 +383,7 @@ pub(super) fn render(
                             samples[k]
                         };
                         let corners = prim_corners(chunk, p, geometry, verts);
-                        let h = hit_at(&corners, p.tri, fs);
+                        let h = hit_at(film, &corners, p.tri, fs);
                         !tx.cut_out(geometry, p.tri as usize, h.b1, h.b2, Some(&h.at))
                     };
                     let keep = cut_outs.map(|_| &keep as &Keep);

@@ -19,7 +19,7 @@ fn render_in_tiles(scene: &Scene, w: u32, h: u32, spp: u32, max: u32) -> Image {
     let lighting = Lighting {
         lights: &scene.lights,
         ambient: scene.ambient,
-        eye: scene.camera.position,
+        viewer: scene.camera.viewer(),
         sampling: AreaSampling::Grid,
         seed: 0,
     };

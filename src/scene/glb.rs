@@ -289,8 +289,10 @@ mod tests {
         let bl = le(20 + jl);
         assert_eq!(&bytes[24 + jl..28 + jl], b"BIN\0");
         assert_eq!(28 + jl + bl, bytes.len());
-        // 24 vertices × (12 + 12) bytes + 12 triangles × 12 bytes.
-        let expect = cube.positions.len() * 24 + cube.triangles.len() * 12;
+        // 24 vertices × (12 + 12 + 8) bytes (position, normal, TEXCOORD_0)
+        // + 12 triangles × 12 bytes.
+        assert_eq!(cube.uvs.len(), 1);
+        let expect = cube.positions.len() * (24 + 8) + cube.triangles.len() * 12;
         assert_eq!(bl, expect.div_ceil(4) * 4);
     }
 

@@ -22,7 +22,6 @@ use crate::sampling;
 use crate::scene::{Light, LightKind};
 use crate::settings::AreaSampling;
 use crate::texture::PhongTerms;
-use crate::vis::SampleHit;
 
 /// Which stream of random numbers a shading point draws from; the key and
 /// the stream together make its area-light points independent of every

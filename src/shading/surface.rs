@@ -103,7 +103,7 @@ impl Shader<'_> {
         }
         if let Some(tx) = &self.texturing {
             let phong = self.model == ShadingModel::Phong;
-            tx.apply(g, hit, phong, self.lighting.eye, out);
+            tx.apply(g, hit, phong, self.lighting.viewer, out);
         }
     }
 }

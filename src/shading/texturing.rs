@@ -25,7 +25,7 @@ use glam::{Mat3, Vec2, Vec3, Vec4};
 
 use super::BaryDerivatives;
 use super::surface::Surface;
-use crate::camera::{FilmMap, FilmSample};
+use crate::camera::{FilmMap, FilmSample, Viewer};
 use crate::geometry::Geometry;
 use crate::scene::texture_table::texture_filter;
 use crate::scene::{
@@ -225,7 +225,7 @@ impl<'a> Texturing<'a> {
         g: &Geometry,
         hit: &crate::vis::SampleHit,
         phong: bool,
-        eye: Vec3,
+        viewer: Viewer,
         out: &mut Surface,
     ) {
         let t = hit.tri as usize;
@@ -253,7 +253,11 @@ impl<'a> Texturing<'a> {
             let tw = Self::blend4(g, &self.tangents, t, b1, b2);
             s.n = perturb_normal(s.n, tw.truncate(), tw.w, rgb, scale);
         }
-        if inputs.double_sided() && s.ng.dot(eye - s.p) < 0.0 {
+        let toward_viewer = match viewer {
+            Viewer::At(eye) => eye - s.p,
+            Viewer::Along(v) => v,
+        };
+        if inputs.double_sided() && s.ng.dot(toward_viewer) < 0.0 {
             s.ng = -s.ng;
             s.n = -s.n;
         }

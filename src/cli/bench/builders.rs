@@ -58,7 +58,7 @@ pub struct BuilderRow {
 /// far along its direction (directional), or straight up without lights.
 fn light_target(scene: &Scene) -> (Vec3, bool) {
     match scene.lights.first().map(|l| &l.kind) {
-        Some(LightKind::Point { position }) => (*position, true),
+        Some(LightKind::Point { position } | LightKind::Spot { position, .. }) => (*position, true),
         Some(LightKind::Directional { direction }) => (*direction, false),
         Some(LightKind::Area { center, .. }) => (*center, true),
         None => (Vec3::Y, false),

@@ -7,6 +7,7 @@
 use glam::Vec3;
 
 use super::{Chunk, Grid, NOT_CLIPPED};
+use crate::camera::FilmMap;
 use crate::film::PixelSum;
 use crate::geometry::Geometry;
 use crate::pass::{Batch, ShadingPass};
@@ -22,6 +23,7 @@ pub(super) struct Peel<'a> {
     pub(super) tile: usize,
     pub(super) geometry: &'a Geometry,
     pub(super) verts: &'a Vertices,
+    pub(super) film: &'a FilmMap,
 }
 
 impl Peel<'_> {
@@ -78,7 +80,7 @@ impl Occluder for Peel<'_> {
                 } else {
                     chunk.clipped[p.clipped as usize]
                 };
-                hit_at(&corners, p.tri, hit.at)
+                hit_at(self.film, &corners, p.tri, hit.at)
             }
         }
     }
