@@ -21,7 +21,7 @@ use compressed::{
 };
 use glint::film::NO_TRIANGLE;
 use glint::scene::gltf::{self, GltfOptions};
-use glint::scene::{Mesh, Scene};
+use glint::scene::{MaterialInputs, Mesh, Scene};
 use glint::{Backend, RenderSettings, Vec3};
 
 /// gltf-transform 4.5.1 quantizes positions to 14 bits over each mesh's
@@ -80,6 +80,7 @@ fn scene_with(model: &str, variant: Option<&str>) -> Scene {
     if let Some(v) = variant {
         let m = load(&data(&format!("{model}-{v}.glb")));
         scene.materials = m.materials;
+        scene.material_inputs = m.material_inputs;
         scene.meshes = m
             .meshes
             .into_iter()
@@ -91,8 +92,13 @@ fn scene_with(model: &str, variant: Option<&str>) -> Scene {
             })
             .collect();
     }
-    for m in &mut scene.materials {
+    // The models are untextured: their constant terms are all there is,
+    // and with Constant inputs the shading reads those (a glTF material's
+    // own inputs recompute Ks from the file, which would undo ks = 0).
+    assert_eq!(scene.materials.len(), scene.material_inputs.len());
+    for (m, inputs) in scene.materials.iter_mut().zip(&mut scene.material_inputs) {
         m.ks = Vec3::ZERO;
+        *inputs = MaterialInputs::Constant;
     }
     scene
 }

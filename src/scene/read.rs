@@ -5,6 +5,29 @@
 use std::path::Path;
 
 use crate::error::{Error, Result};
+use crate::scene::{EmbeddedFiles, embedded_file};
+
+/// [`read_input_file`], or, for a path under
+/// [`EMBEDDED_ROOT`](crate::scene::EMBEDDED_ROOT) that names one of
+/// `embedded`, that file's bytes (under the same size limit): a built-in
+/// scene's textures and shader sources are the binary's own.
+pub fn read_scene_input(
+    embedded: EmbeddedFiles,
+    path: &Path,
+    max_bytes: u64,
+    what: &str,
+) -> Result<Vec<u8>> {
+    match embedded_file(embedded, path) {
+        Some(bytes) if bytes.len() as u64 > max_bytes => Err(Error::input(
+            path,
+            None,
+            "",
+            format!("the {what} is over the limit of {max_bytes} bytes"),
+        )),
+        Some(bytes) => Ok(bytes.to_vec()),
+        None => read_input_file(path, max_bytes, what),
+    }
+}
 
 /// Reads an input file whole, refusing before reading what cannot be a
 /// scene or model: a folder, a device or pipe, an empty file, or a file

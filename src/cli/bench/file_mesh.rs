@@ -161,7 +161,13 @@ impl FileMesh {
     fn instanced(&self, copies: usize) -> MeshData {
         let g = (1..).find(|g: &usize| g * g * g >= copies).unwrap_or(1);
         let cell = 2.0 * RADIUS / 3f32.sqrt() / g as f32;
-        let scale = 1.0 / g as f32;
+        // Each copy scaled to fit its cell whatever the mesh's box.
+        let (lo, hi) = self.positions.iter().fold(
+            (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)),
+            |(lo, hi), &p| (lo.min(p), hi.max(p)),
+        );
+        let centre = 0.5 * (lo + hi);
+        let scale = cell / (hi - lo).max_element().max(f32::MIN_POSITIVE);
         let nv = self.positions.len();
         let mut positions = Vec::with_capacity(nv * copies);
         let mut triangles = Vec::with_capacity(self.triangles.len() * copies);
@@ -173,7 +179,11 @@ impl FileMesh {
                 (k as f32 + 0.5) * cell,
             ) - Vec3::splat(0.5 * cell * g as f32);
             let base = (c * nv) as u32;
-            positions.extend(self.positions.iter().map(|&p| p * scale + offset));
+            positions.extend(
+                self.positions
+                    .iter()
+                    .map(|&p| (p - centre) * scale + offset),
+            );
             triangles.extend(
                 self.triangles
                     .iter()

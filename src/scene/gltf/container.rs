@@ -1,6 +1,7 @@
 //! The file itself: the GLB container (header and chunks), the JSON
 //! document (parsed, version-checked, validated) and the buffers.
 
+use super::json_path::json_path;
 use std::borrow::Cow;
 use std::io::Read;
 use std::path::Path;
@@ -305,30 +306,6 @@ fn validate(cx: &Cx, root: &json::Root) -> Result<()> {
     ))
 }
 
-/// The crate names extension fields in camelCase (`khrLightsPunctual`);
-/// the JSON key is `KHR_lights_punctual`.
-fn json_path(path: &str) -> String {
-    let segment = |s: &str| -> String {
-        let Some(rest) = s
-            .strip_prefix("khr")
-            .filter(|r| r.starts_with(|c: char| c.is_ascii_uppercase()))
-        else {
-            return s.to_string();
-        };
-        let mut out = String::from("KHR");
-        for c in rest.chars() {
-            if c.is_ascii_uppercase() {
-                out.push('_');
-                out.push(c.to_ascii_lowercase());
-            } else {
-                out.push(c);
-            }
-        }
-        out
-    };
-    path.split('.').map(segment).collect::<Vec<_>>().join(".")
-}
-
 /// Loads buffer `index`, checking its declared byteLength against the data
 /// before anything is allocated, and cuts it to that length.
 pub(super) fn load_buffer<'a>(
@@ -480,23 +457,4 @@ fn read_file(cx: &Cx, item: &str, uri: &str, path: &Path, declared: u64) -> Resu
         .read_to_end(&mut data)
         .map_err(io)?;
     Ok(data)
-}
-
-#[cfg(test)]
-mod tests {
-    #[test]
-    fn extension_paths_use_json_names() {
-        assert_eq!(
-            super::json_path("nodes[0].extensions.khrLightsPunctual.light"),
-            "nodes[0].extensions.KHR_lights_punctual.light"
-        );
-        assert_eq!(
-            super::json_path("materials[1].khrMaterialsIor"),
-            "materials[1].KHR_materials_ior"
-        );
-        assert_eq!(
-            super::json_path("meshes[0].primitives[0].indices"),
-            "meshes[0].primitives[0].indices"
-        );
-    }
 }

@@ -88,6 +88,7 @@ mod buffer_total;
 mod container;
 mod draco;
 mod ignored;
+mod json_path;
 mod material;
 mod mesh;
 mod meshopt;

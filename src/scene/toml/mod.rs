@@ -14,6 +14,7 @@
 //! scene-wide budgets: objects, lights, triangles in total).
 
 mod assemble;
+mod normalize;
 mod objects;
 mod overrides;
 mod reader;

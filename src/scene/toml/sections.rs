@@ -3,7 +3,8 @@
 
 use glam::Vec3;
 
-use super::reader::{Tbl, describe, normalize_f64};
+use super::normalize::normalize_f64;
+use super::reader::{Tbl, describe};
 use crate::camera::{Camera, Projection};
 use crate::error::Result;
 use crate::limits::{

@@ -22,7 +22,8 @@ pub(super) fn read_shader(t: &Tbl, lights: usize) -> Result<ShaderProgram> {
             )));
         };
         let path = resolve(t.cx.file, rel);
-        let bytes = crate::scene::read::read_input_file(
+        let bytes = crate::scene::read::read_scene_input(
+            t.cx.options.embedded,
             &path,
             glint_glsl::limits::MAX_SOURCE_BYTES as u64,
             "shader source",

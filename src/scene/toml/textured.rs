@@ -26,10 +26,11 @@ use glam::Vec3;
 use super::reader::Tbl;
 use crate::error::Result;
 use crate::limits::MAX_TEXTURE_FILE_BYTES;
-use crate::scene::material_inputs::{MaterialInputs, Slot, TextureRef, TomlInputs};
-use crate::scene::texture_table::{ImageKey, TextureTable};
+use crate::scene::EmbeddedFiles;
 use crate::scene::Material;
-use crate::scene::read::read_input_file;
+use crate::scene::material_inputs::{MaterialInputs, Slot, TextureRef, TomlInputs};
+use crate::scene::read::read_scene_input;
+use crate::scene::texture_table::{ImageKey, TextureTable};
 use crate::texture::ImageKind;
 use crate::texture::decode::{Sniffed, sniff};
 
@@ -68,7 +69,7 @@ pub(super) fn read_textures(
                 &name,
                 None,
                 slot.color_space(),
-                || read_image(&path),
+                || read_image(t.cx.options.embedded, &path),
             )
             .map_err(|why| t.err(key, format!("\"{file}\": {why}")))?;
         Ok(Some(TextureRef::plain(added.id)))
@@ -114,12 +115,13 @@ pub(super) fn read_textures(
 /// The bytes of a texture file: a regular file, not empty, at most
 /// [`MAX_TEXTURE_FILE_BYTES`] bytes, not WebP (glTF's EXT_texture_webp
 /// images decode; a scene's own textures are PNG or JPEG).
-fn read_image(path: &Path) -> std::result::Result<Vec<u8>, String> {
-    let bytes =
-        read_input_file(path, MAX_TEXTURE_FILE_BYTES, "image file").map_err(|e| match e {
+fn read_image(embedded: EmbeddedFiles, path: &Path) -> std::result::Result<Vec<u8>, String> {
+    let bytes = read_scene_input(embedded, path, MAX_TEXTURE_FILE_BYTES, "image file").map_err(
+        |e| match e {
             crate::error::Error::Input { message, .. } => message,
             other => other.to_string(),
-        })?;
+        },
+    )?;
     if sniff(&bytes) == Sniffed::Raster(ImageKind::WebP) {
         return Err("is a WebP image: a scene's textures are PNG or JPEG files".into());
     }
