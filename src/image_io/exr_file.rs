@@ -202,7 +202,7 @@ pub(super) fn header(path: &Path, file: &File) -> Result<Header> {
         .other
         .get(&Text::from(METADATA_ATTRIBUTE))
     {
-        Some(AttributeValue::Text(t)) => super::parse_settings(&text_string(&t)),
+        Some(AttributeValue::Text(t)) => super::parse_settings(&text_string(t)),
         _ => Vec::new(),
     };
     Ok(Header {
@@ -287,7 +287,7 @@ pub(super) fn read(path: &Path, file: File, header: Header) -> Result<ReadImage>
         });
     }
     let metadata = match layer.attributes.other.get(&Text::from(METADATA_ATTRIBUTE)) {
-        Some(AttributeValue::Text(t)) => super::parse_settings(&text_string(&t)),
+        Some(AttributeValue::Text(t)) => super::parse_settings(&text_string(t)),
         _ => Vec::new(),
     };
     Ok(ReadImage {

@@ -24,6 +24,8 @@ pub struct Loaded {
 /// intensities or reflectivities that would overflow the image (a glTF
 /// light's color × intensity included; a TOML file's values are checked,
 /// with their lines, as they are read).
+// `!(x <= max)` is meant: a NaN fails it too.
+#[allow(clippy::neg_cmp_op_on_partial_ord)]
 pub fn check_values(path: &Path, scene: &Scene) -> Result<()> {
     let bad = |item: String, m: String| Err(Error::input(path, None, item, m));
     if scene.meshes.len() > MAX_MESHES {

@@ -246,5 +246,5 @@ fn write_outputs(
             .join(", "),
         peak_rss_mb()
     ));
-    super::report::check_reporter(&reporter)
+    super::report::check_reporter(reporter)
 }

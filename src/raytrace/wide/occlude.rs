@@ -16,6 +16,10 @@
 //! against every triangle in `tests`). A lane leaves the packet when it
 //! is found occluded; the walk stops when no lane is open.
 
+// Lane loops index several per-lane arrays by one lane number, and the
+// lane masks use non-short-circuit `&` on purpose (no branches).
+#![allow(clippy::needless_range_loop, clippy::manual_range_contains)]
+
 #[cfg(target_arch = "x86_64")]
 mod x86;
 

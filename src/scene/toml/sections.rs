@@ -211,6 +211,8 @@ fn read_projection(t: &Tbl) -> Result<Projection> {
     }
 }
 
+// `!(area > …)` is meant: a NaN area fails it too.
+#[allow(clippy::neg_cmp_op_on_partial_ord)]
 pub(super) fn read_light(t: &Tbl) -> Result<Light> {
     let Some(kind) = t.string("type")? else {
         return Err(

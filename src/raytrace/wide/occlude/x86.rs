@@ -2,6 +2,9 @@
 //! lanes of the packet against each child box at once, with the
 //! single-ray slab test's arithmetic per lane.
 
+// Child loops index several per-child arrays by one child number.
+#![allow(clippy::needless_range_loop)]
+
 use std::arch::x86_64::*;
 
 use super::{CHUNK, LANES, ShadowPacket};
