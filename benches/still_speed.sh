@@ -2,9 +2,9 @@
 # scenes/still.toml (640x400, 16 spp, a 16-point area light with soft
 # shadows) rendered by an old and a new glint, alternately, in one run:
 #
-#   benches/still_speed.sh [OLD [NEW]]
+#   benches/still_speed.sh OLD [NEW]
 #
-# OLD defaults to /work/baseline-bin/glint-main (today's main), NEW to
+# OLD is the glint to compare against (e.g. built from an older main), NEW
 # target/release/glint (built here). Environment: THREADS (2), REPS (3),
 # SCENE (scenes/still.toml), SHADOW_1M=1 to also print the shadow-ray
 # rates on the 1M-triangle mesh under still.toml's area light and the
@@ -18,7 +18,7 @@
 # with its shadow-ray rate.
 set -eu
 cd "$(dirname "$0")/.."
-OLD=${1:-/work/baseline-bin/glint-main}
+OLD=${1:?usage: benches/still_speed.sh OLD_GLINT [NEW_GLINT] (OLD: a glint built from the main to compare against)}
 NEW=${2:-target/release/glint}
 THREADS=${THREADS:-2}
 REPS=${REPS:-3}
@@ -49,7 +49,7 @@ med = lambda name, k: statistics.median(r[k] for r in runs[name])
 print(f"{'':4} {'render ms':>11} {'CPU s':>8} {'camera rays':>12} {'shadow rays':>12}")
 for name in runs:
     print(f"{name:4} {med(name, 'render_ms'):11.1f} {med(name, 'cpu_s'):8.2f} "
-          f"{runs[name][0]['primary_rays']:12d} {runs[name][0]['shadow_rays']:12d}")
+          f"{runs[name][0].get('camera_rays', runs[name][0].get('primary_rays')):12d} {runs[name][0]['shadow_rays']:12d}")
 print(f"old/new: render {med('old', 'render_ms') / med('new', 'render_ms'):.2f}x, "
       f"CPU {med('old', 'cpu_s') / med('new', 'cpu_s'):.2f}x")
 same = open("out/still-speed-old.png", "rb").read() == open("out/still-speed-new.png", "rb").read()
