@@ -4,7 +4,7 @@
 #   benches/vs_embree.sh [TRIANGLES ...]          (default: 1000000 4000000)
 #
 # Environment: THREADS (2), REPS (5), OLD (an older glint binary to compare
-# `glint render --stats` against; default /work/baseline-bin/glint-main,
+# `glint render --stats` against; none by default,
 # skipped when missing), BUILDERS (the example's --builders list).
 #
 # For each size it makes the noise-displaced sphere (examples/write_noisy_glb)
@@ -21,13 +21,13 @@ set -eu
 cd "$(dirname "$0")/.."
 THREADS=${THREADS:-2}
 REPS=${REPS:-5}
-OLD=${OLD:-/work/baseline-bin/glint-main}
+OLD=${OLD:-}
 BUILDERS=${BUILDERS:-binned-sah,obvhs-medium}
 SIZES=${*:-1000000 4000000}
 
 tools/embree-bench/build.sh >/dev/null
 cargo build --release --quiet --bin glint --example bvh_vs_embree --example write_noisy_glb
-bin=target/release
+bin=${CARGO_TARGET_DIR:-target}/release
 mkdir -p out
 echo "machine: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //'), $(nproc) cores; load $(cut -d' ' -f1-3 /proc/loadavg); threads $THREADS, $REPS reps"
 echo "commit: $(git rev-parse --short HEAD)$(git diff --quiet || echo ' (modified)')"
