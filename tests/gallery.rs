@@ -28,8 +28,11 @@ fn gallery() -> PathBuf {
         let empty = Path::new(env!("CARGO_TARGET_TMPDIR")).join("gallery-cwd");
         let _ = std::fs::remove_dir_all(&empty);
         std::fs::create_dir_all(&empty).unwrap();
+        // No oracle: the scene programs' OpenGL column says how to get one.
         let o = Command::new(env!("CARGO_BIN_EXE_glint"))
             .current_dir(&empty)
+            .env_remove("GLINT_GL_PYTHON")
+            .env_remove("GLINT_GL_ORACLE")
             .args(["gallery", "--quiet", "--out"])
             .arg(&out)
             .arg("--docs")
@@ -97,6 +100,128 @@ fn every_scene_is_on_the_page_with_all_its_images() {
     ] {
         assert!(html.contains(needle), "the page shows {needle:?}");
     }
+}
+
+/// The scene programs of `scenes/shaders/`: their stems.
+fn programs() -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(manifest().join("scenes/shaders"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .map(|p| p.file_stem().unwrap().to_string_lossy().into_owned())
+        .collect();
+    v.sort();
+    v
+}
+
+/// The page's part for the program `stem`.
+fn program_part<'a>(html: &'a str, stem: &str) -> &'a str {
+    let start = html
+        .find(&format!("<div class=\"program\" id=\"program-{stem}\">"))
+        .unwrap_or_else(|| panic!("the program {stem} is not on the page"));
+    let rest = &html[start..];
+    &rest[..rest[1..].find("<div class=\"program\"").map_or(rest.len(), |e| e + 1)]
+}
+
+#[test]
+fn the_scene_programs_section_shows_glint_and_says_how_to_get_opengl() {
+    let out = gallery();
+    let html = std::fs::read_to_string(out.join("index.html")).unwrap();
+    assert!(html.contains("<section id=\"programs\">"), "no programs section");
+    let stems = programs();
+    for must in ["lecture-phong", "toon", "checker"] {
+        assert!(stems.iter().any(|s| s == must), "scenes/shaders/{must}.toml: {stems:?}");
+    }
+    for stem in &stems {
+        let part = program_part(&html, stem);
+        let src = format!("program-{stem}-raytrace.png");
+        assert!(part.contains(&format!("<img src=\"{src}\"")), "{stem}: no ray-traced image");
+        let img = image::open(out.join(&src)).unwrap_or_else(|e| panic!("{src}: {e}"));
+        assert!(img.width() > 0);
+        // Not a blank picture: the program drew something.
+        let rgb = img.to_rgb8();
+        let first = *rgb.get_pixel(0, 0);
+        assert!(rgb.pixels().any(|p| *p != first), "{src} is one colour");
+        if stem != "phong-shadows" {
+            let src = format!("program-{stem}-raster.png");
+            assert!(part.contains(&format!("<img src=\"{src}\"")), "{stem}: no raster image");
+            image::open(out.join(&src)).unwrap_or_else(|e| panic!("{src}: {e}"));
+        } else {
+            assert!(part.contains("the rasterizer refuses it"), "{part}");
+        }
+        assert!(!part.contains("-opengl.png"), "{stem}: an OpenGL image without the oracle");
+        assert!(part.contains("<b>OpenGL</b>: needs the OpenGL oracle"), "{part}");
+    }
+    let status = &html[html.find("id=\"opengl-status\"").expect("the OpenGL status line")..];
+    let status = &status[..status.find("</p>").unwrap()];
+    for needle in ["needs the GL oracle", "GLINT_GL_PYTHON", "--gl-python", "requirements.txt"] {
+        assert!(status.contains(needle), "the status names {needle:?}: {status}");
+    }
+}
+
+/// With the oracle (GLINT_GL_PYTHON, or the repository's venv), the
+/// section shows OpenGL's image and the difference of each program, and
+/// the figures are within the contract's tolerance.
+#[test]
+fn the_scene_programs_section_shows_opengl_with_the_oracle() {
+    let required = std::env::var("GLINT_REQUIRE_GL").is_ok_and(|v| v == "1");
+    let py = std::env::var_os("GLINT_GL_PYTHON")
+        .map(PathBuf::from)
+        .or_else(|| Some(manifest().join("target/gl-oracle-venv/bin/python")).filter(|p| p.exists()));
+    let Some(py) = py else {
+        assert!(!required, "GLINT_REQUIRE_GL=1 but GLINT_GL_PYTHON is not set");
+        eprintln!("skipped: no GL oracle Python (set GLINT_GL_PYTHON)");
+        return;
+    };
+    let tmp = Path::new(env!("CARGO_TARGET_TMPDIR")).join("gallery-gl");
+    let _ = std::fs::remove_dir_all(&tmp);
+    let scenes = tmp.join("scenes");
+    std::fs::create_dir_all(scenes.join("shaders")).unwrap();
+    // One quick top-level scene, and every program.
+    std::fs::copy(
+        manifest().join("scenes/webgl-point.toml"),
+        scenes.join("webgl-point.toml"),
+    )
+    .unwrap();
+    for e in std::fs::read_dir(manifest().join("scenes/shaders")).unwrap() {
+        let p = e.unwrap().path();
+        std::fs::copy(&p, scenes.join("shaders").join(p.file_name().unwrap())).unwrap();
+    }
+    let out = tmp.join("out");
+    let o = Command::new(env!("CARGO_BIN_EXE_glint"))
+        .args(["gallery", "--quiet", "--scenes"])
+        .arg(&scenes)
+        .arg("--out")
+        .arg(&out)
+        .arg("--gl-python")
+        .arg(&py)
+        .arg("--gl-oracle")
+        .arg(manifest().join("tools/gl-oracle/oracle.py"))
+        .output()
+        .expect("glint runs");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let html = std::fs::read_to_string(out.join("index.html")).unwrap();
+    if html.contains("needs the GL oracle") {
+        assert!(!required, "GLINT_REQUIRE_GL=1 but the oracle does not run: {html}");
+        eprintln!("skipped: the GL oracle does not run here");
+        return;
+    }
+    for stem in programs().iter().filter(|s| *s != "phong-shadows") {
+        let part = program_part(&html, stem);
+        for what in ["raytrace", "raster", "opengl", "diff"] {
+            let src = format!("program-{stem}-{what}.png");
+            assert!(part.contains(&format!("<img src=\"{src}\"")), "{stem}: no {what} image: {part}");
+            image::open(out.join(&src)).unwrap_or_else(|e| panic!("{src}: {e}"));
+        }
+        for who in ["ray", "raster"] {
+            let line = &part[part.find(&format!("{who} − OpenGL: interior max")).unwrap_or_else(|| panic!("{stem}: no {who} figures: {part}"))..];
+            let line = &line[..line.find("<br>").or(line.find("</figcaption>")).unwrap()];
+            assert!(line.contains("matches OpenGL"), "{stem}: {line}");
+        }
+    }
+    // The shadowed program: OpenGL has no glint_visibility, and says so.
+    let part = program_part(&html, "phong-shadows");
+    assert!(part.contains("<b>OpenGL</b>: OpenGL could not render it"), "{part}");
 }
 
 #[test]

@@ -126,6 +126,11 @@ fn class_9_promises_kept() {
     hostile::run_class("hostile-9", Some(9));
 }
 
+#[test]
+fn class_10_hostile_shaders() {
+    hostile::run_class("hostile-10", Some(10));
+}
+
 /// The scene's triangle budget counts primitives and glTF models together,
 /// before any triangle is generated (a small budget shows the message).
 #[test]

@@ -21,6 +21,7 @@ use glint::{Error, Result, ShadingModel, input};
 use super::default::side_by_side;
 use super::job::set_threads;
 use super::report::check_reporter;
+use super::gallery_programs::{self, Programs, esc, figure};
 use super::{out, scenes};
 
 /// Options of `glint gallery`.
@@ -39,6 +40,14 @@ pub struct GalleryArgs {
     /// `--docs docs`).
     #[arg(long, value_name = "DIR")]
     pub docs: Option<PathBuf>,
+    /// The Python that runs the GL oracle, for the scene programs' OpenGL
+    /// column (default: $GLINT_GL_PYTHON; neither: no OpenGL column).
+    #[arg(long, value_name = "PYTHON")]
+    pub gl_python: Option<PathBuf>,
+    /// The GL oracle's script (default: $GLINT_GL_ORACLE, else
+    /// tools/gl-oracle/oracle.py of the source tree glint was built from).
+    #[arg(long, value_name = "ORACLE_PY")]
+    pub gl_oracle: Option<PathBuf>,
     /// Worker threads (default: all cores).
     #[arg(long)]
     pub threads: Option<usize>,
@@ -111,13 +120,23 @@ fn load_scenes(args: &GalleryArgs) -> Result<Vec<(PathBuf, Loaded)>> {
     Ok(loaded)
 }
 
+fn programs_of(args: &GalleryArgs) -> Programs<'_> {
+    Programs {
+        out: &args.out,
+        scenes: args.scenes.as_deref(),
+        gl_python: args.gl_python.as_deref(),
+        gl_oracle: args.gl_oracle.as_deref(),
+    }
+}
+
 /// `glint gallery`
 pub fn run(args: &GalleryArgs) -> Result<()> {
     let start = Instant::now();
     set_threads(args.threads)?;
     let reporter = Reporter::for_stderr(args.quiet);
     let loaded = load_scenes(args)?;
-    let total: usize = loaded.iter().map(|(_, l)| models_of(&l.scene).len()).sum();
+    let total: usize = loaded.iter().map(|(_, l)| models_of(&l.scene).len()).sum::<usize>()
+        + gallery_programs::count(&programs_of(args));
     reporter.begin("gallery", total as u64);
     let mut entries = Vec::new();
     for (path, l) in loaded {
@@ -171,38 +190,23 @@ pub fn run(args: &GalleryArgs) -> Result<()> {
             warnings,
         });
     }
+    let (programs, program_images) = gallery_programs::section(&programs_of(args), &|| reporter.advance(1))?;
     reporter.end();
     check_reporter(&reporter)?;
-    let html = page(&entries, start.elapsed().as_secs_f64());
+    let html = page(&entries, &programs, start.elapsed().as_secs_f64());
     let index = args.out.join("index.html");
     image_io::write_atomically(&index, |w| {
         use std::io::Write;
         w.write_all(html.as_bytes())
             .map_err(|e| format!("cannot write: {e}"))
     })?;
-    let images: usize = entries.iter().map(|e| e.shots.len() * 3).sum();
+    let images: usize = entries.iter().map(|e| e.shots.len() * 3).sum::<usize>() + program_images;
     out::err_line(&format!(
         "glint: gallery of {} scenes, {images} images in {:.1} s -> {}",
         entries.len(),
         start.elapsed().as_secs_f64(),
         index.display()
     ))
-}
-
-fn esc(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-        .replace('"', "&quot;")
-}
-
-fn figure(src: &str, alt: &str, caption: &str) -> String {
-    format!(
-        "<figure><img src=\"{}\" alt=\"{}\"><figcaption>{}</figcaption></figure>",
-        esc(src),
-        esc(alt),
-        caption
-    )
 }
 
 fn caption_of(r: &Rendered, model: ShadingModel, backend: &str, spp: u32) -> String {
@@ -237,7 +241,7 @@ fn numbers(c: &Comparison) -> String {
     s
 }
 
-fn page(entries: &[Entry], seconds: f64) -> String {
+fn page(entries: &[Entry], programs: &str, seconds: f64) -> String {
     let mut h = String::new();
     h += "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n";
     h += "<title>glint: the illumination lecture, reproduced</title>\n<style>\n";
@@ -246,6 +250,7 @@ fn page(entries: &[Entry], seconds: f64) -> String {
     h += "h2{margin:.2em 0}.slide{color:#666;font-style:italic}.row{display:grid;grid-template-columns:repeat(3,minmax(0,1fr));gap:12px;margin:.8em 0}\n";
     h += "figure{margin:0;max-width:100%}figure img{display:block;width:100%;height:auto;border:1px solid #ccc;background:#000}\n";
     h += "figcaption{font-size:13px;color:#444;margin-top:4px}code{background:#eee;padding:0 3px}.warn{color:#a60}\n";
+    h += ".row4{grid-template-columns:repeat(4,minmax(0,1fr))}.note{border:1px dashed #ccc;padding:0 .6em;font-size:13px;color:#555}\n";
     h += "#image-check{font-weight:bold}\n</style></head><body>\n";
     h += "<h1>glint: the illumination lecture, reproduced</h1>\n";
     let _ = writeln!(
@@ -312,6 +317,7 @@ point lights, so shadows and sampled area lights show in the difference. Made by
         }
         h += "</section>\n";
     }
+    h += programs;
     h += "<script>\nwindow.addEventListener('load', function () {\n";
     h += "  var imgs = document.images, broken = [];\n";
     h += "  for (var i = 0; i < imgs.length; i++) {\n";

@@ -12,6 +12,8 @@ pub mod both;
 pub mod compare;
 pub mod default;
 pub mod gallery;
+mod gallery_oracle;
+mod gallery_programs;
 pub mod job;
 pub mod merge;
 pub mod out;

@@ -7,6 +7,7 @@
 pub mod cases;
 pub mod degenerate;
 pub mod round1;
+pub mod shaders;
 
 use std::ffi::OsString;
 use std::io::Read;
@@ -349,6 +350,7 @@ pub fn run_class(group: &str, class: Option<u8>) {
     let mut count = 0;
     let mut all = cases::all();
     all.extend(round1::all());
+    all.extend(shaders::class10());
     for case in all.iter().filter(|c| class.is_none_or(|k| c.class == k)) {
         count += 1;
         if let Err(e) = run_case(group, case, true) {

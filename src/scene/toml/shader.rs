@@ -22,12 +22,16 @@ pub(super) fn read_shader(t: &Tbl, lights: usize) -> Result<ShaderProgram> {
             )));
         };
         let path = resolve(t.cx.file, rel);
-        let bytes = crate::scene::read::read_input_file(
-            &path,
-            glint_glsl::limits::MAX_SOURCE_BYTES as u64,
-            "shader source",
-        )
-        .map_err(|e| t.err(key, e.to_string()))?;
+        // A built-in scene's program is built in too (`<built-in>/shaders/`).
+        let bytes = match crate::scene::embedded_file(t.cx.options.embedded, &path) {
+            Some(b) => b.to_vec(),
+            None => crate::scene::read::read_input_file(
+                &path,
+                glint_glsl::limits::MAX_SOURCE_BYTES as u64,
+                "shader source",
+            )
+            .map_err(|e| t.err(key, e.to_string()))?,
+        };
         let text = String::from_utf8(bytes).map_err(|e| {
             t.err(
                 key,
