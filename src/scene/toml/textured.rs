@@ -68,7 +68,11 @@ pub(super) fn read_textures(
                 &name,
                 None,
                 slot.color_space(),
-                || read_image(&path),
+                || match crate::scene::embedded_file(t.cx.options.embedded, &path) {
+                    // A built-in scene's textures are built in too.
+                    Some(b) => Ok(b.to_vec()),
+                    None => read_image(&path),
+                },
             )
             .map_err(|why| t.err(key, format!("\"{file}\": {why}")))?;
         Ok(Some(TextureRef::plain(added.id)))
