@@ -61,7 +61,7 @@ pub fn class10() -> Vec<Case> {
     let mut c = vec![
         case(
             "a syntax error, by file:line:col",
-            refused(&["s.frag:4:", "s.toml"]),
+            refused(&["s.frag:4:36: ", "Expected"]),
             v(),
             frag("    gl_FragColor = vec4(uColor, 1.0;"),
             BINDINGS,
@@ -74,24 +74,45 @@ pub fn class10() -> Vec<Case> {
             BINDINGS,
         ),
         case(
-            "an unsupported feature: a texture lookup",
-            refused(&["s.frag:", "texture2D"]),
+            "an unsupported feature: derivatives (dFdx)",
+            refused(&["dFdx"]),
+            "attribute vec3 aPos;\nuniform mat4 uMVP;\nvarying vec3 vP;\nvoid main() {\n    vP = aPos;\n    gl_Position = uMVP * vec4(aPos, 1.0);\n}\n".into(),
+            "#extension GL_OES_standard_derivatives : enable\nprecision mediump float;\nvarying vec3 vP;\nuniform vec3 uColor;\nvoid main() {\n    gl_FragColor = vec4(uColor * abs(dFdx(vP)), 1.0);\n}\n".into(),
+            BINDINGS,
+        ),
+        case(
+            "an unsupported feature: a 3D texture",
+            refused(&["s.frag:", "sampler3D"]),
+            "#version 300 es\nin vec3 aPos;\nuniform mat4 uMVP;\nvoid main() {\n    gl_Position = uMVP * vec4(aPos, 1.0);\n}\n".into(),
+            "#version 300 es\nprecision mediump float;\nprecision mediump sampler3D;\nuniform sampler3D uVol;\nuniform vec3 uColor;\nout vec4 color;\nvoid main() {\n    color = texture(uVol, vec3(0.5)) * vec4(uColor, 1.0);\n}\n".into(),
+            BINDINGS,
+        ),
+        case(
+            "a texture lookup with no texture bound",
+            refused(&["s.toml:", "uTex", "not bound"]),
             v(),
             "precision mediump float;\nuniform sampler2D uTex;\nuniform vec3 uColor;\nvoid main() {\n    gl_FragColor = texture2D(uTex, vec2(0.5)) * vec4(uColor, 1.0);\n}\n".into(),
             BINDINGS,
         ),
         case(
             "a loop that never ends stops at the instruction budget",
-            refused(&["budget"]),
+            refused(&["s.frag:5:5: ", "within 16777216 instructions"]),
             v(),
             frag("    float x = 1.0;\n    while (x > 0.0) { x = x + 1.0; }\n    gl_FragColor = vec4(uColor * x, 1.0);"),
             BINDINGS,
         ),
         case(
             "recursion",
-            refused(&["s.frag:", "recurs"]),
+            refused(&["s.frag:3:", "recursion", "`f`"]),
             v(),
             "precision mediump float;\nuniform vec3 uColor;\nfloat f(float x) { return f(x - 1.0) + 1.0; }\nvoid main() {\n    gl_FragColor = vec4(uColor * f(1.0), 1.0);\n}\n".into(),
+            BINDINGS,
+        ),
+        case(
+            "mutual recursion through a prototype",
+            refused(&["s.frag:", "recursion"]),
+            v(),
+            "precision mediump float;\nuniform vec3 uColor;\nfloat g(float x);\nfloat f(float x) { return g(x) + 1.0; }\nfloat g(float x) { return f(x) * 0.5; }\nvoid main() {\n    gl_FragColor = vec4(uColor * f(1.0), 1.0);\n}\n".into(),
             BINDINGS,
         ),
         case(
@@ -114,7 +135,7 @@ pub fn class10() -> Vec<Case> {
         ),
         case(
             "no main",
-            refused(&["s.frag", "main"]),
+            refused(&["s.frag", "void main()"]),
             v(),
             "precision mediump float;\nuniform vec3 uColor;\nvoid mane() {\n    gl_FragColor = vec4(uColor, 1.0);\n}\n".into(),
             BINDINGS,
@@ -163,7 +184,7 @@ pub fn class10() -> Vec<Case> {
         ),
         case(
             "a vertex shader that never writes gl_Position",
-            refused(&["s.vert", "gl_Position"]),
+            refused(&["s.vert", "never writes gl_Position"]),
             "attribute vec3 aPos;\nuniform mat4 uMVP;\nvarying vec3 vP;\nvoid main() {\n    vP = (uMVP * vec4(aPos, 1.0)).xyz;\n}\n".into(),
             f(),
             BINDINGS,
@@ -175,15 +196,19 @@ pub fn class10() -> Vec<Case> {
             String::new(),
             BINDINGS,
         ),
-        // Not hostile: NaN from sqrt(-1) renders, and the image says so.
-        case(
-            "NaN-producing arithmetic renders with the non-finite warning",
-            Expect::Done(&["not finite"]),
-            v(),
-            frag("    gl_FragColor = vec4(sqrt(-uColor), 1.0);"),
-            BINDINGS,
-        ),
     ];
+    // Not hostile: NaN from sqrt(-1) renders, and the image says so.
+    c.push(Case::new(
+        10,
+        "NaN-producing arithmetic renders with the non-finite warning",
+        Expect::Done(&["out.png: ", "pixels are not finite numbers", "NaN"]),
+        |d| {
+            write(d, "s.toml", scene(BINDINGS));
+            write(d, "s.vert", VERT);
+            write(d, "s.frag", frag("    gl_FragColor = vec4(sqrt(-uColor), 1.0);"));
+            Setup::new(&["render", "s.toml", "-o", "out.png"]).inputs(d, &["s.toml", "s.vert", "s.frag"])
+        },
+    ));
     c.push(file_case(
         "the fragment shader is a folder",
         refused(&["s.frag", "folder"]),

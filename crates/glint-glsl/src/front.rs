@@ -99,7 +99,7 @@ fn parse_and_validate(text: &str, stage: naga::ShaderStage, es: bool) -> NagaRes
             .map_err(|errs| match errs.errors.first() {
                 Some(e) => (
                     e.meta.to_range().map(|r| r.start),
-                    one_line(&e.kind.to_string()),
+                    one_line(&recursion(&friendly(&e.kind.to_string()), text)),
                 ),
                 None => (None, "parse error".to_string()),
             })?;
@@ -163,8 +163,48 @@ fn first_handle(msg: &str) -> Option<usize> {
     msg[start + 1..end].parse().ok()
 }
 
+/// naga's "Unknown function 'f'" for a call of `f` inside its own
+/// definition (GLSL has no recursion; naga declares a function only once
+/// its body is parsed) says so.
+fn recursion(msg: &str, text: &str) -> String {
+    let Some(name) = msg
+        .strip_prefix("Unknown function '")
+        .and_then(|r| r.strip_suffix('\''))
+    else {
+        return msg.to_string();
+    };
+    let defined = text.match_indices(name).any(|(at, _)| {
+        let before = &text[..at];
+        let after = text[at + name.len()..].trim_start();
+        let boundary = !before.ends_with(|c: char| c.is_alphanumeric() || c == '_');
+        // `type name(`: the word before is a type, not `return` or an operator.
+        let word: String = before
+            .trim_end()
+            .chars()
+            .rev()
+            .take_while(|c| c.is_alphanumeric() || *c == '_')
+            .collect();
+        boundary
+            && after.starts_with('(')
+            && !word.is_empty()
+            && !["nruter", "esle", "od"].contains(&word.as_str())
+            && before.len() > before.trim_end().len()
+    });
+    if defined {
+        format!("unsupported: recursion (`{name}` is called inside its own definition; GLSL forbids recursion)")
+    } else {
+        msg.to_string()
+    }
+}
+
 /// naga's messages name IR handles; say what they mean for GLSL.
 fn friendly(msg: &str) -> String {
+    if msg.contains("Missing entry point") {
+        return "no `void main()`: each shader stage needs one".into();
+    }
+    if msg.contains("must return a `@builtin(position)` output value") {
+        return "the vertex shader never writes gl_Position".into();
+    }
     if msg.contains("doesn't match the type stored in") {
         return "type mismatch: the value's type differs from the variable's".into();
     }

@@ -195,3 +195,27 @@ fn hostile_sources_fail_cleanly() {
     );
     assert!(p.is_err());
 }
+
+/// Found by the hostile inventory (tests/hostile/shaders.rs): naga's words
+/// for recursion, a missing `main` and a vertex shader without
+/// gl_Position named neither.
+#[test]
+fn recursion_no_main_and_no_gl_position_say_so() {
+    let fs = "precision mediump float;\nfloat f(float x) { return f(x - 1.0) + 1.0; }\nvoid main() {\n  gl_FragColor = vec4(f(1.0));\n}\n";
+    let e = fs_err(fs);
+    assert!(
+        e.starts_with("t.frag:2:") && e.contains("recursion") && e.contains("`f`"),
+        "{e}"
+    );
+    // A call of an undeclared function is still that.
+    let fs = "precision mediump float;\nvoid main() {\n  gl_FragColor = vec4(nothere(1.0));\n}\n";
+    let e = fs_err(fs);
+    assert!(e.contains("nothere") && !e.contains("recursion"), "{e}");
+    let fs = "precision mediump float;\nvoid mane() {\n  gl_FragColor = vec4(1.0);\n}\n";
+    let e = fs_err(fs);
+    assert!(e.starts_with("t.frag") && e.contains("void main()"), "{e}");
+    let vs = "attribute vec4 p;\nvarying float x;\nvoid main() { x = p.x; }\n";
+    let fs = "precision mediump float;\nvarying float x;\nvoid main() { gl_FragColor = vec4(x); }\n";
+    let e = compile_err(vs, fs);
+    assert!(e.starts_with("t.vert") && e.contains("never writes gl_Position"), "{e}");
+}
