@@ -55,7 +55,7 @@ const TOKENS: &[&str] = &[
 /// One mutation of `input`, sometimes splicing in a piece of `other`.
 fn mutate(rng: &mut Rng, input: &[u8], other: &[u8]) -> Vec<u8> {
     let mut v = input.to_vec();
-    for _ in 0..1 + rng.below(4) {
+    for _ in 0..1 + rng.below(2) {
         let len = v.len();
         match rng.below(6) {
             0 if len > 0 => {
@@ -201,7 +201,7 @@ fn shader_sources_survive_mutation() {
     let count = std::env::var("GLINT_FUZZ_SHADERS")
         .ok()
         .and_then(|s| s.parse().ok())
-        .unwrap_or(1500);
+        .unwrap_or(8000);
     let start = Instant::now();
     let tally = run(count, 14);
     eprintln!(
