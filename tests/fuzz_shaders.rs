@@ -40,16 +40,97 @@ impl Rng {
 }
 
 const TOKENS: &[&str] = &[
-    "(", ")", "{", "}", "[", "]", ";", ",", ".", "=", "+", "-", "*", "/", "%", "<", ">", "!",
-    "&&", "||", "?", ":", "\n", " ", "#", "#version 300 es\n", "#version 330\n", "#version 100\n",
-    "#define X 1\n", "float", "int", "vec2", "vec3", "vec4", "mat3", "mat4", "bool", "void",
-    "uniform", "varying", "attribute", "in", "out", "flat", "const", "struct S { float x; };",
-    "for (int i = 0; i < 100000; i++) {", "while (true) {", "do {", "} while (false);", "break;",
-    "continue;", "return;", "discard;", "if (", "else", "gl_FragColor", "gl_FragCoord",
-    "gl_FrontFacing", "gl_Position", "texture2D(", "sampler2D", "dFdx(", "fwidth(",
-    "glint_visibility(", "main", "normalize(", "inversesqrt(", "pow(", "sqrt(-1.0)", "1.0 / 0.0",
-    "0.0 / 0.0", "1e38", "-1e38", "[4096]", "[4097]", "[0]", "[-1]", "[100000]", "uColor",
-    "vN", "vUV", "uCount", "uBands", ".xyzw", ".xxxx", ".s", "++", "--", "+=", "float f(float x) { return f(x); }\n",
+    "(",
+    ")",
+    "{",
+    "}",
+    "[",
+    "]",
+    ";",
+    ",",
+    ".",
+    "=",
+    "+",
+    "-",
+    "*",
+    "/",
+    "%",
+    "<",
+    ">",
+    "!",
+    "&&",
+    "||",
+    "?",
+    ":",
+    "\n",
+    " ",
+    "#",
+    "#version 300 es\n",
+    "#version 330\n",
+    "#version 100\n",
+    "#define X 1\n",
+    "float",
+    "int",
+    "vec2",
+    "vec3",
+    "vec4",
+    "mat3",
+    "mat4",
+    "bool",
+    "void",
+    "uniform",
+    "varying",
+    "attribute",
+    "in",
+    "out",
+    "flat",
+    "const",
+    "struct S { float x; };",
+    "for (int i = 0; i < 100000; i++) {",
+    "while (true) {",
+    "do {",
+    "} while (false);",
+    "break;",
+    "continue;",
+    "return;",
+    "discard;",
+    "if (",
+    "else",
+    "gl_FragColor",
+    "gl_FragCoord",
+    "gl_FrontFacing",
+    "gl_Position",
+    "texture2D(",
+    "sampler2D",
+    "dFdx(",
+    "fwidth(",
+    "glint_visibility(",
+    "main",
+    "normalize(",
+    "inversesqrt(",
+    "pow(",
+    "sqrt(-1.0)",
+    "1.0 / 0.0",
+    "0.0 / 0.0",
+    "1e38",
+    "-1e38",
+    "[4096]",
+    "[4097]",
+    "[0]",
+    "[-1]",
+    "[100000]",
+    "uColor",
+    "vN",
+    "vUV",
+    "uCount",
+    "uBands",
+    ".xyzw",
+    ".xxxx",
+    ".s",
+    "++",
+    "--",
+    "+=",
+    "float f(float x) { return f(x); }\n",
 ];
 
 /// One mutation of `input`, sometimes splicing in a piece of `other`.
@@ -112,7 +193,9 @@ fn scene() -> Scene {
         ..LoadOptions::default()
     };
     let path = Path::new(EMBEDDED_ROOT).join("scene.toml");
-    parse(SCENE, &path, options).expect("the fuzz scene loads").scene
+    parse(SCENE, &path, options)
+        .expect("the fuzz scene loads")
+        .scene
 }
 
 /// What happened to one input.
@@ -136,7 +219,9 @@ fn one(base: &Scene, data: &[u8]) -> Result<Outcome, String> {
     match program.compile() {
         Err(e) => {
             if !(e.starts_with("fuzz.frag") || e.contains("s.vert")) || e.contains('\n') {
-                return Err(format!("a compile error names no shader file on one line: {e:?}"));
+                return Err(format!(
+                    "a compile error names no shader file on one line: {e:?}"
+                ));
             }
             Ok(Outcome::Refused)
         }
@@ -175,7 +260,10 @@ fn run(count: usize, seed: u64) -> Vec<(Outcome, usize)> {
                     None => tally.push((o, 1)),
                 }
             }
-            Ok(Err(why)) => failures.push(format!("{why}\n--- input ---\n{}", String::from_utf8_lossy(&input))),
+            Ok(Err(why)) => failures.push(format!(
+                "{why}\n--- input ---\n{}",
+                String::from_utf8_lossy(&input)
+            )),
             Err(_) => failures.push(format!("PANIC on:\n{}", String::from_utf8_lossy(&input))),
         }
         if failures.len() >= 3 {

@@ -120,22 +120,33 @@ fn program_part<'a>(html: &'a str, stem: &str) -> &'a str {
         .find(&format!("<div class=\"program\" id=\"program-{stem}\">"))
         .unwrap_or_else(|| panic!("the program {stem} is not on the page"));
     let rest = &html[start..];
-    &rest[..rest[1..].find("<div class=\"program\"").map_or(rest.len(), |e| e + 1)]
+    &rest[..rest[1..]
+        .find("<div class=\"program\"")
+        .map_or(rest.len(), |e| e + 1)]
 }
 
 #[test]
 fn the_scene_programs_section_shows_glint_and_says_how_to_get_opengl() {
     let out = gallery();
     let html = std::fs::read_to_string(out.join("index.html")).unwrap();
-    assert!(html.contains("<section id=\"programs\">"), "no programs section");
+    assert!(
+        html.contains("<section id=\"programs\">"),
+        "no programs section"
+    );
     let stems = programs();
     for must in ["lecture-phong", "toon", "checker"] {
-        assert!(stems.iter().any(|s| s == must), "scenes/shaders/{must}.toml: {stems:?}");
+        assert!(
+            stems.iter().any(|s| s == must),
+            "scenes/shaders/{must}.toml: {stems:?}"
+        );
     }
     for stem in &stems {
         let part = program_part(&html, stem);
         let src = format!("program-{stem}-raytrace.png");
-        assert!(part.contains(&format!("<img src=\"{src}\"")), "{stem}: no ray-traced image");
+        assert!(
+            part.contains(&format!("<img src=\"{src}\"")),
+            "{stem}: no ray-traced image"
+        );
         let img = image::open(out.join(&src)).unwrap_or_else(|e| panic!("{src}: {e}"));
         assert!(img.width() > 0);
         // Not a blank picture: the program drew something.
@@ -144,18 +155,37 @@ fn the_scene_programs_section_shows_glint_and_says_how_to_get_opengl() {
         assert!(rgb.pixels().any(|p| *p != first), "{src} is one colour");
         if stem != "phong-shadows" {
             let src = format!("program-{stem}-raster.png");
-            assert!(part.contains(&format!("<img src=\"{src}\"")), "{stem}: no raster image");
+            assert!(
+                part.contains(&format!("<img src=\"{src}\"")),
+                "{stem}: no raster image"
+            );
             image::open(out.join(&src)).unwrap_or_else(|e| panic!("{src}: {e}"));
         } else {
             assert!(part.contains("the rasterizer refuses it"), "{part}");
         }
-        assert!(!part.contains("-opengl.png"), "{stem}: an OpenGL image without the oracle");
-        assert!(part.contains("<b>OpenGL</b>: needs the OpenGL oracle"), "{part}");
+        assert!(
+            !part.contains("-opengl.png"),
+            "{stem}: an OpenGL image without the oracle"
+        );
+        assert!(
+            part.contains("<b>OpenGL</b>: needs the OpenGL oracle"),
+            "{part}"
+        );
     }
-    let status = &html[html.find("id=\"opengl-status\"").expect("the OpenGL status line")..];
+    let status = &html[html
+        .find("id=\"opengl-status\"")
+        .expect("the OpenGL status line")..];
     let status = &status[..status.find("</p>").unwrap()];
-    for needle in ["needs the GL oracle", "GLINT_GL_PYTHON", "--gl-python", "requirements.txt"] {
-        assert!(status.contains(needle), "the status names {needle:?}: {status}");
+    for needle in [
+        "needs the GL oracle",
+        "GLINT_GL_PYTHON",
+        "--gl-python",
+        "requirements.txt",
+    ] {
+        assert!(
+            status.contains(needle),
+            "the status names {needle:?}: {status}"
+        );
     }
 }
 
@@ -167,9 +197,14 @@ fn the_scene_programs_section_shows_opengl_with_the_oracle() {
     let required = std::env::var("GLINT_REQUIRE_GL").is_ok_and(|v| v == "1");
     let py = std::env::var_os("GLINT_GL_PYTHON")
         .map(PathBuf::from)
-        .or_else(|| Some(manifest().join("target/gl-oracle-venv/bin/python")).filter(|p| p.exists()));
+        .or_else(|| {
+            Some(manifest().join("target/gl-oracle-venv/bin/python")).filter(|p| p.exists())
+        });
     let Some(py) = py else {
-        assert!(!required, "GLINT_REQUIRE_GL=1 but GLINT_GL_PYTHON is not set");
+        assert!(
+            !required,
+            "GLINT_REQUIRE_GL=1 but GLINT_GL_PYTHON is not set"
+        );
         eprintln!("skipped: no GL oracle Python (set GLINT_GL_PYTHON)");
         return;
     };
@@ -202,7 +237,10 @@ fn the_scene_programs_section_shows_opengl_with_the_oracle() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let html = std::fs::read_to_string(out.join("index.html")).unwrap();
     if html.contains("needs the GL oracle") {
-        assert!(!required, "GLINT_REQUIRE_GL=1 but the oracle does not run: {html}");
+        assert!(
+            !required,
+            "GLINT_REQUIRE_GL=1 but the oracle does not run: {html}"
+        );
         eprintln!("skipped: the GL oracle does not run here");
         return;
     }
@@ -210,18 +248,26 @@ fn the_scene_programs_section_shows_opengl_with_the_oracle() {
         let part = program_part(&html, stem);
         for what in ["raytrace", "raster", "opengl", "diff"] {
             let src = format!("program-{stem}-{what}.png");
-            assert!(part.contains(&format!("<img src=\"{src}\"")), "{stem}: no {what} image: {part}");
+            assert!(
+                part.contains(&format!("<img src=\"{src}\"")),
+                "{stem}: no {what} image: {part}"
+            );
             image::open(out.join(&src)).unwrap_or_else(|e| panic!("{src}: {e}"));
         }
         for who in ["ray", "raster"] {
-            let line = &part[part.find(&format!("{who} − OpenGL: interior max")).unwrap_or_else(|| panic!("{stem}: no {who} figures: {part}"))..];
+            let line = &part[part
+                .find(&format!("{who} − OpenGL: interior max"))
+                .unwrap_or_else(|| panic!("{stem}: no {who} figures: {part}"))..];
             let line = &line[..line.find("<br>").or(line.find("</figcaption>")).unwrap()];
             assert!(line.contains("matches OpenGL"), "{stem}: {line}");
         }
     }
     // The shadowed program: OpenGL has no glint_visibility, and says so.
     let part = program_part(&html, "phong-shadows");
-    assert!(part.contains("<b>OpenGL</b>: OpenGL could not render it"), "{part}");
+    assert!(
+        part.contains("<b>OpenGL</b>: OpenGL could not render it"),
+        "{part}"
+    );
 }
 
 #[test]

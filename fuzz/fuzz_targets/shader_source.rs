@@ -14,8 +14,14 @@ use glint::scene::toml::{LoadOptions, parse};
 use libfuzzer_sys::fuzz_target;
 
 static FILES: &[(&str, &[u8])] = &[
-    ("s.vert", include_bytes!("../../tests/data/fuzz_shaders/s.vert")),
-    ("s.frag", include_bytes!("../../tests/data/fuzz_shaders/s.frag")),
+    (
+        "s.vert",
+        include_bytes!("../../tests/data/fuzz_shaders/s.vert"),
+    ),
+    (
+        "s.frag",
+        include_bytes!("../../tests/data/fuzz_shaders/s.frag"),
+    ),
 ];
 const SCENE: &str = include_str!("../../tests/data/fuzz_shaders/scene.toml");
 
@@ -28,7 +34,9 @@ fuzz_target!(|data: &[u8]| {
         ..LoadOptions::default()
     };
     let path = Path::new(EMBEDDED_ROOT).join("scene.toml");
-    let mut scene = parse(SCENE, &path, options).expect("the fuzz scene loads").scene;
+    let mut scene = parse(SCENE, &path, options)
+        .expect("the fuzz scene loads")
+        .scene;
     let program = scene.program.as_mut().expect("a [shader]");
     program.fragment.path = "fuzz.frag".into();
     program.fragment.text = text.to_string();

@@ -19,9 +19,9 @@ use glint::scene::{self, LightKind, Loaded, Scene, toml::LoadOptions};
 use glint::{Error, Result, ShadingModel, input};
 
 use super::default::side_by_side;
+use super::gallery_programs::{self, Programs, esc, figure};
 use super::job::set_threads;
 use super::report::check_reporter;
-use super::gallery_programs::{self, Programs, esc, figure};
 use super::{out, scenes};
 
 /// Options of `glint gallery`.
@@ -135,7 +135,10 @@ pub fn run(args: &GalleryArgs) -> Result<()> {
     set_threads(args.threads)?;
     let reporter = Reporter::for_stderr(args.quiet);
     let loaded = load_scenes(args)?;
-    let total: usize = loaded.iter().map(|(_, l)| models_of(&l.scene).len()).sum::<usize>()
+    let total: usize = loaded
+        .iter()
+        .map(|(_, l)| models_of(&l.scene).len())
+        .sum::<usize>()
         + gallery_programs::count(&programs_of(args));
     reporter.begin("gallery", total as u64);
     let mut entries = Vec::new();
@@ -190,7 +193,8 @@ pub fn run(args: &GalleryArgs) -> Result<()> {
             warnings,
         });
     }
-    let (programs, program_images) = gallery_programs::section(&programs_of(args), &|| reporter.advance(1))?;
+    let (programs, program_images) =
+        gallery_programs::section(&programs_of(args), &|| reporter.advance(1))?;
     reporter.end();
     check_reporter(&reporter)?;
     let html = page(&entries, &programs, start.elapsed().as_secs_f64());

@@ -42,9 +42,7 @@ pub fn find(python: Option<&Path>, script: Option<&Path>) -> Result<Oracle, Stri
     let script = script
         .map(Path::to_path_buf)
         .or_else(|| std::env::var_os(ORACLE_ENV).map(PathBuf::from))
-        .unwrap_or_else(|| {
-            Path::new(env!("CARGO_MANIFEST_DIR")).join("tools/gl-oracle/oracle.py")
-        });
+        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("tools/gl-oracle/oracle.py"));
     if !script.is_file() {
         return Err(format!(
             "the oracle script {} is not there",
@@ -59,7 +57,11 @@ pub fn find(python: Option<&Path>, script: Option<&Path>) -> Result<Oracle, Stri
     if !out.status.success() {
         let why = String::from_utf8_lossy(&out.stderr);
         let line = why.lines().last().unwrap_or("").trim().to_string();
-        return Err(format!("{} {} probe failed: {line}", python.display(), script.display()));
+        return Err(format!(
+            "{} {} probe failed: {line}",
+            python.display(),
+            script.display()
+        ));
     }
     let renderer = String::from_utf8_lossy(&out.stdout).trim().to_string();
     Ok(Oracle {
@@ -82,7 +84,12 @@ impl Oracle {
     /// Renders `scene` (written by [`write_scene`]) to `save` and compares
     /// each of `against`; one [`Figures`] per image, or the oracle's
     /// message.
-    pub fn check(&self, scene: &Path, against: &[PathBuf], save: &Path) -> Result<Vec<Figures>, String> {
+    pub fn check(
+        &self,
+        scene: &Path,
+        against: &[PathBuf],
+        save: &Path,
+    ) -> Result<Vec<Figures>, String> {
         let out = Command::new(&self.python)
             .arg(&self.script)
             .arg("check")
@@ -236,7 +243,10 @@ pub fn write_scene(scene: &Path, text: &str, dir: &Path) -> Result<PathBuf, Stri
             };
             let name = format!(
                 "{key}-{}",
-                Path::new(&rel).file_name().unwrap_or_default().to_string_lossy()
+                Path::new(&rel)
+                    .file_name()
+                    .unwrap_or_default()
+                    .to_string_lossy()
             );
             write(&name, &source_bytes(scene, &rel)?)?;
             shader.insert(key, toml_edit::value(name));
@@ -271,7 +281,10 @@ fn value(v: &toml_edit::Value) -> Result<String, String> {
 }
 
 fn key(k: &str) -> String {
-    if !k.is_empty() && k.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-') {
+    if !k.is_empty()
+        && k.chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
+    {
         k.to_string()
     } else {
         serde_json::to_string(k).unwrap_or_default()

@@ -106,7 +106,9 @@ pub fn section(args: &Programs, advance: &dyn Fn()) -> Result<(String, usize)> {
     }
     let images = programs
         .iter()
-        .map(|p| 1 + p.raster.is_ok() as usize + p.opengl.is_ok() as usize + p.diff.is_some() as usize)
+        .map(|p| {
+            1 + p.raster.is_ok() as usize + p.opengl.is_ok() as usize + p.diff.is_some() as usize
+        })
         .sum();
     Ok((html(&programs, &gl, list.is_empty()), images))
 }
@@ -223,7 +225,9 @@ fn note(text: &str) -> String {
 }
 
 fn html(programs: &[Program], gl: &std::result::Result<Oracle, String>, none: bool) -> String {
-    let mut h = String::from("<section id=\"programs\">\n<h2>Scene programs: GLSL in glint and in OpenGL</h2>\n");
+    let mut h = String::from(
+        "<section id=\"programs\">\n<h2>Scene programs: GLSL in glint and in OpenGL</h2>\n",
+    );
     h += "<p>Each scene of <code>scenes/shaders/</code> names a GLSL vertex and fragment shader in its \
 <code>[shader]</code> table. glint runs the same source in its ray tracer and its rasterizer; the GL oracle \
 (<code>tools/gl-oracle/oracle.py</code>, moderngl) runs it in real OpenGL. The difference is ray − OpenGL \
@@ -268,11 +272,19 @@ shows one triangle in both images).</p>\n";
             &stats(&p.ray, "ray tracer"),
         );
         h += &match &p.raster {
-            Ok(src) => figure(src, &format!("{}, rasterized", p.title), "<b>glint rasterizer</b>"),
+            Ok(src) => figure(
+                src,
+                &format!("{}, rasterized", p.title),
+                "<b>glint rasterizer</b>",
+            ),
             Err(why) => note(&format!("<b>glint rasterizer</b>: {}", esc(why))),
         };
         h += &match &p.opengl {
-            Ok(src) => figure(src, &format!("{}, OpenGL", p.title), "<b>OpenGL</b> (the oracle), same GLSL"),
+            Ok(src) => figure(
+                src,
+                &format!("{}, OpenGL", p.title),
+                "<b>OpenGL</b> (the oracle), same GLSL",
+            ),
             Err(why) => note(&format!("<b>OpenGL</b>: {}", esc(why))),
         };
         let who = ["ray", "raster"];

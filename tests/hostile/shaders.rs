@@ -11,8 +11,7 @@ use super::{Case, Expect, SMALL, Setup, fifo, write};
 /// The vertex shader of the cases that break the fragment shader.
 pub const VERT: &str = "attribute vec3 aPos;\nuniform mat4 uMVP;\nvoid main() {\n    gl_Position = uMVP * vec4(aPos, 1.0);\n}\n";
 /// The fragment shader of the cases that break the vertex shader.
-pub const FRAG: &str =
-    "precision mediump float;\nuniform vec3 uColor;\nvoid main() {\n    gl_FragColor = vec4(uColor, 1.0);\n}\n";
+pub const FRAG: &str = "precision mediump float;\nuniform vec3 uColor;\nvoid main() {\n    gl_FragColor = vec4(uColor, 1.0);\n}\n";
 /// The bindings of [`VERT`] and [`FRAG`].
 pub const BINDINGS: &str = "[shader.attributes]\naPos = \"position\"\n[shader.uniforms]\nuMVP = \"model_view_projection\"\nuColor = [1.0, 0.5, 0.25]\n";
 
@@ -205,8 +204,13 @@ pub fn class10() -> Vec<Case> {
         |d| {
             write(d, "s.toml", scene(BINDINGS));
             write(d, "s.vert", VERT);
-            write(d, "s.frag", frag("    gl_FragColor = vec4(sqrt(-uColor), 1.0);"));
-            Setup::new(&["render", "s.toml", "-o", "out.png"]).inputs(d, &["s.toml", "s.vert", "s.frag"])
+            write(
+                d,
+                "s.frag",
+                frag("    gl_FragColor = vec4(sqrt(-uColor), 1.0);"),
+            );
+            Setup::new(&["render", "s.toml", "-o", "out.png"])
+                .inputs(d, &["s.toml", "s.vert", "s.frag"])
         },
     ));
     c.push(file_case(

@@ -191,7 +191,9 @@ fn recursion(msg: &str, text: &str) -> String {
             && before.len() > before.trim_end().len()
     });
     if defined {
-        format!("unsupported: recursion (`{name}` is called inside its own definition; GLSL forbids recursion)")
+        format!(
+            "unsupported: recursion (`{name}` is called inside its own definition; GLSL forbids recursion)"
+        )
     } else {
         msg.to_string()
     }

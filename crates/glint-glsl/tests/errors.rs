@@ -57,7 +57,7 @@ fn unsupported_features_are_named() {
         ),
         (
             "varying float x;\nfloat f(float a) { return a > 0.0 ? f(a - 1.0) : 0.0; }\nvoid main() { gl_FragColor = vec4(f(x)); }\n",
-            "t.frag:2:37: Unknown function 'f'",
+            "t.frag:2:37: unsupported: recursion (`f` is called inside its own definition; GLSL forbids recursion)",
         ),
         (
             "varying float x;\nfloat f(float a);\nfloat f(float a) { if (a > 0.0) return f(a - 1.0); return 0.0; }\nvoid main() { gl_FragColor = vec4(f(x)); }\n",
@@ -215,7 +215,11 @@ fn recursion_no_main_and_no_gl_position_say_so() {
     let e = fs_err(fs);
     assert!(e.starts_with("t.frag") && e.contains("void main()"), "{e}");
     let vs = "attribute vec4 p;\nvarying float x;\nvoid main() { x = p.x; }\n";
-    let fs = "precision mediump float;\nvarying float x;\nvoid main() { gl_FragColor = vec4(x); }\n";
+    let fs =
+        "precision mediump float;\nvarying float x;\nvoid main() { gl_FragColor = vec4(x); }\n";
     let e = compile_err(vs, fs);
-    assert!(e.starts_with("t.vert") && e.contains("never writes gl_Position"), "{e}");
+    assert!(
+        e.starts_with("t.vert") && e.contains("never writes gl_Position"),
+        "{e}"
+    );
 }

@@ -26,10 +26,10 @@ use glam::Vec3;
 use super::reader::Tbl;
 use crate::error::Result;
 use crate::limits::MAX_TEXTURE_FILE_BYTES;
-use crate::scene::material_inputs::{MaterialInputs, Slot, TextureRef, TomlInputs};
-use crate::scene::texture_table::{ImageKey, TextureTable};
 use crate::scene::Material;
+use crate::scene::material_inputs::{MaterialInputs, Slot, TextureRef, TomlInputs};
 use crate::scene::read::read_input_file;
+use crate::scene::texture_table::{ImageKey, TextureTable};
 use crate::texture::ImageKind;
 use crate::texture::decode::{Sniffed, sniff};
 
