@@ -6,8 +6,8 @@
 //! line and column, when there is one) and what is wrong. NaN-producing
 //! arithmetic is not hostile: it renders, with the non-finite warning.
 //! Unlike classes 1–9, most of these were already refused cleanly when
-//! they were added; four messages named neither the problem nor `main`
-//! (recursion and mutual recursion: naga's "Unknown function 'f'", no
+//! they were added; three messages named neither the problem nor `main`
+//! (direct recursion: naga's "Unknown function 'f'", no
 //! `main`: "Missing entry point", no `gl_Position`: "must return a
 //! `@builtin(position)`") and are now fixed in glint-glsl's front end.
 
