@@ -68,10 +68,11 @@ fn program_scenes(args: &Programs) -> Result<Vec<(PathBuf, String)>> {
                 let Some(file) = name.strip_prefix("shaders/") else {
                     continue;
                 };
-                if file.ends_with(".toml") && !file.contains('/') {
-                    if let Ok(text) = std::str::from_utf8(bytes) {
-                        out.push((PathBuf::from(EMBEDDED_ROOT).join(name), text.to_string()));
-                    }
+                if file.ends_with(".toml")
+                    && !file.contains('/')
+                    && let Ok(text) = std::str::from_utf8(bytes)
+                {
+                    out.push((PathBuf::from(EMBEDDED_ROOT).join(name), text.to_string()));
                 }
             }
         }

@@ -28,8 +28,8 @@
 //! same tree, a batch's rays toward one light point as one packet.
 
 pub mod bvh;
-pub mod packet;
 mod cut_outs;
+pub mod packet;
 mod shadows;
 pub mod tri;
 pub mod wide;
@@ -48,8 +48,8 @@ use crate::settings::RenderSettings;
 use crate::shading::{NoShadows, Occluder};
 use crate::stats::{BackendFigures, TimeSplit};
 use crate::vis::SampleHit;
-use packet::{LANES, NO_HIT, Packet, SIDE, Scratch, prefetch};
 use cut_outs::see_through;
+use packet::{LANES, NO_HIT, Packet, SIDE, Scratch, prefetch};
 use shadows::BvhShadows;
 
 /// Side of the square tiles pixels are traced in.

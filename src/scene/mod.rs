@@ -23,10 +23,10 @@ pub mod material_inputs;
 pub mod material_terms;
 mod primitive_uvs;
 pub mod primitives;
+pub mod program;
+pub mod read;
 pub mod tangent_frames;
 pub mod texture_table;
-pub mod read;
-pub mod program;
 pub mod toml;
 pub mod vertex_attributes;
 

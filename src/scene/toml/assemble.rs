@@ -9,8 +9,8 @@ use glam::Vec3;
 use super::objects::{Primitive, TRANSFORM_KEYS, read_primitive, read_transform};
 use super::reader::{Tbl, resolve};
 use super::sections::{read_camera, read_gallery, read_light, read_material, read_render};
-use super::textured::read_textures;
 use super::shader::read_shader;
+use super::textured::read_textures;
 use crate::error::Result;
 use crate::limits::{
     MAX_LIGHTS, MAX_MESHES, MAX_OBJECTS, PEAK_BYTES_PER_TRIANGLE, available_memory,
