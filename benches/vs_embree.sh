@@ -35,9 +35,12 @@ echo "commit: $(git rev-parse --short HEAD)$(git diff --quiet || echo ' (modifie
 for n in $SIZES; do
     mesh=out/noisy-$n.glb
     [ -f "$mesh" ] || $bin/examples/write_noisy_glb "$mesh" "$n" >/dev/null
+    # The primary-ray scene (camera, light) on this mesh.
+    scene=out/primary-rays-$n.toml
+    sed "s#\"../out/noisy.glb\"#\"$(pwd)/$mesh\"#" benches/primary-rays.toml > "$scene"
     echo
     echo "=== $mesh ==="
-    $bin/examples/bvh_vs_embree --mesh "$mesh" --rays "out/rays-$n.bin" \
+    $bin/examples/bvh_vs_embree --scene "$scene" --mesh "$mesh" --rays "out/rays-$n.bin" \
         --embree tools/embree-bench/embree-bench --threads "$THREADS" --reps "$REPS" \
         --builders "$BUILDERS" > "out/vs-embree-$n.txt"
     grep -v '^glint\.\|^embree\.' "out/vs-embree-$n.txt"
@@ -47,7 +50,7 @@ for n in $SIZES; do
     echo "fresh process, load + one build:"
     for b in $(echo "$BUILDERS" | tr ',' ' '); do
         case "$b" in *=*) continue ;; esac
-        $bin/examples/bvh_vs_embree --mesh "$mesh" --threads "$THREADS" --build-only "$b" 2>/dev/null |
+        $bin/examples/bvh_vs_embree --scene "$scene" --mesh "$mesh" --threads "$THREADS" --build-only "$b" 2>/dev/null |
             awk -v b="$b" '{ v[$1] = $2 } END {
                 printf "  %-14s build %7.1f ms (cpu %7.1f)  peak RSS %6.1f B/tri  heap peak %6.1f B/tri (build scratch %5.1f)  at rest %5.1f B/tri\n",
                     b, v["build_only.build_ms"], v["build_only.build_cpu_ms"], v["build_only.peak_rss_bytes_per_tri"],
@@ -58,8 +61,6 @@ for n in $SIZES; do
     if [ -x "$OLD" ]; then
         echo
         echo "glint render benches/primary-rays.toml --stats on $mesh, $OLD vs this build:"
-        scene=out/primary-rays-$n.toml
-        sed "s#\"../out/noisy.glb\"#\"$(pwd)/$mesh\"#" benches/primary-rays.toml > "$scene"
         : > "out/render-old-$n.jsonl"
         : > "out/render-new-$n.jsonl"
         i=0
