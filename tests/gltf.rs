@@ -618,6 +618,28 @@ fn triangle_strips_and_fans_become_triangles() {
 }
 
 #[test]
+fn blend_materials_are_drawn_as_mask_with_a_warning() {
+    for (mode, warned) in [("BLEND", true), ("MASK", false), ("OPAQUE", false)] {
+        let mut m = Model::new();
+        let p = m.vec3s(&TRI);
+        let mat = m.push("materials", json!({"name": "glass", "alphaMode": mode}));
+        let mesh = m.push(
+            "meshes",
+            json!({"primitives": [{"attributes": {"POSITION": p}, "material": mat}]}),
+        );
+        let n = m.push("nodes", json!({"mesh": mesh}));
+        m.root(n);
+        let d = dir(&format!("alpha-{mode}"));
+        let model = load(&write(&d, "a.glb", &m.glb()));
+        let w = model.warnings.join("\n");
+        assert_eq!(w.contains("alphaMode BLEND"), warned, "{mode}: {w}");
+        if warned {
+            assert_names(&w, &["materials[0]", "MASK", "0.5"]);
+        }
+    }
+}
+
+#[test]
 fn points_and_lines_are_skipped_with_a_warning() {
     let mut m = Model::new();
     let p = m.vec3s(&TRI);
