@@ -309,6 +309,11 @@ pub struct Scene {
     /// All light sources.
     pub lights: Vec<Light>,
     /// Materials, referenced by index from meshes: their constant terms.
+    /// A material whose inputs are [`MaterialInputs::Gltf`] takes its
+    /// Phong terms per texel from those inputs (the file's factors and
+    /// textures), not from here: to change such a material's terms, set
+    /// its inputs to [`MaterialInputs::Constant`] as well (what
+    /// `tests/gltf_compressed.rs` does to compare diffuse shading only).
     pub materials: Vec<Material>,
     /// What each material reads per texel or vertex, by the same index
     /// as `materials`. Shorter than `materials` where the rest are
