@@ -222,7 +222,10 @@ impl Band<'_> {
     /// One ray at a time, in TILE × TILE tiles, a tile's row of pixels at a
     /// time through the pass.
     fn run_plain<O: Occluder>(&self, y0: u32, y1: u32, out: &mut FilmBand, occ: &O) -> Duration {
-        let mut traced = Duration::ZERO;
+        // Camera-ray time is the whole minus the shading (timed per batch
+        // and per row, not per ray: the clock stays off the per-ray path).
+        let start = Instant::now();
+        let mut shading = Duration::ZERO;
         let job = self.job;
         let (r, film, pattern, pass) = (job.region(), job.film(), job.pattern(), job.pass());
         let rw = r.width() as usize;
@@ -237,21 +240,22 @@ impl Band<'_> {
                     for k in 0..pattern.spp {
                         let at = film.sample(x, y, k, pattern);
                         let ray = film.ray(at.sx, at.sy);
-                        let t0 = Instant::now();
                         let found = self
                             .bvh
                             .closest(ray.origin, ray.dir, film.near(), film.far());
-                        traced += t0.elapsed();
                         let hit = match found {
                             Some(h) => SampleHit::on(at, h.tri, h.b1, h.b2, h.t),
                             None => SampleHit::miss(at),
                         };
                         batch.push(x - tx, see_through(self.bvh, job, hit));
                         if batch.is_full() {
+                            let t0 = Instant::now();
                             pass.shade(&mut batch, occ, row);
+                            shading += t0.elapsed();
                         }
                     }
                 }
+                let t0 = Instant::now();
                 if !batch.is_empty() {
                     pass.shade(&mut batch, occ, row);
                 }
@@ -259,9 +263,10 @@ impl Band<'_> {
                     let i = (y - y0) as usize * rw + (x - r.x0) as usize;
                     out.write(i, sum, pattern.spp);
                 }
+                shading += t0.elapsed();
             }
         }
-        traced
+        start.elapsed().saturating_sub(shading)
     }
 
     /// 8×8 packets, one per sample index, each one batch of the pass.

@@ -51,6 +51,9 @@ pub struct Texturing<'a> {
     /// Per material: alpha cut-out at this cutoff (MASK; BLEND as MASK at
     /// 0.5, see [`AlphaMode::Blend`]).
     cutoffs: Vec<Option<f32>>,
+    /// Some entry of `cutoffs` is set: asked per camera ray, so computed
+    /// once.
+    any_cut_out: bool,
 }
 
 impl<'a> Texturing<'a> {
@@ -100,7 +103,7 @@ impl<'a> Texturing<'a> {
                 }
             }
         }
-        let cutoffs = inputs
+        let cutoffs: Vec<Option<f32>> = inputs
             .iter()
             .map(|i| match i.alpha_mode() {
                 AlphaMode::Opaque => None,
@@ -108,6 +111,7 @@ impl<'a> Texturing<'a> {
                 AlphaMode::Blend => Some(0.5),
             })
             .collect();
+        let any_cut_out = cutoffs.iter().any(Option::is_some);
         Some(Texturing {
             uvs,
             colors,
@@ -118,12 +122,14 @@ impl<'a> Texturing<'a> {
             filter: texture_filter(filter),
             film,
             cutoffs,
+            any_cut_out,
         })
     }
 
     /// True when some material cuts out points (MASK or BLEND).
+    #[inline]
     pub fn has_cut_outs(&self) -> bool {
-        self.cutoffs.iter().any(Option::is_some)
+        self.any_cut_out
     }
 
     /// The material inputs of material `m`.
