@@ -201,8 +201,8 @@ fn quick_sweep_writes_csv_table_and_plots() {
         // loosely) and at most n.
         let nodes: usize = r[bcol("nodes")].parse().unwrap();
         assert!(nodes >= 1 && nodes <= tris, "{r:?}");
-        // The triangle table alone is 48 bytes per triangle.
-        assert!(r[bcol("bytes_per_triangle")].parse::<f64>().unwrap() >= 48.0);
+        // The triangle table alone is 40 bytes per triangle.
+        assert!(r[bcol("bytes_per_triangle")].parse::<f64>().unwrap() >= 40.0);
     }
     // glint's own tree's SAH cost, recomputed through the library on the
     // same mesh, is the figure the file reports.

@@ -8,9 +8,13 @@ use glam::Vec3;
 use crate::geometry::Geometry;
 
 /// A triangle ready for intersection: one corner, the two edges from it
-/// and its global id (in what would otherwise be padding), 48 bytes.
+/// and its global id, 40 bytes. (No alignment beyond its floats': traversal
+/// reads a triangle's fields as scalars to broadcast them over a packet's
+/// lanes, so 16-byte alignment would only add 8 bytes of padding per
+/// triangle, a sixth of the table, and leave as many triangles straddling
+/// two cache lines as 40-byte ones.)
 #[derive(Debug, Clone, Copy)]
-#[repr(C, align(16))]
+#[repr(C)]
 pub struct PreTri {
     /// Corner 0.
     pub v0: Vec3,
@@ -21,6 +25,8 @@ pub struct PreTri {
     /// Global triangle index ([`Geometry::triangles`]).
     pub id: u32,
 }
+
+const _: () = assert!(std::mem::size_of::<PreTri>() == 40);
 
 /// The closest hit along a ray.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -109,23 +109,32 @@ struct Cand {
 
 /// Builds the tree over `prims` (reordered in place into leaf order).
 pub fn build(mut prims: Vec<Prim>, opt: &Options) -> Built {
-    let mut nodes = Vec::new();
     let mut counters = Counters::default();
-    if !prims.is_empty() {
-        let b = Bounds::of(&prims);
-        let root = Cand {
-            start: 0,
-            len: prims.len(),
-            b,
-            depth: 0,
-            leaf: false,
-            best: None,
+    if prims.is_empty() {
+        return Built {
+            nodes: Vec::new(),
+            order: Vec::new(),
+            counters,
         };
-        subtree(&mut prims, 0, root, opt, &mut nodes, &mut counters);
     }
+    let b = Bounds::of(&prims);
+    let root = Cand {
+        start: 0,
+        len: prims.len(),
+        b,
+        depth: 0,
+        leaf: false,
+        best: None,
+    };
+    let mut nodes = Vec::with_capacity(prims.len() / 20 + 1);
+    // The root's subtrees go straight into `nodes`, one after the other
+    // (each built in parallel inside), rather than built side by side into
+    // vectors of their own and copied: so the build holds the nodes once,
+    // plus the copy of one root subtree's parts at a time.
+    subtree(&mut prims, 0, root, opt, &mut nodes, &mut counters, false);
+    nodes.shrink_to_fit();
     let order = prims.par_iter().map(Prim::id).collect();
     drop(prims);
-    nodes.shrink_to_fit();
     Built {
         nodes,
         order,
@@ -250,8 +259,21 @@ fn children(
     kids
 }
 
+/// `n` with its inner children's indices moved by `off`.
+fn offset_children(mut n: WideNode, off: u32) -> WideNode {
+    for s in 0..WIDTH {
+        if n.count[s] == 0 && n.child[s] != EMPTY {
+            n.child[s] += off;
+        }
+    }
+    n
+}
+
 /// Builds the subtree of `root` (whose primitives are `prims`, starting at
-/// global position `base`) and appends it to `out` in preorder.
+/// global position `base`) and appends it to `out` in preorder. With
+/// `side_by_side`, large inner children are built in parallel, each into a
+/// vector of its own, then copied into `out`; without, one after the other
+/// straight into `out`.
 fn subtree(
     prims: &mut [Prim],
     base: usize,
@@ -259,12 +281,13 @@ fn subtree(
     opt: &Options,
     out: &mut Vec<WideNode>,
     k: &mut Counters,
+    side_by_side: bool,
 ) {
     let kids = children(prims, base, root, opt, k);
     let here = out.len();
     out.push(node_of(&kids));
     let inner: Vec<usize> = (0..kids.len()).filter(|&i| !kids[i].leaf).collect();
-    if inner.iter().any(|&i| kids[i].len >= PAR_SUBTREE) {
+    if side_by_side && inner.iter().any(|&i| kids[i].len >= PAR_SUBTREE) {
         // Cut `prims` into the inner children's disjoint ranges and build
         // each into its own vector, in parallel; append them in order.
         let mut parts: Vec<(&mut [Prim], Cand)> = Vec::with_capacity(inner.len());
@@ -285,7 +308,7 @@ fn subtree(
                 // options: room for most subtrees without regrowing.
                 let mut v = Vec::with_capacity(c.len / 20 + 1);
                 let mut kk = Counters::default();
-                subtree(p, c.start, c, opt, &mut v, &mut kk);
+                subtree(p, c.start, c, opt, &mut v, &mut kk, true);
                 (v, kk)
             })
             .collect();
@@ -293,14 +316,7 @@ fn subtree(
         for (&i, (v, kk)) in inner.iter().zip(built) {
             let off = out.len() as u32;
             out[here].child[i] = off;
-            out.extend(v.into_iter().map(|mut n| {
-                for s in 0..WIDTH {
-                    if n.count[s] == 0 && n.child[s] != EMPTY {
-                        n.child[s] += off;
-                    }
-                }
-                n
-            }));
+            out.extend(v.into_iter().map(|n| offset_children(n, off)));
             k.add(&kk);
         }
     } else {
@@ -308,7 +324,7 @@ fn subtree(
             let c = kids[i];
             out[here].child[i] = out.len() as u32;
             let r = c.start - base..c.start - base + c.len;
-            subtree(&mut prims[r], c.start, c, opt, out, k);
+            subtree(&mut prims[r], c.start, c, opt, out, k, true);
         }
     }
 }
