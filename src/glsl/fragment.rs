@@ -7,7 +7,7 @@ use glam::Vec3;
 use glint_glsl::host::Lanes;
 use glint_glsl::{FragmentBatch, FragmentOutput, Host, Interpolation, LANES, SampleRequest};
 
-use super::{MAX_LAYERS, UserShader};
+use super::{MAX_LAYERS, UserShader, quad};
 use crate::camera::FilmMap;
 use crate::geometry::Geometry;
 use crate::shading::Occluder;
@@ -110,7 +110,8 @@ impl UserShader {
     }
 
     /// Runs draw `d`'s fragment shader on `lanes`; returns the lanes that
-    /// discarded.
+    /// discarded. A program that takes derivatives runs on quads instead
+    /// ([`Self::run_quads`]).
     #[allow(clippy::too_many_arguments)]
     fn run_draw<O: Occluder>(
         &self,
@@ -122,63 +123,177 @@ impl UserShader {
         colours: &mut [Vec3],
         occ: &O,
     ) -> u64 {
-        let comps = self.interpolation.len();
-        let mut varyings = vec![[0.0f32; LANES]; comps];
-        let mut frag_coord = [[0.0f32; LANES]; 4];
-        let mut front_facing = 0u64;
-        let mut ng = [Vec3::ZERO; LANES];
-        let eye = film.camera().position;
-        let pos = &self.vertices.position;
+        if self.quads {
+            return self.run_quads(d, lanes, film, geometry, hits, colours, occ);
+        }
+        let mut inp = Inputs::new(self.interpolation.len());
         for l in bits(lanes) {
             let h = &hits[l];
-            let t = h.tri as usize;
-            let idx = geometry.triangles[t].map(|v| v as usize);
             let smooth = [1.0 - h.b1 - h.b2, h.b1, h.b2];
-            // perspective-correct b_k = (s_k / w_k) / Σ s_j / w_j, so s_k ∝ b_k·w_k
-            let bw: [f32; 3] = std::array::from_fn(|k| smooth[k] * pos[3][idx[k]]);
-            let sum = bw[0] + bw[1] + bw[2];
-            let linear = [bw[0] / sum, bw[1] / sum, bw[2] / sum];
-            for (c, out) in varyings.iter_mut().enumerate() {
-                let v = &self.vertices.varyings[c];
-                out[l] = match self.interpolation[c] {
-                    Interpolation::Smooth => {
-                        smooth[0] * v[idx[0]] + smooth[1] * v[idx[1]] + smooth[2] * v[idx[2]]
-                    }
-                    Interpolation::NoPerspective => {
-                        linear[0] * v[idx[0]] + linear[1] * v[idx[1]] + linear[2] * v[idx[2]]
-                    }
-                    Interpolation::Flat => v[idx[2]],
-                };
-            }
             let fc = film.frag_coord(h.at.sx, h.at.sy, h.depth);
-            for (i, f) in fc.into_iter().enumerate() {
-                frag_coord[i][l] = f;
-            }
-            let [p0, p1, p2] = geometry.corners(t);
-            if (p1 - p0).cross(p2 - p0).dot(eye - p0) > 0.0 {
-                front_facing |= 1 << l;
-            }
-            ng[l] = geometry.face_normals[t];
+            self.fill(&mut inp, l, h.tri as usize, smooth, fc, film, geometry);
         }
-        let batch = FragmentBatch {
-            lanes,
-            helpers: 0,
-            varyings: &varyings,
-            frag_coord: &frag_coord,
-            front_facing,
-            quads: false,
-        };
-        let mut out = FragmentOutput::default();
-        let mut host = OccluderHost { occ, ng };
-        let mut runner = self.program.fragment_runner(&self.draws[d].bound);
-        if let Err(e) = runner.run_fragment(&batch, &mut host, &mut out) {
-            self.fail(e.to_string());
+        let Some(out) = self.run(d, &inp, lanes, 0, occ) else {
             return 0;
-        }
+        };
         let kept = lanes & !out.discarded;
         for l in bits(kept) {
             colours[l] = Vec3::new(out.color[0][l], out.color[1][l], out.color[2][l]);
         }
         lanes & out.discarded
+    }
+
+    /// [`Self::run_draw`] with each record expanded to its 2×2 quad
+    /// ([`super::quad`]): [`quad::RECORDS`] records per run, lanes 4i..4i + 3
+    /// the quad of the i-th, helpers dropped.
+    #[allow(clippy::too_many_arguments)]
+    fn run_quads<O: Occluder>(
+        &self,
+        d: usize,
+        lanes: u64,
+        film: &FilmMap,
+        geometry: &Geometry,
+        hits: &[SampleHit],
+        colours: &mut [Vec3],
+        occ: &O,
+    ) -> u64 {
+        let records: Vec<usize> = bits(lanes).collect();
+        let pos = &self.vertices.position;
+        let mut discarded = 0u64;
+        for group in records.chunks(quad::RECORDS) {
+            let mut inp = Inputs::new(self.interpolation.len());
+            let mut own = [0usize; quad::RECORDS];
+            for (i, &r) in group.iter().enumerate() {
+                let h = &hits[r];
+                let t = h.tri as usize;
+                let idx = geometry.triangles[t].map(|v| v as usize);
+                let clip = idx.map(|v| std::array::from_fn(|c| pos[c][v] as f64));
+                let smooth = [1.0 - h.b1 - h.b2, h.b1, h.b2];
+                let fc = film.frag_coord(h.at.sx, h.at.sy, h.depth);
+                let (quad, o) = quad::lanes(film, &clip, h, smooth, fc);
+                own[i] = 4 * i + o;
+                for (j, q) in quad.iter().enumerate() {
+                    self.fill(
+                        &mut inp,
+                        4 * i + j,
+                        t,
+                        q.smooth,
+                        q.frag_coord,
+                        film,
+                        geometry,
+                    );
+                }
+            }
+            let n = 4 * group.len();
+            let all = if n == LANES {
+                u64::MAX
+            } else {
+                (1u64 << n) - 1
+            };
+            let real = own[..group.len()].iter().fold(0u64, |m, &l| m | 1 << l);
+            let Some(out) = self.run(d, &inp, all, all & !real, occ) else {
+                return 0;
+            };
+            for (i, &r) in group.iter().enumerate() {
+                let l = own[i];
+                if out.discarded >> l & 1 == 1 {
+                    discarded |= 1 << r;
+                } else {
+                    colours[r] = Vec3::new(out.color[0][l], out.color[1][l], out.color[2][l]);
+                }
+            }
+        }
+        discarded
+    }
+
+    /// Lane `l`'s inputs: triangle `t`'s varyings at the smooth
+    /// barycentrics `smooth` (corners 0, 1, 2), `gl_FragCoord` `fc`, its
+    /// winding and face normal.
+    #[allow(clippy::too_many_arguments)]
+    #[inline]
+    fn fill(
+        &self,
+        inp: &mut Inputs,
+        l: usize,
+        t: usize,
+        smooth: [f32; 3],
+        fc: [f32; 4],
+        film: &FilmMap,
+        geometry: &Geometry,
+    ) {
+        let pos = &self.vertices.position;
+        let idx = geometry.triangles[t].map(|v| v as usize);
+        // perspective-correct b_k = (s_k / w_k) / Σ s_j / w_j, so s_k ∝ b_k·w_k
+        let bw: [f32; 3] = std::array::from_fn(|k| smooth[k] * pos[3][idx[k]]);
+        let sum = bw[0] + bw[1] + bw[2];
+        let linear = [bw[0] / sum, bw[1] / sum, bw[2] / sum];
+        for (c, out) in inp.varyings.iter_mut().enumerate() {
+            let v = &self.vertices.varyings[c];
+            out[l] = match self.interpolation[c] {
+                Interpolation::Smooth => {
+                    smooth[0] * v[idx[0]] + smooth[1] * v[idx[1]] + smooth[2] * v[idx[2]]
+                }
+                Interpolation::NoPerspective => {
+                    linear[0] * v[idx[0]] + linear[1] * v[idx[1]] + linear[2] * v[idx[2]]
+                }
+                Interpolation::Flat => v[idx[2]],
+            };
+        }
+        for (i, f) in fc.into_iter().enumerate() {
+            inp.frag_coord[i][l] = f;
+        }
+        let [p0, p1, p2] = geometry.corners(t);
+        if (p1 - p0).cross(p2 - p0).dot(film.camera().position - p0) > 0.0 {
+            inp.front_facing |= 1 << l;
+        }
+        inp.ng[l] = geometry.face_normals[t];
+    }
+
+    /// Runs draw `d`'s fragment shader on `inp` over `lanes`, of which
+    /// `helpers` only give derivatives; `None` after a run-time error
+    /// (kept, [`UserShader::error`]).
+    fn run<O: Occluder>(
+        &self,
+        d: usize,
+        inp: &Inputs,
+        lanes: u64,
+        helpers: u64,
+        occ: &O,
+    ) -> Option<FragmentOutput> {
+        let batch = FragmentBatch {
+            lanes,
+            helpers,
+            varyings: &inp.varyings,
+            frag_coord: &inp.frag_coord,
+            front_facing: inp.front_facing,
+            quads: self.quads,
+        };
+        let mut out = FragmentOutput::default();
+        let mut host = OccluderHost { occ, ng: inp.ng };
+        let mut runner = self.program.fragment_runner(&self.draws[d].bound);
+        if let Err(e) = runner.run_fragment(&batch, &mut host, &mut out) {
+            self.fail(e.to_string());
+            return None;
+        }
+        Some(out)
+    }
+}
+
+/// One run's per-lane inputs.
+struct Inputs {
+    varyings: Vec<[f32; LANES]>,
+    frag_coord: [[f32; LANES]; 4],
+    front_facing: u64,
+    ng: [Vec3; LANES],
+}
+
+impl Inputs {
+    fn new(components: usize) -> Self {
+        Inputs {
+            varyings: vec![[0.0f32; LANES]; components],
+            frag_coord: [[0.0f32; LANES]; 4],
+            front_facing: 0,
+            ng: [Vec3::ZERO; LANES],
+        }
     }
 }

@@ -31,6 +31,7 @@
 //! (the record pass has no 2×2 quads yet).
 
 mod fragment;
+mod quad;
 pub mod quantities;
 mod vertex;
 
@@ -66,6 +67,9 @@ pub struct UserShader {
     vertices: VertexOutputSoa,
     /// The interpolation of each varying component.
     interpolation: Vec<Interpolation>,
+    /// Whether the program takes derivatives: each record then runs as a
+    /// 2×2 quad of lanes (`quad.rs`).
+    quads: bool,
     /// The first run-time error (a loop over budget, a host refusal).
     error: Mutex<Option<String>>,
     failed: AtomicBool,
@@ -143,11 +147,13 @@ impl UserShader {
                 *i = v.interpolation;
             }
         }
+        let quads = refl.features.derivatives;
         Ok(UserShader {
             program,
             draws,
             vertices,
             interpolation,
+            quads,
             error: Mutex::new(None),
             failed: AtomicBool::new(false),
             warnings,
@@ -157,13 +163,6 @@ impl UserShader {
     /// Refuses what `backend` cannot run, naming it.
     pub fn refuse(&self, backend: Backend) -> Result<()> {
         let f = &self.program.reflection().features;
-        if f.derivatives {
-            return Err(Error::Invalid(
-                "[shader]: the program uses dFdx/dFdy/fwidth, which glint's shader backend \
-                 does not provide yet (in either backend)"
-                    .into(),
-            ));
-        }
         if let (Backend::Raster, Some(b)) = (backend, f.glint_builtins.first()) {
             return Err(Error::Invalid(format!(
                 "[shader]: the program calls {}, a glint built-in only the ray tracer \

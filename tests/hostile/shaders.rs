@@ -78,10 +78,17 @@ pub fn class10() -> Vec<Case> {
             BINDINGS,
         ),
         case(
-            "an unsupported feature: derivatives (dFdx)",
-            refused(&["dFdx"]),
+            "derivatives (dFdx under GL_OES_standard_derivatives) render: 2×2 quads",
+            Expect::Done(&[]),
             "attribute vec3 aPos;\nuniform mat4 uMVP;\nvarying vec3 vP;\nvoid main() {\n    vP = aPos;\n    gl_Position = uMVP * vec4(aPos, 1.0);\n}\n".into(),
             "#extension GL_OES_standard_derivatives : enable\nprecision mediump float;\nvarying vec3 vP;\nuniform vec3 uColor;\nvoid main() {\n    gl_FragColor = vec4(uColor * abs(dFdx(vP)), 1.0);\n}\n".into(),
+            BINDINGS,
+        ),
+        case(
+            "derivatives in the vertex shader (GL has them only between fragments)",
+            refused(&["s.vert: ", "dFdx/dFdy/fwidth", "outside the fragment shader"]),
+            "#version 330\nin vec3 aPos;\nuniform mat4 uMVP;\nout float q;\nvoid main() {\n    q = dFdx(aPos.x);\n    gl_Position = uMVP * vec4(aPos, 1.0);\n}\n".into(),
+            "#version 330\nin float q;\nuniform vec3 uColor;\nout vec4 o;\nvoid main() {\n    o = vec4(uColor * q, 1.0);\n}\n".into(),
             BINDINGS,
         ),
         case(

@@ -210,6 +210,13 @@ fn friendly(msg: &str) -> String {
     if msg.contains("doesn't match the type stored in") {
         return "type mismatch: the value's type differs from the variable's".into();
     }
+    if msg.contains("operations forbidden at this stage") {
+        // naga's words for derivatives (and implicit-LOD lookups, which
+        // take them) outside the fragment stage
+        return "dFdx/dFdy/fwidth (or a texture lookup without an explicit level) outside the \
+                fragment shader: GL has derivatives only between fragments"
+            .into();
+    }
     if msg.contains("Initializer doesn't match the variable type") {
         return "type mismatch: the initializer's type differs from the variable's".into();
     }
