@@ -23,7 +23,9 @@
 //!   the barycentrics of the same triangle's plane at the neighbouring film
 //!   positions (sx + 1, sy) and (sx, sy + 1), from the camera's
 //!   [`FilmMap`](crate::camera::FilmMap) and the triangle's corners
-//!   ([`crate::shading::BaryDerivatives`]);
+//!   ([`crate::shading::BaryDerivatives`]); a GLSL program's 2×2 quad
+//!   solves the triangle's `gl_Position`s at the quad's other pixels
+//!   instead (`glsl/quad.rs`), which is GL's own plane;
 //! - **front-facing**: `doubleSided` turns on the side of the flat rule's
 //!   face normal toward the viewer (`ng·V ≥ 0`,
 //!   [`crate::shading::SurfacePoint::faces_viewer`]); GLSL's

@@ -25,10 +25,15 @@
 //! ray; the rasterizer takes the next fragment behind it), and the program
 //! runs again on what is found there, up to [`MAX_LAYERS`] times.
 //!
+//! Derivatives (`dFdx`/`dFdy`/`fwidth`, `Fine`/`Coarse`): a program that
+//! takes them runs each record as the GL 2×2 quad of window pixels around
+//! it, one real lane and three helpers on the record's triangle plane
+//! (`quad.rs`), in both backends alike: the ray tracer's derivatives are
+//! the rasterizer's. Other programs run one lane per record, as before.
+//!
 //! What each backend refuses ([`UserShader::refuse`]): glint's beyond-GL
 //! built-ins (`glint_visibility`, `glint_visibility_dir`) need the ray
-//! tracer; `dFdx`/`dFdy`/`fwidth` are refused by both backends for now
-//! (the record pass has no 2×2 quads yet).
+//! tracer.
 
 mod fragment;
 mod quad;

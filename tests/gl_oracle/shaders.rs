@@ -155,6 +155,30 @@ pub fn cases(dir: &Path) -> Vec<(String, String)> {
                 ],
             ),
     );
+    // derivatives on a perspective (non-affine) varying: fwidth, dFdx and
+    // dFdyFine, each record run in its 2×2 quad
+    for (name, frag, degrees, freq) in [
+        ("shader-aa-checker", "aa-checker.frag", "65.0", "8.0"),
+        ("shader-grid-lines", "grid.frag", "40.0", "5.0"),
+    ] {
+        add(
+            name,
+            point.to_string()
+                + &plane(&format!(
+                    "rotation_axis = [1.0, 0.0, 0.0]\nrotation_degrees = {degrees}\n"
+                ))
+                + &program(
+                    "checker.vert",
+                    frag,
+                    &[("pos", "position")],
+                    &[
+                        ("mvp", "\"model_view_projection\""),
+                        ("freq", freq),
+                        ("colors", "[[0.9, 0.9, 0.85], [0.1, 0.2, 0.5]]"),
+                    ],
+                ),
+        );
+    }
     add(
         "shader-discard",
         point.to_string()

@@ -683,6 +683,48 @@ void main() {
 }
 """
 
+DERIV_VERT = """#version 330
+layout(location = 0) in vec3 pos;
+uniform mat4 mvp;
+out vec2 v_uv;
+void main() {
+    v_uv = pos.xy;  // the plane's own coordinates: no texture coordinates needed
+    gl_Position = mvp * vec4(pos, 1.0);
+}
+"""
+AA_CHECKER_FRAG = """#version 330
+in vec2 v_uv;
+uniform float freq;
+uniform vec3 colors[2];
+out vec4 color;
+// a checker whose edges blend over one pixel: fwidth on a perspective varying
+float stripe(float u, float w) {
+    float t = 0.25 - abs(fract(u + 0.25) - 0.5);
+    return clamp(2.0 * t / max(w, 1e-6), -1.0, 1.0);
+}
+void main() {
+    vec2 uv = v_uv * (0.5 * freq);
+    vec2 w = fwidth(uv);
+    float k = 0.5 - 0.5 * stripe(uv.x, w.x) * stripe(uv.y, w.y);
+    color = vec4(mix(colors[0], colors[1], k), 1.0);
+}
+"""
+GRID_FRAG = """#version 450
+in vec2 v_uv;
+uniform float freq;
+uniform vec3 colors[2];
+out vec4 color;
+// one-pixel lines: distance to the nearest line over its screen gradient
+void main() {
+    vec2 uv = v_uv * freq;
+    vec2 d = abs(fract(uv - 0.5) - 0.5);
+    vec2 dx = dFdx(uv);
+    vec2 dy = dFdyFine(uv);
+    vec2 px = d / max(sqrt(dx * dx + dy * dy), vec2(1e-6));
+    float line = 1.0 - clamp(min(px.x, px.y) - 0.5, 0.0, 1.0);
+    color = vec4(mix(colors[0], colors[1], line), 1.0);
+}
+"""
 
 def shader_cases(c, seed):
     gv, gf, pv, pf = lecture_programs(seed)
@@ -719,7 +761,8 @@ def shader_cases(c, seed):
         "the lecture's Phong program (WebGL 1), verbatim, point light given in model space", textured=False, models=None)
     for name, vs, fs in (("toon", TOON_VERT, TOON_FRAG), ("rim", RIM_VERT, RIM_FRAG), ("checker", CHECKER_VERT, CHECKER_FRAG),
                          ("discard", DISCARD_VERT, DISCARD_FRAG), ("flat", FLAT_VERT, FLAT_FRAG), ("loop", LOOP_VERT, LOOP_FRAG),
-                         ("texture", TEX_VERT, TEX_FRAG)):
+                         ("texture", TEX_VERT, TEX_FRAG), ("aa-checker", DERIV_VERT, AA_CHECKER_FRAG),
+                         ("grid", DERIV_VERT, GRID_FRAG)):
         c.file(f"shaders/{name}.vert", vs)
         c.file(f"shaders/{name}.frag", fs)
     c.add("shader-toon", base + directional + orange + obj("shader-sphere.glb", "orange", scale=[1.0, 0.8, 1.0]) + program(
@@ -736,6 +779,12 @@ def shader_cases(c, seed):
         "shaders/checker.vert", "shaders/checker.frag", {"pos": "position", "uv": "uv0"},
         {"mvp": '"model_view_projection"', "freq": "5.0", "colors": "[[0.9, 0.9, 0.85], [0.1, 0.2, 0.5]]"}),
         "a procedural checker in the fragment shader (desktop 330), an array-of-vec3 literal", textured=False, models=None)
+    for name, degrees, freq, what in (("aa-checker", -65.0, "8.0", "fwidth antialiases a checker's edges over one pixel"),
+                                      ("grid", -40.0, "5.0", "one-pixel grid lines from dFdx and dFdyFine")):
+        c.add(f"shader-{name}", base + obj("shader-plane.glb", axis=[1, 0, 0], degrees=degrees) + program(
+            f"shaders/{name}.vert", f"shaders/{name}.frag", {"pos": "position"},
+            {"mvp": '"model_view_projection"', "freq": freq, "colors": "[[0.9, 0.9, 0.85], [0.1, 0.2, 0.5]]"}),
+            f"derivatives on a perspective varying, per 2x2 quad: {what}", textured=False, models=None)
     c.add("shader-discard", base + obj("shader-plane.glb") + obj("shader-sphere.glb", translation=[0.0, 0.0, -1.5]) + program(
         "shaders/discard.vert", "shaders/discard.frag", {"aPos": "position", "aUV": "uv0"},
         {"uMVP": '"model_view_projection"', "uInvert": "false"}),
