@@ -5,7 +5,9 @@
 
 use glam::Vec3;
 use glint_glsl::host::Lanes;
-use glint_glsl::{FragmentBatch, FragmentOutput, Host, Interpolation, LANES, SampleRequest};
+use glint_glsl::{
+    FragmentBatch, FragmentOutput, Host, Interpolation, LANES, Runner, SampleRequest,
+};
 
 use super::{MAX_LAYERS, UserShader, quad};
 use crate::camera::FilmMap;
@@ -133,7 +135,8 @@ impl UserShader {
             let fc = film.frag_coord(h.at.sx, h.at.sy, h.depth);
             self.fill(&mut inp, l, h.tri as usize, smooth, fc, film, geometry);
         }
-        let Some(out) = self.run(d, &inp, lanes, 0, occ) else {
+        let mut runner = self.program.fragment_runner(&self.draws[d].bound);
+        let Some(out) = self.run(&mut runner, &inp, lanes, 0, occ) else {
             return 0;
         };
         let kept = lanes & !out.discarded;
@@ -160,6 +163,7 @@ impl UserShader {
         let records: Vec<usize> = bits(lanes).collect();
         let pos = &self.vertices.position;
         let mut discarded = 0u64;
+        let mut runner = self.program.fragment_runner(&self.draws[d].bound);
         for group in records.chunks(quad::RECORDS) {
             let mut inp = Inputs::new(self.interpolation.len());
             let mut own = [0usize; quad::RECORDS];
@@ -191,7 +195,7 @@ impl UserShader {
                 (1u64 << n) - 1
             };
             let real = own[..group.len()].iter().fold(0u64, |m, &l| m | 1 << l);
-            let Some(out) = self.run(d, &inp, all, all & !real, occ) else {
+            let Some(out) = self.run(&mut runner, &inp, all, all & !real, occ) else {
                 return 0;
             };
             for (i, &r) in group.iter().enumerate() {
@@ -249,12 +253,12 @@ impl UserShader {
         inp.ng[l] = geometry.face_normals[t];
     }
 
-    /// Runs draw `d`'s fragment shader on `inp` over `lanes`, of which
-    /// `helpers` only give derivatives; `None` after a run-time error
-    /// (kept, [`UserShader::error`]).
+    /// Runs the fragment shader (`runner`, bound to one draw) on `inp`
+    /// over `lanes`, of which `helpers` only give derivatives; `None` after
+    /// a run-time error (kept, [`UserShader::error`]).
     fn run<O: Occluder>(
         &self,
-        d: usize,
+        runner: &mut Runner<'_>,
         inp: &Inputs,
         lanes: u64,
         helpers: u64,
@@ -270,7 +274,6 @@ impl UserShader {
         };
         let mut out = FragmentOutput::default();
         let mut host = OccluderHost { occ, ng: inp.ng };
-        let mut runner = self.program.fragment_runner(&self.draws[d].bound);
         if let Err(e) = runner.run_fragment(&batch, &mut host, &mut out) {
             self.fail(e.to_string());
             return None;
