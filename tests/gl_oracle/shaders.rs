@@ -1,5 +1,5 @@
 //! Scene programs (`[shader]`) in real OpenGL: each program of
-//! `scenes/shaders/` (the lecture's two, verbatim, and six written for the
+//! `scenes/shaders/` (the lecture's two, verbatim, and eight written for the
 //! tests) in a scene with spec keys only, rendered by both glint backends
 //! and by the oracle from the same GLSL source, compared the contract's
 //! way at 1e-3 on interior pixels.
