@@ -25,12 +25,18 @@
 //! ray; the rasterizer takes the next fragment behind it), and the program
 //! runs again on what is found there, up to [`MAX_LAYERS`] times.
 //!
+//! Derivatives (`dFdx`/`dFdy`/`fwidth`, `Fine`/`Coarse`): a program that
+//! takes them runs each record as the GL 2×2 quad of window pixels around
+//! it, one real lane and three helpers on the record's triangle plane
+//! (`quad.rs`), in both backends alike: the ray tracer's derivatives are
+//! the rasterizer's. Other programs run one lane per record, as before.
+//!
 //! What each backend refuses ([`UserShader::refuse`]): glint's beyond-GL
 //! built-ins (`glint_visibility`, `glint_visibility_dir`) need the ray
-//! tracer; `dFdx`/`dFdy`/`fwidth` are refused by both backends for now
-//! (the record pass has no 2×2 quads yet).
+//! tracer.
 
 mod fragment;
+mod quad;
 pub mod quantities;
 mod vertex;
 
@@ -66,6 +72,9 @@ pub struct UserShader {
     vertices: VertexOutputSoa,
     /// The interpolation of each varying component.
     interpolation: Vec<Interpolation>,
+    /// Whether the program takes derivatives: each record then runs as a
+    /// 2×2 quad of lanes (`quad.rs`).
+    quads: bool,
     /// The first run-time error (a loop over budget, a host refusal).
     error: Mutex<Option<String>>,
     failed: AtomicBool,
@@ -143,11 +152,13 @@ impl UserShader {
                 *i = v.interpolation;
             }
         }
+        let quads = refl.features.derivatives;
         Ok(UserShader {
             program,
             draws,
             vertices,
             interpolation,
+            quads,
             error: Mutex::new(None),
             failed: AtomicBool::new(false),
             warnings,
@@ -157,13 +168,6 @@ impl UserShader {
     /// Refuses what `backend` cannot run, naming it.
     pub fn refuse(&self, backend: Backend) -> Result<()> {
         let f = &self.program.reflection().features;
-        if f.derivatives {
-            return Err(Error::Invalid(
-                "[shader]: the program uses dFdx/dFdy/fwidth, which glint's shader backend \
-                 does not provide yet (in either backend)"
-                    .into(),
-            ));
-        }
         if let (Backend::Raster, Some(b)) = (backend, f.glint_builtins.first()) {
             return Err(Error::Invalid(format!(
                 "[shader]: the program calls {}, a glint built-in only the ray tracer \
