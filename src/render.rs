@@ -176,7 +176,8 @@ fn dispatch(
             })
         }
         Engine::Raster(rasterizer) => {
-            let plan = raster::plan(settings);
+            let mut plan = raster::plan(settings);
+            plan.warnings.extend(raster::blend_warning(scene));
             let start = Instant::now();
             let clip = program.as_ref().map(UserShader::clip_positions);
             let setup =

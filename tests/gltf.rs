@@ -617,9 +617,12 @@ fn triangle_strips_and_fans_become_triangles() {
     }
 }
 
+/// alphaMode BLEND: loading says nothing (the ray tracer composites it);
+/// the rasterizer, which draws it as MASK at 0.5, warns, naming the
+/// material, and the ray tracer does not.
 #[test]
-fn blend_materials_are_drawn_as_mask_with_a_warning() {
-    for (mode, warned) in [("BLEND", true), ("MASK", false), ("OPAQUE", false)] {
+fn blend_materials_warn_only_in_the_rasterizer() {
+    for (mode, blend) in [("BLEND", true), ("MASK", false), ("OPAQUE", false)] {
         let mut m = Model::new();
         let p = m.vec3s(&TRI);
         let mat = m.push("materials", json!({"name": "glass", "alphaMode": mode}));
@@ -630,11 +633,31 @@ fn blend_materials_are_drawn_as_mask_with_a_warning() {
         let n = m.push("nodes", json!({"mesh": mesh}));
         m.root(n);
         let d = dir(&format!("alpha-{mode}"));
-        let model = load(&write(&d, "a.glb", &m.glb()));
+        let path = write(&d, "a.glb", &m.glb());
+        let model = load(&path);
         let w = model.warnings.join("\n");
-        assert_eq!(w.contains("alphaMode BLEND"), warned, "{mode}: {w}");
-        if warned {
-            assert_names(&w, &["materials[0]", "MASK", "0.5"]);
+        assert!(!w.contains("BLEND"), "{mode}: the loader warns: {w}");
+        let loaded = glint::scene::load(&path, Default::default()).unwrap();
+        for (backend, warned) in [
+            (glint::Backend::Raster, blend),
+            (glint::Backend::RayTrace, false),
+        ] {
+            let s = glint::RenderSettings {
+                width: 8,
+                height: 8,
+                backend,
+                ..Default::default()
+            };
+            let out = glint::render(&loaded.scene, &s).unwrap();
+            let w = out.warnings.join("\n");
+            assert_eq!(
+                w.contains("alphaMode BLEND"),
+                warned,
+                "{mode}, {backend:?}: {w}"
+            );
+            if warned {
+                assert_names(&w, &["\"glass\"", "raster", "MASK", "0.5", "1 material(s)"]);
+            }
         }
     }
 }

@@ -31,6 +31,11 @@ pub struct Batch {
     pub(super) queries: Vec<ShadowQuery>,
     /// Their answers: bit `r` of entry `k`.
     pub(super) answers: Vec<u64>,
+    /// Each record's alpha, for a batch of BLEND layers
+    /// ([`Batch::push_layer`]).
+    pub(super) alphas: [f32; BATCH],
+    /// Records were pushed as layers: stage (c) composites runs of them.
+    pub(super) layered: bool,
 }
 
 impl Default for Batch {
@@ -43,6 +48,8 @@ impl Default for Batch {
             colours: [Vec3::ZERO; BATCH],
             queries: Vec::new(),
             answers: Vec::new(),
+            alphas: [1.0; BATCH],
+            layered: false,
         }
     }
 }
@@ -61,6 +68,28 @@ impl Batch {
         self.hits[self.len] = hit;
         self.slots[self.len] = slot;
         self.len += 1;
+    }
+
+    /// Adds `hit` as one layer of its sample (BLEND, [`crate::vis`]): a
+    /// sample's layers go in one after another, nearest first, the last
+    /// with `alpha` 1 (the surface that hides the rest, or the
+    /// background); the pass composites them front to back. Every record
+    /// of a batch goes in this way once one does, and a sample's layers
+    /// must all go into the same batch ([`Batch::room`]).
+    #[inline]
+    pub fn push_layer(&mut self, slot: u32, hit: SampleHit, alpha: f32) {
+        debug_assert!(self.len < BATCH, "push into a full batch");
+        self.hits[self.len] = hit;
+        self.slots[self.len] = slot;
+        self.alphas[self.len] = alpha;
+        self.len += 1;
+        self.layered = true;
+    }
+
+    /// Records that still fit.
+    #[inline]
+    pub fn room(&self) -> usize {
+        BATCH - self.len
     }
 
     /// Records held.
@@ -85,6 +114,7 @@ impl Batch {
     #[inline]
     pub fn clear(&mut self) {
         self.len = 0;
+        self.layered = false;
     }
 
     /// The records, in the order pushed.

@@ -25,8 +25,9 @@
 //!   the sum of each pixel's samples ([`PixelSum`]), in the order the
 //!   records were pushed, so a pixel's samples add up as 0, 1, 2, … and its
 //!   bytes do not depend on how batches fall or which backend made them.
-//!   (BLEND layers, when they come, are composited here: see
-//!   [`crate::vis`].)
+//!   BLEND layers (the ray tracer's, [`Batch::push_layer`]) are
+//!   composited here, front to back, a run of one sample's records into
+//!   one film sample ([`crate::vis`]).
 //!
 //! The dispatcher ([`crate::render()`]) makes the pass once per render from
 //! the backend's [`Plan`] and gives each backend a [`Job`].
@@ -231,6 +232,9 @@ impl<'a> ShadingPass<'a> {
     /// Stage (c): each record into its pixel's sum.
     #[inline]
     fn film_stage(&self, batch: &Batch, sums: &mut [PixelSum]) {
+        if batch.layered {
+            return self.film_composited(batch, sums);
+        }
         let n = batch.len();
         for i in 0..n {
             let (hit, slot) = (&batch.hits[i], batch.slots[i]);
@@ -242,6 +246,42 @@ impl<'a> ShadingPass<'a> {
             let s = &batch.surfaces[i];
             let aov = self.aovs.then_some((s.point.n, s.terms.kd));
             sum.add(hit.at.index, batch.colours[i], hit.tri, hit.depth, aov);
+        }
+    }
+
+    /// Stage (c) for a batch of BLEND layers: each run of records of one
+    /// sample (the same [`SampleHit::at`], consecutive, nearest first)
+    /// becomes one film sample C = Σ T_i·a_i·c_i, T_i the product of
+    /// (1 − a_j) over the layers in front of layer i (the last record's a
+    /// is 1; a miss's colour is the background). The sample's triangle,
+    /// depth, normal and albedo are its nearest record's.
+    fn film_composited(&self, batch: &Batch, sums: &mut [PixelSum]) {
+        let n = batch.len();
+        let mut i = 0;
+        while i < n {
+            let (first, slot) = (&batch.hits[i], batch.slots[i]);
+            let (mut c, mut t) = (Vec3::ZERO, 1.0f32);
+            let mut j = i;
+            while j < n && batch.hits[j].at == first.at && batch.slots[j] == slot {
+                let hit = &batch.hits[j];
+                let colour = match hit.is_hit() {
+                    true => batch.colours[j],
+                    false => self.background,
+                };
+                let a = batch.alphas[j];
+                c += (t * a) * colour;
+                t *= 1.0 - a;
+                j += 1;
+            }
+            let sum = &mut sums[slot as usize];
+            if first.is_hit() {
+                let s = &batch.surfaces[i];
+                let aov = self.aovs.then_some((s.point.n, s.terms.kd));
+                sum.add(first.at.index, c, first.tri, first.depth, aov);
+            } else {
+                sum.add_background(c);
+            }
+            i = j;
         }
     }
 

@@ -54,6 +54,7 @@ use crate::film::{Image, Region};
 use crate::geometry::Geometry;
 use crate::limits::MAX_RASTER_TRIANGLES;
 use crate::pass::{Job, Plan};
+use crate::scene::{AlphaMode, Scene};
 use crate::settings::{AreaSampling, PixelSamples, RenderSettings};
 use crate::stats::BackendFigures;
 use vertex::Vertices;
@@ -168,6 +169,24 @@ pub fn coverage_counts(
         Rasterizer::Reference => reference::coverage(geometry, &verts, &film, region),
         Rasterizer::Tiled => tiled::coverage(geometry, &verts, &film, region),
     }
+}
+
+/// The rasterizer's rule for alphaMode BLEND (textures.md "Alpha, sides":
+/// drawn as MASK at 0.5, outside the cross-check), as one warning naming
+/// the first BLEND material the meshes use and counting them; `None`
+/// without any.
+pub fn blend_warning(scene: &Scene) -> Option<String> {
+    let mut used: Vec<usize> = scene.meshes.iter().map(|m| m.material).collect();
+    used.sort_unstable();
+    used.dedup();
+    used.retain(|&m| scene.inputs(m).alpha_mode() == AlphaMode::Blend);
+    let first = scene.materials.get(*used.first()?)?;
+    Some(format!(
+        "material \"{}\": alphaMode BLEND ({} material(s)) is drawn by the raster backend as \
+         MASK with alpha cutoff 0.5 (the ray tracer composites BLEND surfaces)",
+        first.name,
+        used.len()
+    ))
 }
 
 /// The settings the rasterizer cannot honour, as user-facing warnings.

@@ -17,7 +17,7 @@ pub(super) const MAX_CUT_OUTS: usize = 256;
 
 /// The next float above `t` (t ≥ 0): where a ray continues past a hit at t.
 #[inline]
-fn next_up(t: f32) -> f32 {
+pub(super) fn next_up(t: f32) -> f32 {
     f32::from_bits(t.max(0.0).to_bits() + 1)
 }
 

@@ -27,6 +27,7 @@
 //! images are byte-identical. Shadow rays ([`shadows`]) go through the
 //! same tree, a batch's rays toward one light point as one packet.
 
+mod blend;
 pub mod bvh;
 mod cut_outs;
 pub mod packet;
@@ -38,6 +39,7 @@ use std::time::{Duration, Instant};
 
 use rayon::prelude::*;
 
+pub use blend::MAX_BLEND_LAYERS;
 pub use bvh::{BuildQuality, Bvh, PreTri, RayHitInfo};
 pub use packet::{CullProjection, Simd};
 
@@ -45,9 +47,11 @@ use crate::camera::{Camera, FilmMap, SamplePattern};
 use crate::film::{FilmBand, Image, PixelSum, Region};
 use crate::pass::{BATCH, Batch, Job, Plan};
 use crate::settings::RenderSettings;
+use crate::shading::Texturing;
 use crate::shading::{NoShadows, Occluder};
 use crate::stats::{BackendFigures, TimeSplit};
 use crate::vis::SampleHit;
+use blend::{Layers, layers};
 use cut_outs::see_through;
 use packet::{LANES, NO_HIT, Packet, SIDE, Scratch, prefetch};
 use shadows::BvhShadows;
@@ -199,6 +203,15 @@ impl Band<'_> {
         }
     }
 
+    /// With BLEND materials, what [`layers`] needs: the camera rays
+    /// composite the surfaces they cross ([`blend`]).
+    fn blend(&self) -> Option<(&Texturing<'_>, &crate::geometry::Geometry, &FilmMap)> {
+        let job = self.job;
+        let tx = job.pass().shader().texturing.as_ref();
+        tx.filter(|t| t.has_blend())
+            .map(|t| (t, job.geometry(), job.film()))
+    }
+
     /// Asks for the geometry that shading the hits of `packet` reads, in
     /// two rounds (the triangles, then their vertices), so that the
     /// shading that follows finds it in cache.
@@ -230,6 +243,8 @@ impl Band<'_> {
         let (r, film, pattern, pass) = (job.region(), job.film(), job.pattern(), job.pass());
         let rw = r.width() as usize;
         let mut batch = Batch::new();
+        let blend = self.blend();
+        let mut ls = Layers::default();
         let mut sums = [PixelSum::EMPTY; TILE as usize];
         for tx in (r.x0..r.x1).step_by(TILE as usize) {
             let x1 = (tx + TILE).min(r.x1);
@@ -247,7 +262,17 @@ impl Band<'_> {
                             Some(h) => SampleHit::on(at, h.tri, h.b1, h.b2, h.t),
                             None => SampleHit::miss(at),
                         };
-                        batch.push(x - tx, see_through(self.bvh, job, hit));
+                        if let Some(blend) = blend {
+                            layers(self.bvh, blend, hit, &mut ls);
+                            if batch.room() < ls.len() {
+                                let t0 = Instant::now();
+                                pass.shade(&mut batch, occ, row);
+                                shading += t0.elapsed();
+                            }
+                            ls.push_into(&mut batch, x - tx);
+                        } else {
+                            batch.push(x - tx, see_through(self.bvh, job, hit));
+                        }
                         if batch.is_full() {
                             let t0 = Instant::now();
                             pass.shade(&mut batch, occ, row);
@@ -286,6 +311,8 @@ impl Band<'_> {
         let mut packet = Packet::default();
         let mut scratch = Scratch::default();
         let mut batch = Batch::new();
+        let blend = self.blend();
+        let (mut layered, mut ls) = (Batch::new(), Layers::default());
         let mut acc = [PixelSum::EMPTY; LANES];
         let side = SIDE as u32;
         for tx in (r.x0..r.x1).step_by(SIDE) {
@@ -307,6 +334,22 @@ impl Band<'_> {
                     packet::trace(self.bvh, proj, film.near(), &mut packet, &mut scratch, simd);
                     traced += t0.elapsed();
                     self.prefetch_shading(&packet);
+                    if let Some(blend) = blend {
+                        for (&lane, hit) in batch.slots().iter().zip(batch.hits()) {
+                            let hit = match packet.hit(lane as usize) {
+                                Some(h) => SampleHit::on(hit.at, h.tri, h.b1, h.b2, h.t),
+                                None => *hit,
+                            };
+                            layers(self.bvh, blend, hit, &mut ls);
+                            if layered.room() < ls.len() {
+                                pass.shade(&mut layered, occ, &mut acc);
+                            }
+                            ls.push_into(&mut layered, lane);
+                        }
+                        pass.shade(&mut layered, occ, &mut acc);
+                        batch.clear();
+                        continue;
+                    }
                     batch.update(|lane, hit| {
                         if let Some(h) = packet.hit(lane as usize) {
                             *hit = SampleHit::on(hit.at, h.tri, h.b1, h.b2, h.t);

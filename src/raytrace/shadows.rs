@@ -4,13 +4,16 @@
 //! same answers, bit for bit ([`wide::occlude`](super::wide::occlude)).
 //! It counts the rays and the time spent tracing them. Where materials
 //! cut points out (alpha MASK), every query goes alone and passes the
-//! cut-out points ([`blocked_past_cut_outs`]).
+//! cut-out points ([`blocked_past_cut_outs`]); where some material is
+//! BLEND, every query goes alone and finds the light's transmittance
+//! ([`transmittance`]), (1 − a) per BLEND point crossed.
 
 use std::cell::{Cell, RefCell};
 use std::time::{Duration, Instant};
 
 use glam::Vec3;
 
+use super::blend::transmittance;
 use super::bvh::Bvh;
 use super::cut_outs::blocked_past_cut_outs;
 use super::wide::occlude::{OccludeScratch, ShadowPacket};
@@ -27,6 +30,9 @@ pub(super) struct BvhShadows<'a> {
     time: Cell<Duration>,
     work: RefCell<(Box<ShadowPacket>, OccludeScratch)>,
     cut_outs: Option<(&'a Texturing<'a>, &'a Geometry)>,
+    /// `cut_outs` where some material is BLEND: queries find the
+    /// transmittance, one at a time.
+    blend: Option<(&'a Texturing<'a>, &'a Geometry)>,
     /// Whether shadow queries are answered (else nothing is occluded).
     cast: bool,
     /// The camera, for continuing a ray past a scene program's `discard`.
@@ -46,6 +52,7 @@ impl<'a> BvhShadows<'a> {
     ) -> Self {
         BvhShadows {
             cut_outs,
+            blend: cut_outs.filter(|(t, _)| t.has_blend()),
             cast,
             film,
             bvh,
@@ -84,6 +91,9 @@ impl Occluder for BvhShadows<'_> {
         if !self.cast {
             return false;
         }
+        if self.blend.is_some() {
+            return self.transmittance(p, ng, dir, max_t) == 0.0;
+        }
         self.rays.set(self.rays.get() + 1);
         let start = Instant::now();
         let hit = offset_ray(p, ng, dir, max_t).is_some_and(|(o, tmax)| match self.cut_outs {
@@ -92,6 +102,25 @@ impl Occluder for BvhShadows<'_> {
         });
         self.time.set(self.time.get() + start.elapsed());
         hit
+    }
+
+    /// Through BLEND surfaces, the product of their (1 − a); else 1 or 0.
+    #[inline]
+    fn transmittance(&self, p: Vec3, ng: Vec3, dir: Vec3, max_t: f32) -> f32 {
+        let Some(blend) = self.blend.filter(|_| self.cast) else {
+            return if self.occluded(p, ng, dir, max_t) {
+                0.0
+            } else {
+                1.0
+            };
+        };
+        self.rays.set(self.rays.get() + 1);
+        let start = Instant::now();
+        let pass = offset_ray(p, ng, dir, max_t).map_or(1.0, |(o, tmax)| {
+            transmittance(self.bvh, blend, o, dir, tmax)
+        });
+        self.time.set(self.time.get() + start.elapsed());
+        pass
     }
 
     fn batches(&self) -> bool {

@@ -188,10 +188,12 @@ pub fn light_response<O: Occluder>(
 ) -> Vec3 {
     match light.kind {
         LightKind::Directional { direction } => {
-            if occ.occluded(s.p, s.ng, direction, f32::INFINITY) {
+            let pass = occ.transmittance(s.p, s.ng, direction, f32::INFINITY);
+            if pass == 0.0 {
                 return Vec3::ZERO;
             }
-            direct(m, s.n, direction, s.v, light.diffuse, light.specular)
+            let c = direct(m, s.n, direction, s.v, light.diffuse, light.specular);
+            if pass == 1.0 { c } else { c * pass }
         }
         LightKind::Point { position } => point_response(light, m, s, position, 1.0, occ),
         LightKind::Spot {
@@ -327,9 +329,12 @@ fn point_response<O: Occluder>(
     occ: &O,
 ) -> Vec3 {
     let (l, d) = toward(s.p, q);
-    if occ.occluded(s.p, s.ng, l, d) {
+    let pass = occ.transmittance(s.p, s.ng, l, d);
+    if pass == 0.0 {
         return Vec3::ZERO;
     }
+    // Fully lit: the weight as it is (the same bits as without BLEND).
+    let weight = if pass == 1.0 { weight } else { weight * pass };
     point_term(light, m, s, l, d, weight)
 }
 
@@ -354,7 +359,7 @@ fn point_term(
 
 /// The fraction of light `li` that reaches `p` unblocked (1 or 0 for a
 /// point or directional light, the share of visible samples for an area
-/// light). Flat and Gouraud shading light a face or vertex once and take
+/// light; BLEND surfaces on the way pass (1 − a) of it). Flat and Gouraud shading light a face or vertex once and take
 /// shadows per pixel by this factor.
 #[allow(clippy::too_many_arguments)]
 pub fn visible_fraction<O: Occluder>(
@@ -369,19 +374,16 @@ pub fn visible_fraction<O: Occluder>(
 ) -> f32 {
     let reach = |q: Vec3| {
         let (l, d) = toward(p, q);
-        !occ.occluded(p, ng, l, d)
+        occ.transmittance(p, ng, l, d)
     };
     match light.kind {
-        LightKind::Directional { direction } => {
-            (!occ.occluded(p, ng, direction, f32::INFINITY)) as u32 as f32
-        }
-        LightKind::Point { position } | LightKind::Spot { position, .. } => {
-            reach(position) as u32 as f32
-        }
+        LightKind::Directional { direction } => occ.transmittance(p, ng, direction, f32::INFINITY),
+        LightKind::Point { position } | LightKind::Spot { position, .. } => reach(position),
         LightKind::Area { .. } => {
             let points = area_points(light, li, mode, seed, key);
             let count = points.len();
-            points.filter(|&q| reach(q)).count() as f32 / count as f32
+            // A sum of 0s and 1s is the count of visible points, exactly.
+            points.map(reach).sum::<f32>() / count as f32
         }
     }
 }

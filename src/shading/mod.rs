@@ -36,7 +36,7 @@ use crate::vis::SampleHit;
 pub use lights::{SampleKey, SurfacePoint};
 pub use occluder::{NoShadows, Occluder, Replay, ShadowQuery};
 pub use surface::{BaryDerivatives, Needs, Surface, plane_barycentrics};
-pub use texturing::Texturing;
+pub use texturing::{Coverage, Texturing};
 
 /// The Phong terms of a material (no emission, opaque): what the
 /// equation reads of it.

@@ -16,6 +16,18 @@ pub trait Occluder {
     /// `max_t = ∞`.
     fn occluded(&self, p: Vec3, ng: Vec3, dir: Vec3, max_t: f32) -> bool;
 
+    /// The fraction of the light that passes the segment of
+    /// [`Occluder::occluded`]: 1 or 0 by default; through BLEND surfaces
+    /// the product of their (1 − a) (the ray tracer). The lighting asks
+    /// this.
+    #[inline]
+    fn transmittance(&self, p: Vec3, ng: Vec3, dir: Vec3, max_t: f32) -> f32 {
+        match self.occluded(p, ng, dir, max_t) {
+            true => 0.0,
+            false => 1.0,
+        }
+    }
+
     /// What the sample of `hit` sees beyond it, for a scene program's
     /// `discard` ([`crate::glsl`]): the ray tracer continues the ray, the
     /// rasterizer takes the next fragment behind. By default, nothing

@@ -49,11 +49,30 @@ pub struct Texturing<'a> {
     filter: Filter,
     film: FilmMap,
     /// Per material: alpha cut-out at this cutoff (MASK; BLEND as MASK at
-    /// 0.5, see [`AlphaMode::Blend`]).
+    /// 0.5, the rasterizer's rule, see [`AlphaMode::Blend`]).
     cutoffs: Vec<Option<f32>>,
+    /// Per material: alphaMode BLEND (the ray tracer composites it,
+    /// [`Texturing::coverage`]).
+    blends: Vec<bool>,
     /// Some entry of `cutoffs` is set: asked per camera ray, so computed
     /// once.
     any_cut_out: bool,
+    /// Some entry of `blends` is set (likewise).
+    any_blend: bool,
+}
+
+/// What the ray tracer finds at a surface point, by its material's alpha
+/// ([`Texturing::coverage`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Coverage {
+    /// The point is there and hides what lies behind it.
+    Solid,
+    /// The point is not there: the ray continues (MASK with a < cutoff,
+    /// BLEND with a ≤ 0).
+    CutOut,
+    /// A BLEND point of alpha `a` in (0, 1): it covers `a` of what lies
+    /// behind it.
+    Blend(f32),
 }
 
 impl<'a> Texturing<'a> {
@@ -111,7 +130,12 @@ impl<'a> Texturing<'a> {
                 AlphaMode::Blend => Some(0.5),
             })
             .collect();
+        let blends: Vec<bool> = inputs
+            .iter()
+            .map(|i| i.alpha_mode() == AlphaMode::Blend)
+            .collect();
         let any_cut_out = cutoffs.iter().any(Option::is_some);
+        let any_blend = blends.iter().any(|&b| b);
         Some(Texturing {
             uvs,
             colors,
@@ -122,7 +146,9 @@ impl<'a> Texturing<'a> {
             filter: texture_filter(filter),
             film,
             cutoffs,
+            blends,
             any_cut_out,
+            any_blend,
         })
     }
 
@@ -130,6 +156,12 @@ impl<'a> Texturing<'a> {
     #[inline]
     pub fn has_cut_outs(&self) -> bool {
         self.any_cut_out
+    }
+
+    /// True when some material is alphaMode BLEND.
+    #[inline]
+    pub fn has_blend(&self) -> bool {
+        self.any_blend
     }
 
     /// The material inputs of material `m`.
@@ -217,10 +249,46 @@ impl<'a> Texturing<'a> {
         let Some(cutoff) = self.cutoffs[m] else {
             return false;
         };
+        self.alpha(g, m, (t, b1, b2), at) < cutoff
+    }
+
+    /// The alpha of material `m` at weights (b1, b2) of triangle `t`.
+    #[inline]
+    fn alpha(&self, g: &Geometry, m: usize, tb: (usize, f32, f32), at: Option<&FilmSample>) -> f32 {
+        let (t, b1, b2) = tb;
         let d = at.and_then(|at| self.derivatives(g, t, at));
         let vc = self.vertex_colour(g, m, t, b1, b2);
-        let a = self.inputs[m].alpha(vc, |slot, r| self.sample(g, (t, b1, b2), d, slot, r));
-        a < cutoff
+        self.inputs[m].alpha(vc, |slot, r| self.sample(g, tb, d, slot, r))
+    }
+
+    /// The ray tracer's view of the point at weights (b1, b2) of triangle
+    /// `t`, seen by sample `at` (`None`: a shadow ray, level 0): MASK as
+    /// [`Texturing::cut_out`]; BLEND by its alpha (clamped to [0, 1]),
+    /// not cut out at 0.5.
+    pub fn coverage(
+        &self,
+        g: &Geometry,
+        t: usize,
+        b1: f32,
+        b2: f32,
+        at: Option<&FilmSample>,
+    ) -> Coverage {
+        let m = g.materials[t] as usize;
+        if !self.blends[m] {
+            return match self.cut_out(g, t, b1, b2, at) {
+                true => Coverage::CutOut,
+                false => Coverage::Solid,
+            };
+        }
+        let a = self.alpha(g, m, (t, b1, b2), at);
+        if a >= 1.0 {
+            Coverage::Solid
+        } else if a > 0.0 {
+            Coverage::Blend(a)
+        } else {
+            // Zero, negative or NaN: nothing there.
+            Coverage::CutOut
+        }
     }
 
     /// Textures the surface `out` of a record on triangle `t` (Phong: the

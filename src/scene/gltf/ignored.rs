@@ -1,7 +1,8 @@
 //! What a model holds that glint does not render: one warning each per
 //! file (material extensions, texture images passed over for their
-//! fallback, skins, morph targets, animations) or renders otherwise than
-//! the file asks (alphaMode BLEND, drawn as MASK at 0.5).
+//! fallback, skins, morph targets, animations). (alphaMode BLEND is the
+//! rasterizer's warning, [`crate::raster::blend_warning`]: the ray tracer
+//! composites it.)
 
 use std::collections::BTreeSet;
 
@@ -32,25 +33,6 @@ pub(super) fn warn(
         cx.warn(
             "",
             format!("{ext} images are not decoded: the textures' plain source images are used"),
-        );
-    }
-    let blended: Vec<usize> = used_materials
-        .iter()
-        .copied()
-        .filter(|&m| {
-            root.materials.get(m).is_some_and(|x| {
-                x.alpha_mode == json::validation::Checked::Valid(json::material::AlphaMode::Blend)
-            })
-        })
-        .collect();
-    if let Some(&first) = blended.first() {
-        cx.warn(
-            &format!("materials[{first}]"),
-            format!(
-                "alphaMode BLEND ({} material(s)) is drawn as MASK with alpha cutoff 0.5 by both \
-                 backends: glint does not blend surfaces yet",
-                blended.len()
-            ),
         );
     }
     if !root.skins.is_empty() {
