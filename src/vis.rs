@@ -33,13 +33,17 @@
 //! - **`gl_FragCoord`**: [`crate::camera::FilmMap::frag_coord`] of (`sx`,
 //!   `sy`, depth): y counted from the bottom, z the window depth.
 //!
-//! **Several surfaces per sample (BLEND).** The ray tracer will composite
-//! the surfaces along a ray front to back. Such a sample is then several
-//! records with the same [`SampleHit::at`], consecutive in a batch, nearest
-//! first; the pass shades each and its film stage composites a run of
-//! records of one sample before adding it to the pixel. Today every sample
-//! is exactly one record (a hit or a miss). **Cut-outs (alpha MASK)** are
-//! a visibility matter: a point the material cuts out never becomes a
+//! **Several surfaces per sample (BLEND).** The ray tracer composites the
+//! surfaces along a ray front to back (docs/conventions.md "Alpha and
+//! sides"). Such a sample is several records with the same
+//! [`SampleHit::at`], consecutive in a batch, nearest first, each with its
+//! alpha ([`crate::pass::Batch::push_layer`]; the last, the surface behind
+//! or the background, with alpha 1); the pass shades each and its film
+//! stage composites the run into one film sample, with the nearest
+//! record's triangle and depth for the AOVs. Every other sample is
+//! exactly one record (a hit or a miss), and the rasterizer's always are
+//! (it draws BLEND as MASK at 0.5). **Cut-outs (alpha MASK)** are a
+//! visibility matter: a point the material cuts out never becomes a
 //! record (the ray continues, the fragment is discarded).
 
 use crate::camera::FilmSample;

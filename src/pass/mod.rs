@@ -17,7 +17,8 @@
 //! - **(b) lighting** ([`Shader::colour`]): the illumination equation per
 //!   record (flat and Gouraud: their cached colours), in a scalar loop
 //!   today; a SIMD version evaluates lanes of records at once. Shadow
-//!   queries go to the backend's [`Occluder`]; one that
+//!   queries go to the backend's [`Occluder`] (the light's transmittance,
+//!   [`Occluder::transmittance`]: 0 or 1, or dimmed by BLEND); one that
 //!   [batches](Occluder::batches) (the ray tracer's) gets the batch's
 //!   queries toward each light point together, as one packet, before the
 //!   records are shaded with the answers.

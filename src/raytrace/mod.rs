@@ -26,6 +26,12 @@
 //! Both hand each pixel's samples to the pass in sample order, so their
 //! images are byte-identical. Shadow rays ([`shadows`]) go through the
 //! same tree, a batch's rays toward one light point as one packet.
+//!
+//! Alpha: camera and shadow rays pass the points MASK materials cut out
+//! ([`cut_outs`]); with BLEND materials in the scene, each camera ray's
+//! BLEND surfaces become layers of its sample that the pass composites,
+//! and each shadow query finds the light's transmittance ([`blend`]).
+//! Scenes without them take neither detour.
 
 mod blend;
 pub mod bvh;
