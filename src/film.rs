@@ -100,6 +100,18 @@ impl Image {
         (y - self.region.y0) as usize * self.region.width() as usize + (x - self.region.x0) as usize
     }
 
+    /// Scales the colour (not the AOVs) by 2^`stops`, the exposure of
+    /// [`crate::RenderSettings::exposure`]; 0 leaves every value as it is.
+    pub fn expose(&mut self, stops: f32) {
+        if stops == 0.0 {
+            return;
+        }
+        let factor = (stops as f64).exp2() as f32;
+        for c in &mut self.rgb {
+            *c *= factor;
+        }
+    }
+
     /// The colour of whole-image pixel (x, y), which must lie in the region.
     pub fn pixel(&self, x: u32, y: u32) -> Vec3 {
         self.rgb[self.index(x, y)]

@@ -65,6 +65,7 @@ pub fn render_region(
     let engine = Engine::of(settings.backend);
     let mut out = dispatch(scene, &geometry, settings, region, progress, engine)?;
     out.stats.prepare = prepare;
+    out.image.expose(settings.exposure);
     Ok(out)
 }
 

@@ -191,7 +191,15 @@ pub struct RenderSettings {
     /// does, the default) or at the ray tracer's `spp` sample positions
     /// (to compare anti-aliased images like for like).
     pub raster_samples: PixelSamples,
+    /// Exposure in stops (glint's extension, `[render] exposure`,
+    /// `--exposure EV`): the finished colour film is scaled by 2^EV, before
+    /// any encoding, in every output (PNG and EXR; the AOVs are not
+    /// scaled). 0 leaves the film as rendered.
+    pub exposure: f32,
 }
+
+/// The largest exposure, in stops either way (2^20 ≈ 10^6).
+pub const MAX_EXPOSURE: f32 = 20.0;
 
 impl Default for RenderSettings {
     /// The scene format's defaults: 640×480, Phong, 1 spp, black, no shadows.
@@ -209,6 +217,7 @@ impl Default for RenderSettings {
             area_sampling: AreaSampling::Auto,
             texture_filter: TextureFilter::Mipmapped,
             raster_samples: PixelSamples::Centre,
+            exposure: 0.0,
         }
     }
 }
@@ -236,6 +245,8 @@ pub struct SceneRender {
     pub area_sampling: Option<AreaSampling>,
     /// `texture_filter`.
     pub texture_filter: Option<TextureFilter>,
+    /// `exposure` (glint's extension).
+    pub exposure: Option<f32>,
 }
 
 impl SceneRender {
@@ -273,6 +284,7 @@ impl RenderSettings {
                 .texture_filter
                 .or(s.texture_filter)
                 .unwrap_or(d.texture_filter),
+            exposure: c.exposure.or(s.exposure).unwrap_or(d.exposure),
             ..d
         }
     }
@@ -308,6 +320,12 @@ impl RenderSettings {
             return Err(InvalidSettings(format!(
                 "spp = {} is out of range: it must be in 1..={MAX_SPP}",
                 self.spp
+            )));
+        }
+        if !(self.exposure.abs() <= MAX_EXPOSURE) {
+            return Err(InvalidSettings(format!(
+                "exposure = {} is out of range: it must be a number of stops in -{MAX_EXPOSURE}..={MAX_EXPOSURE}",
+                self.exposure
             )));
         }
         Ok(())

@@ -672,20 +672,33 @@ fn render_both_and_compare_on_the_command_line() {
 }
 
 /// Textured scenes in the cross-check mode (textures.md: `bilinear`,
-/// level 0), every shading model: the scene's own filter is checked by the
-/// test above.
+/// level 0), every shading model: every scene of `scenes/` that has a
+/// texture (`textured.toml`, the BoxTextured asset, ...); the scenes' own
+/// filter is checked by the test above.
 #[test]
 fn textured_scenes_agree_in_bilinear_mode() {
-    let path = manifest().join("scenes/textured.toml");
-    let loaded = glint::scene::load(&path, LoadOptions::default()).unwrap();
-    let scene = &loaded.scene;
-    assert!(!scene.textures.is_empty());
-    for model in ShadingModel::ALL {
-        let settings = RenderSettings {
-            shading: model,
-            texture_filter: glint::settings::TextureFilter::Bilinear,
-            ..shrink(scene.render.settings())
-        };
-        crosscheck("textured (bilinear)", scene, &settings);
+    let mut textured = Vec::new();
+    for path in scene_files() {
+        let loaded = glint::scene::load(&path, LoadOptions::default()).unwrap();
+        let scene = &loaded.scene;
+        if scene.textures.is_empty() {
+            continue;
+        }
+        let name = path.file_stem().unwrap().to_string_lossy().into_owned();
+        for model in ShadingModel::ALL {
+            let settings = RenderSettings {
+                shading: model,
+                texture_filter: glint::settings::TextureFilter::Bilinear,
+                ..shrink(scene.render.settings())
+            };
+            crosscheck(&format!("{name} (bilinear)"), scene, &settings);
+        }
+        textured.push(name);
+    }
+    for needed in ["textured", "box-textured"] {
+        assert!(
+            textured.iter().any(|t| t == needed),
+            "{needed}: {textured:?}"
+        );
     }
 }

@@ -38,6 +38,9 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+use common::oracle::{
+    BACKENDS, manifest_dir, oracle_script, probe, python, renderer_or_skip, required, run_glint,
+};
 use glam::{Mat4, Quat, Vec3};
 use glint::primitives;
 use glint::scene::glb::{GlbMesh, write_glb};
@@ -62,44 +65,6 @@ const FINE_MESH: usize = 5000;
 /// that show a triangle.
 const MIN_INTERIOR_SHOWN: u64 = 100;
 const MODELS: [&str; 3] = ["flat", "gouraud", "phong"];
-const BACKENDS: [&str; 2] = ["raytrace", "raster"];
-
-fn manifest_dir() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
-
-fn oracle_script() -> PathBuf {
-    manifest_dir().join("tools/gl-oracle/oracle.py")
-}
-
-fn python() -> PathBuf {
-    if let Some(p) = std::env::var_os("GLINT_GL_PYTHON") {
-        return PathBuf::from(p);
-    }
-    let venv = manifest_dir().join("target/gl-oracle-venv/bin/python");
-    if venv.exists() {
-        return venv;
-    }
-    PathBuf::from("python3")
-}
-
-fn required() -> bool {
-    std::env::var("GLINT_REQUIRE_GL").is_ok_and(|v| v == "1")
-}
-
-/// The GL renderer's name, or why there is none.
-fn probe(py: &Path) -> Result<String, String> {
-    let out = Command::new(py)
-        .arg(oracle_script())
-        .arg("probe")
-        .output()
-        .map_err(|e| format!("cannot run {}: {e}", py.display()))?;
-    if out.status.success() {
-        Ok(String::from_utf8_lossy(&out.stdout).trim().to_string())
-    } else {
-        Err(String::from_utf8_lossy(&out.stderr).trim().to_string())
-    }
-}
 
 // ---------------------------------------------------------------------------
 // Scenes
@@ -589,19 +554,7 @@ const ORACLE_CASES: [&str; 2] = ["spot-light", "ortho-camera"];
 /// sides.
 fn oracle_cases(py: &Path, dir: &Path) -> Vec<(String, PathBuf)> {
     let out_dir = dir.join("oracle-cases");
-    let out = Command::new(py)
-        .arg(manifest_dir().join("tools/gl-oracle/make_cases.py"))
-        .arg(&out_dir)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "make_cases.py failed: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let manifest: Value =
-        serde_json::from_slice(&std::fs::read(out_dir.join("cases.json")).unwrap()).unwrap();
-    let listed = manifest["cases"].as_array().unwrap();
+    let listed = common::oracle::make_cases(py, &out_dir);
     ORACLE_CASES
         .iter()
         .map(|&name| {
@@ -686,33 +639,6 @@ fn scene_size(toml: &Path, largest_mesh: usize) -> (u32, u32) {
 // ---------------------------------------------------------------------------
 // Running glint and the oracle
 
-fn run_glint(toml: &Path, backend: &str, model: &str, size: Option<(u32, u32)>, out: &Path) {
-    let mut cmd = Command::new(env!("CARGO_BIN_EXE_glint"));
-    cmd.arg("render")
-        .arg(toml)
-        .args(["--backend", backend, "--shading", model, "--spp", "1"])
-        .args([
-            "--no-shadows",
-            "--aov",
-            "triangle",
-            "--threads",
-            "1",
-            "-q",
-            "-o",
-        ])
-        .arg(out);
-    if let Some((w, h)) = size {
-        cmd.args(["--width", &w.to_string(), "--height", &h.to_string()]);
-    }
-    let o = cmd.output().unwrap();
-    assert!(
-        o.status.success(),
-        "glint render {} --backend {backend} --shading {model} failed: {}",
-        toml.display(),
-        String::from_utf8_lossy(&o.stderr)
-    );
-}
-
 /// Where the oracle saves its image of `case` (`tag`: "" or "-converged")
 /// in shading `model`.
 fn oracle_exr(dir: &Path, case: &str, tag: &str, model: &str) -> PathBuf {
@@ -735,21 +661,8 @@ struct Job {
 #[test]
 fn glint_matches_an_independent_opengl_implementation() {
     let py = python();
-    let renderer = match probe(&py) {
-        Ok(r) => r,
-        Err(why) => {
-            let why = format!(
-                "no OpenGL oracle ({}: {why}). Install it with `python3 -m venv \
-                 target/gl-oracle-venv && target/gl-oracle-venv/bin/pip install -r \
-                 tools/gl-oracle/requirements.txt` (and Mesa's EGL: apt-get install libegl1 \
-                 libgl1 libegl-mesa0 libgl1-mesa-dri), or set GLINT_GL_PYTHON",
-                py.display()
-            );
-            assert!(!required(), "GLINT_REQUIRE_GL=1 but {why}");
-            println!("gl_oracle: SKIPPED: {why}");
-            eprintln!("gl_oracle: SKIPPED: {why}");
-            return;
-        }
+    let Some(renderer) = renderer_or_skip(&py, "gl_oracle") else {
+        return;
     };
     println!("gl_oracle: GL renderer {renderer}");
     let started = std::time::Instant::now();

@@ -18,7 +18,7 @@ use glint::limits::{
 use glint::output::OutputFile;
 use glint::progress::Reporter;
 use glint::scene::{self, LightKind, Scene, toml::LoadOptions, toml::Override};
-use glint::settings::{AreaSampling, Backend, SceneRender, ShadingModel};
+use glint::settings::{AreaSampling, Backend, MAX_EXPOSURE, SceneRender, ShadingModel};
 use glint::{Error, RenderSettings, Rendered, Result, input, tiles};
 
 use super::report::show_warnings;
@@ -86,6 +86,11 @@ pub struct JobArgs {
     /// grid (the rasterizer's n×n cell centres) or jittered.
     #[arg(long, value_enum)]
     pub area_sampling: Option<AreaSampling>,
+    /// Exposure in stops: the colour film is scaled by 2^EV before it is
+    /// written (PNG and EXR alike; glint's extension, as `[render]
+    /// exposure`).
+    #[arg(long, value_name = "EV", allow_negative_numbers = true)]
+    pub exposure: Option<f32>,
     /// Worker threads (default: all cores).
     #[arg(long)]
     pub threads: Option<usize>,
@@ -159,6 +164,11 @@ pub fn settings_from(scene: &Scene, args: &JobArgs, aovs: AovSet) -> Result<Rend
     range("--width", args.width, MAX_SIDE)?;
     range("--height", args.height, MAX_SIDE)?;
     range("--spp", args.spp, MAX_SPP)?;
+    if let Some(ev) = args.exposure.filter(|ev| !(ev.abs() <= MAX_EXPOSURE)) {
+        return Err(Error::Invalid(format!(
+            "--exposure {ev} is out of range: it must be a number of stops in -{MAX_EXPOSURE}..={MAX_EXPOSURE}"
+        )));
+    }
     let command_line = SceneRender {
         width: args.width,
         height: args.height,
@@ -175,6 +185,7 @@ pub fn settings_from(scene: &Scene, args: &JobArgs, aovs: AovSet) -> Result<Rend
         seed: args.seed,
         area_sampling: args.area_sampling,
         texture_filter: None,
+        exposure: args.exposure,
     };
     let mut s = RenderSettings::from_layers(&scene.render, &command_line);
     if let Some(b) = args.backend.and_then(BackendChoice::backend) {
@@ -237,6 +248,9 @@ pub fn metadata(settings: &RenderSettings, scene: &Path, r: &Rendered) -> Vec<(S
         ("seed".into(), settings.seed.to_string()),
         ("shadows".into(), settings.shadows.to_string()),
     ];
+    if settings.exposure != 0.0 {
+        m.push(("exposure".into(), settings.exposure.to_string()));
+    }
     let full = Region::full(settings.width, settings.height);
     if r.image.region != full {
         m.push((

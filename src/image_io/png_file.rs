@@ -7,6 +7,12 @@
 //! render's settings (those of an EXR's `glint` attribute). It sits right
 //! after IHDR; the pixel data is the bytes `image` encodes, so a whole
 //! image (which has no chunk) is the same file as before.
+//!
+//! With `--srgb` (bytes through the sRGB curve) the file carries an sRGB
+//! chunk (intent perceptual) right after IHDR, so viewers know the bytes'
+//! encoding; without it there is no colour-space chunk at all (the bytes
+//! are the linear values ×255, docs/conventions.md, "Output encoding";
+//! viewers will show them as if sRGB, i.e. darker).
 
 use std::fs::File;
 use std::io::{BufReader, BufWriter, Seek, SeekFrom, Write};
@@ -40,6 +46,13 @@ pub(super) fn write(
             image::ExtendedColorType::Rgb8,
         )
         .map_err(|e| format!("PNG encoding failed: {e}"))?;
+    // Signature (8) + IHDR (4 length + 4 type + 13 data + 4 CRC).
+    let after_ihdr = 8 + 25;
+    let mut chunks = if options.srgb {
+        srgb_chunk()
+    } else {
+        Vec::new()
+    };
     let r = image.region;
     if r != Region::full(image.width, image.height) {
         let mut text = format!(
@@ -51,13 +64,38 @@ pub(super) fn write(
             text.push('\n');
             text.push_str(&settings);
         }
-        let chunk = region_chunk(&text)?;
-        // Signature (8) + IHDR (4 length + 4 type + 13 data + 4 CRC).
-        let at = 8 + 25;
-        encoded.splice(at..at, chunk);
+        chunks.extend(region_chunk(&text)?);
     }
+    encoded.splice(after_ihdr..after_ihdr, chunks);
     w.write_all(&encoded)
         .map_err(|e| format!("cannot write: {e}"))
+}
+
+/// The whole sRGB chunk (length, type, data, CRC): the bytes are
+/// sRGB-encoded, rendering intent 0 (perceptual). A viewer then needs no
+/// gAMA or cHRM chunk (the PNG specification, 11.3.3.5).
+fn srgb_chunk() -> Vec<u8> {
+    let mut chunk = vec![0, 0, 0, 1];
+    chunk.extend_from_slice(b"sRGB\0");
+    let crc = crc32(&chunk[4..]);
+    chunk.extend_from_slice(&crc.to_be_bytes());
+    chunk
+}
+
+/// CRC-32 (ISO 3309, as PNG uses it) of `bytes`, bitwise.
+fn crc32(bytes: &[u8]) -> u32 {
+    let mut crc = !0u32;
+    for &b in bytes {
+        crc ^= b as u32;
+        for _ in 0..8 {
+            crc = if crc & 1 != 0 {
+                (crc >> 1) ^ 0xEDB8_8320
+            } else {
+                crc >> 1
+            };
+        }
+    }
+    !crc
 }
 
 /// The whole iTXt chunk (length, type, data, CRC) holding `text`.

@@ -10,6 +10,7 @@
 #![allow(dead_code, unused_imports)]
 
 pub mod images;
+pub mod oracle;
 pub mod reference;
 pub mod texture;
 

@@ -11,7 +11,9 @@ use crate::limits::{
     MAX_INTENSITY, MAX_LIGHT_SAMPLES, MAX_PIXELS, MAX_SIDE, MAX_SPP, peak_intensity,
 };
 use crate::scene::{Light, LightKind, Material, SceneInfo};
-use crate::settings::{AreaSampling, RenderSettings, SceneRender, ShadingModel, TextureFilter};
+use crate::settings::{
+    AreaSampling, MAX_EXPOSURE, RenderSettings, SceneRender, ShadingModel, TextureFilter,
+};
 
 const RENDER_KEYS: &[&str] = &[
     "area_sampling",
@@ -23,6 +25,7 @@ const RENDER_KEYS: &[&str] = &[
     "background",
     "shadows",
     "seed",
+    "exposure",
 ];
 
 pub(super) fn read_render(t: &Tbl) -> Result<SceneRender> {
@@ -60,6 +63,13 @@ pub(super) fn read_render(t: &Tbl) -> Result<SceneRender> {
             name.parse::<TextureFilter>()
                 .map_err(|e| t.err("texture_filter", e))?,
         );
+    }
+    s.exposure = t.number("exposure")?;
+    if let Some(ev) = s.exposure.filter(|ev| ev.abs() > MAX_EXPOSURE) {
+        return Err(t.err(
+            "exposure",
+            format!("{ev} stops is out of range: it must be in -{MAX_EXPOSURE}..={MAX_EXPOSURE}"),
+        ));
     }
     if let Some(item) = t.get("seed") {
         match item.as_integer() {
