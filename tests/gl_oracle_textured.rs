@@ -198,7 +198,7 @@ fn asset_cases(dir: &Path, mikktspace: bool) -> Vec<Case> {
     let all: Vec<String> = MODELS.iter().map(|m| m.to_string()).collect();
     let mut models = vec![(
         "box-committed".to_string(),
-        manifest_dir().join("scenes/assets/BoxTextured/BoxTextured.gltf"),
+        manifest_dir().join("scenes/assets/BoxTextured/BoxTextured.glb"),
     )];
     let assimp = assimp_models();
     if let Some(a) = &assimp {
