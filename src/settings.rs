@@ -322,7 +322,7 @@ impl RenderSettings {
                 self.spp
             )));
         }
-        if !(self.exposure.abs() <= MAX_EXPOSURE) {
+        if !self.exposure.is_finite() || self.exposure.abs() > MAX_EXPOSURE {
             return Err(InvalidSettings(format!(
                 "exposure = {} is out of range: it must be a number of stops in -{MAX_EXPOSURE}..={MAX_EXPOSURE}",
                 self.exposure

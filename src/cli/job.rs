@@ -164,7 +164,10 @@ pub fn settings_from(scene: &Scene, args: &JobArgs, aovs: AovSet) -> Result<Rend
     range("--width", args.width, MAX_SIDE)?;
     range("--height", args.height, MAX_SIDE)?;
     range("--spp", args.spp, MAX_SPP)?;
-    if let Some(ev) = args.exposure.filter(|ev| !(ev.abs() <= MAX_EXPOSURE)) {
+    if let Some(ev) = args
+        .exposure
+        .filter(|ev| !ev.is_finite() || ev.abs() > MAX_EXPOSURE)
+    {
         return Err(Error::Invalid(format!(
             "--exposure {ev} is out of range: it must be a number of stops in -{MAX_EXPOSURE}..={MAX_EXPOSURE}"
         )));
