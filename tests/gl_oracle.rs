@@ -699,6 +699,17 @@ fn glint_matches_an_independent_opengl_implementation() {
     let mut skipped = Vec::new();
     for src in &lecture {
         let stem = format!("scene-{}", src.file_stem().unwrap().to_string_lossy());
+        // Textured scenes take textures.md's rule and the bilinear filter:
+        // tests/gl_oracle_textured.rs checks them.
+        let textured = glint::scene::load(src, glint::scene::toml::LoadOptions::default())
+            .is_ok_and(|l| !l.scene.textures.is_empty());
+        if textured {
+            skipped.push(format!(
+                "{}: textured (tests/gl_oracle_textured.rs)",
+                src.display()
+            ));
+            continue;
+        }
         match convert_scene(src, &dir, &stem) {
             Ok((toml, largest)) => {
                 let converged = with_area_samples(&toml, AREA_CONVERGED_SAMPLES);
