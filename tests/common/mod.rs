@@ -4,7 +4,9 @@
 //! - `images`: [`assert_images_close`], the one image assertion, which
 //!   leaves actual / expected / difference images under
 //!   `out/test-failures/<name>/` when it fails;
-//! - `texture`: texture builders and lookups for the texture tests.
+//! - `texture`: texture builders and lookups for the texture tests;
+//! - `oracle`: the GL oracle's Python, probe, case generator, batch and
+//!   the `glint render` call its checks read (tests/gl_oracle*.rs).
 //!
 //! Each test file includes this with `mod common;` and uses what it needs.
 #![allow(dead_code, unused_imports)]
