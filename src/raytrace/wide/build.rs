@@ -126,12 +126,29 @@ pub fn build(mut prims: Vec<Prim>, opt: &Options) -> Built {
         leaf: false,
         best: None,
     };
+    // The root's subtrees go straight into `nodes`, one after the other,
+    // rather than built side by side into vectors of their own and copied,
+    // so that the build holds the nodes once (plus one root subtree's
+    // parts while they are copied). Their own wide nodes' children are
+    // chosen first, in parallel, and everything below runs in parallel
+    // inside each.
+    let kids = children(&mut prims, 0, root, opt, &mut counters);
     let mut nodes = Vec::with_capacity(prims.len() / 20 + 1);
-    // The root's subtrees go straight into `nodes`, one after the other
-    // (each built in parallel inside), rather than built side by side into
-    // vectors of their own and copied: so the build holds the nodes once,
-    // plus the copy of one root subtree's parts at a time.
-    subtree(&mut prims, 0, root, opt, &mut nodes, &mut counters, false);
+    nodes.push(node_of(&kids));
+    let inner: Vec<usize> = (0..kids.len()).filter(|&i| !kids[i].leaf).collect();
+    let mut parts = cut(&mut prims, 0, &kids, &inner);
+    let chosen: Vec<(Vec<Cand>, Counters)> = parts
+        .par_iter_mut()
+        .map(|(p, c)| {
+            let mut kk = Counters::default();
+            (children(p, c.start, *c, opt, &mut kk), kk)
+        })
+        .collect();
+    for ((&i, (p, c)), (kids, kk)) in inner.iter().zip(parts).zip(chosen) {
+        nodes[0].child[i] = nodes.len() as u32;
+        counters.add(&kk);
+        subtree_of(p, c.start, kids, opt, &mut nodes, &mut counters);
+    }
     nodes.shrink_to_fit();
     let order = prims.par_iter().map(Prim::id).collect();
     drop(prims);
@@ -270,10 +287,9 @@ fn offset_children(mut n: WideNode, off: u32) -> WideNode {
 }
 
 /// Builds the subtree of `root` (whose primitives are `prims`, starting at
-/// global position `base`) and appends it to `out` in preorder. With
-/// `side_by_side`, large inner children are built in parallel, each into a
-/// vector of its own, then copied into `out`; without, one after the other
-/// straight into `out`.
+/// global position `base`) and appends it to `out` in preorder; large
+/// inner children are built in parallel, each into a vector of its own,
+/// then copied into `out`.
 fn subtree(
     prims: &mut [Prim],
     base: usize,
@@ -281,26 +297,49 @@ fn subtree(
     opt: &Options,
     out: &mut Vec<WideNode>,
     k: &mut Counters,
-    side_by_side: bool,
 ) {
     let kids = children(prims, base, root, opt, k);
+    subtree_of(prims, base, kids, opt, out, k);
+}
+
+/// `prims` (starting at global position `base`) cut into the disjoint
+/// ranges of the children `inner` of `kids`, each with its candidate.
+fn cut<'a>(
+    prims: &'a mut [Prim],
+    base: usize,
+    kids: &[Cand],
+    inner: &[usize],
+) -> Vec<(&'a mut [Prim], Cand)> {
+    let mut parts: Vec<(&mut [Prim], Cand)> = Vec::with_capacity(inner.len());
+    let mut rest: &mut [Prim] = prims;
+    let mut at = base;
+    for &i in inner {
+        let c = kids[i];
+        let (_, tail) = std::mem::take(&mut rest).split_at_mut(c.start - at);
+        let (mine, tail) = tail.split_at_mut(c.len);
+        parts.push((mine, c));
+        rest = tail;
+        at = c.start + c.len;
+    }
+    parts
+}
+
+/// [`subtree`] with the root's children `kids` already chosen.
+fn subtree_of(
+    prims: &mut [Prim],
+    base: usize,
+    kids: Vec<Cand>,
+    opt: &Options,
+    out: &mut Vec<WideNode>,
+    k: &mut Counters,
+) {
     let here = out.len();
     out.push(node_of(&kids));
     let inner: Vec<usize> = (0..kids.len()).filter(|&i| !kids[i].leaf).collect();
-    if side_by_side && inner.iter().any(|&i| kids[i].len >= PAR_SUBTREE) {
-        // Cut `prims` into the inner children's disjoint ranges and build
-        // each into its own vector, in parallel; append them in order.
-        let mut parts: Vec<(&mut [Prim], Cand)> = Vec::with_capacity(inner.len());
-        let mut rest: &mut [Prim] = prims;
-        let mut at = base;
-        for &i in &inner {
-            let c = kids[i];
-            let (_, tail) = std::mem::take(&mut rest).split_at_mut(c.start - at);
-            let (mine, tail) = tail.split_at_mut(c.len);
-            parts.push((mine, c));
-            rest = tail;
-            at = c.start + c.len;
-        }
+    if inner.iter().any(|&i| kids[i].len >= PAR_SUBTREE) {
+        // Build each inner child into its own vector, in parallel; append
+        // them in order.
+        let parts = cut(prims, base, &kids, &inner);
         let built: Vec<(Vec<WideNode>, Counters)> = parts
             .into_par_iter()
             .map(|(p, c)| {
@@ -308,7 +347,7 @@ fn subtree(
                 // options: room for most subtrees without regrowing.
                 let mut v = Vec::with_capacity(c.len / 20 + 1);
                 let mut kk = Counters::default();
-                subtree(p, c.start, c, opt, &mut v, &mut kk, true);
+                subtree(p, c.start, c, opt, &mut v, &mut kk);
                 (v, kk)
             })
             .collect();
@@ -324,7 +363,7 @@ fn subtree(
             let c = kids[i];
             out[here].child[i] = out.len() as u32;
             let r = c.start - base..c.start - base + c.len;
-            subtree(&mut prims[r], c.start, c, opt, out, k, true);
+            subtree(&mut prims[r], c.start, c, opt, out, k);
         }
     }
 }
