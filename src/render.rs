@@ -226,8 +226,15 @@ impl Shared<'_> {
             Some(_) => ShadingModel::Phong,
             None => settings.shading,
         };
-        let shader = Shader::new(geometry, &scene.materials, lighting, model, plan.shadows)
-            .with_texturing(Texturing::new(scene, film, settings.texture_filter));
+        let texturing = Texturing::new(scene, film, settings.texture_filter);
+        let shader = Shader::textured(
+            geometry,
+            &scene.materials,
+            lighting,
+            model,
+            plan.shadows,
+            texturing,
+        );
         scene.build_mips(settings.texture_filter);
         let pass = ShadingPass::new(
             shader,

@@ -41,16 +41,6 @@ const MODELS: [&str; 3] = ["flat", "gouraud", "phong"];
 const TEXTURED_TOLERANCE: f64 = 2e-3;
 /// Each check must compare at least this many interior pixels on a triangle.
 const MIN_INTERIOR_SHOWN: u64 = 100;
-/// KNOWN GAP (glint, not the oracle): flat and Gouraud do not apply
-/// textures.md's GL_MODULATE rule yet. `Shader::new` caches the whole
-/// equation per face / vertex from the constant `Material` terms, so the
-/// base colour (TOML: kd) texture, COLOR_0 and the AD / S split are not
-/// there (`MaterialInputs::vertex_terms` computes the modulation, but no
-/// backend reads it): every textured flat / Gouraud image here differs from
-/// OpenGL's by up to 0.9. Until that is written these checks are run and
-/// reported, not judged; once all of them pass the test says so, to be
-/// judged from then on.
-const NOT_YET_JUDGED: [&str; 2] = ["flat", "gouraud"];
 
 /// One scene to check.
 struct Case {
@@ -338,7 +328,6 @@ fn textured_scenes_match_opengl_by_the_textured_rule() {
     let mut table: BTreeMap<usize, Vec<String>> = BTreeMap::new();
     let mut failures = Vec::new();
     let mut worst = 0.0f64;
-    let (mut pending, mut pending_failing) = (0, Vec::new());
     for (r, &k) in results.iter().zip(&order) {
         let (c, backend, model, exr) = &jobs[k];
         let case = &cases[*c];
@@ -350,20 +339,11 @@ fn textured_scenes_match_opengl_by_the_textured_rule() {
             r["rule"], "textured",
             "{check}: the oracle did not apply the textured rule"
         );
-        let judged = !NOT_YET_JUDGED.contains(model);
         let pass = r["pass"].as_bool().unwrap_or(false);
         table.entry(*c).or_default().push(format!(
-            "{backend}/{model} {imax:.2e}{} ex {:.3}% n {shown}",
-            if judged { "" } else { "*" },
+            "{backend}/{model} {imax:.2e} ex {:.3}% n {shown}",
             excluded * 100.0
         ));
-        if !judged {
-            pending += 1;
-            if !pass {
-                pending_failing.push(check);
-            }
-            continue;
-        }
         worst = worst.max(imax);
         if !pass {
             let oracle = dir.join(format!("{}-oracle-{model}.exr", case.name));
@@ -389,7 +369,7 @@ fn textured_scenes_match_opengl_by_the_textured_rule() {
         }
     }
     println!(
-        "\ngl_oracle_textured: glint vs OpenGL ({renderer}), textured rule: max interior difference (* = not judged: NOT_YET_JUDGED), excluded share, interior pixels on a triangle"
+        "\ngl_oracle_textured: glint vs OpenGL ({renderer}), textured rule: max interior difference, excluded share, interior pixels on a triangle"
     );
     for (c, row) in &table {
         println!("{:<28} {}", cases[*c].name, row.join(" | "));
@@ -398,15 +378,6 @@ fn textured_scenes_match_opengl_by_the_textured_rule() {
         "gl_oracle_textured: {} checks on {} scenes ({generated} from make_cases.py), worst interior difference {worst:.3e}, tolerance {TEXTURED_TOLERANCE:e}",
         results.len(),
         cases.len()
-    );
-    println!(
-        "gl_oracle_textured: not judged (flat / Gouraud, see NOT_YET_JUDGED): {} of {pending} fail:\n  {}",
-        pending_failing.len(),
-        pending_failing.join("\n  ")
-    );
-    assert!(
-        pending == 0 || !pending_failing.is_empty(),
-        "every flat / Gouraud check now passes: empty NOT_YET_JUDGED so that they are judged"
     );
     assert!(
         failures.is_empty(),

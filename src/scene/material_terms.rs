@@ -212,7 +212,7 @@ impl MaterialInputs {
                 let mut phong = g.phong(vc, &mut |_, _| Vec4::ONE);
                 phong.emission = Vec3::ZERO;
                 phong.alpha = 1.0;
-                let modulation = g.base_color_texture.map(|r| (Slot::BaseColor, r));
+                let modulation = self.modulation();
                 VertexTerms {
                     phong,
                     modulation,
@@ -220,8 +220,8 @@ impl MaterialInputs {
                     modulate_kd: modulation.is_some() && g.overrides.kd.is_none(),
                 }
             }
-            MaterialInputs::Toml(t) => {
-                let modulation = t.kd_texture.map(|r| (Slot::Kd, r));
+            MaterialInputs::Toml(_) => {
+                let modulation = self.modulation();
                 VertexTerms {
                     modulation,
                     modulate_ka: modulation.is_some(),
@@ -229,6 +229,16 @@ impl MaterialInputs {
                     ..untextured
                 }
             }
+        }
+    }
+
+    /// The texture that multiplies the flat and Gouraud lit sum per pixel
+    /// ([`VertexTerms::modulation`]): glTF base colour or TOML kd_texture.
+    pub fn modulation(&self) -> Option<(Slot, TextureRef)> {
+        match self {
+            MaterialInputs::Constant => None,
+            MaterialInputs::Gltf(g) => g.base_color_texture.map(|r| (Slot::BaseColor, r)),
+            MaterialInputs::Toml(t) => t.kd_texture.map(|r| (Slot::Kd, r)),
         }
     }
 

@@ -15,9 +15,14 @@
 //!
 //! The per-face and per-vertex colours are computed once, when the shader
 //! is made (the rasterizer's vertex stage and the ray tracer use the same
-//! caches). With shadows, flat and Gouraud keep each light's term apart and
-//! scale it by the light's visible fraction at the sample.
+//! caches, `caches.rs`). With shadows, flat and Gouraud keep each light's
+//! term apart and scale it by the light's visible fraction at the sample.
+//! With textures, flat and Gouraud follow textures.md's GL_MODULATE rule:
+//! the caches hold the sums the base colour (kd) texture multiplies apart
+//! from the rest, lit with COLOR_0, and the sample's texel
+//! ([`Surface::modulation`]) multiplies them.
 
+mod caches;
 pub mod lights;
 pub mod occluder;
 pub mod phong;
@@ -25,7 +30,6 @@ pub mod surface;
 pub mod texturing;
 
 use glam::Vec3;
-use rayon::prelude::*;
 
 use crate::camera::Viewer;
 use crate::geometry::Geometry;
@@ -37,6 +41,8 @@ pub use lights::{SampleKey, SurfacePoint};
 pub use occluder::{NoShadows, Occluder, Replay, ShadowQuery};
 pub use surface::{BaryDerivatives, Needs, Surface, plane_barycentrics};
 pub use texturing::{Coverage, Texturing};
+
+use caches::Caches;
 
 /// The Phong terms of a material (no emission, opaque): what the
 /// equation reads of it.
@@ -103,20 +109,6 @@ impl Lighting<'_> {
     }
 }
 
-/// Colours computed ahead of the samples for flat (per face) and Gouraud
-/// (per vertex) shading.
-#[derive(Debug, Clone)]
-enum Cache {
-    None,
-    /// The whole equation per face or vertex.
-    Total(Vec<Vec3>),
-    /// Ka·Ia and each light's term apart, so that shadows can scale them.
-    PerLight {
-        ambient: Vec<Vec3>,
-        lights: Vec<Vec<Vec3>>,
-    },
-}
-
 /// Shades records by one shading model; made once per render.
 #[derive(Debug, Clone)]
 pub struct Shader<'a> {
@@ -132,15 +124,16 @@ pub struct Shader<'a> {
     /// light's term apart).
     pub shadows: bool,
     /// Per-texel materials, where some material has more than constant
-    /// terms ([`Shader::with_texturing`]).
+    /// terms ([`Shader::textured`]).
     pub texturing: Option<Texturing<'a>>,
-    cache: Cache,
+    /// The flat or Gouraud sums (`caches.rs`); `None` for Phong.
+    caches: Option<Caches>,
 }
 
 impl<'a> Shader<'a> {
-    /// Makes a shader, computing the flat or Gouraud colour caches. With
-    /// `shadows` the caches keep each light's term apart, for
-    /// [`Shader::colour`] with an occluder that casts shadows.
+    /// Makes a shader of constant materials, computing the flat or Gouraud
+    /// colour caches. With `shadows` the caches keep each light's term
+    /// apart, for [`Shader::colour`] with an occluder that casts shadows.
     pub fn new(
         geometry: &'a Geometry,
         materials: &[Material],
@@ -148,55 +141,38 @@ impl<'a> Shader<'a> {
         model: ShadingModel,
         shadows: bool,
     ) -> Self {
+        Self::textured(geometry, materials, lighting, model, shadows, None)
+    }
+
+    /// [`Shader::new`] with per-texel materials (`None`: the same): flat
+    /// and Gouraud then light their caches by textures.md's GL_MODULATE
+    /// rule (`caches.rs`).
+    pub fn textured(
+        geometry: &'a Geometry,
+        materials: &[Material],
+        lighting: Lighting<'a>,
+        model: ShadingModel,
+        shadows: bool,
+        texturing: Option<Texturing<'a>>,
+    ) -> Self {
         let terms: Vec<PhongTerms> = materials.iter().map(material_terms).collect();
-        let split_lights = shadows;
-        let materials = &terms[..];
-        let cache = match model {
-            ShadingModel::Phong => Cache::None,
-            ShadingModel::Flat => {
-                let points = |f: usize| {
-                    let [a, b, c] = geometry.corners(f);
-                    let n = geometry.face_normals[f];
-                    let p = (a + b + c) / 3.0;
-                    let m = &materials[geometry.materials[f] as usize];
-                    (
-                        m,
-                        surface_point(p, n, n, lighting.viewer),
-                        SampleKey::face(f as u32),
-                    )
-                };
-                build_cache(geometry.triangle_count(), &lighting, split_lights, points)
-            }
-            ShadingModel::Gouraud => {
-                let vertex_material = vertex_materials(geometry);
-                let points = |v: usize| {
-                    let p = geometry.positions[v];
-                    let n = geometry.normals[v];
-                    let m = &materials[vertex_material[v] as usize];
-                    (
-                        m,
-                        surface_point(p, n, n, lighting.viewer),
-                        SampleKey::vertex(v as u32),
-                    )
-                };
-                build_cache(geometry.positions.len(), &lighting, split_lights, points)
-            }
-        };
+        let caches = Caches::build(
+            geometry,
+            &terms,
+            &lighting,
+            model,
+            shadows,
+            texturing.as_ref(),
+        );
         Shader {
             geometry,
             terms,
             lighting,
             model,
             shadows,
-            texturing: None,
-            cache,
+            texturing,
+            caches,
         }
-    }
-
-    /// This shader with per-texel materials (`None`: as it was).
-    pub fn with_texturing(mut self, texturing: Option<Texturing<'a>>) -> Self {
-        self.texturing = texturing;
-        self
     }
 
     /// The colour of record `hit` (a hit) whose surface stage gave `s`.
@@ -223,29 +199,24 @@ impl<'a> Shader<'a> {
 
     #[inline]
     fn lit<O: Occluder>(&self, hit: &SampleHit, s: &Surface, key: SampleKey, occ: &O) -> Vec3 {
-        let g = self.geometry;
-        let t = hit.tri as usize;
         match self.model {
             ShadingModel::Phong => self.lighting.eval(&s.terms, &s.point, key, occ),
-            // The cached face or vertex colours: the face's own (flat) or
-            // its corners' blended (Gouraud).
+            // The cached face or vertex sums: the face's own (flat) or its
+            // corners' blended (Gouraud).
             ShadingModel::Flat | ShadingModel::Gouraud => {
-                let at = |v: &[Vec3]| match self.model {
-                    ShadingModel::Flat => v[t],
-                    _ => g.blend(v, t, hit.b1, hit.b2),
+                let caches = self
+                    .caches
+                    .as_ref()
+                    .expect("flat and Gouraud shading always have caches");
+                let at = caches::At {
+                    flat: self.model == ShadingModel::Flat,
+                    t: hit.tri as usize,
+                    b1: hit.b1,
+                    b2: hit.b2,
+                    modulation: s.modulation,
                 };
-                match &self.cache {
-                    Cache::Total(c) => at(c),
-                    Cache::PerLight { ambient, lights } => {
-                        let (p, ng) = (s.point.p, s.point.ng);
-                        let mut c = at(ambient);
-                        for (li, per) in lights.iter().enumerate() {
-                            c += at(per) * self.visible(li, p, ng, key, occ);
-                        }
-                        c
-                    }
-                    Cache::None => unreachable!("flat and Gouraud shading always have a cache"),
-                }
+                let (p, ng) = (s.point.p, s.point.ng);
+                caches.read(self.geometry, at, |li| self.visible(li, p, ng, key, occ))
             }
         }
     }
@@ -305,59 +276,4 @@ fn surface_point(p: Vec3, n: Vec3, ng: Vec3, viewer: Viewer) -> SurfacePoint {
         ng,
         v: viewer.toward(p),
     }
-}
-
-/// The material of each vertex: that of (the last) triangle using it.
-fn vertex_materials(g: &Geometry) -> Vec<u32> {
-    let mut out = vec![0u32; g.positions.len()];
-    for (t, tri) in g.triangles.iter().enumerate() {
-        for &v in tri {
-            out[v as usize] = g.materials[t];
-        }
-    }
-    out
-}
-
-fn build_cache<'m, F>(count: usize, lighting: &Lighting, split: bool, point: F) -> Cache
-where
-    F: Fn(usize) -> (&'m PhongTerms, SurfacePoint, SampleKey) + Sync,
-{
-    if !split {
-        let total = (0..count)
-            .into_par_iter()
-            .map(|i| {
-                let (m, s, key) = point(i);
-                lighting.eval(m, &s, key, &NoShadows)
-            })
-            .collect();
-        return Cache::Total(total);
-    }
-    let ambient = (0..count)
-        .into_par_iter()
-        .map(|i| phong::ambient(point(i).0, lighting.ambient))
-        .collect();
-    let lights = lighting
-        .lights
-        .iter()
-        .enumerate()
-        .map(|(li, light)| {
-            (0..count)
-                .into_par_iter()
-                .map(|i| {
-                    let (m, s, key) = point(i);
-                    lights::light_response(
-                        light,
-                        li,
-                        m,
-                        &s,
-                        lighting.sampling,
-                        lighting.seed,
-                        key,
-                        &NoShadows,
-                    )
-                })
-                .collect()
-        })
-        .collect();
-    Cache::PerLight { ambient, lights }
 }

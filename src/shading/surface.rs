@@ -26,6 +26,12 @@ pub struct Surface {
     /// The material's terms at the point (today the triangle material's;
     /// emission 0 and alpha 1 until materials carry them).
     pub terms: PhongTerms,
+    /// Flat and Gouraud with textures: the texel (linear rgb) that
+    /// multiplies the modulated sums per pixel (GL_MODULATE: the base
+    /// colour or kd_texture), one where the material has none. Written by
+    /// [`Texturing::apply`](super::Texturing::apply); read only where the
+    /// shader keeps modulated caches.
+    pub modulation: Vec3,
 }
 
 impl Surface {
@@ -45,6 +51,7 @@ impl Surface {
             emission: Vec3::ZERO,
             alpha: 1.0,
         },
+        modulation: Vec3::ONE,
     };
 }
 

@@ -30,6 +30,7 @@ use crate::geometry::Geometry;
 use crate::scene::texture_table::texture_filter;
 use crate::scene::{
     AlphaMode, Material, MaterialInputs, Scene, SceneTexture, Slot, SurfaceTerms, TextureRef,
+    VertexTerms,
 };
 use crate::settings::TextureFilter;
 use crate::texture::{Filter, perturb_normal};
@@ -169,6 +170,37 @@ impl<'a> Texturing<'a> {
         &self.inputs[m]
     }
 
+    /// The flat and Gouraud terms of material `m` lit at a face or vertex
+    /// whose COLOR_0 is `vc` ([`MaterialInputs::vertex_terms`]).
+    pub fn vertex_terms(&self, m: usize, vc: Vec4) -> VertexTerms {
+        self.inputs[m].vertex_terms(&self.materials[m], vc)
+    }
+
+    /// COLOR_0 of global vertex `v` as material `m` reads it (one where
+    /// the mesh has none or the material ignores it): Gouraud's.
+    pub fn colour_of_vertex(&self, m: usize, v: usize) -> Vec4 {
+        if self.colors.is_empty() || !self.inputs[m].reads_vertex_colors() {
+            return Vec4::ONE;
+        }
+        self.colors[v]
+    }
+
+    /// The mean of triangle `t`'s corners' COLOR_0 as material `m` reads
+    /// it: flat's vertex colour (textures.md).
+    pub fn colour_of_face(&self, g: &Geometry, m: usize, t: usize) -> Vec4 {
+        if self.colors.is_empty() || !self.inputs[m].reads_vertex_colors() {
+            return Vec4::ONE;
+        }
+        let [a, b, c] = g.triangles[t];
+        (self.colors[a as usize] + self.colors[b as usize] + self.colors[c as usize]) / 3.0
+    }
+
+    /// True when some material's texture multiplies the flat and Gouraud
+    /// lit sum ([`MaterialInputs::modulation`]).
+    pub fn has_modulation(&self) -> bool {
+        self.inputs.iter().any(|i| i.modulation().is_some())
+    }
+
     /// The blend of per-vertex `values` at triangle `t`'s weights.
     #[inline]
     fn blend4(g: &Geometry, values: &[Vec4], t: usize, b1: f32, b2: f32) -> Vec4 {
@@ -292,8 +324,10 @@ impl<'a> Texturing<'a> {
     }
 
     /// Textures the surface `out` of a record on triangle `t` (Phong: the
-    /// terms per texel, the normal map, `doubleSided`; every model: the
-    /// emission), where the model and outputs asked for `terms`.
+    /// terms per texel, the normal map, `doubleSided`; flat and Gouraud:
+    /// the texel that multiplies the modulated sums,
+    /// [`Surface::modulation`]; every model: the emission), where the
+    /// model and outputs asked for `terms`.
     pub fn apply(
         &self,
         g: &Geometry,
@@ -307,6 +341,7 @@ impl<'a> Texturing<'a> {
         let inputs = &self.inputs[m];
         if *inputs == MaterialInputs::Constant {
             out.terms.emission = Vec3::ZERO;
+            out.modulation = Vec3::ONE;
             return;
         }
         let (b1, b2) = (hit.b1, hit.b2);
@@ -315,6 +350,9 @@ impl<'a> Texturing<'a> {
         let mut sample = |slot: Slot, r: &TextureRef| self.sample(g, (t, b1, b2), d, slot, r);
         if !phong {
             out.terms.emission = inputs.emission(&mut sample);
+            out.modulation = inputs
+                .modulation()
+                .map_or(Vec3::ONE, |(slot, r)| sample(slot, &r).truncate());
             return;
         }
         let SurfaceTerms {
