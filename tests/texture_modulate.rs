@@ -11,7 +11,7 @@
 
 use std::sync::Arc;
 
-use glam::{Vec2, Vec3, Vec4};
+use glam::{Vec2, Vec3};
 use glint::prelude::*;
 use glint::scene::{
     GltfInputs, MaterialInputs, PhongOverrides, SceneTexture, TextureRef, TomlInputs,
@@ -72,7 +72,10 @@ fn scene(gltf: bool) -> Scene {
         specular: IS,
         ..Light::directional(Vec3::Z, ID)
     }];
-    let rgba = TEXELS.iter().flat_map(|b| [b[0], b[1], b[2], 255]).collect();
+    let rgba = TEXELS
+        .iter()
+        .flat_map(|b| [b[0], b[1], b[2], 255])
+        .collect();
     scene.textures.push(SceneTexture {
         texture: Arc::new(Texture::from_rgba8("texels", 2, 2, rgba).unwrap()),
         srgb: true,

@@ -117,7 +117,11 @@ impl Caches {
                     let p = geometry.positions[v];
                     let n = geometry.normals[v];
                     let m = terms[vertex_material[v] as usize];
-                    (m, surface_point(p, n, n, viewer), SampleKey::vertex(v as u32))
+                    (
+                        m,
+                        surface_point(p, n, n, viewer),
+                        SampleKey::vertex(v as u32),
+                    )
                 };
                 untextured(build_cache(
                     geometry.positions.len(),
@@ -158,7 +162,11 @@ impl Caches {
                     let p = geometry.positions[v];
                     let n = geometry.normals[v] * sign;
                     let terms = tx.vertex_terms(m, tx.colour_of_vertex(m, v));
-                    (terms, surface_point(p, n, n, viewer), SampleKey::vertex(v as u32))
+                    (
+                        terms,
+                        surface_point(p, n, n, viewer),
+                        SampleKey::vertex(v as u32),
+                    )
                 };
                 let count = vertices + flipped.len();
                 let (rest, modulated) = split_sums(count, lighting, split_lights, tx, points);
