@@ -152,7 +152,10 @@ impl Caches {
             }
             (ShadingModel::Gouraud, Some(tx)) => {
                 let vertex_material = vertex_materials(geometry);
-                let (flipped, corners) = flipped_corners(geometry, tx, lighting);
+                let Flipped {
+                    copies: flipped,
+                    corners,
+                } = flipped_corners(geometry, tx, lighting);
                 let vertices = geometry.positions.len();
                 let points = |i: usize| {
                     let (v, m, sign) = match i.checked_sub(vertices) {
@@ -276,15 +279,18 @@ fn modulated_terms(v: &VertexTerms) -> PhongTerms {
     }
 }
 
-/// Gouraud's flipped vertices, as (vertex, material) past the vertex
-/// count, and each triangle's entries, where some `doubleSided` triangle
-/// looks away from the viewer (its face normal against the view at its
-/// centroid, textures.md); else none.
-fn flipped_corners(
-    g: &Geometry,
-    tx: &Texturing,
-    lighting: &Lighting,
-) -> (Vec<(u32, u32)>, Option<Vec<[u32; 3]>>) {
+/// Gouraud's `doubleSided` copies: where some `doubleSided` triangle looks
+/// away from the viewer (its face normal against the view at its
+/// centroid, textures.md), its vertices' flipped copies and each
+/// triangle's entries; else nothing.
+struct Flipped {
+    /// (vertex, material) of each copy, placed past the vertex count.
+    copies: Vec<(u32, u32)>,
+    /// [`Caches::corners`].
+    corners: Option<Vec<[u32; 3]>>,
+}
+
+fn flipped_corners(g: &Geometry, tx: &Texturing, lighting: &Lighting) -> Flipped {
     let vertices = g.positions.len();
     let mut flipped: Vec<(u32, u32)> = Vec::new();
     let mut copy = vec![u32::MAX; vertices];
@@ -312,7 +318,10 @@ fn flipped_corners(
             *slot = copy[v];
         }
     }
-    (flipped, corners)
+    Flipped {
+        copies: flipped,
+        corners,
+    }
 }
 
 /// The material of each vertex: that of (the last) triangle using it.
