@@ -3,8 +3,10 @@
 //! each record, the program run over the records as lanes, one run per
 //! draw present in the batch, `discard`ed records sent further.
 
-use glam::Vec3;
-use glint_glsl::host::Lanes;
+use std::sync::Arc;
+
+use glam::{Vec2, Vec3};
+use glint_glsl::host::{FetchRequest, HostError, Lanes};
 use glint_glsl::{
     FragmentBatch, FragmentOutput, Host, Interpolation, LANES, Runner, SampleRequest,
 };
@@ -13,6 +15,7 @@ use super::{MAX_LAYERS, UserShader, quad};
 use crate::camera::FilmMap;
 use crate::geometry::Geometry;
 use crate::shading::Occluder;
+use crate::texture::{Lookup, Texture};
 use crate::vis::SampleHit;
 
 /// The lanes of a mask, lowest first.
@@ -28,15 +31,65 @@ fn bits(mut m: u64) -> impl Iterator<Item = usize> {
 
 /// glint's built-ins answered by the backend's occluder; shadow rays
 /// leave the lane's triangle on the target's side (its geometric normal).
+/// Textures are the program's units (`UserShader::textures`), level 0.
 struct OccluderHost<'o, O: Occluder> {
     occ: &'o O,
     ng: [Vec3; LANES],
+    textures: &'o [(Arc<Texture>, Lookup)],
+}
+
+impl<O: Occluder> OccluderHost<'_, O> {
+    /// The texture on `unit`; `textureSize`/`texelFetch` of another level
+    /// than 0 is refused.
+    fn unit(&self, unit: u32, lod: i32) -> Result<&(Arc<Texture>, Lookup), HostError> {
+        if lod != 0 {
+            return Err(HostError(format!(
+                "level {lod}: glint's scene textures have level 0 only"
+            )));
+        }
+        self.textures
+            .get(unit as usize)
+            .ok_or_else(|| HostError(format!("no texture is bound to unit {unit}")))
+    }
 }
 
 impl<O: Occluder> Host for OccluderHost<'_, O> {
-    fn sample_texture(&mut self, _req: &SampleRequest<'_>, out: &mut [Lanes; 4]) {
-        // sampler2D uniforms cannot be bound (ShaderProgram::check)
-        *out = [[0.0; LANES]; 4];
+    fn sample_texture(&mut self, req: &SampleRequest<'_>, out: &mut [Lanes; 4]) {
+        // every sampler2D is bound (ShaderProgram::check); level 0 whatever the Lod
+        let Some((tex, lookup)) = self.textures.get(req.unit as usize) else {
+            *out = [[0.0; LANES], [0.0; LANES], [0.0; LANES], [1.0; LANES]];
+            return;
+        };
+        for l in bits(req.mask) {
+            let c = tex.sample(Vec2::new(req.u[l], req.v[l]), None, lookup);
+            for (k, ch) in out.iter_mut().enumerate() {
+                ch[l] = c[k];
+            }
+        }
+    }
+
+    fn fetch_texel(
+        &mut self,
+        req: &FetchRequest<'_>,
+        out: &mut [Lanes; 4],
+    ) -> Result<(), HostError> {
+        for l in bits(req.mask) {
+            let (tex, lookup) = self.unit(req.unit, req.lod[l])?;
+            let (x, y) = (req.x[l], req.y[l]);
+            let c = (x >= 0 && y >= 0)
+                .then(|| tex.texel(x as u32, y as u32, lookup.space))
+                .flatten()
+                .unwrap_or(glam::Vec4::ZERO);
+            for (k, ch) in out.iter_mut().enumerate() {
+                ch[l] = c[k];
+            }
+        }
+        Ok(())
+    }
+
+    fn texture_size(&mut self, unit: u32, lod: i32) -> Result<[i32; 2], HostError> {
+        let (tex, _) = self.unit(unit, lod)?;
+        Ok([tex.width() as i32, tex.height() as i32])
     }
 
     fn visibility(&mut self, mask: u64, from: [&Lanes; 3], to: [&Lanes; 3], out: &mut Lanes) {
@@ -273,7 +326,11 @@ impl UserShader {
             quads: self.quads,
         };
         let mut out = FragmentOutput::default();
-        let mut host = OccluderHost { occ, ng: inp.ng };
+        let mut host = OccluderHost {
+            occ,
+            ng: inp.ng,
+            textures: &self.textures,
+        };
         if let Err(e) = runner.run_fragment(&batch, &mut host, &mut out) {
             self.fail(e.to_string());
             return None;

@@ -31,6 +31,15 @@
 //! (`quad.rs`), in both backends alike: the ray tracer's derivatives are
 //! the rasterizer's. Other programs run one lane per record, as before.
 //!
+//! Textures: a `sampler2D` bound to a texture table (`UniformSource::Texture`)
+//! is given texture unit k, its order among the program's texture bindings;
+//! `texture2D`/`texture` sample level 0 of the scene's decoded image with
+//! the texture module's bilinear (GL LINEAR) or NEAREST and the table's
+//! wraps, whatever the Lod form (bias, `textureLod`, `textureGrad` read
+//! level 0 too); `texelFetch` reads level 0 (0 outside the image, as
+//! robust access does) and `textureSize` gives level 0's size; other
+//! levels are refused by name.
+//!
 //! What each backend refuses ([`UserShader::refuse`]): glint's beyond-GL
 //! built-ins (`glint_visibility`, `glint_visibility_dir`) need the ray
 //! tracer.
@@ -41,8 +50,8 @@ pub mod quantities;
 mod vertex;
 
 use std::collections::HashMap;
-use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex};
 
 use glint_glsl::{Bound, Interpolation, Program, VertexOutputSoa};
 
@@ -51,6 +60,7 @@ use crate::geometry::Geometry;
 use crate::scene::Scene;
 use crate::scene::program::{ShaderProgram, UniformSource};
 use crate::settings::Backend;
+use crate::texture::{Filter, Lookup, Texture};
 use quantities::DrawContext;
 
 /// Most `discard`s one sample may pass through before it is taken as
@@ -70,6 +80,8 @@ pub struct UserShader {
     draws: Vec<Draw>,
     /// Per vertex of the geometry: `gl_Position` and the varyings.
     vertices: VertexOutputSoa,
+    /// Per texture unit: the image and how it is read (level 0).
+    textures: Vec<(Arc<Texture>, Lookup)>,
     /// The interpolation of each varying component.
     interpolation: Vec<Interpolation>,
     /// Whether the program takes derivatives: each record then runs as a
@@ -107,6 +119,26 @@ impl UserShader {
         spec.check(&program, scene.lights.len())
             .map_err(|p| Error::Invalid(format!("[shader] {}: {}", p.key, p.message)))?;
         let refl = program.reflection();
+        let mut textures = Vec::new();
+        let mut units = HashMap::new();
+        for (name, src) in &spec.uniforms {
+            if let UniformSource::Texture(b) = src {
+                let Some(t) = scene.textures.get(b.texture) else {
+                    return Err(Error::Invalid(format!(
+                        "[shader] uniforms.{name}: texture {} is not among the scene's {}",
+                        b.texture,
+                        scene.textures.len()
+                    )));
+                };
+                let lookup = Lookup {
+                    space: b.space,
+                    sampler: b.sampler,
+                    filter: Filter::Bilinear,
+                };
+                units.insert(name.clone(), textures.len() as u32);
+                textures.push((t.texture.clone(), lookup));
+            }
+        }
         let mut draws = Vec::with_capacity(scene.meshes.len());
         let mut first_tri = 0u32;
         for mesh in &scene.meshes {
@@ -135,6 +167,7 @@ impl UserShader {
                     UniformSource::Literal(l) => l.to_value(&u.ty).map_err(|m| {
                         Error::Invalid(format!("[shader] uniforms.{}: {m}", u.name))
                     })?,
+                    UniformSource::Texture(_) => glint_glsl::Value::Sampler(units[&u.name]),
                 };
                 values.insert(u.name.clone(), value);
             }
@@ -157,6 +190,7 @@ impl UserShader {
             program,
             draws,
             vertices,
+            textures,
             interpolation,
             quads,
             error: Mutex::new(None),

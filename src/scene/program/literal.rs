@@ -111,8 +111,8 @@ impl Literal {
                 return Err(format!("{ty} is a struct: a scene cannot bind structs"));
             }
             GlslType::Sampler2D => {
-                return Err("sampler2D uniforms cannot be bound yet: glint's shader \
-                            backend has no texture binding"
+                return Err("a sampler2D is bound to a texture table \
+                            { texture = \"file.png\" }, not a literal"
                     .into());
             }
         })

@@ -15,6 +15,8 @@ mod quantity;
 
 use glint_glsl::{GlslType, Program, ScalarKind, Source};
 
+use crate::texture::{ColorSpace, Sampler};
+
 pub use literal::Literal;
 pub use quantity::{LightArray, LightQuantity, Quantity};
 
@@ -81,6 +83,21 @@ impl AttributeSource {
 pub enum UniformSource {
     Quantity(Quantity),
     Literal(Literal),
+    /// A `sampler2D`'s texture table `{ texture = "file.png", .. }`.
+    Texture(TextureBinding),
+}
+
+/// A `sampler2D` uniform's texture: an image of the scene's texture table
+/// ([`crate::scene::Scene::textures`]), how its texels are decoded and its
+/// sampler (wrap per axis, GL LINEAR or NEAREST, level 0 only).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TextureBinding {
+    /// Index into the scene's textures.
+    pub texture: usize,
+    /// sRGB decode of rgb (`srgb = true`), else UNORM.
+    pub space: ColorSpace,
+    /// Wraps and the filter (`mag_filter` stands for both GL filters).
+    pub sampler: Sampler,
 }
 
 /// A scene's own vertex + fragment program and its bindings.
@@ -192,12 +209,13 @@ impl ShaderProgram {
             let key = format!("uniforms.{}", u.name);
             match self.uniform(&u.name) {
                 None if u.active => {
+                    let give = match u.ty {
+                        GlslType::Sampler2D => "give a texture table { texture = \"file.png\" }",
+                        _ => "give a quantity name or a literal",
+                    };
                     return Err(problem(
                         key,
-                        format!(
-                            "uniform `{}` ({}) is not bound: give a quantity name or a literal",
-                            u.name, u.ty
-                        ),
+                        format!("uniform `{}` ({}) is not bound: {give}", u.name, u.ty),
                     ));
                 }
                 None => {}
@@ -232,6 +250,17 @@ impl ShaderProgram {
                             l.to_value(&u.ty).map_err(|m| {
                                 problem(key.clone(), format!("uniform `{}`: {m}", u.name))
                             })?;
+                        }
+                        UniformSource::Texture(_) => {
+                            if u.ty != GlslType::Sampler2D {
+                                return Err(problem(
+                                    key,
+                                    format!(
+                                        "uniform `{}` is a {}: a texture table binds only a sampler2D",
+                                        u.name, u.ty
+                                    ),
+                                ));
+                            }
                         }
                     }
                     if !u.active {

@@ -59,10 +59,10 @@ pub(super) fn read_scene(root: &Tbl) -> Result<Scene> {
     for t in lights {
         scene.lights.push(read_light(&t)?);
     }
-    if let Some(t) = root.sub("shader")? {
-        scene.program = Some(read_shader(&t, scene.lights.len())?);
-    }
     let mut textures = TextureTable::new(default_budget(root.cx.options.max_texture_bytes));
+    if let Some(t) = root.sub("shader")? {
+        scene.program = Some(read_shader(&t, scene.lights.len(), &mut textures)?);
+    }
     let mut names: HashMap<String, usize> = HashMap::new();
     let mut listed: Vec<String> = Vec::new();
     if let Some(mats) = root.sub("materials")? {

@@ -6,14 +6,21 @@ use toml_edit::{Item, Value};
 use super::reader::{Tbl, describe, resolve};
 use crate::error::{Error, Result};
 use crate::scene::program::{
-    AttributeSource, Literal, Quantity, ShaderFile, ShaderProgram, UniformSource,
+    AttributeSource, Literal, Quantity, ShaderFile, ShaderProgram, TextureBinding, UniformSource,
 };
+use crate::scene::texture_table::{ImageKey, TextureTable};
+use crate::texture::{ColorSpace, MagFilter, Sampler, Wrap};
 
 /// Reads `[shader]` (`t`) for a scene with `lights` lights, compiles the
 /// program and checks its bindings: a shader error is the shader's own
 /// `file:line:col: message`; a binding error names the scene file, line and
-/// key; unused bindings become warnings.
-pub(super) fn read_shader(t: &Tbl, lights: usize) -> Result<ShaderProgram> {
+/// key; unused bindings become warnings. A `sampler2D`'s image is decoded
+/// into `textures` (the scene's, under its byte budget).
+pub(super) fn read_shader(
+    t: &Tbl,
+    lights: usize,
+    textures: &mut TextureTable,
+) -> Result<ShaderProgram> {
     t.only(&["vertex", "fragment", "attributes", "uniforms"])?;
     let file = |key: &str| -> Result<ShaderFile> {
         let Some(rel) = t.string(key)? else {
@@ -70,6 +77,12 @@ pub(super) fn read_shader(t: &Tbl, lights: usize) -> Result<ShaderProgram> {
     let mut uniforms = Vec::new();
     if let Some(u) = t.sub("uniforms")? {
         for (name, item) in u.table.iter() {
+            if item.is_table_like() {
+                let sub = u.sub(name)?.expect("iterated keys are present");
+                let binding = texture_binding(&sub, name, textures)?;
+                uniforms.push((name.to_string(), UniformSource::Texture(binding)));
+                continue;
+            }
             let src = match item.as_value() {
                 Some(Value::String(s)) => match Quantity::from_name(s.value()) {
                     Some(q) => UniformSource::Quantity(q),
@@ -111,6 +124,68 @@ pub(super) fn read_shader(t: &Tbl, lights: usize) -> Result<ShaderProgram> {
         key_warn(t, &w.key, w.message);
     }
     Ok(program)
+}
+
+/// A `sampler2D`'s table `t` (uniform `name`): `texture` (a PNG or JPEG
+/// path relative to the scene, required), `srgb` (default false),
+/// `wrap_s` / `wrap_t` (repeat, mirrored_repeat, clamp_to_edge; default
+/// repeat), `filter` (linear, the default, or nearest).
+fn texture_binding(t: &Tbl, name: &str, textures: &mut TextureTable) -> Result<TextureBinding> {
+    t.only(&["texture", "srgb", "wrap_s", "wrap_t", "filter"])?;
+    let Some(file) = t.string("texture")? else {
+        return Err(t.table_err(format!(
+            "uniform `{name}`: a texture table needs `texture = \"file.png\"` (a path relative to the scene)"
+        )));
+    };
+    let space = match t.boolean("srgb")? {
+        Some(true) => ColorSpace::Srgb,
+        _ => ColorSpace::Linear,
+    };
+    let wrap = |key: &str| -> Result<Wrap> {
+        Ok(match t.string(key)? {
+            None | Some("repeat") => Wrap::Repeat,
+            Some("mirrored_repeat") => Wrap::MirroredRepeat,
+            Some("clamp_to_edge") => Wrap::ClampToEdge,
+            Some(other) => {
+                return Err(t.err(
+                    key,
+                    format!(
+                        "uniform `{name}`: expected \"repeat\", \"mirrored_repeat\" or \"clamp_to_edge\", found \"{other}\""
+                    ),
+                ));
+            }
+        })
+    };
+    let mag_filter = match t.string("filter")? {
+        None | Some("linear") => MagFilter::Linear,
+        Some("nearest") => MagFilter::Nearest,
+        Some(other) => {
+            return Err(t.err(
+                "filter",
+                format!("uniform `{name}`: expected \"linear\" or \"nearest\", found \"{other}\""),
+            ));
+        }
+    };
+    let sampler = Sampler {
+        wrap_s: wrap("wrap_s")?,
+        wrap_t: wrap("wrap_t")?,
+        mag_filter,
+    };
+    let path = resolve(t.cx.file, file);
+    let added = textures
+        .get_or_decode(
+            ImageKey::file(&path),
+            &path.display().to_string(),
+            None,
+            space,
+            || super::textured::read_image(t.cx.options.embedded, &path),
+        )
+        .map_err(|why| t.err("texture", format!("uniform `{name}`: \"{file}\": {why}")))?;
+    Ok(TextureBinding {
+        texture: added.id,
+        space,
+        sampler,
+    })
 }
 
 /// The sub-table and key of a dotted `attributes.x` / `uniforms.x`.

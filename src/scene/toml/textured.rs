@@ -115,7 +115,10 @@ pub(super) fn read_textures(
 /// The bytes of a texture file: a regular file, not empty, at most
 /// [`MAX_TEXTURE_FILE_BYTES`] bytes, not WebP (glTF's EXT_texture_webp
 /// images decode; a scene's own textures are PNG or JPEG).
-fn read_image(embedded: EmbeddedFiles, path: &Path) -> std::result::Result<Vec<u8>, String> {
+pub(super) fn read_image(
+    embedded: EmbeddedFiles,
+    path: &Path,
+) -> std::result::Result<Vec<u8>, String> {
     let bytes = read_scene_input(embedded, path, MAX_TEXTURE_FILE_BYTES, "image file").map_err(
         |e| match e {
             crate::error::Error::Input { message, .. } => message,
