@@ -41,6 +41,32 @@ fn case(name: &str, expect: Expect, vert: String, frag: String, bindings: &'stat
     })
 }
 
+/// A fragment shader that samples `uTex`.
+const TEX_FRAG: &str = "precision mediump float;\nuniform sampler2D uTex;\nuniform vec3 uColor;\nvoid main() {\n    gl_FragColor = texture2D(uTex, vec2(0.5)) * vec4(uColor, 1.0);\n}\n";
+
+/// A case of [`TEX_FRAG`] with `t.png` (scenes/textures/checker.png)
+/// beside the scene and `uniforms` after `uMVP` (and `uColor`, unless
+/// they bind it).
+fn tex_case(name: &str, expect: Expect, uniforms: &'static str) -> Case {
+    Case::new(10, name, expect, move |d| {
+        let color = if uniforms.contains("uColor") {
+            ""
+        } else {
+            "uColor = [1.0, 0.5, 0.25]\n"
+        };
+        let bindings = format!(
+            "[shader.attributes]\naPos = \"position\"\n[shader.uniforms]\nuMVP = \"model_view_projection\"\n{color}{uniforms}"
+        );
+        write(d, "s.toml", scene(&bindings));
+        write(d, "s.vert", VERT);
+        write(d, "s.frag", TEX_FRAG);
+        let png =
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/textures/checker.png");
+        std::fs::copy(png, d.join("t.png")).unwrap();
+        render(d)
+    })
+}
+
 fn render(d: &std::path::Path) -> Setup {
     Setup::new(&["render", "s.toml", "-o", "out.png", "--quiet"])
         .inputs(d, &["s.toml", "s.vert"])
@@ -104,6 +130,36 @@ pub fn class10() -> Vec<Case> {
             v(),
             "precision mediump float;\nuniform sampler2D uTex;\nuniform vec3 uColor;\nvoid main() {\n    gl_FragColor = texture2D(uTex, vec2(0.5)) * vec4(uColor, 1.0);\n}\n".into(),
             BINDINGS,
+        ),
+        tex_case(
+            "a texture table naming a missing image",
+            refused(&["s.toml:", "uniforms.uTex.texture", "uniform `uTex`", "missing.png"]),
+            "uTex = { texture = \"missing.png\" }\n",
+        ),
+        tex_case(
+            "a texture table with an unknown wrap",
+            refused(&["s.toml:", "uniforms.uTex.wrap_s", "uniform `uTex`", "\"spiral\""]),
+            "uTex = { texture = \"t.png\", wrap_s = \"spiral\" }\n",
+        ),
+        tex_case(
+            "a texture table with an unknown key",
+            refused(&["s.toml:", "uniforms.uTex.lod_bias", "unknown key"]),
+            "uTex = { texture = \"t.png\", lod_bias = 1.0 }\n",
+        ),
+        tex_case(
+            "a texture table whose srgb is not a bool",
+            refused(&["s.toml:", "uniforms.uTex.srgb", "expected true or false"]),
+            "uTex = { texture = \"t.png\", srgb = \"yes\" }\n",
+        ),
+        tex_case(
+            "a texture table bound to a vec3 uniform",
+            refused(&["s.toml:", "uColor", "vec3", "a texture table binds only a sampler2D"]),
+            "uTex = { texture = \"t.png\" }\nuColor = { texture = \"t.png\" }\n",
+        ),
+        tex_case(
+            "a sampler2D bound to a number",
+            refused(&["s.toml:", "uTex", "texture table"]),
+            "uTex = 0\n",
         ),
         case(
             "a loop that never ends stops at the instruction budget",
