@@ -1,6 +1,6 @@
 //! Scene programs (`[shader]`) in real OpenGL: each program of
 //! `scenes/shaders/` (the lecture's two, verbatim, and eight written for the
-//! tests) in a scene with spec keys only, rendered by both glint backends
+//! tests, and a texture program written here) in a scene with spec keys only, rendered by both glint backends
 //! and by the oracle from the same GLSL source, compared the contract's
 //! way at 1e-3 on interior pixels.
 
@@ -233,8 +233,44 @@ pub fn cases(dir: &Path) -> Vec<(String, String)> {
                 ],
             ),
     );
+    // a sampler2D bound by a texture table (the oracle's form), GL LINEAR
+    // at level 0, mirrored along t: uv from the plane's model x, z (glint
+    // feeds no uv0 to programs yet), reaching [-0.4, 1.4] for the wraps
+    std::fs::write(dir.join("shaders/texture.vert"), TEXTURE_VERT).unwrap();
+    std::fs::write(dir.join("shaders/texture.frag"), TEXTURE_FRAG).unwrap();
+    std::fs::copy(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/textures/checker.png"),
+        dir.join("shader-checker.png"),
+    )
+    .unwrap();
+    add(
+        "shader-texture",
+        point.to_string()
+            + &plane("rotation_axis = [1.0, 0.0, 0.0]\nrotation_degrees = 60.0\n")
+            + &program(
+                "texture.vert",
+                "texture.frag",
+                &[("aPos", "position"), ("aNormal", "normal")],
+                &[
+                    ("uMVP", "\"model_view_projection\""),
+                    ("uN", "\"world_normal_matrix\""),
+                    ("uL", "[0.0, 0.6, 0.8]"),
+                    (
+                        "uTex",
+                        "{ texture = \"shader-checker.png\", srgb = true, wrap_s = \"repeat\", wrap_t = \"mirrored_repeat\" }",
+                    ),
+                ],
+            ),
+    );
     out
 }
+
+const TEXTURE_VERT: &str = "attribute vec3 aPos;\nattribute vec3 aNormal;\nuniform mat4 uMVP;\n\
+    uniform mat3 uN;\nvarying vec2 vUV;\nvarying vec3 vN;\nvoid main() {\n\
+    vUV = aPos.xz * 0.75 + 0.5;\n    vN = uN * aNormal;\n    gl_Position = uMVP * vec4(aPos, 1.0);\n}\n";
+const TEXTURE_FRAG: &str = "precision mediump float;\nuniform sampler2D uTex;\nuniform vec3 uL;\n\
+    varying vec2 vUV;\nvarying vec3 vN;\nvoid main() {\n    vec3 c = texture2D(uTex, vUV).rgb;\n\
+    gl_FragColor = vec4(c * (0.3 + 0.7 * max(dot(normalize(vN), uL), 0.0)), 1.0);\n}\n";
 
 #[test]
 fn scene_programs_match_opengl_running_the_same_source() {
