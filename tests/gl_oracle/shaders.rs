@@ -1,8 +1,8 @@
 //! Scene programs (`[shader]`) in real OpenGL: each program of
 //! `scenes/shaders/` (the lecture's two, verbatim, and eight written for the
-//! tests, and a texture program written here) in a scene with spec keys only, rendered by both glint backends
-//! and by the oracle from the same GLSL source, compared the contract's
-//! way at 1e-3 on interior pixels.
+//! tests) and a texture program written here, in a scene with spec keys
+//! only, rendered by both glint backends and by the oracle from the same
+//! GLSL source, compared the contract's way at 1e-3 on interior pixels.
 
 use std::path::Path;
 
