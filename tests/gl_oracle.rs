@@ -36,16 +36,15 @@ mod common;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 use common::oracle::{
-    BACKENDS, manifest_dir, oracle_script, probe, python, renderer_or_skip, required, run_glint,
+    BACKENDS, batch, manifest_dir, oracle_script, probe, python, renderer_or_skip, required,
+    run_glint,
 };
 use glam::{Mat4, Quat, Vec3};
 use glint::primitives;
 use glint::scene::glb::{GlbMesh, write_glb};
 use glint::scene::{Material, MeshData};
-use serde_json::Value;
 use toml_edit::{DocumentMut, Item};
 
 #[path = "gl_oracle/shaders.rs"]
@@ -810,35 +809,14 @@ fn glint_matches_an_independent_opengl_implementation() {
         }
     }
     let manifest_path = dir.join("manifest.json");
-    std::fs::write(
-        &manifest_path,
-        serde_json::to_vec_pretty(&manifest).unwrap(),
-    )
-    .unwrap();
-    let out = Command::new(&py)
-        .arg(oracle_script())
-        .args(["batch", "--tolerance", &TOLERANCE.to_string()])
-        .args(["--max-differing", &MAX_DIFFERING.to_string()])
-        .arg(&manifest_path)
-        .output()
-        .unwrap();
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    let results: Vec<Value> = stdout
-        .lines()
-        .map(|l| serde_json::from_str(l).unwrap())
-        .collect();
-    assert!(
-        out.status.code().is_some_and(|c| c <= 1),
-        "the oracle failed: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
     let expected: usize = order.iter().map(Vec::len).sum();
-    assert_eq!(
-        results.len(),
+    let (tolerance, max_differing) = (TOLERANCE.to_string(), MAX_DIFFERING.to_string());
+    let results = batch(
+        &py,
+        &manifest,
+        &manifest_path,
+        &["--tolerance", &tolerance, "--max-differing", &max_differing],
         expected,
-        "the oracle answered {} of {expected} checks: {}",
-        results.len(),
-        String::from_utf8_lossy(&out.stderr)
     );
     let flat_order: Vec<usize> = order.into_iter().flatten().collect();
 
