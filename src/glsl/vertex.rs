@@ -3,8 +3,11 @@
 //! in the geometry's vertex order.
 //!
 //! Attributes: `position` and `normal` (the mesh's normals, or the
-//! area-weighted ones, normalized) have 3 components, `color` 4 (COLOR_0 is
-//! not kept by glint's meshes, so it is GL's default (1, 1, 1, 1)); an
+//! area-weighted ones, normalized) have 3 components, `color` 4 (COLOR_0,
+//! or (1, 1, 1, 1) for a mesh without it), `uv0`/`uv1` 2 (TEXCOORD_0/_1 as
+//! the file gives them; a mesh without the set is refused by name, as the
+//! OpenGL oracle does), `tangent` 4 (TANGENT or MikkTSpace on uv0, the
+//! loader's); an
 //! attribute with more components than its source gets GL's defaults
 //! (0, 0, 0, 1) for the rest (a vec4 fed from a position has w = 1), one
 //! with fewer takes the first components.
@@ -23,7 +26,11 @@ use crate::scene::{Mesh, Scene};
 const CHUNK: usize = 1 << 14;
 
 /// The component arrays of one attribute of `mesh`, `k` components.
-fn attribute(mesh: &Mesh, src: AttributeSource, k: usize) -> Vec<Vec<f32>> {
+fn attribute(
+    mesh: &Mesh,
+    src: AttributeSource,
+    k: usize,
+) -> std::result::Result<Vec<Vec<f32>>, String> {
     let n = mesh.data.positions.len();
     let default = |c: usize| if c == 3 { 1.0 } else { 0.0 };
     let from3 = |v: &[glam::Vec3]| -> Vec<Vec<f32>> {
@@ -34,7 +41,7 @@ fn attribute(mesh: &Mesh, src: AttributeSource, k: usize) -> Vec<Vec<f32>> {
             })
             .collect()
     };
-    match src {
+    Ok(match src {
         AttributeSource::Position => from3(&mesh.data.positions),
         AttributeSource::Normal => match &mesh.data.normals {
             Some(ns) => {
@@ -43,12 +50,42 @@ fn attribute(mesh: &Mesh, src: AttributeSource, k: usize) -> Vec<Vec<f32>> {
             }
             None => from3(&area_weighted_normals(&mesh.data)),
         },
-        AttributeSource::Color => (0..k).map(|_| vec![1.0; n]).collect(),
-        // refused by ShaderProgram::check before a render
-        AttributeSource::Uv0 | AttributeSource::Uv1 | AttributeSource::Tangent => {
-            (0..k).map(|c| vec![default(c); n]).collect()
+        AttributeSource::Color => match &mesh.data.colors {
+            Some(cs) if cs.len() == n => (0..k)
+                .map(|c| match c {
+                    0..4 => cs.iter().map(|v| v[c]).collect(),
+                    _ => vec![default(c); n],
+                })
+                .collect(),
+            _ => (0..k).map(|_| vec![1.0; n]).collect(),
+        },
+        AttributeSource::Uv0 | AttributeSource::Uv1 => {
+            let set = usize::from(src == AttributeSource::Uv1);
+            match mesh.data.uvs.get(set) {
+                Some(uv) if uv.len() == n => (0..k)
+                    .map(|c| match c {
+                        0..2 => uv.iter().map(|v| v[c]).collect(),
+                        _ => vec![default(c); n],
+                    })
+                    .collect(),
+                _ => return Err(format!("mesh \"{}\" has no TEXCOORD_{set}", mesh.name)),
+            }
         }
-    }
+        AttributeSource::Tangent => match &mesh.data.tangents {
+            Some(ts) if ts.len() == n => (0..k)
+                .map(|c| match c {
+                    0..4 => ts.iter().map(|v| v[c]).collect(),
+                    _ => vec![default(c); n],
+                })
+                .collect(),
+            _ => {
+                return Err(format!(
+                    "mesh \"{}\" has no tangents (neither TANGENT nor TEXCOORD_0 for MikkTSpace)",
+                    mesh.name
+                ));
+            }
+        },
+    })
 }
 
 /// Runs the vertex shader over every vertex (`vertices` in all).
@@ -83,12 +120,22 @@ pub(super) fn run(
             refl.attributes
                 .iter()
                 .map(|a| {
-                    let src = spec.attribute(&a.name).filter(|_| a.active)?;
-                    Some(attribute(mesh, src, a.ty.components()))
+                    let Some(src) = spec.attribute(&a.name).filter(|_| a.active) else {
+                        return Ok(None);
+                    };
+                    attribute(mesh, src, a.ty.components())
+                        .map(Some)
+                        .map_err(|why| {
+                            Error::Invalid(format!(
+                                "[shader]: attributes.{} = \"{}\": {why}",
+                                a.name,
+                                src.name()
+                            ))
+                        })
                 })
-                .collect()
+                .collect::<Result<Vec<_>>>()
         })
-        .collect();
+        .collect::<Result<Vec<_>>>()?;
     pieces.into_par_iter().try_for_each(|(d, first, piece)| {
         let comps: Vec<Vec<&[f32]>> = streams[d]
             .iter()

@@ -266,6 +266,17 @@ pub struct AttributeNeeds {
     pub tangents: bool,
 }
 
+impl AttributeNeeds {
+    /// What either `self` or `o` reads.
+    pub fn union(self, o: AttributeNeeds) -> AttributeNeeds {
+        AttributeNeeds {
+            uv_sets: self.uv_sets.max(o.uv_sets),
+            colors: self.colors || o.colors,
+            tangents: self.tangents || o.tangents,
+        }
+    }
+}
+
 /// What a material reads per texel or vertex (see the module docs).
 #[derive(Debug, Clone, PartialEq, Default)]
 pub enum MaterialInputs {

@@ -234,8 +234,8 @@ pub fn cases(dir: &Path) -> Vec<(String, String)> {
             ),
     );
     // a sampler2D bound by a texture table (the oracle's form), GL LINEAR
-    // at level 0, mirrored along t: uv from the plane's model x, z (glint
-    // feeds no uv0 to programs yet), reaching [-0.4, 1.4] for the wraps
+    // at level 0, mirrored along t: uv from the plane's model x, z,
+    // reaching [-0.4, 1.4] for the wraps
     std::fs::write(dir.join("shaders/texture.vert"), TEXTURE_VERT).unwrap();
     std::fs::write(dir.join("shaders/texture.frag"), TEXTURE_FRAG).unwrap();
     std::fs::copy(
@@ -262,8 +262,34 @@ pub fn cases(dir: &Path) -> Vec<(String, String)> {
                 ],
             ),
     );
+    // the same sampler fed by the mesh's own TEXCOORD_0 through a `uv0`
+    // attribute, scaled past [0, 1] for the wraps
+    std::fs::write(dir.join("shaders/texture-uv0.vert"), TEXTURE_UV0_VERT).unwrap();
+    add(
+        "shader-texture-uv0",
+        point.to_string()
+            + &plane("rotation_axis = [1.0, 0.0, 0.0]\nrotation_degrees = 60.0\n")
+            + &program(
+                "texture-uv0.vert",
+                "texture.frag",
+                &[("aPos", "position"), ("aNormal", "normal"), ("aUV", "uv0")],
+                &[
+                    ("uMVP", "\"model_view_projection\""),
+                    ("uN", "\"world_normal_matrix\""),
+                    ("uL", "[0.0, 0.6, 0.8]"),
+                    (
+                        "uTex",
+                        "{ texture = \"shader-checker.png\", srgb = true, wrap_s = \"repeat\", wrap_t = \"mirrored_repeat\" }",
+                    ),
+                ],
+            ),
+    );
     out
 }
+
+const TEXTURE_UV0_VERT: &str = "attribute vec3 aPos;\nattribute vec3 aNormal;\nattribute vec2 aUV;\n\
+    uniform mat4 uMVP;\nuniform mat3 uN;\nvarying vec2 vUV;\nvarying vec3 vN;\nvoid main() {\n\
+    vUV = aUV * 1.8 - 0.4;\n    vN = uN * aNormal;\n    gl_Position = uMVP * vec4(aPos, 1.0);\n}\n";
 
 const TEXTURE_VERT: &str = "attribute vec3 aPos;\nattribute vec3 aNormal;\nuniform mat4 uMVP;\n\
     uniform mat3 uN;\nvarying vec2 vUV;\nvarying vec3 vN;\nvoid main() {\n\

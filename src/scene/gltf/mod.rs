@@ -202,7 +202,14 @@ pub fn load(path: &Path, options: &GltfOptions) -> Result<GltfModel> {
 /// anchors its relative buffer and image URIs.
 pub fn load_bytes(bytes: &[u8], path: &Path, options: &GltfOptions) -> Result<GltfModel> {
     let mut table = TextureTable::new(default_budget(MAX_TEXTURE_BYTES));
-    let mut model = load_into(bytes, path, options, &mut table, None)?;
+    let mut model = load_into(
+        bytes,
+        path,
+        options,
+        &mut table,
+        None,
+        AttributeNeeds::default(),
+    )?;
     model.textures = table.into_textures();
     Ok(model)
 }
@@ -217,9 +224,17 @@ pub(in crate::scene) fn load_with(
     options: &GltfOptions,
     table: &mut TextureTable,
     material_override: Option<&MaterialInputs>,
+    program_needs: AttributeNeeds,
 ) -> Result<GltfModel> {
     let bytes = super::read::read_input_file(path, MAX_MODEL_BYTES, "glTF file")?;
-    load_into(&bytes, path, options, table, material_override)
+    load_into(
+        &bytes,
+        path,
+        options,
+        table,
+        material_override,
+        program_needs,
+    )
 }
 
 /// [`load_with`] for a model held in memory (an embedded file); `path`
@@ -230,8 +245,16 @@ pub(in crate::scene) fn load_bytes_with(
     options: &GltfOptions,
     table: &mut TextureTable,
     material_override: Option<&MaterialInputs>,
+    program_needs: AttributeNeeds,
 ) -> Result<GltfModel> {
-    load_into(bytes, path, options, table, material_override)
+    load_into(
+        bytes,
+        path,
+        options,
+        table,
+        material_override,
+        program_needs,
+    )
 }
 
 fn load_into(
@@ -240,6 +263,7 @@ fn load_into(
     options: &GltfOptions,
     table: &mut TextureTable,
     material_override: Option<&MaterialInputs>,
+    program_needs: AttributeNeeds,
 ) -> Result<GltfModel> {
     let mut cx = Cx {
         file: path,
@@ -421,7 +445,7 @@ fn load_into(
             };
             let left = uses.get_mut(&(m, i)).expect("counted above");
             *left -= 1;
-            let needs = needs_by_prim[&(m, i)];
+            let needs = needs_by_prim[&(m, i)].union(program_needs);
             let decode =
                 |cx: &mut Cx| mesh::decode_with_tangents(cx, root, &buffers, m, i, mode, needs);
             let data = match (decoded.remove(&(m, i)), *left) {

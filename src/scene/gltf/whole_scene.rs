@@ -28,7 +28,7 @@ pub fn load_scene_with_budget(
     max_texture_bytes: u64,
 ) -> Result<Loaded> {
     let mut table = TextureTable::new(default_budget(max_texture_bytes));
-    let mut model = load_with(path, options, &mut table, None)?;
+    let mut model = load_with(path, options, &mut table, None, Default::default())?;
     model.textures = table.into_textures();
     let mut warnings = model.warnings;
     if model.meshes.is_empty() {

@@ -70,10 +70,7 @@ impl AttributeSource {
     /// Why glint's meshes cannot feed it today, if they cannot.
     pub fn unavailable(self) -> Option<&'static str> {
         match self {
-            AttributeSource::Position | AttributeSource::Normal | AttributeSource::Color => None,
-            AttributeSource::Uv0 | AttributeSource::Uv1 | AttributeSource::Tangent => Some(
-                "glint's meshes carry no texture coordinates or tangents yet (only position, normal and color)",
-            ),
+            _ => None,
         }
     }
 }
@@ -121,6 +118,25 @@ pub struct BindingProblem {
 }
 
 impl ShaderProgram {
+    /// The vertex attributes the program's bindings read from every mesh
+    /// beyond positions and normals (loaded beside the materials' own).
+    pub fn attribute_needs(&self) -> crate::scene::AttributeNeeds {
+        let mut n = crate::scene::AttributeNeeds::default();
+        for (_, src) in &self.attributes {
+            match src {
+                AttributeSource::Uv0 => n.uv_sets = n.uv_sets.max(1),
+                AttributeSource::Uv1 => n.uv_sets = n.uv_sets.max(2),
+                AttributeSource::Color => n.colors = true,
+                AttributeSource::Tangent => {
+                    n.tangents = true;
+                    n.uv_sets = n.uv_sets.max(1);
+                }
+                _ => {}
+            }
+        }
+        n
+    }
+
     /// Compiles both stages (an error is `file:line:col: message`).
     pub fn compile(&self) -> Result<Program, String> {
         let src = |f: &ShaderFile| Source::new(f.path.clone(), f.text.clone());

@@ -15,6 +15,7 @@ use crate::error::Result;
 use crate::limits::{
     MAX_LIGHTS, MAX_MESHES, MAX_OBJECTS, PEAK_BYTES_PER_TRIANGLE, available_memory,
 };
+use crate::scene::AttributeNeeds;
 use crate::scene::gltf;
 use crate::scene::primitive_uvs::without_uvs;
 use crate::scene::tangent_frames::ensure_tangents;
@@ -147,6 +148,12 @@ pub(super) fn read_scene(root: &Tbl) -> Result<Scene> {
     }
     check_memory_for(root, root.cx.triangles.get())?;
     // Pass 2: the glTF models, each within what the budget has left.
+    // What the scene's program reads from every mesh (TEXCOORD sets,
+    // COLOR_0), loaded beside what the meshes' materials read.
+    let program_needs = scene
+        .program
+        .as_ref()
+        .map_or_else(AttributeNeeds::default, |p| p.attribute_needs());
     let mut models = Vec::new();
     for (t, (material, _, shape, _)) in tables.iter().zip(&objects) {
         let Shape::Mesh(path) = shape else {
@@ -159,8 +166,10 @@ pub(super) fn read_scene(root: &Tbl) -> Result<Scene> {
         let scene_material = material.map(|i| scene.inputs(i).clone());
         let over = scene_material.as_ref();
         let model = match crate::scene::embedded_file(root.cx.options.embedded, path) {
-            Some(bytes) => gltf::load_bytes_with(bytes, path, options, &mut textures, over),
-            None => gltf::load_with(path, options, &mut textures, over),
+            Some(bytes) => {
+                gltf::load_bytes_with(bytes, path, options, &mut textures, over, program_needs)
+            }
+            None => gltf::load_with(path, options, &mut textures, over, program_needs),
         }
         .map_err(|e| t.err("mesh", e.to_string()))?;
         let tris: u64 = model
@@ -207,7 +216,10 @@ pub(super) fn read_scene(root: &Tbl) -> Result<Scene> {
                     *default_material.get_or_insert_with(|| scene.add_material(Material::default()))
                 });
                 let mut data = primitive.generate();
-                let needs = scene.inputs(material).attribute_needs();
+                let needs = scene
+                    .inputs(material)
+                    .attribute_needs()
+                    .union(program_needs);
                 if needs.tangents {
                     ensure_tangents(&mut data).map_err(|e| t.err("primitive", e))?;
                 } else if needs.uv_sets == 0 {
