@@ -202,14 +202,8 @@ pub fn load(path: &Path, options: &GltfOptions) -> Result<GltfModel> {
 /// anchors its relative buffer and image URIs.
 pub fn load_bytes(bytes: &[u8], path: &Path, options: &GltfOptions) -> Result<GltfModel> {
     let mut table = TextureTable::new(default_budget(MAX_TEXTURE_BYTES));
-    let mut model = load_into(
-        bytes,
-        path,
-        options,
-        &mut table,
-        None,
-        AttributeNeeds::default(),
-    )?;
+    let none = AttributeNeeds::default();
+    let mut model = load_into(bytes, path, options, &mut table, None, none)?;
     model.textures = table.into_textures();
     Ok(model)
 }
@@ -227,14 +221,8 @@ pub(in crate::scene) fn load_with(
     program_needs: AttributeNeeds,
 ) -> Result<GltfModel> {
     let bytes = super::read::read_input_file(path, MAX_MODEL_BYTES, "glTF file")?;
-    load_into(
-        &bytes,
-        path,
-        options,
-        table,
-        material_override,
-        program_needs,
-    )
+    let needs = program_needs;
+    load_into(&bytes, path, options, table, material_override, needs)
 }
 
 /// [`load_with`] for a model held in memory (an embedded file); `path`
