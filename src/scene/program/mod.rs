@@ -66,13 +66,6 @@ impl AttributeSource {
     pub fn name(self) -> &'static str {
         Self::ALL.iter().find(|(s, _)| *s == self).unwrap().1
     }
-
-    /// Why glint's meshes cannot feed it today, if they cannot.
-    pub fn unavailable(self) -> Option<&'static str> {
-        match self {
-            _ => None,
-        }
-    }
 }
 
 /// What a uniform is bound to.
@@ -183,7 +176,7 @@ impl ShaderProgram {
                     ));
                 }
                 None => {}
-                Some(src) => {
+                Some(_) => {
                     let ok = matches!(&a.ty, GlslType::Scalar(ScalarKind::Float))
                         || matches!(&a.ty, GlslType::Vector(ScalarKind::Float, _));
                     if !ok {
@@ -193,12 +186,6 @@ impl ShaderProgram {
                                 "attribute `{}` is a {}: only float and vecN attributes are fed",
                                 a.name, a.ty
                             ),
-                        ));
-                    }
-                    if let (true, Some(why)) = (a.active, src.unavailable()) {
-                        return Err(problem(
-                            key,
-                            format!("`{}` cannot be fed: {why}", src.name()),
                         ));
                     }
                     if !a.active {
