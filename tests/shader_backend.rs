@@ -318,11 +318,24 @@ fn bad_bindings_and_programs_are_named() {
         "{:?}",
         loaded.warnings
     );
-    // an attribute bound to nothing glint's meshes carry
-    let body =
-        LECTURE_BINDINGS.replace("aVertexNormal = \"normal\"", "aVertexNormal = \"tangent\"");
-    let e = load_err("tangent", &files, &format!("{body}Kd = \"material_kd\"\n"));
-    assert!(e.contains("aVertexNormal") && e.contains("tangent"), "{e}");
+    // an attribute bound to a set the mesh does not carry (the built-in
+    // sphere has one TEXCOORD set): refused at load, naming binding and mesh
+    let body = LECTURE_BINDINGS.replace("aVertexNormal = \"normal\"", "aVertexNormal = \"uv1\"");
+    let e = load_err("uv1", &files, &format!("{body}Kd = \"material_kd\"\n"));
+    assert!(
+        e.contains("attributes.aVertexNormal") && e.contains("uv1") && e.contains("TEXCOORD_1"),
+        "{e}"
+    );
+    // a set it does carry (TEXCOORD_0, tangents from MikkTSpace) loads
+    for src in ["uv0", "tangent", "color"] {
+        let body = LECTURE_BINDINGS.replace(
+            "aVertexNormal = \"normal\"",
+            &format!("aVertexNormal = \"{src}\""),
+        );
+        let path = scene_with(src, &files, &format!("{body}Kd = \"material_kd\"\n"));
+        let loaded = load(&path, LoadOptions::default());
+        assert!(loaded.is_ok(), "{src}: {:?}", loaded.err());
+    }
     // a syntax error is the shader's own file:line:col
     let broken = fs.replace(
         "gl_FragColor = vec4(shadedColor, 1.0);",

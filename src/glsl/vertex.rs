@@ -59,32 +59,36 @@ fn attribute(
                 .collect(),
             _ => (0..k).map(|_| vec![1.0; n]).collect(),
         },
-        AttributeSource::Uv0 | AttributeSource::Uv1 => {
-            let set = usize::from(src == AttributeSource::Uv1);
-            match mesh.data.uvs.get(set) {
-                Some(uv) if uv.len() == n => (0..k)
-                    .map(|c| match c {
-                        0..2 => uv.iter().map(|v| v[c]).collect(),
-                        _ => vec![default(c); n],
-                    })
-                    .collect(),
-                _ => return Err(format!("mesh \"{}\" has no TEXCOORD_{set}", mesh.name)),
+        AttributeSource::Uv0 | AttributeSource::Uv1 | AttributeSource::Tangent => {
+            if let Some(why) = src.missing_in(mesh) {
+                return Err(why);
             }
-        }
-        AttributeSource::Tangent => match &mesh.data.tangents {
-            Some(ts) if ts.len() == n => (0..k)
+            let rows: Vec<[f32; 4]> = match src {
+                AttributeSource::Tangent => mesh
+                    .data
+                    .tangents
+                    .as_ref()
+                    .unwrap()
+                    .iter()
+                    .map(|t| t.to_array())
+                    .collect(),
+                _ => mesh.data.uvs[usize::from(src == AttributeSource::Uv1)]
+                    .iter()
+                    .map(|v| [v.x, v.y, 0.0, 1.0])
+                    .collect(),
+            };
+            let width = if src == AttributeSource::Tangent {
+                4
+            } else {
+                2
+            };
+            (0..k)
                 .map(|c| match c {
-                    0..4 => ts.iter().map(|v| v[c]).collect(),
+                    c if c < width => rows.iter().map(|r| r[c]).collect(),
                     _ => vec![default(c); n],
                 })
-                .collect(),
-            _ => {
-                return Err(format!(
-                    "mesh \"{}\" has no tangents (neither TANGENT nor TEXCOORD_0 for MikkTSpace)",
-                    mesh.name
-                ));
-            }
-        },
+                .collect()
+        }
     })
 }
 

@@ -66,6 +66,30 @@ impl AttributeSource {
     pub fn name(self) -> &'static str {
         Self::ALL.iter().find(|(s, _)| *s == self).unwrap().1
     }
+
+    /// Why `mesh` cannot feed this source, or `None` when it can
+    /// (positions, normals and COLOR_0 always can: normals are made from
+    /// the faces, COLOR_0 defaults to 1).
+    pub fn missing_in(self, mesh: &crate::scene::Mesh) -> Option<String> {
+        let n = mesh.data.positions.len();
+        match self {
+            AttributeSource::Uv0 | AttributeSource::Uv1 => {
+                let set = usize::from(self == AttributeSource::Uv1);
+                match mesh.data.uvs.get(set) {
+                    Some(uv) if uv.len() == n => None,
+                    _ => Some(format!("mesh \"{}\" has no TEXCOORD_{set}", mesh.name)),
+                }
+            }
+            AttributeSource::Tangent => match &mesh.data.tangents {
+                Some(ts) if ts.len() == n => None,
+                _ => Some(format!(
+                    "mesh \"{}\" has no tangents (neither TANGENT nor TEXCOORD_0 for MikkTSpace)",
+                    mesh.name
+                )),
+            },
+            _ => None,
+        }
+    }
 }
 
 /// What a uniform is bound to.
@@ -142,6 +166,19 @@ impl ShaderProgram {
             .iter()
             .find(|(n, _)| n == name)
             .map(|(_, s)| s)
+    }
+
+    /// The first binding whose source some mesh of `meshes` cannot feed:
+    /// `(key, why)`, e.g. `("attributes.aUV", "mesh \"floor\" has no TEXCOORD_1")`.
+    pub fn first_unfed(&self, meshes: &[crate::scene::Mesh]) -> Option<(String, String)> {
+        self.attributes.iter().find_map(|(name, src)| {
+            meshes.iter().find_map(|m| src.missing_in(m)).map(|why| {
+                (
+                    format!("attributes.{name}"),
+                    format!("\"{}\": {why}", src.name()),
+                )
+            })
+        })
     }
 
     /// The attribute binding named `name`.

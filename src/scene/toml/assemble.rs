@@ -9,7 +9,7 @@ use glam::Vec3;
 use super::objects::{Primitive, TRANSFORM_KEYS, read_primitive, read_transform};
 use super::reader::{Tbl, resolve};
 use super::sections::{read_camera, read_gallery, read_light, read_material, read_render};
-use super::shader::read_shader;
+use super::shader::{read_shader, shader_key_err};
 use super::textured::read_textures;
 use crate::error::Result;
 use crate::limits::{
@@ -259,6 +259,16 @@ pub(super) fn read_scene(root: &Tbl) -> Result<Scene> {
         }
     }
     scene.textures = textures.into_textures();
+    if let Some((key, why)) = scene
+        .program
+        .as_ref()
+        .and_then(|p| p.first_unfed(&scene.meshes))
+    {
+        let shader = root
+            .sub("shader")?
+            .expect("a scene with a program has [shader]");
+        return Err(shader_key_err(&shader, &key, why));
+    }
     if scene.meshes.is_empty() {
         root.cx.warnings.borrow_mut().push(format!(
             "{}: the scene has no objects: only the background will be rendered",

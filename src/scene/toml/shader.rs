@@ -119,7 +119,7 @@ pub(super) fn read_shader(
     let compiled = program.compile().map_err(Error::Invalid)?;
     let warnings = program
         .check(&compiled, lights)
-        .map_err(|p| key_err(t, &p.key, p.message))?;
+        .map_err(|p| shader_key_err(t, &p.key, p.message))?;
     for w in warnings {
         key_warn(t, &w.key, w.message);
     }
@@ -193,7 +193,9 @@ fn split(key: &str) -> (&str, &str) {
     key.split_once('.').unwrap_or(("", key))
 }
 
-fn key_err(t: &Tbl, key: &str, msg: String) -> Error {
+/// An error about the `[shader]` key `key` (`attributes.aPos`,
+/// `uniforms.Ka`, …) of `t`, placed at that key where it exists.
+pub(super) fn shader_key_err(t: &Tbl, key: &str, msg: String) -> Error {
     let (table, name) = split(key);
     match t.sub(table).ok().flatten() {
         Some(sub) if sub.get(name).is_some() => sub.err(name, msg),
