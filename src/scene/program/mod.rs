@@ -67,13 +67,27 @@ impl AttributeSource {
         Self::ALL.iter().find(|(s, _)| *s == self).unwrap().1
     }
 
-    /// Why glint's meshes cannot feed it today, if they cannot.
-    pub fn unavailable(self) -> Option<&'static str> {
+    /// Why `mesh` cannot feed this source, or `None` when it can
+    /// (positions, normals and COLOR_0 always can: normals are made from
+    /// the faces, COLOR_0 defaults to 1).
+    pub fn missing_in(self, mesh: &crate::scene::Mesh) -> Option<String> {
+        let n = mesh.data.positions.len();
         match self {
-            AttributeSource::Position | AttributeSource::Normal | AttributeSource::Color => None,
-            AttributeSource::Uv0 | AttributeSource::Uv1 | AttributeSource::Tangent => Some(
-                "glint's meshes carry no texture coordinates or tangents yet (only position, normal and color)",
-            ),
+            AttributeSource::Uv0 | AttributeSource::Uv1 => {
+                let set = usize::from(self == AttributeSource::Uv1);
+                match mesh.data.uvs.get(set) {
+                    Some(uv) if uv.len() == n => None,
+                    _ => Some(format!("mesh \"{}\" has no TEXCOORD_{set}", mesh.name)),
+                }
+            }
+            AttributeSource::Tangent => match &mesh.data.tangents {
+                Some(ts) if ts.len() == n => None,
+                _ => Some(format!(
+                    "mesh \"{}\" has no tangents (neither TANGENT nor TEXCOORD_0 for MikkTSpace)",
+                    mesh.name
+                )),
+            },
+            _ => None,
         }
     }
 }
@@ -121,6 +135,25 @@ pub struct BindingProblem {
 }
 
 impl ShaderProgram {
+    /// The vertex attributes the program's bindings read from every mesh
+    /// beyond positions and normals (loaded beside the materials' own).
+    pub fn attribute_needs(&self) -> crate::scene::AttributeNeeds {
+        let mut n = crate::scene::AttributeNeeds::default();
+        for (_, src) in &self.attributes {
+            match src {
+                AttributeSource::Uv0 => n.uv_sets = n.uv_sets.max(1),
+                AttributeSource::Uv1 => n.uv_sets = n.uv_sets.max(2),
+                AttributeSource::Color => n.colors = true,
+                AttributeSource::Tangent => {
+                    n.tangents = true;
+                    n.uv_sets = n.uv_sets.max(1);
+                }
+                _ => {}
+            }
+        }
+        n
+    }
+
     /// Compiles both stages (an error is `file:line:col: message`).
     pub fn compile(&self) -> Result<Program, String> {
         let src = |f: &ShaderFile| Source::new(f.path.clone(), f.text.clone());
@@ -133,6 +166,19 @@ impl ShaderProgram {
             .iter()
             .find(|(n, _)| n == name)
             .map(|(_, s)| s)
+    }
+
+    /// The first binding whose source some mesh of `meshes` cannot feed:
+    /// `(key, why)`, e.g. `("attributes.aUV", "mesh \"floor\" has no TEXCOORD_1")`.
+    pub fn first_unfed(&self, meshes: &[crate::scene::Mesh]) -> Option<(String, String)> {
+        self.attributes.iter().find_map(|(name, src)| {
+            meshes.iter().find_map(|m| src.missing_in(m)).map(|why| {
+                (
+                    format!("attributes.{name}"),
+                    format!("\"{}\": {why}", src.name()),
+                )
+            })
+        })
     }
 
     /// The attribute binding named `name`.
@@ -167,7 +213,7 @@ impl ShaderProgram {
                     ));
                 }
                 None => {}
-                Some(src) => {
+                Some(_) => {
                     let ok = matches!(&a.ty, GlslType::Scalar(ScalarKind::Float))
                         || matches!(&a.ty, GlslType::Vector(ScalarKind::Float, _));
                     if !ok {
@@ -177,12 +223,6 @@ impl ShaderProgram {
                                 "attribute `{}` is a {}: only float and vecN attributes are fed",
                                 a.name, a.ty
                             ),
-                        ));
-                    }
-                    if let (true, Some(why)) = (a.active, src.unavailable()) {
-                        return Err(problem(
-                            key,
-                            format!("`{}` cannot be fed: {why}", src.name()),
                         ));
                     }
                     if !a.active {
