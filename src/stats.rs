@@ -20,8 +20,9 @@ pub struct RenderStats {
     /// shading pass's set-up, e.g. flat and Gouraud's colour caches,
     /// included).
     pub render: Duration,
-    /// Camera (primary) rays traced: the ray tracer's count, 0 for the
-    /// rasterizer.
+    /// Camera rays traced: one per sample, plus one each time a ray went
+    /// on past a MASK cut-out, a BLEND layer or a `discard` (one more
+    /// traversal of it); the ray tracer's count, 0 for the rasterizer.
     pub camera_rays: u64,
     /// Fragments shaded: the rasterizer's count, 0 for the ray tracer.
     pub fragments: u64,
@@ -36,8 +37,8 @@ pub struct RenderStats {
 }
 
 impl RenderStats {
-    /// Samples that found what they see: camera rays (ray tracer) or
-    /// fragments (rasterizer).
+    /// Camera rays (ray tracer, continuations included) or fragments
+    /// (rasterizer).
     pub fn samples_shaded(&self) -> u64 {
         self.camera_rays + self.fragments
     }
@@ -53,7 +54,8 @@ impl RenderStats {
 /// What a backend counted while filling its region.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct BackendFigures {
-    /// Camera rays traced (ray tracer).
+    /// Camera rays traced, continuations included (ray tracer;
+    /// [`RenderStats::camera_rays`]).
     pub camera_rays: u64,
     /// Fragments shaded (rasterizer).
     pub fragments: u64,

@@ -131,6 +131,11 @@ fn class_10_hostile_shaders() {
     hostile::run_class("hostile-10", Some(10));
 }
 
+#[test]
+fn class_11_hostile_textures() {
+    hostile::run_class("hostile-11", Some(11));
+}
+
 /// The scene's triangle budget counts primitives and glTF models together,
 /// before any triangle is generated (a small budget shows the message).
 #[test]

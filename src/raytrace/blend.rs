@@ -65,12 +65,14 @@ impl Layers {
 }
 
 /// The layers along the camera ray of `hit` (its first hit, or a miss),
-/// into `out`.
+/// into `out`; each continuation of the ray past a layer or a cut-out is
+/// counted in `continued`.
 pub(super) fn layers(
     bvh: &Bvh,
     (tx, g, film): (&Texturing, &Geometry, &FilmMap),
     mut hit: SampleHit,
     out: &mut Layers,
+    continued: &mut u64,
 ) {
     out.len = 0;
     let ray = film.ray(hit.at.sx, hit.at.sy);
@@ -93,6 +95,7 @@ pub(super) fn layers(
                 }
             }
         }
+        *continued += 1;
         hit = match bvh.closest(ray.origin, ray.dir, next_up(hit.depth), film.far()) {
             Some(h) => SampleHit::on(hit.at, h.tri, h.b1, h.b2, h.t),
             None => SampleHit::miss(hit.at),

@@ -23,9 +23,15 @@ pub(super) fn next_up(t: f32) -> f32 {
 
 /// `hit` (of the camera ray through its film position), or, where its
 /// material cuts the point out, the first point behind it that is not cut
-/// out (or a miss): the ray continues.
+/// out (or a miss): the ray continues, each continuation counted in
+/// `continued`.
 #[inline]
-pub(super) fn see_through(bvh: &Bvh, job: &Job, mut hit: SampleHit) -> SampleHit {
+pub(super) fn see_through(
+    bvh: &Bvh,
+    job: &Job,
+    mut hit: SampleHit,
+    continued: &mut u64,
+) -> SampleHit {
     let Some(tx) = job
         .pass()
         .shader()
@@ -41,6 +47,7 @@ pub(super) fn see_through(bvh: &Bvh, job: &Job, mut hit: SampleHit) -> SampleHit
         if !hit.is_hit() || !tx.cut_out(g, hit.tri as usize, hit.b1, hit.b2, Some(&hit.at)) {
             return hit;
         }
+        *continued += 1;
         hit = match bvh.closest(ray.origin, ray.dir, next_up(hit.depth), film.far()) {
             Some(h) => SampleHit::on(hit.at, h.tri, h.b1, h.b2, h.t),
             None => SampleHit::miss(hit.at),

@@ -129,27 +129,38 @@ pub fn render(bvh: &Bvh, job: &Job, image: &mut Image, traversal: Traversal) -> 
         traversal,
     };
     // Each band writes its rows of the image in place.
-    let (shadow_rays, split) = image
+    let (shadow_rays, continued, split) = image
         .bands(TILE)
         .into_par_iter()
         .enumerate()
         .map(|(b, mut view)| {
-            let (rows, shadow_rays, split) = band.run(b as u32, &mut view);
+            let (rows, rays, split) = band.run(b as u32, &mut view);
             progress.advance(rows as u64);
-            (shadow_rays, split)
+            (rays.shadow, rays.continued, split)
         })
         .reduce(
-            || (0, TimeSplit::default()),
-            |a, b| (a.0 + b.0, a.1.plus(b.1)),
+            || (0, 0, TimeSplit::default()),
+            |a, b| (a.0 + b.0, a.1 + b.1, a.2.plus(b.2)),
         );
     progress.end();
     BackendFigures {
-        camera_rays: region.pixel_count() as u64 * job.pattern().spp as u64,
+        // Each sample's camera ray, and each time one went on past a
+        // cut-out, a BLEND layer or a `discard` (one more traversal).
+        camera_rays: region.pixel_count() as u64 * job.pattern().spp as u64 + continued,
         shadow_rays,
         accel_bytes: bvh.heap_bytes(),
         fragments: 0,
         split,
     }
+}
+
+/// Rays a band traced besides its samples' first camera rays.
+#[derive(Debug, Clone, Copy, Default)]
+struct BandRays {
+    /// Shadow rays.
+    shadow: u64,
+    /// Camera rays continued past a cut-out, a BLEND layer or a `discard`.
+    continued: u64,
 }
 
 /// What every band needs.
@@ -162,21 +173,26 @@ struct Band<'a> {
 
 impl Band<'_> {
     /// Traces band `b` (rows `y0 + b·TILE ..`) into `out`; returns the
-    /// rows done, the shadow rays cast and where the time went.
-    fn run(&self, b: u32, out: &mut FilmBand) -> (u32, u64, TimeSplit) {
+    /// rows done, the rays traced besides the first camera rays and where
+    /// the time went.
+    fn run(&self, b: u32, out: &mut FilmBand) -> (u32, BandRays, TimeSplit) {
         let start = Instant::now();
         let r = self.job.region();
         let y0 = r.y0 + b * TILE;
         let y1 = (y0 + TILE).min(r.y1);
         let pass = self.job.pass();
         if !pass.shadows() && pass.program().is_none() {
-            let camera_rays = self.run_with(y0, y1, out, &NoShadows);
+            let (camera_rays, continued) = self.run_with(y0, y1, out, &NoShadows);
             let split = TimeSplit {
                 camera_rays,
                 shadow_rays: Duration::ZERO,
                 work: start.elapsed(),
             };
-            return (y1 - y0, 0, split);
+            let rays = BandRays {
+                shadow: 0,
+                continued,
+            };
+            return (y1 - y0, rays, split);
         }
         // A scene program's glint_visibility is always answered.
         let builtins = pass.program().is_some_and(|p| p.uses_builtins());
@@ -189,18 +205,29 @@ impl Band<'_> {
             pass.shadows() || builtins,
             self.job.film(),
         );
-        let camera_rays = self.run_with(y0, y1, out, &shadows);
-        let (rays, shadow_rays) = shadows.figures();
+        let (camera_rays, continued) = self.run_with(y0, y1, out, &shadows);
+        let (shadow, shadow_rays, discarded) = shadows.figures();
         let split = TimeSplit {
             camera_rays,
             shadow_rays,
             work: start.elapsed(),
         };
+        let rays = BandRays {
+            shadow,
+            continued: continued + discarded,
+        };
         (y1 - y0, rays, split)
     }
 
-    /// Returns the time spent tracing camera rays.
-    fn run_with<O: Occluder>(&self, y0: u32, y1: u32, out: &mut FilmBand, occ: &O) -> Duration {
+    /// Returns the time spent tracing camera rays and the camera rays
+    /// continued past cut-outs and BLEND layers.
+    fn run_with<O: Occluder>(
+        &self,
+        y0: u32,
+        y1: u32,
+        out: &mut FilmBand,
+        occ: &O,
+    ) -> (Duration, u64) {
         match (self.traversal, self.proj) {
             (Traversal::Packets(simd), Some(proj)) => {
                 self.run_packets(proj, y0, y1, out, occ, simd)
@@ -240,7 +267,13 @@ impl Band<'_> {
 
     /// One ray at a time, in TILE × TILE tiles, a tile's row of pixels at a
     /// time through the pass.
-    fn run_plain<O: Occluder>(&self, y0: u32, y1: u32, out: &mut FilmBand, occ: &O) -> Duration {
+    fn run_plain<O: Occluder>(
+        &self,
+        y0: u32,
+        y1: u32,
+        out: &mut FilmBand,
+        occ: &O,
+    ) -> (Duration, u64) {
         // Camera-ray time is the whole minus the shading (timed per batch
         // and per row, not per ray: the clock stays off the per-ray path).
         let start = Instant::now();
@@ -251,6 +284,7 @@ impl Band<'_> {
         let mut batch = Batch::new();
         let blend = self.blend();
         let mut ls = Layers::default();
+        let mut continued = 0;
         let mut sums = [PixelSum::EMPTY; TILE as usize];
         for tx in (r.x0..r.x1).step_by(TILE as usize) {
             let x1 = (tx + TILE).min(r.x1);
@@ -269,7 +303,7 @@ impl Band<'_> {
                             None => SampleHit::miss(at),
                         };
                         if let Some(blend) = blend {
-                            layers(self.bvh, blend, hit, &mut ls);
+                            layers(self.bvh, blend, hit, &mut ls, &mut continued);
                             if batch.room() < ls.len() {
                                 let t0 = Instant::now();
                                 pass.shade(&mut batch, occ, row);
@@ -277,7 +311,8 @@ impl Band<'_> {
                             }
                             ls.push_into(&mut batch, x - tx);
                         } else {
-                            batch.push(x - tx, see_through(self.bvh, job, hit));
+                            let hit = see_through(self.bvh, job, hit, &mut continued);
+                            batch.push(x - tx, hit);
                         }
                         if batch.is_full() {
                             let t0 = Instant::now();
@@ -297,7 +332,7 @@ impl Band<'_> {
                 shading += t0.elapsed();
             }
         }
-        start.elapsed().saturating_sub(shading)
+        (start.elapsed().saturating_sub(shading), continued)
     }
 
     /// 8×8 packets, one per sample index, each one batch of the pass.
@@ -309,8 +344,9 @@ impl Band<'_> {
         out: &mut FilmBand,
         occ: &O,
         simd: Simd,
-    ) -> Duration {
+    ) -> (Duration, u64) {
         let mut traced = Duration::ZERO;
+        let mut continued = 0;
         let job = self.job;
         let (r, film, pattern, pass) = (job.region(), job.film(), job.pattern(), job.pass());
         let rw = r.width() as usize;
@@ -346,7 +382,7 @@ impl Band<'_> {
                                 Some(h) => SampleHit::on(hit.at, h.tri, h.b1, h.b2, h.t),
                                 None => *hit,
                             };
-                            layers(self.bvh, blend, hit, &mut ls);
+                            layers(self.bvh, blend, hit, &mut ls, &mut continued);
                             if layered.room() < ls.len() {
                                 pass.shade(&mut layered, occ, &mut acc);
                             }
@@ -360,7 +396,7 @@ impl Band<'_> {
                         if let Some(h) = packet.hit(lane as usize) {
                             *hit = SampleHit::on(hit.at, h.tri, h.b1, h.b2, h.t);
                         }
-                        *hit = see_through(self.bvh, job, *hit);
+                        *hit = see_through(self.bvh, job, *hit, &mut continued);
                     });
                     pass.shade(&mut batch, occ, &mut acc);
                 }
@@ -372,7 +408,7 @@ impl Band<'_> {
                 }
             }
         }
-        traced
+        (traced, continued)
     }
 }
 

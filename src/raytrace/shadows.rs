@@ -28,6 +28,8 @@ pub(super) struct BvhShadows<'a> {
     bvh: &'a Bvh,
     rays: Cell<u64>,
     time: Cell<Duration>,
+    /// Camera rays continued past a `discard` ([`Occluder::beyond`]).
+    continued: Cell<u64>,
     work: RefCell<(Box<ShadowPacket>, OccludeScratch)>,
     cut_outs: Option<(&'a Texturing<'a>, &'a Geometry)>,
     /// `cut_outs` where some material is BLEND: queries find the
@@ -57,14 +59,16 @@ impl<'a> BvhShadows<'a> {
             film,
             bvh,
             rays: Cell::new(0),
+            continued: Cell::new(0),
             time: Cell::new(Duration::ZERO),
             work: RefCell::new((Box::default(), OccludeScratch::default())),
         }
     }
 
-    /// Rays cast so far and the time spent tracing them.
-    pub(super) fn figures(&self) -> (u64, Duration) {
-        (self.rays.get(), self.time.get())
+    /// Shadow rays cast so far, the time spent tracing them, and the
+    /// camera rays continued past a `discard`.
+    pub(super) fn figures(&self) -> (u64, Duration, u64) {
+        (self.rays.get(), self.time.get(), self.continued.get())
     }
 }
 
@@ -132,6 +136,7 @@ impl Occluder for BvhShadows<'_> {
     fn beyond(&self, hit: &SampleHit) -> SampleHit {
         let ray = self.film.ray(hit.at.sx, hit.at.sy);
         let tmin = hit.depth + 1e-5 * hit.depth.max(1.0);
+        self.continued.set(self.continued.get() + 1);
         match self.bvh.closest(ray.origin, ray.dir, tmin, self.film.far()) {
             Some(h) => SampleHit::on(hit.at, h.tri, h.b1, h.b2, h.t),
             None => SampleHit::miss(hit.at),

@@ -21,11 +21,17 @@
 //!
 //! Gouraud decides the `doubleSided` side per corner, by its triangle's
 //! facing: a vertex shared by triangles facing both ways is lit twice, its
-//! flipped copy placed after the vertices ([`Caches::corners`]).
+//! flipped copy placed after the vertices ([`Caches::corners`]). Likewise
+//! a vertex shared by triangles of different materials is lit once per
+//! material, as GL lights each draw's vertices with its own material (a
+//! scene's meshes never share vertices, so only a hand-made [`Geometry`]
+//! has such vertices; every other cache is as before, bit for bit).
 //!
 //! [`Shader`]: super::Shader
 //! [`Shader::colour`]: super::Shader::colour
 //! [`MaterialInputs::vertex_terms`]: crate::scene::MaterialInputs::vertex_terms
+
+use std::collections::HashMap;
 
 use glam::Vec3;
 use rayon::prelude::*;
@@ -59,9 +65,10 @@ pub(super) struct Caches {
     /// The sum the sample's texel multiplies, where some material has a
     /// modulating texture.
     modulated: Option<Cache>,
-    /// Gouraud with `doubleSided` triangles facing away: each triangle's
-    /// three entries (its vertices, or their flipped copies past the
-    /// vertex count). `None`: every triangle reads its vertices.
+    /// Gouraud with `doubleSided` triangles facing away or vertices shared
+    /// across materials: each triangle's three entries (its vertices, or
+    /// their copies past the vertex count, [`Entries`]). `None`: every
+    /// triangle reads its vertices.
     corners: Option<Vec<[u32; 3]>>,
 }
 
@@ -112,23 +119,28 @@ impl Caches {
                 ))
             }
             (ShadingModel::Gouraud, None) => {
-                let vertex_material = vertex_materials(geometry);
-                let points = |v: usize| {
+                let Entries {
+                    owner,
+                    copies,
+                    corners,
+                } = gouraud_entries(geometry, |_| false);
+                let vertices = geometry.positions.len();
+                let points = |i: usize| {
+                    let (v, m, _) = entry(&owner, &copies, i);
                     let p = geometry.positions[v];
                     let n = geometry.normals[v];
-                    let m = terms[vertex_material[v] as usize];
                     (
-                        m,
+                        terms[m],
                         surface_point(p, n, n, viewer),
                         SampleKey::vertex(v as u32),
                     )
                 };
-                untextured(build_cache(
-                    geometry.positions.len(),
-                    lighting,
-                    split_lights,
-                    points,
-                ))
+                let count = vertices + copies.len();
+                Caches {
+                    rest: build_cache(count, lighting, split_lights, points),
+                    modulated: None,
+                    corners,
+                }
             }
             (ShadingModel::Flat, Some(tx)) => {
                 let points = |f: usize| {
@@ -136,7 +148,7 @@ impl Caches {
                     let p = (a + b + c) / 3.0;
                     let m = geometry.materials[f] as usize;
                     let mut n = geometry.face_normals[f];
-                    if tx.inputs(m).double_sided() && n.dot(viewer.toward(p)) < 0.0 {
+                    if tx.turned_away(geometry, f, viewer) {
                         n = -n;
                     }
                     let v = tx.vertex_terms(m, tx.colour_of_face(geometry, m, f));
@@ -151,19 +163,19 @@ impl Caches {
                 }
             }
             (ShadingModel::Gouraud, Some(tx)) => {
-                let vertex_material = vertex_materials(geometry);
-                let Flipped {
-                    copies: flipped,
+                let Entries {
+                    owner,
+                    copies,
                     corners,
-                } = flipped_corners(geometry, tx, lighting);
+                } = gouraud_entries(geometry, |t| tx.turned_away(geometry, t, viewer));
                 let vertices = geometry.positions.len();
                 let points = |i: usize| {
-                    let (v, m, sign) = match i.checked_sub(vertices) {
-                        None => (i, vertex_material[i] as usize, 1.0),
-                        Some(k) => (flipped[k].0 as usize, flipped[k].1 as usize, -1.0),
-                    };
+                    let (v, m, flip) = entry(&owner, &copies, i);
                     let p = geometry.positions[v];
-                    let n = geometry.normals[v] * sign;
+                    let n = match flip {
+                        true => -geometry.normals[v],
+                        false => geometry.normals[v],
+                    };
                     let terms = tx.vertex_terms(m, tx.colour_of_vertex(m, v));
                     (
                         terms,
@@ -171,7 +183,7 @@ impl Caches {
                         SampleKey::vertex(v as u32),
                     )
                 };
-                let count = vertices + flipped.len();
+                let count = vertices + copies.len();
                 let (rest, modulated) = split_sums(count, lighting, split_lights, tx, points);
                 Caches {
                     rest,
@@ -279,60 +291,79 @@ fn modulated_terms(v: &VertexTerms) -> PhongTerms {
     }
 }
 
-/// Gouraud's `doubleSided` copies: where some `doubleSided` triangle looks
-/// away from the viewer (its face normal against the view at its
-/// centroid, textures.md), its vertices' flipped copies and each
-/// triangle's entries; else nothing.
-struct Flipped {
-    /// (vertex, material) of each copy, placed past the vertex count.
-    copies: Vec<(u32, u32)>,
-    /// [`Caches::corners`].
+/// Gouraud's entries: each vertex's own, lit with the material of the
+/// first triangle using it, then copies where a triangle needs the vertex
+/// lit otherwise: with its own material where the vertex is shared by
+/// triangles of different materials (GL lights each draw's vertices with
+/// that draw's material), or with the normal negated where a `doubleSided`
+/// triangle looks away from the viewer (its face normal against the view
+/// at its centroid, textures.md).
+struct Entries {
+    /// The material of each vertex's own entry (0 for an unused vertex).
+    owner: Vec<u32>,
+    /// (vertex, material, negated) of each copy, placed past the vertex
+    /// count, one per distinct triple.
+    copies: Vec<(u32, u32, bool)>,
+    /// [`Caches::corners`]: `None` where no triangle needs a copy.
     corners: Option<Vec<[u32; 3]>>,
 }
 
-fn flipped_corners(g: &Geometry, tx: &Texturing, lighting: &Lighting) -> Flipped {
+/// The [`Entries`] of `g`, `flipped(t)` telling whether triangle `t` looks
+/// away with a `doubleSided` material. A mesh of one material per vertex
+/// (every scene's: each mesh has its own vertices and one material) and
+/// no flipped triangle gets no copies, at the cost of one pass.
+fn gouraud_entries(g: &Geometry, flipped: impl Fn(usize) -> bool) -> Entries {
     let vertices = g.positions.len();
-    let mut flipped: Vec<(u32, u32)> = Vec::new();
-    let mut copy = vec![u32::MAX; vertices];
-    let mut corners: Option<Vec<[u32; 3]>> = None;
-    for t in 0..g.triangle_count() {
-        let m = g.materials[t];
-        if !tx.inputs(m as usize).double_sided() {
-            continue;
+    let mut owner = vec![u32::MAX; vertices];
+    for (tri, &m) in g.triangles.iter().zip(&g.materials) {
+        for &v in tri {
+            if owner[v as usize] == u32::MAX {
+                owner[v as usize] = m;
+            }
         }
-        let [a, b, c] = g.corners(t);
-        let p = (a + b + c) / 3.0;
-        if g.face_normals[t].dot(lighting.viewer.toward(p)) >= 0.0 {
+    }
+    let mut copies: Vec<(u32, u32, bool)> = Vec::new();
+    let mut index: HashMap<(u32, u32, bool), u32> = HashMap::new();
+    let mut corners: Option<Vec<[u32; 3]>> = None;
+    for (t, (tri, &m)) in g.triangles.iter().zip(&g.materials).enumerate() {
+        let flip = flipped(t);
+        if !flip && tri.iter().all(|&v| owner[v as usize] == m) {
             continue;
         }
         let k = corners.get_or_insert_with(|| g.triangles.clone());
-        for (slot, &v) in k[t].iter_mut().zip(&g.triangles[t]) {
-            let v = v as usize;
-            if copy[v] == u32::MAX {
-                copy[v] = (vertices + flipped.len()) as u32;
-                flipped.push((v as u32, m));
-            } else {
-                // The last triangle's material, as for the vertices.
-                flipped[copy[v] as usize - vertices].1 = m;
+        for (slot, &v) in k[t].iter_mut().zip(tri) {
+            if !flip && owner[v as usize] == m {
+                continue;
             }
-            *slot = copy[v];
+            let next = (vertices + copies.len()) as u32;
+            *slot = *index.entry((v, m, flip)).or_insert_with(|| {
+                copies.push((v, m, flip));
+                next
+            });
         }
     }
-    Flipped {
-        copies: flipped,
+    for m in &mut owner {
+        if *m == u32::MAX {
+            *m = 0;
+        }
+    }
+    Entries {
+        owner,
+        copies,
         corners,
     }
 }
 
-/// The material of each vertex: that of (the last) triangle using it.
-fn vertex_materials(g: &Geometry) -> Vec<u32> {
-    let mut out = vec![0u32; g.positions.len()];
-    for (t, tri) in g.triangles.iter().enumerate() {
-        for &v in tri {
-            out[v as usize] = g.materials[t];
+/// Gouraud entry `i`: (vertex, material, negated).
+#[inline]
+fn entry(owner: &[u32], copies: &[(u32, u32, bool)], i: usize) -> (usize, usize, bool) {
+    match i.checked_sub(owner.len()) {
+        None => (i, owner[i] as usize, false),
+        Some(k) => {
+            let (v, m, flip) = copies[k];
+            (v as usize, m as usize, flip)
         }
     }
-    out
 }
 
 fn build_cache<F>(count: usize, lighting: &Lighting, split: bool, point: F) -> Cache

@@ -111,6 +111,18 @@ impl Shader<'_> {
         if let Some(tx) = &self.texturing {
             let phong = self.model == ShadingModel::Phong;
             tx.apply(g, hit, phong, self.lighting.viewer, out);
+            // Flat and Gouraud: a `doubleSided` triangle turned away was
+            // lit with its normals negated (`caches.rs`); its shadow rays
+            // and normal AOV take them negated too, as Phong's do.
+            if !phong && tx.turned_away(g, t, self.lighting.viewer) {
+                let s = &mut out.point;
+                if needs.point {
+                    s.ng = -s.ng;
+                }
+                if needs.normal {
+                    s.n = -s.n;
+                }
+            }
         }
     }
 }

@@ -195,6 +195,19 @@ impl<'a> Texturing<'a> {
         (self.colors[a as usize] + self.colors[b as usize] + self.colors[c as usize]) / 3.0
     }
 
+    /// True when triangle `t` has a `doubleSided` material and looks away
+    /// from `viewer`: its face normal against the view at its centroid
+    /// (textures.md; on the triangle's plane every point gives the same
+    /// sign). Flat and Gouraud light it, and offset its shadow rays, with
+    /// the normals negated.
+    pub fn turned_away(&self, g: &Geometry, t: usize, viewer: Viewer) -> bool {
+        if !self.inputs[g.materials[t] as usize].double_sided() {
+            return false;
+        }
+        let [a, b, c] = g.corners(t);
+        g.face_normals[t].dot(viewer.toward((a + b + c) / 3.0)) < 0.0
+    }
+
     /// True when some material's texture multiplies the flat and Gouraud
     /// lit sum ([`MaterialInputs::modulation`]).
     pub fn has_modulation(&self) -> bool {

@@ -8,6 +8,7 @@ pub mod cases;
 pub mod degenerate;
 pub mod round1;
 pub mod shaders;
+pub mod textures;
 
 use std::ffi::OsString;
 use std::io::Read;
@@ -351,6 +352,7 @@ pub fn run_class(group: &str, class: Option<u8>) {
     let mut all = cases::all();
     all.extend(round1::all());
     all.extend(shaders::class10());
+    all.extend(textures::class11());
     for case in all.iter().filter(|c| class.is_none_or(|k| c.class == k)) {
         count += 1;
         if let Err(e) = run_case(group, case, true) {

@@ -75,10 +75,24 @@ pub(super) fn check_sets(
         true => " (its normal map needs it for MikkTSpace tangents, or a TANGENT attribute)",
         false => "",
     };
+    // The sets are loaded from 0 up to the highest one read, so the first
+    // missing one may be below it; name the one the file asks for.
+    let highest = needs.uv_sets - 1;
+    let has = |n| {
+        prim.attributes
+            .contains_key(&Checked::Valid(Semantic::TexCoords(n)))
+    };
+    let read = match has(highest) {
+        true => format!(
+            "TEXCOORD_{highest} (glTF's sets run from 0 without a gap; TEXCOORD_{set} is missing)"
+        ),
+        false if set < highest => format!("TEXCOORD_{highest}"),
+        false => format!("TEXCOORD_{set}{why}"),
+    };
     Err(cx.err(
         primitive_item(root, m, i),
         format!(
-            "{who} reads TEXCOORD_{set}{why}, but the primitive has {}",
+            "{who} reads {read}, but the primitive has {}",
             sets_of(prim)
         ),
     ))
