@@ -104,7 +104,7 @@ fn text(g: &Value) -> String {
 fn gltf_case(
     name: &str,
     expect: Expect,
-    image: Option<(&'static str, fn() -> Vec<u8>)>,
+    image: Option<ImageFile>,
     edit: impl Fn(&mut Value) + 'static,
 ) -> Case {
     Case::new(11, name, expect, move |d| {
@@ -125,12 +125,7 @@ fn gltf_case(
 
 /// A case rendering `s.toml`: a plane whose material `m` has `keys`, with
 /// the image bytes `image` written as `file`.
-fn toml_case(
-    name: &str,
-    expect: Expect,
-    (file, image): (&'static str, fn() -> Vec<u8>),
-    keys: &'static str,
-) -> Case {
+fn toml_case(name: &str, expect: Expect, (file, image): ImageFile, keys: &'static str) -> Case {
     Case::new(11, name, expect, move |d| {
         write(d, file, image());
         write(
@@ -204,6 +199,9 @@ fn blend_stack(n: u32) -> (Value, Vec<u8>) {
     });
     (g, data)
 }
+
+/// An image file a case writes: its name and how its bytes are made.
+type ImageFile = (&'static str, fn() -> Vec<u8>);
 
 fn base_colour(g: &mut Value) -> &mut Value {
     &mut g["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"]
