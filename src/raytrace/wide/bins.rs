@@ -31,6 +31,34 @@ const SAMPLE_MIN: usize = 1 << 17;
 /// See [`SAMPLE_MIN`].
 const SAMPLE_STRIDE: usize = 4;
 
+/// TEMPORARY tuning knobs (GLINT_SAMPLE_MIN, GLINT_SAMPLES).
+fn knobs() -> (usize, usize) {
+    static K: std::sync::OnceLock<(usize, usize)> = std::sync::OnceLock::new();
+    *K.get_or_init(|| {
+        let get = |k: &str, d: usize| {
+            std::env::var(k)
+                .ok()
+                .and_then(|v| v.parse().ok())
+                .unwrap_or(d)
+        };
+        (get("GLINT_SAMPLE_MIN", SAMPLE_MIN), get("GLINT_SAMPLES", 0))
+    })
+}
+
+/// The sampling stride for a range of `n` primitives.
+#[inline]
+fn stride_for(n: usize) -> usize {
+    let (min, target) = knobs();
+    if n < min {
+        1
+    } else if target == 0 {
+        SAMPLE_STRIDE
+    } else {
+        let s = (n / target).max(1);
+        (1usize << (usize::BITS - 1 - s.leading_zeros())).min(PAR_BIN / 4)
+    }
+}
+
 /// Maps doubled centroids to bins for one range.
 #[derive(Debug, Clone, Copy)]
 struct Binner {
@@ -78,9 +106,31 @@ impl Binner {
     /// bin 0), without the conversion.
     #[inline(always)]
     fn left_of(&self, p: &Prim, a: usize, k: usize) -> bool {
-        let c = p.lo[a] + p.hi[a];
-        let x = (c - self.base[a]) * self.scale[a];
-        k >= self.nb - 1 || x < (k + 1) as f32 || x.is_nan()
+        k >= self.nb - 1
+            || match a {
+                0 => self.left_at::<0>(p, k),
+                1 => self.left_at::<1>(p, k),
+                _ => self.left_at::<2>(p, k),
+            }
+    }
+
+    /// [`left_of`](Self::left_of) along axis `A`, for `k < nb - 1`.
+    #[inline(always)]
+    fn left_at<const A: usize>(&self, p: &Prim, k: usize) -> bool {
+        let c = lane::<A>(p.lo3()) + lane::<A>(p.hi3());
+        let x = (c - lane::<A>(self.base)) * lane::<A>(self.scale);
+        // False for NaN too.
+        !(x >= (k + 1) as f32)
+    }
+}
+
+/// Lane `A` of `v` (a constant index: no branch).
+#[inline(always)]
+fn lane<const A: usize>(v: Vec3A) -> f32 {
+    match A {
+        0 => v.x,
+        1 => v.y,
+        _ => v.z,
     }
 }
 
@@ -104,6 +154,9 @@ impl Bins {
         let k = binner.bin(p);
         let (lo, hi) = (p.lo3(), p.hi3());
         for (a, &ka) in k.iter().enumerate() {
+            // `bin` clamps to `nb - 1 < BINS`: the mask only spares the
+            // bounds check.
+            let ka = ka & (BINS - 1);
             self.boxes[a][ka].grow(lo, hi);
             self.counts[a][ka] += 1;
         }
@@ -173,12 +226,8 @@ impl Bins {
     }
 
     fn of(binner: &Binner, prims: &[Prim]) -> Bins {
-        let stride = if prims.len() >= SAMPLE_MIN {
-            SAMPLE_STRIDE
-        } else {
-            1
-        };
-        if prims.len() >= PAR_BIN {
+        let stride = stride_for(prims.len());
+        if prims.len() >= PAR_BIN && prims.len() / stride >= PAR_BIN / 4 {
             // Chunks are multiples of the stride: the same samples
             // whatever the split into tasks.
             prims
@@ -307,45 +356,46 @@ fn best_split_small(prims: &[Prim]) -> Option<Split> {
     if n < 2 {
         return None;
     }
-    let mut best: Option<Split> = None;
-    for a in 0..3 {
-        // (key, index) sorted by key: insertion sort, n <= SMALL.
-        let mut order = [(0u64, 0u8); SMALL];
+    // The range's indices in key order along each axis, and the best
+    // (cost, axis, left count).
+    let mut orders = [[0u8; SMALL]; 3];
+    let mut best: Option<(f32, usize, usize)> = None;
+    for (a, order) in orders.iter_mut().enumerate() {
+        // Insertion sort by key, n <= SMALL.
+        let mut keys = [0u64; SMALL];
         for (i, p) in prims.iter().enumerate() {
             let key = order_key(p, a);
             let mut j = i;
-            while j > 0 && order[j - 1].0 > key {
+            while j > 0 && keys[j - 1] > key {
+                keys[j] = keys[j - 1];
                 order[j] = order[j - 1];
                 j -= 1;
             }
-            order[j] = (key, i as u8);
+            keys[j] = key;
+            order[j] = i as u8;
         }
         let mut right_cost = [0.0f32; SMALL];
         let mut acc = Aabb::EMPTY;
         for k in (1..n).rev() {
-            let p = &prims[order[k].1 as usize];
+            let p = &prims[order[k] as usize];
             acc.grow(p.lo3(), p.hi3());
             right_cost[k] = acc.half_area() * (n - k) as f32;
         }
         let mut acc = Aabb::EMPTY;
         for k in 0..n - 1 {
-            let p = &prims[order[k].1 as usize];
+            let p = &prims[order[k] as usize];
             acc.grow(p.lo3(), p.hi3());
             let cost = acc.half_area() * (k + 1) as f32 + right_cost[k + 1];
-            if best.is_none_or(|s| cost < s.cost) {
-                let mut idx = [0u8; SMALL];
-                for (i, o) in order[..n].iter().enumerate() {
-                    idx[i] = o.1;
-                }
-                best = Some(Split {
-                    cut: Cut::Sorted { order: idx },
-                    cost,
-                    left: k + 1,
-                });
+            if best.is_none_or(|b| cost < b.0) {
+                best = Some((cost, a, k + 1));
             }
         }
     }
-    best
+    best.map(|(cost, a, left)| Split {
+        cut: Cut::Sorted { order: orders[a] },
+        cost,
+        left,
+    })
 }
 
 /// Reorders `prims` so that the left side of `split` comes first; returns
@@ -354,25 +404,15 @@ fn best_split_small(prims: &[Prim]) -> Option<Split> {
 pub fn partition(prims: &mut [Prim], split: &Split) -> (Bounds, Bounds, usize) {
     match split.cut {
         Cut::Binned { axis, bin, binner } => {
-            let mut left = Bounds::EMPTY;
-            let mut right = Bounds::EMPTY;
-            let (mut i, mut j) = (0, prims.len());
-            while i < j {
-                prefetch_ahead(prims, i + 16);
-                if j >= 16 {
-                    prefetch_ahead(prims, j - 16);
-                }
-                if binner.left_of(&prims[i], axis, bin) {
-                    left.add(&prims[i]);
-                    i += 1;
-                } else {
-                    j -= 1;
-                    prims.swap(i, j);
-                    right.add(&prims[j]);
-                }
-            }
-            debug_assert!(prims.len() >= SAMPLE_MIN || i == split.left);
-            (left, right, i)
+            // The sweep never splits after the last bin.
+            debug_assert!(bin < binner.nb - 1);
+            let r = match axis {
+                0 => partition_at::<0>(prims, &binner, bin),
+                1 => partition_at::<1>(prims, &binner, bin),
+                _ => partition_at::<2>(prims, &binner, bin),
+            };
+            debug_assert!(stride_for(prims.len()) > 1 || r.2 == split.left);
+            r
         }
         Cut::Sorted { order } => {
             let n = prims.len();
@@ -385,6 +425,32 @@ pub fn partition(prims: &mut [Prim], split: &Split) -> (Bounds, Bounds, usize) {
             (Bounds::of(l), Bounds::of(r), split.left)
         }
     }
+}
+
+/// The binned partition along axis `A`: bins `0..=bin` to the left.
+fn partition_at<const A: usize>(
+    prims: &mut [Prim],
+    binner: &Binner,
+    bin: usize,
+) -> (Bounds, Bounds, usize) {
+    let mut left = Bounds::EMPTY;
+    let mut right = Bounds::EMPTY;
+    let (mut i, mut j) = (0, prims.len());
+    while i < j {
+        prefetch_ahead(prims, i + 16);
+        if j >= 16 {
+            prefetch_ahead(prims, j - 16);
+        }
+        if binner.left_at::<A>(&prims[i], bin) {
+            left.add(&prims[i]);
+            i += 1;
+        } else {
+            j -= 1;
+            prims.swap(i, j);
+            right.add(&prims[j]);
+        }
+    }
+    (left, right, i)
 }
 
 /// The fallback split for coincident centroids: the first and second half

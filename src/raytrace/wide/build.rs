@@ -23,6 +23,8 @@
 //! preorder whether a subtree was built by this thread or another, so the
 //! tree is the same bytes for any thread count.
 
+use std::sync::Mutex;
+
 use rayon::prelude::*;
 
 use super::bins::{self, Aabb, Bounds, Prim};
@@ -126,32 +128,20 @@ pub fn build(mut prims: Vec<Prim>, opt: &Options) -> Built {
         leaf: false,
         best: None,
     };
-    // The root's subtrees go straight into `nodes`, one after the other,
-    // rather than built side by side into vectors of their own and copied,
-    // so that the build holds the nodes once (plus one root subtree's
-    // parts while they are copied). Their own wide nodes' children are
-    // chosen first, in parallel, and everything below runs in parallel
-    // inside each.
-    let kids = children(&mut prims, 0, root, opt, &mut counters);
-    let mut nodes = Vec::with_capacity(prims.len() / 20 + 1);
-    nodes.push(node_of(&kids));
-    let inner: Vec<usize> = (0..kids.len()).filter(|&i| !kids[i].leaf).collect();
-    let mut parts = cut(&mut prims, 0, &kids, &inner);
-    let chosen: Vec<(Vec<Cand>, Counters)> = parts
-        .par_iter_mut()
-        .map(|(p, c)| {
-            let mut kk = Counters::default();
-            (children(p, c.start, *c, opt, &mut kk), kk)
-        })
-        .collect();
-    for ((&i, (p, c)), (kids, kk)) in inner.iter().zip(parts).zip(chosen) {
-        nodes[0].child[i] = nodes.len() as u32;
-        counters.add(&kk);
-        subtree_of(p, c.start, kids, opt, &mut nodes, &mut counters);
-    }
-    nodes.shrink_to_fit();
+    // Every subtree of at least PAR_SUBTREE primitives has its inner
+    // children built as rayon tasks, each below that size into the arena
+    // (in the order the tasks finish); the pieces are joined in preorder
+    // once the primitives are gone: their 32 bytes each are freed before
+    // the nodes are copied, so the copy does not raise the build's peak.
+    // About one node per 15 to 25 triangles with the default options.
+    let arena = Arena(Mutex::new(Vec::with_capacity(prims.len() / 20 + 1)));
+    let part = piece(&mut prims, 0, root, opt, &arena, &mut Vec::new(), &mut counters);
     let order = prims.par_iter().map(Prim::id).collect();
     drop(prims);
+    let arena = arena.0.into_inner().unwrap_or_else(|e| e.into_inner());
+    let mut nodes = Vec::with_capacity(part.nodes());
+    part.join_into(&arena, &mut nodes);
+    drop(arena);
     Built {
         nodes,
         order,
@@ -236,7 +226,8 @@ fn children(
     opt: &Options,
     k: &mut Counters,
 ) -> Vec<Cand> {
-    let mut kids = vec![root];
+    let mut kids = Vec::with_capacity(WIDTH);
+    kids.push(root);
     let range = |c: &Cand| c.start - base..c.start - base + c.len;
     while kids.len() < WIDTH {
         let pick = kids
@@ -286,20 +277,117 @@ fn offset_children(mut n: WideNode, off: u32) -> WideNode {
     n
 }
 
+/// TEMPORARY knob GLINT_PAR_SUBTREE.
+fn par_subtree() -> usize {
+    static K: std::sync::OnceLock<usize> = std::sync::OnceLock::new();
+    *K.get_or_init(|| {
+        std::env::var("GLINT_PAR_SUBTREE")
+            .ok()
+            .and_then(|v| v.parse().ok())
+            .unwrap_or(PAR_SUBTREE)
+    })
+}
+
+/// A subtree in the making: the nodes of a subtree built by one task (in
+/// preorder, inner children's indices relative to its first node; at
+/// `start..start + len` of the [`Arena`]), or a wide node whose inner
+/// children (slot, piece) were built by tasks of their own.
+enum Piece {
+    Nodes { start: usize, len: usize },
+    Node(WideNode, Vec<(usize, Piece)>),
+}
+
+/// Where the tasks put the subtrees they built, one after the other in
+/// the order they finish: one allocation, freed whole once the pieces
+/// are joined (many small vectors, freed, would stay in the allocator's
+/// arenas and add to the resident peak of the triangle table that
+/// follows).
+struct Arena(Mutex<Vec<WideNode>>);
+
+impl Arena {
+    /// Stores `nodes`; returns where they start.
+    fn put(&self, nodes: &[WideNode]) -> usize {
+        let mut a = self.0.lock().unwrap_or_else(|e| e.into_inner());
+        let start = a.len();
+        if a.capacity() - start < nodes.len() {
+            // Grow by a quarter, not double: the arena is the build's
+            // largest vector after the primitives.
+            let more = nodes.len().max(a.capacity() / 4);
+            a.reserve_exact(more);
+        }
+        a.extend_from_slice(nodes);
+        start
+    }
+}
+
+impl Piece {
+    /// Wide nodes in the subtree.
+    fn nodes(&self) -> usize {
+        match self {
+            Piece::Nodes { len, .. } => *len,
+            Piece::Node(_, kids) => 1 + kids.iter().map(|(_, p)| p.nodes()).sum::<usize>(),
+        }
+    }
+
+    /// Appends the subtree to `out` in preorder.
+    fn join_into(self, arena: &[WideNode], out: &mut Vec<WideNode>) {
+        match self {
+            Piece::Nodes { start, len } => {
+                let off = out.len() as u32;
+                let nodes = &arena[start..start + len];
+                out.extend(nodes.iter().map(|&n| offset_children(n, off)));
+            }
+            Piece::Node(n, kids) => {
+                let here = out.len();
+                out.push(n);
+                for (i, p) in kids {
+                    out[here].child[i] = out.len() as u32;
+                    p.join_into(arena, out);
+                }
+            }
+        }
+    }
+}
+
 /// Builds the subtree of `root` (whose primitives are `prims`, starting at
-/// global position `base`) and appends it to `out` in preorder; large
-/// inner children are built in parallel, each into a vector of its own,
-/// then copied into `out`.
-fn subtree(
+/// global position `base`): when one of its inner children has at least
+/// [`PAR_SUBTREE`] primitives, each inner child is a rayon task, else the
+/// whole subtree is built here (into `scratch`, then the arena).
+fn piece(
     prims: &mut [Prim],
     base: usize,
     root: Cand,
     opt: &Options,
-    out: &mut Vec<WideNode>,
+    arena: &Arena,
+    scratch: &mut Vec<WideNode>,
     k: &mut Counters,
-) {
+) -> Piece {
     let kids = children(prims, base, root, opt, k);
-    subtree_of(prims, base, kids, opt, out, k);
+    let inner: Vec<usize> = (0..kids.len()).filter(|&i| !kids[i].leaf).collect();
+    if !inner.iter().any(|&i| kids[i].len >= par_subtree()) {
+        scratch.clear();
+        subtree_of(prims, base, kids, opt, scratch, k);
+        let start = arena.put(scratch);
+        return Piece::Nodes {
+            start,
+            len: scratch.len(),
+        };
+    }
+    let node = node_of(&kids);
+    let parts = cut(prims, base, &kids, &inner);
+    let built: Vec<(Piece, Counters)> = parts
+        .into_par_iter()
+        .map_init(Vec::new, |scratch, (p, c)| {
+            let mut kk = Counters::default();
+            (piece(p, c.start, c, opt, arena, scratch, &mut kk), kk)
+        })
+        .collect();
+    let mut pieces = Vec::with_capacity(inner.len());
+    for (i, (p, kk)) in inner.into_iter().zip(built) {
+        k.add(&kk);
+        pieces.push((i, p));
+    }
+    Piece::Node(node, pieces)
 }
 
 /// `prims` (starting at global position `base`) cut into the disjoint
@@ -324,7 +412,9 @@ fn cut<'a>(
     parts
 }
 
-/// [`subtree`] with the root's children `kids` already chosen.
+/// Appends to `out`, in preorder, the subtree whose root's children
+/// `kids` (over `prims`, starting at global position `base`) are chosen;
+/// inner children's indices are relative to `out`'s start.
 fn subtree_of(
     prims: &mut [Prim],
     base: usize,
@@ -335,36 +425,14 @@ fn subtree_of(
 ) {
     let here = out.len();
     out.push(node_of(&kids));
-    let inner: Vec<usize> = (0..kids.len()).filter(|&i| !kids[i].leaf).collect();
-    if inner.iter().any(|&i| kids[i].len >= PAR_SUBTREE) {
-        // Build each inner child into its own vector, in parallel; append
-        // them in order.
-        let parts = cut(prims, base, &kids, &inner);
-        let built: Vec<(Vec<WideNode>, Counters)> = parts
-            .into_par_iter()
-            .map(|(p, c)| {
-                // About one node per 25 triangles with the default
-                // options: room for most subtrees without regrowing.
-                let mut v = Vec::with_capacity(c.len / 20 + 1);
-                let mut kk = Counters::default();
-                subtree(p, c.start, c, opt, &mut v, &mut kk);
-                (v, kk)
-            })
-            .collect();
-        out.reserve(built.iter().map(|b| b.0.len()).sum());
-        for (&i, (v, kk)) in inner.iter().zip(built) {
-            let off = out.len() as u32;
-            out[here].child[i] = off;
-            out.extend(v.into_iter().map(|n| offset_children(n, off)));
-            k.add(&kk);
+    for (i, c) in kids.into_iter().enumerate() {
+        if c.leaf {
+            continue;
         }
-    } else {
-        for &i in &inner {
-            let c = kids[i];
-            out[here].child[i] = out.len() as u32;
-            let r = c.start - base..c.start - base + c.len;
-            subtree(&mut prims[r], c.start, c, opt, out, k);
-        }
+        out[here].child[i] = out.len() as u32;
+        let p = &mut prims[c.start - base..c.start - base + c.len];
+        let grand = children(p, c.start, c, opt, k);
+        subtree_of(p, c.start, grand, opt, out, k);
     }
 }
 
