@@ -6,11 +6,8 @@
 //! of a primitive is computed by one function (`Binner::bin`) for the
 //! binning and for the partition, so both always agree.
 
-use glam::Vec3A;
-use rayon::prelude::*;
-
-use super::prim::PAR_BIN;
 pub use super::prim::{Aabb, Bounds, Prim};
+use glam::Vec3A;
 
 /// Most bins per axis.
 pub const BINS: usize = 16;
@@ -22,40 +19,24 @@ fn bins_for(n: usize) -> usize {
     (4 + n / 20).min(BINS)
 }
 
-/// Ranges at least this long choose their split from every
-/// [`SAMPLE_STRIDE`]-th primitive (at fixed positions, so the choice is
-/// still a pure function of the input): with over 30,000 samples the
-/// plane is as good, for a quarter of the binning. The partition then
-/// moves every primitive.
-const SAMPLE_MIN: usize = 1 << 17;
+/// Ranges at least this long choose their split from a sample: every
+/// `stride`-th primitive (at fixed positions, so the choice is still a
+/// pure function of the input), the stride the power of two that leaves
+/// [`SAMPLES`] to [`2 · SAMPLES`](SAMPLES) of them. The plane is about as
+/// good (tree SAH within 0.1 % on the benchmark meshes), for a fraction
+/// of the binning; the partition then moves every primitive.
+const SAMPLE_MIN: usize = 1 << 14;
 /// See [`SAMPLE_MIN`].
-const SAMPLE_STRIDE: usize = 4;
+const SAMPLES: usize = 1 << 12;
 
-/// TEMPORARY tuning knobs (GLINT_SAMPLE_MIN, GLINT_SAMPLES).
-fn knobs() -> (usize, usize) {
-    static K: std::sync::OnceLock<(usize, usize)> = std::sync::OnceLock::new();
-    *K.get_or_init(|| {
-        let get = |k: &str, d: usize| {
-            std::env::var(k)
-                .ok()
-                .and_then(|v| v.parse().ok())
-                .unwrap_or(d)
-        };
-        (get("GLINT_SAMPLE_MIN", SAMPLE_MIN), get("GLINT_SAMPLES", 0))
-    })
-}
-
-/// The sampling stride for a range of `n` primitives.
+/// The sampling stride for a range of `n` primitives (a power of two).
 #[inline]
 fn stride_for(n: usize) -> usize {
-    let (min, target) = knobs();
-    if n < min {
+    if n < SAMPLE_MIN {
         1
-    } else if target == 0 {
-        SAMPLE_STRIDE
     } else {
-        let s = (n / target).max(1);
-        (1usize << (usize::BITS - 1 - s.leading_zeros())).min(PAR_BIN / 4)
+        let s = n / SAMPLES;
+        1usize << (usize::BITS - 1 - s.leading_zeros())
     }
 }
 
@@ -104,6 +85,7 @@ impl Binner {
     /// operations as [`bin`](Self::bin)'s lane `a` (clamped, truncated,
     /// it is at most `k < nb - 1` exactly when `x < k + 1`, NaN going to
     /// bin 0), without the conversion.
+    #[cfg(test)]
     #[inline(always)]
     fn left_of(&self, p: &Prim, a: usize, k: usize) -> bool {
         k >= self.nb - 1
@@ -187,13 +169,12 @@ impl Bins {
         for p in quads.remainder() {
             self.add(binner, p);
         }
-        *self = std::mem::replace(self, Bins::new())
-            .merge(b)
-            .merge(c)
-            .merge(d);
+        self.merge(&b);
+        self.merge(&c);
+        self.merge(&d);
     }
 
-    fn merge(mut self, o: Bins) -> Bins {
+    fn merge(&mut self, o: &Bins) {
         for a in 0..3 {
             for k in 0..BINS {
                 if self.counts[a][k] == 0 && o.counts[a][k] == 0 {
@@ -203,7 +184,6 @@ impl Bins {
                 self.counts[a][k] += o.counts[a][k];
             }
         }
-        self
     }
 
     /// Every `stride`-th primitive of `prims` (from the first) binned.
@@ -220,23 +200,15 @@ impl Bins {
                     o.add(binner, q);
                 }
             }
-            b = b.merge(o);
+            b.merge(&o);
         }
         b
     }
 
+    /// The bins of `prims` (of a sample of them for long ranges: a few
+    /// thousand primitives, binned by one thread).
     fn of(binner: &Binner, prims: &[Prim]) -> Bins {
-        let stride = stride_for(prims.len());
-        if prims.len() >= PAR_BIN && prims.len() / stride >= PAR_BIN / 4 {
-            // Chunks are multiples of the stride: the same samples
-            // whatever the split into tasks.
-            prims
-                .par_chunks(PAR_BIN / 4)
-                .map(|c| Bins::sampled(binner, c, stride))
-                .reduce(Bins::new, Bins::merge)
-        } else {
-            Bins::sampled(binner, prims, stride)
-        }
+        Bins::sampled(binner, prims, stride_for(prims.len()))
     }
 }
 
@@ -435,20 +407,32 @@ fn partition_at<const A: usize>(
 ) -> (Bounds, Bounds, usize) {
     let mut left = Bounds::EMPTY;
     let mut right = Bounds::EMPTY;
+    let is_left = |p: &Prim| binner.left_at::<A>(p, bin);
+    // Hoare's scheme: every primitive tested once, one swap per pair of
+    // misplaced ones.
     let (mut i, mut j) = (0, prims.len());
-    while i < j {
-        prefetch_ahead(prims, i + 16);
-        if j >= 16 {
-            prefetch_ahead(prims, j - 16);
-        }
-        if binner.left_at::<A>(&prims[i], bin) {
+    loop {
+        while i < j && is_left(&prims[i]) {
+            prefetch_ahead(prims, i + 16);
             left.add(&prims[i]);
             i += 1;
-        } else {
-            j -= 1;
-            prims.swap(i, j);
-            right.add(&prims[j]);
         }
+        while i < j && !is_left(&prims[j - 1]) {
+            if j >= 17 {
+                prefetch_ahead(prims, j - 17);
+            }
+            right.add(&prims[j - 1]);
+            j -= 1;
+        }
+        if i >= j {
+            break;
+        }
+        // prims[i] goes right, prims[j - 1] left.
+        prims.swap(i, j - 1);
+        left.add(&prims[i]);
+        right.add(&prims[j - 1]);
+        i += 1;
+        j -= 1;
     }
     (left, right, i)
 }

@@ -75,11 +75,14 @@ fn ids_survive_the_record() {
     }
 }
 
-/// Parallel binning (and, for the longest ranges, sampled binning)
-/// against plain loops: the same bins, so the same split.
+/// Binning (sampled for long ranges: every 4th of 16,461 primitives,
+/// every 16th of 65,613) against plain loops over the primitives that
+/// should be sampled: the same bins, so the same split; and parallel
+/// bounds against a serial loop.
 #[test]
-fn parallel_binning_equals_serial() {
-    for len in [PAR_BIN as u32 + 77, SAMPLE_MIN as u32 + 77] {
+fn sampled_binning_equals_plain_loop() {
+    assert_eq!((SAMPLE_MIN, SAMPLES), (16_384, 4_096));
+    for (len, stride) in [(16_383u32, 1), (16_461, 4), (65_613, 16), (65_535, 8)] {
         let prims: Vec<Prim> = (0..len)
             .map(|i| tri_at(i, ((i * 7919) % 1000) as f32 * 0.01))
             .collect();
@@ -98,11 +101,6 @@ fn parallel_binning_equals_serial() {
             }
         }
         let par = Bins::of(&binner, &prims);
-        let stride = if prims.len() >= SAMPLE_MIN {
-            SAMPLE_STRIDE
-        } else {
-            1
-        };
         let mut ser = Bins::new();
         for p in prims.iter().step_by(stride) {
             ser.add(&binner, p);

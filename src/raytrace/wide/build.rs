@@ -18,8 +18,8 @@
 //! splits can make the build quadratic.
 //!
 //! Determinism: every decision is a function of the range's primitives
-//! only (ties to the lower axis and bin; parallel binning merges with
-//! min/max and integer sums), and the nodes are laid out in depth-first
+//! only (ties to the lower axis and bin; bounds found in parallel merge
+//! with min/max; samples at fixed positions), and the nodes are laid out in depth-first
 //! preorder whether a subtree was built by this thread or another, so the
 //! tree is the same bytes for any thread count.
 
@@ -135,7 +135,15 @@ pub fn build(mut prims: Vec<Prim>, opt: &Options) -> Built {
     // the nodes are copied, so the copy does not raise the build's peak.
     // About one node per 15 to 25 triangles with the default options.
     let arena = Arena(Mutex::new(Vec::with_capacity(prims.len() / 20 + 1)));
-    let part = piece(&mut prims, 0, root, opt, &arena, &mut Vec::new(), &mut counters);
+    let part = piece(
+        &mut prims,
+        0,
+        root,
+        opt,
+        &arena,
+        &mut Vec::new(),
+        &mut counters,
+    );
     let order = prims.par_iter().map(Prim::id).collect();
     drop(prims);
     let arena = arena.0.into_inner().unwrap_or_else(|e| e.into_inner());
@@ -277,17 +285,6 @@ fn offset_children(mut n: WideNode, off: u32) -> WideNode {
     n
 }
 
-/// TEMPORARY knob GLINT_PAR_SUBTREE.
-fn par_subtree() -> usize {
-    static K: std::sync::OnceLock<usize> = std::sync::OnceLock::new();
-    *K.get_or_init(|| {
-        std::env::var("GLINT_PAR_SUBTREE")
-            .ok()
-            .and_then(|v| v.parse().ok())
-            .unwrap_or(PAR_SUBTREE)
-    })
-}
-
 /// A subtree in the making: the nodes of a subtree built by one task (in
 /// preorder, inner children's indices relative to its first node; at
 /// `start..start + len` of the [`Arena`]), or a wide node whose inner
@@ -364,7 +361,7 @@ fn piece(
 ) -> Piece {
     let kids = children(prims, base, root, opt, k);
     let inner: Vec<usize> = (0..kids.len()).filter(|&i| !kids[i].leaf).collect();
-    if !inner.iter().any(|&i| kids[i].len >= par_subtree()) {
+    if !inner.iter().any(|&i| kids[i].len >= PAR_SUBTREE) {
         scratch.clear();
         subtree_of(prims, base, kids, opt, scratch, k);
         let start = arena.put(scratch);

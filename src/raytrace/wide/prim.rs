@@ -6,9 +6,9 @@
 use glam::{Vec3A, Vec4};
 use rayon::prelude::*;
 
-/// Ranges at least this long are binned by several threads (the bins are
-/// merged with min/max and integer sums, so the result does not depend on
-/// how the range was cut).
+/// Ranges at least this long have their bounds found by several threads
+/// (merged with min/max, so the result does not depend on how the range
+/// was cut).
 pub(super) const PAR_BIN: usize = 1 << 16;
 
 /// One primitive's box, with its triangle id in `lo.w`, 32 bytes.
