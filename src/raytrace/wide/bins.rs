@@ -101,8 +101,7 @@ impl Binner {
     fn left_at<const A: usize>(&self, p: &Prim, k: usize) -> bool {
         let c = lane::<A>(p.lo3()) + lane::<A>(p.hi3());
         let x = (c - lane::<A>(self.base)) * lane::<A>(self.scale);
-        // False for NaN too.
-        !(x >= (k + 1) as f32)
+        x < (k + 1) as f32 || x.is_nan()
     }
 }
 

@@ -291,7 +291,7 @@ fn offset_children(mut n: WideNode, off: u32) -> WideNode {
 /// children (slot, piece) were built by tasks of their own.
 enum Piece {
     Nodes { start: usize, len: usize },
-    Node(WideNode, Vec<(usize, Piece)>),
+    Node(Box<WideNode>, Vec<(usize, Piece)>),
 }
 
 /// Where the tasks put the subtrees they built, one after the other in
@@ -336,7 +336,7 @@ impl Piece {
             }
             Piece::Node(n, kids) => {
                 let here = out.len();
-                out.push(n);
+                out.push(*n);
                 for (i, p) in kids {
                     out[here].child[i] = out.len() as u32;
                     p.join_into(arena, out);
@@ -384,7 +384,7 @@ fn piece(
         k.add(&kk);
         pieces.push((i, p));
     }
-    Piece::Node(node, pieces)
+    Piece::Node(Box::new(node), pieces)
 }
 
 /// `prims` (starting at global position `base`) cut into the disjoint
