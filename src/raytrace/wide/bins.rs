@@ -6,11 +6,8 @@
 //! of a primitive is computed by one function (`Binner::bin`) for the
 //! binning and for the partition, so both always agree.
 
-use glam::Vec3A;
-use rayon::prelude::*;
-
-use super::prim::PAR_BIN;
 pub use super::prim::{Aabb, Bounds, Prim};
+use glam::Vec3A;
 
 /// Most bins per axis.
 pub const BINS: usize = 16;
@@ -22,14 +19,26 @@ fn bins_for(n: usize) -> usize {
     (4 + n / 20).min(BINS)
 }
 
-/// Ranges at least this long choose their split from every
-/// [`SAMPLE_STRIDE`]-th primitive (at fixed positions, so the choice is
-/// still a pure function of the input): with over 30,000 samples the
-/// plane is as good, for a quarter of the binning. The partition then
-/// moves every primitive.
-const SAMPLE_MIN: usize = 1 << 17;
+/// Ranges at least this long choose their split from a sample: every
+/// `stride`-th primitive (at fixed positions, so the choice is still a
+/// pure function of the input), the stride the power of two that leaves
+/// [`SAMPLES`] to [`2 · SAMPLES`](SAMPLES) of them. The plane is about as
+/// good (tree SAH within 0.1 % on the benchmark meshes), for a fraction
+/// of the binning; the partition then moves every primitive.
+const SAMPLE_MIN: usize = 1 << 14;
 /// See [`SAMPLE_MIN`].
-const SAMPLE_STRIDE: usize = 4;
+const SAMPLES: usize = 1 << 12;
+
+/// The sampling stride for a range of `n` primitives (a power of two).
+#[inline]
+fn stride_for(n: usize) -> usize {
+    if n < SAMPLE_MIN {
+        1
+    } else {
+        let s = n / SAMPLES;
+        1usize << (usize::BITS - 1 - s.leading_zeros())
+    }
+}
 
 /// Maps doubled centroids to bins for one range.
 #[derive(Debug, Clone, Copy)]
@@ -76,11 +85,33 @@ impl Binner {
     /// operations as [`bin`](Self::bin)'s lane `a` (clamped, truncated,
     /// it is at most `k < nb - 1` exactly when `x < k + 1`, NaN going to
     /// bin 0), without the conversion.
+    #[cfg(test)]
     #[inline(always)]
     fn left_of(&self, p: &Prim, a: usize, k: usize) -> bool {
-        let c = p.lo[a] + p.hi[a];
-        let x = (c - self.base[a]) * self.scale[a];
-        k >= self.nb - 1 || x < (k + 1) as f32 || x.is_nan()
+        k >= self.nb - 1
+            || match a {
+                0 => self.left_at::<0>(p, k),
+                1 => self.left_at::<1>(p, k),
+                _ => self.left_at::<2>(p, k),
+            }
+    }
+
+    /// [`left_of`](Self::left_of) along axis `A`, for `k < nb - 1`.
+    #[inline(always)]
+    fn left_at<const A: usize>(&self, p: &Prim, k: usize) -> bool {
+        let c = lane::<A>(p.lo3()) + lane::<A>(p.hi3());
+        let x = (c - lane::<A>(self.base)) * lane::<A>(self.scale);
+        x < (k + 1) as f32 || x.is_nan()
+    }
+}
+
+/// Lane `A` of `v` (a constant index: no branch).
+#[inline(always)]
+fn lane<const A: usize>(v: Vec3A) -> f32 {
+    match A {
+        0 => v.x,
+        1 => v.y,
+        _ => v.z,
     }
 }
 
@@ -104,6 +135,9 @@ impl Bins {
         let k = binner.bin(p);
         let (lo, hi) = (p.lo3(), p.hi3());
         for (a, &ka) in k.iter().enumerate() {
+            // `bin` clamps to `nb - 1 < BINS`: the mask only spares the
+            // bounds check.
+            let ka = ka & (BINS - 1);
             self.boxes[a][ka].grow(lo, hi);
             self.counts[a][ka] += 1;
         }
@@ -134,13 +168,12 @@ impl Bins {
         for p in quads.remainder() {
             self.add(binner, p);
         }
-        *self = std::mem::replace(self, Bins::new())
-            .merge(b)
-            .merge(c)
-            .merge(d);
+        self.merge(&b);
+        self.merge(&c);
+        self.merge(&d);
     }
 
-    fn merge(mut self, o: Bins) -> Bins {
+    fn merge(&mut self, o: &Bins) {
         for a in 0..3 {
             for k in 0..BINS {
                 if self.counts[a][k] == 0 && o.counts[a][k] == 0 {
@@ -150,7 +183,6 @@ impl Bins {
                 self.counts[a][k] += o.counts[a][k];
             }
         }
-        self
     }
 
     /// Every `stride`-th primitive of `prims` (from the first) binned.
@@ -167,27 +199,15 @@ impl Bins {
                     o.add(binner, q);
                 }
             }
-            b = b.merge(o);
+            b.merge(&o);
         }
         b
     }
 
+    /// The bins of `prims` (of a sample of them for long ranges: a few
+    /// thousand primitives, binned by one thread).
     fn of(binner: &Binner, prims: &[Prim]) -> Bins {
-        let stride = if prims.len() >= SAMPLE_MIN {
-            SAMPLE_STRIDE
-        } else {
-            1
-        };
-        if prims.len() >= PAR_BIN {
-            // Chunks are multiples of the stride: the same samples
-            // whatever the split into tasks.
-            prims
-                .par_chunks(PAR_BIN / 4)
-                .map(|c| Bins::sampled(binner, c, stride))
-                .reduce(Bins::new, Bins::merge)
-        } else {
-            Bins::sampled(binner, prims, stride)
-        }
+        Bins::sampled(binner, prims, stride_for(prims.len()))
     }
 }
 
@@ -307,45 +327,46 @@ fn best_split_small(prims: &[Prim]) -> Option<Split> {
     if n < 2 {
         return None;
     }
-    let mut best: Option<Split> = None;
-    for a in 0..3 {
-        // (key, index) sorted by key: insertion sort, n <= SMALL.
-        let mut order = [(0u64, 0u8); SMALL];
+    // The range's indices in key order along each axis, and the best
+    // (cost, axis, left count).
+    let mut orders = [[0u8; SMALL]; 3];
+    let mut best: Option<(f32, usize, usize)> = None;
+    for (a, order) in orders.iter_mut().enumerate() {
+        // Insertion sort by key, n <= SMALL.
+        let mut keys = [0u64; SMALL];
         for (i, p) in prims.iter().enumerate() {
             let key = order_key(p, a);
             let mut j = i;
-            while j > 0 && order[j - 1].0 > key {
+            while j > 0 && keys[j - 1] > key {
+                keys[j] = keys[j - 1];
                 order[j] = order[j - 1];
                 j -= 1;
             }
-            order[j] = (key, i as u8);
+            keys[j] = key;
+            order[j] = i as u8;
         }
         let mut right_cost = [0.0f32; SMALL];
         let mut acc = Aabb::EMPTY;
         for k in (1..n).rev() {
-            let p = &prims[order[k].1 as usize];
+            let p = &prims[order[k] as usize];
             acc.grow(p.lo3(), p.hi3());
             right_cost[k] = acc.half_area() * (n - k) as f32;
         }
         let mut acc = Aabb::EMPTY;
         for k in 0..n - 1 {
-            let p = &prims[order[k].1 as usize];
+            let p = &prims[order[k] as usize];
             acc.grow(p.lo3(), p.hi3());
             let cost = acc.half_area() * (k + 1) as f32 + right_cost[k + 1];
-            if best.is_none_or(|s| cost < s.cost) {
-                let mut idx = [0u8; SMALL];
-                for (i, o) in order[..n].iter().enumerate() {
-                    idx[i] = o.1;
-                }
-                best = Some(Split {
-                    cut: Cut::Sorted { order: idx },
-                    cost,
-                    left: k + 1,
-                });
+            if best.is_none_or(|b| cost < b.0) {
+                best = Some((cost, a, k + 1));
             }
         }
     }
-    best
+    best.map(|(cost, a, left)| Split {
+        cut: Cut::Sorted { order: orders[a] },
+        cost,
+        left,
+    })
 }
 
 /// Reorders `prims` so that the left side of `split` comes first; returns
@@ -354,25 +375,15 @@ fn best_split_small(prims: &[Prim]) -> Option<Split> {
 pub fn partition(prims: &mut [Prim], split: &Split) -> (Bounds, Bounds, usize) {
     match split.cut {
         Cut::Binned { axis, bin, binner } => {
-            let mut left = Bounds::EMPTY;
-            let mut right = Bounds::EMPTY;
-            let (mut i, mut j) = (0, prims.len());
-            while i < j {
-                prefetch_ahead(prims, i + 16);
-                if j >= 16 {
-                    prefetch_ahead(prims, j - 16);
-                }
-                if binner.left_of(&prims[i], axis, bin) {
-                    left.add(&prims[i]);
-                    i += 1;
-                } else {
-                    j -= 1;
-                    prims.swap(i, j);
-                    right.add(&prims[j]);
-                }
-            }
-            debug_assert!(prims.len() >= SAMPLE_MIN || i == split.left);
-            (left, right, i)
+            // The sweep never splits after the last bin.
+            debug_assert!(bin < binner.nb - 1);
+            let r = match axis {
+                0 => partition_at::<0>(prims, &binner, bin),
+                1 => partition_at::<1>(prims, &binner, bin),
+                _ => partition_at::<2>(prims, &binner, bin),
+            };
+            debug_assert!(stride_for(prims.len()) > 1 || r.2 == split.left);
+            r
         }
         Cut::Sorted { order } => {
             let n = prims.len();
@@ -385,6 +396,44 @@ pub fn partition(prims: &mut [Prim], split: &Split) -> (Bounds, Bounds, usize) {
             (Bounds::of(l), Bounds::of(r), split.left)
         }
     }
+}
+
+/// The binned partition along axis `A`: bins `0..=bin` to the left.
+fn partition_at<const A: usize>(
+    prims: &mut [Prim],
+    binner: &Binner,
+    bin: usize,
+) -> (Bounds, Bounds, usize) {
+    let mut left = Bounds::EMPTY;
+    let mut right = Bounds::EMPTY;
+    let is_left = |p: &Prim| binner.left_at::<A>(p, bin);
+    // Hoare's scheme: every primitive tested once, one swap per pair of
+    // misplaced ones.
+    let (mut i, mut j) = (0, prims.len());
+    loop {
+        while i < j && is_left(&prims[i]) {
+            prefetch_ahead(prims, i + 16);
+            left.add(&prims[i]);
+            i += 1;
+        }
+        while i < j && !is_left(&prims[j - 1]) {
+            if j >= 17 {
+                prefetch_ahead(prims, j - 17);
+            }
+            right.add(&prims[j - 1]);
+            j -= 1;
+        }
+        if i >= j {
+            break;
+        }
+        // prims[i] goes right, prims[j - 1] left.
+        prims.swap(i, j - 1);
+        left.add(&prims[i]);
+        right.add(&prims[j - 1]);
+        i += 1;
+        j -= 1;
+    }
+    (left, right, i)
 }
 
 /// The fallback split for coincident centroids: the first and second half
