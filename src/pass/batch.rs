@@ -3,7 +3,7 @@
 
 use glam::Vec3;
 
-use crate::shading::{ShadowQuery, Surface};
+use crate::shading::{PhongLanes, ShadowQuery, Surface};
 use crate::vis::SampleHit;
 
 /// Records per batch: one 8×8 ray packet, or 64 pixels of a raster tile
@@ -36,6 +36,8 @@ pub struct Batch {
     pub(super) alphas: [f32; BATCH],
     /// Records were pushed as layers: stage (c) composites runs of them.
     pub(super) layered: bool,
+    /// Stage (b)'s Phong lanes (inputs and scratch).
+    pub(super) lanes: Box<PhongLanes>,
 }
 
 impl Default for Batch {
@@ -50,6 +52,7 @@ impl Default for Batch {
             answers: Vec::new(),
             alphas: [1.0; BATCH],
             layered: false,
+            lanes: Box::default(),
         }
     }
 }

@@ -163,7 +163,11 @@ impl<'a> ShadingPass<'a> {
     /// colours as asking one at a time.
     #[inline]
     fn lighting_stage<O: Occluder>(&self, batch: &mut Batch, occ: &O) {
-        if self.shader.shadows && occ.batches() {
+        let batched = self.shader.shadows && occ.batches();
+        if self.shader.model == ShadingModel::Phong && (batched || !self.shader.shadows) {
+            return self.lighting_lanes(batch, occ);
+        }
+        if batched {
             return self.lighting_batched(batch, occ);
         }
         let n = batch.len();
@@ -175,7 +179,45 @@ impl<'a> ShadingPass<'a> {
         }
     }
 
-    /// [`Self::lighting_stage`] with the shadow queries answered together.
+    /// [`Self::lighting_stage`] for Phong, without shadows or with an
+    /// occluder that batches them: the equation over the batch's records
+    /// as lanes ([`PhongLanes`](crate::shading::PhongLanes)), each light point's shadow queries
+    /// answered together; the same bits as each record alone.
+    fn lighting_lanes<O: Occluder>(&self, batch: &mut Batch, occ: &O) {
+        let n = batch.len();
+        let Batch {
+            hits,
+            surfaces,
+            colours,
+            lanes: ls,
+            ..
+        } = batch;
+        let mut lanes = 0u64;
+        for (r, (hit, s)) in hits[..n].iter().zip(&surfaces[..n]).enumerate() {
+            if hit.is_hit() {
+                lanes |= 1 << r;
+                ls.load(r, s, self.key(hit));
+            }
+        }
+        ls.eval(&self.shader.lighting, lanes, self.shader.shadows, occ);
+        let emission = self.shader.texturing.is_some();
+        for (r, ((hit, s), c)) in hits[..n]
+            .iter()
+            .zip(&surfaces[..n])
+            .zip(&mut colours[..n])
+            .enumerate()
+        {
+            if hit.is_hit() {
+                *c = match emission {
+                    true => ls.colour(r) + s.terms.emission,
+                    false => ls.colour(r),
+                };
+            }
+        }
+    }
+
+    /// [`Self::lighting_stage`] with the shadow queries answered together
+    /// (flat and Gouraud).
     fn lighting_batched<O: Occluder>(&self, batch: &mut Batch, occ: &O) {
         let n = batch.len();
         let per = self.shader.shadow_query_count();
@@ -212,21 +254,9 @@ impl<'a> ShadingPass<'a> {
             if !hit.is_hit() {
                 continue;
             }
-            if self.shader.model == ShadingModel::Phong {
-                // The queries' directions and distances are the lighting's
-                // own: no light point computed twice.
-                let mut k = 0;
-                let next = || {
-                    let q = (queries[k * BATCH + r], answers[k] >> r & 1 == 1);
-                    k += 1;
-                    q
-                };
-                *c = self.shader.lighting.eval_answered(&s.terms, &s.point, next);
-            } else {
-                let replay = Replay::new(answers, r as u32);
-                *c = self.shader.colour(hit, s, self.key(hit), &replay);
-                debug_assert_eq!(replay.asked(), per, "the shading asked other queries");
-            }
+            let replay = Replay::new(answers, r as u32);
+            *c = self.shader.colour(hit, s, self.key(hit), &replay);
+            debug_assert_eq!(replay.asked(), per, "the shading asked other queries");
         }
     }
 

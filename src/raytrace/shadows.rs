@@ -19,7 +19,8 @@ use super::cut_outs::blocked_past_cut_outs;
 use super::wide::occlude::{OccludeScratch, ShadowPacket};
 use crate::camera::FilmMap;
 use crate::geometry::Geometry;
-use crate::shading::{Occluder, ShadowQuery, Texturing};
+use crate::shading::occluder::LANES;
+use crate::shading::{Occluder, QueryLanes, ShadowQuery, Texturing};
 use crate::vis::SampleHit;
 
 /// Shadow queries answered by the BVH, counting the rays cast and the
@@ -155,6 +156,40 @@ impl Occluder for BvhShadows<'_> {
         }
         let hit = self.bvh.occluded_packet(packet, 0.0, scratch);
         self.rays.set(self.rays.get() + asked);
+        self.time.set(self.time.get() + start.elapsed());
+        hit
+    }
+
+    /// [`offset_ray`] in lanes (the same operations per lane), straight
+    /// into the packet.
+    fn occluded_lanes(&self, q: &QueryLanes, lanes: u64) -> u64 {
+        let start = Instant::now();
+        let mut work = self.work.borrow_mut();
+        let (packet, scratch) = &mut *work;
+        let mut valid = 0u64;
+        for i in 0..LANES {
+            let (p, ng, dir, max_t) = (q.p.get(i), q.ng.get(i), q.dir.get(i), q.max_t[i]);
+            let scale = 1.0 + p.abs().max_element();
+            let eps = 1e-4 * scale;
+            let side = if ng.dot(dir) >= 0.0 { 1.0 } else { -1.0 };
+            let o = p + ng * (eps * side);
+            let tmax = if max_t.is_finite() {
+                max_t - 2.0 * eps
+            } else {
+                f32::MAX
+            };
+            packet.ox[i] = o.x;
+            packet.oy[i] = o.y;
+            packet.oz[i] = o.z;
+            packet.dx[i] = dir.x;
+            packet.dy[i] = dir.y;
+            packet.dz[i] = dir.z;
+            packet.tmax[i] = tmax;
+            valid |= ((tmax > 0.0) as u64) << i;
+        }
+        packet.active = valid & lanes;
+        let hit = self.bvh.occluded_packet(packet, 0.0, scratch);
+        self.rays.set(self.rays.get() + lanes.count_ones() as u64);
         self.time.set(self.time.get() + start.elapsed());
         hit
     }

@@ -222,58 +222,6 @@ pub fn light_response<O: Occluder>(
     }
 }
 
-/// [`light_response`] with its shadow queries already made and answered:
-/// `next` gives each query [`shadow_queries`] makes (in that order) and
-/// whether it is occluded. The directions and distances are the queries'
-/// own (computed as [`light_response`] computes them), so the result is
-/// the same bits, without computing the light points again.
-#[inline]
-pub fn light_response_answered(
-    light: &Light,
-    m: &PhongTerms,
-    s: &SurfacePoint,
-    mode: AreaSampling,
-    next: &mut impl FnMut() -> (ShadowQuery, bool),
-) -> Vec3 {
-    match light.kind {
-        LightKind::Directional { direction } => {
-            if next().1 {
-                return Vec3::ZERO;
-            }
-            direct(m, s.n, direction, s.v, light.diffuse, light.specular)
-        }
-        LightKind::Point { .. } => match next() {
-            (_, true) => Vec3::ZERO,
-            (q, false) => point_term(light, m, s, q.dir, q.max_t, 1.0),
-        },
-        LightKind::Spot {
-            position,
-            axis,
-            cos_inner,
-            cos_outer,
-        } => {
-            let answer = next();
-            let f = spot_factor(axis, cos_inner, cos_outer, s.p - position);
-            match answer {
-                (q, false) if f != 0.0 => point_term(light, m, s, q.dir, q.max_t, f),
-                _ => Vec3::ZERO,
-            }
-        }
-        LightKind::Area { samples, .. } => {
-            let count = area_sample_count(samples, mode);
-            let w = 1.0 / count as f32;
-            let mut sum = Vec3::ZERO;
-            for _ in 0..count {
-                sum += match next() {
-                    (_, true) => Vec3::ZERO,
-                    (q, false) => point_term(light, m, s, q.dir, q.max_t, w),
-                };
-            }
-            sum
-        }
-    }
-}
-
 /// The points an area light is split into for the shading point `key`
 /// (none for other lights).
 #[inline]

@@ -23,6 +23,7 @@
 //! ([`Surface::modulation`]) multiplies them.
 
 mod caches;
+pub mod lanes;
 pub mod lights;
 pub mod occluder;
 pub mod phong;
@@ -37,8 +38,9 @@ use crate::scene::{Light, Material};
 use crate::settings::{AreaSampling, ShadingModel};
 use crate::texture::PhongTerms;
 use crate::vis::SampleHit;
+pub use lanes::PhongLanes;
 pub use lights::{SampleKey, SurfacePoint};
-pub use occluder::{NoShadows, Occluder, Replay, ShadowQuery};
+pub use occluder::{Lanes3, NoShadows, Occluder, QueryLanes, Replay, ShadowQuery};
 pub use surface::{BaryDerivatives, Needs, Surface, plane_barycentrics};
 pub use texturing::{Coverage, Texturing};
 
@@ -75,23 +77,6 @@ pub struct Lighting<'a> {
 }
 
 impl Lighting<'_> {
-    /// [`Lighting::eval`] with the shadow queries made and answered
-    /// ahead: `next` gives each of them in order
-    /// ([`lights::light_response_answered`]); the same bits.
-    #[inline]
-    pub fn eval_answered(
-        &self,
-        m: &PhongTerms,
-        s: &SurfacePoint,
-        mut next: impl FnMut() -> (ShadowQuery, bool),
-    ) -> Vec3 {
-        let mut c = phong::ambient(m, self.ambient);
-        for light in self.lights {
-            c += lights::light_response_answered(light, m, s, self.sampling, &mut next);
-        }
-        c
-    }
-
     /// The whole equation at one surface point: Ka·Ia plus every light.
     #[inline]
     pub fn eval<O: Occluder>(

@@ -54,6 +54,69 @@ pub trait Occluder {
         }
         out
     }
+
+    /// [`Occluder::occluded_all`] of queries given as lanes (lane `i`:
+    /// `p`, `ng`, `dir` and `max_t` of query `i`), for the lanes of
+    /// `lanes`: the same answers.
+    fn occluded_lanes(&self, q: &QueryLanes, lanes: u64) -> u64 {
+        let qs: [ShadowQuery; LANES] = std::array::from_fn(|i| ShadowQuery {
+            p: q.p.get(i),
+            ng: q.ng.get(i),
+            dir: q.dir.get(i),
+            max_t: q.max_t[i],
+        });
+        self.occluded_all(&qs, lanes)
+    }
+}
+
+/// A lane's worth of shadow queries ([`Occluder::occluded_lanes`]).
+#[derive(Debug, Clone, Copy)]
+pub struct QueryLanes<'a> {
+    /// The surface points.
+    pub p: &'a Lanes3,
+    /// Their unit geometric normals.
+    pub ng: &'a Lanes3,
+    /// Unit directions toward the light point.
+    pub dir: &'a Lanes3,
+    /// Distances to the light point (∞ for a directional light).
+    pub max_t: &'a [f32; LANES],
+}
+
+/// Queries per [`QueryLanes`]: the shading pass's batch size.
+pub const LANES: usize = 64;
+
+/// A vector per lane, as three arrays.
+#[derive(Debug, Clone, Copy)]
+pub struct Lanes3 {
+    /// x of each lane.
+    pub x: [f32; LANES],
+    /// y of each lane.
+    pub y: [f32; LANES],
+    /// z of each lane.
+    pub z: [f32; LANES],
+}
+
+impl Lanes3 {
+    /// All lanes zero.
+    pub const ZERO: Lanes3 = Lanes3 {
+        x: [0.0; LANES],
+        y: [0.0; LANES],
+        z: [0.0; LANES],
+    };
+
+    /// Sets lane `i` to `v`.
+    #[inline(always)]
+    pub fn set(&mut self, i: usize, v: Vec3) {
+        self.x[i] = v.x;
+        self.y[i] = v.y;
+        self.z[i] = v.z;
+    }
+
+    /// Lane `i`.
+    #[inline(always)]
+    pub fn get(&self, i: usize) -> Vec3 {
+        Vec3::new(self.x[i], self.y[i], self.z[i])
+    }
 }
 
 /// No shadows: nothing is ever occluded.

@@ -36,10 +36,77 @@ pub fn direct(m: &PhongTerms, n: Vec3, l: Vec3, v: Vec3, id: Vec3, is: Vec3) -> 
         // max(R·V, 0)^s is 0 for R·V <= 0 (s > 0): skipping the pow then,
         // or when Ks = 0, leaves the sum unchanged.
         if r_dot_v > 0.0 {
-            return diffuse + m.ks * is * r_dot_v.powf(m.shininess);
+            return diffuse + m.ks * is * spec_pow(r_dot_v, m.shininess);
         }
     }
     diffuse
+}
+
+/// 1/(2k + 1), k = 0..=11: the atanh series of [`spec_pow`]'s log2.
+const ODD: [f64; 12] = {
+    let mut c = [0.0; 12];
+    let mut k = 0;
+    while k < 12 {
+        c[k] = 1.0 / (2 * k + 1) as f64;
+        k += 1;
+    }
+    c
+};
+
+/// 1/k!, k = 0..=13: the exponential series of [`spec_pow`]'s 2^f.
+const INV_FACTORIAL: [f64; 14] = {
+    let mut c = [1.0; 14];
+    let mut k = 1;
+    while k < 14 {
+        c[k] = c[k - 1] / k as f64;
+        k += 1;
+    }
+    c
+};
+
+/// x^s for the highlight, x = R·V in (0, 1] (a little over 1 by
+/// rounding) and s ≥ 0: 2^(s·log2 x), evaluated in f64 to about 1e-14
+/// relative, so the f32 result is x.powf(s) correctly rounded but in
+/// (about) one case in 10⁷, where f32's own `powf` may differ from it
+/// in the last bit (docs/conventions.md "Illumination"). Branch-free
+/// (selects only), so that [lanes](super::lanes) evaluate it in SIMD
+/// with the same operations, hence the same bits, as one record alone.
+/// Any other x gives some finite or NaN value: callers use it only
+/// where R·V > 0.
+#[inline(always)]
+pub fn spec_pow(x: f32, s: f32) -> f32 {
+    // x = 2^e · m, m in [√½, √2): subnormal x scaled up by 2^24 first.
+    let tiny = x < f32::MIN_POSITIVE;
+    let x = if tiny { x * 16_777_216.0 } else { x };
+    let bits = x.to_bits();
+    let e = (bits >> 23) as i32 - if tiny { 127 + 24 } else { 127 };
+    let m = f32::from_bits(bits & 0x007f_ffff | 0x3f80_0000);
+    let big = m > std::f32::consts::SQRT_2;
+    let (m, e) = if big { (m * 0.5, e + 1) } else { (m, e) };
+    // log2 m = (2/ln 2)·atanh(t), t = (m − 1)/(m + 1), |t| ≤ 0.172: the
+    // odd series to t^23 (the next term is below 1e-18 of it).
+    let m = m as f64;
+    let t = (m - 1.0) / (m + 1.0);
+    let t2 = t * t;
+    let mut series = ODD[11];
+    for k in (0..11).rev() {
+        series = series * t2 + ODD[k];
+    }
+    let log2x = e as f64 + t * series * (2.0 / std::f64::consts::LN_2);
+    // 2^y = 2^n · e^(f·ln 2), n = round(y), |f| ≤ ½; beyond ±200 the f32
+    // result is 0 or ∞ anyway. Adding 1.5·2^52 rounds y to the integer n
+    // and leaves n in the low bits, from which 2^n is made.
+    let y = (s as f64 * log2x).max(-200.0).min(200.0);
+    const ROUND: f64 = 6_755_399_441_055_744.0;
+    let shifted = y + ROUND;
+    let z = (y - (shifted - ROUND)) * std::f64::consts::LN_2;
+    // e^z, |z| ≤ 0.347, by Taylor's series to z^13 (the rest < 1e-17).
+    let mut exp = INV_FACTORIAL[13];
+    for k in (0..13).rev() {
+        exp = exp * z + INV_FACTORIAL[k];
+    }
+    let two_n = f64::from_bits(shifted.to_bits().wrapping_add(1023) << 52);
+    (exp * two_n) as f32
 }
 
 #[cfg(test)]
