@@ -15,13 +15,16 @@
 //!   GLSL program replaces (a) and (b): its executor runs the fragment
 //!   shader over the batch's records as lanes and writes the colours.
 //! - **(b) lighting** ([`Shader::colour`]): the illumination equation per
-//!   record (flat and Gouraud: their cached colours), in a scalar loop
-//!   today; a SIMD version evaluates lanes of records at once. Shadow
-//!   queries go to the backend's [`Occluder`] (the light's transmittance,
-//!   [`Occluder::transmittance`]: 0 or 1, or dimmed by BLEND); one that
-//!   [batches](Occluder::batches) (the ray tracer's) gets the batch's
-//!   queries toward each light point together, as one packet, before the
-//!   records are shaded with the answers.
+//!   record (flat and Gouraud: their cached colours). Phong evaluates the
+//!   batch's records as SIMD lanes
+//!   ([`PhongLanes`](crate::shading::PhongLanes), the same bits as one
+//!   record alone) when there are no shadows or the occluder
+//!   [batches](Occluder::batches) them (the ray tracer's): the queries
+//!   toward each light point then go to it together, as one packet
+//!   ([`Occluder::occluded_lanes`]). Otherwise (flat and Gouraud, and
+//!   shadows answered one at a time: cut-outs, BLEND transmittance,
+//!   [`Occluder::transmittance`]) a scalar loop per record, flat and
+//!   Gouraud with batched queries replayed ([`Replay`]).
 //! - **(c) film**: background for misses, the AOVs' normal and albedo, and
 //!   the sum of each pixel's samples ([`PixelSum`]), in the order the
 //!   records were pushed, so a pixel's samples add up as 0, 1, 2, … and its

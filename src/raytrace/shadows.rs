@@ -86,6 +86,46 @@ fn offset_ray(p: Vec3, ng: Vec3, dir: Vec3, max_t: f32) -> Option<(Vec3, f32)> {
     (tmax > 0.0).then_some((o, tmax))
 }
 
+/// [`offset_ray`] of every lane of `q` into `packet` (its lanes' rays;
+/// `tmax` ≤ 0 where nothing is left of one), in SIMD.
+fn offset_rays(q: &QueryLanes, packet: &mut ShadowPacket) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU has AVX2 (checked just above).
+        return unsafe { offset_rays_avx2(q, packet) };
+    }
+    offset_rays_any(q, packet)
+}
+
+/// [`offset_rays`] built for AVX2 (the same operations, the same bits).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn offset_rays_avx2(q: &QueryLanes, packet: &mut ShadowPacket) {
+    offset_rays_any(q, packet)
+}
+
+#[inline(always)]
+fn offset_rays_any(q: &QueryLanes, packet: &mut ShadowPacket) {
+    for i in 0..LANES {
+        let (p, ng, dir, max_t) = (q.p.get(i), q.ng.get(i), q.dir.get(i), q.max_t[i]);
+        let scale = 1.0 + p.abs().max_element();
+        let eps = 1e-4 * scale;
+        let side = if ng.dot(dir) >= 0.0 { 1.0 } else { -1.0 };
+        let o = p + ng * (eps * side);
+        packet.tmax[i] = if max_t.is_finite() {
+            max_t - 2.0 * eps
+        } else {
+            f32::MAX
+        };
+        packet.ox[i] = o.x;
+        packet.oy[i] = o.y;
+        packet.oz[i] = o.z;
+        packet.dx[i] = dir.x;
+        packet.dy[i] = dir.y;
+        packet.dz[i] = dir.z;
+    }
+}
+
 impl Occluder for BvhShadows<'_> {
     #[inline]
     fn occluded(&self, p: Vec3, ng: Vec3, dir: Vec3, max_t: f32) -> bool {
@@ -166,26 +206,10 @@ impl Occluder for BvhShadows<'_> {
         let start = Instant::now();
         let mut work = self.work.borrow_mut();
         let (packet, scratch) = &mut *work;
+        offset_rays(q, packet);
         let mut valid = 0u64;
-        for i in 0..LANES {
-            let (p, ng, dir, max_t) = (q.p.get(i), q.ng.get(i), q.dir.get(i), q.max_t[i]);
-            let scale = 1.0 + p.abs().max_element();
-            let eps = 1e-4 * scale;
-            let side = if ng.dot(dir) >= 0.0 { 1.0 } else { -1.0 };
-            let o = p + ng * (eps * side);
-            let tmax = if max_t.is_finite() {
-                max_t - 2.0 * eps
-            } else {
-                f32::MAX
-            };
-            packet.ox[i] = o.x;
-            packet.oy[i] = o.y;
-            packet.oz[i] = o.z;
-            packet.dx[i] = dir.x;
-            packet.dy[i] = dir.y;
-            packet.dz[i] = dir.z;
-            packet.tmax[i] = tmax;
-            valid |= ((tmax > 0.0) as u64) << i;
+        for (i, &t) in packet.tmax.iter().enumerate() {
+            valid |= ((t > 0.0) as u64) << i;
         }
         packet.active = valid & lanes;
         let hit = self.bvh.occluded_packet(packet, 0.0, scratch);

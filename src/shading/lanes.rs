@@ -60,7 +60,14 @@ pub struct PhongLanes {
     k: [f32; N],
     /// The current point's term per lane.
     term: Lanes3,
+    /// R·V per lane, whether the lane has a highlight, and its power.
+    r_dot_v: [f32; N],
+    spec: [bool; N],
+    pow: [f32; N],
 }
+
+/// Lanes whose highlight powers are taken together or skipped together.
+const RUN: usize = 8;
 
 impl Default for PhongLanes {
     fn default() -> Self {
@@ -84,6 +91,9 @@ impl Default for PhongLanes {
             dist: [1.0; N],
             k: [0.0; N],
             term: Lanes3::ZERO,
+            r_dot_v: [0.0; N],
+            spec: [false; N],
+            pow: [0.0; N],
         }
     }
 }
@@ -338,7 +348,8 @@ impl PhongLanes {
 
     /// The current point's diffuse plus specular term per lane
     /// ([`phong::direct`](super::phong::direct) with Id·k and Is·k), 0
-    /// where it does not reach.
+    /// where it does not reach. The power is taken only for the runs of 8
+    /// lanes where some lane has a highlight.
     #[inline(always)]
     fn term(&mut self, light: &Light) {
         let (id, is) = (light.diffuse, light.specular);
@@ -348,18 +359,30 @@ impl PhongLanes {
             let k = self.k[i];
             let n_dot_l = nx * lx + ny * ly + nz * lz;
             let lambert = n_dot_l.max(0.0);
-            let dx = self.kd.x[i] * (id.x * k) * lambert;
-            let dy = self.kd.y[i] * (id.y * k) * lambert;
-            let dz = self.kd.z[i] * (id.z * k) * lambert;
+            self.term.x[i] = self.kd.x[i] * (id.x * k) * lambert;
+            self.term.y[i] = self.kd.y[i] * (id.y * k) * lambert;
+            self.term.z[i] = self.kd.z[i] * (id.z * k) * lambert;
             // R = reflect(−L, N) = −L − 2(N·(−L))N.
             let (ix, iy, iz) = (-lx, -ly, -lz);
             let twice = 2.0 * (nx * ix + ny * iy + nz * iz);
             let (rx, ry, rz) = (ix - twice * nx, iy - twice * ny, iz - twice * nz);
             let r_dot_v = rx * self.v.x[i] + ry * self.v.y[i] + rz * self.v.z[i];
-            let spec = self.glossy[i] && n_dot_l > 0.0 && r_dot_v > 0.0;
-            let pw = spec_pow(r_dot_v, self.shininess[i]);
+            self.r_dot_v[i] = r_dot_v;
+            self.spec[i] = self.glossy[i] && n_dot_l > 0.0 && r_dot_v > 0.0 && self.lit[i];
+        }
+        for run in 0..N / RUN {
+            let lanes = run * RUN..(run + 1) * RUN;
+            if self.spec[lanes.clone()].iter().any(|&s| s) {
+                for i in lanes {
+                    self.pow[i] = spec_pow(self.r_dot_v[i], self.shininess[i]);
+                }
+            }
+        }
+        for i in 0..N {
+            let (k, pw) = (self.k[i], self.pow[i]);
+            let (dx, dy, dz) = (self.term.x[i], self.term.y[i], self.term.z[i]);
             let (mut tx, mut ty, mut tz) = (dx, dy, dz);
-            if spec {
+            if self.spec[i] {
                 tx = dx + self.ks.x[i] * (is.x * k) * pw;
                 ty = dy + self.ks.y[i] * (is.y * k) * pw;
                 tz = dz + self.ks.z[i] * (is.z * k) * pw;

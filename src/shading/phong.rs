@@ -42,22 +42,22 @@ pub fn direct(m: &PhongTerms, n: Vec3, l: Vec3, v: Vec3, id: Vec3, is: Vec3) -> 
     diffuse
 }
 
-/// 1/(2k + 1), k = 0..=11: the atanh series of [`spec_pow`]'s log2.
-const ODD: [f64; 12] = {
-    let mut c = [0.0; 12];
+/// 1/(2k + 1), k = 0..=8: the atanh series of [`spec_pow`]'s log2.
+const ODD: [f64; 9] = {
+    let mut c = [0.0; 9];
     let mut k = 0;
-    while k < 12 {
+    while k < 9 {
         c[k] = 1.0 / (2 * k + 1) as f64;
         k += 1;
     }
     c
 };
 
-/// 1/k!, k = 0..=13: the exponential series of [`spec_pow`]'s 2^f.
-const INV_FACTORIAL: [f64; 14] = {
-    let mut c = [1.0; 14];
+/// 1/k!, k = 0..=12: the exponential series of [`spec_pow`]'s 2^f.
+const INV_FACTORIAL: [f64; 13] = {
+    let mut c = [1.0; 13];
     let mut k = 1;
-    while k < 14 {
+    while k < 13 {
         c[k] = c[k - 1] / k as f64;
         k += 1;
     }
@@ -65,7 +65,7 @@ const INV_FACTORIAL: [f64; 14] = {
 };
 
 /// x^s for the highlight, x = R·V in (0, 1] (a little over 1 by
-/// rounding) and s ≥ 0: 2^(s·log2 x), evaluated in f64 to about 1e-14
+/// rounding) and s ≥ 0: 2^(s·log2 x), evaluated in f64 to about 1e-13
 /// relative, so the f32 result is x.powf(s) correctly rounded but in
 /// (about) one case in 10⁷, where f32's own `powf` may differ from it
 /// in the last bit (docs/conventions.md "Illumination"). Branch-free
@@ -84,12 +84,12 @@ pub fn spec_pow(x: f32, s: f32) -> f32 {
     let big = m > std::f32::consts::SQRT_2;
     let (m, e) = if big { (m * 0.5, e + 1) } else { (m, e) };
     // log2 m = (2/ln 2)·atanh(t), t = (m − 1)/(m + 1), |t| ≤ 0.172: the
-    // odd series to t^23 (the next term is below 1e-18 of it).
+    // odd series to t^17 (the rest is below 1e-15 of it).
     let m = m as f64;
     let t = (m - 1.0) / (m + 1.0);
     let t2 = t * t;
-    let mut series = ODD[11];
-    for k in (0..11).rev() {
+    let mut series = ODD[8];
+    for k in (0..8).rev() {
         series = series * t2 + ODD[k];
     }
     let log2x = e as f64 + t * series * (2.0 / std::f64::consts::LN_2);
@@ -100,9 +100,9 @@ pub fn spec_pow(x: f32, s: f32) -> f32 {
     const ROUND: f64 = 6_755_399_441_055_744.0;
     let shifted = y + ROUND;
     let z = (y - (shifted - ROUND)) * std::f64::consts::LN_2;
-    // e^z, |z| ≤ 0.347, by Taylor's series to z^13 (the rest < 1e-17).
-    let mut exp = INV_FACTORIAL[13];
-    for k in (0..13).rev() {
+    // e^z, |z| ≤ 0.347, by Taylor's series to z^12 (the rest < 2e-16).
+    let mut exp = INV_FACTORIAL[12];
+    for k in (0..12).rev() {
         exp = exp * z + INV_FACTORIAL[k];
     }
     let two_n = f64::from_bits(shifted.to_bits().wrapping_add(1023) << 52);
