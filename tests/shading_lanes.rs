@@ -34,7 +34,7 @@ impl Occluder for Hashed {
         for x in [p.x, p.y, p.z, ng.x, ng.y, ng.z, dir.x, dir.y, dir.z, max_t] {
             h = sampling::mix64(h ^ x.to_bits() as u64);
         }
-        h % 3 == 0
+        h.is_multiple_of(3)
     }
 }
 
@@ -66,7 +66,7 @@ fn surface(i: u64, viewer: Viewer) -> Surface {
     );
     let n = Vec3::new(unit(i, 3) - 0.5, unit(i, 4) + 0.1, unit(i, 5) - 0.5).normalize();
     let ng = (n + Vec3::new(0.0, 0.2, 0.0)).normalize();
-    let ks = if i % 5 == 0 {
+    let ks = if i.is_multiple_of(5) {
         Vec3::ZERO
     } else {
         Vec3::new(0.5, 0.4, unit(i, 6))

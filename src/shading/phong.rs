@@ -96,6 +96,8 @@ pub fn spec_pow(x: f32, s: f32) -> f32 {
     // 2^y = 2^n · e^(f·ln 2), n = round(y), |f| ≤ ½; beyond ±200 the f32
     // result is 0 or ∞ anyway. Adding 1.5·2^52 rounds y to the integer n
     // and leaves n in the low bits, from which 2^n is made.
+    // max before min, not clamp: a NaN (x ≤ 0, never used) becomes −200.
+    #[allow(clippy::manual_clamp)]
     let y = (s as f64 * log2x).max(-200.0).min(200.0);
     const ROUND: f64 = 6_755_399_441_055_744.0;
     let shifted = y + ROUND;
