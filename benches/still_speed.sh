@@ -6,7 +6,9 @@
 #
 # OLD is the glint to compare against (e.g. built from an older main), NEW
 # target/release/glint (built here). Environment: THREADS (2), REPS (3),
-# SCENE (scenes/still.toml), SHADOW_1M=1 to also print the shadow-ray
+# SCENE (scenes/still.toml; benches/phong-1280.toml is issue 12's
+# shading-bound render: one 1280-triangle icosphere filling a 1024² frame,
+# one point light, Phong, 1 spp, no shadows), SHADOW_1M=1 to also print the shadow-ray
 # rates on the 1M-triangle mesh under still.toml's area light and the
 # point light (examples/bvh_vs_embree; with Embree 3 when
 # tools/embree-bench builds).
@@ -58,9 +60,10 @@ r = runs["new"]
 if "shadow_rays_ms" in r[0]:
     m = lambda k: statistics.median(x[k] for x in r)
     print(f"new --stats split of render_ms: camera rays {m('camera_rays_ms'):.0f} ms, "
-          f"shadow rays {m('shadow_rays_ms'):.0f} ms, shading {m('shading_ms'):.0f} ms; "
-          f"shadow rays {m('shadow_mrays_per_s'):.1f} Mrays/s "
-          f"(shadow rays / time tracing them, wall share)")
+          f"shadow rays {m('shadow_rays_ms'):.0f} ms, shading {m('shading_ms'):.0f} ms"
+          + (f"; shadow rays {m('shadow_mrays_per_s'):.1f} Mrays/s "
+             f"(shadow rays / time tracing them, wall share)"
+             if all("shadow_mrays_per_s" in x for x in r) else ""))
 PY
 if [ "${SHADOW_1M:-0}" = 1 ]; then
     mesh=out/noisy-1000000.glb
