@@ -38,10 +38,9 @@ impl Occluder for Hashed {
     }
 }
 
-/// Records the lanes a lanes query carried, checking them against the
-/// scalar query for the same lane afterwards is the [`Hashed`] answer's
-/// job; this one only counts that the default `occluded_lanes` asks the
-/// lanes of the mask and no other.
+/// Counts the queries asked: the default `occluded_lanes` must ask the
+/// lanes of its mask and no other (that they are the right queries is
+/// what [`Hashed`] checks).
 struct Counting(std::cell::Cell<u64>);
 
 impl Occluder for Counting {
