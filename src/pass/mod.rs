@@ -15,13 +15,16 @@
 //!   GLSL program replaces (a) and (b): its executor runs the fragment
 //!   shader over the batch's records as lanes and writes the colours.
 //! - **(b) lighting** ([`Shader::colour`]): the illumination equation per
-//!   record (flat and Gouraud: their cached colours), in a scalar loop
-//!   today; a SIMD version evaluates lanes of records at once. Shadow
-//!   queries go to the backend's [`Occluder`] (the light's transmittance,
-//!   [`Occluder::transmittance`]: 0 or 1, or dimmed by BLEND); one that
-//!   [batches](Occluder::batches) (the ray tracer's) gets the batch's
-//!   queries toward each light point together, as one packet, before the
-//!   records are shaded with the answers.
+//!   record (flat and Gouraud: their cached colours). Phong evaluates the
+//!   batch's records as SIMD lanes
+//!   ([`PhongLanes`](crate::shading::PhongLanes), the same bits as one
+//!   record alone) when there are no shadows or the occluder
+//!   [batches](Occluder::batches) them (the ray tracer's): the queries
+//!   toward each light point then go to it together, as one packet
+//!   ([`Occluder::occluded_lanes`]). Otherwise (flat and Gouraud, and
+//!   shadows answered one at a time: cut-outs, BLEND transmittance,
+//!   [`Occluder::transmittance`]) a scalar loop per record, flat and
+//!   Gouraud with batched queries replayed ([`Replay`]).
 //! - **(c) film**: background for misses, the AOVs' normal and albedo, and
 //!   the sum of each pixel's samples ([`PixelSum`]), in the order the
 //!   records were pushed, so a pixel's samples add up as 0, 1, 2, … and its
@@ -163,7 +166,11 @@ impl<'a> ShadingPass<'a> {
     /// colours as asking one at a time.
     #[inline]
     fn lighting_stage<O: Occluder>(&self, batch: &mut Batch, occ: &O) {
-        if self.shader.shadows && occ.batches() {
+        let batched = self.shader.shadows && occ.batches();
+        if self.shader.model == ShadingModel::Phong && (batched || !self.shader.shadows) {
+            return self.lighting_lanes(batch, occ);
+        }
+        if batched {
             return self.lighting_batched(batch, occ);
         }
         let n = batch.len();
@@ -175,7 +182,45 @@ impl<'a> ShadingPass<'a> {
         }
     }
 
-    /// [`Self::lighting_stage`] with the shadow queries answered together.
+    /// [`Self::lighting_stage`] for Phong, without shadows or with an
+    /// occluder that batches them: the equation over the batch's records
+    /// as lanes ([`PhongLanes`](crate::shading::PhongLanes)), each light point's shadow queries
+    /// answered together; the same bits as each record alone.
+    fn lighting_lanes<O: Occluder>(&self, batch: &mut Batch, occ: &O) {
+        let n = batch.len();
+        let Batch {
+            hits,
+            surfaces,
+            colours,
+            lanes: ls,
+            ..
+        } = batch;
+        let mut lanes = 0u64;
+        for (r, (hit, s)) in hits[..n].iter().zip(&surfaces[..n]).enumerate() {
+            if hit.is_hit() {
+                lanes |= 1 << r;
+                ls.load(r, s, self.key(hit));
+            }
+        }
+        ls.eval(&self.shader.lighting, lanes, self.shader.shadows, occ);
+        let emission = self.shader.texturing.is_some();
+        for (r, ((hit, s), c)) in hits[..n]
+            .iter()
+            .zip(&surfaces[..n])
+            .zip(&mut colours[..n])
+            .enumerate()
+        {
+            if hit.is_hit() {
+                *c = match emission {
+                    true => ls.colour(r) + s.terms.emission,
+                    false => ls.colour(r),
+                };
+            }
+        }
+    }
+
+    /// [`Self::lighting_stage`] with the shadow queries answered together
+    /// (flat and Gouraud).
     fn lighting_batched<O: Occluder>(&self, batch: &mut Batch, occ: &O) {
         let n = batch.len();
         let per = self.shader.shadow_query_count();
@@ -212,21 +257,9 @@ impl<'a> ShadingPass<'a> {
             if !hit.is_hit() {
                 continue;
             }
-            if self.shader.model == ShadingModel::Phong {
-                // The queries' directions and distances are the lighting's
-                // own: no light point computed twice.
-                let mut k = 0;
-                let next = || {
-                    let q = (queries[k * BATCH + r], answers[k] >> r & 1 == 1);
-                    k += 1;
-                    q
-                };
-                *c = self.shader.lighting.eval_answered(&s.terms, &s.point, next);
-            } else {
-                let replay = Replay::new(answers, r as u32);
-                *c = self.shader.colour(hit, s, self.key(hit), &replay);
-                debug_assert_eq!(replay.asked(), per, "the shading asked other queries");
-            }
+            let replay = Replay::new(answers, r as u32);
+            *c = self.shader.colour(hit, s, self.key(hit), &replay);
+            debug_assert_eq!(replay.asked(), per, "the shading asked other queries");
         }
     }
 
