@@ -226,7 +226,7 @@ impl Shared<'_> {
             Some(_) => ShadingModel::Phong,
             None => settings.shading,
         };
-        let texturing = Texturing::new(scene, film, settings.texture_filter);
+        let texturing = Texturing::new(scene, film, settings.texture_filter, plan.texture_lod);
         let shader = Shader::textured(
             geometry,
             &scene.materials,

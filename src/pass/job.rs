@@ -6,6 +6,7 @@ use crate::film::Region;
 use crate::geometry::Geometry;
 use crate::progress::Progress;
 use crate::settings::AreaSampling;
+use crate::shading::LodRule;
 
 use super::ShadingPass;
 
@@ -20,6 +21,8 @@ pub struct Plan {
     pub area_sampling: AreaSampling,
     /// Where each pixel is sampled.
     pub pattern: SamplePattern,
+    /// Where a mipmapped texture lookup's level of detail comes from.
+    pub texture_lod: LodRule,
     /// Settings the backend will not honour, for the user.
     pub warnings: Vec<String>,
 }

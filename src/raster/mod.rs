@@ -56,6 +56,7 @@ use crate::limits::MAX_RASTER_TRIANGLES;
 use crate::pass::{Job, Plan};
 use crate::scene::{AlphaMode, Scene};
 use crate::settings::{AreaSampling, PixelSamples, RenderSettings};
+use crate::shading::LodRule;
 use crate::stats::BackendFigures;
 use vertex::Vertices;
 
@@ -80,6 +81,7 @@ pub fn plan(settings: &RenderSettings) -> Plan {
         shadows: false,
         area_sampling: AreaSampling::Grid,
         pattern: SamplePattern::new(samples.count(settings.spp), settings.seed),
+        texture_lod: LodRule::Quad,
         warnings: warnings(settings, samples),
     }
 }

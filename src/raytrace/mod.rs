@@ -54,7 +54,7 @@ use crate::film::{FilmBand, Image, PixelSum, Region};
 use crate::pass::{BATCH, Batch, Job, Plan};
 use crate::settings::RenderSettings;
 use crate::shading::Texturing;
-use crate::shading::{NoShadows, Occluder};
+use crate::shading::{LodRule, NoShadows, Occluder};
 use crate::stats::{BackendFigures, TimeSplit};
 use crate::vis::SampleHit;
 use blend::{Layers, layers};
@@ -110,6 +110,7 @@ pub fn plan(settings: &RenderSettings) -> Plan {
         shadows: settings.shadows,
         area_sampling: settings.area_sampling.resolve(settings.shadows),
         pattern: SamplePattern::new(settings.spp, settings.seed),
+        texture_lod: LodRule::Footprint,
         warnings: Vec::new(),
     }
 }

@@ -39,7 +39,7 @@ use crate::texture::PhongTerms;
 use crate::vis::SampleHit;
 pub use lights::{SampleKey, SurfacePoint};
 pub use occluder::{NoShadows, Occluder, Replay, ShadowQuery};
-pub use surface::{BaryDerivatives, Needs, Surface, plane_barycentrics};
+pub use surface::{BaryDerivatives, LodRule, Needs, Surface, plane_barycentrics};
 pub use texturing::{Coverage, Texturing};
 
 use caches::Caches;

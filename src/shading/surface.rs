@@ -13,7 +13,7 @@ use glam::{Vec2, Vec3};
 
 use super::lights::SurfacePoint;
 use super::{Shader, surface_point};
-use crate::camera::FilmMap;
+use crate::camera::{FilmMap, FilmSample};
 use crate::settings::ShadingModel;
 use crate::texture::PhongTerms;
 use crate::vis::SampleHit;
@@ -119,13 +119,16 @@ impl Shader<'_> {
 /// texture LOD (`duv` = the UV blend of these) and GLSL `dFdx`/`dFdy` of
 /// smooth varyings.
 ///
-/// Forward differences on the triangle's plane: the barycentrics where the
-/// camera rays through (sx + 1, sy) and (sx, sy + 1) cross the plane of
-/// the record's triangle, minus those at (sx, sy) itself, all from the
-/// [`FilmMap`]. Both backends therefore get the same derivatives for the
-/// same record. (GL's fine `dFdx` differences the two pixels of a 2×2 quad
-/// instead, forward at even columns and backward at odd ones; for values
-/// linear on the film the two agree.)
+/// Two rules, both on the plane of the record's triangle (the barycentrics
+/// where camera rays through film positions cross it, from the
+/// [`FilmMap`], inside the triangle or not, as GL's helper lanes extend
+/// their primitive): [`BaryDerivatives::at`], forward differences at the
+/// sample's own position (the ray tracer's ray differentials), and
+/// [`BaryDerivatives::of_quad`], GL's coarse differences over the record's
+/// 2×2 window quad at pixel centres (the rasterizer's texture LOD, see
+/// [`LodRule`]). For barycentrics linear on the film (an orthographic
+/// camera) the two agree; under perspective they differ by the second
+/// derivative over the distance between the points.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BaryDerivatives {
     /// (∂b1/∂x, ∂b2/∂x) per pixel.
@@ -146,6 +149,65 @@ impl BaryDerivatives {
             dx: right - here,
             dy: down - here,
         })
+    }
+
+    /// GL's per-quad derivatives for the pixel (`x`, `y`) (film row `y`
+    /// from the top) of a film of `film.height()` rows, as Mesa's llvmpipe
+    /// takes them for an implicit-LOD texture lookup (measured with
+    /// `tools/gl-oracle/lod_probe.py`): one pair per 2×2 window quad,
+    /// columns `x & !1`, `+1` and window rows `yw & !1`, `+1` with
+    /// `yw = height − 1 − y` counted up from the bottom edge; coarse, from
+    /// the quad's bottom-left pixel to its right-hand and upper
+    /// neighbours, all four at their pixel centres whatever the sample's
+    /// own position (GL evaluates an MSAA fragment's derivatives at the
+    /// centres). `dy` is per pixel down the film, as in
+    /// [`BaryDerivatives::at`]: the bottom-left minus the pixel above it.
+    /// `None` where a ray runs parallel to the triangle's plane.
+    pub fn of_quad(film: &FilmMap, corners: [Vec3; 3], x: u32, y: u32) -> Option<Self> {
+        let h = film.height();
+        // the quad's bottom window row, as a film row (always on the film;
+        // its upper row is one above, off the film at the top of an odd one)
+        let bottom = h - 1 - ((h - 1 - y) & !1);
+        let (sx, sy) = ((x & !1) as f32 + 0.5, bottom as f32 + 0.5);
+        let base = plane_barycentrics(film, corners, sx, sy)?;
+        let right = plane_barycentrics(film, corners, sx + 1.0, sy)?;
+        let up = plane_barycentrics(film, corners, sx, sy - 1.0)?;
+        Some(BaryDerivatives {
+            dx: right - base,
+            dy: base - up,
+        })
+    }
+}
+
+/// Where a backend's texture level of detail comes from (mipmapped mode):
+/// the one choice of [`BaryDerivatives`] rule, made by the backend's plan
+/// ([`crate::pass::Plan::texture_lod`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum LodRule {
+    /// The ray tracer: the primary ray's footprint, as ray differentials
+    /// at the sample's own film position ([`BaryDerivatives::at`]).
+    #[default]
+    Footprint,
+    /// The rasterizer: GL's coarse 2×2 quad at pixel centres
+    /// ([`BaryDerivatives::of_quad`]); every sample of a pixel, and every
+    /// pixel of a quad on the same triangle, gets the same level of detail.
+    Quad,
+}
+
+impl LodRule {
+    /// The barycentric derivatives this rule gives the record at `at` on
+    /// the triangle with world-space `corners`.
+    #[inline]
+    pub fn derivatives(
+        self,
+        film: &FilmMap,
+        corners: [Vec3; 3],
+        at: &FilmSample,
+    ) -> Option<BaryDerivatives> {
+        match self {
+            LodRule::Footprint => BaryDerivatives::at(film, corners, at.sx, at.sy),
+            LodRule::Quad => BaryDerivatives::of_quad(film, corners, at.x, at.y),
+        }
     }
 }
 

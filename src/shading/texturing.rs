@@ -23,8 +23,8 @@
 
 use glam::{Mat3, Vec2, Vec3, Vec4};
 
-use super::BaryDerivatives;
 use super::surface::Surface;
+use super::{BaryDerivatives, LodRule};
 use crate::camera::{FilmMap, FilmSample, Viewer};
 use crate::geometry::Geometry;
 use crate::scene::texture_table::texture_filter;
@@ -49,6 +49,8 @@ pub struct Texturing<'a> {
     textures: &'a [SceneTexture],
     filter: Filter,
     film: FilmMap,
+    /// The backend's level-of-detail rule (mipmapped mode).
+    lod: LodRule,
     /// Per material: alpha cut-out at this cutoff (MASK; BLEND as MASK at
     /// 0.5, the rasterizer's rule, see [`AlphaMode::Blend`]).
     cutoffs: Vec<Option<f32>>,
@@ -79,9 +81,14 @@ pub enum Coverage {
 impl<'a> Texturing<'a> {
     /// The texturing of `scene` (whose flattened geometry is made by
     /// [`Geometry::from_scene`] in the same mesh order) seen through
-    /// `film` with `filter`; `None` when no material reads more than its
-    /// constant terms.
-    pub fn new(scene: &'a Scene, film: FilmMap, filter: TextureFilter) -> Option<Self> {
+    /// `film` with `filter`, the level of detail by `lod`; `None` when no
+    /// material reads more than its constant terms.
+    pub fn new(
+        scene: &'a Scene,
+        film: FilmMap,
+        filter: TextureFilter,
+        lod: LodRule,
+    ) -> Option<Self> {
         let inputs: Vec<MaterialInputs> = (0..scene.materials.len())
             .map(|m| scene.inputs(m).clone())
             .collect();
@@ -146,6 +153,7 @@ impl<'a> Texturing<'a> {
             textures: &scene.textures,
             filter: texture_filter(filter),
             film,
+            lod,
             cutoffs,
             blends,
             any_cut_out,
@@ -261,7 +269,7 @@ impl<'a> Texturing<'a> {
     #[inline]
     fn derivatives(&self, g: &Geometry, t: usize, at: &FilmSample) -> Option<BaryDerivatives> {
         match self.filter {
-            Filter::Mipmapped => BaryDerivatives::at(&self.film, g.corners(t), at.sx, at.sy),
+            Filter::Mipmapped => self.lod.derivatives(&self.film, g.corners(t), at),
             Filter::Bilinear => None,
         }
     }
