@@ -2,7 +2,9 @@
 //! two renderers: at 1 sample per pixel without shadows, interior pixels
 //! (3×3 neighbourhood on one triangle in both) agree to 1e-4, and pixels
 //! where the two see different triangles are under 1% of the image and all
-//! lie on triangle edges. Every scene in `scenes/` (found at test time) is
+//! lie on triangle edges (a textured scene in mipmapped mode: the same
+//! visibility rule and an RMSE bound, as the two backends' texture levels
+//! of detail differ by rule). Every scene in `scenes/` (found at test time) is
 //! checked in every shading model, and so are a few scenes built here to
 //! stress the pipeline. Area lights: the ray tracer's sampled estimate
 //! converges to the rasterizer's dense grid.
@@ -23,12 +25,15 @@ use glint::primitives;
 use glint::progress::NoProgress;
 use glint::scene::LightKind;
 use glint::scene::toml::LoadOptions;
-use glint::settings::AreaSampling;
+use glint::settings::{AreaSampling, TextureFilter};
 
 /// Interior pixels must agree this well.
 const INTERIOR_TOLERANCE: f64 = 1e-4;
 /// At most this share of the pixels may see different triangles.
 const MAX_DIFFERING_SHARE: f64 = 0.01;
+/// Textured scenes in mipmapped mode: RMSE bound over the whole image
+/// (the backends' levels of detail differ by rule, textures.md).
+const MIPMAPPED_RMSE: f64 = 2e-3;
 /// Scenes bigger than this are rendered smaller (same aspect) to keep the
 /// suite quick; the check holds at any size.
 const MAX_PIXELS: u64 = 480 * 360;
@@ -82,6 +87,24 @@ fn crosscheck(name: &str, scene: &Scene, base: &RenderSettings) -> Comparison {
             settings.shading,
             dir.display()
         );
+    }
+    if !scene.textures.is_empty() && settings.texture_filter == TextureFilter::Mipmapped {
+        // textures.md: the rasterizer's level of detail is GL's per 2×2
+        // quad, the ray tracer's its own ray's footprint; the two agree
+        // statistically, not per pixel. Visibility still by the rule above.
+        println!("{name}: mipmapped, RMSE {:.3e}", c.rmse);
+        let off = f.differing_off_edge;
+        let share = c.share_differing().unwrap();
+        if c.rmse > MIPMAPPED_RMSE || off > 0 || share >= MAX_DIFFERING_SHARE {
+            let dir = write_failure_images(&check, &rt, &ra, INTERIOR_TOLERANCE);
+            panic!(
+                "{check}: mipmapped RMSE {:.3e} (bound {MIPMAPPED_RMSE:e}), triangles differ at {:.3}% ({off} off edges); images in {}",
+                c.rmse,
+                share * 100.0,
+                dir.display()
+            );
+        }
+        return c;
     }
     let rule = Agreement::Interior {
         tolerance: INTERIOR_TOLERANCE,
@@ -688,7 +711,7 @@ fn textured_scenes_agree_in_bilinear_mode() {
         for model in ShadingModel::ALL {
             let settings = RenderSettings {
                 shading: model,
-                texture_filter: glint::settings::TextureFilter::Bilinear,
+                texture_filter: TextureFilter::Bilinear,
                 ..shrink(scene.render.settings())
             };
             crosscheck(&format!("{name} (bilinear)"), scene, &settings);

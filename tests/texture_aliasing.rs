@@ -1,5 +1,5 @@
 //! Issue 11's must-show: a mipmapped 1-spp render of a checkerboard plane
-//! receding to the horizon (`scenes/checker-horizon.toml`) has far less
+//! receding to the horizon (`scenes/aliasing/checker-horizon.toml`) has far less
 //! aliasing than a bilinear one, in both backends.
 //!
 //! The measure: the RMSE over every pixel and channel (linear colour)
@@ -22,7 +22,8 @@ use glint::settings::{PixelSamples, TextureFilter};
 const MAX_RATIO: f64 = 0.5;
 
 fn scene() -> Scene {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenes/checker-horizon.toml");
+    let path =
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenes/aliasing/checker-horizon.toml");
     glint::scene::load(&path, LoadOptions::default())
         .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
         .scene
