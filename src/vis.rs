@@ -18,14 +18,16 @@
 //!   of a fragment).
 //!
 //! What later work derives from it, rather than stores (so both backends
-//! give the same values by construction):
+//! give the same values by construction, or each by its documented rule):
 //! - **screen-space derivatives** (textures' mip LOD, GLSL `dFdx`/`dFdy`):
-//!   the barycentrics of the same triangle's plane at the neighbouring film
-//!   positions (sx + 1, sy) and (sx, sy + 1), from the camera's
-//!   [`FilmMap`](crate::camera::FilmMap) and the triangle's corners
-//!   ([`crate::shading::BaryDerivatives`]); a GLSL program's 2×2 quad
-//!   solves the triangle's `gl_Position`s at the quad's other pixels
-//!   instead (`glsl/quad.rs`), which is GL's own plane;
+//!   the barycentrics of the same triangle's plane at neighbouring film
+//!   positions, from the camera's [`FilmMap`](crate::camera::FilmMap) and
+//!   the triangle's corners ([`crate::shading::BaryDerivatives`]): for the
+//!   ray tracer's texture LOD at (sx + 1, sy) and (sx, sy + 1), for the
+//!   rasterizer's at the pixel centres of its GL 2×2 quad
+//!   ([`crate::shading::LodRule`], the backend's plan says which); a GLSL
+//!   program's 2×2 quad solves the triangle's `gl_Position`s at the
+//!   quad's other pixels instead (`glsl/quad.rs`), which is GL's own plane;
 //! - **front-facing**: `doubleSided` turns on the side of the flat rule's
 //!   face normal toward the viewer (`ng·V ≥ 0`,
 //!   [`crate::shading::SurfacePoint::faces_viewer`]); GLSL's

@@ -87,7 +87,7 @@ fn mipmapped_aliases_far_less_than_bilinear_in_both_backends() {
                 "{backend:?} 1 spp against the {name}: bilinear RMSE {b:.4}, mipmapped {m:.4} ({:.2}×)",
                 m / b
             );
-            if !(m <= MAX_RATIO * b) {
+            if m.is_nan() || m > MAX_RATIO * b {
                 failures.push(format!("{backend:?} vs {name}: {m} > {MAX_RATIO} × {b}"));
             }
         }

@@ -15,11 +15,12 @@
 //!
 //! **Level of detail** (mipmapped mode): the UV derivatives per film pixel
 //! from [`BaryDerivatives`] (the barycentrics of the record's triangle
-//! plane at the neighbouring film positions), through the reference's
-//! texture transform. Both backends use these, so they agree in mipmapped
-//! mode too; GL's per-quad differences give the same values for UVs linear
-//! on the film (the rasterizer's quad derivatives and the ray tracer's ray
-//! differentials reduce to this for primary visibility).
+//! plane at neighbouring film positions), through the reference's texture
+//! transform, by the backend's [`LodRule`]: the ray tracer's ray
+//! differentials at the sample ([`BaryDerivatives::at`]), the rasterizer's
+//! GL 2×2 quad ([`BaryDerivatives::of_quad`]). The two agree for UVs linear
+//! on the film and differ under perspective, so the backends agree in this
+//! mode statistically, not per pixel (textures.md).
 
 use glam::{Mat3, Vec2, Vec3, Vec4};
 
