@@ -41,7 +41,7 @@ use crate::vis::SampleHit;
 pub use lanes::PhongLanes;
 pub use lights::{SampleKey, SurfacePoint};
 pub use occluder::{Lanes3, NoShadows, Occluder, QueryLanes, Replay, ShadowQuery};
-pub use surface::{BaryDerivatives, Needs, Surface, plane_barycentrics};
+pub use surface::{BaryDerivatives, LodRule, Needs, Surface, plane_barycentrics};
 pub use texturing::{Coverage, Texturing};
 
 use caches::Caches;

@@ -15,16 +15,17 @@
 //!
 //! **Level of detail** (mipmapped mode): the UV derivatives per film pixel
 //! from [`BaryDerivatives`] (the barycentrics of the record's triangle
-//! plane at the neighbouring film positions), through the reference's
-//! texture transform. Both backends use these, so they agree in mipmapped
-//! mode too; GL's per-quad differences give the same values for UVs linear
-//! on the film (the rasterizer's quad derivatives and the ray tracer's ray
-//! differentials reduce to this for primary visibility).
+//! plane at neighbouring film positions), through the reference's texture
+//! transform, by the backend's [`LodRule`]: the ray tracer's ray
+//! differentials at the sample ([`BaryDerivatives::at`]), the rasterizer's
+//! GL 2×2 quad ([`BaryDerivatives::of_quad`]). The two agree for UVs linear
+//! on the film and differ under perspective, so the backends agree in this
+//! mode statistically, not per pixel (textures.md).
 
 use glam::{Mat3, Vec2, Vec3, Vec4};
 
-use super::BaryDerivatives;
 use super::surface::Surface;
+use super::{BaryDerivatives, LodRule};
 use crate::camera::{FilmMap, FilmSample, Viewer};
 use crate::geometry::Geometry;
 use crate::scene::texture_table::texture_filter;
@@ -49,6 +50,8 @@ pub struct Texturing<'a> {
     textures: &'a [SceneTexture],
     filter: Filter,
     film: FilmMap,
+    /// The backend's level-of-detail rule (mipmapped mode).
+    lod: LodRule,
     /// Per material: alpha cut-out at this cutoff (MASK; BLEND as MASK at
     /// 0.5, the rasterizer's rule, see [`AlphaMode::Blend`]).
     cutoffs: Vec<Option<f32>>,
@@ -79,9 +82,14 @@ pub enum Coverage {
 impl<'a> Texturing<'a> {
     /// The texturing of `scene` (whose flattened geometry is made by
     /// [`Geometry::from_scene`] in the same mesh order) seen through
-    /// `film` with `filter`; `None` when no material reads more than its
-    /// constant terms.
-    pub fn new(scene: &'a Scene, film: FilmMap, filter: TextureFilter) -> Option<Self> {
+    /// `film` with `filter`, the level of detail by `lod`; `None` when no
+    /// material reads more than its constant terms.
+    pub fn new(
+        scene: &'a Scene,
+        film: FilmMap,
+        filter: TextureFilter,
+        lod: LodRule,
+    ) -> Option<Self> {
         let inputs: Vec<MaterialInputs> = (0..scene.materials.len())
             .map(|m| scene.inputs(m).clone())
             .collect();
@@ -146,6 +154,7 @@ impl<'a> Texturing<'a> {
             textures: &scene.textures,
             filter: texture_filter(filter),
             film,
+            lod,
             cutoffs,
             blends,
             any_cut_out,
@@ -274,7 +283,7 @@ impl<'a> Texturing<'a> {
     #[inline]
     fn derivatives(&self, g: &Geometry, t: usize, at: &FilmSample) -> Option<BaryDerivatives> {
         match self.filter {
-            Filter::Mipmapped => BaryDerivatives::at(&self.film, g.corners(t), at.sx, at.sy),
+            Filter::Mipmapped => self.lod.derivatives(&self.film, g.corners(t), at),
             Filter::Bilinear => None,
         }
     }
