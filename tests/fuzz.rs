@@ -342,6 +342,10 @@ fn gltf_seeds() -> Vec<Vec<u8>> {
             .to_vec(),
     ];
     seeds.extend(compressed);
+    // A real textured asset: images, samplers, textures, TEXCOORD_0.
+    let textured =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/assets/BoxTextured/BoxTextured.glb");
+    seeds.push(std::fs::read(textured).unwrap());
     seeds
 }
 
