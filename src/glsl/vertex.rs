@@ -25,69 +25,49 @@ use crate::scene::{Mesh, Scene};
 /// Vertices per piece of work (one runner each).
 const CHUNK: usize = 1 << 14;
 
+/// `k` component arrays from `rows`: component `c < width` is `get(row, c)`,
+/// the rest GL's defaults (0, and 1 for w).
+fn columns<T>(rows: &[T], width: usize, k: usize, get: impl Fn(&T, usize) -> f32) -> Vec<Vec<f32>> {
+    (0..k)
+        .map(|c| match c {
+            c if c < width => rows.iter().map(|r| get(r, c)).collect(),
+            3 => vec![1.0; rows.len()],
+            _ => vec![0.0; rows.len()],
+        })
+        .collect()
+}
+
 /// The component arrays of one attribute of `mesh`, `k` components.
 fn attribute(
     mesh: &Mesh,
     src: AttributeSource,
     k: usize,
 ) -> std::result::Result<Vec<Vec<f32>>, String> {
+    if let Some(why) = src.missing_in(mesh) {
+        return Err(why);
+    }
     let n = mesh.data.positions.len();
-    let default = |c: usize| if c == 3 { 1.0 } else { 0.0 };
-    let from3 = |v: &[glam::Vec3]| -> Vec<Vec<f32>> {
-        (0..k)
-            .map(|c| match c {
-                0..3 => v.iter().map(|p| p[c]).collect(),
-                _ => vec![default(c); n],
-            })
-            .collect()
-    };
+    let vec3 = |v: &glam::Vec3, c: usize| v[c];
     Ok(match src {
-        AttributeSource::Position => from3(&mesh.data.positions),
+        AttributeSource::Position => columns(&mesh.data.positions, 3, k, vec3),
         AttributeSource::Normal => match &mesh.data.normals {
             Some(ns) => {
                 let unit: Vec<glam::Vec3> = ns.iter().map(|v| v.normalize_or_zero()).collect();
-                from3(&unit)
+                columns(&unit, 3, k, vec3)
             }
-            None => from3(&area_weighted_normals(&mesh.data)),
+            None => columns(&area_weighted_normals(&mesh.data), 3, k, vec3),
         },
         AttributeSource::Color => match &mesh.data.colors {
-            Some(cs) if cs.len() == n => (0..k)
-                .map(|c| match c {
-                    0..4 => cs.iter().map(|v| v[c]).collect(),
-                    _ => vec![default(c); n],
-                })
-                .collect(),
+            Some(cs) if cs.len() == n => columns(cs, 4, k, |v, c| v[c]),
             _ => (0..k).map(|_| vec![1.0; n]).collect(),
         },
-        AttributeSource::Uv0 | AttributeSource::Uv1 | AttributeSource::Tangent => {
-            if let Some(why) = src.missing_in(mesh) {
-                return Err(why);
-            }
-            let rows: Vec<[f32; 4]> = match src {
-                AttributeSource::Tangent => mesh
-                    .data
-                    .tangents
-                    .as_ref()
-                    .unwrap()
-                    .iter()
-                    .map(|t| t.to_array())
-                    .collect(),
-                _ => mesh.data.uvs[usize::from(src == AttributeSource::Uv1)]
-                    .iter()
-                    .map(|v| [v.x, v.y, 0.0, 1.0])
-                    .collect(),
-            };
-            let width = if src == AttributeSource::Tangent {
-                4
-            } else {
-                2
-            };
-            (0..k)
-                .map(|c| match c {
-                    c if c < width => rows.iter().map(|r| r[c]).collect(),
-                    _ => vec![default(c); n],
-                })
-                .collect()
+        AttributeSource::Uv0 | AttributeSource::Uv1 => {
+            let set = usize::from(src == AttributeSource::Uv1);
+            columns(&mesh.data.uvs[set], 2, k, |v, c| v[c])
+        }
+        AttributeSource::Tangent => {
+            let ts = mesh.data.tangents.as_deref().unwrap_or_default();
+            columns(ts, 4, k, |v, c| v[c])
         }
     })
 }
