@@ -6,9 +6,11 @@ programs, and cases.json, the manifest that tests/gl_oracle.rs reads.
 
   make_cases.py OUT_DIR [--lecture SEED.md]
 
-The lecture's two WebGL programs are copied verbatim from the end of the
-illumination lecture (default: ../../../shared/seed/illumination-lecture.md
-from this file, else $GLINT_LECTURE) into OUT_DIR/shaders/{gouraud,phong}.{vert,frag}.
+The lecture's two WebGL programs are the repository's verbatim copies in
+scenes/shaders/{gouraud,phong}.{vert,frag}, written to OUT_DIR/shaders/. Where
+the lecture itself is at hand (--lecture SEED.md, $GLINT_LECTURE, or
+shared/seed/illumination-lecture.md beside the checkout), the copies are first
+checked against its code blocks, byte for byte.
 
 Manifest (cases.json): {"version": 1, "cases": [case, ...]}, each case
   name        file stem; the scene is "<name>.toml" in OUT_DIR
@@ -493,16 +495,30 @@ def light_camera_cases(c):
 # --------------------------------------------------------------------------
 # [shader] programs
 
+LECTURE_FILES = ("gouraud.vert", "gouraud.frag", "phong.vert", "phong.frag")
+
+
 def lecture_programs(seed):
-    """The four code blocks of the lecture's 'Shading in WebGL' programs,
-    verbatim: Gouraud vertex, Gouraud fragment, Phong vertex, Phong fragment."""
+    """The four programs of the lecture's 'Shading in WebGL' section:
+    Gouraud vertex, Gouraud fragment, Phong vertex, Phong fragment, read from
+    the repository's copies; checked against the lecture when `seed` names it."""
+    shaders = os.path.normpath(os.path.join(HERE, "../../scenes/shaders"))
+    copies = []
+    for name in LECTURE_FILES:
+        with open(os.path.join(shaders, name), encoding="utf-8") as f:
+            copies.append(f.read())
+    if seed is None:
+        return copies
     with open(seed, encoding="utf-8") as f:
         text = f.read()
     blocks = re.findall(r"```\n(.*?)```", text, re.S)
     glsl = [b for b in blocks if "gl_Position" in b or "gl_FragColor" in b]
     if len(glsl) != 4:
         raise SystemExit(f"{seed}: expected the lecture's 4 GLSL blocks, found {len(glsl)}")
-    return glsl
+    for name, copy, block in zip(LECTURE_FILES, copies, glsl):
+        if copy != block:
+            raise SystemExit(f"scenes/shaders/{name}: not a verbatim copy of the lecture's block in {seed}")
+    return copies
 
 
 TOON_VERT = """// GLSL ES 1.00 (WebGL 1): toon bands, world-space lighting
@@ -822,8 +838,7 @@ def main(argv):
             if os.path.exists(cand):
                 args.lecture = cand
                 break
-        else:
-            raise SystemExit("make_cases.py: the lecture was not found: give --lecture SEED.md or $GLINT_LECTURE")
+        # else: no lecture at hand (a clone on its own); the copies are used unchecked
     c = Cases(args.out)
     texture_cases(c)
     light_camera_cases(c)
