@@ -262,3 +262,34 @@ fn raster_samples_share_their_pixels_quad_lod() {
     );
     assert!(moved.get() > checked / 4, "{} of {checked}", moved.get());
 }
+
+/// The rule this file checks the rasterizer against is the one the OpenGL
+/// at hand takes: `tools/gl-oracle/lod_probe.py` reads GL's λ back per
+/// pixel and exits 0 only when the coarse quad from the bottom-left pixel
+/// is the closest of its candidate rules (3: no GL, a skip unless
+/// `GLINT_REQUIRE_GL=1`).
+#[test]
+fn opengl_takes_the_quad_rule_the_rasterizer_follows() {
+    let py = common::oracle::python();
+    let script = common::oracle::manifest_dir().join("tools/gl-oracle/lod_probe.py");
+    let out = std::process::Command::new(&py)
+        .arg(&script)
+        .output()
+        .unwrap_or_else(|e| panic!("cannot run {}: {e}", py.display()));
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    if out.status.code() == Some(3) {
+        assert!(
+            !common::oracle::required(),
+            "GLINT_REQUIRE_GL=1 but lod_probe.py found no OpenGL: {stderr}"
+        );
+        println!("SKIPPED: no OpenGL for lod_probe.py ({})", stderr.trim());
+        return;
+    }
+    println!("{stdout}");
+    assert!(
+        out.status.success(),
+        "GL's implicit LOD is not the coarse bottom-left quad rule:\n{stdout}{stderr}"
+    );
+    assert!(stdout.contains("closest: coarseBL"), "{stdout}");
+}

@@ -26,7 +26,11 @@ approximation's largest error; every fine or per-pixel rule is off by
 
 import sys
 
-import numpy as np
+try:
+    import numpy as np
+except ImportError as e:  # not the oracle's venv: no GL stack here either
+    print(f"lod_probe: no OpenGL: {e}", file=sys.stderr)
+    sys.exit(3)
 
 N, LEVELS, W, H = 1024, 11, 16, 16
 
