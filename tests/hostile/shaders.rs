@@ -10,6 +10,9 @@
 //! (direct recursion: naga's "Unknown function 'f'", no
 //! `main`: "Missing entry point", no `gl_Position`: "must return a
 //! `@builtin(position)`") and are now fixed in glint-glsl's front end.
+//! Three more took naga minutes, gigabytes or its whole stack (a 200,000-
+//! term expression, a macro bomb, a macro that opens a bracket): now
+//! bounded after macro expansion before naga parses.
 
 use super::{Case, Expect, SMALL, Setup, fifo, write};
 
@@ -198,6 +201,34 @@ pub fn class10() -> Vec<Case> {
                 "(".repeat(5000),
                 ")".repeat(5000)
             )),
+            BINDINGS,
+        ),
+        case(
+            "one expression of 200,000 additions (minutes in naga's front end)",
+            refused(&["s.frag:3:1:", "longer than 16384 tokens after macro expansion"]),
+            v(),
+            frag(&format!("    float s = {};\n    gl_FragColor = vec4(uColor * s, 1.0);", vec!["1.0"; 200_000].join("+"))),
+            BINDINGS,
+        ),
+        case(
+            "a macro bomb (2^30 tokens through thirty #defines)",
+            refused(&["s.frag:", "after macro expansion"]),
+            v(),
+            {
+                let defs: String = (0..30).map(|i| format!("#define M{i} (M{} + M{})\n", i + 1, i + 1)).collect();
+                format!("precision mediump float;\n{defs}#define M30 1.0\nuniform vec3 uColor;\nvoid main() {{\n    gl_FragColor = vec4(uColor * M0, 1.0);\n}}\n")
+            },
+            BINDINGS,
+        ),
+        case(
+            "a macro that opens a bracket, used 200,000 times (naga overflowed its stack)",
+            refused(&["s.frag:2:1:", "unbalanced brackets"]),
+            v(),
+            format!(
+                "precision mediump float;\n#define O (\n#define C )\nuniform vec3 uColor;\nvoid main() {{\n    gl_FragColor = vec4(uColor * {}1.0{}, 1.0);\n}}\n",
+                "O ".repeat(200_000),
+                " C".repeat(200_000)
+            ),
             BINDINGS,
         ),
         case(

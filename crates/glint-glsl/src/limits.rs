@@ -11,6 +11,12 @@ pub const MAX_SOURCE_BYTES: usize = 4 << 20;
 /// Deepest nesting of `(`, `[` and `{` together, and the longest run of
 /// prefix operators (`- - - x`).
 pub const MAX_NESTING: usize = 96;
+/// Most tokens in one top-level declaration (a function, a global) after
+/// macro expansion: naga's front end takes time quadratic in a function's
+/// length (see `rewrite/expansion.rs`).
+pub const MAX_EXPANDED_TOKENS_PER_ITEM: usize = 16_384;
+/// Deepest bracket nesting after macro expansion.
+pub const MAX_EXPANDED_NESTING: usize = 256;
 /// Largest array length in a declaration.
 pub const MAX_ARRAY_LEN: usize = 4096;
 /// Most scalar components in one variable (an array of 1024 vec4s).

@@ -26,6 +26,7 @@
 
 mod blocks;
 mod decl;
+mod expansion;
 mod hostile;
 pub(crate) mod split;
 
@@ -124,6 +125,7 @@ pub(crate) fn rewrite(
         message: format!("invalid character U+{:04X} in GLSL source", b.ch as u32),
     })?;
     hostile::check_hostile(src, &toks)?;
+    expansion::check_expansion(src, &toks)?;
     let mut rw = Rw {
         src,
         toks: &toks,
