@@ -136,6 +136,11 @@ fn class_11_hostile_textures() {
     hostile::run_class("hostile-11", Some(11));
 }
 
+#[test]
+fn class_12_hostile_skins_and_morph_targets() {
+    hostile::run_class("hostile-12", Some(12));
+}
+
 /// The scene's triangle budget counts primitives and glTF models together,
 /// before any triangle is generated (a small budget shows the message).
 #[test]

@@ -8,6 +8,7 @@ pub mod cases;
 pub mod degenerate;
 pub mod round1;
 pub mod shaders;
+pub mod skins;
 pub mod textures;
 
 use std::ffi::OsString;
@@ -353,6 +354,7 @@ pub fn run_class(group: &str, class: Option<u8>) {
     all.extend(round1::all());
     all.extend(shaders::class10());
     all.extend(textures::class11());
+    all.extend(skins::class12());
     for case in all.iter().filter(|c| class.is_none_or(|k| c.class == k)) {
         count += 1;
         if let Err(e) = run_case(group, case, true) {

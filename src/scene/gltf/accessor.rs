@@ -216,6 +216,51 @@ pub(super) fn read_vec3(
     Ok(read_channel(cx, root, buffers, index, attribute, what)?.vec3s())
 }
 
+/// Adds the bufferViews accessor `a` reads (its own and its sparse ones).
+pub(super) fn views_of(root: &json::Root, a: usize, views: &mut std::collections::BTreeSet<usize>) {
+    let acc = &root.accessors[a];
+    if let Some(v) = acc.buffer_view {
+        views.insert(v.value());
+    }
+    if let Some(s) = &acc.sparse {
+        views.insert(s.indices.buffer_view.value());
+        views.insert(s.values.buffer_view.value());
+    }
+}
+
+/// Reads a MAT4 FLOAT accessor (a skin's inverseBindMatrices), column
+/// major as glTF stores it, refusing non-finite values.
+pub(super) fn read_matrices(
+    cx: &Cx,
+    root: &json::Root,
+    buffers: &Buffers,
+    index: usize,
+    what: &str,
+) -> Result<Vec<glam::Mat4>> {
+    let item = format!("accessors[{index}]");
+    let (t, c) = kind(root, index);
+    if (t, c) != (Some(Type::Mat4), Some(ComponentType::F32)) || root.accessors[index].normalized {
+        return Err(cx.err(
+            item,
+            format!(
+                "{what} must be MAT4 FLOAT; found {} {}",
+                component_name(c),
+                type_name(t)
+            ),
+        ));
+    }
+    let read = |b: &[u8], at: usize| {
+        glam::Mat4::from_cols_array(&std::array::from_fn(|k| {
+            quantization::raw_component(b, at, ComponentType::F32, k)
+        }))
+    };
+    let m = read_elements(cx, root, buffers, index, 64, glam::Mat4::ZERO, read)?;
+    if let Some(k) = m.iter().position(|m| !m.is_finite()) {
+        return Err(cx.err(item, format!("{what} element {k} is not finite")));
+    }
+    Ok(m)
+}
+
 /// Reads an index accessor: SCALAR of UNSIGNED_BYTE, UNSIGNED_SHORT or
 /// UNSIGNED_INT.
 pub(super) fn read_indices(

@@ -1,6 +1,7 @@
 //! What a model holds that glint does not render: one warning each per
 //! file (material extensions, texture images passed over for their
-//! fallback, skins, morph targets, animations). (alphaMode BLEND is the
+//! fallback, animations: skins and morph targets are drawn at the rest
+//! pose, [`super::deform`]). (alphaMode BLEND is the
 //! rasterizer's warning, [`crate::raster::blend_warning`]: the ray tracer
 //! composites it.)
 
@@ -35,26 +36,10 @@ pub(super) fn warn(
             format!("{ext} images are not decoded: the textures' plain source images are used"),
         );
     }
-    if !root.skins.is_empty() {
-        cx.warn(
-            "",
-            "skins are ignored: skinned meshes are drawn unposed, placed by their nodes",
-        );
-    }
-    if root
-        .meshes
-        .iter()
-        .any(|m| m.primitives.iter().any(|p| p.targets.is_some()))
-    {
-        cx.warn(
-            "",
-            "morph targets are ignored: meshes are drawn with their base shape",
-        );
-    }
     if !root.animations.is_empty() {
         cx.warn(
             "",
-            "animations are ignored: the model is drawn as its nodes place it",
+            "animations are ignored: the model is drawn at its rest pose (nodes, skins and morph weights as stored)",
         );
     }
 }

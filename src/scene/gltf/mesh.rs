@@ -299,7 +299,20 @@ pub(super) fn decode_with_tangents(
     mode: Mode,
     needs: AttributeNeeds,
 ) -> Result<MeshData> {
-    let mut data = decode(cx, root, buffers, m, p, mode, needs)?;
+    let data = decode(cx, root, buffers, m, p, mode, needs)?;
+    add_tangents(cx, root, m, p, needs, data)
+}
+
+/// MikkTSpace tangents for decoded (and posed) primitive `p` of mesh `m`
+/// where its material has a normal map and it has no TANGENT.
+pub(super) fn add_tangents(
+    cx: &mut Cx,
+    root: &json::Root,
+    m: usize,
+    p: usize,
+    needs: AttributeNeeds,
+    mut data: MeshData,
+) -> Result<MeshData> {
     if needs.tangents {
         let item = primitive_item(root, m, p);
         match ensure_tangents(&mut data).map_err(|e| cx.err(&item, e))? {
@@ -315,6 +328,31 @@ pub(super) fn decode_with_tangents(
         }
     }
     Ok(data)
+}
+
+/// A primitive shared by its unchanged instances: decoded once, the last
+/// of them taking the decoded data.
+pub(super) fn shared(
+    cx: &mut Cx,
+    decoded: &mut std::collections::HashMap<(usize, usize), MeshData>,
+    uses: &mut std::collections::HashMap<(usize, usize), usize>,
+    key: (usize, usize),
+    decode: &mut dyn FnMut(&mut Cx) -> Result<MeshData>,
+) -> Result<MeshData> {
+    let left = uses.get_mut(&key).expect("counted when planned");
+    *left -= 1;
+    Ok(match (decoded.remove(&key), *left) {
+        (Some(d), 0) => d,
+        (None, 0) => decode(cx)?,
+        (known, _) => {
+            let d = match known {
+                Some(d) => d,
+                None => decode(cx)?,
+            };
+            decoded.insert(key, d.clone());
+            d
+        }
+    })
 }
 
 /// TEXCOORD_n, COLOR_0 and TANGENT as `needs` asks, from the Draco stream

@@ -18,8 +18,11 @@
 //! are supported. Compressed geometry is decoded first:
 //! KHR_draco_mesh_compression primitives by `draco-core` (module `draco`),
 //! EXT_meshopt_compression bufferViews by meshoptimizer (module
-//! `meshopt`). Textures, skins, morph targets, animations, emission and
-//! transparency are ignored, with one warning each per file.
+//! `meshopt`). Skins and morph targets are drawn at the rest pose (module
+//! `deform`): morph targets at their default weights (node.weights, else
+//! mesh.weights), then skins by their joints' world transforms and
+//! inverse bind matrices, the skinned mesh's own node transform ignored
+//! (glTF's rule). Animations are ignored with a warning (the rest pose).
 //!
 //! # Materials → Phong
 //! With `c` = baseColorFactor.rgb, `m` = metallicFactor, `r` =
@@ -86,14 +89,17 @@
 mod accessor;
 mod buffer_total;
 mod container;
+mod deform;
 mod draco;
 mod ignored;
 mod json_path;
 mod material;
 mod mesh;
 mod meshopt;
+mod morph;
 mod nodes;
 mod quantization;
+mod skin;
 mod textures;
 mod uri;
 mod view;
@@ -284,21 +290,24 @@ fn load_into(
     let mut uses: HashMap<(usize, usize), usize> = HashMap::new();
     let mut views = BTreeSet::new();
     let mut used_materials = BTreeSet::new();
-    let (mut total_tris, mut total_verts) = (0u64, 0u64);
+    let (mut total_tris, mut total_verts, mut deformed) = (0u64, 0u64, 0u64);
     for p in &placed {
         let Some(m) = root.nodes[p.node].mesh.map(|m| m.value()) else {
             continue;
         };
-        if Mat3::from_mat4(p.world).determinant() == 0.0 {
+        let skinned = deform::Deform::skinned(root, p.node);
+        if !skinned && Mat3::from_mat4(p.world).determinant() == 0.0 {
             cx.warn(
                 &format!("nodes[{}]", p.node),
                 format!("its world transform is singular (a zero scale): meshes[{m}] is skipped"),
             );
             continue;
         }
-        instances.push((p.node, p.world, m));
+        let all_needs = |prim: &gltf::json::mesh::Primitive| needs_of(prim).union(program_needs);
+        let at = (p.node, m);
+        let d = deform::plan(&mut cx, root, at, all_needs, &mut views, &mut deformed)?;
         for (i, prim) in root.meshes[m].primitives.iter().enumerate() {
-            *uses.entry((m, i)).or_default() += 1;
+            *uses.entry((m, i)).or_default() += usize::from(!d.changes(i));
             if modes.contains_key(&(m, i)) {
                 continue;
             }
@@ -311,7 +320,7 @@ fn load_into(
                     used_materials.extend(prim.material.map(|m| m.value()));
                 }
                 for a in mesh::accessors_of(prim, needs) {
-                    views_of(root, a, &mut views);
+                    accessor::views_of(root, a, &mut views);
                 }
                 let item = mesh::primitive_item(root, m, i);
                 if let Some(ext) = draco::extension(&cx, root, prim, &item)? {
@@ -320,6 +329,7 @@ fn load_into(
             }
             modes.insert((m, i), mode);
         }
+        instances.push((p.node, p.world, m, d));
         // Refuse an instancing bomb from the counts alone, before decoding.
         for (i, prim) in root.meshes[m].primitives.iter().enumerate() {
             if let Some(mode) = modes[&(m, i)] {
@@ -425,28 +435,42 @@ fn load_into(
 
     let mut decoded: HashMap<(usize, usize), MeshData> = HashMap::new();
     let mut meshes = Vec::new();
-    for &(_, world, m) in &instances {
+    let mut worlds = None;
+    for (_, world, m, d) in &instances {
+        let (world, m) = (*world, *m);
         let json_mesh = &root.meshes[m];
         for (i, prim) in json_mesh.primitives.iter().enumerate() {
             let Some(mode) = modes[&(m, i)] else {
                 continue;
             };
-            let left = uses.get_mut(&(m, i)).expect("counted above");
-            *left -= 1;
             let needs = needs_by_prim[&(m, i)].union(program_needs);
-            let decode =
-                |cx: &mut Cx| mesh::decode_with_tangents(cx, root, &buffers, m, i, mode, needs);
-            let data = match (decoded.remove(&(m, i)), *left) {
-                (Some(d), 0) => d,
-                (None, 0) => decode(&mut cx)?,
-                (known, _) => {
-                    let d = match known {
-                        Some(d) => d,
-                        None => decode(&mut cx)?,
-                    };
-                    decoded.insert((m, i), d.clone());
-                    d
-                }
+            let mut transform = world;
+            let data = if d.changes(i) {
+                // Its own copy, posed before tangents are made for it.
+                let mut data = mesh::decode(&mut cx, root, &buffers, m, i, mode, needs)?;
+                let b = &buffers;
+                transform = deform::apply(
+                    &cx,
+                    root,
+                    b,
+                    &mut worlds,
+                    d,
+                    (m, i),
+                    needs,
+                    &mut data,
+                    world,
+                )?;
+                mesh::add_tangents(&mut cx, root, m, i, needs, data)?
+            } else {
+                mesh::shared(
+                    &mut cx,
+                    &mut decoded,
+                    &mut uses,
+                    (m, i),
+                    &mut |cx: &mut Cx| {
+                        mesh::decode_with_tangents(cx, root, &buffers, m, i, mode, needs)
+                    },
+                )?
             };
             let material = match prim.material {
                 Some(mat) => mat.value(),
@@ -463,7 +487,7 @@ fn load_into(
             meshes.push(GltfMesh {
                 name,
                 data,
-                transform: world,
+                transform,
                 material,
             });
         }
@@ -481,16 +505,4 @@ fn load_into(
         lights,
         warnings: cx.warnings,
     })
-}
-
-/// Adds the bufferViews accessor `a` reads (its own and its sparse ones).
-fn views_of(root: &gltf::json::Root, a: usize, views: &mut BTreeSet<usize>) {
-    let acc = &root.accessors[a];
-    if let Some(v) = acc.buffer_view {
-        views.insert(v.value());
-    }
-    if let Some(s) = &acc.sparse {
-        views.insert(s.indices.buffer_view.value());
-        views.insert(s.values.buffer_view.value());
-    }
 }

@@ -75,7 +75,7 @@ pub(super) fn reached(cx: &mut Cx, root: &json::Root) -> Result<Vec<Placed>> {
 }
 
 /// The node's own transform: its matrix, else T·R·S (rotation normalized).
-fn local(cx: &Cx, root: &json::Root, n: usize) -> Result<Mat4> {
+pub(super) fn local(cx: &Cx, root: &json::Root, n: usize) -> Result<Mat4> {
     let node = &root.nodes[n];
     let finite = |name: &str, v: &[f32]| {
         if v.iter().all(|x| x.is_finite()) {

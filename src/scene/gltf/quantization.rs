@@ -15,9 +15,16 @@
 //! | TANGENT      | VEC4       | yes   | norm.    | –             | norm.    | –              |
 //! | TEXCOORD_n   | VEC2       | yes   | either   | either        | either   | either         |
 //! | COLOR_n      | VEC3, VEC4 | yes   | –        | norm.         | –        | norm.          |
+//! | JOINTS_n     | VEC4       | –     | –        | plain         | –        | plain          |
+//! | WEIGHTS_n    | VEC4       | yes   | –        | norm.         | –        | norm.          |
+//! | target POSITION | VEC3    | yes   | either   | –             | either   | –              |
+//! | target NORMAL, TANGENT | VEC3 | yes | norm.  | –             | norm.    | –              |
 //!
 //! ("either": normalized or not; the quantized forms are the extension's,
-//! the UNSIGNED normalized texture coordinates and colours are core glTF.)
+//! the UNSIGNED normalized texture coordinates and colours are core glTF,
+//! as are JOINTS_n and WEIGHTS_n; "plain": not normalized; the morph
+//! target rows are the extension's "Extending Morph Target Attributes"
+//! table, target TANGENT being the VEC3 displacement of TANGENT.xyz.)
 //! glint accepts these forms whether or not the file lists
 //! KHR_mesh_quantization in `extensionsUsed`, as three.js does.
 
@@ -32,6 +39,14 @@ pub(super) enum Attribute {
     Tangent,
     TexCoord,
     Color,
+    /// JOINTS_n: joint indices.
+    Joints,
+    /// WEIGHTS_n: joint weights.
+    Weights,
+    /// A morph target's POSITION displacement.
+    TargetPosition,
+    /// A morph target's NORMAL or TANGENT displacement.
+    TargetDirection,
 }
 
 /// How an integer component is stored.
@@ -41,14 +56,19 @@ enum Storage {
     Normalized,
     /// Normalized or not.
     Either,
+    /// Only as a plain (not normalized) integer.
+    Plain,
 }
 
 impl Attribute {
     /// The element types allowed.
     pub fn types(self) -> &'static [Type] {
         match self {
-            Attribute::Position | Attribute::Normal => &[Type::Vec3],
-            Attribute::Tangent => &[Type::Vec4],
+            Attribute::Position
+            | Attribute::Normal
+            | Attribute::TargetPosition
+            | Attribute::TargetDirection => &[Type::Vec3],
+            Attribute::Tangent | Attribute::Joints | Attribute::Weights => &[Type::Vec4],
             Attribute::TexCoord => &[Type::Vec2],
             Attribute::Color => &[Type::Vec3, Type::Vec4],
         }
@@ -63,7 +83,10 @@ impl Attribute {
                 Some(Storage::Either)
             }
             (Attribute::Normal | Attribute::Tangent, I8 | I16) => Some(Storage::Normalized),
-            (Attribute::Color, U8 | U16) => Some(Storage::Normalized),
+            (Attribute::Color | Attribute::Weights, U8 | U16) => Some(Storage::Normalized),
+            (Attribute::Joints, U8 | U16) => Some(Storage::Plain),
+            (Attribute::TargetPosition, I8 | I16) => Some(Storage::Either),
+            (Attribute::TargetDirection, I8 | I16) => Some(Storage::Normalized),
             _ => None,
         }
     }
@@ -71,8 +94,9 @@ impl Attribute {
     /// Whether components of type `c`, `normalized` or not, are allowed.
     pub fn allows(self, c: ComponentType, normalized: bool) -> bool {
         match (c, self.storage(c)) {
-            (ComponentType::F32, _) => !normalized,
+            (ComponentType::F32, _) => !normalized && self != Attribute::Joints,
             (_, Some(Storage::Either)) => true,
+            (_, Some(Storage::Plain)) => !normalized,
             (_, Some(Storage::Normalized)) => normalized,
             (_, None) => false,
         }
@@ -81,10 +105,14 @@ impl Attribute {
     /// The formats allowed, for messages ("FLOAT, normalized BYTE, ...").
     pub fn allowed_list(self) -> String {
         use ComponentType::{I8, I16, U8, U16};
-        let mut out = vec!["FLOAT".to_string()];
+        let mut out = match self {
+            Attribute::Joints => Vec::new(),
+            _ => vec!["FLOAT".to_string()],
+        };
         for c in [I8, U8, I16, U16] {
             match self.storage(c) {
                 Some(Storage::Either) => out.push(format!("{} (normalized or not)", name(c))),
+                Some(Storage::Plain) => out.push(format!("{} (not normalized)", name(c))),
                 Some(Storage::Normalized) => out.push(format!("normalized {}", name(c))),
                 None => {}
             }
@@ -260,6 +288,34 @@ mod tests {
         assert_eq!(
             Normal.allowed_list(),
             "VEC3 FLOAT, normalized BYTE, normalized SHORT"
+        );
+    }
+
+    #[test]
+    fn skin_and_morph_target_formats() {
+        use Attribute::*;
+        // glTF 2.0 §3.7.3.1 (JOINTS_n, WEIGHTS_n) and the extension's
+        // morph target table.
+        for c in [U8, U16] {
+            assert!(Joints.allows(c, false) && !Joints.allows(c, true));
+            assert!(Weights.allows(c, true) && !Weights.allows(c, false));
+        }
+        assert!(!Joints.allows(F32, false) && Weights.allows(F32, false));
+        assert!(!Joints.allows(I8, false) && !Weights.allows(I16, true));
+        for c in [I8, I16] {
+            assert!(TargetPosition.allows(c, true) && TargetPosition.allows(c, false));
+            assert!(TargetDirection.allows(c, true) && !TargetDirection.allows(c, false));
+        }
+        for c in [U8, U16, U32] {
+            assert!(!TargetPosition.allows(c, false) && !TargetDirection.allows(c, true));
+        }
+        assert_eq!(
+            Joints.allowed_list(),
+            "VEC4 UNSIGNED_BYTE (not normalized), UNSIGNED_SHORT (not normalized)"
+        );
+        assert_eq!(
+            TargetPosition.allowed_list(),
+            "VEC3 FLOAT, BYTE (normalized or not), SHORT (normalized or not)"
         );
     }
 
