@@ -3,7 +3,8 @@
 //! million joints, joint indices out of range, non-finite weights, an
 //! inverse-bind-matrix accessor too short, joints whose hierarchy is a
 //! cycle, and a joint at the end of a chain of a million nodes (which
-//! must render). Each refusal is one line naming the file and the item,
+//! must render; the joint's walk up is iterative and each world computed
+//! once). Each refusal is one line naming the file and the item,
 //! before a pixel is written. JSON has no NaN: `1e39` stands for a
 //! non-finite weight (it reads as infinity in f32); a NaN WEIGHTS value is
 //! stored in the buffer.
@@ -13,7 +14,8 @@ use serde_json::{Value, json};
 use super::{Case, Expect, Setup, write};
 
 /// Positions (3 × VEC3), JOINTS_0 (3 × u8 VEC4), WEIGHTS_0 (3 × f32
-/// VEC4: 1/0, 0/1, 0.5/0.5) and two identity inverse bind matrices.
+/// VEC4: 1/0, 0/1, 0.5/0.5), two identity inverse bind matrices, then
+/// [`BIG`] VEC3 of zeros.
 fn skin_bin(weight: f32) -> Vec<u8> {
     let mut b = Vec::new();
     for p in [[0.0f32, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]] {
@@ -32,25 +34,29 @@ fn skin_bin(weight: f32) -> Vec<u8> {
                 .flat_map(|f| f.to_le_bytes()),
         );
     }
+    b.resize(224 + BIG * 12, 0);
     b
 }
 
+/// Vertices of the zeros that close the buffer (bufferViews[4]).
+const BIG: usize = 16_384;
+
 /// A skinned triangle: nodes[0] holds the mesh and skins[0], whose joints
 /// are nodes[1] and its child nodes[2]; a mesh weight for one morph target
-/// (accessors[4], zeros without a bufferView) of weight 0.
+/// (accessors[4], the positions again) of weight 0.
 fn skin_gltf() -> Value {
     let view = |o: usize, l: usize| json!({"buffer": 0, "byteOffset": o, "byteLength": l});
     json!({
         "asset": {"version": "2.0"},
-        "buffers": [{"uri": "s.bin", "byteLength": 224}],
-        "bufferViews": [view(0, 36), view(36, 12), view(48, 48), view(96, 128)],
+        "buffers": [{"uri": "s.bin", "byteLength": 224 + BIG * 12}],
+        "bufferViews": [view(0, 36), view(36, 12), view(48, 48), view(96, 128), view(224, BIG * 12)],
         "accessors": [
             {"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3",
              "min": [0, 0, 0], "max": [1, 1, 0]},
             {"bufferView": 1, "componentType": 5121, "count": 3, "type": "VEC4"},
             {"bufferView": 2, "componentType": 5126, "count": 3, "type": "VEC4"},
             {"bufferView": 3, "componentType": 5126, "count": 2, "type": "MAT4"},
-            {"componentType": 5126, "count": 3, "type": "VEC3"}
+            {"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3"}
         ],
         "meshes": [{"primitives": [{
             "attributes": {"POSITION": 0, "JOINTS_0": 1, "WEIGHTS_0": 2},
@@ -102,9 +108,11 @@ pub fn class12() -> Vec<Case> {
             Expect::Refused(&["m.gltf", "nodes[0]", "over glint's limit"]),
             1.0,
             |g| {
-                let n = 16_384;
-                g["accessors"][0] = json!({"componentType": 5126, "count": n, "type": "VEC3"});
-                g["accessors"][4]["count"] = json!(n);
+                let n = BIG;
+                g["accessors"][0] =
+                    json!({"bufferView": 4, "componentType": 5126, "count": n, "type": "VEC3"});
+                g["accessors"][4] =
+                    json!({"bufferView": 4, "componentType": 5126, "count": n, "type": "VEC3"});
                 let p = &mut g["meshes"][0]["primitives"][0];
                 p["attributes"] = json!({"POSITION": 0});
                 p["targets"] = json!(vec![json!({"POSITION": 4}); 10_000]);
