@@ -11,9 +11,7 @@ const FS_OK: &str = "void main() { gl_FragColor = vec4(1.0); }";
 
 /// A vertex shader whose `main` computes `expr` into gl_Position.x.
 fn vs_with(defines: &str, expr: &str) -> String {
-    format!(
-        "attribute vec4 p;\n{defines}void main() {{\n  float a = {expr};\n  gl_Position = vec4(a, p.yzw);\n}}\n"
-    )
+    format!("attribute vec4 p;\n{defines}void main() {{\n  float a = {expr};\n  gl_Position = vec4(a, p.yzw);\n}}\n")
 }
 
 /// Compiles, asserting it is refused quickly with `needle` in one line.
@@ -32,10 +30,7 @@ fn refused(vs: &str, needle: &str) -> String {
 #[test]
 fn a_function_too_long_for_nagas_front_end_is_refused_where_it_starts() {
     let sum = vec!["1.0"; 200_000].join("+");
-    let e = refused(
-        &vs_with("", &sum),
-        "longer than 16384 tokens after macro expansion",
-    );
+    let e = refused(&vs_with("", &sum), "longer than 16384 tokens after macro expansion");
     assert!(e.starts_with("t.vert:2:1: "), "{e}");
     // the same additions in functions of 4000 tokens each compile
     let part = vec!["1.0"; 2_000].join("+");
@@ -76,10 +71,7 @@ fn brackets_that_macros_open_are_bounded() {
     // `#define O (` used 200,000 times overflowed naga's stack (an abort)
     let d = "#define O (\n#define C )\n";
     let expr = format!("{}1.0{}", "O ".repeat(200_000), " C".repeat(200_000));
-    let e = refused(
-        &vs_with(d, &expr),
-        "the body of macro `O` has unbalanced brackets",
-    );
+    let e = refused(&vs_with(d, &expr), "the body of macro `O` has unbalanced brackets");
     assert!(e.starts_with("t.vert:2:1: "), "{e}");
     // balanced bodies nested past the bound
     let d = format!("#define W(x) {}x{}\n", "(".repeat(40), ")".repeat(40));
@@ -89,10 +81,7 @@ fn brackets_that_macros_open_are_bounded() {
 
 #[test]
 fn macros_the_bound_cannot_follow_are_named() {
-    let e = refused(
-        &vs_with("#define A B\n#define B A\n", "A"),
-        "refers to itself",
-    );
+    let e = refused(&vs_with("#define A B\n#define B A\n", "A"), "refers to itself");
     assert!(e.contains("`A` → `B` → `A`"), "{e}");
     refused(
         &vs_with("#define F(x) x\n#define A F\n", "A(1.0)"),
@@ -112,8 +101,7 @@ fn ordinary_macros_still_expand() {
               #if defined(PI) && 1 + 1 == 2\n#define SCALE 0.5\n#else\n#define SCALE 7.0\n#endif\n\
               void main() {\n  float s = SAT(SAT(x * 4.0 - 1.0));\n  \
               color = vec4(s, MIX3(0.0, TWO_PI, x) * SCALE, 0.0, 1.0);\n}\n";
-    let vs =
-        "#version 300 es\nin vec4 p;\nout float x;\nvoid main() { gl_Position = p; x = p.x; }\n";
+    let vs = "#version 300 es\nin vec4 p;\nout float x;\nvoid main() { gl_Position = p; x = p.x; }\n";
     let p = compile(vs, fs);
     let lanes: Vec<Vec<f32>> = [0.0f32, 0.25, 0.5, 1.0].iter().map(|&x| vec![x]).collect();
     let (c, _) = run_frag(&p, &uniforms(&[]), &lanes);

@@ -14,7 +14,7 @@ use gltf::json::validation::Checked;
 
 use super::accessor::{Buffers, views_of};
 use super::skin::Worlds;
-use super::{Cx, morph, skin};
+use super::{Cx, mesh, morph, skin};
 use crate::error::Result;
 use crate::scene::{AttributeNeeds, MeshData};
 
@@ -22,13 +22,16 @@ use crate::scene::{AttributeNeeds, MeshData};
 /// (each instance of a deformed primitive reads its own).
 pub const MAX_DEFORM_ELEMENTS: u64 = 1 << 27;
 
+/// A skinned primitive's JOINTS_n/WEIGHTS_n accessor pairs.
+type Sets = Vec<(usize, usize)>;
+
 /// What one instance does to its mesh's primitives.
 #[derive(Debug, Default)]
 pub(super) struct Deform {
     weights: Vec<f32>,
     skin: Option<usize>,
     /// Per primitive: morphed, and its skin sets when skinned.
-    prims: Vec<(bool, Option<Vec<(usize, usize)>>)>,
+    prims: Vec<(bool, Option<Sets>)>,
 }
 
 impl Deform {
@@ -139,4 +142,34 @@ pub(super) fn apply(
         .joints(cx, root, buffers, s)?;
     skin::apply(cx, root, buffers, (m, i), joints, sets, data)?;
     Ok(Mat4::IDENTITY)
+}
+
+/// Primitive `i` of mesh `m` (triangle mode `mode`) for an instance that
+/// changes it: its own copy decoded, posed by `d`, then given MikkTSpace
+/// tangents where its material needs them and it has none (from the posed
+/// shape). Returns it with its transform (see [`apply`]).
+#[allow(clippy::too_many_arguments)]
+pub(super) fn posed(
+    cx: &mut Cx,
+    root: &json::Root,
+    buffers: &Buffers,
+    worlds: &mut Option<Worlds>,
+    d: &Deform,
+    (m, i, mode): (usize, usize, Mode),
+    needs: AttributeNeeds,
+    world: Mat4,
+) -> Result<(MeshData, Mat4)> {
+    let mut data = mesh::decode(cx, root, buffers, m, i, mode, needs)?;
+    let transform = apply(
+        cx,
+        root,
+        buffers,
+        worlds,
+        d,
+        (m, i),
+        needs,
+        &mut data,
+        world,
+    )?;
+    Ok((mesh::add_tangents(cx, root, m, i, needs, data)?, transform))
 }

@@ -444,33 +444,15 @@ fn load_into(
                 continue;
             };
             let needs = needs_by_prim[&(m, i)].union(program_needs);
-            let mut transform = world;
-            let data = if d.changes(i) {
-                // Its own copy, posed before tangents are made for it.
-                let mut data = mesh::decode(&mut cx, root, &buffers, m, i, mode, needs)?;
+            let (data, transform) = if d.changes(i) {
                 let b = &buffers;
-                transform = deform::apply(
-                    &cx,
-                    root,
-                    b,
-                    &mut worlds,
-                    d,
-                    (m, i),
-                    needs,
-                    &mut data,
-                    world,
-                )?;
-                mesh::add_tangents(&mut cx, root, m, i, needs, data)?
+                deform::posed(&mut cx, root, b, &mut worlds, d, (m, i, mode), needs, world)?
             } else {
-                mesh::shared(
-                    &mut cx,
-                    &mut decoded,
-                    &mut uses,
-                    (m, i),
-                    &mut |cx: &mut Cx| {
-                        mesh::decode_with_tangents(cx, root, &buffers, m, i, mode, needs)
-                    },
-                )?
+                let mut decode =
+                    |cx: &mut Cx| mesh::decode_with_tangents(cx, root, &buffers, m, i, mode, needs);
+                let key = (m, i);
+                let data = mesh::shared(&mut cx, &mut decoded, &mut uses, key, &mut decode)?;
+                (data, world)
             };
             let material = match prim.material {
                 Some(mat) => mat.value(),

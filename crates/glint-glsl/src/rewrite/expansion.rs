@@ -134,10 +134,7 @@ pub(super) fn check_expansion(src: &str, toks: &[Token]) -> Result<(), RewriteEr
 
 /// `#define NAME body` or `#define NAME(a, b) body` (the `(` right after
 /// the name, as pp-rs reads it); `None` for other directives.
-fn parse_define<'a>(
-    src: &'a str,
-    t: &Token,
-) -> Result<Option<(&'a str, Define<'a>)>, RewriteError> {
+fn parse_define<'a>(src: &'a str, t: &Token) -> Result<Option<(&'a str, Define<'a>)>, RewriteError> {
     let line = t.text(src);
     let rest = line[1..].trim_start();
     let Some(rest) = rest.strip_prefix("define") else {
@@ -219,11 +216,7 @@ impl<'a> Macros<'a> {
         }
         let b = self.stream(toks, &[], at)?;
         let tokens = limits::MAX_EXPANDED_TOKENS_PER_ITEM as u64;
-        let hint = if what == DECLARATION {
-            " (split it into functions)"
-        } else {
-            ""
-        };
+        let hint = if what == DECLARATION { " (split it into functions)" } else { "" };
         if b.len > tokens {
             return err(
                 at,
@@ -242,12 +235,7 @@ impl<'a> Macros<'a> {
 
     /// The bound of `toks`; `params` names the parameters when `toks` is
     /// a function-like macro's body.
-    fn stream(
-        &mut self,
-        toks: &[&'a str],
-        params: &[&str],
-        at: usize,
-    ) -> Result<Bound, RewriteError> {
+    fn stream(&mut self, toks: &[&'a str], params: &[&str], at: usize) -> Result<Bound, RewriteError> {
         let mut b = Bound::default();
         let mut depth = 0u64;
         let mut i = 0;
@@ -288,12 +276,8 @@ impl<'a> Macros<'a> {
                         a.depth = a.depth.max(ab.depth);
                         a.arg_depth = a.arg_depth.max(ab.arg_depth);
                     }
-                    b.len = b
-                        .len
-                        .saturating_add(m.len.saturating_add(m.per_arg.saturating_mul(a.len)));
-                    b.per_arg = b
-                        .per_arg
-                        .saturating_add(m.per_arg.saturating_mul(a.per_arg));
+                    b.len = b.len.saturating_add(m.len.saturating_add(m.per_arg.saturating_mul(a.len)));
+                    b.per_arg = b.per_arg.saturating_add(m.per_arg.saturating_mul(a.per_arg));
                     let inner = match m.arg_depth {
                         Some(d) => m.depth.max(d.saturating_add(a.depth)),
                         None => m.depth,
