@@ -392,15 +392,46 @@ fn skins_without_inverse_bind_matrices_and_refusals() {
     o.remove("WEIGHTS_0");
     refused("no-weights", &m, &["meshes[0].primitives[0]", "WEIGHTS_0"]);
 
-    // All weights zero: M = 0, the normals have no transform.
+    // All weights zero: M = 0 puts every vertex at the origin (three.js
+    // draws it so); the normals have no transform and stay as stored.
     let mut m = skinned_triangle();
     let zeros = m.floats(&[0.0; 12], "VEC4", 4);
     m.json["meshes"][0]["primitives"][0]["attributes"]["WEIGHTS_0"] = json!(zeros);
-    refused(
-        "zero-weights",
-        &m,
-        &["meshes[0].primitives[0]", "vertex 0", "singular"],
+    let g = load("zero-weights", &m);
+    let d = &g.meshes[0].data;
+    assert!(
+        d.positions.iter().all(|p| *p == Vec3::ZERO),
+        "{:?}",
+        d.positions
     );
+    let stored = [Vec3::Z, Vec3::new(1.0, 1.0, 0.0), Vec3::X];
+    assert_eq!(d.normals.as_deref(), Some(&stored[..]));
+    assert!(
+        g.warnings
+            .iter()
+            .any(|w| w.contains("meshes[0].primitives[0]")
+                && w.contains("3 vertices have a singular skinning matrix")),
+        "{:?}",
+        g.warnings
+    );
+    // Joint 0 flattens z (scale 0, then its translation z = 3): M is
+    // singular; a normal with a z part becomes the flattened shape's, +z,
+    // by M's cofactors; one without (in the flattened plane) has none to
+    // give and stays as stored.
+    let mut m = skinned_triangle();
+    m.json["nodes"][1]["scale"] = json!([1.0, 1.0, 0.0]);
+    let w = m.floats(
+        &[1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0],
+        "VEC4",
+        4,
+    );
+    m.json["meshes"][0]["primitives"][0]["attributes"]["WEIGHTS_0"] = json!(w);
+    let g = load("flat-joint", &m);
+    let d = &g.meshes[0].data;
+    let normals = d.normals.as_ref().unwrap();
+    assert_eq!(normals[0].normalize(), Vec3::Z);
+    assert_eq!(normals[1..], stored[1..]);
+    assert!(d.positions.iter().all(|p| p.z == 3.0), "{:?}", d.positions);
 
     let mut m = skinned_triangle();
     let nan = m.floats(&[f32::NAN; 12], "VEC4", 4);

@@ -114,7 +114,7 @@ pub(super) fn plan(
 /// skinned: the vertices are in world space).
 #[allow(clippy::too_many_arguments)]
 pub(super) fn apply(
-    cx: &Cx,
+    cx: &mut Cx,
     root: &json::Root,
     buffers: &Buffers,
     worlds: &mut Option<Worlds>,

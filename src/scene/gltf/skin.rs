@@ -9,8 +9,10 @@
 //! ignored, as glTF says. Weights are used as stored (glTF asks that they
 //! sum to 1; three.js does not normalise them when it draws, nor does
 //! glint). A vertex whose M is singular (weights all zero, say) keeps
-//! M·p, but a primitive with normals is refused then: its normal has no
-//! transform.
+//! M·p as three.js does (all-zero weights put it at the origin); its
+//! normal then goes by M's cofactor matrix (det·M⁻ᵀ where M is regular:
+//! the normal of the flattened shape), or stays as stored where that is
+//! zero, with one warning per primitive.
 //!
 //! world(joint) follows the node hierarchy through a parent map, whether
 //! or not the scene reaches the joint, without recursion and with each
@@ -234,7 +236,7 @@ impl Worlds {
 /// Poses `data` by `joints` through the primitive's skin `sets` (see the
 /// module docs).
 pub(super) fn apply(
-    cx: &Cx,
+    cx: &mut Cx,
     root: &json::Root,
     buffers: &Buffers,
     (m, i): (usize, usize),
@@ -292,6 +294,7 @@ pub(super) fn apply(
             }
         }
     }
+    let mut singular = 0usize;
     for (v, m) in mats.iter().enumerate() {
         let p = data.positions[v];
         data.positions[v] = (*m * p.extend(1.0)).truncate();
@@ -301,16 +304,31 @@ pub(super) fn apply(
         }
         if let Some(normal) = data.normals.as_mut().map(|n| &mut n[v]) {
             let det = m3.determinant();
-            if det == 0.0 || !det.is_finite() {
-                return Err(cx.err(
-                    item,
-                    format!(
-                        "vertex {v}'s skinning matrix is singular (its weights are zero or its joints' matrices degenerate): its normal has no transform"
-                    ),
-                ));
-            }
-            *normal = m3.inverse().transpose() * *normal;
+            *normal = if det != 0.0 && det.is_finite() {
+                m3.inverse().transpose() * *normal
+            } else {
+                singular += 1;
+                let cofactors = Mat3::from_cols(
+                    m3.y_axis.cross(m3.z_axis),
+                    m3.z_axis.cross(m3.x_axis),
+                    m3.x_axis.cross(m3.y_axis),
+                );
+                let n = cofactors * *normal;
+                if n != Vec3::ZERO && n.is_finite() {
+                    n
+                } else {
+                    *normal
+                }
+            };
         }
+    }
+    if singular > 0 {
+        cx.warn(
+            &item,
+            format!(
+                "{singular} vertices have a singular skinning matrix (weights all zero, say): placed by it as three.js places them, their normals by its cofactors or, where those vanish, as stored"
+            ),
+        );
     }
     let finite = |v: &Vec3| v.is_finite();
     let ok = data.positions.iter().all(finite)
