@@ -120,21 +120,64 @@ impl Image {
     /// The 8-bit encoding of one linear value (docs/conventions.md, "Output
     /// encoding"):
     /// floor(clamp(v, 0, 1)·255 + 0.5), optionally sRGB-encoded first.
-    #[inline]
+    ///
+    /// After the clamp, v·255 + 0.5 lies in [0.5, 255.5] (or is NaN), so
+    /// the floor is the truncation of the `as u8` conversion (NaN to 0):
+    /// the same bytes, in a form that compiles to SIMD conversions rather
+    /// than a call to `floorf` per value.
+    #[inline(always)]
     pub fn encode(v: f32, srgb: bool) -> u8 {
         let v = v.clamp(0.0, 1.0); // NaN stays NaN and becomes 0 below
         let v = if srgb { linear_to_srgb(v) } else { v };
-        (v * 255.0 + 0.5).floor() as u8
+        (v * 255.0 + 0.5) as u8
     }
 
     /// The region as 8-bit RGB by [`Image::encode`].
     pub fn to_rgb8(&self, srgb: bool) -> Vec<u8> {
-        self.rgb
-            .iter()
-            .flat_map(|c| [c.x, c.y, c.z])
-            .map(|v| Self::encode(v, srgb))
-            .collect()
+        let mut out = vec![0u8; self.rgb.len() * 3];
+        let whole = if srgb { 0 } else { self.rgb.len() / RUN * RUN };
+        let (head, tail) = out.split_at_mut(3 * whole);
+        let (pixels, rest) = self.rgb.split_at(whole);
+        // Whole runs without sRGB by the same rule in a form that compiles
+        // to SIMD: q = v·255 + 0.5 clamped to [0, 255] (NaN to 0) and
+        // truncated is floor(clamp(v, 0, 1)·255 + 0.5) for every f32 v
+        // (below 0, q < 0.5; above 1, q > 255.5).
+        for (o, px) in head.chunks_exact_mut(3 * RUN).zip(pixels.chunks_exact(RUN)) {
+            let v = flat(px);
+            let bytes: [u8; 3 * RUN] = std::array::from_fn(|k| {
+                let q = v[k] * 255.0 + 0.5;
+                let q = if q >= 0.0 { q } else { 0.0 };
+                let q = if q <= 255.0 { q } else { 255.0 };
+                q as i32 as u8
+            });
+            o.copy_from_slice(&bytes);
+        }
+        for (o, c) in tail.chunks_exact_mut(3).zip(rest) {
+            o.copy_from_slice(&[c.x, c.y, c.z].map(|v| Self::encode(v, srgb)));
+        }
+        out
     }
+
+    /// True when every colour value is finite (no NaN or infinity).
+    pub fn all_finite(&self) -> bool {
+        let finite = |v: &[f32]| v.iter().fold(true, |a, v| a & v.is_finite());
+        let mut runs = self.rgb.chunks_exact(RUN);
+        (&mut runs).all(|px| finite(&flat(px)))
+            && (runs.remainder().iter()).all(|c| finite(&[c.x, c.y, c.z]))
+    }
+}
+
+/// Pixels per run of [`Image::to_rgb8`] and [`Image::all_finite`].
+const RUN: usize = 16;
+
+/// A run of pixels' values in order, r g b r g b ….
+#[inline(always)]
+fn flat(px: &[Vec3]) -> [f32; 3 * RUN] {
+    let mut v = [0.0; 3 * RUN];
+    for (k, c) in px.iter().take(RUN).enumerate() {
+        (v[3 * k], v[3 * k + 1], v[3 * k + 2]) = (c.x, c.y, c.z);
+    }
+    v
 }
 
 /// Mutable views of a band of consecutive rows of an image: what one
@@ -259,6 +302,28 @@ impl FilmBand<'_> {
             a.depth[i] = sum.depth;
             a.normal[i] = sum.normal.normalize_or_zero();
             a.albedo[i] = sum.albedo * inv;
+        }
+    }
+
+    /// [`FilmBand::write`] of pixels `i..i + sums.len()` from `sums`, in
+    /// order (a run of one row).
+    #[inline]
+    pub fn write_run(&mut self, i: usize, sums: &[PixelSum], spp: u32) {
+        let n = sums.len();
+        let rgb = &mut self.rgb[i..i + n];
+        match spp {
+            1 => (rgb.iter_mut().zip(sums)).for_each(|(c, s)| *c = s.colour),
+            _ => {
+                let inv = 1.0 / spp as f32;
+                (rgb.iter_mut().zip(sums)).for_each(|(c, s)| *c = s.colour * inv);
+            }
+        }
+        let tri = &mut self.triangle[i..i + n];
+        (tri.iter_mut().zip(sums)).for_each(|(t, s)| *t = s.triangle);
+        if self.aovs.is_some() {
+            for (k, s) in sums.iter().enumerate() {
+                self.write(i + k, s, spp);
+            }
         }
     }
 }

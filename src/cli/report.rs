@@ -190,6 +190,9 @@ pub fn check_reporter(reporter: &Reporter) -> Result<()> {
 /// 0 and ±∞ clamped like any value.
 pub fn non_finite_warning(r: &Rendered, what: &str) -> Option<String> {
     let img = &r.image;
+    if img.all_finite() {
+        return None;
+    }
     let first = img.rgb.iter().position(|c| !c.is_finite())?;
     let count = img.rgb.iter().filter(|c| !c.is_finite()).count();
     let w = img.region.width() as usize;

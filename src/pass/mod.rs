@@ -44,7 +44,8 @@ use glam::Vec3;
 use crate::camera::{FilmMap, SamplePattern};
 use crate::film::PixelSum;
 use crate::glsl::UserShader;
-use crate::settings::ShadingModel;
+use crate::scene::LightKind;
+use crate::settings::{AreaSampling, ShadingModel};
 use crate::shading::{Needs, Occluder, Replay, SampleKey, Shader, ShadowQuery, Surface};
 use crate::vis::SampleHit;
 pub use batch::{BATCH, Batch};
@@ -60,6 +61,11 @@ pub struct ShadingPass<'a> {
     aovs: bool,
     needs: Needs,
     program: Option<&'a UserShader>,
+    /// Phong without textures or AOVs: stages (a) and (b) in lanes
+    /// ([`ShadingPass::lanes_stages`]).
+    lanes: bool,
+    /// Some light reads the records' sample keys (jittered area points).
+    keyed: bool,
 }
 
 impl<'a> ShadingPass<'a> {
@@ -74,7 +80,13 @@ impl<'a> ShadingPass<'a> {
         aovs: bool,
     ) -> Self {
         let needs = Needs::of(shader.model, shader.shadows, aovs);
+        let lanes = shader.model == ShadingModel::Phong && shader.texturing.is_none() && !aovs;
+        let l = &shader.lighting;
+        let keyed = l.sampling == AreaSampling::Jittered
+            && (l.lights.iter()).any(|x| matches!(x.kind, LightKind::Area { .. }));
         ShadingPass {
+            lanes,
+            keyed,
             shader,
             film,
             pattern,
@@ -140,10 +152,44 @@ impl<'a> ShadingPass<'a> {
             batch.clear();
             return;
         }
-        self.surface_stage(batch);
-        self.lighting_stage(batch, occ);
+        if self.lanes && (!self.shader.shadows || occ.batches()) {
+            self.lanes_stages(batch, occ);
+        } else {
+            self.surface_stage(batch);
+            self.lighting_stage(batch, occ);
+        }
         self.film_stage(batch, sums);
         batch.clear();
+    }
+
+    /// Stages (a) and (b) for Phong without textures or AOVs, with no
+    /// shadows or an occluder that batches them: the surfaces made
+    /// straight into the Phong lanes ([`PhongLanes::load_hits`](crate::shading::PhongLanes::load_hits)), eight
+    /// records at a time, and the equation over them
+    /// ([`Self::lighting_lanes`]'s); the same bits as each record's
+    /// [`Shader::surface`] and colour alone. Leaves the surfaces unset
+    /// (nothing after reads them without AOVs or textures).
+    #[inline]
+    fn lanes_stages<O: Occluder>(&self, batch: &mut Batch, occ: &O) {
+        let n = batch.len();
+        let Batch {
+            hits,
+            colours,
+            lanes: ls,
+            ..
+        } = batch;
+        let hits = &hits[..n];
+        let lanes = (hits.iter().enumerate()).fold(0u64, |m, (r, h)| m | (h.is_hit() as u64) << r);
+        if lanes == 0 {
+            return;
+        }
+        let sh = &self.shader;
+        let key = self.keyed.then_some(|h: &SampleHit| self.key(h).key);
+        ls.load_hits(sh, hits, lanes, key);
+        ls.eval(&sh.lighting, lanes, sh.shadows, occ);
+        for (r, c) in colours[..n].iter_mut().enumerate() {
+            *c = ls.colour(r);
+        }
     }
 
     /// Stage (a): each hit's surface.
@@ -270,6 +316,17 @@ impl<'a> ShadingPass<'a> {
             return self.film_composited(batch, sums);
         }
         let n = batch.len();
+        if !self.aovs {
+            let records = batch.hits[..n].iter().zip(&batch.slots[..n]);
+            for ((hit, &slot), &c) in records.zip(&batch.colours[..n]) {
+                let sum = &mut sums[slot as usize];
+                match hit.is_hit() {
+                    true => sum.add(hit.at.index, c, hit.tri, hit.depth, None),
+                    false => sum.add_background(self.background),
+                }
+            }
+            return;
+        }
         for i in 0..n {
             let (hit, slot) = (&batch.hits[i], batch.slots[i]);
             let sum = &mut sums[slot as usize];

@@ -37,6 +37,7 @@ mod blend;
 pub mod bvh;
 mod cut_outs;
 pub mod packet;
+mod primary;
 mod shadows;
 pub mod tri;
 pub mod wide;
@@ -48,9 +49,10 @@ use rayon::prelude::*;
 pub use blend::MAX_BLEND_LAYERS;
 pub use bvh::{BuildQuality, Bvh, PreTri, RayHitInfo};
 pub use packet::{CullProjection, Simd};
+pub use primary::primary_hits;
 
-use crate::camera::{Camera, FilmMap, SamplePattern};
-use crate::film::{FilmBand, Image, PixelSum, Region};
+use crate::camera::{FilmMap, SamplePattern};
+use crate::film::{FilmBand, Image, PixelSum};
 use crate::pass::{BATCH, Batch, Job, Plan};
 use crate::settings::RenderSettings;
 use crate::shading::Texturing;
@@ -64,6 +66,10 @@ use shadows::BvhShadows;
 
 /// Side of the square tiles pixels are traced in.
 pub const TILE: u32 = 16;
+
+/// Triangles from which the packets prefetch the geometry their hits'
+/// shading reads ([`Band::prefetch_shading`]): below, it is in cache.
+const PREFETCH_MIN: usize = 1 << 15;
 
 // A packet's lanes fill one batch of the shading pass.
 const _: () = assert!(LANES == BATCH);
@@ -358,6 +364,9 @@ impl Band<'_> {
         let (mut layered, mut ls) = (Batch::new(), Layers::default());
         let mut acc = [PixelSum::EMPTY; LANES];
         let side = SIDE as u32;
+        let cut_outs = (pass.shader().texturing.as_ref()).is_some_and(|t| t.has_cut_outs());
+        // Small geometry stays in cache: prefetching it only costs.
+        let prefetch_shading = job.geometry().triangles.len() >= PREFETCH_MIN;
         for tx in (r.x0..r.x1).step_by(SIDE) {
             for ty in (y0..y1).step_by(SIDE) {
                 let (w, h) = ((r.x1 - tx).min(side), (y1 - ty).min(side));
@@ -365,18 +374,20 @@ impl Band<'_> {
                 for k in 0..pattern.spp {
                     packet.reset(tx, ty);
                     for j in 0..h {
+                        let (mut sx, mut sy) = ([0.5; SIDE], [0.5; SIDE]);
                         for i in 0..w {
                             let at = film.sample(tx + i, ty + j, k, pattern);
-                            let lane = j * side + i;
-                            let d = film.direction(at.sx, at.sy);
-                            packet.set_ray(lane as usize, d, film.far());
-                            batch.push(lane, SampleHit::miss(at));
+                            (sx[i as usize], sy[i as usize]) = (at.sx, at.sy);
+                            batch.push(j * side + i, SampleHit::miss(at));
                         }
+                        packet.set_row(film, j as usize, w as usize, (&sx, &sy), film.far());
                     }
                     let t0 = Instant::now();
                     packet::trace(self.bvh, proj, film.near(), &mut packet, &mut scratch, simd);
                     traced += t0.elapsed();
-                    self.prefetch_shading(&packet);
+                    if prefetch_shading {
+                        self.prefetch_shading(&packet);
+                    }
                     if let Some(blend) = blend {
                         for (&lane, hit) in batch.slots().iter().zip(batch.hits()) {
                             let hit = match packet.hit(lane as usize) {
@@ -393,91 +404,35 @@ impl Band<'_> {
                         batch.clear();
                         continue;
                     }
-                    batch.update(|lane, hit| {
-                        if let Some(h) = packet.hit(lane as usize) {
-                            *hit = SampleHit::on(hit.at, h.tri, h.b1, h.b2, h.t);
-                        }
-                        *hit = see_through(self.bvh, job, *hit, &mut continued);
-                    });
+                    match cut_outs {
+                        true => batch.update(|lane, hit| {
+                            if let Some(h) = packet.hit(lane as usize) {
+                                *hit = SampleHit::on(hit.at, h.tri, h.b1, h.b2, h.t);
+                            }
+                            *hit = see_through(self.bvh, job, *hit, &mut continued);
+                        }),
+                        false => batch.update(|lane, hit| {
+                            let l = lane as usize;
+                            if packet.tri[l] != NO_HIT {
+                                *hit = SampleHit::on(
+                                    hit.at,
+                                    packet.tri[l],
+                                    packet.b1[l],
+                                    packet.b2[l],
+                                    packet.t[l],
+                                );
+                            }
+                        }),
+                    }
                     pass.shade(&mut batch, occ, &mut acc);
                 }
                 for j in 0..h {
-                    for i in 0..w {
-                        let idx = (ty + j - y0) as usize * rw + (tx + i - r.x0) as usize;
-                        out.write(idx, &acc[(j * side + i) as usize], pattern.spp);
-                    }
+                    let idx = (ty + j - y0) as usize * rw + (tx - r.x0) as usize;
+                    let row = (j * side) as usize;
+                    out.write_run(idx, &acc[row..row + w as usize], pattern.spp);
                 }
             }
         }
         (traced, continued)
     }
-}
-
-/// The closest hit of the 1-spp camera ray through every pixel of
-/// `region` (row-major), without shading: for tests (every traversal must
-/// give the same answer) and for timing the tracing alone.
-pub fn primary_hits(
-    bvh: &Bvh,
-    camera: &Camera,
-    width: u32,
-    height: u32,
-    region: Region,
-    traversal: Traversal,
-) -> Vec<Option<RayHitInfo>> {
-    let film = camera.film(width, height);
-    let (traversal, proj) = traversal.for_film(&film);
-    let rw = region.width() as usize;
-    let side = SIDE as u32;
-    let bands = region.height().div_ceil(side);
-    let per_band: Vec<Vec<Option<RayHitInfo>>> = (0..bands)
-        .into_par_iter()
-        .map(|b| {
-            let y0 = region.y0 + b * side;
-            let y1 = (y0 + side).min(region.y1);
-            let mut out = vec![None; (y1 - y0) as usize * rw];
-            match traversal {
-                Traversal::Plain => {
-                    for y in y0..y1 {
-                        for x in region.x0..region.x1 {
-                            let (sx, sy) = FilmMap::pixel_centre(x, y);
-                            let ray = film.ray(sx, sy);
-                            out[(y - y0) as usize * rw + (x - region.x0) as usize] =
-                                bvh.closest(ray.origin, ray.dir, film.near(), film.far());
-                        }
-                    }
-                }
-                Traversal::Packets(simd) => {
-                    let mut packet = Packet::default();
-                    let mut scratch = Scratch::default();
-                    for tx in (region.x0..region.x1).step_by(SIDE) {
-                        let w = (region.x1 - tx).min(side);
-                        packet.reset(tx, y0);
-                        for j in 0..y1 - y0 {
-                            for i in 0..w {
-                                let (sx, sy) = FilmMap::pixel_centre(tx + i, y0 + j);
-                                packet.set_ray(
-                                    (j * side + i) as usize,
-                                    film.direction(sx, sy),
-                                    film.far(),
-                                );
-                            }
-                        }
-                        let proj = proj
-                            .as_ref()
-                            .expect("packets only with a culling projection");
-                        packet::trace(bvh, proj, film.near(), &mut packet, &mut scratch, simd);
-                        for j in 0..y1 - y0 {
-                            for i in 0..w {
-                                let lane = (j * side + i) as usize;
-                                out[j as usize * rw + (tx + i - region.x0) as usize] =
-                                    packet.hit(lane);
-                            }
-                        }
-                    }
-                }
-            }
-            out
-        })
-        .collect();
-    per_band.concat()
 }

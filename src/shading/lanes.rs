@@ -28,42 +28,42 @@ use crate::settings::AreaSampling;
 /// batch so that nothing is allocated per record or per batch.
 #[derive(Debug, Clone)]
 pub struct PhongLanes {
-    p: Lanes3,
-    n: Lanes3,
-    ng: Lanes3,
-    v: Lanes3,
-    ka: Lanes3,
-    kd: Lanes3,
-    ks: Lanes3,
-    shininess: [f32; N],
+    pub(super) p: Lanes3,
+    pub(super) n: Lanes3,
+    pub(super) ng: Lanes3,
+    pub(super) v: Lanes3,
+    pub(super) ka: Lanes3,
+    pub(super) kd: Lanes3,
+    pub(super) ks: Lanes3,
+    pub(super) shininess: [f32; N],
     /// Whether Ks ≠ 0 (the specular term is skipped where it is 0).
-    glossy: [bool; N],
+    pub(super) glossy: [bool; N],
     /// Each lane's area-light key.
-    keys: [u64; N],
+    pub(super) keys: [u64; N],
     /// Each lane's hash prefix of (seed, key), for jittered area points.
-    prefix: [u64; N],
+    pub(super) prefix: [u64; N],
     /// Each lane's share of the current light point (its cone factor or
     /// 1/point count) before attenuation.
-    share: [f32; N],
+    pub(super) share: [f32; N],
     /// Whether the current point reaches each lane (unblocked, inside
     /// the cone).
-    lit: [bool; N],
+    pub(super) lit: [bool; N],
     /// The colour sum so far.
-    c: Lanes3,
+    pub(super) c: Lanes3,
     /// The current light's sum over its points.
-    sum: Lanes3,
+    pub(super) sum: Lanes3,
     /// The current light point's direction and distance, per lane.
-    dir: Lanes3,
-    dist: [f32; N],
+    pub(super) dir: Lanes3,
+    pub(super) dist: [f32; N],
     /// The current point's weight per lane (its share of the light times
     /// attenuation and cone factor), 0 where no light arrives.
-    k: [f32; N],
+    pub(super) k: [f32; N],
     /// The current point's term per lane.
-    term: Lanes3,
+    pub(super) term: Lanes3,
     /// R·V per lane, whether the lane has a highlight, and its power.
-    r_dot_v: [f32; N],
-    spec: [bool; N],
-    pow: [f32; N],
+    pub(super) r_dot_v: [f32; N],
+    pub(super) spec: [bool; N],
+    pub(super) pow: [f32; N],
 }
 
 /// Lanes whose highlight powers are taken together or skipped together.
@@ -99,7 +99,7 @@ impl Default for PhongLanes {
 }
 
 /// Whether the CPU runs the AVX2 build of [`PhongLanes::eval`].
-fn has_avx2() -> bool {
+pub(super) fn has_avx2() -> bool {
     #[cfg(target_arch = "x86_64")]
     {
         std::arch::is_x86_feature_detected!("avx2")

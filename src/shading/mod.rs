@@ -28,6 +28,7 @@ pub mod lights;
 pub mod occluder;
 pub mod phong;
 pub mod surface;
+mod surface_lanes;
 pub mod texturing;
 
 use glam::Vec3;

@@ -36,6 +36,7 @@ mod x86;
 use glam::Vec3;
 
 use super::bvh::RayHitInfo;
+use crate::camera::{FilmMap, Lens};
 pub use projection::CullProjection;
 pub use simd::Simd;
 pub(crate) use traverse::prefetch;
@@ -117,6 +118,30 @@ impl Packet {
         self.active |= 1 << lane;
     }
 
+    /// [`Packet::set_ray`] of lanes `8j .. 8j + w` (row `j`, `w` ≤ 8)
+    /// of a packet just [`reset`](Packet::reset), toward the film
+    /// positions `(sx[i], sy[i])` through `film` ([`FilmMap::direction`]),
+    /// the row's eight at once.
+    #[inline]
+    pub fn set_row(
+        &mut self,
+        film: &FilmMap,
+        j: usize,
+        w: usize,
+        (sx, sy): (&[f32; SIDE], &[f32; SIDE]),
+        tmax: f32,
+    ) {
+        let row = j * SIDE..(j + 1) * SIDE;
+        let [dx, dy, dz] = directions(film, sx, sy);
+        self.dx[row.clone()].copy_from_slice(&dx);
+        self.dy[row.clone()].copy_from_slice(&dy);
+        self.dz[row.clone()].copy_from_slice(&dz);
+        self.b1[row.clone()].fill(0.0);
+        self.b2[row.clone()].fill(0.0);
+        self.t[row.start..row.start + w].fill(tmax);
+        self.active |= ((1u64 << w) - 1) << row.start;
+    }
+
     /// Lane `lane`'s closest hit, if it has one.
     #[inline]
     pub fn hit(&self, lane: usize) -> Option<RayHitInfo> {
@@ -127,6 +152,25 @@ impl Packet {
             b2: self.b2[lane],
         })
     }
+}
+
+/// [`FilmMap::direction`] of eight film positions `(sx[i], sy[i])` at
+/// once, as x, y and z lanes (the same operations).
+#[inline]
+fn directions(film: &FilmMap, sx: &[f32; SIDE], sy: &[f32; SIDE]) -> [[f32; SIDE]; 3] {
+    let f = film.frame();
+    let (r, u, f) = (f.right, f.up, f.forward);
+    let Lens::Perspective { scale_x, scale_y } = film.lens() else {
+        return [[f.x; SIDE], [f.y; SIDE], [f.z; SIDE]];
+    };
+    let (mut ex, mut ey) = ([0.0; SIDE], [0.0; SIDE]);
+    for i in 0..SIDE {
+        let (x, y) = film.ndc(sx[i], sy[i]);
+        (ex[i], ey[i]) = (x * scale_x, y * scale_y);
+    }
+    // right·ex + up·ey + forward, a component at a time.
+    [(r.x, u.x, f.x), (r.y, u.y, f.y), (r.z, u.z, f.z)]
+        .map(|(r, u, f)| std::array::from_fn(|i| r * ex[i] + u * ey[i] + f))
 }
 
 /// Reusable per-thread traversal stack.

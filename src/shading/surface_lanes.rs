@@ -1,0 +1,212 @@
+//! Stage (a) of the shading pass in lanes, for Phong without textures:
+//! the surfaces of a batch's hits made straight into [`PhongLanes`], eight
+//! records at a time (one AVX2 register of f32 per quantity).
+//!
+//! Per run of eight lanes the triangles' corners, face normals and
+//! barycentrics are gathered (the one scalar part: each record reads its
+//! own triangle), then position, normal and view direction are blended,
+//! renormalized and made for all eight with [`Shader::surface`]'s own f32
+//! operations in the same order (glam's `interpolate` and
+//! `normalize_or_zero`, [`Viewer::toward`]): each lane holds the same
+//! bits as [`PhongLanes::load`] of the scalar surface, so the colours are
+//! the same bits too. Where the eight records share a material (the
+//! common case) its terms are copied once.
+
+use super::lanes::has_avx2;
+use super::occluder::LANES as N;
+use super::{PhongLanes, Shader};
+use crate::camera::Viewer;
+use crate::vis::SampleHit;
+
+/// Lanes made together.
+const W: usize = 8;
+
+/// A run of [`W`] records' triangles, gathered: corner `k`'s position
+/// and vertex normal, component `c`, at `[3k + c]`; the face normal and
+/// the barycentrics of corners 1 and 2.
+#[derive(Clone, Copy)]
+struct Corners {
+    p: [[f32; W]; 9],
+    n: [[f32; W]; 9],
+    ng: [[f32; W]; 3],
+    b1: [f32; W],
+    b2: [f32; W],
+    material: [u32; W],
+}
+
+impl Corners {
+    const ZERO: Corners = Corners {
+        p: [[0.0; W]; 9],
+        n: [[0.0; W]; 9],
+        ng: [[0.0; W]; 3],
+        b1: [0.0; W],
+        b2: [0.0; W],
+        material: [0; W],
+    };
+}
+
+/// glam's `normalize_or_zero` of (x, y, z): the same operations.
+#[inline(always)]
+fn unit_or_zero(x: f32, y: f32, z: f32) -> [f32; 3] {
+    let rcp = 1.0 / (x * x + y * y + z * z).sqrt();
+    // No short circuit: a select per component, in SIMD.
+    let ok = rcp.is_finite() & (rcp > 0.0);
+    [x, y, z].map(|c| if ok { c * rcp } else { 0.0 })
+}
+
+impl PhongLanes {
+    /// Loads the surface of each hit `hits[r]` with bit `r` of `lanes`
+    /// set into lane `r`, and `key(hit)` as its area-light key (where
+    /// some light reads keys: jittered area lights): what
+    /// [`Shader::surface`] (Phong, no textures) and then
+    /// [`PhongLanes::load`] give it, the same bits. Other lanes hold
+    /// values that are not read.
+    pub fn load_hits(
+        &mut self,
+        shader: &Shader,
+        hits: &[SampleHit],
+        lanes: u64,
+        key: Option<impl Fn(&SampleHit) -> u64>,
+    ) {
+        #[cfg(target_arch = "x86_64")]
+        if has_avx2() {
+            // SAFETY: the CPU has AVX2 (checked just above).
+            return unsafe { self.load_hits_avx2(shader, hits, lanes, key) };
+        }
+        self.load_hits_any(shader, hits, lanes, key)
+    }
+
+    /// [`PhongLanes::load_hits`] built for AVX2 (the same operations, no
+    /// fused multiply-adds: the same bits).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn load_hits_avx2(
+        &mut self,
+        shader: &Shader,
+        hits: &[SampleHit],
+        lanes: u64,
+        key: Option<impl Fn(&SampleHit) -> u64>,
+    ) {
+        self.load_hits_any(shader, hits, lanes, key)
+    }
+
+    #[inline(always)]
+    fn load_hits_any(
+        &mut self,
+        shader: &Shader,
+        hits: &[SampleHit],
+        lanes: u64,
+        key: Option<impl Fn(&SampleHit) -> u64>,
+    ) {
+        let g = shader.geometry;
+        // One bounds check per vertex for both arrays (one per position).
+        let (tris, positions) = (&g.triangles[..], &g.positions[..]);
+        let normals = &g.normals[..positions.len()];
+        let (face_normals, materials) = (&g.face_normals[..], &g.materials[..]);
+        // Lanes without a record keep the values of an earlier run: read
+        // by nothing.
+        let mut cs = Corners::ZERO;
+        for run in 0..N / W {
+            let base = run * W;
+            let mask = (lanes >> base) as u8;
+            if mask == 0 {
+                continue;
+            }
+            for j in 0..W {
+                if mask >> j & 1 == 0 {
+                    continue;
+                }
+                let hit = &hits[base + j];
+                let t = hit.tri as usize;
+                for (k, v) in tris[t].into_iter().enumerate() {
+                    let (p, n) = (positions[v as usize], normals[v as usize]);
+                    (cs.p[3 * k][j], cs.p[3 * k + 1][j], cs.p[3 * k + 2][j]) = (p.x, p.y, p.z);
+                    (cs.n[3 * k][j], cs.n[3 * k + 1][j], cs.n[3 * k + 2][j]) = (n.x, n.y, n.z);
+                }
+                let ng = face_normals[t];
+                (cs.ng[0][j], cs.ng[1][j], cs.ng[2][j]) = (ng.x, ng.y, ng.z);
+                (cs.b1[j], cs.b2[j]) = (hit.b1, hit.b2);
+                cs.material[j] = materials[t];
+            }
+            if let Some(key) = &key {
+                for j in 0..W {
+                    if mask >> j & 1 == 1 {
+                        self.keys[base + j] = key(&hits[base + j]);
+                    }
+                }
+            }
+            self.blend_run(base, &cs, shader.lighting.viewer);
+            self.terms_run(base, mask, &cs, shader);
+        }
+    }
+
+    /// Position, shading and geometric normal and view direction of lanes
+    /// `base..base + W` from their gathered corners.
+    #[inline(always)]
+    fn blend_run(&mut self, base: usize, cs: &Corners, viewer: Viewer) {
+        for j in 0..W {
+            let (b1, b2) = (cs.b1[j], cs.b2[j]);
+            let b0 = 1.0 - b1 - b2;
+            // interpolate(): a0·b0 + a1·b1 + a2·b2, per component.
+            let blend =
+                |a: &[[f32; W]; 9], c: usize| a[c][j] * b0 + a[3 + c][j] * b1 + a[6 + c][j] * b2;
+            let p = [blend(&cs.p, 0), blend(&cs.p, 1), blend(&cs.p, 2)];
+            let n = unit_or_zero(blend(&cs.n, 0), blend(&cs.n, 1), blend(&cs.n, 2));
+            let i = base + j;
+            (self.p.x[i], self.p.y[i], self.p.z[i]) = (p[0], p[1], p[2]);
+            (self.n.x[i], self.n.y[i], self.n.z[i]) = (n[0], n[1], n[2]);
+            (self.ng.x[i], self.ng.y[i], self.ng.z[i]) = (cs.ng[0][j], cs.ng[1][j], cs.ng[2][j]);
+        }
+        match viewer {
+            Viewer::At(eye) => {
+                for i in base..base + W {
+                    let (x, y, z) = (
+                        eye.x - self.p.x[i],
+                        eye.y - self.p.y[i],
+                        eye.z - self.p.z[i],
+                    );
+                    let v = unit_or_zero(x, y, z);
+                    (self.v.x[i], self.v.y[i], self.v.z[i]) = (v[0], v[1], v[2]);
+                }
+            }
+            Viewer::Along(v) => {
+                for i in base..base + W {
+                    (self.v.x[i], self.v.y[i], self.v.z[i]) = (v.x, v.y, v.z);
+                }
+            }
+        }
+    }
+
+    /// The material terms of lanes `base..base + W` (the records of
+    /// `mask`): one material's terms for all eight where they share it.
+    #[inline(always)]
+    fn terms_run(&mut self, base: usize, mask: u8, cs: &Corners, shader: &Shader) {
+        let first = cs.material[mask.trailing_zeros() as usize];
+        let shared = (0..W).all(|j| mask >> j & 1 == 0 || cs.material[j] == first);
+        let terms = &shader.terms;
+        let mut put = |i: usize, m: u32| {
+            let t = &terms[m as usize];
+            self.ka.set(i, t.ka);
+            self.kd.set(i, t.kd);
+            self.ks.set(i, t.ks);
+            self.shininess[i] = t.shininess;
+            self.glossy[i] = t.ks != glam::Vec3::ZERO;
+        };
+        if !shared {
+            return (0..W).for_each(|j| put(base + j, cs.material[j]));
+        }
+        let t = &terms[first as usize];
+        let run = base..base + W;
+        for (l, v) in [
+            (&mut self.ka, t.ka),
+            (&mut self.kd, t.kd),
+            (&mut self.ks, t.ks),
+        ] {
+            l.x[run.clone()].fill(v.x);
+            l.y[run.clone()].fill(v.y);
+            l.z[run.clone()].fill(v.z);
+        }
+        self.shininess[run.clone()].fill(t.shininess);
+        self.glossy[run].fill(t.ks != glam::Vec3::ZERO);
+    }
+}
