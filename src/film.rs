@@ -162,7 +162,7 @@ impl Image {
     pub fn all_finite(&self) -> bool {
         let finite = |v: &[f32]| v.iter().fold(true, |a, v| a & v.is_finite());
         let mut runs = self.rgb.chunks_exact(RUN);
-        (&mut runs).all(|px| finite(&flat(px)))
+        runs.all(|px| finite(&flat(px)))
             && (runs.remainder().iter()).all(|c| finite(&[c.x, c.y, c.z]))
     }
 }
