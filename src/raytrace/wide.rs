@@ -21,6 +21,7 @@ pub mod build;
 pub mod compact;
 pub mod cost;
 pub mod occlude;
+mod parpart;
 pub mod prim;
 pub mod ray;
 

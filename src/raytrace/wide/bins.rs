@@ -369,18 +369,19 @@ fn best_split_small(prims: &[Prim]) -> Option<Split> {
     })
 }
 
-/// Reorders `prims` so that the left side of `split` comes first; returns
+/// Reorders `prims` (on several threads when `par`, in blocks at fixed
+/// positions: `parpart.rs`) so that the left side of `split` comes first; returns
 /// the bounds of both sides and the length of the left one (never 0 nor
 /// the whole range: the split's sides are non-empty among the samples).
-pub fn partition(prims: &mut [Prim], split: &Split) -> (Bounds, Bounds, usize) {
+pub fn partition(prims: &mut [Prim], split: &Split, par: bool) -> (Bounds, Bounds, usize) {
     match split.cut {
         Cut::Binned { axis, bin, binner } => {
             // The sweep never splits after the last bin.
             debug_assert!(bin < binner.nb - 1);
             let r = match axis {
-                0 => partition_at::<0>(prims, &binner, bin),
-                1 => partition_at::<1>(prims, &binner, bin),
-                _ => partition_at::<2>(prims, &binner, bin),
+                0 => partition_on::<0>(prims, &binner, bin, par),
+                1 => partition_on::<1>(prims, &binner, bin, par),
+                _ => partition_on::<2>(prims, &binner, bin, par),
             };
             debug_assert!(stride_for(prims.len()) > 1 || r.2 == split.left);
             r
@@ -395,6 +396,21 @@ pub fn partition(prims: &mut [Prim], split: &Split) -> (Bounds, Bounds, usize) {
             let (l, r) = prims.split_at(split.left);
             (Bounds::of(l), Bounds::of(r), split.left)
         }
+    }
+}
+
+/// The binned partition along axis `A`, on several threads when `par`
+/// ([`parpart`](super::parpart)).
+fn partition_on<const A: usize>(
+    prims: &mut [Prim],
+    binner: &Binner,
+    bin: usize,
+    par: bool,
+) -> (Bounds, Bounds, usize) {
+    if par {
+        super::parpart::partition(prims, |p| partition_at::<A>(p, binner, bin))
+    } else {
+        partition_at::<A>(prims, binner, bin)
     }
 }
 

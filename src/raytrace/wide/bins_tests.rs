@@ -22,7 +22,7 @@ fn two_clusters_split_between_them() {
     let b = Bounds::of(&prims);
     let s = best_split(&prims, &b).unwrap();
     assert_eq!(s.left, 20);
-    let (l, r, nl) = partition(&mut prims, &s);
+    let (l, r, nl) = partition(&mut prims, &s, false);
     assert_eq!(nl, 20);
     assert!(prims[..20].iter().all(|p| p.lo.x < 1.0));
     assert!(prims[20..].iter().all(|p| p.lo.x > 9.0));
@@ -46,7 +46,7 @@ fn coincident_centroids_have_no_binned_split() {
     let mut few = prims[..6].to_vec();
     few.reverse();
     let s = best_split(&few, &Bounds::of(&few)).unwrap();
-    let (l, r, _) = partition(&mut few, &s);
+    let (l, r, _) = partition(&mut few, &s, false);
     assert_eq!(l.geo, r.geo);
     let ids: Vec<u32> = few.iter().map(Prim::id).collect();
     assert_eq!(ids, [0, 1, 2, 3, 4, 5]);
@@ -63,7 +63,7 @@ fn small_ranges_split_exactly() {
     assert_eq!(s.left, 2);
     // Left box: x 0..1.1, y 0..0.1 → half area 0.11; right 0.01.
     assert!((s.cost - (0.11 * 2.0 + 0.01)).abs() < 1e-6, "{}", s.cost);
-    partition(&mut prims, &s);
+    partition(&mut prims, &s, false);
     let ids: Vec<u32> = prims.iter().map(Prim::id).collect();
     assert_eq!(ids, [8, 9, 7]);
 }
@@ -111,5 +111,46 @@ fn sampled_binning_equals_plain_loop() {
                 assert_eq!(par.boxes[a][k], ser.boxes[a][k]);
             }
         }
+    }
+}
+
+/// The parallel partition of long ranges (`parpart.rs`) against the
+/// sequential one, on 1 and 3 threads: every primitive on its side, the
+/// same left count and bounds, the same ids on each side, and the same
+/// order for both thread counts. Scattered sides (short misplaced runs)
+/// and sorted ones (runs longer than a block).
+#[test]
+fn parallel_partition_matches_sequential() {
+    let n = 300_007u32;
+    let scattered = |i: u32| ((i * 7919) % 1000) as f32 * 0.01;
+    let sorted = |i: u32| (n - i) as f32 * 1e-5;
+    for x in [&scattered as &dyn Fn(u32) -> f32, &sorted] {
+        let prims: Vec<Prim> = (0..n).map(|i| tri_at(i, x(i))).collect();
+        let binner = Binner::new(&Bounds::of(&prims).cen, BINS);
+        let bin = 5;
+        let mut seq = prims.clone();
+        let want = partition_at::<0>(&mut seq, &binner, bin);
+        let nl = want.2;
+        assert!(nl > 0 && nl < n as usize);
+        let ids = |p: &[Prim]| {
+            let mut v: Vec<u32> = p.iter().map(Prim::id).collect();
+            v.sort_unstable();
+            v
+        };
+        let mut orders = Vec::new();
+        for threads in [1, 3] {
+            let mut p = prims.clone();
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            let got = pool.install(|| partition_on::<0>(&mut p, &binner, bin, true));
+            assert_eq!(got, want, "{threads} threads");
+            assert!(p[..nl].iter().all(|q| binner.left_at::<0>(q, bin)));
+            assert!(!p[nl..].iter().any(|q| binner.left_at::<0>(q, bin)));
+            assert_eq!(ids(&p[..nl]), ids(&seq[..nl]));
+            orders.push(p.iter().map(Prim::id).collect::<Vec<u32>>());
+        }
+        assert_eq!(orders[0], orders[1]);
     }
 }

@@ -19,7 +19,9 @@
 //!
 //! Determinism: every decision is a function of the range's primitives
 //! only (ties to the lower axis and bin; bounds found in parallel merge
-//! with min/max; samples at fixed positions), and the nodes are laid out in depth-first
+//! with min/max; samples at fixed positions; long ranges are partitioned
+//! on several threads in blocks at fixed positions, `parpart.rs`), and
+//! the nodes are laid out in depth-first
 //! preorder whether a subtree was built by this thread or another, so the
 //! tree is the same bytes for any thread count.
 
@@ -32,6 +34,16 @@ use super::{EMPTY, WIDTH, WideNode, pad_box};
 
 /// Subtrees of at least this many primitives are built as rayon tasks.
 const PAR_SUBTREE: usize = 1 << 14;
+
+/// The ranges partitioned on several threads: those of at least an
+/// eighth of all primitives (the top binary levels, split before there
+/// are subtrees for every thread to build; below, the threads are busy
+/// with subtrees and the parallel partition's extra swaps would only add
+/// work), and of at least `parpart::PAR_PART`. A function of the
+/// primitive count alone, so the tree does not depend on the thread count.
+fn par_partition_min(n: usize) -> usize {
+    (n / 8).max(super::parpart::PAR_PART)
+}
 
 /// The builder's parameters. Costs are relative to one triangle test.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -135,11 +147,13 @@ pub fn build(mut prims: Vec<Prim>, opt: &Options) -> Built {
     // the nodes are copied, so the copy does not raise the build's peak.
     // About one node per 15 to 25 triangles with the default options.
     let arena = Arena(Mutex::new(Vec::with_capacity(prims.len() / 20 + 1)));
+    let par_min = par_partition_min(prims.len());
     let part = piece(
         &mut prims,
         0,
         root,
         opt,
+        par_min,
         &arena,
         &mut Vec::new(),
         &mut counters,
@@ -199,13 +213,14 @@ fn decide(prims: &[Prim], c: &mut Cand, c_split: f32, opt: &Options, k: &mut Cou
     }
 }
 
-/// Carries out a split decision on `c`: its two halves.
-fn split(prims: &mut [Prim], c: &Cand, how: Decision, k: &mut Counters) -> (Cand, Cand) {
+/// Carries out a split decision on `c`: its two halves (partitioned on
+/// several threads when `par`).
+fn split(prims: &mut [Prim], c: &Cand, how: Decision, par: bool, k: &mut Counters) -> (Cand, Cand) {
     let n = c.len;
     k.splits += 1;
     k.work += n as u64;
     let (bl, br, nl) = match how {
-        Decision::Sah(s) => bins::partition(prims, &s),
+        Decision::Sah(s) => bins::partition(prims, &s, par),
         _ => {
             k.halvings += 1;
             let (l, r) = bins::halves(prims);
@@ -226,12 +241,14 @@ fn split(prims: &mut [Prim], c: &Cand, how: Decision, k: &mut Counters) -> (Cand
 }
 
 /// Chooses the children of the wide node over `root` (at most
-/// [`WIDTH`]), splitting the widest candidate that is worth it first.
+/// [`WIDTH`]), splitting the widest candidate that is worth it first;
+/// ranges of at least `par_min` are partitioned on several threads.
 fn children(
     prims: &mut [Prim],
     base: usize,
     root: Cand,
     opt: &Options,
+    par_min: usize,
     k: &mut Counters,
 ) -> Vec<Cand> {
     let mut kids = Vec::with_capacity(WIDTH);
@@ -257,7 +274,7 @@ fn children(
                 kids[i] = c;
             }
             how => {
-                let (l, r) = split(p, &c, how, k);
+                let (l, r) = split(p, &c, how, c.len >= par_min, k);
                 kids[i] = l;
                 kids.insert(i + 1, r);
             }
@@ -350,16 +367,18 @@ impl Piece {
 /// global position `base`): when one of its inner children has at least
 /// [`PAR_SUBTREE`] primitives, each inner child is a rayon task, else the
 /// whole subtree is built here (into `scratch`, then the arena).
+#[allow(clippy::too_many_arguments)]
 fn piece(
     prims: &mut [Prim],
     base: usize,
     root: Cand,
     opt: &Options,
+    par_min: usize,
     arena: &Arena,
     scratch: &mut Vec<WideNode>,
     k: &mut Counters,
 ) -> Piece {
-    let kids = children(prims, base, root, opt, k);
+    let kids = children(prims, base, root, opt, par_min, k);
     let inner: Vec<usize> = (0..kids.len()).filter(|&i| !kids[i].leaf).collect();
     if !inner.iter().any(|&i| kids[i].len >= PAR_SUBTREE) {
         scratch.clear();
@@ -376,7 +395,10 @@ fn piece(
         .into_par_iter()
         .map_init(Vec::new, |scratch, (p, c)| {
             let mut kk = Counters::default();
-            (piece(p, c.start, c, opt, arena, scratch, &mut kk), kk)
+            (
+                piece(p, c.start, c, opt, par_min, arena, scratch, &mut kk),
+                kk,
+            )
         })
         .collect();
     let mut pieces = Vec::with_capacity(inner.len());
@@ -428,7 +450,7 @@ fn subtree_of(
         }
         out[here].child[i] = out.len() as u32;
         let p = &mut prims[c.start - base..c.start - base + c.len];
-        let grand = children(p, c.start, c, opt, k);
+        let grand = children(p, c.start, c, opt, usize::MAX, k);
         subtree_of(p, c.start, grand, opt, out, k);
     }
 }

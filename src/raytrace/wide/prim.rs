@@ -124,7 +124,7 @@ impl Bounds {
         self.cen.grow(c, c);
     }
 
-    fn join(mut self, o: Bounds) -> Bounds {
+    pub(super) fn join(mut self, o: Bounds) -> Bounds {
         self.geo.join(&o.geo);
         self.cen.join(&o.cen);
         self
