@@ -443,8 +443,9 @@ fn tree_bytes(bvh: &Bvh) -> (Vec<u32>, Vec<u32>) {
     (v, bvh.tris.iter().map(|t| t.id).collect())
 }
 
-/// A mesh large enough for the parallel paths (parallel binning and
-/// subtrees), built on 1, 2 and 3 threads: the same tree.
+/// A mesh large enough for the parallel paths (parallel bounds, the
+/// parallel partition of the root's range, subtrees), built on 1, 2 and
+/// 3 threads: the same tree.
 #[test]
 fn the_tree_is_the_same_for_any_thread_count() {
     let mut s = Scene::default();
