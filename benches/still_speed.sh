@@ -5,7 +5,7 @@
 #   benches/still_speed.sh OLD [NEW]
 #
 # OLD is the glint to compare against (e.g. built from an older main), NEW
-# target/release/glint (built here). Environment: THREADS (2), REPS (3),
+# target/release/glint, or under $CARGO_TARGET_DIR (built here). Environment: THREADS (2), REPS (3),
 # SCENE (scenes/still.toml; benches/phong-1280.toml is issue 12's
 # shading-bound render: one 1280-triangle icosphere filling a 1024² frame,
 # one point light, Phong, 1 spp, no shadows), SHADOW_1M=1 to also print the shadow-ray
@@ -21,11 +21,12 @@
 set -eu
 cd "$(dirname "$0")/.."
 OLD=${1:?usage: benches/still_speed.sh OLD_GLINT [NEW_GLINT] (OLD: a glint built from the main to compare against)}
-NEW=${2:-target/release/glint}
+bin=${CARGO_TARGET_DIR:-target}/release
+NEW=${2:-$bin/glint}
 THREADS=${THREADS:-2}
 REPS=${REPS:-3}
 SCENE=${SCENE:-scenes/still.toml}
-if [ "$NEW" = target/release/glint ]; then
+if [ "$NEW" = "$bin/glint" ]; then
     cargo build --release --quiet --bin glint
 fi
 mkdir -p out
@@ -68,7 +69,7 @@ PY
 if [ "${SHADOW_1M:-0}" = 1 ]; then
     mesh=out/noisy-1000000.glb
     cargo build --release --quiet --example bvh_vs_embree --example write_noisy_glb
-    [ -f "$mesh" ] || target/release/examples/write_noisy_glb "$mesh" 1000000 >/dev/null
+    [ -f "$mesh" ] || $bin/examples/write_noisy_glb "$mesh" 1000000 >/dev/null
     embree=""
     if tools/embree-bench/build.sh >/dev/null 2>&1; then
         embree="--embree tools/embree-bench/embree-bench"
@@ -76,7 +77,7 @@ if [ "${SHADOW_1M:-0}" = 1 ]; then
     echo
     echo "1M triangles ($mesh), shadow rays from every camera hit (1024², 1 spp):"
     # shellcheck disable=SC2086
-    target/release/examples/bvh_vs_embree --mesh "$mesh" --rays out/rays-1000000.bin \
+    $bin/examples/bvh_vs_embree --mesh "$mesh" --rays out/rays-1000000.bin \
         --threads "$THREADS" --reps "$REPS" --builders binned-sah $embree > out/still-speed-1m.txt
     grep -i 'shadow\|occluded\|Embree\|builder' out/still-speed-1m.txt | grep -v '^glint\.\|^embree\.'
 fi
