@@ -15,6 +15,9 @@ pub const MAX_NESTING: usize = 96;
 /// macro expansion: naga's front end takes time quadratic in a function's
 /// length (see `rewrite/expansion.rs`).
 pub const MAX_EXPANDED_TOKENS_PER_ITEM: usize = 16_384;
+/// Most tokens in one stage after macro expansion (4 MiB of source holds
+/// at most about this many without macros).
+pub const MAX_EXPANDED_TOKENS: usize = 1 << 22;
 /// Deepest bracket nesting after macro expansion.
 pub const MAX_EXPANDED_NESTING: usize = 256;
 /// Largest array length in a declaration.

@@ -73,6 +73,25 @@ fn macro_bombs_are_refused_before_naga_expands_them() {
 }
 
 #[test]
+fn many_declarations_each_under_the_cap_are_bounded_in_all() {
+    // 300 globals each 16,000 tokens long through one macro: 4.8M tokens
+    let d = format!("#define BIG ({})\n", vec!["1.0"; 8_000].join("+"));
+    let globals: String = (0..300)
+        .map(|i| format!("const float g{i} = BIG;\n"))
+        .collect();
+    let e = refused(
+        &vs_with(&format!("{d}{globals}"), "g0"),
+        "the source is longer than 4194304 tokens",
+    );
+    assert!(e.contains("at this declaration"), "{e}");
+    // a few of them are fine
+    let globals: String = (0..3)
+        .map(|i| format!("const float g{i} = BIG;\n"))
+        .collect();
+    compile(&vs_with(&format!("{d}{globals}"), "g0 + g1 + g2"), FS_OK);
+}
+
+#[test]
 fn brackets_that_macros_open_are_bounded() {
     // `#define O (` used 200,000 times overflowed naga's stack (an abort)
     let d = "#define O (\n#define C )\n";

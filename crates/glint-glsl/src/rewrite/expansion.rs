@@ -9,7 +9,9 @@
 //! an upper bound of each top-level declaration's expanded length and
 //! bracket depth is worked out here from the macro definitions, and a
 //! declaration over [`limits::MAX_EXPANDED_TOKENS_PER_ITEM`] tokens or
-//! [`limits::MAX_EXPANDED_NESTING`] brackets is refused.
+//! [`limits::MAX_EXPANDED_NESTING`] brackets is refused, and so is a stage
+//! over [`limits::MAX_EXPANDED_TOKENS`] in all (many declarations each
+//! using a large macro).
 //!
 //! The bound is conservative: every definition of a name counts (whatever
 //! `#if` or `#undef` would have done), a function-like macro multiplies
@@ -67,6 +69,8 @@ struct Macros<'a> {
     defs: HashMap<&'a str, Vec<Define<'a>>>,
     memo: HashMap<&'a str, Bound>,
     expanding: Vec<&'a str>,
+    /// Expanded tokens of the declarations and conditions checked so far.
+    total: u64,
 }
 
 /// Checks every top-level declaration of `src` (tokens `toks`) and every
@@ -76,6 +80,7 @@ pub(super) fn check_expansion(src: &str, toks: &[Token]) -> Result<(), RewriteEr
         defs: HashMap::new(),
         memo: HashMap::new(),
         expanding: Vec::new(),
+        total: 0,
     };
     for t in toks.iter().filter(|t| t.kind == Tok::Directive) {
         if let Some((name, def)) = parse_define(src, t)? {
@@ -235,6 +240,14 @@ impl<'a> Macros<'a> {
             return err(
                 at,
                 format!("{what} nests brackets deeper than {nesting} after macro expansion"),
+            );
+        }
+        self.total = self.total.saturating_add(b.len);
+        let all = limits::MAX_EXPANDED_TOKENS as u64;
+        if self.total > all {
+            return err(
+                at,
+                format!("the source is longer than {all} tokens after macro expansion (at {what})"),
             );
         }
         Ok(())
