@@ -25,14 +25,6 @@ pub const MAX_DEFORM_ELEMENTS: u64 = 1 << 27;
 /// A skinned primitive's JOINTS_n/WEIGHTS_n accessor pairs.
 type Sets = Vec<(usize, usize)>;
 
-/// Whether every position, normal and tangent of `data` is finite (after
-/// a morph or a skin, which may overflow).
-pub(super) fn vertices_finite(data: &MeshData) -> bool {
-    data.positions.iter().all(|p| p.is_finite())
-        && data.normals.iter().flatten().all(|n| n.is_finite())
-        && data.tangents.iter().flatten().all(|t| t.is_finite())
-}
-
 /// What one instance does to its mesh's primitives.
 #[derive(Debug, Default)]
 pub(super) struct Deform {

@@ -15,7 +15,7 @@ use gltf::json::validation::Checked;
 
 use super::accessor::{self, Buffers};
 use super::quantization::Attribute;
-use super::{Cx, deform, mesh};
+use super::{Cx, mesh};
 use crate::error::Result;
 use crate::scene::{AttributeNeeds, MeshData};
 
@@ -52,32 +52,14 @@ pub(super) fn weights(cx: &Cx, root: &json::Root, node: usize, m: usize) -> Resu
     Ok(w.clone())
 }
 
-/// The attribute a target displaces.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(super) enum Displaced {
-    Position,
-    Normal,
-    Tangent,
-}
-
-impl Displaced {
-    fn name(self) -> &'static str {
-        match self {
-            Displaced::Position => "POSITION",
-            Displaced::Normal => "NORMAL",
-            Displaced::Tangent => "TANGENT",
-        }
-    }
-}
-
 /// The target accessors to read for primitive `p` under `weights`:
-/// (target, weight, attribute, accessor), non-zero weights only; TANGENT
-/// displacements only when the material reads tangents.
+/// (target, weight, attribute name, accessor), non-zero weights only;
+/// TANGENT displacements only when the material reads tangents.
 pub(super) fn reads(
     p: &json::mesh::Primitive,
     weights: &[f32],
     needs: AttributeNeeds,
-) -> Vec<(usize, f32, Displaced, usize)> {
+) -> Vec<(usize, f32, &'static str, usize)> {
     let mut out = Vec::new();
     for (k, t) in p.targets.iter().flatten().enumerate() {
         let w = weights.get(k).copied().unwrap_or(0.0);
@@ -85,13 +67,13 @@ pub(super) fn reads(
             continue;
         }
         let tangents = t.tangents.filter(|_| needs.tangents);
-        for (what, a) in [
-            (Displaced::Position, t.positions),
-            (Displaced::Normal, t.normals),
-            (Displaced::Tangent, tangents),
+        for (name, a) in [
+            ("POSITION", t.positions),
+            ("NORMAL", t.normals),
+            ("TANGENT", tangents),
         ] {
             if let Some(a) = a {
-                out.push((k, w, what, a.value()));
+                out.push((k, w, name, a.value()));
             }
         }
     }
@@ -115,15 +97,11 @@ pub(super) fn check_counts(
     };
     let n = root.accessors[pa.value()].count.0;
     let mut total = 0u64;
-    for (k, _, what, a) in reads(prim, weights, needs) {
+    for (k, _, name, a) in reads(prim, weights, needs) {
         let c = root.accessors[a].count.0;
         if c != n {
             return Err(cx.err(
-                format!(
-                    "{}.targets[{k}].{}",
-                    mesh::primitive_item(root, m, i),
-                    what.name()
-                ),
+                format!("{}.targets[{k}].{name}", mesh::primitive_item(root, m, i)),
                 format!(
                     "accessors[{a}] has {c} elements but POSITION (accessors[{}]) has {n}",
                     pa.value()
@@ -147,12 +125,12 @@ pub(super) fn apply(
 ) -> Result<()> {
     let prim = &root.meshes[m].primitives[i];
     let item = mesh::primitive_item(root, m, i);
-    for (k, w, displaced, a) in reads(prim, weights, needs) {
-        let attribute = match displaced {
-            Displaced::Position => Attribute::TargetPosition,
-            Displaced::Normal | Displaced::Tangent => Attribute::TargetDirection,
+    for (k, w, name, a) in reads(prim, weights, needs) {
+        let attribute = match name {
+            "POSITION" => Attribute::TargetPosition,
+            _ => Attribute::TargetDirection,
         };
-        let what = format!("{item}.targets[{k}].{}", displaced.name());
+        let what = format!("{item}.targets[{k}].{name}");
         let d = accessor::read_channel(cx, root, buffers, a, attribute, &what)?.vec3s();
         if d.len() != data.positions.len() {
             // The counts were checked; a Draco stream may decode another.
@@ -165,25 +143,28 @@ pub(super) fn apply(
                 ),
             ));
         }
-        match displaced {
-            Displaced::Position => {
+        match name {
+            "POSITION" => {
                 for (p, d) in data.positions.iter_mut().zip(&d) {
                     *p += w * *d;
                 }
             }
-            Displaced::Normal => {
+            "NORMAL" => {
                 for (n, d) in data.normals.iter_mut().flatten().zip(&d) {
                     *n += w * *d;
                 }
             }
-            Displaced::Tangent => {
+            _ => {
                 for (t, d) in data.tangents.iter_mut().flatten().zip(&d) {
                     *t += (w * *d).extend(0.0);
                 }
             }
         }
     }
-    if !deform::vertices_finite(data) {
+    let finite = data.positions.iter().all(|p| p.is_finite())
+        && data.normals.iter().flatten().all(|n| n.is_finite())
+        && data.tangents.iter().flatten().all(|t| t.is_finite());
+    if !finite {
         return Err(cx.err(
             item,
             "its morph targets at their weights overflow (non-finite vertices)",

@@ -28,7 +28,7 @@ use gltf::json::validation::Checked;
 
 use super::accessor::{self, Buffers};
 use super::quantization::Attribute;
-use super::{Cx, deform, draco, mesh, nodes};
+use super::{Cx, draco, mesh, nodes};
 use crate::error::Result;
 use crate::scene::MeshData;
 
@@ -330,7 +330,11 @@ pub(super) fn apply(
             ),
         );
     }
-    if !deform::vertices_finite(data) {
+    let finite = |v: &Vec3| v.is_finite();
+    let ok = data.positions.iter().all(finite)
+        && data.normals.iter().flatten().all(finite)
+        && data.tangents.iter().flatten().all(|t| t.is_finite());
+    if !ok {
         return Err(cx.err(item, "its skinned vertices overflow (non-finite)"));
     }
     Ok(())
