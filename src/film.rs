@@ -134,50 +134,75 @@ impl Image {
 
     /// The region as 8-bit RGB by [`Image::encode`].
     pub fn to_rgb8(&self, srgb: bool) -> Vec<u8> {
-        let mut out = vec![0u8; self.rgb.len() * 3];
-        let whole = if srgb { 0 } else { self.rgb.len() / RUN * RUN };
-        let (head, tail) = out.split_at_mut(3 * whole);
-        let (pixels, rest) = self.rgb.split_at(whole);
-        // Whole runs without sRGB by the same rule in a form that compiles
-        // to SIMD: q = v·255 + 0.5 clamped to [0, 255] (NaN to 0) and
-        // truncated is floor(clamp(v, 0, 1)·255 + 0.5) for every f32 v
-        // (below 0, q < 0.5; above 1, q > 255.5).
-        for (o, px) in head.chunks_exact_mut(3 * RUN).zip(pixels.chunks_exact(RUN)) {
-            let v = flat(px);
-            let bytes: [u8; 3 * RUN] = std::array::from_fn(|k| {
-                let q = v[k] * 255.0 + 0.5;
-                let q = if q >= 0.0 { q } else { 0.0 };
-                let q = if q <= 255.0 { q } else { 255.0 };
-                q as i32 as u8
-            });
-            o.copy_from_slice(&bytes);
+        let values: &[f32] = bytemuck::cast_slice(&self.rgb);
+        let mut out = vec![0u8; values.len()];
+        if srgb {
+            (out.iter_mut().zip(values)).for_each(|(o, &v)| *o = Self::encode(v, true));
+            return out;
         }
-        for (o, c) in tail.chunks_exact_mut(3).zip(rest) {
-            o.copy_from_slice(&[c.x, c.y, c.z].map(|v| Self::encode(v, srgb)));
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2 (checked just above).
+            unsafe { encode_linear_avx2(values, &mut out) };
+            return out;
         }
+        encode_linear(values, &mut out);
         out
     }
 
     /// True when every colour value is finite (no NaN or infinity).
     pub fn all_finite(&self) -> bool {
+        let values: &[f32] = bytemuck::cast_slice(&self.rgb);
+        // Runs without a short circuit inside: they compile to SIMD.
         let finite = |v: &[f32]| v.iter().fold(true, |a, v| a & v.is_finite());
-        let mut runs = self.rgb.chunks_exact(RUN);
-        runs.all(|px| finite(&flat(px)))
-            && (runs.remainder().iter()).all(|c| finite(&[c.x, c.y, c.z]))
+        let mut runs = values.chunks_exact(64);
+        runs.all(finite) && finite(runs.remainder())
     }
 }
 
-/// Pixels per run of [`Image::to_rgb8`] and [`Image::all_finite`].
-const RUN: usize = 16;
-
-/// A run of pixels' values in order, r g b r g b ….
+/// [`Image::encode`] without sRGB of every value, in a form that compiles
+/// to SIMD: q = v·255 + 0.5 clamped to [0, 255] (NaN to 0) and truncated
+/// is floor(clamp(v, 0, 1)·255 + 0.5) for every f32 v (below 0,
+/// q < 0.5; above 1, q > 255.5). `out` is as long as `values`.
 #[inline(always)]
-fn flat(px: &[Vec3]) -> [f32; 3 * RUN] {
-    let mut v = [0.0; 3 * RUN];
-    for (k, c) in px.iter().take(RUN).enumerate() {
-        (v[3 * k], v[3 * k + 1], v[3 * k + 2]) = (c.x, c.y, c.z);
+fn encode_linear(values: &[f32], out: &mut [u8]) {
+    for (o, &v) in out.iter_mut().zip(values) {
+        let q = v * 255.0 + 0.5;
+        let q = if q >= 0.0 { q } else { 0.0 };
+        let q = if q <= 255.0 { q } else { 255.0 };
+        *o = q as i32 as u8;
     }
-    v
+}
+
+/// [`encode_linear`] 32 values at a time in AVX2: the same multiply, add
+/// and clamps (`max` with 0 turns NaN into 0 as the select does), the
+/// truncating conversion, then saturating packs (exact: every value is
+/// already in 0..=255) back into order.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn encode_linear_avx2(values: &[f32], out: &mut [u8]) {
+    use std::arch::x86_64::*;
+    let (scale, half) = (_mm256_set1_ps(255.0), _mm256_set1_ps(0.5));
+    let (zero, top) = (_mm256_setzero_ps(), _mm256_set1_ps(255.0));
+    // The packs interleave 128-bit halves: dwords 0, 4, 1, 5, … restore order.
+    let order = _mm256_setr_epi32(0, 4, 1, 5, 2, 6, 3, 7);
+    let mut chunks = values.chunks_exact(32);
+    let mut outs = out.chunks_exact_mut(32);
+    for (v, o) in (&mut chunks).zip(&mut outs) {
+        let mut q = [_mm256_setzero_si256(); 4];
+        for (k, q) in q.iter_mut().enumerate() {
+            // SAFETY: 8 values at 8·k of a 32-value chunk.
+            let x = unsafe { _mm256_loadu_ps(v.as_ptr().add(8 * k)) };
+            let x = _mm256_add_ps(_mm256_mul_ps(x, scale), half);
+            *q = _mm256_cvttps_epi32(_mm256_min_ps(_mm256_max_ps(x, zero), top));
+        }
+        let [a, b, c, d] = q;
+        let bytes = _mm256_packus_epi16(_mm256_packs_epi32(a, b), _mm256_packs_epi32(c, d));
+        let bytes = _mm256_permutevar8x32_epi32(bytes, order);
+        // SAFETY: 32 bytes of a 32-byte chunk.
+        unsafe { _mm256_storeu_si256(o.as_mut_ptr().cast(), bytes) };
+    }
+    encode_linear(chunks.remainder(), outs.into_remainder());
 }
 
 /// Mutable views of a band of consecutive rows of an image: what one

@@ -342,8 +342,45 @@ impl Band<'_> {
         (start.elapsed().saturating_sub(shading), continued)
     }
 
-    /// 8×8 packets, one per sample index, each one batch of the pass.
+    /// 8×8 packets, one per sample index, each one batch of the pass:
+    /// [`Band::packets_any`], built for AVX2 where the CPU has it (the
+    /// ray set-up, the records and the film then compile to 8-wide
+    /// instructions; the same operations without fused multiply-adds,
+    /// so the same bits).
     fn run_packets<O: Occluder>(
+        &self,
+        proj: &CullProjection,
+        y0: u32,
+        y1: u32,
+        out: &mut FilmBand,
+        occ: &O,
+        simd: Simd,
+    ) -> (Duration, u64) {
+        #[cfg(target_arch = "x86_64")]
+        if simd != Simd::Portable && std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2 (checked just above).
+            return unsafe { self.packets_avx2(proj, y0, y1, out, occ, simd) };
+        }
+        self.packets_any(proj, y0, y1, out, occ, simd)
+    }
+
+    /// [`Band::packets_any`] built for AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn packets_avx2<O: Occluder>(
+        &self,
+        proj: &CullProjection,
+        y0: u32,
+        y1: u32,
+        out: &mut FilmBand,
+        occ: &O,
+        simd: Simd,
+    ) -> (Duration, u64) {
+        self.packets_any(proj, y0, y1, out, occ, simd)
+    }
+
+    #[inline(always)]
+    fn packets_any<O: Occluder>(
         &self,
         proj: &CullProjection,
         y0: u32,

@@ -3,8 +3,9 @@
 //! records at a time (one AVX2 register of f32 per quantity).
 //!
 //! Per run of eight lanes the triangles' corners, face normals and
-//! barycentrics are gathered (the one scalar part: each record reads its
-//! own triangle), then position, normal and view direction are blended,
+//! barycentrics are gathered (each record reads its own triangle: by
+//! 16-byte loads transposed into lanes where the CPU has AVX2,
+//! [`gather_avx2`], else a scalar loop), then position, normal and view direction are blended,
 //! renormalized and made for all eight with [`Shader::surface`]'s own f32
 //! operations in the same order (glam's `interpolate` and
 //! `normalize_or_zero`, [`Viewer::toward`]): each lane holds the same
@@ -43,6 +44,92 @@ impl Corners {
         b2: [0.0; W],
         material: [0; W],
     };
+}
+
+/// Fills `cs` from the records of `mask` in `hits` (eight, from the run's
+/// first record on) with the values the scalar loop of
+/// [`PhongLanes::load_hits`] copies, in the same places, but in registers:
+/// each vertex or face normal is one 16-byte load (x, y, z and a value
+/// not used), and eight of them are transposed into x, y and z lanes.
+/// (AVX2's gather instructions would do the same in fewer instructions,
+/// but measured slower than scalar loads on this project's machine.)
+///
+/// # Safety
+/// The CPU must have AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[allow(clippy::too_many_arguments)]
+unsafe fn gather_avx2(
+    cs: &mut Corners,
+    hits: &[SampleHit],
+    mask: u8,
+    tris: &[[u32; 3]],
+    positions: &[glam::Vec3],
+    normals: &[glam::Vec3],
+    face_normals: &[glam::Vec3],
+    materials: &[u32],
+) {
+    // A lane without a record reads the first record's triangle.
+    let first = hits[mask.trailing_zeros() as usize].tri;
+    let mut t = [first as usize; W];
+    for j in 0..W {
+        if mask >> j & 1 == 1 {
+            let h = &hits[j];
+            (t[j], cs.b1[j], cs.b2[j]) = (h.tri as usize, h.b1, h.b2);
+        }
+    }
+    let corners = t.map(|t| tris[t]);
+    for k in 0..3 {
+        let v = corners.map(|c| c[k] as usize);
+        let [x, y, z] = transposed(v.map(|v| load3(positions, v)));
+        (cs.p[3 * k], cs.p[3 * k + 1], cs.p[3 * k + 2]) = (x, y, z);
+        let [x, y, z] = transposed(v.map(|v| load3(normals, v)));
+        (cs.n[3 * k], cs.n[3 * k + 1], cs.n[3 * k + 2]) = (x, y, z);
+    }
+    cs.ng = transposed(t.map(|t| load3(face_normals, t)));
+    cs.material = t.map(|t| materials[t]);
+}
+
+/// `a[i]` as (x, y, z, ·): one 16-byte load where a value follows it in
+/// the array, else (the last) three.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline]
+fn load3(a: &[glam::Vec3], i: usize) -> std::arch::x86_64::__m128 {
+    use std::arch::x86_64::*;
+    if i + 1 < a.len() {
+        // SAFETY: a[i] and a[i + 1] are in the array: the 16 bytes from
+        // a[i] (12 bytes each, packed f32) are too.
+        unsafe { _mm_loadu_ps(a.as_ptr().add(i).cast()) }
+    } else {
+        let v = a[i];
+        _mm_setr_ps(v.x, v.y, v.z, 0.0)
+    }
+}
+
+/// Eight (x, y, z, ·) as the lanes of x, of y and of z.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline]
+fn transposed(r: [std::arch::x86_64::__m128; W]) -> [[f32; W]; 3] {
+    use std::arch::x86_64::*;
+    // Lane j in the low half, lane j + 4 in the high half.
+    let a = [0, 1, 2, 3].map(|j| _mm256_set_m128(r[j + 4], r[j]));
+    let lo01 = _mm256_unpacklo_ps(a[0], a[1]); // x0 x1 y0 y1
+    let hi01 = _mm256_unpackhi_ps(a[0], a[1]); // z0 z1 · ·
+    let lo23 = _mm256_unpacklo_ps(a[2], a[3]); // x2 x3 y2 y3
+    let hi23 = _mm256_unpackhi_ps(a[2], a[3]); // z2 z3 · ·
+    let xyz = [
+        _mm256_shuffle_ps::<0x44>(lo01, lo23),
+        _mm256_shuffle_ps::<0xEE>(lo01, lo23),
+        _mm256_shuffle_ps::<0x44>(hi01, hi23),
+    ];
+    let mut out = [[0.0; W]; 3];
+    for (o, v) in out.iter_mut().zip(xyz) {
+        // SAFETY: eight f32 into an array of eight.
+        unsafe { _mm256_storeu_ps(o.as_mut_ptr(), v) };
+    }
+    out
 }
 
 /// glam's `normalize_or_zero` of (x, y, z): the same operations.
@@ -106,13 +193,36 @@ impl PhongLanes {
         // Lanes without a record keep the values of an earlier run: read
         // by nothing.
         let mut cs = Corners::ZERO;
+        #[cfg(target_arch = "x86_64")]
+        let fast = has_avx2();
         for run in 0..N / W {
             let base = run * W;
             let mask = (lanes >> base) as u8;
             if mask == 0 {
                 continue;
             }
+            #[cfg(target_arch = "x86_64")]
+            if fast {
+                // SAFETY: the CPU has AVX2 (checked above).
+                unsafe {
+                    gather_avx2(
+                        &mut cs,
+                        &hits[base..],
+                        mask,
+                        tris,
+                        positions,
+                        normals,
+                        face_normals,
+                        materials,
+                    )
+                };
+            }
+            #[cfg(not(target_arch = "x86_64"))]
+            let fast = false;
             for j in 0..W {
+                if fast {
+                    break;
+                }
                 if mask >> j & 1 == 0 {
                     continue;
                 }
@@ -208,5 +318,28 @@ impl PhongLanes {
         }
         self.shininess[run.clone()].fill(t.shininess);
         self.glossy[run].fill(t.ks != glam::Vec3::ZERO);
+    }
+}
+
+#[cfg(all(test, target_arch = "x86_64"))]
+mod tests {
+    use super::*;
+    use glam::Vec3;
+
+    #[test]
+    fn loads_transpose_into_lanes_up_to_the_last_vertex() {
+        if !has_avx2() {
+            return;
+        }
+        let a: Vec<Vec3> = (0..9)
+            .map(|i| Vec3::new(i as f32, 10.0 + i as f32, -(i as f32)))
+            .collect();
+        // The last element (8) takes the three-value path.
+        let picks = [8, 0, 3, 8, 7, 1, 5, 2];
+        // SAFETY: the CPU has AVX2 (checked above).
+        let [x, y, z] = unsafe { transposed(picks.map(|i| load3(&a, i))) };
+        for (j, &i) in picks.iter().enumerate() {
+            assert_eq!((x[j], y[j], z[j]), (a[i].x, a[i].y, a[i].z), "lane {j}");
+        }
     }
 }

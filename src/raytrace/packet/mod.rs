@@ -122,7 +122,7 @@ impl Packet {
     /// of a packet just [`reset`](Packet::reset), toward the film
     /// positions `(sx[i], sy[i])` through `film` ([`FilmMap::direction`]),
     /// the row's eight at once.
-    #[inline]
+    #[inline(always)]
     pub fn set_row(
         &mut self,
         film: &FilmMap,
@@ -156,7 +156,7 @@ impl Packet {
 
 /// [`FilmMap::direction`] of eight film positions `(sx[i], sy[i])` at
 /// once, as x, y and z lanes (the same operations).
-#[inline]
+#[inline(always)]
 fn directions(film: &FilmMap, sx: &[f32; SIDE], sy: &[f32; SIDE]) -> [[f32; SIDE]; 3] {
     let f = film.frame();
     let (r, u, f) = (f.right, f.up, f.forward);
@@ -168,9 +168,18 @@ fn directions(film: &FilmMap, sx: &[f32; SIDE], sy: &[f32; SIDE]) -> [[f32; SIDE
         let (x, y) = film.ndc(sx[i], sy[i]);
         (ex[i], ey[i]) = (x * scale_x, y * scale_y);
     }
-    // right·ex + up·ey + forward, a component at a time.
-    [(r.x, u.x, f.x), (r.y, u.y, f.y), (r.z, u.z, f.z)]
-        .map(|(r, u, f)| std::array::from_fn(|i| r * ex[i] + u * ey[i] + f))
+    // right·ex + up·ey + forward, a component at a time (plain loops
+    // over the lanes: they compile to one vector operation each).
+    let mut d = [[0.0; SIDE]; 3];
+    for (d, (r, u, f)) in d
+        .iter_mut()
+        .zip([(r.x, u.x, f.x), (r.y, u.y, f.y), (r.z, u.z, f.z)])
+    {
+        for i in 0..SIDE {
+            d[i] = r * ex[i] + u * ey[i] + f;
+        }
+    }
+    d
 }
 
 /// Reusable per-thread traversal stack.
