@@ -18,7 +18,7 @@ use rayon::prelude::*;
 
 pub use super::tri::{PreTri, RayHitInfo};
 use super::wide::bins::{Aabb, Prim};
-use super::wide::{self, WideNode, build};
+use super::wide::{self, WideNode, build, huge};
 use crate::geometry::Geometry;
 
 /// Which builder makes the tree.
@@ -129,18 +129,18 @@ impl Bvh {
     pub fn build_binned(geometry: &Geometry, options: &build::Options) -> Bvh {
         let start = Instant::now();
         let mut ph = Phases::new();
-        let prims: Vec<Prim> = (0..geometry.triangle_count())
-            .into_par_iter()
-            .map(|t| Prim::new(t as u32, geometry.corners(t)))
-            .collect();
+        let n = geometry.triangle_count();
+        let mut prims: Vec<Prim> = huge::vec_with_capacity(n);
+        prims.par_extend(
+            (0..n)
+                .into_par_iter()
+                .map(|t| Prim::new(t as u32, geometry.corners(t))),
+        );
         ph.done("boxes");
         let built = build::build(prims, options);
         ph.done("tree");
-        let tris = built
-            .order
-            .par_iter()
-            .map(|&id| PreTri::of(geometry, id))
-            .collect();
+        let mut tris = huge::vec_with_capacity(built.order.len());
+        tris.par_extend(built.order.par_iter().map(|&id| PreTri::of(geometry, id)));
         drop(built.order);
         ph.done("triangle table");
         Bvh {

@@ -20,8 +20,10 @@ pub mod bins;
 pub mod build;
 pub mod compact;
 pub mod cost;
+pub mod huge;
 pub mod occlude;
 mod parpart;
+mod pieces;
 pub mod prim;
 pub mod ray;
 

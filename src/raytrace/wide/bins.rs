@@ -327,10 +327,8 @@ fn best_split_small(prims: &[Prim]) -> Option<Split> {
     if n < 2 {
         return None;
     }
-    // The range's indices in key order along each axis, and the best
-    // (cost, axis, left count).
+    // The range's indices in key order along each axis.
     let mut orders = [[0u8; SMALL]; 3];
-    let mut best: Option<(f32, usize, usize)> = None;
     for (a, order) in orders.iter_mut().enumerate() {
         // Insertion sort by key, n <= SMALL.
         let mut keys = [0u64; SMALL];
@@ -345,18 +343,36 @@ fn best_split_small(prims: &[Prim]) -> Option<Split> {
             keys[j] = key;
             order[j] = i as u8;
         }
-        let mut right_cost = [0.0f32; SMALL];
-        let mut acc = Aabb::EMPTY;
-        for k in (1..n).rev() {
-            let p = &prims[order[k] as usize];
-            acc.grow(p.lo3(), p.hi3());
-            right_cost[k] = acc.half_area() * (n - k) as f32;
+    }
+    // The sweeps of the three axes side by side (three independent
+    // chains of box growth instead of one), then the costs read in
+    // (axis, position) order: the same arithmetic and the same choice
+    // as one axis after the other.
+    let mut right_cost = [[0.0f32; SMALL]; 3];
+    let mut acc = [Aabb::EMPTY; 3];
+    for k in (1..n).rev() {
+        let w = (n - k) as f32;
+        for a in 0..3 {
+            let p = &prims[orders[a][k] as usize];
+            acc[a].grow(p.lo3(), p.hi3());
+            right_cost[a][k] = acc[a].half_area() * w;
         }
-        let mut acc = Aabb::EMPTY;
-        for k in 0..n - 1 {
-            let p = &prims[order[k] as usize];
-            acc.grow(p.lo3(), p.hi3());
-            let cost = acc.half_area() * (k + 1) as f32 + right_cost[k + 1];
+    }
+    let mut costs = [[0.0f32; SMALL]; 3];
+    let mut acc = [Aabb::EMPTY; 3];
+    for k in 0..n - 1 {
+        let w = (k + 1) as f32;
+        for a in 0..3 {
+            let p = &prims[orders[a][k] as usize];
+            acc[a].grow(p.lo3(), p.hi3());
+            costs[a][k] = acc[a].half_area() * w + right_cost[a][k + 1];
+        }
+    }
+    // The best (cost, axis, left count); ties to the lower axis and
+    // position.
+    let mut best: Option<(f32, usize, usize)> = None;
+    for (a, costs) in costs.iter().enumerate() {
+        for (k, &cost) in costs[..n - 1].iter().enumerate() {
             if best.is_none_or(|b| cost < b.0) {
                 best = Some((cost, a, k + 1));
             }

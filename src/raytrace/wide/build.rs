@@ -30,7 +30,8 @@ use std::sync::Mutex;
 use rayon::prelude::*;
 
 use super::bins::{self, Aabb, Bounds, Prim};
-use super::{EMPTY, WIDTH, WideNode, pad_box};
+use super::pieces::{Arena, Piece, join};
+use super::{WIDTH, WideNode, pad_box};
 
 /// Subtrees of at least this many primitives are built as rayon tasks.
 const PAR_SUBTREE: usize = 1 << 14;
@@ -146,7 +147,9 @@ pub fn build(mut prims: Vec<Prim>, opt: &Options) -> Built {
     // once the primitives are gone: their 32 bytes each are freed before
     // the nodes are copied, so the copy does not raise the build's peak.
     // About one node per 15 to 25 triangles with the default options.
-    let arena = Arena(Mutex::new(Vec::with_capacity(prims.len() / 20 + 1)));
+    let arena = Arena(Mutex::new(super::huge::vec_with_capacity(
+        prims.len() / 20 + 1,
+    )));
     let par_min = par_partition_min(prims.len());
     let part = piece(
         &mut prims,
@@ -158,11 +161,11 @@ pub fn build(mut prims: Vec<Prim>, opt: &Options) -> Built {
         &mut Vec::new(),
         &mut counters,
     );
-    let order = prims.par_iter().map(Prim::id).collect();
+    let mut order = super::huge::vec_with_capacity(prims.len());
+    order.par_extend(prims.par_iter().map(Prim::id));
     drop(prims);
     let arena = arena.0.into_inner().unwrap_or_else(|e| e.into_inner());
-    let mut nodes = Vec::with_capacity(part.nodes());
-    part.join_into(&arena, &mut nodes);
+    let nodes = join(part, &arena);
     drop(arena);
     Built {
         nodes,
@@ -290,77 +293,6 @@ fn children(
         }
     }
     kids
-}
-
-/// `n` with its inner children's indices moved by `off`.
-fn offset_children(mut n: WideNode, off: u32) -> WideNode {
-    for s in 0..WIDTH {
-        if n.count[s] == 0 && n.child[s] != EMPTY {
-            n.child[s] += off;
-        }
-    }
-    n
-}
-
-/// A subtree in the making: the nodes of a subtree built by one task (in
-/// preorder, inner children's indices relative to its first node; at
-/// `start..start + len` of the [`Arena`]), or a wide node whose inner
-/// children (slot, piece) were built by tasks of their own.
-enum Piece {
-    Nodes { start: usize, len: usize },
-    Node(Box<WideNode>, Vec<(usize, Piece)>),
-}
-
-/// Where the tasks put the subtrees they built, one after the other in
-/// the order they finish: one allocation, freed whole once the pieces
-/// are joined (many small vectors, freed, would stay in the allocator's
-/// arenas and add to the resident peak of the triangle table that
-/// follows).
-struct Arena(Mutex<Vec<WideNode>>);
-
-impl Arena {
-    /// Stores `nodes`; returns where they start.
-    fn put(&self, nodes: &[WideNode]) -> usize {
-        let mut a = self.0.lock().unwrap_or_else(|e| e.into_inner());
-        let start = a.len();
-        if a.capacity() - start < nodes.len() {
-            // Grow by a quarter, not double: the arena is the build's
-            // largest vector after the primitives.
-            let more = nodes.len().max(a.capacity() / 4);
-            a.reserve_exact(more);
-        }
-        a.extend_from_slice(nodes);
-        start
-    }
-}
-
-impl Piece {
-    /// Wide nodes in the subtree.
-    fn nodes(&self) -> usize {
-        match self {
-            Piece::Nodes { len, .. } => *len,
-            Piece::Node(_, kids) => 1 + kids.iter().map(|(_, p)| p.nodes()).sum::<usize>(),
-        }
-    }
-
-    /// Appends the subtree to `out` in preorder.
-    fn join_into(self, arena: &[WideNode], out: &mut Vec<WideNode>) {
-        match self {
-            Piece::Nodes { start, len } => {
-                let off = out.len() as u32;
-                let nodes = &arena[start..start + len];
-                out.extend(nodes.iter().map(|&n| offset_children(n, off)));
-            }
-            Piece::Node(n, kids) => {
-                let here = out.len();
-                out.push(*n);
-                for (i, p) in kids {
-                    out[here].child[i] = out.len() as u32;
-                    p.join_into(arena, out);
-                }
-            }
-        }
-    }
 }
 
 /// Builds the subtree of `root` (whose primitives are `prims`, starting at
