@@ -269,29 +269,41 @@ pub fn best_split(prims: &[Prim], b: &Bounds) -> Option<Split> {
         return None;
     }
     let bins = Bins::of(&binner, prims);
+    // The sweeps of the three axes side by side (three independent
+    // chains of box growth), then the planes read in (axis, bin) order.
+    // Right sweep: area·count of bins k.. for each k.
+    let mut right_cost = [[0.0f32; BINS]; 3];
+    let mut acc = [Aabb::EMPTY; 3];
+    let mut count = [0u32; 3];
+    for k in (1..nb).rev() {
+        for a in 0..3 {
+            acc[a].join(&bins.boxes[a][k]);
+            count[a] += bins.counts[a][k];
+            right_cost[a][k] = acc[a].half_area() * count[a] as f32;
+        }
+    }
+    // Left sweep: the cost of the plane after bin k, and the count
+    // left of it.
+    let mut planes = [[(0.0f32, 0u32); BINS]; 3];
+    let mut acc = [Aabb::EMPTY; 3];
+    let mut count = [0u32; 3];
+    for k in 0..nb - 1 {
+        for a in 0..3 {
+            acc[a].join(&bins.boxes[a][k]);
+            count[a] += bins.counts[a][k];
+            let n = count[a];
+            planes[a][k] = (acc[a].half_area() * n as f32 + right_cost[a][k + 1], n);
+        }
+    }
     let mut best: Option<Split> = None;
-    for a in 0..3 {
+    for (a, planes) in planes.iter().enumerate() {
         if binner.scale[a] == 0.0 {
             continue;
         }
-        // Right sweep: area·count of bins k.. for each k.
-        let mut right_cost = [0.0f32; BINS];
-        let mut acc = Aabb::EMPTY;
-        let mut n = 0u32;
-        for k in (1..nb).rev() {
-            acc.join(&bins.boxes[a][k]);
-            n += bins.counts[a][k];
-            right_cost[k] = acc.half_area() * n as f32;
-        }
-        let mut acc = Aabb::EMPTY;
-        let mut n = 0u32;
-        for k in 0..nb - 1 {
-            acc.join(&bins.boxes[a][k]);
-            n += bins.counts[a][k];
+        for (k, &(cost, n)) in planes[..nb - 1].iter().enumerate() {
             if n == 0 || n as usize == prims.len() {
                 continue;
             }
-            let cost = acc.half_area() * n as f32 + right_cost[k + 1];
             if best.is_none_or(|s| cost < s.cost) {
                 best = Some(Split {
                     cut: Cut::Binned {

@@ -2,9 +2,10 @@
 //! triangle table: tens to hundreds of MiB) backed by transparent huge
 //! pages where the system offers them on request (Linux's
 //! `madvise(MADV_HUGEPAGE)`): their memory is new, so every 4 KiB page
-//! of it would otherwise cost a page fault when first written, and at 4M
-//! triangles those faults are a tenth of the build. A hint only: the
-//! contents, the size and the layout are those of any vector.
+//! of it would otherwise cost a page fault when first written (a process
+//! that loads 4M triangles and builds once takes about 100K fewer). A
+//! hint only: the contents, the size and the layout are those of any
+//! vector.
 
 /// Advised only from this size on (smaller ones hold no whole huge page
 /// worth the hint).
