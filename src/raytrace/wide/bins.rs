@@ -269,29 +269,41 @@ pub fn best_split(prims: &[Prim], b: &Bounds) -> Option<Split> {
         return None;
     }
     let bins = Bins::of(&binner, prims);
+    // The sweeps of the three axes side by side (three independent
+    // chains of box growth), then the planes read in (axis, bin) order.
+    // Right sweep: area·count of bins k.. for each k.
+    let mut right_cost = [[0.0f32; BINS]; 3];
+    let mut acc = [Aabb::EMPTY; 3];
+    let mut count = [0u32; 3];
+    for k in (1..nb).rev() {
+        for a in 0..3 {
+            acc[a].join(&bins.boxes[a][k]);
+            count[a] += bins.counts[a][k];
+            right_cost[a][k] = acc[a].half_area() * count[a] as f32;
+        }
+    }
+    // Left sweep: the cost of the plane after bin k, and the count
+    // left of it.
+    let mut planes = [[(0.0f32, 0u32); BINS]; 3];
+    let mut acc = [Aabb::EMPTY; 3];
+    let mut count = [0u32; 3];
+    for k in 0..nb - 1 {
+        for a in 0..3 {
+            acc[a].join(&bins.boxes[a][k]);
+            count[a] += bins.counts[a][k];
+            let n = count[a];
+            planes[a][k] = (acc[a].half_area() * n as f32 + right_cost[a][k + 1], n);
+        }
+    }
     let mut best: Option<Split> = None;
-    for a in 0..3 {
+    for (a, planes) in planes.iter().enumerate() {
         if binner.scale[a] == 0.0 {
             continue;
         }
-        // Right sweep: area·count of bins k.. for each k.
-        let mut right_cost = [0.0f32; BINS];
-        let mut acc = Aabb::EMPTY;
-        let mut n = 0u32;
-        for k in (1..nb).rev() {
-            acc.join(&bins.boxes[a][k]);
-            n += bins.counts[a][k];
-            right_cost[k] = acc.half_area() * n as f32;
-        }
-        let mut acc = Aabb::EMPTY;
-        let mut n = 0u32;
-        for k in 0..nb - 1 {
-            acc.join(&bins.boxes[a][k]);
-            n += bins.counts[a][k];
+        for (k, &(cost, n)) in planes[..nb - 1].iter().enumerate() {
             if n == 0 || n as usize == prims.len() {
                 continue;
             }
-            let cost = acc.half_area() * n as f32 + right_cost[k + 1];
             if best.is_none_or(|s| cost < s.cost) {
                 best = Some(Split {
                     cut: Cut::Binned {
@@ -327,10 +339,8 @@ fn best_split_small(prims: &[Prim]) -> Option<Split> {
     if n < 2 {
         return None;
     }
-    // The range's indices in key order along each axis, and the best
-    // (cost, axis, left count).
+    // The range's indices in key order along each axis.
     let mut orders = [[0u8; SMALL]; 3];
-    let mut best: Option<(f32, usize, usize)> = None;
     for (a, order) in orders.iter_mut().enumerate() {
         // Insertion sort by key, n <= SMALL.
         let mut keys = [0u64; SMALL];
@@ -345,18 +355,36 @@ fn best_split_small(prims: &[Prim]) -> Option<Split> {
             keys[j] = key;
             order[j] = i as u8;
         }
-        let mut right_cost = [0.0f32; SMALL];
-        let mut acc = Aabb::EMPTY;
-        for k in (1..n).rev() {
-            let p = &prims[order[k] as usize];
-            acc.grow(p.lo3(), p.hi3());
-            right_cost[k] = acc.half_area() * (n - k) as f32;
+    }
+    // The sweeps of the three axes side by side (three independent
+    // chains of box growth instead of one), then the costs read in
+    // (axis, position) order: the same arithmetic and the same choice
+    // as one axis after the other.
+    let mut right_cost = [[0.0f32; SMALL]; 3];
+    let mut acc = [Aabb::EMPTY; 3];
+    for k in (1..n).rev() {
+        let w = (n - k) as f32;
+        for a in 0..3 {
+            let p = &prims[orders[a][k] as usize];
+            acc[a].grow(p.lo3(), p.hi3());
+            right_cost[a][k] = acc[a].half_area() * w;
         }
-        let mut acc = Aabb::EMPTY;
-        for k in 0..n - 1 {
-            let p = &prims[order[k] as usize];
-            acc.grow(p.lo3(), p.hi3());
-            let cost = acc.half_area() * (k + 1) as f32 + right_cost[k + 1];
+    }
+    let mut costs = [[0.0f32; SMALL]; 3];
+    let mut acc = [Aabb::EMPTY; 3];
+    for k in 0..n - 1 {
+        let w = (k + 1) as f32;
+        for a in 0..3 {
+            let p = &prims[orders[a][k] as usize];
+            acc[a].grow(p.lo3(), p.hi3());
+            costs[a][k] = acc[a].half_area() * w + right_cost[a][k + 1];
+        }
+    }
+    // The best (cost, axis, left count); ties to the lower axis and
+    // position.
+    let mut best: Option<(f32, usize, usize)> = None;
+    for (a, costs) in costs.iter().enumerate() {
+        for (k, &cost) in costs[..n - 1].iter().enumerate() {
             if best.is_none_or(|b| cost < b.0) {
                 best = Some((cost, a, k + 1));
             }
