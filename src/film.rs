@@ -136,17 +136,13 @@ impl Image {
     pub fn to_rgb8(&self, srgb: bool) -> Vec<u8> {
         let values: &[f32] = bytemuck::cast_slice(&self.rgb);
         let mut out = vec![0u8; values.len()];
-        if srgb {
-            (out.iter_mut().zip(values)).for_each(|(o, &v)| *o = Self::encode(v, true));
-            return out;
-        }
         #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("avx2") {
+        if !srgb && std::arch::is_x86_feature_detected!("avx2") {
             // SAFETY: the CPU has AVX2 (checked just above).
             unsafe { encode_linear_avx2(values, &mut out) };
             return out;
         }
-        encode_linear(values, &mut out);
+        encode_each(values, &mut out, srgb);
         out
     }
 
@@ -160,24 +156,18 @@ impl Image {
     }
 }
 
-/// [`Image::encode`] without sRGB of every value, in a form that compiles
-/// to SIMD: q = v·255 + 0.5 clamped to [0, 255] (NaN to 0) and truncated
-/// is floor(clamp(v, 0, 1)·255 + 0.5) for every f32 v (below 0,
-/// q < 0.5; above 1, q > 255.5). `out` is as long as `values`.
+/// [`Image::encode`] of every value of `values` into `out` (as long).
 #[inline(always)]
-fn encode_linear(values: &[f32], out: &mut [u8]) {
-    for (o, &v) in out.iter_mut().zip(values) {
-        let q = v * 255.0 + 0.5;
-        let q = if q >= 0.0 { q } else { 0.0 };
-        let q = if q <= 255.0 { q } else { 255.0 };
-        *o = q as i32 as u8;
-    }
+fn encode_each(values: &[f32], out: &mut [u8], srgb: bool) {
+    (out.iter_mut().zip(values)).for_each(|(o, &v)| *o = Image::encode(v, srgb));
 }
 
-/// [`encode_linear`] 32 values at a time in AVX2: the same multiply, add
-/// and clamps (`max` with 0 turns NaN into 0 as the select does), the
-/// truncating conversion, then saturating packs (exact: every value is
-/// already in 0..=255) back into order.
+/// [`Image::encode`] without sRGB of every value, 32 at a time in AVX2:
+/// q = v·255 + 0.5 clamped to [0, 255] (`max` with 0 first, which turns
+/// NaN into 0) and truncated, then saturating packs (exact: every value
+/// is already in 0..=255) back into order. Multiplying before clamping
+/// gives the same bytes as `encode`'s clamp first: below 0, q < 0.5;
+/// above 1, q > 255.5.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 fn encode_linear_avx2(values: &[f32], out: &mut [u8]) {
@@ -202,7 +192,7 @@ fn encode_linear_avx2(values: &[f32], out: &mut [u8]) {
         // SAFETY: 32 bytes of a 32-byte chunk.
         unsafe { _mm256_storeu_si256(o.as_mut_ptr().cast(), bytes) };
     }
-    encode_linear(chunks.remainder(), outs.into_remainder());
+    encode_each(chunks.remainder(), outs.into_remainder(), false);
 }
 
 /// Mutable views of a band of consecutive rows of an image: what one

@@ -316,17 +316,6 @@ impl<'a> ShadingPass<'a> {
             return self.film_composited(batch, sums);
         }
         let n = batch.len();
-        if !self.aovs {
-            let records = batch.hits[..n].iter().zip(&batch.slots[..n]);
-            for ((hit, &slot), &c) in records.zip(&batch.colours[..n]) {
-                let sum = &mut sums[slot as usize];
-                match hit.is_hit() {
-                    true => sum.add(hit.at.index, c, hit.tri, hit.depth, None),
-                    false => sum.add_background(self.background),
-                }
-            }
-            return;
-        }
         for i in 0..n {
             let (hit, slot) = (&batch.hits[i], batch.slots[i]);
             let sum = &mut sums[slot as usize];
@@ -334,8 +323,12 @@ impl<'a> ShadingPass<'a> {
                 sum.add_background(self.background);
                 continue;
             }
-            let s = &batch.surfaces[i];
-            let aov = self.aovs.then_some((s.point.n, s.terms.kd));
+            // The surfaces are read only for the AOVs (the lanes stages
+            // leave them unset).
+            let aov = self.aovs.then(|| {
+                let s = &batch.surfaces[i];
+                (s.point.n, s.terms.kd)
+            });
             sum.add(hit.at.index, batch.colours[i], hit.tri, hit.depth, aov);
         }
     }

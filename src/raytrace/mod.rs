@@ -441,26 +441,14 @@ impl Band<'_> {
                         batch.clear();
                         continue;
                     }
-                    match cut_outs {
-                        true => batch.update(|lane, hit| {
-                            if let Some(h) = packet.hit(lane as usize) {
-                                *hit = SampleHit::on(hit.at, h.tri, h.b1, h.b2, h.t);
-                            }
+                    batch.update(|lane, hit| {
+                        if let Some(h) = packet.hit(lane as usize) {
+                            *hit = SampleHit::on(hit.at, h.tri, h.b1, h.b2, h.t);
+                        }
+                        if cut_outs {
                             *hit = see_through(self.bvh, job, *hit, &mut continued);
-                        }),
-                        false => batch.update(|lane, hit| {
-                            let l = lane as usize;
-                            if packet.tri[l] != NO_HIT {
-                                *hit = SampleHit::on(
-                                    hit.at,
-                                    packet.tri[l],
-                                    packet.b1[l],
-                                    packet.b2[l],
-                                    packet.t[l],
-                                );
-                            }
-                        }),
-                    }
+                        }
+                    });
                     pass.shade(&mut batch, occ, &mut acc);
                 }
                 for j in 0..h {

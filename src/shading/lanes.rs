@@ -41,29 +41,29 @@ pub struct PhongLanes {
     /// Each lane's area-light key.
     pub(super) keys: [u64; N],
     /// Each lane's hash prefix of (seed, key), for jittered area points.
-    pub(super) prefix: [u64; N],
+    prefix: [u64; N],
     /// Each lane's share of the current light point (its cone factor or
     /// 1/point count) before attenuation.
-    pub(super) share: [f32; N],
+    share: [f32; N],
     /// Whether the current point reaches each lane (unblocked, inside
     /// the cone).
-    pub(super) lit: [bool; N],
+    lit: [bool; N],
     /// The colour sum so far.
-    pub(super) c: Lanes3,
+    c: Lanes3,
     /// The current light's sum over its points.
-    pub(super) sum: Lanes3,
+    sum: Lanes3,
     /// The current light point's direction and distance, per lane.
-    pub(super) dir: Lanes3,
-    pub(super) dist: [f32; N],
+    dir: Lanes3,
+    dist: [f32; N],
     /// The current point's weight per lane (its share of the light times
     /// attenuation and cone factor), 0 where no light arrives.
-    pub(super) k: [f32; N],
+    k: [f32; N],
     /// The current point's term per lane.
-    pub(super) term: Lanes3,
+    term: Lanes3,
     /// R·V per lane, whether the lane has a highlight, and its power.
-    pub(super) r_dot_v: [f32; N],
-    pub(super) spec: [bool; N],
-    pub(super) pow: [f32; N],
+    r_dot_v: [f32; N],
+    spec: [bool; N],
+    pow: [f32; N],
 }
 
 /// Lanes whose highlight powers are taken together or skipped together.

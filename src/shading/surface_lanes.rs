@@ -5,7 +5,7 @@
 //! Per run of eight lanes the triangles' corners, face normals and
 //! barycentrics are gathered (each record reads its own triangle: by
 //! 16-byte loads transposed into lanes where the CPU has AVX2,
-//! [`gather_avx2`], else a scalar loop), then position, normal and view direction are blended,
+//! [`Sources::gather_avx2`], else a scalar loop), then position, normal and view direction are blended,
 //! renormalized and made for all eight with [`Shader::surface`]'s own f32
 //! operations in the same order (glam's `interpolate` and
 //! `normalize_or_zero`, [`Viewer::toward`]): each lane holds the same
@@ -17,6 +17,7 @@ use super::lanes::has_avx2;
 use super::occluder::LANES as N;
 use super::{PhongLanes, Shader};
 use crate::camera::Viewer;
+use crate::geometry::Geometry;
 use crate::vis::SampleHit;
 
 /// Lanes made together.
@@ -46,48 +47,81 @@ impl Corners {
     };
 }
 
-/// Fills `cs` from the records of `mask` in `hits` (eight, from the run's
-/// first record on) with the values the scalar loop of
-/// [`PhongLanes::load_hits`] copies, in the same places, but in registers:
-/// each vertex or face normal is one 16-byte load (x, y, z and a value
-/// not used), and eight of them are transposed into x, y and z lanes.
-/// (AVX2's gather instructions would do the same in fewer instructions,
-/// but measured slower than scalar loads on this project's machine.)
-///
-/// # Safety
-/// The CPU must have AVX2.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-#[allow(clippy::too_many_arguments)]
-unsafe fn gather_avx2(
-    cs: &mut Corners,
-    hits: &[SampleHit],
-    mask: u8,
-    tris: &[[u32; 3]],
-    positions: &[glam::Vec3],
-    normals: &[glam::Vec3],
-    face_normals: &[glam::Vec3],
-    materials: &[u32],
-) {
-    // A lane without a record reads the first record's triangle.
-    let first = hits[mask.trailing_zeros() as usize].tri;
-    let mut t = [first as usize; W];
-    for j in 0..W {
-        if mask >> j & 1 == 1 {
-            let h = &hits[j];
-            (t[j], cs.b1[j], cs.b2[j]) = (h.tri as usize, h.b1, h.b2);
+/// The geometry a run's corners are read from: the triangles, their
+/// vertices' positions and normals (as many of each), face normals and
+/// material ids.
+#[derive(Clone, Copy)]
+struct Sources<'a> {
+    tris: &'a [[u32; 3]],
+    positions: &'a [glam::Vec3],
+    normals: &'a [glam::Vec3],
+    face_normals: &'a [glam::Vec3],
+    materials: &'a [u32],
+}
+
+impl<'a> Sources<'a> {
+    fn of(g: &'a Geometry) -> Self {
+        Sources {
+            tris: &g.triangles,
+            positions: &g.positions,
+            // One bounds check per vertex for both arrays (one per position).
+            normals: &g.normals[..g.positions.len()],
+            face_normals: &g.face_normals,
+            materials: &g.materials,
         }
     }
-    let corners = t.map(|t| tris[t]);
-    for k in 0..3 {
-        let v = corners.map(|c| c[k] as usize);
-        let [x, y, z] = transposed(v.map(|v| load3(positions, v)));
-        (cs.p[3 * k], cs.p[3 * k + 1], cs.p[3 * k + 2]) = (x, y, z);
-        let [x, y, z] = transposed(v.map(|v| load3(normals, v)));
-        (cs.n[3 * k], cs.n[3 * k + 1], cs.n[3 * k + 2]) = (x, y, z);
+
+    /// Fills `cs` from the records of `mask` in `hits` (eight, from the
+    /// run's first record on): each record's triangle's corners, face
+    /// normal, material and barycentrics in its lane. Lanes without a
+    /// record keep what they held.
+    #[inline(always)]
+    fn gather(&self, cs: &mut Corners, hits: &[SampleHit], mask: u8) {
+        for (j, hit) in hits.iter().take(W).enumerate() {
+            if mask >> j & 1 == 0 {
+                continue;
+            }
+            let t = hit.tri as usize;
+            for (k, v) in self.tris[t].into_iter().enumerate() {
+                let (p, n) = (self.positions[v as usize], self.normals[v as usize]);
+                (cs.p[3 * k][j], cs.p[3 * k + 1][j], cs.p[3 * k + 2][j]) = (p.x, p.y, p.z);
+                (cs.n[3 * k][j], cs.n[3 * k + 1][j], cs.n[3 * k + 2][j]) = (n.x, n.y, n.z);
+            }
+            let ng = self.face_normals[t];
+            (cs.ng[0][j], cs.ng[1][j], cs.ng[2][j]) = (ng.x, ng.y, ng.z);
+            (cs.b1[j], cs.b2[j]) = (hit.b1, hit.b2);
+            cs.material[j] = self.materials[t];
+        }
     }
-    cs.ng = transposed(t.map(|t| load3(face_normals, t)));
-    cs.material = t.map(|t| materials[t]);
+
+    /// [`Sources::gather`] in registers: each vertex or face normal is one
+    /// 16-byte load (x, y, z and a value not used), and eight of them are
+    /// transposed into x, y and z lanes; a lane without a record reads the
+    /// first record's triangle. (AVX2's gather instructions would do the
+    /// same in fewer instructions, but measured slower than scalar loads
+    /// on this project's machine.)
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn gather_avx2(&self, cs: &mut Corners, hits: &[SampleHit], mask: u8) {
+        let first = hits[mask.trailing_zeros() as usize].tri;
+        let mut t = [first as usize; W];
+        for j in 0..W {
+            if mask >> j & 1 == 1 {
+                let h = &hits[j];
+                (t[j], cs.b1[j], cs.b2[j]) = (h.tri as usize, h.b1, h.b2);
+            }
+        }
+        let corners = t.map(|t| self.tris[t]);
+        for k in 0..3 {
+            let v = corners.map(|c| c[k] as usize);
+            let [x, y, z] = transposed(v.map(|v| load3(self.positions, v)));
+            (cs.p[3 * k], cs.p[3 * k + 1], cs.p[3 * k + 2]) = (x, y, z);
+            let [x, y, z] = transposed(v.map(|v| load3(self.normals, v)));
+            (cs.n[3 * k], cs.n[3 * k + 1], cs.n[3 * k + 2]) = (x, y, z);
+        }
+        cs.ng = transposed(t.map(|t| load3(self.face_normals, t)));
+        cs.material = t.map(|t| self.materials[t]);
+    }
 }
 
 /// `a[i]` as (x, y, z, ·): one 16-byte load where a value follows it in
@@ -160,7 +194,7 @@ impl PhongLanes {
             // SAFETY: the CPU has AVX2 (checked just above).
             return unsafe { self.load_hits_avx2(shader, hits, lanes, key) };
         }
-        self.load_hits_any(shader, hits, lanes, key)
+        self.load_hits_any(shader, hits, lanes, key, false)
     }
 
     /// [`PhongLanes::load_hits`] built for AVX2 (the same operations, no
@@ -174,9 +208,11 @@ impl PhongLanes {
         lanes: u64,
         key: Option<impl Fn(&SampleHit) -> u64>,
     ) {
-        self.load_hits_any(shader, hits, lanes, key)
+        self.load_hits_any(shader, hits, lanes, key, true)
     }
 
+    /// [`PhongLanes::load_hits`], the corners gathered by
+    /// [`Sources::gather_avx2`] when `avx2` (the caller is built for it).
     #[inline(always)]
     fn load_hits_any(
         &mut self,
@@ -184,59 +220,25 @@ impl PhongLanes {
         hits: &[SampleHit],
         lanes: u64,
         key: Option<impl Fn(&SampleHit) -> u64>,
+        avx2: bool,
     ) {
-        let g = shader.geometry;
-        // One bounds check per vertex for both arrays (one per position).
-        let (tris, positions) = (&g.triangles[..], &g.positions[..]);
-        let normals = &g.normals[..positions.len()];
-        let (face_normals, materials) = (&g.face_normals[..], &g.materials[..]);
+        let src = Sources::of(shader.geometry);
         // Lanes without a record keep the values of an earlier run: read
         // by nothing.
         let mut cs = Corners::ZERO;
-        #[cfg(target_arch = "x86_64")]
-        let fast = has_avx2();
         for run in 0..N / W {
             let base = run * W;
             let mask = (lanes >> base) as u8;
             if mask == 0 {
                 continue;
             }
-            #[cfg(target_arch = "x86_64")]
-            if fast {
-                // SAFETY: the CPU has AVX2 (checked above).
-                unsafe {
-                    gather_avx2(
-                        &mut cs,
-                        &hits[base..],
-                        mask,
-                        tris,
-                        positions,
-                        normals,
-                        face_normals,
-                        materials,
-                    )
-                };
-            }
-            #[cfg(not(target_arch = "x86_64"))]
-            let fast = false;
-            for j in 0..W {
-                if fast {
-                    break;
-                }
-                if mask >> j & 1 == 0 {
-                    continue;
-                }
-                let hit = &hits[base + j];
-                let t = hit.tri as usize;
-                for (k, v) in tris[t].into_iter().enumerate() {
-                    let (p, n) = (positions[v as usize], normals[v as usize]);
-                    (cs.p[3 * k][j], cs.p[3 * k + 1][j], cs.p[3 * k + 2][j]) = (p.x, p.y, p.z);
-                    (cs.n[3 * k][j], cs.n[3 * k + 1][j], cs.n[3 * k + 2][j]) = (n.x, n.y, n.z);
-                }
-                let ng = face_normals[t];
-                (cs.ng[0][j], cs.ng[1][j], cs.ng[2][j]) = (ng.x, ng.y, ng.z);
-                (cs.b1[j], cs.b2[j]) = (hit.b1, hit.b2);
-                cs.material[j] = materials[t];
+            let run_hits = &hits[base..];
+            match avx2 {
+                // SAFETY: `avx2` only from `load_hits_avx2`, which runs
+                // on a CPU with AVX2.
+                #[cfg(target_arch = "x86_64")]
+                true => unsafe { src.gather_avx2(&mut cs, run_hits, mask) },
+                _ => src.gather(&mut cs, run_hits, mask),
             }
             if let Some(key) = &key {
                 for j in 0..W {

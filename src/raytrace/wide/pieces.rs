@@ -63,7 +63,7 @@ impl Piece {
             Piece::Nodes { start, len } => {
                 segs.push(Seg {
                     at: *at,
-                    from: From::Arena(start),
+                    from: Source::Arena(start),
                 });
                 *at += len;
             }
@@ -72,14 +72,14 @@ impl Piece {
                 // Its node goes in once its children's places are known.
                 segs.push(Seg {
                     at: *at,
-                    from: From::Arena(0),
+                    from: Source::Arena(0),
                 });
                 *at += 1;
                 for (i, p) in kids {
                     n.child[i] = *at as u32;
                     p.plan(at, segs);
                 }
-                segs[here].from = From::Node(n);
+                segs[here].from = Source::Node(n);
             }
         }
     }
@@ -88,11 +88,11 @@ impl Piece {
 /// A run of the joined tree, from position `at` on.
 struct Seg {
     at: usize,
-    from: From,
+    from: Source,
 }
 
-/// What a [`Seg`] holds.
-enum From {
+/// Where a [`Seg`]'s nodes come from.
+enum Source {
     /// The arena's nodes from this index on (a [`Piece::Nodes`]), their
     /// inner children's indices to be moved by the run's position.
     Arena(usize),
@@ -110,8 +110,8 @@ pub(super) fn join(part: Piece, arena: &[WideNode]) -> Vec<WideNode> {
     let node = |i: usize| {
         let s = &segs[segs.partition_point(|s| s.at <= i) - 1];
         match &s.from {
-            From::Arena(start) => offset_children(arena[start + i - s.at], s.at as u32),
-            From::Node(n) => **n,
+            Source::Arena(start) => offset_children(arena[start + i - s.at], s.at as u32),
+            Source::Node(n) => **n,
         }
     };
     let mut nodes = super::huge::vec_with_capacity(total);
