@@ -77,6 +77,25 @@ pub struct Image {
 }
 
 impl Image {
+    /// A region of zeros, for a backend that writes every pixel of it
+    /// (no pass over the memory before the render: its pages are first
+    /// touched by the threads that write them).
+    pub fn to_overwrite(width: u32, height: u32, region: Region, aovs: bool) -> Self {
+        let n = region.pixel_count();
+        Image {
+            width,
+            height,
+            region,
+            rgb: bytemuck::zeroed_vec(n),
+            triangle: bytemuck::zeroed_vec(n),
+            aovs: aovs.then(|| Aovs {
+                depth: bytemuck::zeroed_vec(n),
+                normal: bytemuck::zeroed_vec(n),
+                albedo: bytemuck::zeroed_vec(n),
+            }),
+        }
+    }
+
     /// A region filled with `background` and no triangles.
     pub fn new(width: u32, height: u32, region: Region, background: Vec3, aovs: bool) -> Self {
         let n = region.pixel_count();

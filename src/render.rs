@@ -244,13 +244,11 @@ impl Shared<'_> {
             settings.aovs,
         )
         .with_program(self.program);
-        let mut image = Image::new(
-            settings.width,
-            settings.height,
-            self.region,
-            settings.background,
-            settings.aovs,
-        );
+        let (w, h) = (settings.width, settings.height);
+        let mut image = match plan.writes_every_pixel {
+            true => Image::to_overwrite(w, h, self.region, settings.aovs),
+            false => Image::new(w, h, self.region, settings.background, settings.aovs),
+        };
         let figures = fill(&Job::new(&pass, self.region, self.progress), &mut image);
         let render = start.elapsed();
         let mut warnings = plan.warnings;

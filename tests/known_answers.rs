@@ -544,3 +544,46 @@ fn supersampling_averages_a_box_filter() {
         "anti-aliased edges"
     );
 }
+
+#[test]
+fn every_pixel_seen_or_not_is_written_in_a_region_with_aovs() {
+    // The ray tracer writes each pixel of its region, so its image is not
+    // filled with the background first: a miss must still come out as the
+    // background, with no triangle and infinite depth, on both backends,
+    // at 1 and 4 spp, for a region whose edges cut packets.
+    let mut scene = sphere_scene(orange());
+    scene.ambient = Vec3::splat(0.5);
+    let background = Vec3::new(0.25, 0.5, 0.75);
+    let region = Region {
+        x0: 3,
+        x1: 38,
+        y0: 5,
+        y1: 30,
+    };
+    for backend in [Backend::RayTrace, Backend::Raster] {
+        for spp in [1, 4] {
+            let mut s = settings(41, 33, ShadingModel::Phong);
+            (s.backend, s.spp, s.background, s.aovs) = (backend, spp, background, true);
+            let img = glint::render_region(&scene, &s, Some(region), &glint::progress::NoProgress)
+                .expect("render")
+                .image;
+            let a = img.aovs.as_ref().expect("aovs");
+            let (mut seen, mut missed) = (0, 0);
+            for (i, &t) in img.triangle.iter().enumerate() {
+                // No sample of the pixel saw the sphere: no normal summed.
+                if a.normal[i] == Vec3::ZERO {
+                    missed += 1;
+                    let at = format!("{backend:?} {spp} spp, pixel {i}");
+                    assert_eq!(img.rgb[i], background, "{at}");
+                    assert_eq!(t, glint::film::NO_TRIANGLE, "{at}");
+                    assert_eq!(a.depth[i], f32::INFINITY, "{at}");
+                    assert_eq!(a.albedo[i], Vec3::ZERO, "{at}");
+                } else {
+                    seen += 1;
+                    assert!(img.rgb[i].x > background.x, "pixel {i}: {}", img.rgb[i]);
+                }
+            }
+            assert!(seen > 100 && missed > 100, "{seen} seen, {missed} missed");
+        }
+    }
+}

@@ -25,6 +25,9 @@ pub struct Plan {
     pub texture_lod: LodRule,
     /// Settings the backend will not honour, for the user.
     pub warnings: Vec<String>,
+    /// The backend writes every pixel of its region (the image need not
+    /// be filled with the background first).
+    pub writes_every_pixel: bool,
 }
 
 /// Everything a backend needs to fill its region of the film, and nothing

@@ -83,6 +83,7 @@ pub fn plan(settings: &RenderSettings) -> Plan {
         pattern: SamplePattern::new(samples.count(settings.spp), settings.seed),
         texture_lod: LodRule::Quad,
         warnings: warnings(settings, samples),
+        writes_every_pixel: false,
     }
 }
 

@@ -51,7 +51,7 @@ pub use bvh::{BuildQuality, Bvh, PreTri, RayHitInfo};
 pub use packet::{CullProjection, Simd};
 pub use primary::primary_hits;
 
-use crate::camera::{FilmMap, SamplePattern};
+use crate::camera::{FilmMap, FilmSample, SamplePattern};
 use crate::film::{FilmBand, Image, PixelSum};
 use crate::pass::{BATCH, Batch, Job, Plan};
 use crate::settings::RenderSettings;
@@ -118,6 +118,8 @@ pub fn plan(settings: &RenderSettings) -> Plan {
         pattern: SamplePattern::new(settings.spp, settings.seed),
         texture_lod: LodRule::Footprint,
         warnings: Vec::new(),
+        // Every pixel's sum is written, misses' too (`FilmBand::write`).
+        writes_every_pixel: true,
     }
 }
 
@@ -398,7 +400,7 @@ impl Band<'_> {
         let mut scratch = Scratch::default();
         let mut batch = Batch::new();
         let blend = self.blend();
-        let (mut layered, mut ls) = (Batch::new(), Layers::default());
+        let mut ls = Layers::default();
         let mut acc = [PixelSum::EMPTY; LANES];
         let side = SIDE as u32;
         let cut_outs = (pass.shader().texturing.as_ref()).is_some_and(|t| t.has_cut_outs());
@@ -409,15 +411,16 @@ impl Band<'_> {
                 let (w, h) = ((r.x1 - tx).min(side), (y1 - ty).min(side));
                 acc.fill(PixelSum::EMPTY);
                 for k in 0..pattern.spp {
+                    // The rays first; each sample's record once its hit
+                    // is known.
                     packet.reset(tx, ty);
-                    for j in 0..h {
-                        let (mut sx, mut sy) = ([0.5; SIDE], [0.5; SIDE]);
-                        for i in 0..w {
-                            let at = film.sample(tx + i, ty + j, k, pattern);
-                            (sx[i as usize], sy[i as usize]) = (at.sx, at.sy);
-                            batch.push(j * side + i, SampleHit::miss(at));
+                    let (mut sx, mut sy) = ([[0.5; SIDE]; SIDE], [[0.5; SIDE]; SIDE]);
+                    for j in 0..h as usize {
+                        for i in 0..w as usize {
+                            let at = film.sample(tx + i as u32, ty + j as u32, k, pattern);
+                            (sx[j][i], sy[j][i]) = (at.sx, at.sy);
                         }
-                        packet.set_row(film, j as usize, w as usize, (&sx, &sy), film.far());
+                        packet.set_row(film, j, w as usize, (&sx[j], &sy[j]), film.far());
                     }
                     let t0 = Instant::now();
                     packet::trace(self.bvh, proj, film.near(), &mut packet, &mut scratch, simd);
@@ -425,30 +428,33 @@ impl Band<'_> {
                     if prefetch_shading {
                         self.prefetch_shading(&packet);
                     }
-                    if let Some(blend) = blend {
-                        for (&lane, hit) in batch.slots().iter().zip(batch.hits()) {
-                            let hit = match packet.hit(lane as usize) {
-                                Some(h) => SampleHit::on(hit.at, h.tri, h.b1, h.b2, h.t),
-                                None => *hit,
+                    for j in 0..h {
+                        for i in 0..w {
+                            let lane = j * side + i;
+                            let at = FilmSample {
+                                x: tx + i,
+                                y: ty + j,
+                                index: k,
+                                sx: sx[j as usize][i as usize],
+                                sy: sy[j as usize][i as usize],
                             };
-                            layers(self.bvh, blend, hit, &mut ls, &mut continued);
-                            if layered.room() < ls.len() {
-                                pass.shade(&mut layered, occ, &mut acc);
+                            let hit = match packet.hit(lane as usize) {
+                                Some(h) => SampleHit::on(at, h.tri, h.b1, h.b2, h.t),
+                                None => SampleHit::miss(at),
+                            };
+                            if let Some(blend) = blend {
+                                layers(self.bvh, blend, hit, &mut ls, &mut continued);
+                                if batch.room() < ls.len() {
+                                    pass.shade(&mut batch, occ, &mut acc);
+                                }
+                                ls.push_into(&mut batch, lane);
+                            } else if cut_outs {
+                                batch.push(lane, see_through(self.bvh, job, hit, &mut continued));
+                            } else {
+                                batch.push(lane, hit);
                             }
-                            ls.push_into(&mut layered, lane);
                         }
-                        pass.shade(&mut layered, occ, &mut acc);
-                        batch.clear();
-                        continue;
                     }
-                    batch.update(|lane, hit| {
-                        if let Some(h) = packet.hit(lane as usize) {
-                            *hit = SampleHit::on(hit.at, h.tri, h.b1, h.b2, h.t);
-                        }
-                        if cut_outs {
-                            *hit = see_through(self.bvh, job, *hit, &mut continued);
-                        }
-                    });
                     pass.shade(&mut batch, occ, &mut acc);
                 }
                 for j in 0..h {

@@ -111,16 +111,42 @@ impl<'a> Sources<'a> {
                 (t[j], cs.b1[j], cs.b2[j]) = (h.tri as usize, h.b1, h.b2);
             }
         }
-        let corners = t.map(|t| self.tris[t]);
+        let corners = picked(self.tris, t);
         for k in 0..3 {
             let v = corners.map(|c| c[k] as usize);
-            let [x, y, z] = transposed(v.map(|v| load3(self.positions, v)));
+            let [x, y, z] = transposed(loads3(self.positions, v));
             (cs.p[3 * k], cs.p[3 * k + 1], cs.p[3 * k + 2]) = (x, y, z);
-            let [x, y, z] = transposed(v.map(|v| load3(self.normals, v)));
+            let [x, y, z] = transposed(loads3(self.normals, v));
             (cs.n[3 * k], cs.n[3 * k + 1], cs.n[3 * k + 2]) = (x, y, z);
         }
-        cs.ng = transposed(t.map(|t| load3(self.face_normals, t)));
-        cs.material = t.map(|t| self.materials[t]);
+        cs.ng = transposed(loads3(self.face_normals, t));
+        cs.material = picked(self.materials, t);
+    }
+}
+
+/// `a[i]` for each of the eight `i`, with one bounds check for all.
+#[inline(always)]
+fn picked<T: Copy>(a: &[T], i: [usize; W]) -> [T; W] {
+    let last = i.iter().fold(0, |m, &i| m.max(i));
+    assert!(last < a.len(), "index {last} out of {} elements", a.len());
+    // SAFETY: every index is at most `last`, inside the slice.
+    i.map(|i| unsafe { *a.get_unchecked(i) })
+}
+
+/// [`load3`] of `a[i]` for each of the eight `i`: with one bounds check
+/// for all where none of them is the array's last element.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline]
+fn loads3(a: &[glam::Vec3], i: [usize; W]) -> [std::arch::x86_64::__m128; W] {
+    use std::arch::x86_64::*;
+    let last = i.iter().fold(0, |m, &i| m.max(i));
+    if last + 1 < a.len() {
+        // SAFETY: a[i] and a[i + 1] are in the array for every i (at most
+        // `last`): the 16 bytes from a[i] are too.
+        i.map(|i| unsafe { _mm_loadu_ps(a.as_ptr().add(i).cast()) })
+    } else {
+        i.map(|i| load3(a, i))
     }
 }
 
