@@ -26,6 +26,7 @@ mod parpart;
 mod pieces;
 pub mod prim;
 pub mod ray;
+pub mod small;
 
 use glam::Vec3A;
 use obvhs::bvh2::Bvh2;

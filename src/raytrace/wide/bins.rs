@@ -7,6 +7,8 @@
 //! binning and for the partition, so both always agree.
 
 pub use super::prim::{Aabb, Bounds, Prim};
+use super::small;
+pub use super::small::{Orders, SMALL};
 use glam::Vec3A;
 
 /// Most bins per axis.
@@ -224,10 +226,6 @@ fn prefetch_ahead(prims: &[Prim], i: usize) {
     let _ = (prims, i);
 }
 
-/// Ranges of at most this many primitives are split exactly: every
-/// position in centroid order along each axis is tried.
-pub const SMALL: usize = 16;
-
 /// How a split cuts its range.
 #[derive(Debug, Clone, Copy)]
 enum Cut {
@@ -237,9 +235,9 @@ enum Cut {
         bin: usize,
         binner: Binner,
     },
-    /// Left = the first `left` of `order` (the range's indices in
-    /// (doubled centroid, id) order along the chosen axis).
-    Sorted { order: [u8; SMALL] },
+    /// Left = the first `left` of `orders[axis]` (the range's indices
+    /// in (doubled centroid, id) order along each axis: `small.rs`).
+    Sorted { orders: Orders, axis: u8 },
 }
 
 /// The best split of a range.
@@ -260,8 +258,28 @@ pub struct Split {
 /// nearly so). Ties go to the lower axis, then the lower position, so the
 /// choice is a pure function of the input.
 pub fn best_split(prims: &[Prim], b: &Bounds) -> Option<Split> {
+    best_split_with(prims, b, None)
+}
+
+/// [`best_split`], given the orders of a short range when its parent's
+/// exact split handed them down ([`child_orders`]; else sorted here).
+pub fn best_split_with(prims: &[Prim], b: &Bounds, sorted: Option<&Orders>) -> Option<Split> {
     if prims.len() <= SMALL {
-        return best_split_small(prims);
+        if prims.len() < 2 {
+            return None;
+        }
+        let orders = match sorted {
+            Some(o) => *o,
+            None => small::orders_of(prims),
+        };
+        return small::best(prims, &orders).map(|(cost, a, left)| Split {
+            cut: Cut::Sorted {
+                orders,
+                axis: a as u8,
+            },
+            cost,
+            left,
+        });
     }
     let nb = bins_for(prims.len());
     let binner = Binner::new(&b.cen, nb);
@@ -320,81 +338,20 @@ pub fn best_split(prims: &[Prim], b: &Bounds) -> Option<Split> {
     best
 }
 
-/// The (doubled centroid, id) order along axis `a` as one integer: the
-/// float's bits made monotonic (negatives flipped), then the id.
-#[inline]
-fn order_key(p: &Prim, a: usize) -> u64 {
-    let c = (p.lo[a] + p.hi[a]).to_bits();
-    let mono = if c & 0x8000_0000 != 0 {
-        !c
-    } else {
-        c | 0x8000_0000
-    };
-    ((mono as u64) << 32) | p.id() as u64
-}
-
-/// The exact SAH split of a short range.
-fn best_split_small(prims: &[Prim]) -> Option<Split> {
-    let n = prims.len();
-    if n < 2 {
-        return None;
-    }
-    // The range's indices in key order along each axis.
-    let mut orders = [[0u8; SMALL]; 3];
-    for (a, order) in orders.iter_mut().enumerate() {
-        // Insertion sort by key, n <= SMALL.
-        let mut keys = [0u64; SMALL];
-        for (i, p) in prims.iter().enumerate() {
-            let key = order_key(p, a);
-            let mut j = i;
-            while j > 0 && keys[j - 1] > key {
-                keys[j] = keys[j - 1];
-                order[j] = order[j - 1];
-                j -= 1;
-            }
-            keys[j] = key;
-            order[j] = i as u8;
+/// The orders of the two sides of an exact split of a range of `n`
+/// primitives, once [`partition`] has carried it out, for each side that
+/// will look for an exact split of its own (`None` for a binned split
+/// and for sides of fewer than three primitives, which never do: one is
+/// a leaf, two are a leaf or sort two).
+pub fn child_orders(split: &Split, n: usize) -> Option<(Option<Orders>, Option<Orders>)> {
+    match split.cut {
+        Cut::Sorted { orders, axis } if split.left >= 3 || n - split.left >= 3 => {
+            let (l, r) = small::child_orders(&orders, axis as usize, split.left, n);
+            let keep = |o: Orders, len: usize| (len >= 3).then_some(o);
+            Some((keep(l, split.left), keep(r, n - split.left)))
         }
+        _ => None,
     }
-    // The sweeps of the three axes side by side (three independent
-    // chains of box growth instead of one), then the costs read in
-    // (axis, position) order: the same arithmetic and the same choice
-    // as one axis after the other.
-    let mut right_cost = [[0.0f32; SMALL]; 3];
-    let mut acc = [Aabb::EMPTY; 3];
-    for k in (1..n).rev() {
-        let w = (n - k) as f32;
-        for a in 0..3 {
-            let p = &prims[orders[a][k] as usize];
-            acc[a].grow(p.lo3(), p.hi3());
-            right_cost[a][k] = acc[a].half_area() * w;
-        }
-    }
-    let mut costs = [[0.0f32; SMALL]; 3];
-    let mut acc = [Aabb::EMPTY; 3];
-    for k in 0..n - 1 {
-        let w = (k + 1) as f32;
-        for a in 0..3 {
-            let p = &prims[orders[a][k] as usize];
-            acc[a].grow(p.lo3(), p.hi3());
-            costs[a][k] = acc[a].half_area() * w + right_cost[a][k + 1];
-        }
-    }
-    // The best (cost, axis, left count); ties to the lower axis and
-    // position.
-    let mut best: Option<(f32, usize, usize)> = None;
-    for (a, costs) in costs.iter().enumerate() {
-        for (k, &cost) in costs[..n - 1].iter().enumerate() {
-            if best.is_none_or(|b| cost < b.0) {
-                best = Some((cost, a, k + 1));
-            }
-        }
-    }
-    best.map(|(cost, a, left)| Split {
-        cut: Cut::Sorted { order: orders[a] },
-        cost,
-        left,
-    })
 }
 
 /// Reorders `prims` (on several threads when `par`, in blocks at fixed
@@ -414,13 +371,8 @@ pub fn partition(prims: &mut [Prim], split: &Split, par: bool) -> (Bounds, Bound
             debug_assert!(stride_for(prims.len()) > 1 || r.2 == split.left);
             r
         }
-        Cut::Sorted { order } => {
-            let n = prims.len();
-            let mut sorted = [prims[0]; SMALL];
-            for (i, &o) in order[..n].iter().enumerate() {
-                sorted[i] = prims[o as usize];
-            }
-            prims.copy_from_slice(&sorted[..n]);
+        Cut::Sorted { orders, axis } => {
+            small::reorder(prims, &orders[axis as usize]);
             let (l, r) = prims.split_at(split.left);
             (Bounds::of(l), Bounds::of(r), split.left)
         }
@@ -436,14 +388,19 @@ fn partition_on<const A: usize>(
     par: bool,
 ) -> (Bounds, Bounds, usize) {
     if par {
-        super::parpart::partition(prims, |p| partition_at::<A>(p, binner, bin))
+        super::parpart::partition(prims, |p| partition_at::<A, true>(p, binner, bin))
+    } else if prims.len() >= SAMPLE_MIN {
+        partition_at::<A, true>(prims, binner, bin)
     } else {
-        partition_at::<A>(prims, binner, bin)
+        partition_at::<A, false>(prims, binner, bin)
     }
 }
 
 /// The binned partition along axis `A`: bins `0..=bin` to the left.
-fn partition_at<const A: usize>(
+/// With `PF`, the primitives ahead are prefetched: for ranges whose
+/// split was chosen from a sample (shorter ones were all just binned,
+/// and at most 512 KiB of them are still in the core's cache).
+fn partition_at<const A: usize, const PF: bool>(
     prims: &mut [Prim],
     binner: &Binner,
     bin: usize,
@@ -456,12 +413,14 @@ fn partition_at<const A: usize>(
     let (mut i, mut j) = (0, prims.len());
     loop {
         while i < j && is_left(&prims[i]) {
-            prefetch_ahead(prims, i + 16);
+            if PF {
+                prefetch_ahead(prims, i + 16);
+            }
             left.add(&prims[i]);
             i += 1;
         }
         while i < j && !is_left(&prims[j - 1]) {
-            if j >= 17 {
+            if PF && j >= 17 {
                 prefetch_ahead(prims, j - 17);
             }
             right.add(&prims[j - 1]);

@@ -129,7 +129,7 @@ fn parallel_partition_matches_sequential() {
         let binner = Binner::new(&Bounds::of(&prims).cen, BINS);
         let bin = 5;
         let mut seq = prims.clone();
-        let want = partition_at::<0>(&mut seq, &binner, bin);
+        let want = partition_at::<0, false>(&mut seq, &binner, bin);
         let nl = want.2;
         assert!(nl > 0 && nl < n as usize);
         let ids = |p: &[Prim]| {

@@ -120,6 +120,9 @@ struct Cand {
     leaf: bool,
     /// Its best split, once computed (`Some(None)`: none possible).
     best: Option<Option<bins::Split>>,
+    /// Its orders along each axis when a short range's exact split made
+    /// it (`small.rs`), so that its own exact split need not sort.
+    sorted: Option<bins::Orders>,
 }
 
 /// Builds the tree over `prims` (reordered in place into leaf order).
@@ -140,15 +143,21 @@ pub fn build(mut prims: Vec<Prim>, opt: &Options) -> Built {
         depth: 0,
         leaf: false,
         best: None,
+        sorted: None,
     };
     // Every subtree of at least PAR_SUBTREE primitives has its inner
     // children built as rayon tasks, each below that size into the arena
     // (in the order the tasks finish); the pieces are joined in preorder
     // once the primitives are gone: their 32 bytes each are freed before
     // the nodes are copied, so the copy does not raise the build's peak.
-    // About one node per 15 to 25 triangles with the default options.
+    // About one node per 14 to 25 triangles with the default options
+    // (25 on the 1M-triangle benchmark mesh, 14 on the 4M one): room for
+    // one per 12, so that the arena is not grown (a copy of all its
+    // nodes, under its lock, into memory not advised for huge pages: at
+    // 4M triangles the room for one per 20 was grown twice, 115 MB
+    // copied). Room only: pages never written are never resident.
     let arena = Arena(Mutex::new(super::huge::vec_with_capacity(
-        prims.len() / 20 + 1,
+        prims.len() / 12 + 1,
     )));
     let par_min = par_partition_min(prims.len());
     let part = piece(
@@ -197,9 +206,15 @@ fn decide(prims: &[Prim], c: &mut Cand, c_split: f32, opt: &Options, k: &mut Cou
             Decision::Halve
         };
     }
+    if n <= opt.max_leaf
+        && c.best.is_none()
+        && super::small::no_split_pays(prims, &c.b.geo, c_split)
+    {
+        return Decision::Leaf;
+    }
     let best = *c.best.get_or_insert_with(|| {
         k.work += n as u64;
-        bins::best_split(prims, &c.b)
+        bins::best_split_with(prims, &c.b, c.sorted.as_ref())
     });
     match best {
         Some(s) => {
@@ -222,25 +237,32 @@ fn split(prims: &mut [Prim], c: &Cand, how: Decision, par: bool, k: &mut Counter
     let n = c.len;
     k.splits += 1;
     k.work += n as u64;
-    let (bl, br, nl) = match how {
-        Decision::Sah(s) => bins::partition(prims, &s, par),
+    let (bl, br, nl, orders) = match how {
+        Decision::Sah(s) => {
+            let (l, r, nl) = bins::partition(prims, &s, par);
+            (l, r, nl, bins::child_orders(&s, n))
+        }
         _ => {
             k.halvings += 1;
             let (l, r) = bins::halves(prims);
-            (l, r, n / 2)
+            (l, r, n / 2, None)
         }
     };
     let depth = c.depth + 1;
     k.max_depth = k.max_depth.max(depth);
-    let side = |start, len, b| Cand {
+    let side = |start, len, b, sorted| Cand {
         start,
         len,
         b,
         depth,
         leaf: false,
         best: None,
+        sorted,
     };
-    (side(c.start, nl, bl), side(c.start + nl, n - nl, br))
+    (
+        side(c.start, nl, bl, orders.and_then(|o| o.0)),
+        side(c.start + nl, n - nl, br, orders.and_then(|o| o.1)),
+    )
 }
 
 /// Chooses the children of the wide node over `root` (at most
@@ -254,45 +276,54 @@ fn children(
     par_min: usize,
     k: &mut Counters,
 ) -> Vec<Cand> {
-    let mut kids = Vec::with_capacity(WIDTH);
-    kids.push(root);
+    // The candidates in the order they were made (`pool`, never moved)
+    // and their half areas; `slot` lists them in child order (a split's
+    // right side right after its left one).
+    let mut pool = Vec::with_capacity(WIDTH);
+    let mut area = [0.0f32; WIDTH];
+    let mut slot = [0u8; WIDTH];
+    let mut used = 1;
+    area[0] = root.b.geo.half_area();
+    pool.push(root);
     let range = |c: &Cand| c.start - base..c.start - base + c.len;
-    while kids.len() < WIDTH {
-        let pick = kids
-            .iter()
-            .enumerate()
-            .filter(|(_, c)| !c.leaf)
-            .max_by(|a, b| {
-                // Largest area first; equal areas to the earlier child.
-                let (aa, ab) = (a.1.b.geo.half_area(), b.1.b.geo.half_area());
-                aa.total_cmp(&ab).then(b.0.cmp(&a.0))
-            })
-            .map(|(i, _)| i);
-        let Some(i) = pick else { break };
-        let mut c = kids[i];
-        let p = &mut prims[range(&c)];
-        match decide(p, &mut c, opt.c_split, opt, k) {
-            Decision::Leaf => {
-                c.leaf = true;
-                kids[i] = c;
+    while used < WIDTH {
+        // Largest area first; equal areas to the earlier child.
+        let mut pick: Option<usize> = None;
+        for s in 0..used {
+            let i = slot[s] as usize;
+            let wider = |p: usize| area[i].total_cmp(&area[slot[p] as usize]).is_gt();
+            if !pool[i].leaf && pick.is_none_or(wider) {
+                pick = Some(s);
             }
+        }
+        let Some(s) = pick else { break };
+        let i = slot[s] as usize;
+        let c = &mut pool[i];
+        let p = &mut prims[range(c)];
+        match decide(p, c, opt.c_split, opt, k) {
+            Decision::Leaf => c.leaf = true,
             how => {
-                let (l, r) = split(p, &c, how, c.len >= par_min, k);
-                kids[i] = l;
-                kids.insert(i + 1, r);
+                let (l, r) = split(p, c, how, c.len >= par_min, k);
+                let j = pool.len();
+                (area[i], area[j]) = (l.b.geo.half_area(), r.b.geo.half_area());
+                pool[i] = l;
+                pool.push(r);
+                slot.copy_within(s + 1..used, s + 2);
+                slot[s + 1] = j as u8;
+                used += 1;
             }
         }
     }
     // Small children not yet decided: decide now, so that no child
     // becomes a node holding one leaf.
-    for c in kids.iter_mut() {
+    for c in pool.iter_mut() {
         if !c.leaf && c.len <= opt.max_leaf {
             let r = range(c);
             let d = decide(&prims[r], c, opt.c_node, opt, k);
             c.leaf = matches!(d, Decision::Leaf);
         }
     }
-    kids
+    slot[..used].iter().map(|&i| pool[i as usize]).collect()
 }
 
 /// Builds the subtree of `root` (whose primitives are `prims`, starting at
