@@ -191,7 +191,10 @@ enum Decision {
 }
 
 /// The leaf-or-split decision for `c`, whose primitives are `prims`, when
-/// a split costs `c_split`.
+/// a split costs `c_split`. A range that may be a leaf is made one
+/// without a split search when a floor of every split's cost already
+/// says that none pays ([`no_split_pays`](super::small::no_split_pays)):
+/// the decision the search would give, for less work.
 fn decide(prims: &[Prim], c: &mut Cand, c_split: f32, opt: &Options, k: &mut Counters) -> Decision {
     let n = c.len;
     // A split costs c_split plus a positive term, so it never beats the
