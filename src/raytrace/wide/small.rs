@@ -161,10 +161,10 @@ pub fn cost_floor(prims: &[Prim]) -> Option<f32> {
 }
 
 /// Whether no split of `prims` (whose boxes' union is `b`) can cost less
-/// than a leaf when a split costs `c_split` (the builder's test: `c_split
-/// + cost / area(b) < n`), by [`cost_floor`]: then the builder makes
-/// the leaf without looking for the best split, and it is the decision
-/// the best split would give. The margin (1e-4, relative) is far above
+/// than a leaf when a split costs `c_split` (the builder's test for a
+/// split: `c_split + cost / area(b) < n`), by [`cost_floor`]: then the
+/// builder makes the leaf without looking for the best split, and it is
+/// the decision the best split would give. The margin (1e-4, relative) is far above
 /// the rounding of the floor and of a split's cost (a few ulps over at
 /// most [`SMALL`] terms; half areas grow with the box in floats too), so
 /// that no split whose computed cost beats the leaf's is passed over.
