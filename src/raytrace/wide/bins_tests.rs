@@ -1,18 +1,7 @@
 //! Tests of the binned SAH split (`bins.rs`).
 
 use super::*;
-use glam::Vec3;
-
-fn tri_at(id: u32, x: f32) -> Prim {
-    Prim::new(
-        id,
-        [
-            Vec3::new(x, 0.0, 0.0),
-            Vec3::new(x + 0.1, 0.0, 0.0),
-            Vec3::new(x, 0.1, 0.0),
-        ],
-    )
-}
+use crate::raytrace::wide::prim::tri_at;
 
 #[test]
 fn two_clusters_split_between_them() {

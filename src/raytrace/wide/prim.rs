@@ -146,3 +146,17 @@ impl Bounds {
         }
     }
 }
+
+/// Primitive `id`: a right triangle of legs 0.1 in z = 0 with its right
+/// angle at (x, 0, 0) (for the split tests).
+#[cfg(test)]
+pub(super) fn tri_at(id: u32, x: f32) -> Prim {
+    Prim::new(
+        id,
+        [
+            glam::Vec3::new(x, 0.0, 0.0),
+            glam::Vec3::new(x + 0.1, 0.0, 0.0),
+            glam::Vec3::new(x, 0.1, 0.0),
+        ],
+    )
+}

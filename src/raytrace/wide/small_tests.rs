@@ -1,6 +1,7 @@
 //! Tests of the exact small split (`small.rs`).
 
 use super::*;
+use crate::raytrace::wide::prim::tri_at;
 use glam::Vec3;
 
 /// A deterministic stream of floats in [0, 1).
@@ -71,17 +72,7 @@ fn handed_down_orders_are_the_sorted_ones() {
 /// on x and go by id.
 #[test]
 fn orders_break_ties_by_id() {
-    let at = |id, x: f32| {
-        Prim::new(
-            id,
-            [
-                Vec3::new(x, 0.0, 0.0),
-                Vec3::new(x + 0.1, 0.0, 0.0),
-                Vec3::new(x, 0.1, 0.0),
-            ],
-        )
-    };
-    let prims = [at(5, 3.0), at(9, 1.0), at(2, 1.0)];
+    let prims = [tri_at(5, 3.0), tri_at(9, 1.0), tri_at(2, 1.0)];
     let o = orders_of(&prims);
     assert_eq!(o[0][..3], [2, 1, 0]);
     // All equal along y and z: id order.
@@ -121,21 +112,11 @@ fn floor_never_passes_over_a_paying_split() {
 /// half area 0.51: the floor proves nothing).
 #[test]
 fn floor_by_hand() {
-    let at = |id, x: f32| {
-        Prim::new(
-            id,
-            [
-                Vec3::new(x, 0.0, 0.0),
-                Vec3::new(x + 0.1, 0.0, 0.0),
-                Vec3::new(x, 0.1, 0.0),
-            ],
-        )
-    };
-    let same = [at(0, 1.0), at(1, 1.0), at(2, 1.0)];
+    let same = [tri_at(0, 1.0), tri_at(1, 1.0), tri_at(2, 1.0)];
     let f = cost_floor(&same).unwrap();
     assert!((f - 0.03).abs() < 1e-7, "{f}");
     assert!(no_split_pays(&same, &union(&same), 2.0));
-    let spread = [at(0, 0.0), at(1, 1.0), at(2, 5.0)];
+    let spread = [tri_at(0, 0.0), tri_at(1, 1.0), tri_at(2, 5.0)];
     assert!((union(&spread).half_area() - 0.51).abs() < 1e-6);
     assert!(!no_split_pays(&spread, &union(&spread), 2.0));
     // Flat union (area 0): never decided by the floor.
