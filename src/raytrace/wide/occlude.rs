@@ -9,7 +9,9 @@
 //! each child is entered with exactly the lanes whose single ray would
 //! enter it. At a leaf, each triangle is tested against the open lanes
 //! eight at a time by [`mt8`], the arithmetic of [`PreTri::intersect`]
-//! written out per lane in the same order. Any-hit traversal never
+//! written out per lane in the same order (in AVX2 and AVX-512, eight or
+//! sixteen lanes held in registers over the leaf's triangles, the same
+//! operations: `x86::leaf_avx2`, `x86::leaf_avx512`). Any-hit traversal never
 //! shrinks a ray's `tmax`, so a lane reaches exactly the leaves its single
 //! ray reaches and finds a hit there exactly when [`ray::any_hit`] does:
 //! the answers are the single path's, bit for bit (tested against it and
@@ -230,7 +232,23 @@ fn occluded_impl<const KIND: u8>(
             continue;
         }
         if e.count > 0 {
-            for tri in &tris[e.node as usize..(e.node + e.count) as usize] {
+            let leaf = &tris[e.node as usize..(e.node + e.count) as usize];
+            #[cfg(target_arch = "x86_64")]
+            if KIND != PORTABLE {
+                // SAFETY: as for the node test below.
+                hit |= unsafe {
+                    if KIND == AVX512 {
+                        x86::leaf_avx512(p, leaf, m, tmin)
+                    } else {
+                        x86::leaf_avx2(p, leaf, m, tmin)
+                    }
+                };
+                if hit == p.active {
+                    return hit;
+                }
+                continue;
+            }
+            for tri in leaf {
                 let open = m & !hit;
                 if open == 0 {
                     break;
