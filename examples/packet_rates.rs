@@ -172,7 +172,10 @@ fn timed(reps: usize, mut f: impl FnMut()) -> (f64, f64) {
         .map(|_| {
             let (t, c) = (Instant::now(), cpu_ns());
             f();
-            (t.elapsed().as_secs_f64() * 1e3, (cpu_ns() - c) as f64 * 1e-6)
+            (
+                t.elapsed().as_secs_f64() * 1e3,
+                (cpu_ns() - c) as f64 * 1e-6,
+            )
         })
         .unzip();
     ms.sort_by(f64::total_cmp);

@@ -30,6 +30,15 @@ pub(super) trait Lanes {
     fn ge_mask(t: &[f32; LANES], x: f32) -> u64;
     /// The largest `t` of all lanes.
     fn max_t(t: &[f32; LANES]) -> f32;
+    /// Tests the lanes of `m` (at most [`Lanes::N`] of them) against
+    /// every triangle of `tris` packed into one vector, as [`Lanes::mt`]
+    /// would one block at a time (camera at `o`); false where the
+    /// instruction set has no such packing (nothing done).
+    #[inline(always)]
+    fn mt_packed(p: &mut Packet, m: u64, tris: &[PreTri], o: Vec3, tmin: f32) -> bool {
+        let _ = (p, m, tris, o, tmin);
+        false
+    }
 }
 
 /// The portable version: plain Rust over 8 lanes.

@@ -232,4 +232,89 @@ mod tests {
             }
         }
     }
+
+    /// The packed leaf test (AVX-512) against the plain block-by-block
+    /// one: random rays, triangles and lane masks of at most 16 lanes
+    /// over several blocks; the packets must end with the same bits.
+    #[test]
+    fn packed_leaf_matches_block_by_block() {
+        #[cfg(target_arch = "x86_64")]
+        if Simd::Avx512.available() {
+            use crate::raytrace::tri::PreTri;
+            use crate::sampling::mix64;
+            let mut k = 5u64;
+            let mut r = || {
+                k += 1;
+                (mix64(k) >> 40) as f32 / (1u64 << 24) as f32 * 2.0 - 1.0
+            };
+            let o = Vec3::new(0.1, -0.2, 3.0);
+            let mut hits = 0;
+            for round in 0..400 {
+                let mut a = Packet::default();
+                a.reset(0, 0);
+                for lane in 0..LANES {
+                    let d = Vec3::new(r() * 0.3, r() * 0.3, -1.0).normalize();
+                    a.set_ray(lane, d, 10.0);
+                }
+                // Some lanes already hold a hit (ties included).
+                for lane in (round % 5..LANES).step_by(7) {
+                    (a.t[lane], a.tri[lane]) = (3.0 + r().abs(), 3);
+                }
+                let tris: Vec<PreTri> = (0..1 + round % 8)
+                    .map(|i| {
+                        let c = Vec3::new(r() * 0.8, r() * 0.8, r() * 0.5);
+                        let mut t = PreTri::new([
+                            c,
+                            c + Vec3::new(r(), r(), r()),
+                            c + Vec3::new(r(), r(), r()),
+                        ]);
+                        t.id = (i * 3) as u32;
+                        t
+                    })
+                    .collect();
+                let (mut m, mut j) = (0u64, round as u64 * 1000);
+                while m.count_ones() < 1 + (round % 16) as u32 {
+                    m |= 1 << (mix64(j) % 64);
+                    j += 1;
+                }
+                let mut b = a.clone();
+                // SAFETY: checked above; `m` has at most 16 lanes.
+                unsafe { x86::avx512_mt_packed(&mut a, m, &tris, o, 0.0) };
+                for tri in &tris {
+                    let s = o - tri.v0;
+                    let q = s.cross(tri.e1);
+                    for l0 in (0..LANES).step_by(16) {
+                        // SAFETY: as above.
+                        unsafe {
+                            x86::avx512_mt(
+                                &mut b,
+                                l0,
+                                (m >> l0) & 0xFFFF,
+                                tri,
+                                s,
+                                q,
+                                tri.e2.dot(q),
+                                tri.id,
+                                0.0,
+                            )
+                        };
+                    }
+                }
+                for lane in 0..LANES {
+                    let bits = |p: &Packet| {
+                        (
+                            p.t[lane].to_bits(),
+                            p.tri[lane],
+                            p.b1[lane].to_bits(),
+                            p.b2[lane].to_bits(),
+                        )
+                    };
+                    assert_eq!(bits(&a), bits(&b), "round {round} lane {lane}");
+                    hits += usize::from(a.tri[lane] != NO_HIT && a.tri[lane] != 3);
+                }
+            }
+            // Enough lanes hit something for the comparison to mean much.
+            assert!(hits > 200, "{hits}");
+        }
+    }
 }

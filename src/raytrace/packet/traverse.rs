@@ -1,6 +1,8 @@
 //! The packet traversal: a stack of wide nodes, each child box culled for
 //! the whole packet by its lane mask and nearest depth, children pushed
-//! far first, leaves tested by the lane kernel the CPU runs.
+//! far first, leaves tested by the lane kernel the CPU runs (a leaf's
+//! lanes packed into one vector where they are few but spread over
+//! several blocks, [`Lanes::mt_packed`]).
 
 use super::cull::{project_children, rect_mask};
 use super::lanes::{Lanes, Portable};
@@ -102,7 +104,13 @@ fn trace_impl<K: Lanes>(
                 blocks[nb] = b * K::N;
                 nb += usize::from((m >> (b * K::N)) & lane_bits != 0);
             }
-            for tri in &bvh.tris[e.node as usize..(e.node + e.count) as usize] {
+            let leaf = &bvh.tris[e.node as usize..(e.node + e.count) as usize];
+            // Lanes from several blocks, few enough for one vector: packed.
+            if nb > 1 && K::mt_packed(p, m, leaf, o, tmin) {
+                far = K::max_t(&p.t);
+                continue;
+            }
+            for tri in leaf {
                 let s = o - tri.v0;
                 let q = s.cross(tri.e1);
                 let e2q = tri.e2.dot(q);

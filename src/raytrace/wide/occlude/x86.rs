@@ -320,7 +320,7 @@ mod tests {
             (mix64(k) >> 40) as f32 / (1u64 << 24) as f32 * 2.0 - 1.0
         };
         let (mut hits, mut total) = (0u32, 0u32);
-        for _ in 0..300 {
+        for round in 0..300u64 {
             let tris: Vec<PreTri> = (0..1 + (r().abs() * 6.0) as usize)
                 .map(|_| {
                     let c = Vec3::new(r(), r(), r()) * 0.5;
@@ -337,7 +337,7 @@ mod tests {
                 let d = (Vec3::new(r(), r(), r()) * 0.3 - o).normalize();
                 p.set(l, o, d, (r() + 1.0) * 3.0);
             }
-            let open = mix64(k ^ 0x5555) | (1 << 63);
+            let open = mix64(round ^ 0x5555) | (1 << 63);
             let mut want = 0u64;
             for tri in &tris {
                 for c in 0..LANES / CHUNK {
