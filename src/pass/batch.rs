@@ -119,26 +119,4 @@ impl Batch {
         self.len = 0;
         self.layered = false;
     }
-
-    /// The records, in the order pushed.
-    #[inline]
-    pub fn hits(&self) -> &[SampleHit] {
-        &self.hits[..self.len]
-    }
-
-    /// The pixel-sum index of each record.
-    #[inline]
-    pub fn slots(&self) -> &[u32] {
-        &self.slots[..self.len]
-    }
-
-    /// Calls `f(slot, record)` on every record, for a backend that pushes
-    /// its samples first and fills in what they see afterwards (a ray
-    /// packet is traced after all its rays are set).
-    #[inline]
-    pub fn update(&mut self, mut f: impl FnMut(u32, &mut SampleHit)) {
-        for (hit, &slot) in self.hits[..self.len].iter_mut().zip(&self.slots) {
-            f(slot, hit);
-        }
-    }
 }
