@@ -86,12 +86,12 @@ impl Image {
             width,
             height,
             region,
-            rgb: bytemuck::zeroed_vec(n),
-            triangle: bytemuck::zeroed_vec(n),
+            rgb: crate::huge::zeroed_vec(n),
+            triangle: crate::huge::zeroed_vec(n),
             aovs: aovs.then(|| Aovs {
-                depth: bytemuck::zeroed_vec(n),
-                normal: bytemuck::zeroed_vec(n),
-                albedo: bytemuck::zeroed_vec(n),
+                depth: crate::huge::zeroed_vec(n),
+                normal: crate::huge::zeroed_vec(n),
+                albedo: crate::huge::zeroed_vec(n),
             }),
         }
     }

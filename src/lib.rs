@@ -73,6 +73,7 @@ pub mod film;
 pub mod flip;
 pub mod geometry;
 pub mod glsl;
+pub mod huge;
 pub mod image_io;
 pub mod input;
 pub mod limits;

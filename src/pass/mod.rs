@@ -2,8 +2,10 @@
 //! out, through the one [`Shader`], for both backends.
 //!
 //! A backend fills a [`Batch`] with [`SampleHit`]s (the ray tracer: a
-//! packet's lanes for one sample index; the rasterizer: a tile's pixels for
-//! one sample index) and calls [`ShadingPass::shade`], which runs three
+//! packet's lanes for one sample index, copied in lane array by lane array
+//! by [`Batch::push_square`]; the rasterizer: a tile's pixels for one
+//! sample index; the batch holds them one array per field, read as lanes
+//! by the stages that work in lanes) and calls [`ShadingPass::shade`], which runs three
 //! stages over the whole batch, each a loop of its own so that later work
 //! can replace one stage:
 //!
@@ -48,7 +50,7 @@ use crate::scene::LightKind;
 use crate::settings::{AreaSampling, ShadingModel};
 use crate::shading::{Needs, Occluder, Replay, SampleKey, Shader, ShadowQuery, Surface};
 use crate::vis::SampleHit;
-pub use batch::{BATCH, Batch};
+pub use batch::{BATCH, Batch, SQUARE, SquareSamples};
 pub use job::{Job, Plan};
 
 /// Turns batches of records into film samples ([module docs](self)).
@@ -138,13 +140,21 @@ impl<'a> ShadingPass<'a> {
     pub fn shade<O: Occluder>(&self, batch: &mut Batch, occ: &O, sums: &mut [PixelSum]) {
         if let Some(program) = self.program {
             let n = batch.len();
+            // The executor takes (and may change: discards, continued
+            // rays) the records as SampleHits.
+            let hits = &mut batch.program_hits;
+            hits.clear();
+            hits.extend((0..n).map(|r| batch.recs.get(r)));
             program.shade(
                 &self.film,
                 self.shader.geometry,
-                &mut batch.hits[..n],
+                hits,
                 &mut batch.colours[..n],
                 occ,
             );
+            for (r, hit) in hits.iter().enumerate() {
+                batch.recs.set(r, hit);
+            }
             if self.aovs {
                 batch.surfaces[..n].fill(Surface::ZERO);
             }
@@ -173,19 +183,18 @@ impl<'a> ShadingPass<'a> {
     fn lanes_stages<O: Occluder>(&self, batch: &mut Batch, occ: &O) {
         let n = batch.len();
         let Batch {
-            hits,
+            recs,
             colours,
             lanes: ls,
             ..
         } = batch;
-        let hits = &hits[..n];
-        let lanes = (hits.iter().enumerate()).fold(0u64, |m, (r, h)| m | (h.is_hit() as u64) << r);
+        let lanes = recs.hit_mask(n);
         if lanes == 0 {
             return;
         }
         let sh = &self.shader;
-        let key = self.keyed.then_some(|h: &SampleHit| self.key(h).key);
-        ls.load_hits(sh, hits, lanes, key);
+        let key = self.keyed.then_some(|r: usize| self.key(&recs.get(r)).key);
+        ls.load_hits(sh, recs.hit_lanes(), lanes, key);
         ls.eval(&sh.lighting, lanes, sh.shadows, occ);
         for (r, c) in colours[..n].iter_mut().enumerate() {
             *c = ls.colour(r);
@@ -196,10 +205,9 @@ impl<'a> ShadingPass<'a> {
     #[inline]
     fn surface_stage(&self, batch: &mut Batch) {
         let n = batch.len();
-        let (hits, surfaces) = (&batch.hits[..n], &mut batch.surfaces[..n]);
-        for (hit, s) in hits.iter().zip(surfaces) {
-            if hit.is_hit() {
-                self.shader.surface(hit, self.needs, s);
+        for (r, s) in batch.surfaces[..n].iter_mut().enumerate() {
+            if batch.recs.is_hit(r) {
+                self.shader.surface(&batch.recs.get(r), self.needs, s);
             }
         }
     }
@@ -220,10 +228,11 @@ impl<'a> ShadingPass<'a> {
             return self.lighting_batched(batch, occ);
         }
         let n = batch.len();
-        let (hits, surfaces) = (&batch.hits[..n], &batch.surfaces[..n]);
-        for ((hit, s), c) in hits.iter().zip(surfaces).zip(&mut batch.colours[..n]) {
-            if hit.is_hit() {
-                *c = self.shader.colour(hit, s, self.key(hit), occ);
+        let (recs, surfaces) = (&batch.recs, &batch.surfaces[..n]);
+        for (r, (s, c)) in surfaces.iter().zip(&mut batch.colours[..n]).enumerate() {
+            if recs.is_hit(r) {
+                let hit = recs.get(r);
+                *c = self.shader.colour(&hit, s, self.key(&hit), occ);
             }
         }
     }
@@ -235,28 +244,23 @@ impl<'a> ShadingPass<'a> {
     fn lighting_lanes<O: Occluder>(&self, batch: &mut Batch, occ: &O) {
         let n = batch.len();
         let Batch {
-            hits,
+            recs,
             surfaces,
             colours,
             lanes: ls,
             ..
         } = batch;
         let mut lanes = 0u64;
-        for (r, (hit, s)) in hits[..n].iter().zip(&surfaces[..n]).enumerate() {
-            if hit.is_hit() {
+        for (r, s) in surfaces[..n].iter().enumerate() {
+            if recs.is_hit(r) {
                 lanes |= 1 << r;
-                ls.load(r, s, self.key(hit));
+                ls.load(r, s, self.key(&recs.get(r)));
             }
         }
         ls.eval(&self.shader.lighting, lanes, self.shader.shadows, occ);
         let emission = self.shader.texturing.is_some();
-        for (r, ((hit, s), c)) in hits[..n]
-            .iter()
-            .zip(&surfaces[..n])
-            .zip(&mut colours[..n])
-            .enumerate()
-        {
-            if hit.is_hit() {
+        for (r, (s, c)) in surfaces[..n].iter().zip(&mut colours[..n]).enumerate() {
+            if recs.is_hit(r) {
                 *c = match emission {
                     true => ls.colour(r) + s.terms.emission,
                     false => ls.colour(r),
@@ -271,7 +275,7 @@ impl<'a> ShadingPass<'a> {
         let n = batch.len();
         let per = self.shader.shadow_query_count();
         let Batch {
-            hits,
+            recs,
             surfaces,
             colours,
             queries,
@@ -281,11 +285,12 @@ impl<'a> ShadingPass<'a> {
         queries.clear();
         queries.resize(per * BATCH, ShadowQuery::NONE);
         let mut lanes = 0u64;
-        for (r, (hit, s)) in hits[..n].iter().zip(&surfaces[..n]).enumerate() {
-            if hit.is_hit() {
+        for (r, s) in surfaces[..n].iter().enumerate() {
+            if recs.is_hit(r) {
                 lanes |= 1 << r;
+                let key = self.key(&recs.get(r));
                 self.shader
-                    .shadow_queries(&s.point, self.key(hit), |k, q| queries[k * BATCH + r] = q);
+                    .shadow_queries(&s.point, key, |k, q| queries[k * BATCH + r] = q);
             }
         }
         answers.clear();
@@ -294,17 +299,13 @@ impl<'a> ShadingPass<'a> {
                 .chunks_exact(BATCH)
                 .map(|qs| occ.occluded_all(&qs[..n], lanes)),
         );
-        for (r, ((hit, s), c)) in hits[..n]
-            .iter()
-            .zip(&surfaces[..n])
-            .zip(&mut colours[..n])
-            .enumerate()
-        {
-            if !hit.is_hit() {
+        for (r, (s, c)) in surfaces[..n].iter().zip(&mut colours[..n]).enumerate() {
+            if !recs.is_hit(r) {
                 continue;
             }
+            let hit = recs.get(r);
             let replay = Replay::new(answers, r as u32);
-            *c = self.shader.colour(hit, s, self.key(hit), &replay);
+            *c = self.shader.colour(&hit, s, self.key(&hit), &replay);
             debug_assert_eq!(replay.asked(), per, "the shading asked other queries");
         }
     }
@@ -315,11 +316,10 @@ impl<'a> ShadingPass<'a> {
         if batch.layered {
             return self.film_composited(batch, sums);
         }
-        let n = batch.len();
+        let (n, recs) = (batch.len(), &batch.recs);
         for i in 0..n {
-            let (hit, slot) = (&batch.hits[i], batch.slots[i]);
-            let sum = &mut sums[slot as usize];
-            if !hit.is_hit() {
+            let sum = &mut sums[batch.slots[i] as usize];
+            if !recs.is_hit(i) {
                 sum.add_background(self.background);
                 continue;
             }
@@ -329,7 +329,13 @@ impl<'a> ShadingPass<'a> {
                 let s = &batch.surfaces[i];
                 (s.point.n, s.terms.kd)
             });
-            sum.add(hit.at.index, batch.colours[i], hit.tri, hit.depth, aov);
+            sum.add(
+                recs.index[i],
+                batch.colours[i],
+                recs.tri[i],
+                recs.depth[i],
+                aov,
+            );
         }
     }
 
@@ -343,12 +349,11 @@ impl<'a> ShadingPass<'a> {
         let n = batch.len();
         let mut i = 0;
         while i < n {
-            let (first, slot) = (&batch.hits[i], batch.slots[i]);
+            let (first, slot) = (batch.recs.get(i), batch.slots[i]);
             let (mut c, mut t) = (Vec3::ZERO, 1.0f32);
             let mut j = i;
-            while j < n && batch.hits[j].at == first.at && batch.slots[j] == slot {
-                let hit = &batch.hits[j];
-                let colour = match hit.is_hit() {
+            while j < n && batch.recs.get(j).at == first.at && batch.slots[j] == slot {
+                let colour = match batch.recs.is_hit(j) {
                     true => batch.colours[j],
                     false => self.background,
                 };

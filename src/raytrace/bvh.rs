@@ -18,8 +18,9 @@ use rayon::prelude::*;
 
 pub use super::tri::{PreTri, RayHitInfo};
 use super::wide::bins::{Aabb, Prim};
-use super::wide::{self, WideNode, build, huge};
+use super::wide::{self, WideNode, build};
 use crate::geometry::Geometry;
+use crate::huge;
 
 /// Which builder makes the tree.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]

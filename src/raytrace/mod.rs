@@ -53,7 +53,7 @@ pub use primary::primary_hits;
 
 use crate::camera::{FilmMap, FilmSample, SamplePattern};
 use crate::film::{FilmBand, Image, PixelSum};
-use crate::pass::{BATCH, Batch, Job, Plan};
+use crate::pass::{BATCH, Batch, Job, Plan, SQUARE, SquareSamples};
 use crate::settings::RenderSettings;
 use crate::shading::Texturing;
 use crate::shading::{LodRule, NoShadows, Occluder};
@@ -72,7 +72,7 @@ pub const TILE: u32 = 16;
 const PREFETCH_MIN: usize = 1 << 15;
 
 // A packet's lanes fill one batch of the shading pass.
-const _: () = assert!(LANES == BATCH);
+const _: () = assert!(LANES == BATCH && SIDE == SQUARE);
 
 /// How primary rays go through the BVH.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -428,6 +428,23 @@ impl Band<'_> {
                     if prefetch_shading {
                         self.prefetch_shading(&packet);
                     }
+                    if blend.is_none() && !cut_outs {
+                        batch.push_square(&SquareSamples {
+                            x0: tx,
+                            y0: ty,
+                            index: k,
+                            w,
+                            h,
+                            sx: &sx,
+                            sy: &sy,
+                            tri: &packet.tri,
+                            b1: &packet.b1,
+                            b2: &packet.b2,
+                            depth: &packet.t,
+                        });
+                        pass.shade(&mut batch, occ, &mut acc);
+                        continue;
+                    }
                     for j in 0..h {
                         for i in 0..w {
                             let lane = j * side + i;
@@ -448,10 +465,8 @@ impl Band<'_> {
                                     pass.shade(&mut batch, occ, &mut acc);
                                 }
                                 ls.push_into(&mut batch, lane);
-                            } else if cut_outs {
-                                batch.push(lane, see_through(self.bvh, job, hit, &mut continued));
                             } else {
-                                batch.push(lane, hit);
+                                batch.push(lane, see_through(self.bvh, job, hit, &mut continued));
                             }
                         }
                     }

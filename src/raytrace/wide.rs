@@ -20,7 +20,6 @@ pub mod bins;
 pub mod build;
 pub mod compact;
 pub mod cost;
-pub mod huge;
 pub mod occlude;
 mod parpart;
 mod pieces;

@@ -368,7 +368,8 @@ impl PhongLanes {
             let (rx, ry, rz) = (ix - twice * nx, iy - twice * ny, iz - twice * nz);
             let r_dot_v = rx * self.v.x[i] + ry * self.v.y[i] + rz * self.v.z[i];
             self.r_dot_v[i] = r_dot_v;
-            self.spec[i] = self.glossy[i] && n_dot_l > 0.0 && r_dot_v > 0.0 && self.lit[i];
+            // `&`, not `&&`: no branch per lane, so the loop is SIMD.
+            self.spec[i] = self.glossy[i] & (n_dot_l > 0.0) & (r_dot_v > 0.0) & self.lit[i];
         }
         for run in 0..N / RUN {
             let lanes = run * RUN..(run + 1) * RUN;

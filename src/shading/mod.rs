@@ -43,6 +43,7 @@ pub use lanes::PhongLanes;
 pub use lights::{SampleKey, SurfacePoint};
 pub use occluder::{Lanes3, NoShadows, Occluder, QueryLanes, Replay, ShadowQuery};
 pub use surface::{BaryDerivatives, LodRule, Needs, Surface, plane_barycentrics};
+pub use surface_lanes::HitLanes;
 pub use texturing::{Coverage, Texturing};
 
 use caches::Caches;

@@ -18,7 +18,16 @@ use super::occluder::LANES as N;
 use super::{PhongLanes, Shader};
 use crate::camera::Viewer;
 use crate::geometry::Geometry;
-use crate::vis::SampleHit;
+
+/// A batch's hits as lanes: record `r`'s triangle and the barycentric
+/// weights of its corners 1 and 2 at `[r]` (the lanes of the records to
+/// load are named by a mask; the others are not read).
+#[derive(Debug, Clone, Copy)]
+pub struct HitLanes<'a> {
+    pub tri: &'a [u32; N],
+    pub b1: &'a [f32; N],
+    pub b2: &'a [f32; N],
+}
 
 /// Lanes made together.
 const W: usize = 8;
@@ -71,17 +80,19 @@ impl<'a> Sources<'a> {
         }
     }
 
-    /// Fills `cs` from the records of `mask` in `hits` (eight, from the
-    /// run's first record on): each record's triangle's corners, face
-    /// normal, material and barycentrics in its lane. Lanes without a
-    /// record keep what they held.
+    /// Fills `cs` from the records of `mask` in run `base..base + W` of
+    /// `hits`: each record's triangle's corners, face normal, material and
+    /// barycentrics in its lane. Lanes without a record keep what they
+    /// held, but for their barycentrics (not read).
     #[inline(always)]
-    fn gather(&self, cs: &mut Corners, hits: &[SampleHit], mask: u8) {
-        for (j, hit) in hits.iter().take(W).enumerate() {
+    fn gather(&self, cs: &mut Corners, hits: HitLanes, base: usize, mask: u8) {
+        cs.b1.copy_from_slice(&hits.b1[base..base + W]);
+        cs.b2.copy_from_slice(&hits.b2[base..base + W]);
+        for j in 0..W {
             if mask >> j & 1 == 0 {
                 continue;
             }
-            let t = hit.tri as usize;
+            let t = hits.tri[base + j] as usize;
             for (k, v) in self.tris[t].into_iter().enumerate() {
                 let (p, n) = (self.positions[v as usize], self.normals[v as usize]);
                 (cs.p[3 * k][j], cs.p[3 * k + 1][j], cs.p[3 * k + 2][j]) = (p.x, p.y, p.z);
@@ -89,7 +100,6 @@ impl<'a> Sources<'a> {
             }
             let ng = self.face_normals[t];
             (cs.ng[0][j], cs.ng[1][j], cs.ng[2][j]) = (ng.x, ng.y, ng.z);
-            (cs.b1[j], cs.b2[j]) = (hit.b1, hit.b2);
             cs.material[j] = self.materials[t];
         }
     }
@@ -102,14 +112,20 @@ impl<'a> Sources<'a> {
     /// on this project's machine.)
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    fn gather_avx2(&self, cs: &mut Corners, hits: &[SampleHit], mask: u8) {
-        let first = hits[mask.trailing_zeros() as usize].tri;
-        let mut t = [first as usize; W];
+    fn gather_avx2(&self, cs: &mut Corners, hits: HitLanes, base: usize, mask: u8) {
+        cs.b1.copy_from_slice(&hits.b1[base..base + W]);
+        cs.b2.copy_from_slice(&hits.b2[base..base + W]);
+        let run: &[u32; W] = hits.tri[base..base + W].try_into().unwrap();
+        let first = run[mask.trailing_zeros() as usize];
+        let mut t = [0usize; W];
         for j in 0..W {
-            if mask >> j & 1 == 1 {
-                let h = &hits[j];
-                (t[j], cs.b1[j], cs.b2[j]) = (h.tri as usize, h.b1, h.b2);
-            }
+            // No branch: a select per lane.
+            t[j] = if mask >> j & 1 == 1 { run[j] } else { first } as usize;
+        }
+        if t.iter().all(|&x| x == t[0]) {
+            // One triangle for the run (the common case where triangles
+            // cover many pixels): its corners once, in every lane.
+            return self.gather_one(cs, t[0]);
         }
         let corners = picked(self.tris, t);
         for k in 0..3 {
@@ -121,6 +137,23 @@ impl<'a> Sources<'a> {
         }
         cs.ng = transposed(loads3(self.face_normals, t));
         cs.material = picked(self.materials, t);
+    }
+}
+
+impl Sources<'_> {
+    /// [`Sources::gather`]'s corners, face normal and material of
+    /// triangle `t` in every lane (the barycentrics are left as they are).
+    #[inline(always)]
+    fn gather_one(&self, cs: &mut Corners, t: usize) {
+        for (k, v) in self.tris[t].into_iter().enumerate() {
+            let (p, n) = (self.positions[v as usize], self.normals[v as usize]);
+            for (c, (p, n)) in [(p.x, n.x), (p.y, n.y), (p.z, n.z)].into_iter().enumerate() {
+                (cs.p[3 * k + c], cs.n[3 * k + c]) = ([p; W], [n; W]);
+            }
+        }
+        let ng = self.face_normals[t];
+        cs.ng = [[ng.x; W], [ng.y; W], [ng.z; W]];
+        cs.material = [self.materials[t]; W];
     }
 }
 
@@ -197,13 +230,15 @@ fn transposed(r: [std::arch::x86_64::__m128; W]) -> [[f32; W]; 3] {
 fn unit_or_zero(x: f32, y: f32, z: f32) -> [f32; 3] {
     let rcp = 1.0 / (x * x + y * y + z * z).sqrt();
     // No short circuit: a select per component, in SIMD.
-    let ok = rcp.is_finite() & (rcp > 0.0);
+    // is_finite() & (rcp > 0), as two comparisons (is_finite is integer
+    // work on the bits, which keeps the loop from being SIMD).
+    let ok = (rcp > 0.0) & (rcp < f32::INFINITY);
     [x, y, z].map(|c| if ok { c * rcp } else { 0.0 })
 }
 
 impl PhongLanes {
-    /// Loads the surface of each hit `hits[r]` with bit `r` of `lanes`
-    /// set into lane `r`, and `key(hit)` as its area-light key (where
+    /// Loads the surface of each hit `r` of `hits` with bit `r` of `lanes`
+    /// set into lane `r`, and `key(r)` as its area-light key (where
     /// some light reads keys: jittered area lights): what
     /// [`Shader::surface`] (Phong, no textures) and then
     /// [`PhongLanes::load`] give it, the same bits. Other lanes hold
@@ -211,9 +246,9 @@ impl PhongLanes {
     pub fn load_hits(
         &mut self,
         shader: &Shader,
-        hits: &[SampleHit],
+        hits: HitLanes,
         lanes: u64,
-        key: Option<impl Fn(&SampleHit) -> u64>,
+        key: Option<impl Fn(usize) -> u64>,
     ) {
         #[cfg(target_arch = "x86_64")]
         if has_avx2() {
@@ -230,9 +265,9 @@ impl PhongLanes {
     unsafe fn load_hits_avx2(
         &mut self,
         shader: &Shader,
-        hits: &[SampleHit],
+        hits: HitLanes,
         lanes: u64,
-        key: Option<impl Fn(&SampleHit) -> u64>,
+        key: Option<impl Fn(usize) -> u64>,
     ) {
         self.load_hits_any(shader, hits, lanes, key, true)
     }
@@ -243,9 +278,9 @@ impl PhongLanes {
     fn load_hits_any(
         &mut self,
         shader: &Shader,
-        hits: &[SampleHit],
+        hits: HitLanes,
         lanes: u64,
-        key: Option<impl Fn(&SampleHit) -> u64>,
+        key: Option<impl Fn(usize) -> u64>,
         avx2: bool,
     ) {
         let src = Sources::of(shader.geometry);
@@ -258,18 +293,17 @@ impl PhongLanes {
             if mask == 0 {
                 continue;
             }
-            let run_hits = &hits[base..];
             match avx2 {
                 // SAFETY: `avx2` only from `load_hits_avx2`, which runs
                 // on a CPU with AVX2.
                 #[cfg(target_arch = "x86_64")]
-                true => unsafe { src.gather_avx2(&mut cs, run_hits, mask) },
-                _ => src.gather(&mut cs, run_hits, mask),
+                true => unsafe { src.gather_avx2(&mut cs, hits, base, mask) },
+                _ => src.gather(&mut cs, hits, base, mask),
             }
             if let Some(key) = &key {
                 for j in 0..W {
                     if mask >> j & 1 == 1 {
-                        self.keys[base + j] = key(&hits[base + j]);
+                        self.keys[base + j] = key(base + j);
                     }
                 }
             }
@@ -282,30 +316,37 @@ impl PhongLanes {
     /// `base..base + W` from their gathered corners.
     #[inline(always)]
     fn blend_run(&mut self, base: usize, cs: &Corners, viewer: Viewer) {
+        // Made in arrays of W, then copied into the lanes (fixed-size
+        // loops: SIMD without bounds checks).
+        let (mut p, mut n) = ([[0.0; W]; 3], [[0.0; W]; 3]);
         for j in 0..W {
             let (b1, b2) = (cs.b1[j], cs.b2[j]);
             let b0 = 1.0 - b1 - b2;
             // interpolate(): a0·b0 + a1·b1 + a2·b2, per component.
             let blend =
                 |a: &[[f32; W]; 9], c: usize| a[c][j] * b0 + a[3 + c][j] * b1 + a[6 + c][j] * b2;
-            let p = [blend(&cs.p, 0), blend(&cs.p, 1), blend(&cs.p, 2)];
-            let n = unit_or_zero(blend(&cs.n, 0), blend(&cs.n, 1), blend(&cs.n, 2));
-            let i = base + j;
-            (self.p.x[i], self.p.y[i], self.p.z[i]) = (p[0], p[1], p[2]);
-            (self.n.x[i], self.n.y[i], self.n.z[i]) = (n[0], n[1], n[2]);
-            (self.ng.x[i], self.ng.y[i], self.ng.z[i]) = (cs.ng[0][j], cs.ng[1][j], cs.ng[2][j]);
+            [p[0][j], p[1][j], p[2][j]] = [blend(&cs.p, 0), blend(&cs.p, 1), blend(&cs.p, 2)];
+            [n[0][j], n[1][j], n[2][j]] =
+                unit_or_zero(blend(&cs.n, 0), blend(&cs.n, 1), blend(&cs.n, 2));
+        }
+        let run = base..base + W;
+        for (to, from) in [(&mut self.p, &p), (&mut self.n, &n), (&mut self.ng, &cs.ng)] {
+            to.x[run.clone()].copy_from_slice(&from[0]);
+            to.y[run.clone()].copy_from_slice(&from[1]);
+            to.z[run.clone()].copy_from_slice(&from[2]);
         }
         match viewer {
             Viewer::At(eye) => {
-                for i in base..base + W {
-                    let (x, y, z) = (
-                        eye.x - self.p.x[i],
-                        eye.y - self.p.y[i],
-                        eye.z - self.p.z[i],
-                    );
-                    let v = unit_or_zero(x, y, z);
-                    (self.v.x[i], self.v.y[i], self.v.z[i]) = (v[0], v[1], v[2]);
+                let run = |a: &[f32; N]| -> [f32; W] { a[base..base + W].try_into().unwrap() };
+                let (px, py, pz) = (run(&self.p.x), run(&self.p.y), run(&self.p.z));
+                let mut v = [[0.0; W]; 3];
+                for j in 0..W {
+                    let (x, y, z) = (eye.x - px[j], eye.y - py[j], eye.z - pz[j]);
+                    [v[0][j], v[1][j], v[2][j]] = unit_or_zero(x, y, z);
                 }
+                self.v.x[base..base + W].copy_from_slice(&v[0]);
+                self.v.y[base..base + W].copy_from_slice(&v[1]);
+                self.v.z[base..base + W].copy_from_slice(&v[2]);
             }
             Viewer::Along(v) => {
                 for i in base..base + W {

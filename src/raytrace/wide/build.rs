@@ -156,7 +156,7 @@ pub fn build(mut prims: Vec<Prim>, opt: &Options) -> Built {
     // nodes, under its lock, into memory not advised for huge pages: at
     // 4M triangles the room for one per 20 was grown twice, 115 MB
     // copied). Room only: pages never written are never resident.
-    let arena = Arena(Mutex::new(super::huge::vec_with_capacity(
+    let arena = Arena(Mutex::new(crate::huge::vec_with_capacity(
         prims.len() / 12 + 1,
     )));
     let par_min = par_partition_min(prims.len());
@@ -170,7 +170,7 @@ pub fn build(mut prims: Vec<Prim>, opt: &Options) -> Built {
         &mut Vec::new(),
         &mut counters,
     );
-    let mut order = super::huge::vec_with_capacity(prims.len());
+    let mut order = crate::huge::vec_with_capacity(prims.len());
     order.par_extend(prims.par_iter().map(Prim::id));
     drop(prims);
     let arena = arena.0.into_inner().unwrap_or_else(|e| e.into_inner());

@@ -114,7 +114,7 @@ pub(super) fn join(part: Piece, arena: &[WideNode]) -> Vec<WideNode> {
             Source::Node(n) => **n,
         }
     };
-    let mut nodes = super::huge::vec_with_capacity(total);
+    let mut nodes = crate::huge::vec_with_capacity(total);
     nodes.par_extend((0..total).into_par_iter().map(node));
     nodes
 }

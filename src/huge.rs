@@ -1,11 +1,11 @@
-//! Vectors for the builder's large arrays (the primitives, the nodes, the
-//! triangle table: tens to hundreds of MiB) backed by transparent huge
-//! pages where the system offers them on request (Linux's
-//! `madvise(MADV_HUGEPAGE)`): their memory is new, so every 4 KiB page
-//! of it would otherwise cost a page fault when first written (a process
-//! that loads 4M triangles and builds once takes about 100K fewer). A
-//! hint only: the contents, the size and the layout are those of any
-//! vector.
+//! Vectors for large arrays (the BVH builder's primitives, nodes and
+//! triangle table: tens to hundreds of MiB; an image's pixels) backed by
+//! transparent huge pages where the system offers them on request
+//! (Linux's `madvise(MADV_HUGEPAGE)`): their memory is new, so every
+//! 4 KiB page of it would otherwise cost a page fault when first written
+//! (a process that loads 4M triangles and builds once takes about 100K
+//! fewer; a 1024² image about 4K). A hint only: the contents, the size
+//! and the layout are those of any vector.
 
 /// Advised only from this size on (smaller ones hold no whole huge page
 /// worth the hint).
@@ -15,6 +15,16 @@ const MIN_BYTES: usize = 4 << 20;
 /// backed by huge pages.
 pub fn vec_with_capacity<T>(n: usize) -> Vec<T> {
     let v: Vec<T> = Vec::with_capacity(n);
+    advise(v.as_ptr().cast(), v.capacity() * size_of::<T>());
+    v
+}
+
+/// `n` zeroed elements (all-zero bits must be a value of `T`), their
+/// memory advised to be backed by huge pages before anything touches it
+/// (a large zeroed allocation is fresh pages of the system's, zero
+/// already: nothing is written until the vector's user writes it).
+pub fn zeroed_vec<T: bytemuck::Zeroable + Clone>(n: usize) -> Vec<T> {
+    let v: Vec<T> = bytemuck::zeroed_vec(n);
     advise(v.as_ptr().cast(), v.capacity() * size_of::<T>());
     v
 }
