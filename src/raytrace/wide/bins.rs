@@ -30,16 +30,33 @@ fn bins_for(n: usize) -> usize {
 const SAMPLE_MIN: usize = 1 << 14;
 /// See [`SAMPLE_MIN`].
 const SAMPLES: usize = 1 << 12;
+/// Shorter ranges, from this length on, are sampled too, down to
+/// [`MID_SAMPLES`] to [`2 · MID_SAMPLES`](MID_SAMPLES) primitives: on
+/// the 4M-triangle benchmark mesh this spares the binning of four of the
+/// dozen binary levels that were binned whole (about 7 % of the build's
+/// instructions) for a tree SAH 0.15–0.2 % higher (25.70 → 25.74 at 1M
+/// triangles, 25.51 → 25.56 at 4M). Shorter ranges than this are binned
+/// whole: their planes set the leaves.
+const MID_SAMPLE_MIN: usize = 1 << 10;
+/// See [`MID_SAMPLE_MIN`].
+const MID_SAMPLES: usize = 1 << 8;
 
 /// The sampling stride for a range of `n` primitives (a power of two).
 #[inline]
 fn stride_for(n: usize) -> usize {
-    if n < SAMPLE_MIN {
-        1
+    if n >= SAMPLE_MIN {
+        pow2_floor(n / SAMPLES)
+    } else if n >= MID_SAMPLE_MIN {
+        pow2_floor(n / MID_SAMPLES)
     } else {
-        let s = n / SAMPLES;
-        1usize << (usize::BITS - 1 - s.leading_zeros())
+        1
     }
+}
+
+/// The largest power of two at most `s` (at least 1).
+#[inline]
+fn pow2_floor(s: usize) -> usize {
+    1usize << (usize::BITS - 1 - s.max(1).leading_zeros())
 }
 
 /// Maps doubled centroids to bins for one range.
@@ -187,29 +204,36 @@ impl Bins {
         }
     }
 
-    /// Every `stride`-th primitive of `prims` (from the first) binned.
-    fn sampled(binner: &Binner, prims: &[Prim], stride: usize) -> Bins {
-        let mut b = Bins::new();
+    /// Bins every `stride`-th primitive of `prims` (from the first).
+    fn fill_sampled(&mut self, binner: &Binner, prims: &[Prim], stride: usize) {
         if stride == 1 {
-            b.fill(binner, prims);
+            self.fill(binner, prims);
         } else {
             let mut o = Bins::new();
             let mut it = prims.iter().step_by(stride);
             while let (Some(p), q) = (it.next(), it.next()) {
-                b.add(binner, p);
+                self.add(binner, p);
                 if let Some(q) = q {
                     o.add(binner, q);
                 }
             }
-            b.merge(&o);
+            self.merge(&o);
         }
-        b
     }
 
-    /// The bins of `prims` (of a sample of them for long ranges: a few
-    /// thousand primitives, binned by one thread).
+    /// Bins `prims` (a sample of them for long ranges: a few thousand
+    /// primitives, binned by one thread), in place: a `Bins` is 1.7 KB,
+    /// not worth moving.
+    fn fill_of(&mut self, binner: &Binner, prims: &[Prim]) {
+        self.fill_sampled(binner, prims, stride_for(prims.len()));
+    }
+
+    /// The bins of `prims`, as [`fill_of`](Self::fill_of) makes them.
+    #[cfg(test)]
     fn of(binner: &Binner, prims: &[Prim]) -> Bins {
-        Bins::sampled(binner, prims, stride_for(prims.len()))
+        let mut b = Bins::new();
+        b.fill_of(binner, prims);
+        b
     }
 }
 
@@ -286,7 +310,8 @@ pub fn best_split_with(prims: &[Prim], b: &Bounds, sorted: Option<&Orders>) -> O
     if binner.scale == Vec3A::ZERO {
         return None;
     }
-    let bins = Bins::of(&binner, prims);
+    let mut bins = Bins::new();
+    bins.fill_of(&binner, prims);
     // The sweeps of the three axes side by side (three independent
     // chains of box growth), then the planes read in (axis, bin) order.
     // Right sweep: area·count of bins k.. for each k.

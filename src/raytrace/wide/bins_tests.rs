@@ -65,13 +65,23 @@ fn ids_survive_the_record() {
 }
 
 /// Binning (sampled for long ranges: every 4th of 16,461 primitives,
-/// every 16th of 65,613) against plain loops over the primitives that
-/// should be sampled: the same bins, so the same split; and parallel
-/// bounds against a serial loop.
+/// every 16th of 65,613; for mid-length ones every 4th of 1,024, every
+/// 32nd of 16,383; none of 1,023) against plain loops over the
+/// primitives that should be sampled: the same bins, so the same split;
+/// and parallel bounds against a serial loop.
 #[test]
 fn sampled_binning_equals_plain_loop() {
     assert_eq!((SAMPLE_MIN, SAMPLES), (16_384, 4_096));
-    for (len, stride) in [(16_383u32, 1), (16_461, 4), (65_613, 16), (65_535, 8)] {
+    assert_eq!((MID_SAMPLE_MIN, MID_SAMPLES), (1_024, 256));
+    for (len, stride) in [
+        (1_023u32, 1),
+        (1_024, 4),
+        (2_047, 4),
+        (16_383, 32),
+        (16_461, 4),
+        (65_613, 16),
+        (65_535, 8),
+    ] {
         let prims: Vec<Prim> = (0..len)
             .map(|i| tri_at(i, ((i * 7919) % 1000) as f32 * 0.01))
             .collect();

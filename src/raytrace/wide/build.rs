@@ -274,7 +274,7 @@ fn split(prims: &mut [Prim], c: &Cand, how: Decision, par: bool, k: &mut Counter
 fn children(
     prims: &mut [Prim],
     base: usize,
-    root: Cand,
+    root: &Cand,
     opt: &Options,
     par_min: usize,
     k: &mut Counters,
@@ -287,7 +287,7 @@ fn children(
     let mut slot = [0u8; WIDTH];
     let mut used = 1;
     area[0] = root.b.geo.half_area();
-    pool.push(root);
+    pool.push(*root);
     let range = |c: &Cand| c.start - base..c.start - base + c.len;
     while used < WIDTH {
         // Largest area first; equal areas to the earlier child.
@@ -344,7 +344,7 @@ fn piece(
     scratch: &mut Vec<WideNode>,
     k: &mut Counters,
 ) -> Piece {
-    let kids = children(prims, base, root, opt, par_min, k);
+    let kids = children(prims, base, &root, opt, par_min, k);
     let inner: Vec<usize> = (0..kids.len()).filter(|&i| !kids[i].leaf).collect();
     if !inner.iter().any(|&i| kids[i].len >= PAR_SUBTREE) {
         scratch.clear();
@@ -410,7 +410,7 @@ fn subtree_of(
 ) {
     let here = out.len();
     out.push(node_of(&kids));
-    for (i, c) in kids.into_iter().enumerate() {
+    for (i, c) in kids.iter().enumerate() {
         if c.leaf {
             continue;
         }

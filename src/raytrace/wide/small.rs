@@ -32,25 +32,32 @@ fn order_key(p: &Prim, a: usize) -> u64 {
     ((mono as u64) << 32) | p.id() as u64
 }
 
-/// The indices of `prims` (at most [`SMALL`]) in key order along each
-/// axis.
+/// The indices of `prims` (at most [`SMALL`], with distinct ids, as the
+/// builder's are: one record per triangle) in key order along each axis.
+/// Each primitive's place is its rank, the number of smaller keys (ids
+/// distinct, keys are): n² comparisons without a branch on their
+/// outcome, where an insertion sort mispredicts about once per element.
 pub fn orders_of(prims: &[Prim]) -> Orders {
+    let n = prims.len().min(SMALL);
     let mut orders = [[0u8; SMALL]; 3];
     for (a, order) in orders.iter_mut().enumerate() {
-        // Insertion sort by key, n <= SMALL.
         let mut keys = [0u64; SMALL];
-        for (i, p) in prims.iter().enumerate() {
-            let key = order_key(p, a);
-            let mut j = i;
-            while j > 0 && keys[j - 1] > key {
-                keys[j] = keys[j - 1];
-                order[j] = order[j - 1];
-                j -= 1;
+        for (k, p) in keys.iter_mut().zip(prims) {
+            *k = order_key(p, a);
+        }
+        let keys = &keys[..n];
+        for (i, &key) in keys.iter().enumerate() {
+            let mut before = 0usize;
+            for &k in keys {
+                before += (k < key) as usize;
             }
-            keys[j] = key;
-            order[j] = i as u8;
+            order[before & (SMALL - 1)] = i as u8;
         }
     }
+    debug_assert!(orders.iter().all(|o| {
+        let mut seen = [false; SMALL];
+        o[..n].iter().all(|&i| !std::mem::replace(&mut seen[i as usize], true))
+    }));
     orders
 }
 

@@ -68,6 +68,34 @@ fn handed_down_orders_are_the_sorted_ones() {
     }
 }
 
+/// The ranks against a plain sort of the keys (the first `n` of each
+/// row a permutation of `0..n`), on random ranges with many equal
+/// centroids, and on ranges whose centroids are all equal: then the ids
+/// alone give the order.
+#[test]
+fn ranks_equal_a_plain_sort() {
+    let mut rng = Lcg(3);
+    for n in 1..=SMALL {
+        for _ in 0..50 {
+            let prims = range(&mut rng, n);
+            let o = orders_of(&prims);
+            for a in 0..3 {
+                let mut want: Vec<usize> = (0..n).collect();
+                want.sort_by_key(|&i| order_key(&prims[i], a));
+                let got: Vec<usize> = o[a][..n].iter().map(|&i| i as usize).collect();
+                assert_eq!(got, want, "n {n} axis {a}");
+            }
+        }
+        // Ids n-1, ..., 0 on one spot: reversed.
+        let same: Vec<Prim> = (0..n).map(|i| tri_at((n - 1 - i) as u32, 0.5)).collect();
+        let o = orders_of(&same);
+        for row in &o {
+            let want: Vec<u8> = (0..n as u8).rev().collect();
+            assert_eq!(row[..n], want[..], "n {n}");
+        }
+    }
+}
+
 /// Sorting by hand: centroids x = 3, 1, 1 (ids 5, 9, 2): ids 2 and 9 tie
 /// on x and go by id.
 #[test]
