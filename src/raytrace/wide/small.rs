@@ -56,7 +56,9 @@ pub fn orders_of(prims: &[Prim]) -> Orders {
     }
     debug_assert!(orders.iter().all(|o| {
         let mut seen = [false; SMALL];
-        o[..n].iter().all(|&i| !std::mem::replace(&mut seen[i as usize], true))
+        o[..n]
+            .iter()
+            .all(|&i| !std::mem::replace(&mut seen[i as usize], true))
     }));
     orders
 }

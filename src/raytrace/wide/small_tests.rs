@@ -79,10 +79,10 @@ fn ranks_equal_a_plain_sort() {
         for _ in 0..50 {
             let prims = range(&mut rng, n);
             let o = orders_of(&prims);
-            for a in 0..3 {
+            for (a, row) in o.iter().enumerate() {
                 let mut want: Vec<usize> = (0..n).collect();
                 want.sort_by_key(|&i| order_key(&prims[i], a));
-                let got: Vec<usize> = o[a][..n].iter().map(|&i| i as usize).collect();
+                let got: Vec<usize> = row[..n].iter().map(|&i| i as usize).collect();
                 assert_eq!(got, want, "n {n} axis {a}");
             }
         }
