@@ -208,6 +208,11 @@ impl Batch {
     /// The batch must have room for them.
     #[inline(always)]
     pub fn push_square(&mut self, sq: &SquareSamples) {
+        debug_assert!(sq.w as usize <= SQUARE && sq.h as usize <= SQUARE);
+        debug_assert!(
+            self.room() >= (sq.w * sq.h) as usize,
+            "no room for the square"
+        );
         if !(self.len == 0 && sq.w as usize == SQUARE && sq.h as usize == SQUARE) {
             for j in 0..sq.h as usize {
                 for i in 0..sq.w as usize {
