@@ -4,7 +4,7 @@
 //! (Linux's `madvise(MADV_HUGEPAGE)`): their memory is new, so every
 //! 4 KiB page of it would otherwise cost a page fault when first written
 //! (a process that loads 4M triangles and builds once takes about 100K
-//! fewer; a 1024² image about 4K). A hint only: the contents, the size
+//! fewer; a 1024² image about 3K). A hint only: the contents, the size
 //! and the layout are those of any vector.
 
 /// Advised only from this size on (smaller ones hold no whole huge page
@@ -66,6 +66,16 @@ mod tests {
                     .enumerate()
                     .all(|(i, &x)| x == (i as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15))
             );
+        }
+    }
+
+    /// Advised or not, a zeroed vector has `n` elements, all zero.
+    #[test]
+    fn zeroed_vectors_are_zero() {
+        for n in [0usize, 10, (MIN_BYTES / 4) * 3 + 5] {
+            let v: Vec<u32> = zeroed_vec(n);
+            assert_eq!(v.len(), n);
+            assert!(v.iter().all(|&x| x == 0), "{n}");
         }
     }
 }

@@ -1,7 +1,7 @@
 //! The one shading pass: batches of visibility records in, film samples
 //! out, through the one [`Shader`], for both backends.
 //!
-//! A backend fills a [`Batch`] with [`SampleHit`]s (the ray tracer: a
+//! A backend fills a [`Batch`] with [`SampleHit`](crate::vis::SampleHit)s (the ray tracer: a
 //! packet's lanes for one sample index, copied in lane array by lane array
 //! by [`Batch::push_square`]; the rasterizer: a tile's pixels for one
 //! sample index; the batch holds them one array per field, read as lanes
@@ -49,7 +49,6 @@ use crate::glsl::UserShader;
 use crate::scene::LightKind;
 use crate::settings::{AreaSampling, ShadingModel};
 use crate::shading::{Needs, Occluder, Replay, SampleKey, Shader, ShadowQuery, Surface};
-use crate::vis::SampleHit;
 pub use batch::{BATCH, Batch, SQUARE, SquareSamples};
 pub use job::{Job, Plan};
 
@@ -193,7 +192,7 @@ impl<'a> ShadingPass<'a> {
             return;
         }
         let sh = &self.shader;
-        let key = self.keyed.then_some(|r: usize| self.key(&recs.get(r)).key);
+        let key = self.keyed.then_some(|r: usize| self.key(recs, r).key);
         ls.load_hits(sh, recs.hit_lanes(), lanes, key);
         ls.eval(&sh.lighting, lanes, sh.shadows, occ);
         for (r, c) in colours[..n].iter_mut().enumerate() {
@@ -232,7 +231,7 @@ impl<'a> ShadingPass<'a> {
         for (r, (s, c)) in surfaces.iter().zip(&mut batch.colours[..n]).enumerate() {
             if recs.is_hit(r) {
                 let hit = recs.get(r);
-                *c = self.shader.colour(&hit, s, self.key(&hit), occ);
+                *c = self.shader.colour(&hit, s, self.key(recs, r), occ);
             }
         }
     }
@@ -254,7 +253,7 @@ impl<'a> ShadingPass<'a> {
         for (r, s) in surfaces[..n].iter().enumerate() {
             if recs.is_hit(r) {
                 lanes |= 1 << r;
-                ls.load(r, s, self.key(&recs.get(r)));
+                ls.load(r, s, self.key(recs, r));
             }
         }
         ls.eval(&self.shader.lighting, lanes, self.shader.shadows, occ);
@@ -288,7 +287,7 @@ impl<'a> ShadingPass<'a> {
         for (r, s) in surfaces[..n].iter().enumerate() {
             if recs.is_hit(r) {
                 lanes |= 1 << r;
-                let key = self.key(&recs.get(r));
+                let key = self.key(recs, r);
                 self.shader
                     .shadow_queries(&s.point, key, |k, q| queries[k * BATCH + r] = q);
             }
@@ -305,7 +304,7 @@ impl<'a> ShadingPass<'a> {
             }
             let hit = recs.get(r);
             let replay = Replay::new(answers, r as u32);
-            *c = self.shader.colour(&hit, s, self.key(&hit), &replay);
+            *c = self.shader.colour(&hit, s, self.key(recs, r), &replay);
             debug_assert_eq!(replay.asked(), per, "the shading asked other queries");
         }
     }
@@ -340,7 +339,7 @@ impl<'a> ShadingPass<'a> {
     }
 
     /// Stage (c) for a batch of BLEND layers: each run of records of one
-    /// sample (the same [`SampleHit::at`], consecutive, nearest first)
+    /// sample (the same [`SampleHit::at`](crate::vis::SampleHit::at), consecutive, nearest first)
     /// becomes one film sample C = Σ T_i·a_i·c_i, T_i the product of
     /// (1 − a_j) over the layers in front of layer i (the last record's a
     /// is 1; a miss's colour is the background). The sample's triangle,
@@ -374,11 +373,12 @@ impl<'a> ShadingPass<'a> {
         }
     }
 
-    /// The random-number key of a record's sample (its area-light points).
+    /// The random-number key of record `r`'s sample (its area-light
+    /// points): its pixel and sample index, read from the arrays.
     #[inline]
-    fn key(&self, hit: &SampleHit) -> SampleKey {
-        let pixel = self.film.pixel_number(hit.at.x, hit.at.y);
-        SampleKey::pixel(pixel, hit.at.index, self.pattern.spp)
+    fn key(&self, recs: &batch::Records, r: usize) -> SampleKey {
+        let pixel = self.film.pixel_number(recs.x[r], recs.y[r]);
+        SampleKey::pixel(pixel, recs.index[r], self.pattern.spp)
     }
 }
 
@@ -389,6 +389,7 @@ mod tests {
     use crate::scene::{Light, Material, Mesh, Scene, primitives};
     use crate::settings::{AreaSampling, ShadingModel};
     use crate::shading::{Lighting, NoShadows, Surface};
+    use crate::vis::SampleHit;
 
     /// Records of pixels (x, y) in 0..4 × 0..4, three samples each; every
     /// fifth sample a miss.
