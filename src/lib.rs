@@ -89,6 +89,7 @@ pub mod settings;
 pub mod shading;
 pub mod stats;
 pub mod texture;
+pub mod ticks;
 pub mod tiles;
 pub mod vis;
 pub mod workload;

@@ -44,6 +44,9 @@ pub struct Batch {
     pub(super) alphas: [f32; BATCH],
     /// Records were pushed as layers: stage (c) composites runs of them.
     pub(super) layered: bool,
+    /// The records are a whole square, each in its own lane's slot
+    /// ([`Batch::push_square`]'s copy).
+    pub(super) whole_square: bool,
     /// Stage (b)'s Phong lanes (inputs and scratch).
     pub(super) lanes: Box<PhongLanes>,
     /// The records as [`SampleHit`]s, for a scene program's executor.
@@ -180,6 +183,7 @@ impl Default for Batch {
             answers: Vec::new(),
             alphas: [1.0; BATCH],
             layered: false,
+            whole_square: false,
             lanes: Box::default(),
             program_hits: Vec::new(),
         }
@@ -238,6 +242,7 @@ impl Batch {
             self.slots[l] = l as u32;
         }
         self.len = BATCH;
+        self.whole_square = true;
     }
 
     /// Adds `hit` as one layer of its sample (BLEND, [`crate::vis`]): a
@@ -285,6 +290,7 @@ impl Batch {
     pub fn clear(&mut self) {
         self.len = 0;
         self.layered = false;
+        self.whole_square = false;
     }
 }
 

@@ -40,6 +40,7 @@
 
 mod batch;
 mod job;
+mod square;
 
 use glam::Vec3;
 
@@ -51,6 +52,7 @@ use crate::settings::{AreaSampling, ShadingModel};
 use crate::shading::{Needs, Occluder, Replay, SampleKey, Shader, ShadowQuery, Surface};
 pub use batch::{BATCH, Batch, SQUARE, SquareSamples};
 pub use job::{Job, Plan};
+pub use square::SquareSums;
 
 /// Turns batches of records into film samples ([module docs](self)).
 #[derive(Debug, Clone)]
@@ -63,7 +65,7 @@ pub struct ShadingPass<'a> {
     needs: Needs,
     program: Option<&'a UserShader>,
     /// Phong without textures or AOVs: stages (a) and (b) in lanes
-    /// ([`ShadingPass::lanes_stages`]).
+    /// ([`ShadingPass::lanes_eval`]).
     lanes: bool,
     /// Some light reads the records' sample keys (jittered area points).
     keyed: bool,
@@ -171,32 +173,15 @@ impl<'a> ShadingPass<'a> {
         batch.clear();
     }
 
-    /// Stages (a) and (b) for Phong without textures or AOVs, with no
-    /// shadows or an occluder that batches them: the surfaces made
-    /// straight into the Phong lanes ([`PhongLanes::load_hits`](crate::shading::PhongLanes::load_hits)), eight
-    /// records at a time, and the equation over them
-    /// ([`Self::lighting_lanes`]'s); the same bits as each record's
-    /// [`Shader::surface`] and colour alone. Leaves the surfaces unset
-    /// (nothing after reads them without AOVs or textures).
+    /// Stages (a) and (b) in lanes ([`Self::lanes_eval`]), the colours
+    /// copied out of the lanes for stage (c).
     #[inline]
     fn lanes_stages<O: Occluder>(&self, batch: &mut Batch, occ: &O) {
-        let n = batch.len();
-        let Batch {
-            recs,
-            colours,
-            lanes: ls,
-            ..
-        } = batch;
-        let lanes = recs.hit_mask(n);
-        if lanes == 0 {
-            return;
-        }
-        let sh = &self.shader;
-        let key = self.keyed.then_some(|r: usize| self.key(recs, r).key);
-        ls.load_hits(sh, recs.hit_lanes(), lanes, key);
-        ls.eval(&sh.lighting, lanes, sh.shadows, occ);
-        for (r, c) in colours[..n].iter_mut().enumerate() {
-            *c = ls.colour(r);
+        if self.lanes_eval(batch, occ) {
+            let n = batch.len();
+            for (r, c) in batch.colours[..n].iter_mut().enumerate() {
+                *c = batch.lanes.colour(r);
+            }
         }
     }
 

@@ -9,7 +9,7 @@
 //! ([`transmittance`]), (1 − a) per BLEND point crossed.
 
 use std::cell::{Cell, RefCell};
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use glam::Vec3;
 
@@ -21,6 +21,7 @@ use crate::camera::FilmMap;
 use crate::geometry::Geometry;
 use crate::shading::occluder::LANES;
 use crate::shading::{Occluder, QueryLanes, ShadowQuery, Texturing};
+use crate::ticks;
 use crate::vis::SampleHit;
 
 /// Shadow queries answered by the BVH, counting the rays cast and the
@@ -28,7 +29,9 @@ use crate::vis::SampleHit;
 pub(super) struct BvhShadows<'a> {
     bvh: &'a Bvh,
     rays: Cell<u64>,
-    time: Cell<Duration>,
+    /// Ticks spent tracing them ([`ticks`]), inside `span`.
+    ticks: Cell<u64>,
+    span: ticks::Span,
     /// Camera rays continued past a `discard` ([`Occluder::beyond`]).
     continued: Cell<u64>,
     work: RefCell<(Box<ShadowPacket>, OccludeScratch)>,
@@ -61,7 +64,8 @@ impl<'a> BvhShadows<'a> {
             bvh,
             rays: Cell::new(0),
             continued: Cell::new(0),
-            time: Cell::new(Duration::ZERO),
+            ticks: Cell::new(0),
+            span: ticks::Span::start(),
             work: RefCell::new((Box::default(), OccludeScratch::default())),
         }
     }
@@ -69,7 +73,15 @@ impl<'a> BvhShadows<'a> {
     /// Shadow rays cast so far, the time spent tracing them, and the
     /// camera rays continued past a `discard`.
     pub(super) fn figures(&self) -> (u64, Duration, u64) {
-        (self.rays.get(), self.time.get(), self.continued.get())
+        let time = self.span.elapsed_and_share(self.ticks.get()).1;
+        (self.rays.get(), time, self.continued.get())
+    }
+
+    /// Adds the ticks since `start` to the tracing time.
+    #[inline(always)]
+    fn traced_since(&self, start: u64) {
+        let t = ticks::now().wrapping_sub(start);
+        self.ticks.set(self.ticks.get() + t);
     }
 }
 
@@ -140,12 +152,12 @@ impl Occluder for BvhShadows<'_> {
             return self.transmittance(p, ng, dir, max_t) == 0.0;
         }
         self.rays.set(self.rays.get() + 1);
-        let start = Instant::now();
+        let start = ticks::now();
         let hit = offset_ray(p, ng, dir, max_t).is_some_and(|(o, tmax)| match self.cut_outs {
             None => self.bvh.any_hit(o, dir, 0.0, tmax),
             Some(cut) => blocked_past_cut_outs(self.bvh, cut, o, dir, tmax),
         });
-        self.time.set(self.time.get() + start.elapsed());
+        self.traced_since(start);
         hit
     }
 
@@ -160,11 +172,11 @@ impl Occluder for BvhShadows<'_> {
             };
         };
         self.rays.set(self.rays.get() + 1);
-        let start = Instant::now();
+        let start = ticks::now();
         let pass = offset_ray(p, ng, dir, max_t).map_or(1.0, |(o, tmax)| {
             transmittance(self.bvh, blend, o, dir, tmax)
         });
-        self.time.set(self.time.get() + start.elapsed());
+        self.traced_since(start);
         pass
     }
 
@@ -185,7 +197,7 @@ impl Occluder for BvhShadows<'_> {
     }
 
     fn occluded_all(&self, qs: &[ShadowQuery], lanes: u64) -> u64 {
-        let start = Instant::now();
+        let start = ticks::now();
         let mut work = self.work.borrow_mut();
         let (packet, scratch) = &mut *work;
         packet.clear();
@@ -201,14 +213,14 @@ impl Occluder for BvhShadows<'_> {
         }
         let hit = self.bvh.occluded_packet(packet, 0.0, scratch);
         self.rays.set(self.rays.get() + asked);
-        self.time.set(self.time.get() + start.elapsed());
+        self.traced_since(start);
         hit
     }
 
     /// [`offset_ray`] in lanes (the same operations per lane), straight
     /// into the packet.
     fn occluded_lanes(&self, q: &QueryLanes, lanes: u64) -> u64 {
-        let start = Instant::now();
+        let start = ticks::now();
         let mut work = self.work.borrow_mut();
         let (packet, scratch) = &mut *work;
         offset_rays(q, packet);
@@ -219,7 +231,7 @@ impl Occluder for BvhShadows<'_> {
         packet.active = valid & lanes;
         let hit = self.bvh.occluded_packet(packet, 0.0, scratch);
         self.rays.set(self.rays.get() + lanes.count_ones() as u64);
-        self.time.set(self.time.get() + start.elapsed());
+        self.traced_since(start);
         hit
     }
 }

@@ -129,6 +129,13 @@ impl PhongLanes {
         self.keys[i] = key.key;
     }
 
+    /// Every lane's colour after [`PhongLanes::eval`] (lanes that were
+    /// not evaluated hold whatever they held).
+    #[inline(always)]
+    pub fn colours(&self) -> &Lanes3 {
+        &self.c
+    }
+
     /// Lane `i`'s colour after [`PhongLanes::eval`].
     #[inline(always)]
     pub fn colour(&self, i: usize) -> Vec3 {
