@@ -28,7 +28,9 @@
 //!   [`Occluder::transmittance`]) a scalar loop per record, flat and
 //!   Gouraud with batched queries replayed ([`Replay`]).
 //! - **(c) film**: background for misses, the AOVs' normal and albedo, and
-//!   the sum of each pixel's samples ([`PixelSum`]), in the order the
+//!   the sum of each pixel's samples ([`PixelSum`]; without AOVs or a
+//!   program, a packet's square of them as lanes: [`SquareSums`],
+//!   [`ShadingPass::shade_square`]), in the order the
 //!   records were pushed, so a pixel's samples add up as 0, 1, 2, … and its
 //!   bytes do not depend on how batches fall or which backend made them.
 //!   BLEND layers (the ray tracer's, [`Batch::push_layer`]) are

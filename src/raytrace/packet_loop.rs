@@ -11,7 +11,7 @@ use super::blend::{Layers, layers};
 use super::cut_outs::see_through;
 use super::packet::{self, LANES, NO_HIT, Packet, SIDE, Scratch, prefetch};
 use super::{Band, CullProjection, Simd};
-use crate::camera::FilmSample;
+use crate::camera::{FilmMap, FilmSample, SamplePattern};
 use crate::film::{FilmBand, PixelSum};
 use crate::pass::{Batch, SquareSamples, SquareSums};
 use crate::shading::Occluder;
@@ -23,19 +23,26 @@ use crate::vis::SampleHit;
 const PREFETCH_MIN: usize = 1 << 15;
 
 impl Band<'_> {
-    /// Asks for the geometry that shading the hits of `packet` reads, in
-    /// two rounds (the triangles, then their vertices), so that the
-    /// shading that follows finds it in cache.
+    /// Asks for the triangles (corner indices, face normals, materials)
+    /// that shading the hits of `packet` reads: the first of two rounds
+    /// ([`Band::prefetch_vertices`]), so that the shading finds them in
+    /// cache.
     #[inline]
-    fn prefetch_shading(&self, packet: &Packet) {
+    fn prefetch_triangles(&self, packet: &Packet) {
         let g = self.job.geometry();
-        let hits = || (0..LANES).map(|l| packet.tri[l]).filter(|&t| t != NO_HIT);
-        for t in hits() {
+        for t in (0..LANES).map(|l| packet.tri[l]).filter(|&t| t != NO_HIT) {
             prefetch(&g.triangles[t as usize]);
             prefetch(&g.face_normals[t as usize]);
             prefetch(&g.materials[t as usize]);
         }
-        for t in hits() {
+    }
+
+    /// The second round: the corners' positions and normals (reading the
+    /// corner indices the first round brought in).
+    #[inline]
+    fn prefetch_vertices(&self, packet: &Packet) {
+        let g = self.job.geometry();
+        for t in (0..LANES).map(|l| packet.tri[l]).filter(|&t| t != NO_HIT) {
             for v in g.triangles[t as usize] {
                 prefetch(&g.positions[v as usize]);
                 prefetch(&g.normals[v as usize]);
@@ -80,8 +87,126 @@ impl Band<'_> {
         self.packets_any(proj, y0, y1, out, occ, simd)
     }
 
+    /// Without BLEND layers or cut-outs, [`Band::squares`]; else
+    /// [`Band::records`].
     #[inline(always)]
     fn packets_any<O: Occluder>(
+        &self,
+        proj: &CullProjection,
+        y0: u32,
+        y1: u32,
+        out: &mut FilmBand,
+        occ: &O,
+        simd: Simd,
+    ) -> (Duration, u64) {
+        let tx = self.job.pass().shader().texturing.as_ref();
+        match self.blend().is_none() && !tx.is_some_and(|t| t.has_cut_outs()) {
+            true => (self.squares(proj, y0, y1, out, occ, simd), 0),
+            false => self.records(proj, y0, y1, out, occ, simd),
+        }
+    }
+
+    /// Each packet's hits into the pass as one square
+    /// ([`Batch::push_square`]), a packet ahead: packet n + 1 is traced
+    /// before packet n is shaded, so that the geometry the shading of n
+    /// reads, asked for after its trace ([`Band::prefetch_triangles`],
+    /// [`Band::prefetch_vertices`]), arrives while n + 1 is traced. The
+    /// same records, shaded and added in the same order. The pixel sums
+    /// are lanes ([`SquareSums`]) where no AOVs or program need
+    /// [`PixelSum`]s. Returns the camera-ray time.
+    #[inline(always)]
+    fn squares<O: Occluder>(
+        &self,
+        proj: &CullProjection,
+        y0: u32,
+        y1: u32,
+        out: &mut FilmBand,
+        occ: &O,
+        simd: Simd,
+    ) -> Duration {
+        let span = ticks::Span::start();
+        let mut traced = 0u64;
+        let job = self.job;
+        let (r, film, pattern, pass) = (job.region(), job.film(), job.pattern(), job.pass());
+        let rw = r.width() as usize;
+        let (mut cur, mut next) = (Box::<Traced>::default(), Box::<Traced>::default());
+        let mut scratch = Scratch::default();
+        let mut batch = Batch::new();
+        let mut acc = [PixelSum::EMPTY; LANES];
+        let lanes = pass.shades_squares();
+        let mut sq = SquareSums::default();
+        // Small geometry stays in cache: prefetching it only costs.
+        let prefetch = job.geometry().triangles.len() >= PREFETCH_MIN;
+        let side = SIDE as u32;
+        let squares = (r.x0..r.x1).step_by(SIDE).flat_map(|tx| {
+            (y0..y1)
+                .step_by(SIDE)
+                .flat_map(move |ty| (0..pattern.spp).map(move |k| (tx, ty, k)))
+        });
+        let mut shade = |t: &Traced| {
+            if t.k == 0 {
+                match lanes {
+                    true => sq.clear(),
+                    false => acc.fill(PixelSum::EMPTY),
+                }
+            }
+            batch.push_square(&t.samples());
+            match lanes {
+                true => pass.shade_square(&mut batch, occ, &mut sq),
+                false => pass.shade(&mut batch, occ, &mut acc),
+            }
+            if t.k + 1 < pattern.spp {
+                return;
+            }
+            for j in 0..t.h {
+                let idx = (t.y0 + j - y0) as usize * rw + (t.x0 - r.x0) as usize;
+                let (row, w) = ((j * side) as usize, t.w as usize);
+                match lanes {
+                    true => sq.write_run(out, idx, row, w, pattern.spp),
+                    false => out.write_run(idx, &acc[row..row + w], pattern.spp),
+                }
+            }
+        };
+        let mut pending = false;
+        for (tx, ty, k) in squares {
+            let (w, h) = ((r.x1 - tx).min(side), (y1 - ty).min(side));
+            next.start(film, pattern, [tx, ty, w, h], k);
+            if pending && prefetch {
+                self.prefetch_vertices(&cur.packet);
+            }
+            let t0 = ticks::now();
+            packet::trace(
+                self.bvh,
+                proj,
+                film.near(),
+                &mut next.packet,
+                &mut scratch,
+                simd,
+            );
+            traced += ticks::now().wrapping_sub(t0);
+            if prefetch {
+                self.prefetch_triangles(&next.packet);
+            }
+            if pending {
+                shade(&cur);
+            }
+            std::mem::swap(&mut cur, &mut next);
+            pending = true;
+        }
+        if pending {
+            if prefetch {
+                self.prefetch_vertices(&cur.packet);
+            }
+            shade(&cur);
+        }
+        span.elapsed_and_share(traced).1
+    }
+
+    /// Records one at a time: each packet's hits through cut-outs
+    /// ([`see_through`]) or as BLEND layers ([`layers`]), into
+    /// [`PixelSum`]s. Returns the camera-ray time and the rays continued.
+    #[inline(always)]
+    fn records<O: Occluder>(
         &self,
         proj: &CullProjection,
         y0: u32,
@@ -105,20 +230,12 @@ impl Band<'_> {
         let mut ls = Layers::default();
         let mut acc = [PixelSum::EMPTY; LANES];
         let side = SIDE as u32;
-        let cut_outs = (pass.shader().texturing.as_ref()).is_some_and(|t| t.has_cut_outs());
-        // Without layers, cut-outs, AOVs or a program the pixel sums stay
-        // lanes ([`SquareSums`]).
-        let squares = blend.is_none() && !cut_outs && pass.shades_squares();
-        let mut sq = SquareSums::default();
         // Small geometry stays in cache: prefetching it only costs.
-        let prefetch_shading = job.geometry().triangles.len() >= PREFETCH_MIN;
+        let prefetch = job.geometry().triangles.len() >= PREFETCH_MIN;
         for tx in (r.x0..r.x1).step_by(SIDE) {
             for ty in (y0..y1).step_by(SIDE) {
                 let (w, h) = ((r.x1 - tx).min(side), (y1 - ty).min(side));
-                match squares {
-                    true => sq.clear(),
-                    false => acc.fill(PixelSum::EMPTY),
-                }
+                acc.fill(PixelSum::EMPTY);
                 for k in 0..pattern.spp {
                     // The rays first; each sample's record once its hit
                     // is known.
@@ -134,28 +251,9 @@ impl Band<'_> {
                     let t0 = ticks::now();
                     packet::trace(self.bvh, proj, film.near(), &mut packet, &mut scratch, simd);
                     traced += ticks::now().wrapping_sub(t0);
-                    if prefetch_shading {
-                        self.prefetch_shading(&packet);
-                    }
-                    if blend.is_none() && !cut_outs {
-                        batch.push_square(&SquareSamples {
-                            x0: tx,
-                            y0: ty,
-                            index: k,
-                            w,
-                            h,
-                            sx: &sx,
-                            sy: &sy,
-                            tri: &packet.tri,
-                            b1: &packet.b1,
-                            b2: &packet.b2,
-                            depth: &packet.t,
-                        });
-                        match squares {
-                            true => pass.shade_square(&mut batch, occ, &mut sq),
-                            false => pass.shade(&mut batch, occ, &mut acc),
-                        }
-                        continue;
+                    if prefetch {
+                        self.prefetch_triangles(&packet);
+                        self.prefetch_vertices(&packet);
                     }
                     for j in 0..h {
                         for i in 0..w {
@@ -187,13 +285,65 @@ impl Band<'_> {
                 for j in 0..h {
                     let idx = (ty + j - y0) as usize * rw + (tx - r.x0) as usize;
                     let (row, w) = ((j * side) as usize, w as usize);
-                    match squares {
-                        true => sq.write_run(out, idx, row, w, pattern.spp),
-                        false => out.write_run(idx, &acc[row..row + w], pattern.spp),
-                    }
+                    out.write_run(idx, &acc[row..row + w], pattern.spp);
                 }
             }
         }
         (span.elapsed_and_share(traced).1, continued)
+    }
+}
+
+/// One packet of camera rays, traced, with what shading its hits needs.
+#[derive(Debug, Default)]
+struct Traced {
+    packet: Packet,
+    /// Each lane's film position.
+    sx: [[f32; SIDE]; SIDE],
+    sy: [[f32; SIDE]; SIDE],
+    /// The square: its corner pixel, its size in the region, the sample
+    /// index.
+    x0: u32,
+    y0: u32,
+    w: u32,
+    h: u32,
+    k: u32,
+}
+
+impl Traced {
+    /// Sample `k`'s rays of the square at (x0, y0) of w × h pixels, not
+    /// yet traced.
+    #[inline(always)]
+    fn start(&mut self, film: &FilmMap, pattern: SamplePattern, [x0, y0, w, h]: [u32; 4], k: u32) {
+        (self.x0, self.y0, self.w, self.h, self.k) = (x0, y0, w, h, k);
+        self.packet.reset(x0, y0);
+        (self.sx, self.sy) = ([[0.5; SIDE]; SIDE], [[0.5; SIDE]; SIDE]);
+        for j in 0..h as usize {
+            for i in 0..w as usize {
+                let at = film.sample(x0 + i as u32, y0 + j as u32, k, pattern);
+                (self.sx[j][i], self.sy[j][i]) = (at.sx, at.sy);
+            }
+            let (sx, sy) = (&self.sx[j], &self.sy[j]);
+            self.packet
+                .set_row(film, j, w as usize, (sx, sy), film.far());
+        }
+    }
+
+    /// Its records, for [`Batch::push_square`].
+    #[inline(always)]
+    fn samples(&self) -> SquareSamples<'_> {
+        let p = &self.packet;
+        SquareSamples {
+            x0: self.x0,
+            y0: self.y0,
+            index: self.k,
+            w: self.w,
+            h: self.h,
+            sx: &self.sx,
+            sy: &self.sy,
+            tri: &p.tri,
+            b1: &p.b1,
+            b2: &p.b2,
+            depth: &p.t,
+        }
     }
 }
