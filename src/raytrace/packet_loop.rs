@@ -13,7 +13,7 @@ use super::packet::{self, LANES, NO_HIT, Packet, SIDE, Scratch, prefetch};
 use super::{Band, CullProjection, Simd};
 use crate::camera::{FilmMap, FilmSample, SamplePattern};
 use crate::film::{FilmBand, PixelSum};
-use crate::pass::{Batch, SquareSamples, SquareSums};
+use crate::pass::{Batch, ShadingPass, SquareSamples, SquareSums};
 use crate::shading::Occluder;
 use crate::ticks;
 use crate::vis::SampleHit;
@@ -131,10 +131,6 @@ impl Band<'_> {
         let rw = r.width() as usize;
         let (mut cur, mut next) = (Box::<Traced>::default(), Box::<Traced>::default());
         let mut scratch = Scratch::default();
-        let mut batch = Batch::new();
-        let mut acc = [PixelSum::EMPTY; LANES];
-        let lanes = pass.shades_squares();
-        let mut sq = SquareSums::default();
         // Small geometry stays in cache: prefetching it only costs.
         let prefetch = job.geometry().triangles.len() >= PREFETCH_MIN;
         let side = SIDE as u32;
@@ -143,30 +139,13 @@ impl Band<'_> {
                 .step_by(SIDE)
                 .flat_map(move |ty| (0..pattern.spp).map(move |k| (tx, ty, k)))
         });
-        let mut shade = |t: &Traced| {
-            if t.k == 0 {
-                match lanes {
-                    true => sq.clear(),
-                    false => acc.fill(PixelSum::EMPTY),
-                }
-            }
-            batch.push_square(&t.samples());
-            match lanes {
-                true => pass.shade_square(&mut batch, occ, &mut sq),
-                false => pass.shade(&mut batch, occ, &mut acc),
-            }
-            if t.k + 1 < pattern.spp {
-                return;
-            }
-            for j in 0..t.h {
-                let idx = (t.y0 + j - y0) as usize * rw + (t.x0 - r.x0) as usize;
-                let (row, w) = ((j * side) as usize, t.w as usize);
-                match lanes {
-                    true => sq.write_run(out, idx, row, w, pattern.spp),
-                    false => out.write_run(idx, &acc[row..row + w], pattern.spp),
-                }
-            }
+        let mut sums = Sums {
+            lanes: pass.shades_squares(),
+            sq: SquareSums::default(),
+            acc: [PixelSum::EMPTY; LANES],
+            batch: Batch::new(),
         };
+        let at = (r.x0, y0, rw);
         let mut pending = false;
         for (tx, ty, k) in squares {
             let (w, h) = ((r.x1 - tx).min(side), (y1 - ty).min(side));
@@ -188,7 +167,7 @@ impl Band<'_> {
                 self.prefetch_triangles(&next.packet);
             }
             if pending {
-                shade(&cur);
+                sums.shade(pass, &cur, occ, out, at);
             }
             std::mem::swap(&mut cur, &mut next);
             pending = true;
@@ -197,7 +176,7 @@ impl Band<'_> {
             if prefetch {
                 self.prefetch_vertices(&cur.packet);
             }
-            shade(&cur);
+            sums.shade(pass, &cur, occ, out, at);
         }
         span.elapsed_and_share(traced).1
     }
@@ -344,6 +323,56 @@ impl Traced {
             b1: &p.b1,
             b2: &p.b2,
             depth: &p.t,
+        }
+    }
+}
+
+/// Where [`Band::squares`] shades its packets and sums their pixels.
+struct Sums {
+    /// The pass shades squares into `sq` ([`ShadingPass::shades_squares`]),
+    /// else into `acc`.
+    lanes: bool,
+    sq: SquareSums,
+    acc: [PixelSum; LANES],
+    batch: Batch,
+}
+
+impl Sums {
+    /// Shades `t`'s records into the sums (cleared first at sample 0) and,
+    /// after the last sample, writes its square's pixels to `out`, whose
+    /// pixel (x0, y0) is at index 0, `rw` to a row (a method, not a
+    /// closure: it is inlined into the caller's AVX2 build).
+    #[inline(always)]
+    fn shade<O: Occluder>(
+        &mut self,
+        pass: &ShadingPass,
+        t: &Traced,
+        occ: &O,
+        out: &mut FilmBand,
+        (x0, y0, rw): (u32, u32, usize),
+    ) {
+        let spp = pass.pattern().spp;
+        if t.k == 0 {
+            match self.lanes {
+                true => self.sq.clear(),
+                false => self.acc.fill(PixelSum::EMPTY),
+            }
+        }
+        self.batch.push_square(&t.samples());
+        match self.lanes {
+            true => pass.shade_square(&mut self.batch, occ, &mut self.sq),
+            false => pass.shade(&mut self.batch, occ, &mut self.acc),
+        }
+        if t.k + 1 < spp {
+            return;
+        }
+        for j in 0..t.h {
+            let idx = (t.y0 + j - y0) as usize * rw + (t.x0 - x0) as usize;
+            let (row, w) = (j as usize * SIDE, t.w as usize);
+            match self.lanes {
+                true => self.sq.write_run(out, idx, row, w, spp),
+                false => out.write_run(idx, &self.acc[row..row + w], spp),
+            }
         }
     }
 }
