@@ -70,7 +70,9 @@ pub struct Image {
     pub region: Region,
     /// Linear RGB, unclamped, row-major over the region.
     pub rgb: Vec<Vec3>,
-    /// Triangle seen by sample 0 of each pixel ([`NO_TRIANGLE`] for none).
+    /// Triangle seen by sample 0 of each pixel ([`NO_TRIANGLE`] for none);
+    /// empty when the render was asked not to keep them
+    /// ([`RenderSettings::triangle_ids`](crate::RenderSettings::triangle_ids)).
     pub triangle: Vec<u32>,
     /// Depth, normal and albedo, when asked for.
     pub aovs: Option<Aovs>,
@@ -219,7 +221,8 @@ fn encode_linear_avx2(values: &[f32], out: &mut [u8]) {
 pub struct FilmBand<'a> {
     /// Colours of the band's pixels, row-major.
     pub rgb: &'a mut [Vec3],
-    /// Triangle ids of the band's pixels.
+    /// Triangle ids of the band's pixels (empty when the image keeps
+    /// none).
     pub triangle: &'a mut [u32],
     /// Depth, normal and albedo of the band's pixels, when the image has them.
     pub aovs: Option<AovBand<'a>>,
@@ -258,7 +261,10 @@ impl Image {
         };
         let rgb = self.rgb.chunks_mut(n);
         aovs.resize_with(rgb.len(), || None);
-        rgb.zip(self.triangle.chunks_mut(n))
+        // Without triangle ids, every band gets an empty slice of them.
+        let mut triangles: Vec<&mut [u32]> = self.triangle.chunks_mut(n).collect();
+        triangles.resize_with(rgb.len(), Default::default);
+        rgb.zip(triangles)
             .zip(aovs)
             .map(|((rgb, triangle), aovs)| FilmBand {
                 rgb,
@@ -331,7 +337,9 @@ impl FilmBand<'_> {
         } else {
             sum.colour * inv
         };
-        self.triangle[i] = sum.triangle;
+        if let Some(t) = self.triangle.get_mut(i) {
+            *t = sum.triangle;
+        }
         if let Some(a) = self.aovs.as_mut() {
             a.depth[i] = sum.depth;
             a.normal[i] = sum.normal.normalize_or_zero();
@@ -352,8 +360,10 @@ impl FilmBand<'_> {
                 (rgb.iter_mut().zip(sums)).for_each(|(c, s)| *c = s.colour * inv);
             }
         }
-        let tri = &mut self.triangle[i..i + n];
-        (tri.iter_mut().zip(sums)).for_each(|(t, s)| *t = s.triangle);
+        if !self.triangle.is_empty() {
+            let tri = &mut self.triangle[i..i + n];
+            (tri.iter_mut().zip(sums)).for_each(|(t, s)| *t = s.triangle);
+        }
         if self.aovs.is_some() {
             for (k, s) in sums.iter().enumerate() {
                 self.write(i + k, s, spp);

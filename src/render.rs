@@ -249,6 +249,10 @@ impl Shared<'_> {
             true => Image::to_overwrite(w, h, self.region, settings.aovs),
             false => Image::new(w, h, self.region, settings.background, settings.aovs),
         };
+        // Not kept: never touched (the rasterizer keeps them regardless).
+        if !settings.triangle_ids && plan.writes_every_pixel {
+            image.triangle = Vec::new();
+        }
         let figures = fill(&Job::new(&pass, self.region, self.progress), &mut image);
         let render = start.elapsed();
         let mut warnings = plan.warnings;

@@ -196,6 +196,12 @@ pub struct RenderSettings {
     /// any encoding, in every output (PNG and EXR; the AOVs are not
     /// scaled). 0 leaves the film as rendered.
     pub exposure: f32,
+    /// Keep the triangle each pixel's sample 0 sees ([`Image::triangle`](crate::film::Image::triangle):
+    /// the EXR `triangle` channel, the comparisons' edge masks). Default
+    /// on; off, the ray tracer neither allocates nor writes it (the
+    /// image's `triangle` is then empty): `glint render` turns it off
+    /// when no output holds it.
+    pub triangle_ids: bool,
 }
 
 /// The largest exposure, in stops either way (2^20 ≈ 10^6).
@@ -218,6 +224,7 @@ impl Default for RenderSettings {
             texture_filter: TextureFilter::Mipmapped,
             raster_samples: PixelSamples::Centre,
             exposure: 0.0,
+            triangle_ids: true,
         }
     }
 }

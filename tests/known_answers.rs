@@ -587,3 +587,38 @@ fn every_pixel_seen_or_not_is_written_in_a_region_with_aovs() {
         }
     }
 }
+
+#[test]
+fn a_render_without_triangle_ids_has_the_same_colours_and_no_ids() {
+    // `triangle_ids: false` (what `glint render` asks for when no output
+    // holds them) leaves the ray tracer's image without ids and changes
+    // no colour bit, at 1 and 4 spp, without and with AOVs (whose sums
+    // take the other film path), in a region whose edges cut packets.
+    let scene = sphere_scene(orange());
+    let region = Region {
+        x0: 3,
+        x1: 38,
+        y0: 5,
+        y1: 30,
+    };
+    for (spp, aovs) in [(1, false), (4, false), (1, true), (4, true)] {
+        let mut s = settings(41, 33, ShadingModel::Phong);
+        (s.spp, s.aovs, s.background) = (spp, aovs, Vec3::new(0.25, 0.5, 0.75));
+        let kept = glint::render_region(&scene, &s, Some(region), &glint::progress::NoProgress)
+            .expect("render")
+            .image;
+        s.triangle_ids = false;
+        let none = glint::render_region(&scene, &s, Some(region), &glint::progress::NoProgress)
+            .expect("render")
+            .image;
+        let bits = |v: &[Vec3]| {
+            v.iter()
+                .map(|c| c.to_array().map(f32::to_bits))
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(bits(&none.rgb), bits(&kept.rgb), "{spp} spp, AOVs {aovs}");
+        assert!(none.triangle.is_empty(), "{spp} spp, AOVs {aovs}");
+        assert_eq!(kept.triangle.len(), kept.rgb.len());
+        assert!(kept.triangle.iter().any(|&t| t != glint::film::NO_TRIANGLE));
+    }
+}

@@ -6,9 +6,9 @@ use std::time::Instant;
 
 use clap::Args;
 
-use glint::Result;
 use glint::image_io::{self, WriteOptions};
 use glint::render::render_region;
+use glint::{RenderSettings, Result};
 
 use super::job::{Job, JobArgs};
 use super::out;
@@ -52,7 +52,12 @@ pub fn run(args: &RenderArgs) -> Result<()> {
         ..
     } = &job;
     let mut reserved = job.reserve(&[(output.clone(), *aovs)], 1)?;
-    let rendered = render_region(&job.scene, settings, *region, reporter)?;
+    // Triangle ids only where the output holds them (an EXR's channel).
+    let ids = RenderSettings {
+        triangle_ids: aovs.triangle,
+        ..settings.clone()
+    };
+    let rendered = render_region(&job.scene, &ids, *region, reporter)?;
     check_reporter(reporter)?;
     let mut warnings = rendered.warnings.clone();
     warnings.extend(non_finite_warning(&rendered, &output.display().to_string()));

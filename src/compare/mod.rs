@@ -218,8 +218,9 @@ fn pixel_diff(a: Vec3, b: Vec3) -> Option<Vec3> {
     (a.is_finite() && b.is_finite()).then(|| (a - b).abs())
 }
 
-/// Compares `a` with `b` (same size and region). With `use_ids`, the
-/// images' triangle ids classify interior and edge pixels.
+/// Compares `a` with `b` (same size and region). With `use_ids` (and
+/// both images keeping them), the images' triangle ids classify interior
+/// and edge pixels.
 pub fn compare(a: &Image, b: &Image, tolerance: f64, use_ids: bool) -> Result<Comparison> {
     check_same_frame(a, b)?;
     let r = a.region;
@@ -272,7 +273,9 @@ pub fn compare(a: &Image, b: &Image, tolerance: f64, use_ids: bool) -> Result<Co
             f64::INFINITY
         };
     }
-    if use_ids {
+    // Ids are used only where both images kept them.
+    let kept = |i: &Image| i.triangle.len() == c.pixels;
+    if use_ids && kept(a) && kept(b) {
         let ea = edge_mask(&a.triangle, r);
         let eb = edge_mask(&b.triangle, r);
         let mut f = IdFigures {

@@ -67,6 +67,9 @@ pub(super) fn write(
         }
     }
     if a.triangle {
+        if image.triangle.len() != rgb.len() {
+            return Err("the render kept no triangle ids (render with them kept)".into());
+        }
         list.push(x::AnyChannel::new(
             "TriangleID",
             x::FlatSamples::U32(image.triangle.clone()),

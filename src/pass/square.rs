@@ -65,7 +65,9 @@ impl SquareSums {
                 }
             }
         }
-        copy_row(&mut out.triangle[i..i + n], &self.triangle[l0..l0 + n]);
+        if !out.triangle.is_empty() {
+            copy_row(&mut out.triangle[i..i + n], &self.triangle[l0..l0 + n]);
+        }
     }
 }
 
