@@ -26,6 +26,8 @@
 //! AVX-512 versions of those pieces).
 
 mod cull;
+#[cfg(test)]
+mod kernel_tests;
 mod lanes;
 mod projection;
 mod simd;

@@ -147,8 +147,13 @@ fn trace_impl<K: Lanes>(
             let (child, count) = (node.child[i], node.count[i]);
             // Start fetching what the entry will read when it is popped.
             if count > 0 {
-                prefetch(&bvh.tris[child as usize]);
-                prefetch(&bvh.tris[(child + count - 1) as usize]);
+                // Every cache line of the leaf's triangles.
+                let tris = &bvh.tris[child as usize..(child + count) as usize];
+                let (at, bytes) = (tris.as_ptr() as *const u8, std::mem::size_of_val(tris));
+                let first = at as usize & !63;
+                for line in (first..at as usize + bytes).step_by(64) {
+                    prefetch_bytes(at.wrapping_add(line - at as usize));
+                }
             } else {
                 let at = &nodes[child as usize] as *const WideNode as *const u8;
                 prefetch_bytes(at);
