@@ -35,7 +35,9 @@ fn median(mut v: Vec<f64>) -> f64 {
 
 fn main() -> Res<()> {
     let mut args = std::env::args().skip(1);
-    let scene_path = args.next().ok_or("usage: packet_rate SCENE.toml [--threads N] [--reps N]")?;
+    let scene_path = args
+        .next()
+        .ok_or("usage: packet_rate SCENE.toml [--threads N] [--reps N]")?;
     let (mut threads, mut reps) = (2usize, 9usize);
     while let Some(k) = args.next() {
         let v = args.next().ok_or(format!("{k} needs a value"))?;
@@ -45,8 +47,11 @@ fn main() -> Res<()> {
             _ => return Err(format!("unknown argument {k}").into()),
         }
     }
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build()?;
-    let scene = glint::scene::load(std::path::Path::new(&scene_path), LoadOptions::default())?.scene;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()?;
+    let scene =
+        glint::scene::load(std::path::Path::new(&scene_path), LoadOptions::default())?.scene;
     let g = Geometry::from_scene(&scene);
     let bvh = pool.install(|| Bvh::build_binned(&g, &Options::default()));
     let st = scene.render.settings();

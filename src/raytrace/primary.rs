@@ -3,7 +3,9 @@
 
 use rayon::prelude::*;
 
-use super::packet::{self, Packet, SIDE, Scratch};
+use std::mem::MaybeUninit;
+
+use super::packet::{self, CullProjection, Packet, SIDE, Scratch, Simd};
 use super::{Bvh, RayHitInfo, Traversal};
 use crate::camera::{Camera, FilmMap};
 use crate::film::Region;
@@ -50,28 +52,16 @@ pub fn primary_hits(
                 let proj = proj
                     .as_ref()
                     .expect("packets only with a culling projection");
-                let mut packet = Packet::default();
-                let mut scratch = Scratch::default();
-                for tx in (region.x0..region.x1).step_by(SIDE) {
-                    let w = (region.x1 - tx).min(side);
-                    packet.reset(tx, y0);
-                    for j in 0..y1 - y0 {
-                        // The pixel centres of row j ([`FilmMap::pixel_centre`]).
-                        let (mut sx, mut sy) = ([0.5; SIDE], [0.5; SIDE]);
-                        for i in 0..w as usize {
-                            (sx[i], sy[i]) = FilmMap::pixel_centre(tx + i as u32, y0 + j);
-                        }
-                        packet.set_row(&film, j as usize, w as usize, (&sx, &sy), film.far());
-                    }
-                    packet::trace(bvh, proj, film.near(), &mut packet, &mut scratch, simd);
-                    for j in 0..y1 - y0 {
-                        for i in 0..w {
-                            let lane = (j * side + i) as usize;
-                            out[j as usize * rw + (tx + i - region.x0) as usize]
-                                .write(packet.hit(lane));
-                        }
-                    }
-                }
+                let band = Band {
+                    bvh,
+                    film: &film,
+                    proj,
+                    simd,
+                    region,
+                    y0,
+                    y1,
+                };
+                band.run(out);
             }
         }
     });
@@ -79,4 +69,76 @@ pub fn primary_hits(
     // every pixel of its rows (all columns of the region).
     unsafe { hits.set_len(n) };
     hits
+}
+
+/// One band of `SIDE` rows traced as packets.
+struct Band<'a> {
+    bvh: &'a Bvh,
+    film: &'a FilmMap,
+    proj: &'a CullProjection,
+    simd: Simd,
+    region: Region,
+    y0: u32,
+    y1: u32,
+}
+
+impl Band<'_> {
+    /// [`Band::packets`], built for AVX2 where the CPU has it (the
+    /// ray set-up and the copying out then run eight lanes at a time;
+    /// the same operations, so the same rays).
+    fn run(&self, out: &mut [MaybeUninit<Option<RayHitInfo>>]) {
+        #[cfg(target_arch = "x86_64")]
+        if self.simd != Simd::Portable && Simd::Avx2.available() {
+            // SAFETY: the CPU has the features.
+            return unsafe { self.packets_avx2(out) };
+        }
+        self.packets(out)
+    }
+
+    /// [`Band::packets`] built for AVX2.
+    ///
+    /// # Safety
+    /// The CPU must support AVX2 and FMA.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn packets_avx2(&self, out: &mut [MaybeUninit<Option<RayHitInfo>>]) {
+        self.packets(out)
+    }
+
+    #[inline(always)]
+    fn packets(&self, out: &mut [MaybeUninit<Option<RayHitInfo>>]) {
+        let (film, region, y0, y1) = (self.film, self.region, self.y0, self.y1);
+        let rw = region.width() as usize;
+        let side = SIDE as u32;
+        let mut packet = Packet::default();
+        let mut scratch = Scratch::default();
+        for tx in (region.x0..region.x1).step_by(SIDE) {
+            let w = (region.x1 - tx).min(side);
+            packet.reset(tx, y0);
+            // The pixel centres ([`FilmMap::pixel_centre`]): the same
+            // columns on every row.
+            let mut sx = [0.5; SIDE];
+            for (i, sx) in sx.iter_mut().enumerate().take(w as usize) {
+                *sx = FilmMap::pixel_centre(tx + i as u32, y0).0;
+            }
+            for j in 0..y1 - y0 {
+                let sy = [FilmMap::pixel_centre(tx, y0 + j).1; SIDE];
+                packet.set_row(film, j as usize, w as usize, (&sx, &sy), film.far());
+            }
+            packet::trace(
+                self.bvh,
+                self.proj,
+                film.near(),
+                &mut packet,
+                &mut scratch,
+                self.simd,
+            );
+            for j in 0..y1 - y0 {
+                for i in 0..w {
+                    let lane = (j * side + i) as usize;
+                    out[j as usize * rw + (tx + i - region.x0) as usize].write(packet.hit(lane));
+                }
+            }
+        }
+    }
 }

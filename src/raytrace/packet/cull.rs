@@ -3,7 +3,12 @@
 //! lane masks and nearest eye depths. Conservative: boxes are padded by a
 //! sixteenth of a pixel and by relative rounding margins.
 
+#[cfg(target_arch = "x86_64")]
+use std::arch::x86_64::*;
+
 use super::projection::CullProjection;
+#[cfg(target_arch = "x86_64")]
+use crate::raytrace::wide::EMPTY;
 use crate::raytrace::wide::{WIDTH, WideNode};
 
 /// Pixels of an 8×8 packet in columns `c0..=c1` and rows `r0..=r1`
@@ -99,6 +104,57 @@ pub(super) fn project_children(n: &WideNode, pr: &CullProjection, x0: f32, y0: f
         out.depth[i] = zlo - 1e-4 * zlo.abs();
     }
     out
+}
+
+#[cfg(target_arch = "x86_64")]
+/// [`Lanes::child_masks`](super::lanes::Lanes::child_masks) in AVX-512, the eight children at once (one
+/// 64-bit lane each): the rectangle masks of [`rect_mask`]
+/// by variable shifts (a shift by 64 gives 0, so a rectangle reaching
+/// row 7 needs no special case), the same three tests of which children
+/// count.
+///
+/// # Safety
+/// The CPU must support AVX-512 F/VL/BW/DQ.
+#[inline]
+#[target_feature(enable = "avx512f,avx512vl,avx512bw,avx512dq")]
+pub(super) unsafe fn avx512_child_masks(
+    c: &ChildCull,
+    child: &[u32; WIDTH],
+    m: u64,
+    far: f32,
+) -> ([u64; WIDTH], u32) {
+    const _: () = assert!(WIDTH == 8);
+    unsafe {
+        let ld = |a: &[i32; WIDTH]| _mm256_loadu_si256(a.as_ptr() as *const __m256i);
+        let c0_32 = ld(&c.c0);
+        let wide = _mm512_cvtepi32_epi64;
+        let (c0, c1, r0, r1) = (
+            wide(c0_32),
+            wide(ld(&c.c1)),
+            wide(ld(&c.r0)),
+            wide(ld(&c.r1)),
+        );
+        let one = _mm512_set1_epi64(1);
+        let bit = |n: __m512i| _mm512_sllv_epi64(one, n);
+        let cols = _mm512_and_si512(
+            _mm512_sub_epi64(bit(_mm512_add_epi64(c1, one)), bit(c0)),
+            _mm512_set1_epi64(0xFF),
+        );
+        let rows = _mm512_mullo_epi64(cols, _mm512_set1_epi64(0x0101_0101_0101_0101));
+        let hi = _mm512_sub_epi64(bit(_mm512_slli_epi64::<3>(_mm512_add_epi64(r1, one))), one);
+        let lo = _mm512_sub_epi64(bit(_mm512_slli_epi64::<3>(r0)), one);
+        let rect = _mm512_andnot_si512(lo, _mm512_and_si512(rows, hi));
+        let slots = _mm256_loadu_si256(child.as_ptr() as *const __m256i);
+        let mut k = _mm256_cmpneq_epi32_mask(slots, _mm256_set1_epi32(EMPTY as i32));
+        k = _mm256_mask_cmple_epi32_mask(k, c0_32, _mm256_set1_epi32(7));
+        let depth = _mm256_loadu_ps(c.depth.as_ptr());
+        k = _mm256_mask_cmp_ps_mask::<_CMP_NGT_UQ>(k, depth, _mm256_set1_ps(far));
+        let masks = _mm512_maskz_and_epi64(k, rect, _mm512_set1_epi64(m as i64));
+        let live = _mm512_test_epi64_mask(masks, masks);
+        let mut out = [0u64; WIDTH];
+        _mm512_storeu_si512(out.as_mut_ptr() as *mut __m512i, masks);
+        (out, live as u32)
+    }
 }
 
 #[cfg(test)]

@@ -2,15 +2,18 @@
 //! path's [`PreTri::intersect`] and its choice (closer `t`, ties to the
 //! lower id), lane by lane, on rays aimed at the triangles' edges and
 //! corners, best hits already at or next to the new hit's `t`, and
-//! `tmin` next to it: the cases where the division-free pre-filter
-//! (`x86::may_hit`) must keep every lane the exact test takes.
+//! `tmin` next to it (where any shortcut in the kernels would first go
+//! wrong); and the AVX-512 child masks against the portable ones.
 
 #![cfg(target_arch = "x86_64")]
 
 use glam::Vec3;
 
+use super::cull::{ChildCull, rect_mask};
+use super::lanes::{Lanes, Portable};
 use super::{LANES, NO_HIT, Packet, Simd, x86};
 use crate::raytrace::tri::PreTri;
+use crate::raytrace::wide::{EMPTY, WIDTH};
 use crate::sampling::mix64;
 
 /// What the plain path makes of lane `l` of `p` meeting `tri`.
@@ -122,4 +125,62 @@ fn lane_tests_match_the_plain_intersection_at_the_edges() {
         hits > 20_000 && near_misses > 20_000,
         "{hits} {near_misses}"
     );
+}
+
+/// Random projections (the values `project_children` gives: columns and
+/// rows in 0..=7, or the (8, 0, 0, 0) of a box off the packet; depths
+/// around `far`, NaN included; empty slots), the masks by hand and by
+/// both kernels.
+#[test]
+fn child_masks_match_the_rectangles() {
+    if !Simd::Avx512.available() {
+        return;
+    }
+    let mut k = 3u64;
+    let mut r = |n: u64| {
+        k += 1;
+        (mix64(k) % n) as i32
+    };
+    let mut live_children = 0;
+    for round in 0..20_000 {
+        let mut c = ChildCull {
+            c0: [0; WIDTH],
+            c1: [0; WIDTH],
+            r0: [0; WIDTH],
+            r1: [0; WIDTH],
+            depth: [0.0; WIDTH],
+        };
+        let mut child = [0u32; WIDTH];
+        for i in 0..WIDTH {
+            let (a, b) = (r(8), r(8));
+            let (e, f) = (r(8), r(8));
+            (c.c0[i], c.c1[i]) = (a.min(b), a.max(b));
+            (c.r0[i], c.r1[i]) = (e.min(f), e.max(f));
+            if r(9) == 0 {
+                (c.c0[i], c.c1[i], c.r0[i], c.r1[i]) = (8, 0, 0, 0);
+            }
+            c.depth[i] = [1.0, 2.0, 3.0, f32::NAN][r(4) as usize];
+            child[i] = if r(7) == 0 { EMPTY } else { 1 + r(1000) as u32 };
+        }
+        let m = mix64(round) & mix64(round + 99);
+        let far = 2.0;
+        let mut want = [0u64; WIDTH];
+        for i in 0..WIDTH {
+            let off = child[i] == EMPTY || c.c0[i] == 8 || c.depth[i] > far;
+            if !off {
+                want[i] = m & rect_mask(c.c0[i], c.c1[i], c.r0[i], c.r1[i]);
+            }
+        }
+        let want_live = (0..WIDTH).fold(0u32, |b, i| b | u32::from(want[i] != 0) << i);
+        live_children += want_live.count_ones();
+        assert_eq!(
+            Portable::child_masks(&c, &child, m, far),
+            (want, want_live),
+            "{round}"
+        );
+        // SAFETY: checked above.
+        let got = unsafe { super::cull::avx512_child_masks(&c, &child, m, far) };
+        assert_eq!(got, (want, want_live), "round {round}");
+    }
+    assert!(live_children > 20_000, "{live_children}");
 }

@@ -6,8 +6,10 @@
 
 use glam::Vec3;
 
+use super::cull::{ChildCull, rect_mask};
 use super::{LANES, Packet};
 use crate::raytrace::tri::PreTri;
+use crate::raytrace::wide::{EMPTY, WIDTH};
 
 /// One instruction-set version of the lane-parallel pieces.
 pub(super) trait Lanes {
@@ -38,6 +40,23 @@ pub(super) trait Lanes {
     fn mt_packed(p: &mut Packet, m: u64, tris: &[PreTri], o: Vec3, tmin: f32) -> bool {
         let _ = (p, m, tris, o, tmin);
         false
+    }
+    /// The lanes of `m` that may reach each child of a node (`child`:
+    /// its slots, `c`: their projections), 0 for empty slots, boxes off
+    /// the packet and boxes wholly beyond `far`; and the children with
+    /// any lane, as bits.
+    #[inline(always)]
+    fn child_masks(c: &ChildCull, child: &[u32; WIDTH], m: u64, far: f32) -> ([u64; WIDTH], u32) {
+        let mut out = [0u64; WIDTH];
+        let mut live = 0;
+        for i in 0..WIDTH {
+            if child[i] == EMPTY || c.c0[i] > 7 || c.depth[i] > far {
+                continue;
+            }
+            out[i] = m & rect_mask(c.c0[i], c.c1[i], c.r0[i], c.r1[i]);
+            live |= u32::from(out[i] != 0) << i;
+        }
+        (out, live)
     }
 }
 

@@ -4,13 +4,13 @@
 //! lanes packed into one vector where they are few but spread over
 //! several blocks, [`Lanes::mt_packed`]).
 
-use super::cull::{project_children, rect_mask};
+use super::cull::project_children;
 use super::lanes::{Lanes, Portable};
 #[cfg(target_arch = "x86_64")]
 use super::x86;
 use super::{CullProjection, Entry, LANES, Packet, Scratch, Simd};
 use crate::raytrace::bvh::Bvh;
-use crate::raytrace::wide::{EMPTY, WIDTH, WideNode};
+use crate::raytrace::wide::{WIDTH, WideNode};
 
 /// Finds the closest hit of every active lane of `packet`, camera rays
 /// from `proj`'s eye with `t` in `[tmin, packet.t[lane]]`.
@@ -123,16 +123,12 @@ fn trace_impl<K: Lanes>(
         }
         let node = &nodes[e.node as usize];
         let cull = project_children(node, pr, x0, y0);
+        let (masks, mut live) = K::child_masks(&cull, &node.child, m, far);
         let mut list = [(0.0f32, 0usize, 0u64); WIDTH];
         let mut n = 0;
-        for i in 0..WIDTH {
-            if node.child[i] == EMPTY || cull.c0[i] > 7 || cull.depth[i] > far {
-                continue;
-            }
-            let mm = m & rect_mask(cull.c0[i], cull.c1[i], cull.r0[i], cull.r1[i]);
-            if mm == 0 {
-                continue;
-            }
+        while live != 0 {
+            let i = live.trailing_zeros() as usize;
+            live &= live - 1;
             // Insert, keeping the list sorted by depth, far first.
             let d = cull.depth[i];
             let mut j = n;
@@ -140,20 +136,15 @@ fn trace_impl<K: Lanes>(
                 list[j] = list[j - 1];
                 j -= 1;
             }
-            list[j] = (d, i, mm);
+            list[j] = (d, i, masks[i]);
             n += 1;
         }
         for &(d, i, mm) in &list[..n] {
             let (child, count) = (node.child[i], node.count[i]);
             // Start fetching what the entry will read when it is popped.
             if count > 0 {
-                // Every cache line of the leaf's triangles.
-                let tris = &bvh.tris[child as usize..(child + count) as usize];
-                let (at, bytes) = (tris.as_ptr() as *const u8, std::mem::size_of_val(tris));
-                let first = at as usize & !63;
-                for line in (first..at as usize + bytes).step_by(64) {
-                    prefetch_bytes(at.wrapping_add(line - at as usize));
-                }
+                prefetch(&bvh.tris[child as usize]);
+                prefetch(&bvh.tris[(child + count - 1) as usize]);
             } else {
                 let at = &nodes[child as usize] as *const WideNode as *const u8;
                 prefetch_bytes(at);

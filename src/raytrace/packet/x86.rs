@@ -5,9 +5,11 @@ use std::arch::x86_64::*;
 
 use glam::Vec3;
 
+use super::cull::ChildCull;
 use super::lanes::Lanes;
 use super::{LANES, Packet};
 use crate::raytrace::tri::PreTri;
+use crate::raytrace::wide::WIDTH;
 
 /// The Möller–Trumbore arithmetic of [`PreTri::intersect`] on the
 /// lanes `l0..` of a packet, in one instruction set's intrinsics: the
@@ -117,6 +119,11 @@ impl Lanes for Avx512 {
         // SAFETY: as above; `m` has at most 16 lanes.
         unsafe { avx512_mt_packed(p, m, tris, o, tmin) };
         true
+    }
+    #[inline(always)]
+    fn child_masks(c: &ChildCull, child: &[u32; WIDTH], m: u64, far: f32) -> ([u64; WIDTH], u32) {
+        // SAFETY: as above.
+        unsafe { super::cull::avx512_child_masks(c, child, m, far) }
     }
 }
 
@@ -264,16 +271,20 @@ pub unsafe fn avx512_mt(
     tmin: f32,
 ) {
     unsafe {
-        let dx = _mm512_load_ps(p.dx.as_ptr().add(l0));
-        let dy = _mm512_load_ps(p.dy.as_ptr().add(l0));
-        let dz = _mm512_load_ps(p.dz.as_ptr().add(l0));
-        let (det, n1, n2) = numerators(dx, dy, dz, tri, s, q);
-        let tb = _mm512_load_ps(p.t.as_ptr().add(l0));
-        let bits = may_hit((bits & 0xFFFF) as u16, det, n1, n2, e2q, tmin, tb);
-        if bits == 0 {
-            return;
-        }
-        let (b1, b2, t) = divided(det, n1, n2, e2q);
+        let (det, b1, b2, t) = mt_arith!(
+            p,
+            l0,
+            tri,
+            s,
+            q,
+            e2q,
+            _mm512_load_ps,
+            _mm512_set1_ps,
+            _mm512_mul_ps,
+            _mm512_add_ps,
+            _mm512_sub_ps,
+            _mm512_div_ps
+        );
         let zero = _mm512_setzero_ps();
         let one = _mm512_set1_ps(1.0);
         let mut ok: __mmask16 = (bits & 0xFFFF) as u16;
@@ -286,6 +297,7 @@ pub unsafe fn avx512_mt(
         if ok == 0 {
             return;
         }
+        let tb = _mm512_load_ps(p.t.as_ptr().add(l0));
         let ib = _mm512_load_si512(p.tri.as_ptr().add(l0) as *const __m512i);
         let idv = _mm512_set1_epi32(id as i32);
         let lt = _mm512_mask_cmp_ps_mask::<_CMP_LT_OQ>(ok, t, tb);
@@ -390,13 +402,8 @@ pub unsafe fn avx512_mt_packed(p: &mut Packet, m: u64, tris: &[PreTri], o: Vec3,
             let s = o - tri.v0;
             let q = s.cross(tri.e1);
             let e2q = tri.e2.dot(q);
-            let (det, n1, n2) = numerators(dx, dy, dz, tri, s, q);
-            let live = may_hit(valid, det, n1, n2, e2q, tmin, tb);
-            if live == 0 {
-                continue;
-            }
-            let (b1, b2, t) = divided(det, n1, n2, e2q);
-            let mut ok = _mm512_mask_cmp_ps_mask::<_CMP_NEQ_UQ>(live, det, zero);
+            let (det, b1, b2, t) = packed_arith(dx, dy, dz, tri, s, q, e2q);
+            let mut ok = _mm512_mask_cmp_ps_mask::<_CMP_NEQ_UQ>(valid, det, zero);
             ok = _mm512_mask_cmp_ps_mask::<_CMP_GE_OQ>(ok, b1, zero);
             ok = _mm512_mask_cmp_ps_mask::<_CMP_LE_OQ>(ok, b1, one);
             ok = _mm512_mask_cmp_ps_mask::<_CMP_NLT_UQ>(ok, b2, zero);
@@ -443,19 +450,18 @@ pub unsafe fn avx512_mt_packed(p: &mut Packet, m: u64, tris: &[PreTri], o: Vec3,
     }
 }
 
-/// The first half of [`mt_arith!`]'s operations on direction vectors:
-/// `det = e1 · (d × e2)` and the two numerators `s · (d × e2)` and
-/// `d · q`, the same operations in the same order.
+/// [`mt_arith!`]'s operations on packed direction vectors.
 #[inline]
 #[target_feature(enable = "avx512f")]
-fn numerators(
+unsafe fn packed_arith(
     dx: __m512,
     dy: __m512,
     dz: __m512,
     tri: &PreTri,
     s: Vec3,
     q: Vec3,
-) -> (__m512, __m512, __m512) {
+    e2q: f32,
+) -> (__m512, __m512, __m512, __m512) {
     let (e1, e2) = (tri.e1, tri.e2);
     let (m, set1) = (_mm512_mul_ps, _mm512_set1_ps);
     let (add, sub) = (_mm512_add_ps, _mm512_sub_ps);
@@ -463,62 +469,15 @@ fn numerators(
     let py = sub(m(dz, set1(e2.x)), m(set1(e2.z), dx));
     let pz = sub(m(dx, set1(e2.y)), m(set1(e2.x), dy));
     let det = add(add(m(set1(e1.x), px), m(set1(e1.y), py)), m(set1(e1.z), pz));
-    let n1 = add(add(m(set1(s.x), px), m(set1(s.y), py)), m(set1(s.z), pz));
-    let n2 = add(add(m(dx, set1(q.x)), m(dy, set1(q.y))), m(dz, set1(q.z)));
-    (det, n1, n2)
-}
-
-/// The second half: `inv = 1 / det`, `b1 = n1 · inv`, `b2 = n2 · inv`,
-/// `t = e2q · inv`.
-#[inline]
-#[target_feature(enable = "avx512f")]
-fn divided(det: __m512, n1: __m512, n2: __m512, e2q: f32) -> (__m512, __m512, __m512) {
-    let inv = _mm512_div_ps(_mm512_set1_ps(1.0), det);
-    let m = _mm512_mul_ps;
-    (m(n1, inv), m(n2, inv), m(_mm512_set1_ps(e2q), inv))
-}
-
-/// The lanes of `live` that the exact test ([`divided`] and the
-/// comparisons after it) could let through to a closer hit than `tb`,
-/// found without the division: the same quotients with the 14-bit
-/// reciprocal estimate (relative error below 2⁻¹⁴, so each estimate is
-/// within 2⁻¹³ of the exact product), and a lane is dropped only when an
-/// estimate is outside its bound by a margin that this error cannot
-/// cross (2⁻¹¹ relative, 10⁻³⁰ absolute, far above where products
-/// round to zero). Lanes whose `|det|` is below 10⁻³⁰ or above 10³⁰
-/// (where the reciprocal may overflow or lose bits) and NaNs are kept. Conservative: a lane
-/// dropped here fails the exact test.
-#[inline]
-#[target_feature(enable = "avx512f")]
-fn may_hit(
-    live: __mmask16,
-    det: __m512,
-    n1: __m512,
-    n2: __m512,
-    e2q: f32,
-    tmin: f32,
-    tb: __m512,
-) -> __mmask16 {
-    const REL: f32 = 1.0 / 2048.0;
-    const ABS: f32 = 1e-30;
-    let set1 = _mm512_set1_ps;
-    let live = _mm512_mask_cmp_ps_mask::<_CMP_NEQ_UQ>(live, det, _mm512_setzero_ps());
-    let ad = _mm512_abs_ps(det);
-    let odd = _mm512_mask_cmp_ps_mask::<_CMP_LT_OQ>(live, ad, set1(ABS))
-        | _mm512_mask_cmp_ps_mask::<_CMP_GT_OQ>(live, ad, set1(1.0 / ABS));
-    let inv = _mm512_rcp14_ps(det);
-    let b1 = _mm512_mul_ps(n1, inv);
-    let b2 = _mm512_mul_ps(n2, inv);
-    let t = _mm512_mul_ps(set1(e2q), inv);
-    let mut k = _mm512_mask_cmp_ps_mask::<_CMP_NLT_UQ>(live, b1, set1(-ABS));
-    k = _mm512_mask_cmp_ps_mask::<_CMP_NGT_UQ>(k, b1, set1(1.0 + REL));
-    k = _mm512_mask_cmp_ps_mask::<_CMP_NLT_UQ>(k, b2, set1(-ABS));
-    k = _mm512_mask_cmp_ps_mask::<_CMP_NGT_UQ>(k, _mm512_add_ps(b1, b2), set1(1.0 + 2.0 * REL));
-    k = _mm512_mask_cmp_ps_mask::<_CMP_NLT_UQ>(k, t, set1(tmin - tmin.abs() * REL - ABS));
-    let hi = _mm512_add_ps(
-        _mm512_add_ps(tb, _mm512_mul_ps(_mm512_abs_ps(tb), set1(REL))),
-        set1(ABS),
+    let inv = _mm512_div_ps(set1(1.0), det);
+    let b1 = m(
+        add(add(m(set1(s.x), px), m(set1(s.y), py)), m(set1(s.z), pz)),
+        inv,
     );
-    k = _mm512_mask_cmp_ps_mask::<_CMP_NGT_UQ>(k, t, hi);
-    k | odd
+    let b2 = m(
+        add(add(m(dx, set1(q.x)), m(dy, set1(q.y))), m(dz, set1(q.z))),
+        inv,
+    );
+    let t = m(set1(e2q), inv);
+    (det, b1, b2, t)
 }
