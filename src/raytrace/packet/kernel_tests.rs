@@ -151,7 +151,7 @@ fn child_masks_match_the_rectangles() {
             depth: [0.0; WIDTH],
         };
         let mut child = [0u32; WIDTH];
-        for i in 0..WIDTH {
+        for (i, slot) in child.iter_mut().enumerate() {
             let (a, b) = (r(8), r(8));
             let (e, f) = (r(8), r(8));
             (c.c0[i], c.c1[i]) = (a.min(b), a.max(b));
@@ -160,7 +160,7 @@ fn child_masks_match_the_rectangles() {
                 (c.c0[i], c.c1[i], c.r0[i], c.r1[i]) = (8, 0, 0, 0);
             }
             c.depth[i] = [1.0, 2.0, 3.0, f32::NAN][r(4) as usize];
-            child[i] = if r(7) == 0 { EMPTY } else { 1 + r(1000) as u32 };
+            *slot = if r(7) == 0 { EMPTY } else { 1 + r(1000) as u32 };
         }
         let m = mix64(round) & mix64(round + 99);
         let far = 2.0;
