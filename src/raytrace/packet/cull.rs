@@ -107,7 +107,9 @@ pub(super) fn project_children(n: &WideNode, pr: &CullProjection, x0: f32, y0: f
 }
 
 #[cfg(target_arch = "x86_64")]
-/// [`Lanes::child_masks`](super::lanes::Lanes::child_masks) in AVX-512, the eight children at once (one
+/// The lanes of `m` that may reach each child of a node, and the children
+/// with any lane as bits ([`Lanes::children`](super::lanes::Lanes::children)'s
+/// tests), in AVX-512: the eight children at once (one
 /// 64-bit lane each): the rectangle masks of [`rect_mask`]
 /// by variable shifts (a shift by 64 gives 0, so a rectangle reaching
 /// row 7 needs no special case), the same three tests of which children

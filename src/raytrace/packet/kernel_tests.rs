@@ -3,14 +3,15 @@
 //! lower id), lane by lane, on rays aimed at the triangles' edges and
 //! corners, best hits already at or next to the new hit's `t`, and
 //! `tmin` next to it (where any shortcut in the kernels would first go
-//! wrong); and the AVX-512 child masks against the portable ones.
+//! wrong); and the AVX-512 child masks and visiting lists against
+//! hand-made rectangles and the portable ones.
 
 #![cfg(target_arch = "x86_64")]
 
 use glam::Vec3;
 
 use super::cull::{ChildCull, rect_mask};
-use super::lanes::{Lanes, Portable};
+use super::lanes::{Children, Lanes, Portable};
 use super::{LANES, NO_HIT, Packet, Simd, x86};
 use crate::raytrace::tri::PreTri;
 use crate::raytrace::wide::{EMPTY, WIDTH};
@@ -173,14 +174,32 @@ fn child_masks_match_the_rectangles() {
         }
         let want_live = (0..WIDTH).fold(0u32, |b, i| b | u32::from(want[i] != 0) << i);
         live_children += want_live.count_ones();
-        assert_eq!(
-            Portable::child_masks(&c, &child, m, far),
-            (want, want_live),
-            "{round}"
-        );
         // SAFETY: checked above.
         let got = unsafe { super::cull::avx512_child_masks(&c, &child, m, far) };
         assert_eq!(got, (want, want_live), "round {round}");
+        // The visiting lists, portable and AVX-512: the same children
+        // with the same lanes in the same order (compared as bits: NaN
+        // depths).
+        let bits = |(l, n): (Children, usize)| {
+            l[..n]
+                .iter()
+                .map(|&(d, i, mm)| (d.to_bits(), i, mm))
+                .collect::<Vec<_>>()
+        };
+        let portable = bits(Portable::children(&c, &child, m, far));
+        assert_eq!(
+            portable.len(),
+            want_live.count_ones() as usize,
+            "round {round}"
+        );
+        for &(_, i, mm) in &portable {
+            assert_eq!(mm, want[i], "round {round} child {i}");
+        }
+        assert_eq!(
+            bits(x86::Avx512::children(&c, &child, m, far)),
+            portable,
+            "round {round}"
+        );
     }
     assert!(live_children > 20_000, "{live_children}");
 }

@@ -41,23 +41,43 @@ pub(super) trait Lanes {
         let _ = (p, m, tris, o, tmin);
         false
     }
-    /// The lanes of `m` that may reach each child of a node (`child`:
-    /// its slots, `c`: their projections), 0 for empty slots, boxes off
-    /// the packet and boxes wholly beyond `far`; and the children with
-    /// any lane, as bits.
+    /// The children of a node (`child`: its slots, `c`: their
+    /// projections) that some lane of `m` may reach, sorted by depth far
+    /// first (equal depths in slot order) with their lanes, and how many
+    /// there are: empty slots, boxes off the packet, boxes wholly beyond
+    /// `far` and boxes no lane of `m` reaches are left out.
     #[inline(always)]
-    fn child_masks(c: &ChildCull, child: &[u32; WIDTH], m: u64, far: f32) -> ([u64; WIDTH], u32) {
-        let mut out = [0u64; WIDTH];
-        let mut live = 0;
-        for i in 0..WIDTH {
-            if child[i] == EMPTY || c.c0[i] > 7 || c.depth[i] > far {
+    fn children(c: &ChildCull, child: &[u32; WIDTH], m: u64, far: f32) -> (Children, usize) {
+        let mut list = [(0.0f32, 0usize, 0u64); WIDTH];
+        let mut n = 0;
+        for (i, &slot) in child.iter().enumerate() {
+            if slot == EMPTY || c.c0[i] > 7 || c.depth[i] > far {
                 continue;
             }
-            out[i] = m & rect_mask(c.c0[i], c.c1[i], c.r0[i], c.r1[i]);
-            live |= u32::from(out[i] != 0) << i;
+            let mm = m & rect_mask(c.c0[i], c.c1[i], c.r0[i], c.r1[i]);
+            if mm == 0 {
+                continue;
+            }
+            insert(&mut list, &mut n, (c.depth[i], i, mm));
         }
-        (out, live)
+        (list, n)
     }
+}
+
+/// Children to visit: (nearest depth, slot, lanes).
+pub(super) type Children = [(f32, usize, u64); WIDTH];
+
+/// Inserts `x` into the first `n` of `list`, which stay sorted by depth,
+/// far first (after those of equal depth).
+#[inline(always)]
+pub(super) fn insert(list: &mut Children, n: &mut usize, x: (f32, usize, u64)) {
+    let mut j = *n;
+    while j > 0 && list[j - 1].0 < x.0 {
+        list[j] = list[j - 1];
+        j -= 1;
+    }
+    list[j] = x;
+    *n += 1;
 }
 
 /// The portable version: plain Rust over 8 lanes.

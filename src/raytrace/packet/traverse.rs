@@ -10,7 +10,7 @@ use super::lanes::{Lanes, Portable};
 use super::x86;
 use super::{CullProjection, Entry, LANES, Packet, Scratch, Simd};
 use crate::raytrace::bvh::Bvh;
-use crate::raytrace::wide::{WIDTH, WideNode};
+use crate::raytrace::wide::WideNode;
 
 /// Finds the closest hit of every active lane of `packet`, camera rays
 /// from `proj`'s eye with `t` in `[tmin, packet.t[lane]]`.
@@ -123,22 +123,7 @@ fn trace_impl<K: Lanes>(
         }
         let node = &nodes[e.node as usize];
         let cull = project_children(node, pr, x0, y0);
-        let (masks, mut live) = K::child_masks(&cull, &node.child, m, far);
-        let mut list = [(0.0f32, 0usize, 0u64); WIDTH];
-        let mut n = 0;
-        while live != 0 {
-            let i = live.trailing_zeros() as usize;
-            live &= live - 1;
-            // Insert, keeping the list sorted by depth, far first.
-            let d = cull.depth[i];
-            let mut j = n;
-            while j > 0 && list[j - 1].0 < d {
-                list[j] = list[j - 1];
-                j -= 1;
-            }
-            list[j] = (d, i, masks[i]);
-            n += 1;
-        }
+        let (list, n) = K::children(&cull, &node.child, m, far);
         for &(d, i, mm) in &list[..n] {
             let (child, count) = (node.child[i], node.count[i]);
             // Start fetching what the entry will read when it is popped.

@@ -6,7 +6,7 @@ use std::arch::x86_64::*;
 use glam::Vec3;
 
 use super::cull::ChildCull;
-use super::lanes::Lanes;
+use super::lanes::{Children, Lanes, insert};
 use super::{LANES, Packet};
 use crate::raytrace::tri::PreTri;
 use crate::raytrace::wide::WIDTH;
@@ -121,9 +121,17 @@ impl Lanes for Avx512 {
         true
     }
     #[inline(always)]
-    fn child_masks(c: &ChildCull, child: &[u32; WIDTH], m: u64, far: f32) -> ([u64; WIDTH], u32) {
+    fn children(c: &ChildCull, child: &[u32; WIDTH], m: u64, far: f32) -> (Children, usize) {
         // SAFETY: as above.
-        unsafe { super::cull::avx512_child_masks(c, child, m, far) }
+        let (masks, mut live) = unsafe { super::cull::avx512_child_masks(c, child, m, far) };
+        let mut list = [(0.0f32, 0usize, 0u64); WIDTH];
+        let mut n = 0;
+        while live != 0 {
+            let i = live.trailing_zeros() as usize;
+            live &= live - 1;
+            insert(&mut list, &mut n, (c.depth[i], i, masks[i]));
+        }
+        (list, n)
     }
 }
 
