@@ -4,13 +4,13 @@
 //! lanes packed into one vector where they are few but spread over
 //! several blocks, [`Lanes::mt_packed`]).
 
-use super::cull::{project_children, rect_mask};
+use super::cull::project_children;
 use super::lanes::{Lanes, Portable};
 #[cfg(target_arch = "x86_64")]
 use super::x86;
 use super::{CullProjection, Entry, LANES, Packet, Scratch, Simd};
 use crate::raytrace::bvh::Bvh;
-use crate::raytrace::wide::{EMPTY, WIDTH, WideNode};
+use crate::raytrace::wide::WideNode;
 
 /// Finds the closest hit of every active lane of `packet`, camera rays
 /// from `proj`'s eye with `t` in `[tmin, packet.t[lane]]`.
@@ -123,26 +123,7 @@ fn trace_impl<K: Lanes>(
         }
         let node = &nodes[e.node as usize];
         let cull = project_children(node, pr, x0, y0);
-        let mut list = [(0.0f32, 0usize, 0u64); WIDTH];
-        let mut n = 0;
-        for i in 0..WIDTH {
-            if node.child[i] == EMPTY || cull.c0[i] > 7 || cull.depth[i] > far {
-                continue;
-            }
-            let mm = m & rect_mask(cull.c0[i], cull.c1[i], cull.r0[i], cull.r1[i]);
-            if mm == 0 {
-                continue;
-            }
-            // Insert, keeping the list sorted by depth, far first.
-            let d = cull.depth[i];
-            let mut j = n;
-            while j > 0 && list[j - 1].0 < d {
-                list[j] = list[j - 1];
-                j -= 1;
-            }
-            list[j] = (d, i, mm);
-            n += 1;
-        }
+        let (list, n) = K::children(&cull, &node.child, m, far);
         for &(d, i, mm) in &list[..n] {
             let (child, count) = (node.child[i], node.count[i]);
             // Start fetching what the entry will read when it is popped.

@@ -5,9 +5,11 @@ use std::arch::x86_64::*;
 
 use glam::Vec3;
 
-use super::lanes::Lanes;
+use super::cull::ChildCull;
+use super::lanes::{Children, Lanes, insert};
 use super::{LANES, Packet};
 use crate::raytrace::tri::PreTri;
+use crate::raytrace::wide::WIDTH;
 
 /// The Möller–Trumbore arithmetic of [`PreTri::intersect`] on the
 /// lanes `l0..` of a packet, in one instruction set's intrinsics: the
@@ -117,6 +119,19 @@ impl Lanes for Avx512 {
         // SAFETY: as above; `m` has at most 16 lanes.
         unsafe { avx512_mt_packed(p, m, tris, o, tmin) };
         true
+    }
+    #[inline(always)]
+    fn children(c: &ChildCull, child: &[u32; WIDTH], m: u64, far: f32) -> (Children, usize) {
+        // SAFETY: as above.
+        let (masks, mut live) = unsafe { super::cull::avx512_child_masks(c, child, m, far) };
+        let mut list = [(0.0f32, 0usize, 0u64); WIDTH];
+        let mut n = 0;
+        while live != 0 {
+            let i = live.trailing_zeros() as usize;
+            live &= live - 1;
+            insert(&mut list, &mut n, (c.depth[i], i, masks[i]));
+        }
+        (list, n)
     }
 }
 
