@@ -402,8 +402,9 @@ mod tests {
         out
     }
 
-    #[test]
-    fn sums_are_the_records_in_order_however_batches_fall() {
+    /// A lit ball: one material with a highlight, a point light and an
+    /// area light of `area_points` points (also the square's tests').
+    pub(super) fn lit_ball(area_points: u32) -> Scene {
         let mut scene = Scene::default();
         let m = scene.add_material(
             Material::lecture(Vec3::new(0.8, 0.4, 0.2)).with_specular(Vec3::ONE, 20.0),
@@ -417,11 +418,17 @@ mod tests {
                 Vec3::new(0.0, 3.0, 1.0),
                 Vec3::X,
                 Vec3::Z,
-                9,
+                area_points,
                 Vec3::splat(0.4),
             ),
         ];
         scene.ambient = Vec3::splat(0.1);
+        scene
+    }
+
+    #[test]
+    fn sums_are_the_records_in_order_however_batches_fall() {
+        let scene = lit_ball(9);
         let g = Geometry::from_scene(&scene);
         let recs = records(g.triangle_count() as u32);
         let film = scene.camera.film(8, 8);

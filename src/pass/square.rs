@@ -190,7 +190,6 @@ mod tests {
     use crate::film::{FilmBand, PixelSum};
     use crate::geometry::Geometry;
     use crate::pass::SquareSamples;
-    use crate::scene::{Light, Material, Mesh, Scene, primitives};
     use crate::settings::{AreaSampling, ShadingModel};
     use crate::shading::{Lighting, Needs, NoShadows, SampleKey, Shader, Surface};
     use crate::vis::SampleHit;
@@ -202,23 +201,7 @@ mod tests {
     /// misses among them, for every shading model.
     #[test]
     fn square_sums_are_pixel_sums() {
-        let mut scene = Scene::default();
-        let m = scene.add_material(
-            Material::lecture(Vec3::new(0.8, 0.4, 0.2)).with_specular(Vec3::ONE, 20.0),
-        );
-        let ball = primitives::icosphere(1.0, 1);
-        scene.meshes.push(Mesh::new("ball", ball, m));
-        scene.lights = vec![
-            Light::point(Vec3::new(2.0, 3.0, 4.0), Vec3::splat(0.6)),
-            Light::area(
-                Vec3::new(0.0, 3.0, 1.0),
-                Vec3::X,
-                Vec3::Z,
-                4,
-                Vec3::splat(0.4),
-            ),
-        ];
-        scene.ambient = Vec3::splat(0.1);
+        let scene = crate::pass::tests::lit_ball(4);
         let g = Geometry::from_scene(&scene);
         let tris = g.triangle_count() as u32;
         let (film, spp) = (scene.camera.film(13, 11), 3);
