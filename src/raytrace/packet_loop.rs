@@ -202,7 +202,7 @@ impl Band<'_> {
         let job = self.job;
         let (r, film, pattern, pass) = (job.region(), job.film(), job.pattern(), job.pass());
         let rw = r.width() as usize;
-        let mut packet = Packet::default();
+        let mut t = Box::<Traced>::default();
         let mut scratch = Scratch::default();
         let mut batch = Batch::new();
         let blend = self.blend();
@@ -218,21 +218,21 @@ impl Band<'_> {
                 for k in 0..pattern.spp {
                     // The rays first; each sample's record once its hit
                     // is known.
-                    packet.reset(tx, ty);
-                    let (mut sx, mut sy) = ([[0.5; SIDE]; SIDE], [[0.5; SIDE]; SIDE]);
-                    for j in 0..h as usize {
-                        for i in 0..w as usize {
-                            let at = film.sample(tx + i as u32, ty + j as u32, k, pattern);
-                            (sx[j][i], sy[j][i]) = (at.sx, at.sy);
-                        }
-                        packet.set_row(film, j, w as usize, (&sx[j], &sy[j]), film.far());
-                    }
+                    t.start(film, pattern, [tx, ty, w, h], k);
                     let t0 = ticks::now();
-                    packet::trace(self.bvh, proj, film.near(), &mut packet, &mut scratch, simd);
+                    packet::trace(
+                        self.bvh,
+                        proj,
+                        film.near(),
+                        &mut t.packet,
+                        &mut scratch,
+                        simd,
+                    );
                     traced += ticks::now().wrapping_sub(t0);
+                    let (packet, sx, sy) = (&t.packet, &t.sx, &t.sy);
                     if prefetch {
-                        self.prefetch_triangles(&packet);
-                        self.prefetch_vertices(&packet);
+                        self.prefetch_triangles(packet);
+                        self.prefetch_vertices(packet);
                     }
                     for j in 0..h {
                         for i in 0..w {
