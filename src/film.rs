@@ -81,15 +81,25 @@ pub struct Image {
 impl Image {
     /// A region of zeros, for a backend that writes every pixel of it
     /// (no pass over the memory before the render: its pages are first
-    /// touched by the threads that write them).
-    pub fn to_overwrite(width: u32, height: u32, region: Region, aovs: bool) -> Self {
+    /// touched by the threads that write them). Without `triangles`, it
+    /// keeps no triangle ids (an empty [`Image::triangle`]).
+    pub fn to_overwrite(
+        width: u32,
+        height: u32,
+        region: Region,
+        aovs: bool,
+        triangles: bool,
+    ) -> Self {
         let n = region.pixel_count();
         Image {
             width,
             height,
             region,
             rgb: crate::huge::zeroed_vec(n),
-            triangle: crate::huge::zeroed_vec(n),
+            triangle: match triangles {
+                true => crate::huge::zeroed_vec(n),
+                false => Vec::new(),
+            },
             aovs: aovs.then(|| Aovs {
                 depth: crate::huge::zeroed_vec(n),
                 normal: crate::huge::zeroed_vec(n),

@@ -246,13 +246,10 @@ impl Shared<'_> {
         .with_program(self.program);
         let (w, h) = (settings.width, settings.height);
         let mut image = match plan.writes_every_pixel {
-            true => Image::to_overwrite(w, h, self.region, settings.aovs),
+            // Only the ray tracer leaves ids out (the rasterizer keeps them).
+            true => Image::to_overwrite(w, h, self.region, settings.aovs, settings.triangle_ids),
             false => Image::new(w, h, self.region, settings.background, settings.aovs),
         };
-        // Not kept: never touched (the rasterizer keeps them regardless).
-        if !settings.triangle_ids && plan.writes_every_pixel {
-            image.triangle = Vec::new();
-        }
         let figures = fill(&Job::new(&pass, self.region, self.progress), &mut image);
         let render = start.elapsed();
         let mut warnings = plan.warnings;
