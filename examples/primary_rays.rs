@@ -5,7 +5,7 @@
 //! ```text
 //! cargo run --release --example primary_rays -- --triangles 1000000 [--size 1024]
 //!     [--threads 2] [--reps 5] [--paths plain,packets] [--simd avx512|avx2|portable]
-//!     [--quality medium] [--check]
+//!     [--quality medium|binned-sah|...] [--trace-reps N] [--check]
 //! ```
 //!
 //! For each path it prints build ms, the best render ms of `--reps`
@@ -33,6 +33,7 @@ fn main() -> Res<()> {
     let mut simd = Simd::detect();
     let mut quality = BuildQuality::Medium;
     let mut check = false;
+    let mut trace_reps = None;
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
         let mut val = || args.next().ok_or(format!("{a} needs a value"));
@@ -56,9 +57,11 @@ fn main() -> Res<()> {
                     "fast" => BuildQuality::Fast,
                     "medium" => BuildQuality::Medium,
                     "slow" => BuildQuality::Slow,
+                    "binned-sah" => BuildQuality::BinnedSah,
                     s => return Err(format!("unknown --quality {s}").into()),
                 }
             }
+            "--trace-reps" => trace_reps = Some(val()?.parse::<usize>()?),
             "--check" => check = true,
             _ => return Err(format!("unknown argument {a}").into()),
         }
@@ -107,7 +110,7 @@ fn main() -> Res<()> {
             }
             let out = last.expect("at least one rep");
             let mut trace_best = f64::INFINITY;
-            for _ in 0..reps.max(1) {
+            for _ in 0..trace_reps.unwrap_or(reps).max(1) {
                 let t = Instant::now();
                 let hits = raytrace::primary_hits(&bvh, &scene.camera, size, size, region, traversal);
                 trace_best = trace_best.min(t.elapsed().as_secs_f64() * 1e3);

@@ -297,9 +297,22 @@ impl Traced {
         self.packet.reset(x0, y0);
         (self.sx, self.sy) = ([[0.5; SIDE]; SIDE], [[0.5; SIDE]; SIDE]);
         for j in 0..h as usize {
-            for i in 0..w as usize {
-                let at = film.sample(x0 + i as u32, y0 + j as u32, k, pattern);
-                (self.sx[j][i], self.sy[j][i]) = (at.sx, at.sy);
+            // A whole row as one loop of constant length: no masked
+            // stores for a loop of unknown length (slow on AMD's cores).
+            let row = |i: usize| film.sample(x0 + i as u32, y0 + j as u32, k, pattern);
+            match w as usize {
+                SIDE => {
+                    for i in 0..SIDE {
+                        let at = row(i);
+                        (self.sx[j][i], self.sy[j][i]) = (at.sx, at.sy);
+                    }
+                }
+                _ => {
+                    for i in 0..w as usize {
+                        let at = row(i);
+                        (self.sx[j][i], self.sy[j][i]) = (at.sx, at.sy);
+                    }
+                }
             }
             let (sx, sy) = (&self.sx[j], &self.sy[j]);
             self.packet

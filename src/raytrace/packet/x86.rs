@@ -188,9 +188,6 @@ pub unsafe fn avx2_mt(
         ok = _mm256_and_ps(ok, _mm256_cmp_ps::<_CMP_NLT_UQ>(b2, zero));
         ok = _mm256_and_ps(ok, _mm256_cmp_ps::<_CMP_NGT_UQ>(_mm256_add_ps(b1, b2), one));
         ok = _mm256_and_ps(ok, _mm256_cmp_ps::<_CMP_GE_OQ>(t, _mm256_set1_ps(tmin)));
-        if _mm256_movemask_ps(ok) == 0 {
-            return;
-        }
         let tb = _mm256_load_ps(p.t.as_ptr().add(l0));
         let ib = _mm256_load_si256(p.tri.as_ptr().add(l0) as *const __m256i);
         // id < ib, unsigned: flip the sign bits and compare signed.
@@ -204,18 +201,36 @@ pub unsafe fn avx2_mt(
             _mm256_castsi256_ps(id_lt),
         );
         let better = _mm256_and_ps(ok, _mm256_or_ps(_mm256_cmp_ps::<_CMP_LT_OQ>(t, tb), tie));
-        _mm256_store_ps(p.t.as_mut_ptr().add(l0), _mm256_blendv_ps(tb, t, better));
-        let ids = _mm256_castps_si256(_mm256_blendv_ps(
+        // Whole stores of the blends (`opaque`: not masked stores).
+        let tb = opaque(_mm256_blendv_ps(tb, t, better));
+        _mm256_store_ps(p.t.as_mut_ptr().add(l0), tb);
+        let ids = _mm256_castps_si256(opaque(_mm256_blendv_ps(
             _mm256_castsi256_ps(ib),
             _mm256_castsi256_ps(_mm256_set1_epi32(id as i32)),
             better,
-        ));
+        )));
         _mm256_store_si256(p.tri.as_mut_ptr().add(l0) as *mut __m256i, ids);
         let pb1 = p.b1.as_mut_ptr().add(l0);
-        _mm256_store_ps(pb1, _mm256_blendv_ps(_mm256_load_ps(pb1), b1, better));
+        _mm256_store_ps(pb1, opaque(_mm256_blendv_ps(_mm256_load_ps(pb1), b1, better)));
         let pb2 = p.b2.as_mut_ptr().add(l0);
-        _mm256_store_ps(pb2, _mm256_blendv_ps(_mm256_load_ps(pb2), b2, better));
+        _mm256_store_ps(pb2, opaque(_mm256_blendv_ps(_mm256_load_ps(pb2), b2, better)));
     }
+}
+
+/// `v`, hidden from the optimiser: a store of a blend with what the
+/// address held stays a whole store (LLVM would make it a masked store,
+/// `vmaskmovps`, which AMD's cores run many times slower).
+///
+/// # Safety
+/// The CPU must support AVX.
+#[inline]
+#[target_feature(enable = "avx")]
+pub(crate) unsafe fn opaque(mut v: __m256) -> __m256 {
+    // SAFETY: an empty instruction; the value stays in its register.
+    unsafe {
+        std::arch::asm!("/* {0} */", inout(ymm_reg) v, options(pure, nomem, nostack, preserves_flags));
+    }
+    v
 }
 
 /// The lanes whose `t` is at least `x`, as a 64-bit mask, in AVX2.
