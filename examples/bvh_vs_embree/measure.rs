@@ -232,6 +232,7 @@ fn measure(s: &Setup, b: &Builder, reference: &mut Option<Reference>) -> Res<Fig
     }
     let render_ms = median(render);
     f.insert("render_ms".into(), render_ms);
+    f.insert("render_mrays".into(), rays / (render_ms * 1e3));
     f.insert("render_cpu_ms".into(), median(render_cpu_v));
     f.insert("time_to_image_ms".into(), f["build_ms"] + render_ms);
 

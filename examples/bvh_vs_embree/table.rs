@@ -99,6 +99,12 @@ fn rows() -> Vec<Row> {
         ),
         r("render ms, shaded, packets", "render_ms", None, true),
         r(
+            "render Mrays/s, shaded (Embree: Intersect16, trace only)",
+            "render_mrays",
+            Some(|e, _| num(e, "intersect16_coherent_mrays")),
+            false,
+        ),
+        r(
             "time to image ms (Embree: build + Intersect1)",
             "time_to_image_ms",
             Some(|e, _| Some(num(e, "build_ms.medium")? + num(e, "intersect1_ms")?)),

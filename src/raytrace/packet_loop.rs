@@ -150,6 +150,15 @@ impl Band<'_> {
         for (tx, ty, k) in squares {
             let (w, h) = ((r.x1 - tx).min(side), (y1 - ty).min(side));
             next.start(film, pattern, [tx, ty, w, h], k);
+            if prefetch && k + 1 == pattern.spp {
+                // The pixels its sums go to, while it is traced (the
+                // image's pages are new: nothing of them is in cache).
+                for j in 0..h {
+                    let idx = (ty + j - y0) as usize * rw + (tx - r.x0) as usize;
+                    packet::prefetch(&out.rgb[idx]);
+                    packet::prefetch(&out.rgb[idx + w as usize - 1]);
+                }
+            }
             if pending && prefetch {
                 self.prefetch_vertices(&cur.packet);
             }
