@@ -159,6 +159,68 @@ pub(super) unsafe fn avx512_child_masks(
     }
 }
 
+/// [`avx512_child_masks`] in AVX2: the same masks and live bits, four
+/// children (one 64-bit lane each) to a vector. The byte of columns is
+/// copied to every row by a byte shuffle (AVX2 has no 64-bit multiply);
+/// a shift by 64 gives 0 here too.
+///
+/// # Safety
+/// The CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[inline]
+#[target_feature(enable = "avx2")]
+pub(super) unsafe fn avx2_child_masks(
+    c: &ChildCull,
+    child: &[u32; WIDTH],
+    m: u64,
+    far: f32,
+) -> ([u64; WIDTH], u32) {
+    const _: () = assert!(WIDTH == 8);
+    // SAFETY (of every intrinsic below): the caller's CPU has AVX2; the
+    // loads and stores are unaligned, of whole arrays.
+    unsafe {
+        let ld = |a: &[i32; WIDTH]| _mm256_loadu_si256(a.as_ptr() as *const __m256i);
+        let (c0, c1, r0, r1) = (ld(&c.c0), ld(&c.c1), ld(&c.r0), ld(&c.r1));
+        // The children that count, as all-ones 32-bit lanes.
+        let slots = _mm256_loadu_si256(child.as_ptr() as *const __m256i);
+        let empty = _mm256_cmpeq_epi32(slots, _mm256_set1_epi32(EMPTY as i32));
+        let off = _mm256_cmpgt_epi32(c0, _mm256_set1_epi32(7));
+        let depth = _mm256_loadu_ps(c.depth.as_ptr());
+        let beyond = _mm256_castps_si256(_mm256_cmp_ps::<_CMP_GT_OQ>(depth, _mm256_set1_ps(far)));
+        let keep = _mm256_andnot_si256(_mm256_or_si256(_mm256_or_si256(empty, off), beyond), _mm256_set1_epi32(-1));
+        let one = _mm256_set1_epi64x(1);
+        let all = _mm256_set1_epi64x(m as i64);
+        let spread = _mm256_setr_epi8(
+            0, 0, 0, 0, 0, 0, 0, 0, 8, 8, 8, 8, 8, 8, 8, 8, 0, 0, 0, 0, 0, 0, 0, 0, 8, 8, 8, 8, 8, 8, 8, 8,
+        );
+        let mut out = [0u64; WIDTH];
+        let mut live = 0u32;
+        for half in 0..2 {
+            // Children 4·half .. 4·half + 4, widened to 64 bits.
+            let wide = |x: __m256i| match half {
+                0 => _mm256_cvtepi32_epi64(_mm256_castsi256_si128(x)),
+                _ => _mm256_cvtepi32_epi64(_mm256_extracti128_si256::<1>(x)),
+            };
+            let (c0, c1, r0, r1, keep) = (wide(c0), wide(c1), wide(r0), wide(r1), wide(keep));
+            let bit = |n: __m256i| _mm256_sllv_epi64(one, n);
+            let cols = _mm256_and_si256(
+                _mm256_sub_epi64(bit(_mm256_add_epi64(c1, one)), bit(c0)),
+                _mm256_set1_epi64x(0xFF),
+            );
+            let rows = _mm256_shuffle_epi8(cols, spread);
+            let hi = _mm256_sub_epi64(bit(_mm256_slli_epi64::<3>(_mm256_add_epi64(r1, one))), one);
+            let lo = _mm256_sub_epi64(bit(_mm256_slli_epi64::<3>(r0)), one);
+            let rect = _mm256_andnot_si256(lo, _mm256_and_si256(rows, hi));
+            let masks = _mm256_and_si256(_mm256_and_si256(rect, all), keep);
+            _mm256_storeu_si256(out.as_mut_ptr().add(4 * half) as *mut __m256i, masks);
+            let zero = _mm256_cmpeq_epi64(masks, _mm256_setzero_si256());
+            let nonzero = !_mm256_movemask_pd(_mm256_castsi256_pd(zero)) as u32 & 0xF;
+            live |= nonzero << (4 * half);
+        }
+        (out, live)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -131,10 +131,11 @@ fn lane_tests_match_the_plain_intersection_at_the_edges() {
 /// Random projections (the values `project_children` gives: columns and
 /// rows in 0..=7, or the (8, 0, 0, 0) of a box off the packet; depths
 /// around `far`, NaN included; empty slots), the masks by hand and by
-/// both kernels.
+/// the AVX-512 and AVX2 kernels (those the CPU runs).
 #[test]
 fn child_masks_match_the_rectangles() {
-    if !Simd::Avx512.available() {
+    let (avx512, avx2) = (Simd::Avx512.available(), Simd::Avx2.available());
+    if !avx512 && !avx2 {
         return;
     }
     let mut k = 3u64;
@@ -174,9 +175,16 @@ fn child_masks_match_the_rectangles() {
         }
         let want_live = (0..WIDTH).fold(0u32, |b, i| b | u32::from(want[i] != 0) << i);
         live_children += want_live.count_ones();
-        // SAFETY: checked above.
-        let got = unsafe { super::cull::avx512_child_masks(&c, &child, m, far) };
-        assert_eq!(got, (want, want_live), "round {round}");
+        if avx512 {
+            // SAFETY: checked above.
+            let got = unsafe { super::cull::avx512_child_masks(&c, &child, m, far) };
+            assert_eq!(got, (want, want_live), "round {round}");
+        }
+        if avx2 {
+            // SAFETY: checked above.
+            let got = unsafe { super::cull::avx2_child_masks(&c, &child, m, far) };
+            assert_eq!(got, (want, want_live), "round {round}, AVX2");
+        }
         // The visiting lists, portable and AVX-512: the same children
         // with the same lanes in the same order (compared as bits: NaN
         // depths).
@@ -195,11 +203,14 @@ fn child_masks_match_the_rectangles() {
         for &(_, i, mm) in &portable {
             assert_eq!(mm, want[i], "round {round} child {i}");
         }
-        assert_eq!(
-            bits(x86::Avx512::children(&c, &child, m, far)),
-            portable,
-            "round {round}"
-        );
+        if avx512 {
+            let got = bits(x86::Avx512::children(&c, &child, m, far));
+            assert_eq!(got, portable, "round {round}");
+        }
+        if avx2 {
+            let got = bits(x86::Avx2::children(&c, &child, m, far));
+            assert_eq!(got, portable, "round {round}, AVX2");
+        }
     }
     assert!(live_children > 20_000, "{live_children}");
 }

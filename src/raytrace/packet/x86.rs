@@ -81,6 +81,12 @@ impl Lanes for Avx2 {
         // SAFETY: as above.
         unsafe { avx2_max_t(t) }
     }
+    #[inline(always)]
+    fn children(c: &ChildCull, child: &[u32; WIDTH], m: u64, far: f32) -> (Children, usize) {
+        // SAFETY: as above.
+        let (masks, live) = unsafe { super::cull::avx2_child_masks(c, child, m, far) };
+        sorted_children(c, masks, live)
+    }
 }
 
 impl Lanes for Avx512 {
@@ -123,16 +129,23 @@ impl Lanes for Avx512 {
     #[inline(always)]
     fn children(c: &ChildCull, child: &[u32; WIDTH], m: u64, far: f32) -> (Children, usize) {
         // SAFETY: as above.
-        let (masks, mut live) = unsafe { super::cull::avx512_child_masks(c, child, m, far) };
-        let mut list = [(0.0f32, 0usize, 0u64); WIDTH];
-        let mut n = 0;
-        while live != 0 {
-            let i = live.trailing_zeros() as usize;
-            live &= live - 1;
-            insert(&mut list, &mut n, (c.depth[i], i, masks[i]));
-        }
-        (list, n)
+        let (masks, live) = unsafe { super::cull::avx512_child_masks(c, child, m, far) };
+        sorted_children(c, masks, live)
     }
+}
+
+/// The children of `live` (bits by slot) with their lanes `masks`, in
+/// the visiting order of [`Lanes::children`].
+#[inline(always)]
+fn sorted_children(c: &ChildCull, masks: [u64; WIDTH], mut live: u32) -> (Children, usize) {
+    let mut list = [(0.0f32, 0usize, 0u64); WIDTH];
+    let mut n = 0;
+    while live != 0 {
+        let i = live.trailing_zeros() as usize;
+        live &= live - 1;
+        insert(&mut list, &mut n, (c.depth[i], i, masks[i]));
+    }
+    (list, n)
 }
 
 /// [`Lanes::mt`] for the 8 lanes `l0..l0 + 8` in AVX2: the Möller–Trumbore
