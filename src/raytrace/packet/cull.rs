@@ -187,11 +187,15 @@ pub(super) unsafe fn avx2_child_masks(
         let off = _mm256_cmpgt_epi32(c0, _mm256_set1_epi32(7));
         let depth = _mm256_loadu_ps(c.depth.as_ptr());
         let beyond = _mm256_castps_si256(_mm256_cmp_ps::<_CMP_GT_OQ>(depth, _mm256_set1_ps(far)));
-        let keep = _mm256_andnot_si256(_mm256_or_si256(_mm256_or_si256(empty, off), beyond), _mm256_set1_epi32(-1));
+        let keep = _mm256_andnot_si256(
+            _mm256_or_si256(_mm256_or_si256(empty, off), beyond),
+            _mm256_set1_epi32(-1),
+        );
         let one = _mm256_set1_epi64x(1);
         let all = _mm256_set1_epi64x(m as i64);
         let spread = _mm256_setr_epi8(
-            0, 0, 0, 0, 0, 0, 0, 0, 8, 8, 8, 8, 8, 8, 8, 8, 0, 0, 0, 0, 0, 0, 0, 0, 8, 8, 8, 8, 8, 8, 8, 8,
+            0, 0, 0, 0, 0, 0, 0, 0, 8, 8, 8, 8, 8, 8, 8, 8, 0, 0, 0, 0, 0, 0, 0, 0, 8, 8, 8, 8, 8,
+            8, 8, 8,
         );
         let mut out = [0u64; WIDTH];
         let mut live = 0u32;

@@ -34,6 +34,8 @@ mod simd;
 mod traverse;
 #[cfg(target_arch = "x86_64")]
 mod x86;
+#[cfg(target_arch = "x86_64")]
+mod x86_packed;
 
 use glam::Vec3;
 
