@@ -52,21 +52,99 @@ impl SquareSums {
         let c = &self.colour;
         let (x, y, z) = (&c.x[l0..l0 + n], &c.y[l0..l0 + n], &c.z[l0..l0 + n]);
         let rgb = &mut out.rgb[i..i + n];
-        match spp {
-            1 => {
-                for (k, p) in rgb.iter_mut().enumerate() {
-                    *p = Vec3::new(x[k], y[k], z[k]);
-                }
-            }
-            _ => {
-                let inv = 1.0 / spp as f32;
-                for (k, p) in rgb.iter_mut().enumerate() {
-                    *p = Vec3::new(x[k], y[k], z[k]) * inv;
-                }
-            }
+        #[cfg(target_arch = "x86_64")]
+        if n == BATCH / SQUARE && std::arch::is_x86_feature_detected!("avx2") {
+            let (x, y, z) = (
+                x.try_into().unwrap(),
+                y.try_into().unwrap(),
+                z.try_into().unwrap(),
+            );
+            let scale = match spp {
+                1 => None,
+                _ => Some(1.0 / spp as f32),
+            };
+            // SAFETY: the CPU has AVX2 (checked just above).
+            unsafe { write_row_avx2(rgb.try_into().unwrap(), [x, y, z], scale) };
+        } else {
+            write_row(rgb, [x, y, z], spp);
         }
+        #[cfg(not(target_arch = "x86_64"))]
+        write_row(rgb, [x, y, z], spp);
         if !out.triangle.is_empty() {
             copy_row(&mut out.triangle[i..i + n], &self.triangle[l0..l0 + n]);
+        }
+    }
+}
+
+/// Pixels `rgb` from the colour lanes `x`, `y`, `z`, each the sum of
+/// `spp` samples.
+#[inline(always)]
+fn write_row(rgb: &mut [Vec3], [x, y, z]: [&[f32]; 3], spp: u32) {
+    match spp {
+        1 => {
+            for (k, p) in rgb.iter_mut().enumerate() {
+                *p = Vec3::new(x[k], y[k], z[k]);
+            }
+        }
+        _ => {
+            let inv = 1.0 / spp as f32;
+            for (k, p) in rgb.iter_mut().enumerate() {
+                *p = Vec3::new(x[k], y[k], z[k]) * inv;
+            }
+        }
+    }
+}
+
+/// [`write_row`] of a whole row of the square in AVX2: the x, y and z
+/// lanes (times `scale`, where given: the same products) interleaved by
+/// permutes and blends into three 32-byte stores, where one store per
+/// channel and pixel filled the store buffer while the image's new pages
+/// came in.
+///
+/// # Safety
+/// The CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[inline]
+#[target_feature(enable = "avx2")]
+unsafe fn write_row_avx2(rgb: &mut [Vec3; 8], [x, y, z]: [&[f32; 8]; 3], scale: Option<f32>) {
+    use std::arch::x86_64::*;
+    // SAFETY: AVX2 (the caller's promise); unaligned loads and stores of
+    // whole arrays: 8 lanes each in, 24 floats out.
+    unsafe {
+        let (mut x, mut y, mut z) = (
+            _mm256_loadu_ps(x.as_ptr()),
+            _mm256_loadu_ps(y.as_ptr()),
+            _mm256_loadu_ps(z.as_ptr()),
+        );
+        if let Some(s) = scale {
+            let s = _mm256_set1_ps(s);
+            (x, y, z) = (
+                _mm256_mul_ps(x, s),
+                _mm256_mul_ps(y, s),
+                _mm256_mul_ps(z, s),
+            );
+        }
+        // Output vector k holds floats 8k .. 8k + 8 of x0 y0 z0 x1 y1 z1 …:
+        // float f is channel f % 3 of pixel f / 3.
+        let idx = |k: i32| {
+            let p = |f: i32| (8 * k + f) / 3;
+            _mm256_setr_epi32(p(0), p(1), p(2), p(3), p(4), p(5), p(6), p(7))
+        };
+        let out = rgb.as_mut_ptr() as *mut f32;
+        for k in 0..3 {
+            let i = idx(k as i32);
+            let (px, py, pz) = (
+                _mm256_permutevar8x32_ps(x, i),
+                _mm256_permutevar8x32_ps(y, i),
+                _mm256_permutevar8x32_ps(z, i),
+            );
+            // The channel of float f: blend masks by lane.
+            let v = match k {
+                0 => _mm256_blend_ps::<0b0010_0100>(_mm256_blend_ps::<0b1001_0010>(px, py), pz),
+                1 => _mm256_blend_ps::<0b0100_1001>(_mm256_blend_ps::<0b0010_0100>(px, py), pz),
+                _ => _mm256_blend_ps::<0b1001_0010>(_mm256_blend_ps::<0b0100_1001>(px, py), pz),
+            };
+            _mm256_storeu_ps(out.add(8 * k), v);
         }
     }
 }
@@ -193,6 +271,29 @@ mod tests {
     use crate::settings::{AreaSampling, ShadingModel};
     use crate::shading::{Lighting, Needs, NoShadows, SampleKey, Shader, Surface};
     use crate::vis::SampleHit;
+
+    /// A row written by the AVX2 interleave holds what the plain loop
+    /// writes, bit for bit, at 1 spp and with the division by spp.
+    #[test]
+    #[cfg(target_arch = "x86_64")]
+    fn the_avx2_row_is_the_plain_row() {
+        if !std::arch::is_x86_feature_detected!("avx2") {
+            return;
+        }
+        let lanes = |c: f32| std::array::from_fn::<f32, 8, _>(|i| c * (i as f32 + 0.37) / 7.0);
+        let (x, y, z) = (lanes(1.0), lanes(-2.5), lanes(3.3e-3));
+        for spp in [1, 3, 16] {
+            let mut plain = [Vec3::NAN; 8];
+            write_row(&mut plain, [&x, &y, &z], spp);
+            let mut avx2 = [Vec3::NAN; 8];
+            let scale = (spp > 1).then(|| 1.0 / spp as f32);
+            // SAFETY: checked above.
+            unsafe { write_row_avx2(&mut avx2, [&x, &y, &z], scale) };
+            let bits = |r: &[Vec3; 8]| r.map(|p| p.to_array().map(f32::to_bits));
+            assert_eq!(bits(&avx2), bits(&plain), "spp {spp}");
+            assert_eq!(plain[5], Vec3::new(x[5], y[5], z[5]) * scale.unwrap_or(1.0));
+        }
+    }
 
     /// A square's pixels shaded by lanes into [`SquareSums`] and written
     /// out are what each record shaded alone, added into a
