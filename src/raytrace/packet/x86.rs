@@ -202,6 +202,9 @@ pub unsafe fn avx2_mt(
         ok = _mm256_and_ps(ok, _mm256_cmp_ps::<_CMP_NLT_UQ>(b2, zero));
         ok = _mm256_and_ps(ok, _mm256_cmp_ps::<_CMP_NGT_UQ>(_mm256_add_ps(b1, b2), one));
         ok = _mm256_and_ps(ok, _mm256_cmp_ps::<_CMP_GE_OQ>(t, _mm256_set1_ps(tmin)));
+        // No early return where no lane passes: that branch, taken or not
+        // by the data, stalled each test on its division (the blends
+        // below keep a lane that did not pass as it was).
         let tb = _mm256_load_ps(p.t.as_ptr().add(l0));
         let ib = _mm256_load_si256(p.tri.as_ptr().add(l0) as *const __m256i);
         // id < ib, unsigned: flip the sign bits and compare signed.
