@@ -25,7 +25,11 @@
 //! runs the Embree harness on it and prints both side by side. Shadow
 //! rays are the renderer's (`BvhShadows`): both sides compute them from
 //! the same hit points with the same float operations, and print a hash
-//! of every ray's bits to show it.
+//! of every ray's bits to show it. Then it measures the must-show rows
+//! again alternately ("alternately:" rows, [`duel`]): `--reps` rounds of
+//! one shaded render, one pass of each shadow-packet set and one
+//! `embree-bench --reps 1`, medians of each, so that both sides meet the
+//! same stretch of a shared host.
 //!
 //! `--build-only NAME` builds once and prints the process's peak RSS and
 //! the build's heap peak, for a fresh-process memory figure.
@@ -430,6 +434,7 @@ fn timed<T>(reps: usize, mut f: impl FnMut() -> T) -> (f64, f64, T) {
 /// The measured figures of one builder, by key.
 type Figures = BTreeMap<String, f64>;
 
+mod duel;
 mod measure;
 mod table;
 

@@ -99,7 +99,7 @@ fn occluded(bvh: &Bvh, rays: &[ShadowRay]) -> usize {
 
 /// Shadow rays occluded, packets through `bvh.occluded_packet`, in
 /// parallel.
-fn occluded_packets(bvh: &Bvh, packets: &[ShadowPacket]) -> usize {
+pub fn occluded_packets(bvh: &Bvh, packets: &[ShadowPacket]) -> usize {
     packets
         .par_chunks(64)
         .map_init(OccludeScratch::default, |scratch, c| {
@@ -112,9 +112,9 @@ fn occluded_packets(bvh: &Bvh, packets: &[ShadowPacket]) -> usize {
 
 /// The shared inputs of every builder's measurements.
 pub struct Setup<'a> {
-    a: &'a Args,
-    scene: Scene,
-    g: Geometry,
+    pub(super) a: &'a Args,
+    pub(super) scene: Scene,
+    pub(super) g: Geometry,
     area: AreaLight,
     light: Vec3,
 }
@@ -406,12 +406,13 @@ fn write_rays(path: &Path, s: &Setup, hits: &[Option<RayHitInfo>], pts: &[HitPoi
 }
 
 /// Runs the Embree harness on the ray file; its "key value" lines.
-fn embree(exe: &Path, a: &Args) -> Res<BTreeMap<String, String>> {
+/// Embree's lines of one `embree-bench` run of `reps` repetitions.
+pub fn embree(exe: &Path, a: &Args, reps: usize) -> Res<BTreeMap<String, String>> {
     let out = Command::new(exe)
         .arg(&a.rays)
         .args([
             "--reps",
-            &a.reps.to_string(),
+            &reps.to_string(),
             "--threads",
             &a.threads.to_string(),
         ])
@@ -480,7 +481,15 @@ pub fn run(a: &Args) -> Res<()> {
     let embree = match &a.embree {
         Some(exe) => {
             eprintln!("running {}", exe.display());
-            let e = embree(exe, a)?;
+            let mut e = embree(exe, a, a.reps)?;
+            // The must-show rows again, glint and Embree alternately.
+            eprintln!("glint and Embree alternately, {} rounds", a.reps);
+            let (gf, ef) = super::duel::run(&setup, &a.builders[0], &r, exe, a.reps)?;
+            for (k, v) in &gf {
+                println!("glint.{}.{k} {v:.4}", a.builders[0].name);
+            }
+            cols[0].1.extend(gf);
+            e.extend(ef);
             for (k, v) in &e {
                 println!("embree.{k} {v}");
             }

@@ -105,6 +105,24 @@ fn rows() -> Vec<Row> {
             false,
         ),
         r(
+            "  alternately: render Mrays/s vs Intersect16",
+            "duel_render_mrays",
+            Some(|e, _| num(e, "duel.intersect16_coherent_mrays")),
+            false,
+        ),
+        r(
+            "  alternately: shadow packets, point, vs Occluded1",
+            "duel_shadow_packet_point_mrays",
+            Some(|e, _| num(e, "duel.occluded1_point_mrays")),
+            false,
+        ),
+        r(
+            "  alternately: shadow packets, area 16, vs Occluded1",
+            "duel_shadow_packet_area_mrays",
+            Some(|e, _| num(e, "duel.occluded1_area_mrays")),
+            false,
+        ),
+        r(
             "time to image ms (Embree: build + Intersect1)",
             "time_to_image_ms",
             Some(|e, _| Some(num(e, "build_ms.medium")? + num(e, "intersect1_ms")?)),
