@@ -20,6 +20,8 @@ use crate::shading::{Lanes3, Occluder};
 pub struct SquareSums {
     colour: Lanes3,
     triangle: [u32; BATCH],
+    /// Whether the CPU has AVX2 (asked once, not per row written).
+    avx2: bool,
 }
 
 impl Default for SquareSums {
@@ -27,6 +29,10 @@ impl Default for SquareSums {
         SquareSums {
             colour: Lanes3::ZERO,
             triangle: [NO_TRIANGLE; BATCH],
+            #[cfg(target_arch = "x86_64")]
+            avx2: std::arch::is_x86_feature_detected!("avx2"),
+            #[cfg(not(target_arch = "x86_64"))]
+            avx2: false,
         }
     }
 }
@@ -53,7 +59,7 @@ impl SquareSums {
         let (x, y, z) = (&c.x[l0..l0 + n], &c.y[l0..l0 + n], &c.z[l0..l0 + n]);
         let rgb = &mut out.rgb[i..i + n];
         #[cfg(target_arch = "x86_64")]
-        if n == BATCH / SQUARE && std::arch::is_x86_feature_detected!("avx2") {
+        if n == BATCH / SQUARE && self.avx2 {
             let (x, y, z) = (
                 x.try_into().unwrap(),
                 y.try_into().unwrap(),
@@ -63,7 +69,7 @@ impl SquareSums {
                 1 => None,
                 _ => Some(1.0 / spp as f32),
             };
-            // SAFETY: the CPU has AVX2 (checked just above).
+            // SAFETY: the CPU has AVX2 (`self.avx2`).
             unsafe { write_row_avx2(rgb.try_into().unwrap(), [x, y, z], scale) };
         } else {
             write_row(rgb, [x, y, z], spp);

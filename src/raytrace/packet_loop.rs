@@ -145,16 +145,21 @@ impl Band<'_> {
             acc: [PixelSum::EMPTY; LANES],
             batch: Batch::new(),
         };
-        let at = (r.x0, y0, rw);
+        let at = BandRows {
+            x0: r.x0,
+            y0,
+            width: rw,
+        };
         let mut pending = false;
         for (tx, ty, k) in squares {
             let (w, h) = ((r.x1 - tx).min(side), (y1 - ty).min(side));
             next.start(film, pattern, [tx, ty, w, h], k);
+            // The pixels its sums go to, while it is traced (the image's
+            // pages are new: nothing of them is in cache). Below
+            // PREFETCH_MIN triangles it measured no faster.
             if prefetch && k + 1 == pattern.spp {
-                // The pixels its sums go to, while it is traced (the
-                // image's pages are new: nothing of them is in cache).
                 for j in 0..h {
-                    let idx = (ty + j - y0) as usize * rw + (tx - r.x0) as usize;
+                    let idx = at.index(tx, ty + j);
                     packet::prefetch(&out.rgb[idx]);
                     packet::prefetch(&out.rgb[idx + w as usize - 1]);
                 }
@@ -270,8 +275,13 @@ impl Band<'_> {
                     }
                     pass.shade(&mut batch, occ, &mut acc);
                 }
+                let at = BandRows {
+                    x0: r.x0,
+                    y0,
+                    width: rw,
+                };
                 for j in 0..h {
-                    let idx = (ty + j - y0) as usize * rw + (tx - r.x0) as usize;
+                    let idx = at.index(tx, ty + j);
                     let (row, w) = ((j * side) as usize, w as usize);
                     out.write_run(idx, &acc[row..row + w], pattern.spp);
                 }
@@ -361,9 +371,9 @@ struct Sums {
 
 impl Sums {
     /// Shades `t`'s records into the sums (cleared first at sample 0) and,
-    /// after the last sample, writes its square's pixels to `out`, whose
-    /// pixel (x0, y0) is at index 0, `rw` to a row (a method, not a
-    /// closure: it is inlined into the caller's AVX2 build).
+    /// after the last sample, writes its square's pixels to `out`, laid
+    /// out as `at` says (a method, not a closure: it is inlined into the
+    /// caller's AVX2 build).
     #[inline(always)]
     fn shade<O: Occluder>(
         &mut self,
@@ -371,7 +381,7 @@ impl Sums {
         t: &Traced,
         occ: &O,
         out: &mut FilmBand,
-        (x0, y0, rw): (u32, u32, usize),
+        at: BandRows,
     ) {
         let spp = pass.pattern().spp;
         if t.k == 0 {
@@ -389,12 +399,29 @@ impl Sums {
             return;
         }
         for j in 0..t.h {
-            let idx = (t.y0 + j - y0) as usize * rw + (t.x0 - x0) as usize;
+            let idx = at.index(t.x0, t.y0 + j);
             let (row, w) = (j as usize * SIDE, t.w as usize);
             match self.lanes {
                 true => self.sq.write_run(out, idx, row, w, spp),
                 false => out.write_run(idx, &self.acc[row..row + w], spp),
             }
         }
+    }
+}
+
+/// Where a band's pixels are in its [`FilmBand`]: pixel (`x0`, `y0`) at
+/// index 0, `width` to a row.
+#[derive(Clone, Copy)]
+struct BandRows {
+    x0: u32,
+    y0: u32,
+    width: usize,
+}
+
+impl BandRows {
+    /// The index of pixel (x, y).
+    #[inline(always)]
+    fn index(self, x: u32, y: u32) -> usize {
+        (y - self.y0) as usize * self.width + (x - self.x0) as usize
     }
 }
